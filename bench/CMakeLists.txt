@@ -1,0 +1,13 @@
+# SPDX-License-Identifier: MIT
+find_package(benchmark REQUIRED)
+file(GLOB MOCAP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+if(MOCAP_BENCH_SOURCES)
+  add_executable(mocap_bench ${MOCAP_BENCH_SOURCES})
+  target_link_libraries(mocap_bench PRIVATE mocap::formats mocap::skeleton benchmark::benchmark mocap_dep_assimp mocap_warnings)
+  foreach(_module skin retarget)
+    if(TARGET mocap::${_module})
+      target_link_libraries(mocap_bench PRIVATE mocap::${_module})
+    endif()
+  endforeach()
+  target_compile_definitions(mocap_bench PRIVATE MOCAP_SHARED_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/../shared")
+endif()

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+// Entry points of formats whose readers are not in this build yet. Each reports kUnsupported
+// with a location; the format's own source file replaces its pair of functions here.
+#include <type_traits>
+
+#include "internal/format_registry.h"
+
+namespace mocap::formats::internal {
+namespace {
+template <class T>
+T Unsupported(const std::string& path, const char* what) {
+  T out;
+  SourceLocation where;
+  where.file = path;
+  if constexpr (std::is_same_v<T, Diagnostics>) {
+    out.Error(DiagCode::kUnsupported, where, std::string(what) + " is not supported by this build");
+  } else {
+    out.diagnostics.Error(DiagCode::kUnsupported, where, std::string(what) + " is not supported by this build");
+  }
+  return out;
+}
+}  // namespace
+
+#ifndef MOCAP_HAVE_ASF_AMC
+ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOptions&) {
+  return Unsupported<ParseResult<LoadedMotion>>(path, "reading ASF/AMC");
+}
+Diagnostics SaveAsfAmcFile(const std::string& path, const Motion&, const SaveOptions&) {
+  return Unsupported<Diagnostics>(path, "writing ASF/AMC");
+}
+#endif
+#ifndef MOCAP_HAVE_GLTF
+ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOptions&) {
+  return Unsupported<ParseResult<LoadedMotion>>(path, "reading glTF");
+}
+Diagnostics SaveGltfFile(const std::string& path, const Motion&, const SaveOptions&) {
+  return Unsupported<Diagnostics>(path, "writing glTF");
+}
+#endif
+#ifndef MOCAP_HAVE_ASSIMP_IO
+ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOptions&) {
+  return Unsupported<ParseResult<LoadedMotion>>(path, "reading FBX/Collada");
+}
+Diagnostics SaveAssimpFile(const std::string& path, const Motion&, const SaveOptions&) {
+  return Unsupported<Diagnostics>(path, "writing FBX/Collada");
+}
+#endif
+#ifndef MOCAP_HAVE_BVH
+ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions&) {
+  return Unsupported<ParseResult<LoadedMotion>>(path, "reading BVH");
+}
+Diagnostics SaveBvhFile(const std::string& path, const Motion&, const SaveOptions&) {
+  return Unsupported<Diagnostics>(path, "writing BVH");
+}
+#endif
+
+}  // namespace mocap::formats::internal

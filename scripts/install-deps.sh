@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Installs every build, test and benchmark dependency of mocapkit from Debian 12
+# packages (and the Khronos glTF-Validator from the npm registry). Idempotent:
+# packages already present are left alone; re-running is cheap.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libassimp-dev assimp-utils
+  libopenexr-dev libimath-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev libfast-float-dev libtbb-dev
+  nodejs npm
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+# nodejs/npm may come from elsewhere on a developer machine: accept working binaries.
+if command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1; then
+  filtered=()
+  for p in "${missing[@]}"; do [[ "$p" == nodejs || "$p" == npm ]] || filtered+=("$p"); done
+  missing=("${filtered[@]}")
+fi
+
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  $SUDO apt-get update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+else
+  echo "install-deps: all Debian packages present" >&2
+fi
+
+# glTF-Validator (npm package gltf-validator) into the project's tools folder, for tests.
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+tools="$here/build-tools"
+if [ ! -f "$tools/node_modules/gltf-validator/package.json" ]; then
+  mkdir -p "$tools"
+  (cd "$tools" && [ -f package.json ] || echo '{"name":"mocapkit-tools","private":true}' > "$tools/package.json")
+  if ! (cd "$tools" && npm install --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10 >&2); then
+    echo "install-deps: warning: could not install gltf-validator from npm; validator tests will fail" >&2
+  fi
+fi
