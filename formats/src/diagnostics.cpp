@@ -25,8 +25,12 @@ std::string CodeTag(DiagCode code) {
 std::string Diagnostic::Format() const {
   std::string out = where.file.empty() ? std::string("<input>") : where.file;
   if (where.line > 0) {
-    out += ":" + std::to_string(where.line);
-    if (where.column > 0) out += ":" + std::to_string(where.column);
+    out += ':';
+    out += std::to_string(where.line);
+    if (where.column > 0) {
+      out += ':';
+      out += std::to_string(where.column);
+    }
   } else if (where.has_byte_offset) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "+0x%llx", static_cast<unsigned long long>(where.byte_offset));
@@ -42,7 +46,11 @@ std::string Diagnostic::Format() const {
     out += ": ";
   }
   out += message;
-  if (count > 1) out += " (x" + std::to_string(count) + ")";
+  if (count > 1) {
+    out += " (x";
+    out += std::to_string(count);
+    out += ')';
+  }
   return out;
 }
 
