@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+// Resampling of clips to another frame rate or to arbitrary times.
+//
+// Interpolation (between the two source keys around t):
+//  - rotations: kSlerp (default, constant angular velocity between keys), kCubic (squad:
+//    a C1 spline on SO(3) through every key, Shoemake's tangents), kNearest (the closer key;
+//    ties go to the earlier key);
+//  - translations and scales: kLinear (default), kCubic (Catmull-Rom Hermite, end tangents
+//    one-sided), kNearest.
+// Times that coincide with a source key reproduce that key exactly (bit for bit). With
+// rational rates the coincidence test is exact integer arithmetic (a 23.976 fps clip stays
+// 24000/1001, never rounded).
+//
+// Downsampling (target rate below the source rate) low-pass filters first unless
+// `filter = false`: a Gaussian kernel over source frames with sigma = 0.4 * (source rate /
+// target rate) source frames, truncated at 3 sigma and renormalized at the clip ends, centred
+// on the exact target time. Its response at the target Nyquist frequency is about 0.45 (-7 dB),
+// which removes the aliasing of motion content above it while keeping the signal below.
+// Rotations are filtered in the tangent space of the nearest source key (weighted mean of
+// log(q_ref^-1 q_i), mapped back with exp), translations component-wise.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "mocap/skeleton/clip.h"
+#include "mocap/skeleton/frame_rate.h"
+
+namespace mocap {
+
+enum class RotationInterp : uint8_t { kSlerp, kCubic, kNearest };
+enum class TranslationInterp : uint8_t { kLinear, kCubic, kNearest };
+
+struct ResampleOptions {
+  RotationInterp rotation = RotationInterp::kSlerp;
+  TranslationInterp translation = TranslationInterp::kLinear;
+  bool filter = true;  // low-pass before downsampling
+};
+
+// Interpolates the local transforms of every joint at time `t_s` (seconds on the clip's time
+// line, i.e. start_time_s at frame 0; clamped to the clip). `out` gets joint_count entries.
+// No filtering (use ResampleClip for rate changes).
+void SampleLocalPose(const Clip& clip, double t_s, const ResampleOptions& options, std::vector<Transform>& out);
+
+// Resamples `clip` to `rate` over its whole duration: frame k is at start + k / rate, for
+// every k with k / rate <= duration (exactly, for rational rates). The result's frame_time_s is
+// 1 / rate and its `rate` is `rate`.
+Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions& options = {});
+
+// Multiplies time by `factor` (> 0): durations scale, the frame count stays; the rate is
+// re-detected from the new frame time.
+void ScaleTime(Clip& clip, double factor);
+
+// Keeps the frames whose time lies in [t0_s, t1_s] (seconds from the clip start).
+void CropTime(Clip& clip, double t0_s, double t1_s);
+
+// exp/log maps of unit quaternions (log returns the rotation vector / 2, i.e. the vector part
+// of the quaternion logarithm).
+Vec3 QuatLog(const Quat& q);
+Quat QuatExp(const Vec3& v);
+// Spherical linear interpolation along the shorter arc; u = 0 returns a exactly, u = 1 b.
+Quat Slerp(const Quat& a, const Quat& b, double u);
+
+}  // namespace mocap

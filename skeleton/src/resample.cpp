@@ -1,0 +1,252 @@
+// SPDX-License-Identifier: MIT
+#include "mocap/skeleton/resample.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mocap {
+namespace {
+
+__extension__ typedef __int128 Int128;  // exact rational time arithmetic
+
+// Position of time t on the source frame axis, as an integer frame plus a fraction.
+struct SourcePosition {
+  int64_t frame = 0;
+  double fraction = 0.0;  // in [0, 1); exactly 0 when t coincides with a key
+};
+
+SourcePosition Locate(const Clip& clip, double t_s) {
+  SourcePosition p;
+  if (clip.frame_count <= 1) return p;
+  const double x = (t_s - clip.start_time_s) / clip.frame_time_s;
+  if (!(x > 0)) return p;
+  const double last = static_cast<double>(clip.frame_count - 1);
+  if (x >= last) {
+    p.frame = clip.frame_count - 1;
+    return p;
+  }
+  double whole = std::floor(x);
+  double frac = x - whole;
+  // Snap times within rounding noise of a key onto the key.
+  if (frac < 1e-9) frac = 0;
+  if (frac > 1 - 1e-9) {
+    frac = 0;
+    whole += 1;
+  }
+  p.frame = static_cast<int64_t>(whole);
+  p.fraction = frac;
+  return p;
+}
+
+Vec3 Lerp(const Vec3& a, const Vec3& b, double u) { return a + (b - a) * u; }
+
+// Catmull-Rom Hermite between p1 and p2 with neighbours p0, p3.
+Vec3 CatmullRom(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, double u) {
+  const Vec3 m1 = 0.5 * (p2 - p0);
+  const Vec3 m2 = 0.5 * (p3 - p1);
+  const double u2 = u * u, u3 = u2 * u;
+  return (2 * u3 - 3 * u2 + 1) * p1 + (u3 - 2 * u2 + u) * m1 + (-2 * u3 + 3 * u2) * p2 + (u3 - u2) * m2;
+}
+
+// Squad inner control point at key i (Shoemake).
+Quat SquadControl(const Quat& prev, const Quat& cur, const Quat& next) {
+  const Quat inv = cur.conjugate();
+  const Vec3 l = QuatLog(inv * SameHemisphere(next, cur)) + QuatLog(inv * SameHemisphere(prev, cur));
+  return cur * QuatExp(-0.25 * l);
+}
+
+Vec3 InterpVec(const std::vector<Vec3>& v, const Clip& clip, int32_t j, const SourcePosition& p, TranslationInterp mode) {
+  const Vec3& a = v[clip.index(p.frame, j)];
+  if (p.fraction == 0) return a;
+  const Vec3& b = v[clip.index(p.frame + 1, j)];
+  switch (mode) {
+    case TranslationInterp::kNearest: return p.fraction <= 0.5 ? a : b;
+    case TranslationInterp::kLinear: return Lerp(a, b, p.fraction);
+    case TranslationInterp::kCubic: {
+      const Vec3& p0 = v[clip.index(std::max<int64_t>(p.frame - 1, 0), j)];
+      const Vec3& p3 = v[clip.index(std::min<int64_t>(p.frame + 2, clip.frame_count - 1), j)];
+      // One-sided tangents at the ends: mirror the missing neighbour.
+      const Vec3 q0 = p.frame == 0 ? Vec3(2 * a - b) : p0;
+      const Vec3 q3 = p.frame + 2 >= clip.frame_count ? Vec3(2 * b - a) : p3;
+      return CatmullRom(q0, a, b, q3, p.fraction);
+    }
+  }
+  return a;
+}
+
+Quat InterpRot(const Clip& clip, int32_t j, const SourcePosition& p, RotationInterp mode) {
+  const Quat& a = clip.rotations[clip.index(p.frame, j)];
+  if (p.fraction == 0) return a;
+  const Quat& b = clip.rotations[clip.index(p.frame + 1, j)];
+  switch (mode) {
+    case RotationInterp::kNearest: return p.fraction <= 0.5 ? a : b;
+    case RotationInterp::kSlerp: return Slerp(a, b, p.fraction);
+    case RotationInterp::kCubic: {
+      const Quat& q0 = clip.rotations[clip.index(std::max<int64_t>(p.frame - 1, 0), j)];
+      const Quat& q3 = clip.rotations[clip.index(std::min<int64_t>(p.frame + 2, clip.frame_count - 1), j)];
+      const Quat bb = SameHemisphere(b, a);
+      const Quat s1 = SquadControl(q0, a, bb);
+      const Quat s2 = SquadControl(a, bb, SameHemisphere(q3, bb));
+      const double u = p.fraction;
+      return Slerp(Slerp(a, bb, u), Slerp(s1, s2, u), 2 * u * (1 - u)).normalized();
+    }
+  }
+  return a;
+}
+
+// Exact frame index when target frame k (at rate `to`) coincides with a source key.
+bool CoincidentKey(const Clip& clip, const FrameRate& to, int64_t k, int64_t& source_frame) {
+  if (!clip.rate.is_rational() || !to.is_rational()) return false;
+  // t = k * to.den / to.num; source index = t * src.num / src.den.
+  const Int128 num = static_cast<Int128>(k) * to.den * clip.rate.num;
+  const Int128 den = static_cast<Int128>(to.num) * clip.rate.den;
+  if (num % den != 0) return false;
+  source_frame = static_cast<int64_t>(num / den);
+  return source_frame < clip.frame_count;
+}
+
+// Gaussian low-pass of one joint's tracks, evaluated at continuous source position x.
+void Filtered(const Clip& clip, int32_t j, double x, double sigma, Quat& rot, Vec3& trans, Vec3* scale) {
+  const int64_t radius = static_cast<int64_t>(std::ceil(3 * sigma));
+  const int64_t centre = std::clamp<int64_t>(static_cast<int64_t>(std::llround(x)), 0, clip.frame_count - 1);
+  const int64_t lo = std::max<int64_t>(0, static_cast<int64_t>(std::floor(x)) - radius);
+  const int64_t hi = std::min<int64_t>(clip.frame_count - 1, static_cast<int64_t>(std::ceil(x)) + radius);
+  const Quat ref = clip.rotations[clip.index(centre, j)];
+  const Quat ref_inv = ref.conjugate();
+  Vec3 log_sum = Vec3::Zero(), t_sum = Vec3::Zero(), s_sum = Vec3::Zero();
+  double w_sum = 0;
+  for (int64_t i = lo; i <= hi; ++i) {
+    const double d = static_cast<double>(i) - x;
+    const double w = std::exp(-0.5 * d * d / (sigma * sigma));
+    const size_t idx = clip.index(i, j);
+    log_sum += w * QuatLog(SameHemisphere(ref_inv * clip.rotations[idx], QuatIdentity()));
+    t_sum += w * clip.translations[idx];
+    if (scale) s_sum += w * clip.scales[idx];
+    w_sum += w;
+  }
+  rot = (ref * QuatExp(log_sum / w_sum)).normalized();
+  trans = t_sum / w_sum;
+  if (scale) *scale = s_sum / w_sum;
+}
+
+}  // namespace
+
+Vec3 QuatLog(const Quat& q) {
+  const double s = q.vec().norm();
+  if (s < 1e-300) return Vec3::Zero();
+  const double angle = std::atan2(s, q.w());  // half angle
+  return q.vec() * (angle / s);
+}
+
+Quat QuatExp(const Vec3& v) {
+  const double a = v.norm();
+  if (a < 1e-300) return QuatIdentity();
+  const double s = std::sin(a) / a;
+  return QuatFromXYZW(v.x() * s, v.y() * s, v.z() * s, std::cos(a));
+}
+
+Quat Slerp(const Quat& a, const Quat& b_in, double u) {
+  if (u == 0) return a;
+  const Quat b = SameHemisphere(b_in, a);
+  if (u == 1) return b_in;
+  const double d = std::clamp(a.coeffs().dot(b.coeffs()), -1.0, 1.0);
+  if (d > 0.9995) return Quat((a.coeffs() * (1 - u) + b.coeffs() * u).normalized());
+  // Via the relative rotation: accurate for small and large angles.
+  return (a * QuatExp(u * QuatLog(a.conjugate() * b))).normalized();
+}
+
+void SampleLocalPose(const Clip& clip, double t_s, const ResampleOptions& options, std::vector<Transform>& out) {
+  out.resize(static_cast<size_t>(clip.joint_count));
+  if (clip.frame_count == 0) return;
+  const SourcePosition p = Locate(clip, t_s);
+  for (int32_t j = 0; j < clip.joint_count; ++j) {
+    Transform& t = out[static_cast<size_t>(j)];
+    t.rotation = InterpRot(clip, j, p, options.rotation);
+    t.translation = InterpVec(clip.translations, clip, j, p, options.translation);
+    t.scale = clip.has_scales() ? InterpVec(clip.scales, clip, j, p, options.translation) : Vec3::Ones();
+  }
+}
+
+Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions& options) {
+  Clip out;
+  out.name = clip.name;
+  out.joint_count = clip.joint_count;
+  out.start_time_s = clip.start_time_s;
+  out.rate = rate;
+  out.frame_time_s = rate.is_rational() ? static_cast<double>(rate.den) / static_cast<double>(rate.num) : 1.0 / rate.fps();
+  out.translation_animated = clip.translation_animated;
+  // Frame count: every k with k / rate <= duration.
+  int64_t frames = 0;
+  if (clip.frame_count > 0) {
+    if (clip.rate.is_rational() && rate.is_rational()) {
+      const Int128 num = static_cast<Int128>(clip.frame_count - 1) * clip.rate.den * rate.num;
+      const Int128 den = static_cast<Int128>(clip.rate.num) * rate.den;
+      frames = static_cast<int64_t>(num / den) + 1;
+    } else {
+      frames = static_cast<int64_t>(std::floor(clip.duration_s() * rate.fps() + 1e-9)) + 1;
+    }
+  }
+  out.frame_count = frames;
+  const size_t n = static_cast<size_t>(frames) * static_cast<size_t>(clip.joint_count);
+  out.rotations.resize(n);
+  out.translations.resize(n);
+  if (clip.has_scales()) out.scales.resize(n);
+  const double ratio = clip.frame_time_s > 0 ? out.frame_time_s / clip.frame_time_s : 1.0;  // source frames per target frame
+  const bool filter = options.filter && ratio > 1.0 + 1e-12 && clip.frame_count > 2;
+  const double sigma = 0.4 * ratio;
+  std::vector<Transform> pose;
+  for (int64_t k = 0; k < frames; ++k) {
+    const double t = clip.start_time_s + static_cast<double>(k) * out.frame_time_s;
+    int64_t src = 0;
+    const bool coincident = CoincidentKey(clip, rate, k, src);
+    if (filter) {
+      const double x = coincident ? static_cast<double>(src) : (t - clip.start_time_s) / clip.frame_time_s;
+      for (int32_t j = 0; j < clip.joint_count; ++j) {
+        const size_t o = out.index(k, j);
+        Filtered(clip, j, x, sigma, out.rotations[o], out.translations[o], clip.has_scales() ? &out.scales[o] : nullptr);
+      }
+      continue;
+    }
+    if (coincident) {
+      for (int32_t j = 0; j < clip.joint_count; ++j) {
+        const size_t o = out.index(k, j), i = clip.index(src, j);
+        out.rotations[o] = clip.rotations[i];
+        out.translations[o] = clip.translations[i];
+        if (clip.has_scales()) out.scales[o] = clip.scales[i];
+      }
+      continue;
+    }
+    SampleLocalPose(clip, t, options, pose);
+    for (int32_t j = 0; j < clip.joint_count; ++j) {
+      const size_t o = out.index(k, j);
+      out.rotations[o] = pose[static_cast<size_t>(j)].rotation;
+      out.translations[o] = pose[static_cast<size_t>(j)].translation;
+      if (clip.has_scales()) out.scales[o] = pose[static_cast<size_t>(j)].scale;
+    }
+  }
+  // Untouched translation tracks stay exactly at rest (filtering a constant is exact only up
+  // to rounding): copy them from the source.
+  for (int32_t j = 0; j < clip.joint_count; ++j) {
+    if (clip.translation_animated.size() == static_cast<size_t>(clip.joint_count) && !clip.translation_animated[static_cast<size_t>(j)] &&
+        clip.frame_count > 0) {
+      for (int64_t k = 0; k < frames; ++k) out.translations[out.index(k, j)] = clip.translations[clip.index(0, j)];
+    }
+  }
+  out.MakeHemisphereContinuous();
+  return out;
+}
+
+void ScaleTime(Clip& clip, double factor) {
+  clip.frame_time_s *= factor;
+  clip.start_time_s *= factor;
+  clip.rate = DetectFrameRate(clip.frame_time_s);
+}
+
+void CropTime(Clip& clip, double t0_s, double t1_s) {
+  const double eps = 1e-9 * clip.frame_time_s;
+  const int64_t first = static_cast<int64_t>(std::ceil((t0_s) / clip.frame_time_s - eps / clip.frame_time_s));
+  const int64_t last = static_cast<int64_t>(std::floor(t1_s / clip.frame_time_s + 1e-9)) + 1;
+  clip.KeepFrames(std::max<int64_t>(first, 0), std::min(last, clip.frame_count));
+}
+
+}  // namespace mocap
