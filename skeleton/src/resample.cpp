@@ -129,6 +129,53 @@ void Filtered(const Clip& clip, int32_t j, double x, double sigma, Quat& rot, Ve
   if (scale) *scale = s_sum / w_sum;
 }
 
+// Joints whose tracks hold nothing the target grid cannot carry: every target frame
+// coincides with a source key, and every source frame equals the interpolation (with the
+// requested interpolants) of those keys, as after an upsampling. Filtering them could only
+// blur; their coincident keys are taken exactly.
+std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, int64_t frames, const ResampleOptions& options) {
+  std::vector<uint8_t> flags(static_cast<size_t>(clip.joint_count), 0);
+  Clip coarse;
+  coarse.joint_count = clip.joint_count;
+  coarse.frame_count = frames;
+  coarse.start_time_s = clip.start_time_s;
+  coarse.rate = rate;
+  coarse.frame_time_s = static_cast<double>(rate.den) / static_cast<double>(rate.num);
+  const size_t n = static_cast<size_t>(frames) * static_cast<size_t>(clip.joint_count);
+  coarse.rotations.resize(n);
+  coarse.translations.resize(n);
+  if (clip.has_scales()) coarse.scales.resize(n);
+  for (int64_t k = 0; k < frames; ++k) {
+    int64_t src = 0;
+    if (!CoincidentKey(clip, rate, k, src)) return flags;  // not an integer decimation
+    for (int32_t j = 0; j < clip.joint_count; ++j) {
+      const size_t o = coarse.index(k, j), i = clip.index(src, j);
+      coarse.rotations[o] = clip.rotations[i];
+      coarse.translations[o] = clip.translations[i];
+      if (clip.has_scales()) coarse.scales[o] = clip.scales[i];
+    }
+  }
+  std::fill(flags.begin(), flags.end(), 1);
+  std::vector<Transform> pose;
+  const double coarse_end = coarse.start_time_s + coarse.duration_s();
+  for (int64_t f = 0; f < clip.frame_count; ++f) {
+    const double t = clip.start_time_s + static_cast<double>(f) * clip.frame_time_s;
+    if (t > coarse_end + 1e-9 * clip.frame_time_s) break;  // tail past the last target frame is not output
+    SampleLocalPose(coarse, t, options, pose);
+    for (int32_t j = 0; j < clip.joint_count; ++j) {
+      if (!flags[static_cast<size_t>(j)]) continue;
+      const size_t i = clip.index(f, j);
+      const Transform& p = pose[static_cast<size_t>(j)];
+      const double scale = 1.0 + clip.translations[i].norm();
+      if (RotationAngle(p.rotation, clip.rotations[i]) > 1e-9 || (p.translation - clip.translations[i]).norm() > 1e-9 * scale ||
+          (clip.has_scales() && (p.scale - clip.scales[i]).norm() > 1e-9)) {
+        flags[static_cast<size_t>(j)] = 0;
+      }
+    }
+  }
+  return flags;
+}
+
 }  // namespace
 
 Vec3 QuatLog(const Quat& q) {
@@ -194,6 +241,7 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
   const double ratio = clip.frame_time_s > 0 ? out.frame_time_s / clip.frame_time_s : 1.0;  // source frames per target frame
   const bool filter = options.filter && ratio > 1.0 + 1e-12 && clip.frame_count > 2;
   const double sigma = 0.4 * ratio;
+  const std::vector<uint8_t> band_limited = filter ? BandLimitedJoints(clip, rate, frames, options) : std::vector<uint8_t>();
   std::vector<Transform> pose;
   for (int64_t k = 0; k < frames; ++k) {
     const double t = clip.start_time_s + static_cast<double>(k) * out.frame_time_s;
@@ -203,6 +251,13 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
       const double x = coincident ? static_cast<double>(src) : (t - clip.start_time_s) / clip.frame_time_s;
       for (int32_t j = 0; j < clip.joint_count; ++j) {
         const size_t o = out.index(k, j);
+        if (coincident && band_limited[static_cast<size_t>(j)]) {
+          const size_t i = clip.index(src, j);
+          out.rotations[o] = clip.rotations[i];
+          out.translations[o] = clip.translations[i];
+          if (clip.has_scales()) out.scales[o] = clip.scales[i];
+          continue;
+        }
         Filtered(clip, j, x, sigma, out.rotations[o], out.translations[o], clip.has_scales() ? &out.scales[o] : nullptr);
       }
       continue;

@@ -18,6 +18,9 @@
 // which removes the aliasing of motion content above it while keeping the signal below.
 // Rotations are filtered in the tangent space of the nearest source key (weighted mean of
 // log(q_ref^-1 q_i), mapped back with exp), translations component-wise.
+// A joint whose source tracks already lie on the target grid (every target frame is a source
+// key and every source frame equals the interpolation of those keys, within 1e-9, as after
+// an upsampling) is not filtered: up-then-down sampling returns the original keys exactly.
 #pragma once
 
 #include <cstdint>
