@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
   libassimp-dev assimp-utils
   libopenexr-dev libimath-dev
+  python3-imath  # Debian 12 ImathTargets.cmake references libPyImath; without it CMake warns
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libfast-float-dev libtbb-dev
   nodejs npm

@@ -21,36 +21,12 @@ T Unsupported(const std::string& path, const char* what) {
 }
 }  // namespace
 
-#ifndef MOCAP_HAVE_ASF_AMC
-ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOptions&) {
-  return Unsupported<ParseResult<LoadedMotion>>(path, "reading ASF/AMC");
-}
-Diagnostics SaveAsfAmcFile(const std::string& path, const Motion&, const SaveOptions&) {
-  return Unsupported<Diagnostics>(path, "writing ASF/AMC");
-}
-#endif
-#ifndef MOCAP_HAVE_GLTF
-ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOptions&) {
-  return Unsupported<ParseResult<LoadedMotion>>(path, "reading glTF");
-}
-Diagnostics SaveGltfFile(const std::string& path, const Motion&, const SaveOptions&) {
-  return Unsupported<Diagnostics>(path, "writing glTF");
-}
-#endif
 #ifndef MOCAP_HAVE_ASSIMP_IO
 ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOptions&) {
   return Unsupported<ParseResult<LoadedMotion>>(path, "reading FBX/Collada");
 }
 Diagnostics SaveAssimpFile(const std::string& path, const Motion&, const SaveOptions&) {
   return Unsupported<Diagnostics>(path, "writing FBX/Collada");
-}
-#endif
-#ifndef MOCAP_HAVE_BVH
-ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions&) {
-  return Unsupported<ParseResult<LoadedMotion>>(path, "reading BVH");
-}
-Diagnostics SaveBvhFile(const std::string& path, const Motion&, const SaveOptions&) {
-  return Unsupported<Diagnostics>(path, "writing BVH");
 }
 #endif
 

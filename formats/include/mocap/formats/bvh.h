@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +27,11 @@ namespace mocap::formats {
 
 enum class BvhChannel : uint8_t { kXposition, kYposition, kZposition, kXrotation, kYrotation, kZrotation };
 const char* BvhChannelName(BvhChannel channel);
+// "Xrotation" etc., case-insensitive; nullopt for anything else.
+std::optional<BvhChannel> BvhChannelFromName(std::string_view name);
+inline bool IsPositionChannel(BvhChannel channel) { return static_cast<int>(channel) < 3; }
+// Axis (0 = x, 1 = y, 2 = z) of a channel.
+inline int ChannelAxis(BvhChannel channel) { return static_cast<int>(channel) % 3; }
 
 struct BvhDocument {
   struct EndSite {
@@ -79,5 +85,9 @@ BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& o
 // Writes a document. Numbers use the shortest representation that re-parses to the same
 // double (locale-independent); the output is byte-identical for identical documents.
 std::string WriteBvh(const BvhDocument& document);
+
+// Keeps motion rows [first, last) (clamped to the rows present); frame_count and
+// declared_frames become the number kept. Values are untouched (value-exact BVH -> BVH).
+void KeepFrames(BvhDocument& document, int64_t first, int64_t last);
 
 }  // namespace mocap::formats

@@ -33,6 +33,7 @@ enum class DiagCode : uint16_t {
   kUnsupported = 3,        // GEN003 feature or format not supported
   kLossy = 4,              // GEN004 conversion approximated or dropped something
   kInvalidArgument = 5,    // GEN005 a caller option is invalid
+  kInvalidModel = 6,       // GEN006 the canonical skeleton/clip fails Skeleton/Clip::Validate
   // BVH
   kBvhUnexpectedToken = 101,
   kBvhUnexpectedEof = 102,
@@ -56,6 +57,8 @@ enum class DiagCode : uint16_t {
   kBvhMissingMotion = 120,
   kBvhPartialPosition = 121,    // only some position channels on a joint
   kBvhExtremeValue = 122,
+  kBvhSuspiciousName = 123,    // spaces, control characters or invalid UTF-8 in a joint name
+  kBvhComment = 124,           // a comment line (not part of BVH) was skipped
   // ASF
   kAsfSyntax = 201,
   kAsfUnknownBone = 202,
@@ -70,6 +73,7 @@ enum class DiagCode : uint16_t {
   kAsfBadLimits = 211,
   kAsfBadDirection = 212,
   kAsfUnknownKeyword = 213,
+  kAsfMultipleParents = 214,    // a bone listed as the child of two parents
   // AMC
   kAmcSyntax = 301,
   kAmcUnknownBone = 302,
@@ -79,6 +83,8 @@ enum class DiagCode : uint16_t {
   kAmcMissingBone = 306,
   kAmcAngleUnits = 307,
   kAmcEmpty = 308,
+  kAmcDuplicateBone = 309,      // a bone listed twice in one frame
+  kAmcPairing = 310,            // choosing the ASF for an AMC (note on success, error when none fits)
   // glTF
   kGltfJson = 401,
   kGltfGlb = 402,

@@ -47,6 +47,8 @@ struct SourceInfo {
   int64_t declared_frames = -1;                    // "Frames:" etc., -1 if none
   std::string units;                               // declared units, human-readable; empty if unknown
   std::vector<std::string> animations;             // glTF: names of all animations in the file
+  std::string asf_text;                            // ASF/AMC: the ASF as read, so the ASF/AMC writer can
+                                                   // keep its axes, dofs, limits and units
 };
 
 struct LoadedMotion {

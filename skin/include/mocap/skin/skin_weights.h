@@ -38,12 +38,21 @@ struct WeightReport {
   size_t vertices_without_weights = 0;  // sum 0: cannot be skinned
   size_t non_finite_or_negative = 0;
   size_t joint_out_of_range = 0;
-  bool ok() const { return vertices_without_weights == 0 && non_finite_or_negative == 0 && joint_out_of_range == 0; }
+  size_t duplicate_joints = 0;          // a joint listed twice for one vertex (weights summed)
+  size_t vertices_not_normalized = 0;   // ValidateWeights: sum differs from 1 by more than tolerance
+  bool size_mismatch = false;           // array sizes inconsistent (nothing else checked)
+  bool ok() const {
+    return vertices_without_weights == 0 && non_finite_or_negative == 0 && joint_out_of_range == 0 &&
+           vertices_not_normalized == 0 && !size_mismatch;
+  }
   std::string Summary() const;
 };
 
 // Sorts each vertex's influences by decreasing weight, keeps the k largest, pads with
 // (joint 0, weight 0), renormalizes to sum 1. Invalid weights are reported and left as 0.
+// Duplicate joints of one vertex are merged (summed) and counted. A vertex whose weights sum
+// to 0 keeps all-zero weights and is counted in vertices_without_weights (the caller decides).
+// k outside 1..8 or inconsistent sizes: size_mismatch, empty result.
 FixedInfluences ToFixed(const VariableInfluences& in, int k, size_t joint_count, WeightReport& report);
 VariableInfluences ToVariable(const FixedInfluences& in);
 

@@ -1,0 +1,209 @@
+// SPDX-License-Identifier: MIT
+// BVH parse throughput against Assimp's BVH importer on the same bytes, plus peak heap use.
+// Input: shared/data/bvh/cmu_cgspeed/01_01.bvh (MOCAP_SHARED_DIR or the build-time default) and
+// a 4x longer version made from it in memory (motion rows repeated, Frames updated).
+// Peak heap is measured by counting live bytes in the global operator new/delete.
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <new>
+#include <string>
+
+#include "mocap/formats/bvh.h"
+#include "mocap/formats/motion_io.h"
+
+namespace {
+std::atomic<int64_t> g_live_bytes{0};
+std::atomic<int64_t> g_peak_bytes{0};
+
+void* CountedAlloc(size_t n) {
+  void* p = std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  const int64_t live = g_live_bytes.fetch_add(static_cast<int64_t>(malloc_usable_size(p))) + static_cast<int64_t>(malloc_usable_size(p));
+  int64_t peak = g_peak_bytes.load(std::memory_order_relaxed);
+  while (live > peak && !g_peak_bytes.compare_exchange_weak(peak, live)) {
+  }
+  return p;
+}
+void CountedFree(void* p) {
+  if (!p) return;
+  g_live_bytes.fetch_sub(static_cast<int64_t>(malloc_usable_size(p)));
+  std::free(p);
+}
+}  // namespace
+
+void* operator new(size_t n) { return CountedAlloc(n); }
+void* operator new[](size_t n) { return CountedAlloc(n); }
+void operator delete(void* p) noexcept { CountedFree(p); }
+void operator delete[](void* p) noexcept { CountedFree(p); }
+void operator delete(void* p, size_t) noexcept { CountedFree(p); }
+void operator delete[](void* p, size_t) noexcept { CountedFree(p); }
+
+namespace {
+
+using mocap::formats::BvhDocument;
+using mocap::formats::ParseBvh;
+
+std::string SharedDir() {
+  if (const char* env = std::getenv("MOCAP_SHARED_DIR"); env && *env) return env;
+  return MOCAP_SHARED_DIR_DEFAULT;
+}
+
+const std::string& Input(int variant) {
+  static const std::string original = [] {
+    mocap::formats::Diagnostics d;
+    auto bytes = mocap::formats::ReadFileBytes(SharedDir() + "/data/bvh/cmu_cgspeed/01_01.bvh", 1ull << 32, d);
+    if (!bytes) std::fprintf(stderr, "%s", d.FormatAll().c_str());
+    return bytes.value_or(std::string());
+  }();
+  static const std::string longer = [] {
+    // Header up to the end of the Frame Time line, then the motion rows four times.
+    const size_t frames_at = original.find("Frames:");
+    const size_t time_at = original.find("Frame Time:", frames_at == std::string::npos ? 0 : frames_at);
+    if (frames_at == std::string::npos || time_at == std::string::npos) return std::string();
+    const size_t rows_at = original.find('\n', time_at) + 1;
+    std::string rows = original.substr(rows_at);
+    if (!rows.empty() && rows.back() != '\n') rows += '\n';
+    const auto doc = ParseBvh(original, "01_01.bvh", {});
+    const int64_t frames = doc.value ? doc.value->frame_count : 0;
+    std::string out = original.substr(0, frames_at) + "Frames: " + std::to_string(frames * 4) + "\n" +
+                      original.substr(time_at, rows_at - time_at);
+    for (int i = 0; i < 4; ++i) out += rows;
+    return out;
+  }();
+  return variant == 0 ? original : longer;
+}
+
+struct PeakScope {
+  int64_t base = g_live_bytes.load();
+  PeakScope() { g_peak_bytes.store(base); }
+  double PeakMiB() const { return static_cast<double>(g_peak_bytes.load() - base) / (1024.0 * 1024.0); }
+};
+
+void Counters(benchmark::State& state, const std::string& text, double peak_mib) {
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(text.size()));
+  const double file_mib = static_cast<double>(text.size()) / (1024.0 * 1024.0);
+  state.counters["file_MiB"] = file_mib;
+  state.counters["peak_heap_MiB"] = peak_mib;
+  state.counters["budget_MiB"] = 2 * file_mib + 16;
+}
+
+void BM_BvhParseDocument(benchmark::State& state) {
+  const std::string& text = Input(static_cast<int>(state.range(0)));
+  if (text.empty()) {
+    state.SkipWithError("input missing (set MOCAP_SHARED_DIR)");
+    return;
+  }
+  for (auto _ : state) {
+    auto result = ParseBvh(text, "01_01.bvh", {});
+    if (!result.ok()) state.SkipWithError("parse failed");
+    benchmark::DoNotOptimize(result);
+  }
+  PeakScope scope;
+  { auto result = ParseBvh(text, "01_01.bvh", {}); benchmark::DoNotOptimize(result); }
+  Counters(state, text, scope.PeakMiB());
+}
+
+void BM_BvhParseAndCanonical(benchmark::State& state) {
+  const std::string& text = Input(static_cast<int>(state.range(0)));
+  if (text.empty()) {
+    state.SkipWithError("input missing (set MOCAP_SHARED_DIR)");
+    return;
+  }
+  auto run = [&] {
+    auto result = ParseBvh(text, "01_01.bvh", {});
+    if (!result.ok()) return false;
+    auto motion = mocap::formats::ToCanonical(*result.value, "01_01.bvh");
+    benchmark::DoNotOptimize(motion);
+    return motion.ok();
+  };
+  for (auto _ : state) {
+    if (!run()) state.SkipWithError("parse failed");
+  }
+  PeakScope scope;
+  run();
+  Counters(state, text, scope.PeakMiB());
+}
+
+void BM_AssimpBvhImport(benchmark::State& state) {
+  const std::string& text = Input(static_cast<int>(state.range(0)));
+  if (text.empty()) {
+    state.SkipWithError("input missing (set MOCAP_SHARED_DIR)");
+    return;
+  }
+  auto run = [&] {
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFileFromMemory(text.data(), text.size(), 0, "bvh");
+    benchmark::DoNotOptimize(scene);
+    return scene != nullptr && scene->mNumAnimations > 0;
+  };
+  for (auto _ : state) {
+    if (!run()) state.SkipWithError("assimp import failed");
+  }
+  PeakScope scope;
+  run();
+  Counters(state, text, scope.PeakMiB());
+}
+
+BENCHMARK(BM_BvhParseDocument)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BvhParseAndCanonical)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AssimpBvhImport)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+// Console output plus, at the end, Assimp time / our time for each input.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& run : runs) {
+      if (run.iterations > 0 && !run.error_occurred) {
+        times_[run.benchmark_name()] = run.GetAdjustedRealTime();
+        cpu_times_[run.benchmark_name()] = run.GetAdjustedCPUTime();
+      }
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    for (const char* arg : {"0", "1"}) {
+      const auto assimp = times_.find(std::string("BM_AssimpBvhImport/") + arg + "/min_time:1.000");
+      if (assimp == times_.end()) continue;
+      for (const char* ours : {"BM_BvhParseDocument/", "BM_BvhParseAndCanonical/"}) {
+        const std::string name = std::string(ours) + arg;
+        const auto it = times_.find(name);
+        if (it != times_.end() && it->second > 0 && cpu_times_[name] > 0) {
+          std::printf("ratio assimp/%s (%s): %.1fx real time, %.1fx cpu time\n", name.c_str(),
+                      arg[0] == '0' ? "01_01.bvh" : "01_01.bvh x4", assimp->second / it->second,
+                      cpu_times_[assimp->first] / cpu_times_[name]);
+        }
+      }
+    }
+  }
+
+ private:
+  std::map<std::string, double> times_;
+  std::map<std::string, double> cpu_times_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Warm heap by default: freed blocks stay in the process instead of going back to the kernel,
+  // so every iteration (ours and Assimp's alike) does not pay first-touch page faults again,
+  // which dominate in a VM. MOCAP_BENCH_COLD_HEAP=1 keeps glibc's defaults.
+  if (const char* cold = std::getenv("MOCAP_BENCH_COLD_HEAP"); !cold || std::string(cold) != "1") {
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}

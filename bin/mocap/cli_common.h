@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: MIT
+// Helpers shared by the `mocap` subcommands: the common input options, diagnostics printing
+// and exit-code mapping, frame selections and a progress bar. Only the CLI prints; data goes
+// to stdout or files, diagnostics to stderr.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "mocap/formats/diagnostics.h"
+#include "mocap/formats/motion_io.h"
+
+namespace mocap::cli {
+
+// Options every command that reads a motion accepts (see README "Common options").
+struct InputOptions {
+  bool strict = false;
+  formats::Limits limits;
+  std::string skeleton_path;  // --skeleton: the ASF for an AMC
+  std::string fps_text;       // --fps: timing for inputs without one (AMC)
+  std::string animation;      // --animation: glTF animation index or name
+
+  // Registers --strict, --max-joints, --max-depth, --max-frames, --max-bytes, --skeleton,
+  // --fps and --animation on `command`. `with_fps` = false leaves --fps to the caller.
+  void Register(CLI::App& command, bool with_fps = true);
+  // Builds LoadOptions; prints a message and returns nullopt when --fps does not parse.
+  std::optional<formats::LoadOptions> ToLoadOptions() const;
+};
+
+// Writes every diagnostic in compiler format ("file:line:col: warning[BVH106]: ...") to stderr.
+void PrintDiagnostics(const formats::Diagnostics& diagnostics);
+
+// kExitOk when there is no error; kExitIo when an error is an I/O error (kIo); kExitFailure
+// when every error is a refused lossy conversion (kLossy, from --strict); else kExitBadInput.
+int ExitCodeFor(const formats::Diagnostics& diagnostics);
+
+// Prints `message` as "mocap <command>: error: <message>" and returns kExitUsage.
+int UsageError(const std::string& command, const std::string& message);
+
+// Frame selections. Inclusive ranges "A:B" (0-based, either side may be empty: "10:" = 10 to
+// the last frame), lists "i,j,k", "all". Out-of-range indices are an error.
+struct FrameSelection {
+  std::vector<int64_t> frames;  // sorted as given (lists keep their order)
+};
+// `text` is the user's string; frame_count the frames available. On error returns nullopt and
+// sets `error`.
+std::optional<FrameSelection> ParseFrameSelection(const std::string& text, int64_t frame_count, std::string& error);
+// Parses an inclusive range "A:B" into [first, last) for frame_count frames.
+bool ParseFrameRange(const std::string& text, int64_t frame_count, int64_t& first, int64_t& last, std::string& error);
+// The oracle default: every frame when there are at most 12, else the 12 frames
+// round(i * (n - 1) / 11), i = 0..11.
+std::vector<int64_t> DefaultFkFrames(int64_t frame_count);
+
+// Human-readable "units" string for a loaded motion: the declared units, else the skeleton's
+// unit, else empty.
+std::string UnitsOf(const formats::LoadedMotion& loaded);
+
+// Shortest text that re-parses to the same double ("0.1", "1e-07"), locale-independent.
+std::string FormatDouble(double value);
+
+// Loads a motion with the common options; prints diagnostics. Returns nullopt and sets
+// `exit_code` on failure.
+std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code);
+
+// Progress bar on stderr, drawn only when stderr is a terminal and the work is long enough
+// (total >= min_total). Redraws at most ten times a second; Finish() (or the destructor)
+// clears the line.
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, int64_t total, int64_t min_total = 2000);
+  ~ProgressBar();
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+  void Update(int64_t done);
+  void Finish();
+
+ private:
+  std::string label_;
+  int64_t total_;
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point last_draw_;
+};
+
+}  // namespace mocap::cli

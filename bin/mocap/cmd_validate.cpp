@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+// mocap validate FILE [--strict] [--json]: parse, canonical conversion and the model checks
+// (Skeleton::Validate, Clip::Validate). Exit 0 when valid, 3 with errors, 4 on I/O errors.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include "command.h"
+
+namespace mocap::cli {
+namespace {
+
+struct ValidateArgs {
+  std::string file;
+  bool json = false;
+  InputOptions input;
+};
+
+const char* SeverityName(formats::Severity severity) {
+  switch (severity) {
+    case formats::Severity::kError: return "error";
+    case formats::Severity::kWarning: return "warning";
+    case formats::Severity::kNote: break;
+  }
+  return "note";
+}
+
+nlohmann::ordered_json DiagnosticJson(const formats::Diagnostic& d) {
+  nlohmann::ordered_json j;
+  j["code"] = formats::CodeTag(d.code);
+  j["code_number"] = static_cast<unsigned>(d.code);
+  j["severity"] = SeverityName(d.severity);
+  j["file"] = d.where.file;
+  j["line"] = d.where.line;
+  j["column"] = d.where.column;
+  if (d.where.has_byte_offset) j["byte_offset"] = d.where.byte_offset;
+  if (!d.where.json_pointer.empty()) j["json_pointer"] = d.where.json_pointer;
+  j["message"] = d.message;
+  j["count"] = d.count;
+  j["text"] = d.Format();
+  return j;
+}
+
+int RunValidate(const ValidateArgs& args) {
+  const std::optional<formats::LoadOptions> options = args.input.ToLoadOptions();
+  if (!options) return kExitUsage;
+  formats::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(args.file, *options);
+  formats::Diagnostics& diagnostics = result.diagnostics;
+  if (result.value) {
+    formats::SourceLocation where;
+    where.file = args.file;
+    const Motion& motion = result.value->motion;
+    if (const std::string problem = motion.skeleton.Validate(); !problem.empty()) {
+      diagnostics.Error(formats::DiagCode::kInvalidModel, where, "skeleton: " + problem);
+    }
+    if (const std::string problem = motion.clip.Validate(motion.skeleton); !problem.empty()) {
+      diagnostics.Error(formats::DiagCode::kInvalidModel, where, "clip: " + problem);
+    }
+  } else if (!diagnostics.HasErrors()) {
+    formats::SourceLocation where;
+    where.file = args.file;
+    diagnostics.Error(formats::DiagCode::kInvalidModel, where, "reader returned no motion");
+  }
+  if (args.input.strict) diagnostics.PromoteWarnings();
+  PrintDiagnostics(diagnostics);
+  const bool valid = !diagnostics.HasErrors();
+
+  if (args.json) {
+    nlohmann::ordered_json j;
+    j["file"] = args.file;
+    j["format"] = formats::FormatName(formats::FormatFromPath(args.file));
+    j["valid"] = valid;
+    j["strict"] = args.input.strict;
+    j["error_count"] = diagnostics.error_count();
+    j["warning_count"] = diagnostics.warning_count();
+    if (result.value) {
+      j["joint_count"] = result.value->motion.skeleton.joint_count();
+      j["frame_count"] = result.value->motion.clip.frame_count;
+    }
+    nlohmann::ordered_json items = nlohmann::ordered_json::array();
+    for (const formats::Diagnostic& d : diagnostics.items()) items.push_back(DiagnosticJson(d));
+    j["diagnostics"] = std::move(items);
+    std::fputs((j.dump(2) + "\n").c_str(), stdout);
+  } else if (valid) {
+    std::printf("%s: valid (%d joints, %lld frames, %u warnings)\n", args.file.c_str(),
+                result.value->motion.skeleton.joint_count(),
+                static_cast<long long>(result.value->motion.clip.frame_count), diagnostics.warning_count());
+  } else {
+    std::printf("%s: invalid (%u errors, %u warnings)\n", args.file.c_str(), diagnostics.error_count(),
+                diagnostics.warning_count());
+  }
+  if (valid) return kExitOk;
+  const int code = ExitCodeFor(diagnostics);
+  return code == kExitIo ? kExitIo : kExitBadInput;
+}
+
+void SetupValidate(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<ValidateArgs>();
+  CLI::App* cmd = app.add_subcommand("validate", "Check that a motion file parses and converts cleanly");
+  cmd->add_option("FILE", args->file, "Motion file")->required();
+  cmd->add_flag("--json", args->json, "Print a JSON report on stdout");
+  args->input.Register(*cmd);
+  cmd->callback([args, &exit_code] { exit_code = RunValidate(*args); });
+}
+
+MOCAP_REGISTER_COMMAND(40, SetupValidate);
+
+}  // namespace
+}  // namespace mocap::cli

@@ -1,0 +1,954 @@
+// SPDX-License-Identifier: MIT
+// BVH reader: one pass over the whole buffer with a hand-written lexer. The hierarchy is parsed
+// iteratively (an explicit block stack, no recursion); the motion section is a tight line-based
+// loop over fast_float. Line and column are computed from the byte offset only when a
+// diagnostic is made.
+#include <fast_float/fast_float.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+
+#include "mocap/formats/bvh.h"
+
+namespace mocap::formats {
+namespace {
+
+constexpr bool IsHSpace(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
+constexpr bool IsNewline(char c) { return c == '\n' || c == '\r'; }
+constexpr bool IsSpace(char c) { return IsHSpace(c) || IsNewline(c); }
+constexpr char Lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
+
+// `lower` must be lower case.
+bool EqualsNoCase(std::string_view s, std::string_view lower) {
+  if (s.size() != lower.size()) return false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (Lower(s[i]) != lower[i]) return false;
+  }
+  return true;
+}
+
+std::string Quoted(std::string_view s) {
+  constexpr size_t kMax = 40;
+  std::string out = "'";
+  for (size_t i = 0; i < s.size() && i < kMax; ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c >= 0x7f) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (s.size() > kMax) out += "...";
+  out += "'";
+  return out;
+}
+
+bool IsValidUtf8(std::string_view s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    size_t extra = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0 && c >= 0xC2) {
+      extra = 1;
+    } else if ((c & 0xF0) == 0xE0) {
+      extra = 2;
+    } else if ((c & 0xF8) == 0xF0 && c <= 0xF4) {
+      extra = 3;
+    } else {
+      return false;
+    }
+    if (i + extra >= s.size()) return false;
+    for (size_t k = 1; k <= extra; ++k) {
+      if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+    }
+    i += extra + 1;
+  }
+  return true;
+}
+
+// Maps byte offsets to 1-based line:column. Forward queries continue from the last one, so a
+// sequence of increasing offsets costs one pass over the text in total.
+class LineLocator {
+ public:
+  LineLocator(std::string_view text, std::string_view file) : text_(text), file_(file) {}
+
+  SourceLocation At(size_t offset) {
+    offset = std::min(offset, text_.size());
+    if (offset < cached_offset_) {
+      cached_offset_ = 0;
+      line_ = 1;
+      line_start_ = 0;
+    }
+    for (size_t i = cached_offset_; i < offset; ++i) {
+      const char c = text_[i];
+      if (c == '\n' || (c == '\r' && (i + 1 >= text_.size() || text_[i + 1] != '\n'))) {
+        ++line_;
+        line_start_ = i + 1;
+      }
+    }
+    cached_offset_ = offset;
+    SourceLocation where;
+    where.file = std::string(file_);
+    where.line = line_;
+    where.column = static_cast<uint32_t>(offset - line_start_ + 1);
+    where.byte_offset = offset;
+    where.has_byte_offset = true;
+    return where;
+  }
+
+ private:
+  std::string_view text_;
+  std::string_view file_;
+  size_t cached_offset_ = 0;
+  uint32_t line_ = 1;
+  size_t line_start_ = 0;
+};
+
+enum class IntStatus { kOk, kLeadingZero, kBad, kOverflow };
+
+// Strict non-negative decimal integer: digits only (no sign, fraction, exponent or hex).
+IntStatus ParseStrictInt(std::string_view s, uint64_t& value) {
+  value = 0;
+  if (s.empty()) return IntStatus::kBad;
+  for (char c : s) {
+    if (c < '0' || c > '9') return IntStatus::kBad;
+  }
+  for (char c : s) {
+    const uint64_t digit = static_cast<uint64_t>(c - '0');
+    if (value > (UINT64_MAX - digit) / 10) return IntStatus::kOverflow;
+    value = value * 10 + digit;
+  }
+  return (s.size() > 1 && s[0] == '0') ? IntStatus::kLeadingZero : IntStatus::kOk;
+}
+
+// Parses a whole token as a double; a leading '+' is accepted. False on any leftover character.
+bool ParseDoubleToken(std::string_view s, double& value) {
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (first != last && *first == '+' && last - first > 1 && (first[1] == '.' || (first[1] >= '0' && first[1] <= '9'))) {
+    ++first;
+  }
+  const auto result = fast_float::from_chars(first, last, value);
+  return result.ec == std::errc() && result.ptr == last;
+}
+
+// Fast path for the plain decimals that fill motion sections ("-12.345678"): with at most 15
+// significant digits the mantissa and the power of ten are exact doubles, so one IEEE division
+// gives the correctly rounded value (Clinger), identical to fast_float's. Returns nullptr when
+// the text needs the general parser (exponents, long mantissas, anything else).
+inline const char* ParsePlainDecimal(const char* p, const char* end, double& out) {
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  const bool negative = p < end && *p == '-';
+  if (negative) ++p;
+  uint64_t mantissa = 0;
+  const char* digits_begin = p;
+  while (p < end && static_cast<unsigned>(*p - '0') < 10u) mantissa = mantissa * 10 + static_cast<unsigned>(*p++ - '0');
+  ptrdiff_t digits = p - digits_begin;
+  ptrdiff_t fraction = 0;
+  if (p < end && *p == '.') {
+    const char* fraction_begin = ++p;
+    while (p < end && static_cast<unsigned>(*p - '0') < 10u) mantissa = mantissa * 10 + static_cast<unsigned>(*p++ - '0');
+    fraction = p - fraction_begin;
+    digits += fraction;
+  }
+  if (digits == 0 || digits > 15 || (p < end && (*p == 'e' || *p == 'E'))) return nullptr;
+  double v = static_cast<double>(mantissa);
+  if (fraction) v /= kPow10[fraction];
+  out = negative ? -v : v;
+  return p;
+}
+
+enum class Keyword { kOther, kRoot, kJoint, kEnd, kOffset, kChannels, kOpen, kClose, kMotion, kHierarchy };
+
+Keyword Classify(std::string_view t) {
+  if (t.size() == 1) {
+    if (t[0] == '{') return Keyword::kOpen;
+    if (t[0] == '}') return Keyword::kClose;
+  }
+  switch (t.size()) {
+    case 3: return EqualsNoCase(t, "end") ? Keyword::kEnd : Keyword::kOther;
+    case 4: return EqualsNoCase(t, "root") ? Keyword::kRoot : Keyword::kOther;
+    case 5: return EqualsNoCase(t, "joint") ? Keyword::kJoint : Keyword::kOther;
+    case 6:
+      if (EqualsNoCase(t, "offset")) return Keyword::kOffset;
+      return EqualsNoCase(t, "motion") ? Keyword::kMotion : Keyword::kOther;
+    case 8: return EqualsNoCase(t, "channels") ? Keyword::kChannels : Keyword::kOther;
+    case 9: return EqualsNoCase(t, "hierarchy") ? Keyword::kHierarchy : Keyword::kOther;
+    default: return Keyword::kOther;
+  }
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, std::string_view file, const BvhParseOptions& options, Diagnostics& diagnostics)
+      : text_(text), file_(file), options_(options), diag_(diagnostics), locator_(text, file) {}
+
+  std::optional<BvhDocument> Run();
+
+ private:
+  struct Token {
+    size_t begin = 0;
+    size_t end = 0;
+    bool newline_before = false;
+    bool eof = false;
+    std::string_view text;
+  };
+  struct Block {
+    int32_t joint = -1;
+    bool end_site = false;
+    bool has_offset = false;
+    bool has_channels = false;
+    bool has_children = false;
+  };
+
+  void Error(DiagCode code, size_t offset, std::string message) {
+    if (!failed_) diag_.Error(code, locator_.At(offset), std::move(message));
+    failed_ = true;
+  }
+  // Warnings and notes are capped so that they can never crowd an error out of Diagnostics.
+  void Warning(DiagCode code, size_t offset, std::string message) {
+    if (Budget()) diag_.Warning(code, locator_.At(offset), std::move(message));
+  }
+  void Note(DiagCode code, const SourceLocation& where, std::string message) {
+    if (Budget()) diag_.Note(code, where, std::move(message));
+  }
+  bool Budget() {
+    constexpr uint32_t kMaxReports = 48;
+    if (reports_ < kMaxReports) {
+      ++reports_;
+      return true;
+    }
+    if (reports_ == kMaxReports) {
+      ++reports_;
+      SourceLocation where;
+      where.file = std::string(file_);
+      diag_.Note(DiagCode::kLimitExceeded, where, "further warnings and notes suppressed");
+    }
+    return false;
+  }
+  std::string JointLabel(int32_t joint) const { return "joint " + Quoted(doc_.joints[static_cast<size_t>(joint)].name); }
+
+  Token Next();
+  Token Peek() {
+    const size_t saved = pos_;
+    const Token t = Next();
+    pos_ = saved;
+    return t;
+  }
+  bool CheckEncoding();
+  bool ParseHierarchy();
+  bool OpenJoint(const Token& keyword, bool root, std::vector<Block>& stack);
+  bool ReadOffset(std::array<double, 3>& offset, const std::string& owner);
+  bool ReadChannels(const Token& keyword, BvhDocument::Joint& joint);
+  bool ExpectLabel(std::string_view first_word, std::string_view second_word, const char* label);
+  Token ReadValueToken();
+  bool ParseMotion();
+
+  std::string_view text_;
+  std::string_view file_;
+  const BvhParseOptions& options_;
+  Diagnostics& diag_;
+  LineLocator locator_;
+  size_t pos_ = 0;
+  size_t last_comment_ = SIZE_MAX;
+  bool failed_ = false;
+  uint32_t reports_ = 0;
+  BvhDocument doc_;
+  std::unordered_map<std::string, int32_t> names_;
+};
+
+bool Parser::CheckEncoding() {
+  if (text_.size() > options_.limits.max_bytes) {
+    Error(DiagCode::kLimitExceeded, 0,
+          "input is " + std::to_string(text_.size()) + " bytes, over the limit of " +
+              std::to_string(options_.limits.max_bytes));
+    return false;
+  }
+  if (text_.size() >= 2 && ((text_[0] == '\xFF' && text_[1] == '\xFE') || (text_[0] == '\xFE' && text_[1] == '\xFF'))) {
+    Error(DiagCode::kBvhBadEncoding, 0, "UTF-16 text is not supported; convert the file to UTF-8 or ASCII");
+    return false;
+  }
+  size_t n = text_.size();
+  while (n > 0 && text_[n - 1] == '\0') --n;
+  if (n < text_.size()) {
+    Warning(DiagCode::kBvhBadEncoding, n, "NUL padding at the end of the file ignored");
+    text_ = text_.substr(0, n);
+  }
+  if (const void* nul = std::memchr(text_.data(), 0, text_.size())) {
+    Error(DiagCode::kBvhBadEncoding, static_cast<size_t>(static_cast<const char*>(nul) - text_.data()),
+          "NUL byte in text; the file is binary or UTF-16");
+    return false;
+  }
+  if (text_.size() >= 3 && text_.substr(0, 3) == "\xEF\xBB\xBF") {
+    Warning(DiagCode::kBvhBadEncoding, 0, "UTF-8 byte order mark ignored");
+    pos_ = 3;
+  }
+  return true;
+}
+
+Parser::Token Parser::Next() {
+  Token t;
+  const size_t n = text_.size();
+  while (pos_ < n) {
+    const char c = text_[pos_];
+    if (IsHSpace(c)) {
+      ++pos_;
+    } else if (IsNewline(c)) {
+      t.newline_before = true;
+      ++pos_;
+    } else if (c == '#' || (c == '/' && pos_ + 1 < n && text_[pos_ + 1] == '/')) {
+      if (last_comment_ == SIZE_MAX || pos_ > last_comment_) {
+        last_comment_ = pos_;
+        Warning(DiagCode::kBvhComment, pos_, "comment ignored (not part of BVH)");
+      }
+      while (pos_ < n && !IsNewline(text_[pos_])) ++pos_;
+    } else {
+      break;
+    }
+  }
+  t.begin = pos_;
+  if (pos_ >= n) {
+    t.eof = true;
+    t.end = pos_;
+    return t;
+  }
+  if (text_[pos_] == '{' || text_[pos_] == '}') {
+    ++pos_;
+  } else {
+    while (pos_ < n && !IsSpace(text_[pos_]) && text_[pos_] != '{' && text_[pos_] != '}') ++pos_;
+  }
+  t.end = pos_;
+  t.text = text_.substr(t.begin, t.end - t.begin);
+  if (t.text.size() > options_.limits.max_token_bytes) {
+    Error(DiagCode::kLimitExceeded, t.begin,
+          "token of " + std::to_string(t.text.size()) + " bytes exceeds the limit of " +
+              std::to_string(options_.limits.max_token_bytes));
+    t.eof = true;
+  }
+  return t;
+}
+
+bool Parser::ReadOffset(std::array<double, 3>& offset, const std::string& owner) {
+  for (int k = 0; k < 3; ++k) {
+    const Token t = Next();
+    if (failed_) return false;
+    if (t.eof) {
+      Error(DiagCode::kBvhUnexpectedEof, t.begin, "end of file in the OFFSET of " + owner);
+      return false;
+    }
+    double v = 0;
+    if (!ParseDoubleToken(t.text, v)) {
+      Error(DiagCode::kBvhBadNumber, t.begin,
+            "expected 3 OFFSET values for " + owner + ", found " + std::to_string(k) + " then " + Quoted(t.text));
+      return false;
+    }
+    if (!std::isfinite(v)) {
+      Error(DiagCode::kBvhNonFinite, t.begin, "non-finite OFFSET value " + Quoted(t.text) + " for " + owner);
+      return false;
+    }
+    if (std::abs(v) > 1e15) {
+      Warning(DiagCode::kBvhExtremeValue, t.begin, "OFFSET value " + Quoted(t.text) + " of " + owner + " is extreme");
+    }
+    offset[static_cast<size_t>(k)] = v;
+  }
+  const Token extra = Peek();
+  if (!extra.eof && !extra.newline_before) {
+    double v = 0;
+    if (ParseDoubleToken(extra.text, v)) {
+      Error(DiagCode::kBvhUnexpectedToken, extra.begin, "more than 3 OFFSET values for " + owner);
+      return false;
+    }
+  }
+  return true;
+}
+
+bool Parser::ReadChannels(const Token& keyword, BvhDocument::Joint& joint) {
+  const std::string owner = "joint " + Quoted(joint.name);
+  const Token count_token = Next();
+  if (failed_) return false;
+  if (count_token.eof) {
+    Error(DiagCode::kBvhUnexpectedEof, count_token.begin, "end of file after CHANNELS of " + owner);
+    return false;
+  }
+  uint64_t count = 0;
+  const IntStatus status = ParseStrictInt(count_token.text, count);
+  if (status == IntStatus::kBad) {
+    Error(DiagCode::kBvhBadInteger, count_token.begin,
+          "expected a channel count (digits only) after CHANNELS of " + owner + ", found " + Quoted(count_token.text));
+    return false;
+  }
+  if (status == IntStatus::kOverflow || count > 6) {
+    Error(DiagCode::kBvhBadChannelCount, count_token.begin,
+          "CHANNELS " + std::string(count_token.text.substr(0, 24)) + " of " + owner + " is out of range 0..6");
+    return false;
+  }
+  if (status == IntStatus::kLeadingZero) {
+    Warning(DiagCode::kBvhBadInteger, count_token.begin, "leading zeros in channel count " + Quoted(count_token.text));
+  }
+  uint8_t seen = 0;
+  joint.channels.reserve(count);
+  for (uint64_t k = 0; k < count; ++k) {
+    const Token t = Next();
+    if (failed_) return false;
+    if (t.eof) {
+      Error(DiagCode::kBvhUnexpectedEof, t.begin, "end of file in the CHANNELS of " + owner);
+      return false;
+    }
+    const std::optional<BvhChannel> channel = BvhChannelFromName(t.text);
+    if (!channel) {
+      if (Classify(t.text) != Keyword::kOther) {
+        Error(DiagCode::kBvhBadChannelCount, count_token.begin,
+              "CHANNELS " + std::to_string(count) + " of " + owner + " lists only " + std::to_string(k) +
+                  " channel names");
+      } else {
+        Error(DiagCode::kBvhBadChannel, t.begin, "unknown channel " + Quoted(t.text) + " in " + owner);
+      }
+      return false;
+    }
+    const uint8_t bit = static_cast<uint8_t>(1u << static_cast<unsigned>(*channel));
+    if (seen & bit) {
+      Error(DiagCode::kBvhBadChannel, t.begin, "duplicate channel " + Quoted(t.text) + " in " + owner);
+      return false;
+    }
+    seen |= bit;
+    joint.channels.push_back(*channel);
+  }
+  const Token extra = Peek();
+  if (!extra.eof && !extra.newline_before && BvhChannelFromName(extra.text)) {
+    Error(DiagCode::kBvhBadChannelCount, extra.begin,
+          "CHANNELS " + std::to_string(count) + " of " + owner + " lists more channel names than declared");
+    return false;
+  }
+  const int positions = ((seen & 1) ? 1 : 0) + ((seen & 2) ? 1 : 0) + ((seen & 4) ? 1 : 0);
+  if (positions == 1 || positions == 2) {
+    Warning(DiagCode::kBvhPartialPosition, keyword.begin,
+            owner + " has only " + std::to_string(positions) + " position channel(s); the missing axes count as 0");
+  }
+  joint.first_channel = doc_.channel_count;
+  doc_.channel_count += static_cast<uint32_t>(count);
+  return true;
+}
+
+bool Parser::OpenJoint(const Token& keyword, bool root, std::vector<Block>& stack) {
+  if (doc_.joints.size() >= options_.limits.max_joints) {
+    Error(DiagCode::kLimitExceeded, keyword.begin,
+          "more than " + std::to_string(options_.limits.max_joints) + " joints (limit max_joints)");
+    return false;
+  }
+  if (stack.size() >= options_.limits.max_depth) {
+    Error(DiagCode::kBvhDepthLimit, keyword.begin,
+          "hierarchy deeper than " + std::to_string(options_.limits.max_depth) + " levels (limit max_depth)");
+    return false;
+  }
+  Token t = Next();
+  if (failed_) return false;
+  if (t.eof || t.newline_before || Classify(t.text) == Keyword::kOpen || Classify(t.text) == Keyword::kClose) {
+    if (t.eof && !t.newline_before) {
+      Error(DiagCode::kBvhUnexpectedEof, t.begin, "end of file after " + std::string(keyword.text));
+    } else {
+      Error(DiagCode::kBvhEmptyName, keyword.end, std::string(root ? "ROOT" : "JOINT") + " without a name");
+    }
+    return false;
+  }
+  std::string name(t.text);
+  size_t name_end = t.end;
+  bool spaced = false;
+  for (;;) {
+    const Token more = Peek();
+    if (failed_) return false;
+    if (more.eof || more.newline_before || more.text == "{" || more.text == "}") break;
+    if (name.size() + 1 + more.text.size() > options_.limits.max_token_bytes) {
+      Error(DiagCode::kLimitExceeded, more.begin, "joint name exceeds the token limit");
+      return false;
+    }
+    Next();
+    name += ' ';
+    name += more.text;
+    name_end = more.end;
+    spaced = true;
+  }
+  const Token open = Next();
+  if (failed_) return false;
+  if (open.text != "{") {
+    if (open.eof) {
+      Error(DiagCode::kBvhUnexpectedEof, open.begin, "end of file after joint name " + Quoted(name));
+    } else {
+      Error(DiagCode::kBvhUnexpectedToken, open.begin, "expected '{' after joint name " + Quoted(name) + ", found " + Quoted(open.text));
+    }
+    return false;
+  }
+  if (open.begin == name_end) {
+    Warning(DiagCode::kBvhUnexpectedToken, open.begin, "'{' attached to joint name " + Quoted(name));
+  }
+  if (spaced) Warning(DiagCode::kBvhSuspiciousName, t.begin, "joint name " + Quoted(name) + " contains spaces");
+  bool control = false;
+  for (char c : name) control |= static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+  if (control) Warning(DiagCode::kBvhSuspiciousName, t.begin, "joint name " + Quoted(name) + " contains control characters");
+  if (!IsValidUtf8(name)) Warning(DiagCode::kBvhSuspiciousName, t.begin, "joint name " + Quoted(name) + " is not valid UTF-8");
+
+  const int32_t index = static_cast<int32_t>(doc_.joints.size());
+  const auto [it, inserted] = names_.emplace(name, index);
+  if (!inserted) {
+    Error(DiagCode::kBvhDuplicateName, t.begin,
+          "duplicate joint name " + Quoted(name) + " (first at line " +
+              std::to_string(doc_.joints[static_cast<size_t>(it->second)].where.line) + ")");
+    return false;
+  }
+  BvhDocument::Joint joint;
+  joint.name = std::move(name);
+  joint.is_root_keyword = root;
+  joint.parent = stack.empty() ? -1 : stack.back().joint;
+  joint.where = locator_.At(keyword.begin);
+  doc_.joints.push_back(std::move(joint));
+  if (!stack.empty()) stack.back().has_children = true;
+  Block block;
+  block.joint = index;
+  stack.push_back(block);
+  return true;
+}
+
+bool Parser::ParseHierarchy() {
+  Token t = Next();
+  if (failed_) return false;
+  if (t.eof) {
+    Error(DiagCode::kBvhUnexpectedEof, t.begin, "empty file: expected HIERARCHY");
+    return false;
+  }
+  if (Classify(t.text) != Keyword::kHierarchy) {
+    Error(DiagCode::kBvhUnexpectedToken, t.begin, "expected HIERARCHY, found " + Quoted(t.text));
+    return false;
+  }
+  std::vector<Block> stack;
+  for (;;) {
+    t = Next();
+    if (failed_) return false;
+    if (t.eof) {
+      if (!stack.empty()) {
+        const Block& b = stack.back();
+        Error(DiagCode::kBvhUnexpectedEof, t.begin,
+              "end of file inside " + (b.end_site ? "an End Site of " : std::string()) + JointLabel(b.joint) +
+                  ": missing '}'");
+      } else if (doc_.joints.empty()) {
+        Error(DiagCode::kBvhNoRoot, t.begin, "the hierarchy has no ROOT");
+      } else {
+        Error(DiagCode::kBvhMissingMotion, t.begin, "no MOTION section after the hierarchy");
+      }
+      return false;
+    }
+    const Keyword kw = Classify(t.text);
+    if (stack.empty()) {
+      switch (kw) {
+        case Keyword::kRoot:
+          if (!OpenJoint(t, true, stack)) return false;
+          continue;
+        case Keyword::kMotion:
+          if (doc_.joints.empty()) {
+            Error(DiagCode::kBvhNoRoot, t.begin, "the hierarchy has no ROOT");
+            return false;
+          }
+          return true;
+        case Keyword::kClose: Error(DiagCode::kBvhUnexpectedToken, t.begin, "unmatched '}'"); return false;
+        case Keyword::kHierarchy: Error(DiagCode::kBvhDuplicateSection, t.begin, "second HIERARCHY keyword"); return false;
+        default:
+          Error(DiagCode::kBvhUnexpectedToken, t.begin, "expected ROOT or MOTION, found " + Quoted(t.text));
+          return false;
+      }
+    }
+    const size_t top = stack.size() - 1;
+    const int32_t joint_index = stack[top].joint;
+    BvhDocument::Joint& joint = doc_.joints[static_cast<size_t>(joint_index)];
+    if (stack[top].end_site) {
+      BvhDocument::EndSite& site = joint.end_sites.back();
+      switch (kw) {
+        case Keyword::kOffset:
+          if (stack[top].has_offset) {
+            Error(DiagCode::kBvhDuplicateSection, t.begin, "second OFFSET in the End Site of " + JointLabel(joint_index));
+            return false;
+          }
+          if (!ReadOffset(site.offset, "the End Site of " + JointLabel(joint_index))) return false;
+          stack[top].has_offset = true;
+          continue;
+        case Keyword::kClose:
+          if (!stack[top].has_offset) {
+            Error(DiagCode::kBvhMissingOffset, t.begin, "End Site of " + JointLabel(joint_index) + " has no OFFSET");
+            return false;
+          }
+          stack.pop_back();
+          continue;
+        case Keyword::kMotion:
+          Error(DiagCode::kBvhUnexpectedToken, t.begin, "MOTION inside the End Site of " + JointLabel(joint_index) + ": missing '}'");
+          return false;
+        default:
+          Error(DiagCode::kBvhUnexpectedToken, t.begin,
+                Quoted(t.text) + " inside the End Site of " + JointLabel(joint_index) + " (only OFFSET is allowed)");
+          return false;
+      }
+    }
+    switch (kw) {
+      case Keyword::kOffset:
+        if (stack[top].has_offset) {
+          Error(DiagCode::kBvhDuplicateSection, t.begin, "second OFFSET in " + JointLabel(joint_index));
+          return false;
+        }
+        if (stack[top].has_children) {
+          Error(DiagCode::kBvhUnexpectedToken, t.begin, "OFFSET after a child block of " + JointLabel(joint_index));
+          return false;
+        }
+        if (stack[top].has_channels) {
+          Warning(DiagCode::kBvhUnexpectedToken, t.begin, "OFFSET after CHANNELS in " + JointLabel(joint_index));
+        }
+        if (!ReadOffset(joint.offset, JointLabel(joint_index))) return false;
+        stack[top].has_offset = true;
+        continue;
+      case Keyword::kChannels:
+        if (stack[top].has_channels) {
+          Error(DiagCode::kBvhDuplicateSection, t.begin, "second CHANNELS in " + JointLabel(joint_index));
+          return false;
+        }
+        if (stack[top].has_children) {
+          Error(DiagCode::kBvhUnexpectedToken, t.begin, "CHANNELS after a child block of " + JointLabel(joint_index));
+          return false;
+        }
+        if (!ReadChannels(t, joint)) return false;
+        stack[top].has_channels = true;
+        continue;
+      case Keyword::kJoint:
+        if (!stack[top].has_offset) {
+          Error(DiagCode::kBvhMissingOffset, t.begin, JointLabel(joint_index) + " has no OFFSET before its children");
+          return false;
+        }
+        if (!OpenJoint(t, false, stack)) return false;
+        continue;
+      case Keyword::kRoot:
+        Error(DiagCode::kBvhUnexpectedToken, t.begin, "ROOT inside " + JointLabel(joint_index));
+        return false;
+      case Keyword::kEnd: {
+        const Token site = Next();
+        if (failed_) return false;
+        if (!EqualsNoCase(site.text, "site")) {
+          Error(DiagCode::kBvhUnexpectedToken, site.begin, "expected 'Site' after 'End', found " + Quoted(site.text));
+          return false;
+        }
+        const Token open = Next();
+        if (failed_) return false;
+        if (open.text != "{") {
+          Error(DiagCode::kBvhUnexpectedToken, open.begin, "expected '{' after End Site, found " + Quoted(open.text));
+          return false;
+        }
+        if (!stack[top].has_offset) {
+          Error(DiagCode::kBvhMissingOffset, t.begin, JointLabel(joint_index) + " has no OFFSET before its End Site");
+          return false;
+        }
+        if (stack.size() >= options_.limits.max_depth) {
+          Error(DiagCode::kBvhDepthLimit, t.begin, "hierarchy deeper than " + std::to_string(options_.limits.max_depth) + " levels");
+          return false;
+        }
+        BvhDocument::EndSite end_site;
+        end_site.where = locator_.At(t.begin);
+        joint.end_sites.push_back(std::move(end_site));
+        stack[top].has_children = true;
+        Block block;
+        block.joint = joint_index;
+        block.end_site = true;
+        stack.push_back(block);
+        continue;
+      }
+      case Keyword::kClose:
+        if (!stack[top].has_offset) {
+          Error(DiagCode::kBvhMissingOffset, t.begin, JointLabel(joint_index) + " has no OFFSET");
+          return false;
+        }
+        if (!stack[top].has_children) {
+          Note(DiagCode::kBvhMissingEndSite, joint.where, "leaf " + JointLabel(joint_index) + " has no End Site");
+        }
+        stack.pop_back();
+        continue;
+      case Keyword::kMotion:
+        Error(DiagCode::kBvhUnexpectedToken, t.begin, "MOTION inside " + JointLabel(joint_index) + ": missing '}'");
+        return false;
+      case Keyword::kHierarchy:
+        Error(DiagCode::kBvhDuplicateSection, t.begin, "HIERARCHY inside " + JointLabel(joint_index));
+        return false;
+      case Keyword::kOpen:
+        Error(DiagCode::kBvhUnexpectedToken, t.begin, "unexpected '{' in " + JointLabel(joint_index));
+        return false;
+      case Keyword::kOther:
+        Error(DiagCode::kBvhUnexpectedToken, t.begin, "unexpected " + Quoted(t.text) + " in " + JointLabel(joint_index));
+        return false;
+    }
+  }
+}
+
+// Matches `first_word` [whitespace `second_word`] [horizontal space] ':' case-insensitively.
+bool Parser::ExpectLabel(std::string_view first_word, std::string_view second_word, const char* label) {
+  while (pos_ < text_.size() && IsSpace(text_[pos_])) ++pos_;
+  const size_t start = pos_;
+  auto match = [&](std::string_view word) {
+    if (text_.size() - pos_ < word.size() || !EqualsNoCase(text_.substr(pos_, word.size()), word)) return false;
+    pos_ += word.size();
+    return true;
+  };
+  bool ok = match(first_word);
+  if (ok && !second_word.empty()) {
+    const size_t before = pos_;
+    while (pos_ < text_.size() && IsHSpace(text_[pos_])) ++pos_;
+    ok = pos_ > before && match(second_word);
+  }
+  if (ok) {
+    while (pos_ < text_.size() && IsHSpace(text_[pos_])) ++pos_;
+    ok = pos_ < text_.size() && text_[pos_] == ':';
+    if (ok) ++pos_;
+  }
+  if (!ok) {
+    if (start >= text_.size()) {
+      Error(DiagCode::kBvhUnexpectedEof, start, std::string("end of file: expected '") + label + "'");
+    } else {
+      size_t e = start;
+      while (e < text_.size() && !IsSpace(text_[e])) ++e;
+      Error(DiagCode::kBvhUnexpectedToken, start,
+            std::string("expected '") + label + "', found " + Quoted(text_.substr(start, e - start)));
+    }
+  }
+  return ok;
+}
+
+Parser::Token Parser::ReadValueToken() {
+  Token t;
+  while (pos_ < text_.size() && IsHSpace(text_[pos_])) ++pos_;
+  t.begin = pos_;
+  while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
+  t.end = pos_;
+  t.eof = t.begin == t.end;
+  t.text = text_.substr(t.begin, t.end - t.begin);
+  return t;
+}
+
+bool Parser::ParseMotion() {
+  if (!ExpectLabel("frames", {}, "Frames:")) return false;
+  const Token frames_token = ReadValueToken();
+  if (frames_token.eof) {
+    Error(DiagCode::kBvhBadInteger, frames_token.begin, "expected a frame count after 'Frames:'");
+    return false;
+  }
+  uint64_t declared = 0;
+  const IntStatus status = ParseStrictInt(frames_token.text, declared);
+  if (status == IntStatus::kBad) {
+    Error(DiagCode::kBvhBadInteger, frames_token.begin,
+          "frame count " + Quoted(frames_token.text) + " is not a non-negative integer (digits only)");
+    return false;
+  }
+  if (status == IntStatus::kOverflow || declared > options_.limits.max_frames) {
+    Error(DiagCode::kLimitExceeded, frames_token.begin,
+          "Frames: " + std::string(frames_token.text.substr(0, 24)) + " exceeds the limit of " +
+              std::to_string(options_.limits.max_frames) + " frames (max_frames)");
+    return false;
+  }
+  if (status == IntStatus::kLeadingZero) {
+    Warning(DiagCode::kBvhBadInteger, frames_token.begin, "leading zeros in frame count " + Quoted(frames_token.text));
+  }
+  const uint64_t cc = doc_.channel_count;
+  if (cc > 0 && declared * cc > options_.limits.max_values) {
+    Error(DiagCode::kLimitExceeded, frames_token.begin,
+          "Frames: " + std::to_string(declared) + " x " + std::to_string(cc) + " channels exceeds the limit of " +
+              std::to_string(options_.limits.max_values) + " values (max_values)");
+    return false;
+  }
+  doc_.declared_frames = static_cast<int64_t>(declared);
+
+  if (!ExpectLabel("frame", "time", "Frame Time:")) return false;
+  const Token time_token = ReadValueToken();
+  double frame_time = 0;
+  if (time_token.eof || !ParseDoubleToken(time_token.text, frame_time)) {
+    Error(DiagCode::kBvhBadFrameTime, time_token.begin,
+          "expected a number after 'Frame Time:', found " + (time_token.eof ? std::string("nothing") : Quoted(time_token.text)));
+    return false;
+  }
+  if (!std::isfinite(frame_time) || !(frame_time >= 1e-6)) {
+    Error(DiagCode::kBvhBadFrameTime, time_token.begin,
+          "Frame Time " + Quoted(time_token.text) + " must be finite and at least 1e-6 seconds");
+    return false;
+  }
+  doc_.frame_time_s = frame_time;
+  doc_.frame_time_text = std::string(time_token.text);
+
+  const char* const base = text_.data();
+  const char* p = base + pos_;
+  const char* const end = base + text_.size();
+  // The rest of the Frame Time line must be empty.
+  while (p < end && IsHSpace(*p)) ++p;
+  if (p < end && !IsNewline(*p)) {
+    Error(DiagCode::kBvhUnexpectedToken, static_cast<size_t>(p - base), "unexpected text after the Frame Time value");
+    return false;
+  }
+
+  if (cc == 0) {
+    const char* q = p;
+    while (q < end && IsSpace(*q)) ++q;
+    if (q < end) {
+      Error(DiagCode::kBvhChannelCount, static_cast<size_t>(q - base), "motion values present but the hierarchy has no channels");
+      return false;
+    }
+    const uint64_t remaining = static_cast<uint64_t>(end - p);
+    if (declared > remaining) {
+      Warning(DiagCode::kBvhFrameCountMismatch, frames_token.begin,
+              "Frames: declares " + std::to_string(declared) + " frames of 0 channels but only " +
+                  std::to_string(remaining) + " line breaks can follow; keeping 0");
+      doc_.frame_count = 0;
+    } else {
+      doc_.frame_count = static_cast<int64_t>(declared);
+    }
+    return true;
+  }
+
+  // Rows cannot outnumber what the remaining bytes can hold ("0 " per value at least).
+  auto plausible_rows = [&](const char* from) { return static_cast<uint64_t>(end - from) / (2 * cc) + 1; };
+  uint64_t capacity_rows = std::min<uint64_t>(declared, plausible_rows(p));
+  std::vector<double>& motion = doc_.motion;
+  motion.resize(static_cast<size_t>(capacity_rows * cc));
+  uint64_t rows = 0;
+  const uint64_t max_rows = std::min<uint64_t>(options_.limits.max_frames, options_.limits.max_values / cc);
+
+  for (;;) {
+    while (p < end && IsSpace(*p)) ++p;
+    if (p >= end) break;
+    const char* const row_start = p;
+    if ((*p == 'H' || *p == 'h') && end - p >= 9 && EqualsNoCase(std::string_view(p, 9), "hierarchy")) {
+      Warning(DiagCode::kBvhTrailingData, static_cast<size_t>(p - base),
+              "a second HIERARCHY after the motion data (concatenated files?); ignored from here");
+      break;
+    }
+    if (rows == capacity_rows) {
+      if (rows >= max_rows) {
+        Error(DiagCode::kLimitExceeded, static_cast<size_t>(p - base),
+              "more than " + std::to_string(max_rows) + " motion rows (limits max_frames / max_values)");
+        return false;
+      }
+      capacity_rows = std::min<uint64_t>({std::max<uint64_t>(capacity_rows * 2, 16), rows + plausible_rows(p), max_rows});
+      motion.resize(static_cast<size_t>(capacity_rows * cc));
+    }
+    double* out = motion.data() + rows * cc;
+    for (uint64_t k = 0; k < cc; ++k) {
+      if (k > 0) {
+        const char* before = p;
+        while (p < end && IsHSpace(*p)) ++p;
+        if (p >= end || IsNewline(*p)) {
+          const char* q = p;
+          while (q < end && IsSpace(*q)) ++q;
+          if (q >= end) {
+            Warning(DiagCode::kBvhChannelCount, static_cast<size_t>(row_start - base),
+                    "last motion row (frame " + std::to_string(rows) + ") is incomplete: " + std::to_string(k) + " of " +
+                        std::to_string(cc) + " values; dropped");
+            goto done;
+          }
+          Error(DiagCode::kBvhChannelCount, static_cast<size_t>(p - base),
+                "motion row of frame " + std::to_string(rows) + " has " + std::to_string(k) + " values, expected " +
+                    std::to_string(cc));
+          return false;
+        }
+        if (p == before) {
+          Error(DiagCode::kBvhBadNumber, static_cast<size_t>(p - base), "expected whitespace between motion values");
+          return false;
+        }
+      }
+      if (const char* q = ParsePlainDecimal(p, end, out[k]); q && (q == end || IsSpace(*q))) {
+        p = q;
+        continue;
+      }
+      auto result = fast_float::from_chars(p, end, out[k]);
+      if (result.ec != std::errc() || (result.ptr < end && !IsSpace(*result.ptr))) {
+        const char* token_end = p;
+        while (token_end < end && !IsSpace(*token_end)) ++token_end;
+        double v = 0;
+        if (ParseDoubleToken(std::string_view(p, static_cast<size_t>(token_end - p)), v)) {
+          out[k] = v;  // a leading '+'
+          result.ptr = token_end;
+        } else if (token_end >= end) {
+          Warning(DiagCode::kBvhChannelCount, static_cast<size_t>(row_start - base),
+                  "last motion row (frame " + std::to_string(rows) + ") is cut off in a number; dropped");
+          goto done;
+        } else {
+          Error(DiagCode::kBvhBadNumber, static_cast<size_t>(p - base),
+                "bad number " + Quoted(std::string_view(p, static_cast<size_t>(token_end - p))) + " in the motion row of frame " +
+                    std::to_string(rows));
+          return false;
+        }
+      }
+      if (!std::isfinite(out[k])) {
+        Error(DiagCode::kBvhNonFinite, static_cast<size_t>(p - base),
+              "non-finite motion value " + Quoted(std::string_view(p, static_cast<size_t>(result.ptr - p))) + " in frame " +
+                  std::to_string(rows));
+        return false;
+      }
+      p = result.ptr;
+    }
+    while (p < end && IsHSpace(*p)) ++p;
+    if (p < end && !IsNewline(*p)) {
+      uint64_t extra = 0;
+      for (const char* q = p; q < end && !IsNewline(*q);) {
+        while (q < end && IsHSpace(*q)) ++q;
+        if (q >= end || IsNewline(*q)) break;
+        ++extra;
+        while (q < end && !IsSpace(*q)) ++q;
+      }
+      Error(DiagCode::kBvhChannelCount, static_cast<size_t>(p - base),
+            "motion row of frame " + std::to_string(rows) + " has " + std::to_string(cc + extra) + " values, expected " +
+                std::to_string(cc));
+      return false;
+    }
+    ++rows;
+  }
+done:
+  motion.resize(static_cast<size_t>(rows * cc));
+  doc_.frame_count = static_cast<int64_t>(rows);
+  if (rows != declared) {
+    Warning(DiagCode::kBvhFrameCountMismatch, frames_token.begin,
+            "Frames: declares " + std::to_string(declared) + " but " + std::to_string(rows) +
+                " complete motion rows are present; keeping " + std::to_string(rows));
+  }
+  return true;
+}
+
+std::optional<BvhDocument> Parser::Run() {
+  if (!CheckEncoding()) return std::nullopt;
+  if (!ParseHierarchy()) return std::nullopt;
+  if (!ParseMotion()) return std::nullopt;
+  return std::move(doc_);
+}
+
+}  // namespace
+
+const char* BvhChannelName(BvhChannel channel) {
+  static constexpr const char* kNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
+  return kNames[static_cast<int>(channel)];
+}
+
+std::optional<BvhChannel> BvhChannelFromName(std::string_view name) {
+  if (name.size() != 9) return std::nullopt;
+  const char axis = Lower(name[0]);
+  if (axis < 'x' || axis > 'z') return std::nullopt;
+  const int a = axis - 'x';
+  const std::string_view rest = name.substr(1);
+  if (EqualsNoCase(rest, "position")) return static_cast<BvhChannel>(a);
+  if (EqualsNoCase(rest, "rotation")) return static_cast<BvhChannel>(3 + a);
+  return std::nullopt;
+}
+
+ParseResult<BvhDocument> ParseBvh(std::string_view text, std::string_view file_name, const BvhParseOptions& options) {
+  ParseResult<BvhDocument> result;
+  Parser parser(text, file_name, options, result.diagnostics);
+  std::optional<BvhDocument> doc = parser.Run();
+  if (options.strict) result.diagnostics.PromoteWarnings();
+  if (doc && !result.diagnostics.HasErrors()) result.value = std::move(doc);
+  return result;
+}
+
+}  // namespace mocap::formats

@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: MIT
+// Stable exit codes of the mocap CLI: 0 ok, 1 conformance failure, 2 usage, 3 bad input, 4 I/O.
+#include <gtest/gtest.h>
+
+#include "cli_run.h"
+
+namespace mocap::test {
+namespace {
+
+TEST(CliExitCodes, NoSubcommandIsUsageError) {
+  const CliRun run = RunMocap("");
+  EXPECT_EQ(run.code, 2) << run.err;
+}
+
+TEST(CliExitCodes, UnknownSubcommandIsUsageError) {
+  EXPECT_EQ(RunMocap("frobnicate x.bvh").code, 2);
+}
+
+TEST(CliExitCodes, UnknownOptionIsUsageError) {
+  EXPECT_EQ(RunMocap("info " + ShellQuote(CliData("two_joints_hand_computed.bvh")) + " --no-such-option").code, 2);
+}
+
+TEST(CliExitCodes, MissingPositionalIsUsageError) {
+  EXPECT_EQ(RunMocap("info").code, 2);
+  EXPECT_EQ(RunMocap("convert " + ShellQuote(CliData("two_joints_hand_computed.bvh"))).code, 2);
+}
+
+TEST(CliExitCodes, HelpIsOk) {
+  const CliRun run = RunMocap("--help");
+  EXPECT_EQ(run.code, 0);
+  for (const char* command : {"info", "convert", "fk", "validate", "demo"}) {
+    EXPECT_NE(run.out.find(command), std::string::npos) << command << " missing from --help:\n" << run.out;
+  }
+}
+
+TEST(CliExitCodes, MissingFileIsIoError) {
+  const TempDirGuard dir("exit_missing");
+  for (const char* command : {"info", "fk", "validate"}) {
+    const CliRun run = RunMocap(std::string(command) + " " + ShellQuote(dir.path / "absent.bvh"));
+    EXPECT_EQ(run.code, 4) << command << ": " << run.err;
+    EXPECT_NE(run.err.find("error[GEN001]"), std::string::npos) << run.err;
+  }
+  EXPECT_EQ(RunMocap("convert " + ShellQuote(dir.path / "absent.bvh") + " " + ShellQuote(dir.path / "out.bvh")).code, 4);
+}
+
+TEST(CliExitCodes, UnwritableOutputIsIoError) {
+  const TempDirGuard dir("exit_unwritable");
+  const CliRun run = RunMocap("convert " + ShellQuote(CliData("two_joints_hand_computed.bvh")) + " " +
+                              ShellQuote(dir.path / "no_such_dir" / "out.bvh"));
+  EXPECT_EQ(run.code, 4) << run.err;
+}
+
+TEST(CliExitCodes, MalformedInputIsBadInputWithLocation) {
+  const CliRun run = RunMocap("info " + ShellQuote(CliData("bad_number.bvh")));
+  EXPECT_EQ(run.code, 3);
+  // Compiler format: file:line:col: error[CODE]: message
+  EXPECT_NE(run.err.find("bad_number.bvh:15:9: error[BVH003]"), std::string::npos) << run.err;
+  EXPECT_TRUE(run.out.empty()) << "no data on stdout for bad input: " << run.out;
+}
+
+TEST(CliExitCodes, TruncatedInputIsBadInput) {
+  const TempDirGuard dir("exit_truncated");
+  const std::string text = ReadText(CliData("two_joints_hand_computed.bvh"));
+  const auto path = dir.path / "truncated.bvh";
+  std::ofstream(path, std::ios::binary) << text.substr(0, text.find("End Site"));
+  EXPECT_EQ(RunMocap("fk " + ShellQuote(path)).code, 3);
+}
+
+TEST(CliExitCodes, UnknownExtensionIsBadInput) {
+  const TempDirGuard dir("exit_extension");
+  const auto path = dir.path / "motion.txt";
+  std::ofstream(path) << "HIERARCHY\n";
+  const CliRun run = RunMocap("info " + ShellQuote(path));
+  EXPECT_EQ(run.code, 3);
+  EXPECT_NE(run.err.find("GEN003"), std::string::npos) << run.err;
+}
+
+TEST(CliExitCodes, ValidInputIsOk) {
+  for (const char* command : {"info", "fk", "validate"}) {
+    const CliRun run = RunMocap(std::string(command) + " " + ShellQuote(CliData("two_joints_hand_computed.bvh")));
+    EXPECT_EQ(run.code, 0) << command << ": " << run.err;
+    EXPECT_FALSE(run.out.empty()) << command;
+  }
+}
+
+TEST(CliExitCodes, BadOptionValuesAreUsageErrors) {
+  const std::string in = ShellQuote(CliData("two_joints_hand_computed.bvh"));
+  const TempDirGuard dir("exit_values");
+  const std::string out = ShellQuote(dir.path / "out.bvh");
+  EXPECT_EQ(RunMocap("convert " + in + " " + out + " --rotation-order QXZ").code, 2);
+  EXPECT_EQ(RunMocap("convert " + in + " " + out + " --frames 3:1").code, 2);
+  EXPECT_EQ(RunMocap("convert " + in + " " + out + " --frames 0:99").code, 2);
+  EXPECT_EQ(RunMocap("convert " + in + " " + ShellQuote(dir.path / "out.xyz")).code, 2);
+  EXPECT_EQ(RunMocap("fk " + in + " --frames 1,x").code, 2);
+  EXPECT_EQ(RunMocap("fk " + in + " --frames 4").code, 2);
+  EXPECT_EQ(RunMocap("fk " + in + " --max-joints many").code, 2);
+  EXPECT_EQ(RunMocap("demo " + out + " --fps -3").code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "out.bvh"));
+}
+
+TEST(CliExitCodes, LimitsAreOptions) {
+  const std::string in = ShellQuote(CliData("two_joints_hand_computed.bvh"));
+  const CliRun joints = RunMocap("info " + in + " --max-joints 1");
+  EXPECT_EQ(joints.code, 3);
+  EXPECT_NE(joints.err.find("error["), std::string::npos) << joints.err;
+  EXPECT_EQ(RunMocap("info " + in + " --max-frames 2").code, 3);
+  EXPECT_EQ(RunMocap("info " + in + " --max-bytes 100").code, 3);
+  // Three levels (Root > Arm > End Site): a limit of two refuses the file, three accept it.
+  EXPECT_EQ(RunMocap("info " + in + " --max-depth 2").code, 3);
+  EXPECT_EQ(RunMocap("info " + in + " --max-depth 3").code, 0);
+  EXPECT_EQ(RunMocap("info " + in + " --max-joints 2 --max-frames 4").code, 0);
+}
+
+}  // namespace
+}  // namespace mocap::test

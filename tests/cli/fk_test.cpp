@@ -1,0 +1,140 @@
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cli_run.h"
+
+namespace mocap::test {
+namespace {
+
+// Hand-computed world positions of tests/data/cli/two_joints_hand_computed.bvh.
+// Root: 6 channels (position, then Zrotation Xrotation Yrotation = Rz*Rx*Ry), Arm at OFFSET
+// (0 10 0) with an End Site at (5 0 0).
+//  row 0: rest                              Root (0,0,0)  Arm (0,10,0)   end (5,10,0)
+//  row 1: Root at (1,2,3), Rz(90)           Root (1,2,3)  Arm (-9,2,3)   end (-9,7,3)
+//  row 2: Arm Rz(90)                        Root (0,0,0)  Arm (0,10,0)   end (0,15,0)
+//  row 3: Root Rz(90)*Rx(90)                Root (0,0,0)  Arm (0,0,10)   end (0,5,10)
+struct Expected {
+  double root[3], arm[3], end[3];
+};
+constexpr Expected kExpected[4] = {
+    {{0, 0, 0}, {0, 10, 0}, {5, 10, 0}},
+    {{1, 2, 3}, {-9, 2, 3}, {-9, 7, 3}},
+    {{0, 0, 0}, {0, 10, 0}, {0, 15, 0}},
+    {{0, 0, 0}, {0, 0, 10}, {0, 5, 10}},
+};
+constexpr double kTol = 1e-12;  // double FK of two joints: rounding of cos(90 deg) only
+
+void ExpectPoint(const nlohmann::json& p, const double (&e)[3], const std::string& what) {
+  ASSERT_TRUE(p.is_array() && p.size() == 3) << what << ": " << p;
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k].get<double>(), e[k], kTol) << what << " coordinate " << k;
+}
+
+TEST(CliFk, MatchesHandComputedPositions) {
+  const CliRun run = RunMocap("fk " + ShellQuote(CliData("two_joints_hand_computed.bvh")));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json j = ParseJson(run.out);
+  ASSERT_FALSE(j.is_discarded()) << run.out;
+  EXPECT_EQ(j["frames"], nlohmann::json({0, 1, 2, 3}));  // at most 12 frames: all of them
+  EXPECT_EQ(j["joints"], nlohmann::json({"Root", "Arm"}));
+  EXPECT_EQ(j["parents"], nlohmann::json({nullptr, "Root"}));
+  ASSERT_EQ(j["positions"].size(), 4u);
+  ASSERT_EQ(j["end_sites"].size(), 1u);
+  EXPECT_EQ(j["end_sites"][0]["parent"], "Arm");
+  for (int f = 0; f < 4; ++f) {
+    ExpectPoint(j["positions"][f][0], kExpected[f].root, "root at row " + std::to_string(f));
+    ExpectPoint(j["positions"][f][1], kExpected[f].arm, "arm at row " + std::to_string(f));
+    ExpectPoint(j["end_sites"][0]["positions"][f], kExpected[f].end, "end site at row " + std::to_string(f));
+  }
+}
+
+TEST(CliFk, OutputFollowsOracleSchema) {
+  const std::string path = CliData("two_joints_hand_computed.bvh").string();
+  const CliRun run = RunMocap("fk " + ShellQuote(path));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json j = ParseJson(run.out);
+  ASSERT_FALSE(j.is_discarded());
+  for (const char* key : {"data", "frame_count", "frame_time", "frames", "joints", "parents", "positions", "end_sites"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["data"], path);  // the path as given
+  EXPECT_EQ(j["frame_count"], 4);
+  EXPECT_EQ(j["frame_time"].get<double>(), 0.0333333);
+}
+
+TEST(CliFk, FrameSelections) {
+  const std::string in = ShellQuote(CliData("two_joints_hand_computed.bvh"));
+  const auto frames_of = [&](const std::string& selection) {
+    const CliRun run = RunMocap("fk " + in + " --frames " + selection);
+    EXPECT_EQ(run.code, 0) << selection << ": " << run.err;
+    const nlohmann::json j = ParseJson(run.out);
+    EXPECT_EQ(j["positions"].size(), j["frames"].size());
+    EXPECT_EQ(j["end_sites"][0]["positions"].size(), j["frames"].size());
+    return j["frames"];
+  };
+  EXPECT_EQ(frames_of("all"), nlohmann::json({0, 1, 2, 3}));
+  EXPECT_EQ(frames_of("3,1"), nlohmann::json({3, 1}));
+  EXPECT_EQ(frames_of("1:2"), nlohmann::json({1, 2}));  // inclusive range
+  EXPECT_EQ(frames_of("2:"), nlohmann::json({2, 3}));
+  EXPECT_EQ(frames_of(":0"), nlohmann::json({0}));
+
+  const CliRun run = RunMocap("fk " + in + " --frames 3,1");
+  const nlohmann::json j = ParseJson(run.out);
+  ExpectPoint(j["positions"][0][1], kExpected[3].arm, "first listed frame is row 3");
+  ExpectPoint(j["positions"][1][1], kExpected[1].arm, "second listed frame is row 1");
+}
+
+TEST(CliFk, DefaultFramesAreTwelveSpreadFrames) {
+  const TempDirGuard dir("fk_default");
+  const auto walk = dir.path / "walk.bvh";
+  ASSERT_EQ(RunMocap("demo " + ShellQuote(walk)).code, 0);  // 61 frames
+  const CliRun run = RunMocap("fk " + ShellQuote(walk));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json j = ParseJson(run.out);
+  // round(i * 60 / 11), i = 0..11
+  EXPECT_EQ(j["frames"], nlohmann::json({0, 5, 11, 16, 22, 27, 33, 38, 44, 49, 55, 60}));
+  EXPECT_EQ(j["positions"].size(), 12u);
+  EXPECT_EQ(j["positions"][0].size(), 21u);
+  EXPECT_EQ(j["end_sites"].size(), 5u);
+}
+
+TEST(CliFk, EndSitesCanBeLeftOut) {
+  const std::string in = ShellQuote(CliData("two_joints_hand_computed.bvh"));
+  EXPECT_TRUE(ParseJson(RunMocap("fk " + in + " --end-sites").out).contains("end_sites"));
+  const nlohmann::json j = ParseJson(RunMocap("fk " + in + " --no-end-sites").out);
+  ASSERT_FALSE(j.is_discarded());
+  EXPECT_FALSE(j.contains("end_sites"));
+  EXPECT_EQ(j["positions"].size(), 4u);
+}
+
+TEST(CliFk, DeclaredCountIsFrameCountAndEveryRowIsReachable) {
+  // Frames: 2 with 3 rows present: frame_count is the declared value (oracle schema), the
+  // default frames stay below it, and --frames can still ask for the extra row.
+  const std::string in = ShellQuote(CliData("frames_header_too_small.bvh"));
+  const nlohmann::json j = ParseJson(RunMocap("fk " + in).out);
+  ASSERT_FALSE(j.is_discarded());
+  EXPECT_EQ(j["frame_count"], 2);
+  EXPECT_EQ(j["loaded_frame_count"], 3);
+  EXPECT_EQ(j["frames"], nlohmann::json({0, 1}));
+  const nlohmann::json extra = ParseJson(RunMocap("fk " + in + " --frames 2").out);
+  ASSERT_FALSE(extra.is_discarded());
+  EXPECT_EQ(extra["positions"][0][0], nlohmann::json({2.0, 0.0, 0.0}));
+}
+
+TEST(CliFk, DoublesRoundTrip) {
+  // 0.1 + 0.2 style values must print with full precision: x = 1/3 exactly as parsed.
+  const TempDirGuard dir("fk_precision");
+  const auto path = dir.path / "third.bvh";
+  std::ofstream(path) << "HIERARCHY\nROOT R\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
+                         " End Site\n {\n  OFFSET 0 0 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n"
+                         "0.33333333333333331 1e-300 -123456.78901234567\n";
+  const nlohmann::json j = ParseJson(RunMocap("fk " + ShellQuote(path)).out);
+  ASSERT_FALSE(j.is_discarded());
+  EXPECT_EQ(j["positions"][0][0][0].get<double>(), 1.0 / 3.0);
+  EXPECT_EQ(j["positions"][0][0][1].get<double>(), 1e-300);
+  EXPECT_EQ(j["positions"][0][0][2].get<double>(), -123456.78901234567);
+}
+
+}  // namespace
+}  // namespace mocap::test

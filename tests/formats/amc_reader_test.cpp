@@ -1,0 +1,282 @@
+// SPDX-License-Identifier: MIT
+// AMC reader (frame numbers, bone order, missing bones, hostile values) and the canonical
+// conventions of ToCanonical (axis frames, dof orders, root order/axis, translation dofs, units).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "mocap/formats/asf_amc.h"
+#include "mocap/skeleton/local_to_model_job.h"
+#include "test_data.h"
+#include "test_math.h"
+
+namespace mocap::formats {
+namespace {
+
+// Positions computed by hand are exact up to double rounding of sin/cos.
+constexpr double kHandTol = 1e-12;
+
+::testing::AssertionResult HasDiag(const Diagnostics& d, DiagCode code, uint32_t line, Severity severity) {
+  for (const Diagnostic& x : d.items()) {
+    if (x.code == code && x.where.line == line && x.severity == severity) return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << "no " << CodeTag(code) << " on line " << line << "; got:\n" << d.FormatAll();
+}
+
+const char* kTwoBones =
+    ":version 1.10\n:name t\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n"
+    ":bonedata\n  begin\n    name a\n    direction 0 1 0\n    length 2\n    axis 0 0 0 XYZ\n    dof rx rz\n  end\n"
+    "  begin\n    name b\n    direction 1 0 0\n    length 1\n    axis 0 0 0 XYZ\n  end\n"
+    ":hierarchy\n  begin\n    root a\n    a b\n  end\n";
+
+AsfDocument TwoBones() { return *ParseAsf(kTwoBones, "t.asf", {}).value; }
+
+ParseResult<AmcDocument> Amc(const std::string& text, AsfAmcParseOptions options = {}) {
+  static const AsfDocument asf = TwoBones();
+  return ParseAmc(text, "t.amc", asf, options);
+}
+
+Motion Canonical(const std::string& asf_text, const std::string& amc_text) {
+  auto asf = ParseAsf(asf_text, "t.asf", {});
+  EXPECT_TRUE(asf.ok()) << asf.diagnostics.FormatAll();
+  auto amc = ParseAmc(amc_text, "t.amc", *asf.value, {});
+  EXPECT_TRUE(amc.ok()) << amc.diagnostics.FormatAll();
+  auto m = ToCanonical(*asf.value, &*amc.value, FrameRate::Rational(120, 1));
+  EXPECT_TRUE(m.ok()) << m.diagnostics.FormatAll();
+  return *m.value;
+}
+
+std::vector<Vec3> Sites(const Motion& m, int64_t frame) {
+  std::vector<Vec3> joints, sites;
+  FramePositions(m.skeleton, m.clip, frame, joints, sites);
+  return sites;
+}
+
+TEST(AmcReader, ReadsBoneLinesInAnyOrder) {
+  auto r = Amc(":FULLY-SPECIFIED\n:DEGREES\n1\na 1 2\nroot 1 2 3 4 5 6\n2\nroot 7 8 9 10 11 12\na 3 4\n");
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  const AmcDocument& d = *r.value;
+  EXPECT_TRUE(d.fully_specified);
+  EXPECT_EQ(d.angle_unit, AngleUnit::kDegrees);
+  ASSERT_EQ(d.frame_count(), 2);
+  ASSERT_EQ(d.values_per_frame, 8u);
+  EXPECT_EQ(d.values[0], 1.0);   // root TX of frame 1
+  EXPECT_EQ(d.values[6], 1.0);   // a rx of frame 1
+  EXPECT_EQ(d.values[8 + 7], 4.0);
+  EXPECT_EQ(d.line_order, (std::vector<uint32_t>{1, 0}));
+  EXPECT_TRUE(r.diagnostics.empty()) << r.diagnostics.FormatAll();
+}
+
+TEST(AmcReader, AcceptsCaseVariantsAndTrailingSpace) {
+  auto r = Amc(":fully-specified  \n:degrees\t\r\n1\r\nroot 1 2 3 4 5 6 \t\r\na\t1 2\r\n");
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  EXPECT_EQ(r.value->values[7], 2.0);
+}
+
+TEST(AmcReader, WarnsOnFrameNumbersButKeepsFileOrder) {
+  auto r = Amc("0\nroot 0 0 0 0 0 0\na 0 0\n5\nroot 1 0 0 0 0 0\na 0 0\n4294967295\nroot 2 0 0 0 0 0\na 0 0\n");
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  EXPECT_EQ(r.value->frame_count(), 3);
+  EXPECT_EQ(r.value->frame_labels[2], 4294967295);
+  EXPECT_EQ(r.value->values[16], 2.0);
+  EXPECT_TRUE(HasDiag(r.diagnostics, DiagCode::kAmcFrameNumber, 1, Severity::kWarning));
+  EXPECT_TRUE(HasDiag(r.diagnostics, DiagCode::kAmcFrameNumber, 4, Severity::kWarning));
+  auto huge = Amc("1\nroot 0 0 0 0 0 0\n99999999999999999999\n");
+  EXPECT_TRUE(HasDiag(huge.diagnostics, DiagCode::kAmcFrameNumber, 3, Severity::kError));
+  auto fractional = Amc("1\nroot 0 0 0 0 0 0\n12.5\n");
+  EXPECT_TRUE(HasDiag(fractional.diagnostics, DiagCode::kAmcFrameNumber, 3, Severity::kError));
+}
+
+TEST(AmcReader, HoldsTheValuesOfAMissingBone) {
+  auto r = Amc("1\nroot 0 0 0 0 0 0\na 10 20\n2\nroot 0 0 0 0 0 0\n3\nroot 0 0 0 0 0 0\na 30 40\n");
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  EXPECT_EQ(r.value->values[8 + 6], 10.0);
+  EXPECT_EQ(r.value->values[8 + 7], 20.0);
+  EXPECT_EQ(r.value->values[16 + 6], 30.0);
+  EXPECT_TRUE(HasDiag(r.diagnostics, DiagCode::kAmcMissingBone, 4, Severity::kWarning));
+  auto first = Amc("1\nroot 0 0 0 0 0 0\n");
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first.value->values[6], 0.0);
+  AsfAmcParseOptions strict;
+  strict.strict = true;
+  EXPECT_FALSE(Amc("1\nroot 0 0 0 0 0 0\n", strict).ok());
+}
+
+TEST(AmcReader, RejectsValueCountMismatch) {
+  auto few = Amc("1\nroot 0 0 0 0 0 0\na 1\n");
+  EXPECT_TRUE(HasDiag(few.diagnostics, DiagCode::kAmcValueCount, 3, Severity::kError));
+  auto many = Amc("1\nroot 0 0 0 0 0 0\na 1 2 3\n");
+  ASSERT_TRUE(HasDiag(many.diagnostics, DiagCode::kAmcValueCount, 3, Severity::kError));
+  EXPECT_EQ(many.diagnostics.items()[0].where.column, 7u);
+  auto dofless = Amc("1\nroot 0 0 0 0 0 0\na 1 2\nb 5\n");
+  EXPECT_TRUE(HasDiag(dofless.diagnostics, DiagCode::kAmcValueCount, 4, Severity::kError));
+  auto bare = Amc("1\nroot 0 0 0 0 0 0\na 1 2\nb\n");
+  EXPECT_TRUE(bare.ok()) << bare.diagnostics.FormatAll();
+}
+
+TEST(AmcReader, RejectsBadNumbers) {
+  for (const char* bad : {"x", "nan", "1e400", "1,5", "1.#IND", "--1", "inf"}) {
+    auto r = Amc(std::string("1\nroot 0 0 0 0 0 0\na 1 ") + bad + "\n");
+    ASSERT_TRUE(HasDiag(r.diagnostics, DiagCode::kAmcBadNumber, 3, Severity::kError)) << bad;
+    EXPECT_EQ(r.diagnostics.items()[0].where.column, 5u) << bad;
+  }
+  auto plus = Amc("1\nroot +1 0 0 0 0 0\na 1 2\n");
+  ASSERT_TRUE(plus.ok()) << plus.diagnostics.FormatAll();
+  EXPECT_EQ(plus.value->values[0], 1.0);
+}
+
+TEST(AmcReader, RejectsUnknownAndDuplicateBonesAndEmptyFiles) {
+  auto unknown = Amc("1\nroot 0 0 0 0 0 0\nghost 1 2\n");
+  EXPECT_TRUE(HasDiag(unknown.diagnostics, DiagCode::kAmcUnknownBone, 3, Severity::kError));
+  auto twice = Amc("1\nroot 0 0 0 0 0 0\na 1 2\na 1 2\n");
+  EXPECT_TRUE(HasDiag(twice.diagnostics, DiagCode::kAmcDuplicateBone, 4, Severity::kError));
+  auto empty = Amc(":FULLY-SPECIFIED\n:DEGREES\n");
+  EXPECT_TRUE(HasDiag(empty.diagnostics, DiagCode::kAmcEmpty, 2, Severity::kError));
+  auto early = Amc(":DEGREES\nroot 0 0 0 0 0 0\n");
+  EXPECT_TRUE(HasDiag(early.diagnostics, DiagCode::kAmcSyntax, 2, Severity::kError));
+}
+
+TEST(AmcReader, LimitsFramesWithoutAllocatingByLabel) {
+  AsfAmcParseOptions tight;
+  tight.limits.max_frames = 3;
+  std::string text;
+  for (int f = 1; f <= 5; ++f) text += std::to_string(f) + "\nroot 0 0 0 0 0 0\na 0 0\n";
+  auto r = Amc(text, tight);
+  EXPECT_TRUE(HasDiag(r.diagnostics, DiagCode::kLimitExceeded, 10, Severity::kError));
+  // A huge label allocates nothing: one frame is one row.
+  auto big = Amc("4000000000\nroot 0 0 0 0 0 0\na 0 0\n");
+  ASSERT_TRUE(big.ok());
+  EXPECT_EQ(big.value->values.size(), 8u);
+}
+
+TEST(AmcReader, WarnsWhenAngleUnitsDisagree) {
+  std::string rad_asf = kTwoBones;
+  rad_asf.insert(rad_asf.find(":root"), ":units\n  angle rad\n");
+  auto asf = ParseAsf(rad_asf, "t.asf", {});
+  ASSERT_TRUE(asf.ok());
+  auto r = ParseAmc(":DEGREES\n1\nroot 0 0 0 0 0 0\na 90 0\n", "t.amc", *asf.value, {});
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(HasDiag(r.diagnostics, DiagCode::kAmcAngleUnits, 1, Severity::kWarning));
+  // The AMC's own declaration wins: 90 degrees about x turns bone a (+y) onto +z.
+  auto m = ToCanonical(*asf.value, &*r.value, FrameRate::Rational(120, 1));
+  ASSERT_TRUE(m.ok());
+  const auto sites = Sites(*m.value, 0);
+  EXPECT_NEAR((sites[0] - Vec3(1, 0, 2)).norm(), 0.0, kHandTol) << sites[0].transpose();
+}
+
+// Hand-computed cases of the convention R = C * M * C^-1 (C from the axis, M in dof order).
+TEST(AsfCanonical, AxisFrameRotatesAboutTheRotatedAxis) {
+  const std::string asf =
+      ":root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n:bonedata\n  begin\n    name b\n    direction 1 0 0\n"
+      "    length 2\n    axis 0 0 90 XYZ\n    dof rx\n  end\n:hierarchy\n  begin\n    root b\n  end\n";
+  // C = Rz(90): rx turns about C*x = +y; 90 degrees about +y takes (2,0,0) to (0,0,-2).
+  const Motion m = Canonical(asf, "1\nroot 0 0 0 0 0 0\nb 90\n");
+  EXPECT_NEAR((Sites(m, 0)[0] - Vec3(0, 0, -2)).norm(), 0.0, kHandTol) << Sites(m, 0)[0].transpose();
+  EXPECT_EQ(m.skeleton.end_sites[0].name, "b");
+}
+
+TEST(AsfCanonical, DofOrderIsApplicationOrder) {
+  const std::string asf = std::string(
+      ":bonedata\n  begin\n    name b\n    direction 0 1 0\n    length 1\n    axis 0 0 0 XYZ\n    dof ORDER\n  end\n"
+      ":hierarchy\n  begin\n    root b\n  end\n");
+  auto with = [&](const std::string& order) {
+    std::string s = asf;
+    s.replace(s.find("ORDER"), 5, order);
+    return s;
+  };
+  // rx rz: M = Rz * Rx: Rx(90) takes +y to +z, Rz keeps +z.
+  const Motion xz = Canonical(with("rx rz"), "1\nroot 0 0 0 0 0 0\nb 90 90\n");
+  EXPECT_NEAR((Sites(xz, 0)[0] - Vec3(0, 0, 1)).norm(), 0.0, kHandTol);
+  // rz rx: M = Rx * Rz: Rz(90) takes +y to -x, Rx keeps -x.
+  const Motion zx = Canonical(with("rz rx"), "1\nroot 0 0 0 0 0 0\nb 90 90\n");
+  EXPECT_NEAR((Sites(zx, 0)[0] - Vec3(-1, 0, 0)).norm(), 0.0, kHandTol);
+}
+
+TEST(AsfCanonical, RootFollowsOrderAxisAndOrientation) {
+  const std::string asf =
+      ":root\n  order RY TZ RX TX RZ TY\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 90\n:bonedata\n  begin\n"
+      "    name b\n    direction 1 0 0\n    length 1\n    axis 0 0 0 XYZ\n  end\n:hierarchy\n  begin\n    root b\n  end\n";
+  // Values: RY=0 TZ=3 RX=90 TX=1 RZ=0 TY=2. C = Rz(90): RX turns about +y; (1,0,0) -> (0,0,-1).
+  const Motion m = Canonical(asf, "1\nroot 0 3 90 1 0 2\n");
+  std::vector<Vec3> joints, sites;
+  FramePositions(m.skeleton, m.clip, 0, joints, sites);
+  EXPECT_NEAR((joints[0] - Vec3(1, 2, 3)).norm(), 0.0, kHandTol);
+  EXPECT_NEAR((sites[0] - Vec3(1, 2, 2)).norm(), 0.0, kHandTol) << sites[0].transpose();
+  // The rotation channels compose in the order listed: RY, RX, RZ -> M = Rz * Rx * Ry (kYXZ).
+  const std::string plain =
+      ":root\n  order RY TZ RX TX RZ TY\n  axis XYZ\n:bonedata\n:hierarchy\n  begin\n  end\n";
+  const Motion p = Canonical(plain, "1\nroot 20 0 30 0 40 0\n");
+  const Quat expected = QuatFromEuler(Vec3(30, 20, 40) * kDegToRad, EulerOrder::kYXZ);
+  EXPECT_TRUE(test::QuatNear(p.clip.rotations[0], expected, 1e-12));
+  const Quat other = QuatFromEuler(Vec3(30, 20, 40) * kDegToRad, EulerOrder::kXYZ);
+  EXPECT_FALSE(test::QuatNear(p.clip.rotations[0], other, 1e-3));
+}
+
+TEST(AsfCanonical, TranslationAndLengthDofs) {
+  const std::string asf =
+      ":bonedata\n  begin\n    name s\n    direction 0 1 0\n    length 1\n    axis 0 0 90 XYZ\n    dof tx l\n  end\n"
+      "  begin\n    name t\n    direction 1 0 0\n    length 1\n    axis 0 0 0 XYZ\n  end\n"
+      ":hierarchy\n  begin\n    root s\n    s t\n  end\n";
+  // tx = 2 in the bone's axis frame (C = Rz(90)) moves the start by (0,2,0); l = 0.5 makes s 1.5 long.
+  const Motion m = Canonical(asf, "1\nroot 0 0 0 0 0 0\ns 2 0.5\n");
+  std::vector<Vec3> joints, sites;
+  FramePositions(m.skeleton, m.clip, 0, joints, sites);
+  EXPECT_NEAR((joints[1] - Vec3(0, 2, 0)).norm(), 0.0, kHandTol) << joints[1].transpose();
+  EXPECT_NEAR((joints[2] - Vec3(0, 3.5, 0)).norm(), 0.0, kHandTol) << joints[2].transpose();
+  EXPECT_NEAR((sites[0] - Vec3(1, 3.5, 0)).norm(), 0.0, kHandTol);
+  EXPECT_TRUE(m.clip.translation_animated[1] && m.clip.translation_animated[2]);
+}
+
+TEST(AsfCanonical, RadiansEqualDegrees) {
+  const std::string rad_asf = test::ReadText(test::OwnData() / "asf_amc" / "unusual_root.asf");
+  const std::string rad_amc = test::ReadText(test::OwnData() / "asf_amc" / "unusual_root.amc");
+  const Motion r = Canonical(rad_asf, rad_amc);
+  // The same file in degrees: every angle (axis, orientation, rotation values) times 180/pi.
+  auto deg = [](double rad) { return std::to_string(rad * kRadToDeg); };
+  std::string asf_deg = rad_asf;
+  asf_deg.replace(asf_deg.find("angle rad"), 9, "angle deg");
+  asf_deg.replace(asf_deg.find("orientation 0.1 -0.2 0.3"), 24, "orientation " + deg(0.1) + " " + deg(-0.2) + " " + deg(0.3));
+  asf_deg.replace(asf_deg.find("axis 0.2 0.4 -0.6 YZX"), 21, "axis " + deg(0.2) + " " + deg(0.4) + " " + deg(-0.6) + " YZX");
+  asf_deg.replace(asf_deg.find("axis 0.5 0 0 XYZ"), 16, "axis " + deg(0.5) + " 0 0 XYZ");
+  const std::string amc_deg =
+      ":DEGREES\n1\nroot " + deg(0.3) + " 1.5 " + deg(-0.2) + " 2.5 -3.5 " + deg(0.7) + "\nleg " + deg(0.4) + " " + deg(-0.5) +
+      "\nslider 0.1 -0.2 0.3 " + deg(0.6) + " 0.25\ntoe " + deg(0.8) + "\n2\nroot " + deg(-0.1) + " 1.6 " + deg(0.25) +
+      " 2.4 -3.4 " + deg(-0.6) + "\nleg " + deg(-0.3) + " " + deg(0.45) + "\nslider 0.15 -0.25 0.05 " + deg(-0.7) +
+      " 0.5\ntoe " + deg(-0.2) + "\n";
+  const Motion d = Canonical(asf_deg, amc_deg);
+  for (int64_t f = 0; f < 2; ++f) {
+    std::vector<Vec3> rj, rs, dj, ds;
+    FramePositions(r.skeleton, r.clip, f, rj, rs);
+    FramePositions(d.skeleton, d.clip, f, dj, ds);
+    ASSERT_EQ(rj.size(), dj.size());
+    // std::to_string keeps 6 decimals of a degree: ~1e-8 rad, times lengths of a few units.
+    for (size_t j = 0; j < rj.size(); ++j) EXPECT_NEAR((rj[j] - dj[j]).norm(), 0.0, 1e-6);
+    for (size_t s = 0; s < rs.size(); ++s) EXPECT_NEAR((rs[s] - ds[s]).norm(), 0.0, 1e-6);
+  }
+  // And radians are not read as degrees: root = C * M * C^-1 with C = ZXY(0.1, -0.2, 0.3) and
+  // M from RZ=0.3, RX=-0.2, RY=0.7 applied in that order (kZXY); translation (TX, TY, TZ).
+  std::vector<Vec3> j0, s0;
+  FramePositions(r.skeleton, r.clip, 0, j0, s0);
+  EXPECT_NEAR((j0[0] - Vec3(1.5, 2.5, -3.5)).norm(), 0.0, kHandTol);
+  const Quat c = QuatFromEuler(Vec3(0.1, -0.2, 0.3), EulerOrder::kZXY);
+  const Quat expected = c * QuatFromEuler(Vec3(-0.2, 0.7, 0.3), EulerOrder::kZXY) * c.conjugate();
+  EXPECT_TRUE(test::QuatNear(r.clip.rotations[0], expected, 1e-12));
+}
+
+TEST(AsfCanonical, RestPoseIsOneFrame) {
+  auto asf = ParseAsf(test::ReadText(test::OwnData() / "asf_amc" / "out_of_order_hierarchy.asf"), "o.asf", {});
+  ASSERT_TRUE(asf.ok());
+  auto m = ToCanonical(*asf.value, nullptr, FrameRate::Rational(120, 1));
+  ASSERT_TRUE(m.ok()) << m.diagnostics.FormatAll();
+  EXPECT_EQ(m.value->clip.frame_count, 1);
+  EXPECT_EQ(m.value->skeleton.names,
+            (std::vector<std::string>{"root", "upperarm", "forearm", "hand", "leg"}));
+  std::vector<Vec3> joints, sites;
+  FramePositions(m.value->skeleton, m.value->clip, 0, joints, sites);
+  EXPECT_NEAR((joints[3] - Vec3(2, 3, 0)).norm(), 0.0, kHandTol);  // hand starts at forearm's end
+  ASSERT_EQ(sites.size(), 2u);
+}
+
+}  // namespace
+}  // namespace mocap::formats
