@@ -182,6 +182,10 @@ std::string FormatDouble(double value) {
   return std::string(buf, res.ptr);
 }
 
+std::string JsonText(const nlohmann::ordered_json& value, int indent) {
+  return value.dump(indent, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
+}
+
 std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code) {
   const std::optional<formats::LoadOptions> options = input.ToLoadOptions();
   if (!options) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdint>
@@ -63,6 +64,10 @@ std::string UnitsOf(const formats::LoadedMotion& loaded);
 
 // Shortest text that re-parses to the same double ("0.1", "1e-07"), locale-independent.
 std::string FormatDouble(double value);
+
+// JSON text for stdout. Invalid UTF-8 in strings (joint names from Latin-1 files) is replaced
+// with U+FFFD instead of throwing. indent < 0: one line.
+std::string JsonText(const nlohmann::ordered_json& value, int indent = -1);
 
 // Loads a motion with the common options; prints diagnostics. Returns nullopt and sets
 // `exit_code` on failure.

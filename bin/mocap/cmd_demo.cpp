@@ -52,7 +52,7 @@ void SetupDemo(CLI::App& app, int& exit_code) {
   cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });
 }
 
-MOCAP_REGISTER_COMMAND(50, SetupDemo);
+MOCAP_REGISTER_COMMAND(90, SetupDemo);
 
 }  // namespace
 }  // namespace mocap::cli

@@ -12,11 +12,16 @@
 #include "mocap/skeleton/local_to_model_job.h"
 
 namespace mocap::cli {
+
+// glTF/GLB: node world transforms at arbitrary --times (cmd_fk_gltf.cpp).
+int RunFkGltf(const std::string& file, const InputOptions& input, const std::string& times_text);
+
 namespace {
 
 struct FkArgs {
   std::string file;
   std::string frames;
+  std::string times;
   bool end_sites = true;
   InputOptions input;
 };
@@ -24,6 +29,12 @@ struct FkArgs {
 nlohmann::ordered_json Point(const Vec3& p) { return nlohmann::ordered_json::array({p.x(), p.y(), p.z()}); }
 
 int RunFk(const FkArgs& args) {
+  const formats::FileFormat format = formats::FormatFromPath(args.file);
+  if (format == formats::FileFormat::kGltf || format == formats::FileFormat::kGlb) {
+    if (!args.frames.empty()) return UsageError("fk", "--frames does not apply to glTF; use --times");
+    return RunFkGltf(args.file, args.input, args.times);
+  }
+  if (!args.times.empty()) return UsageError("fk", "--times applies to glTF input only; use --frames");
   int exit_code = kExitOk;
   const std::optional<formats::LoadedMotion> loaded = LoadForCommand(args.file, args.input, exit_code);
   if (!loaded) return exit_code;
@@ -89,7 +100,7 @@ int RunFk(const FkArgs& args) {
   const std::string units = UnitsOf(*loaded);
   out["units"] = units.empty() ? nlohmann::ordered_json("as written in the file") : nlohmann::ordered_json(units);
 
-  const std::string text = out.dump() + "\n";
+  const std::string text = JsonText(out);
   if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
     std::fprintf(stderr, "mocap fk: error: cannot write to stdout\n");
     return kExitIo;
@@ -104,6 +115,8 @@ void SetupFk(CLI::App& app, int& exit_code) {
   cmd->add_option("--frames", args->frames,
                   "all | i,j,k | A:B (0-based, inclusive); default: all frames when there are at most 12, "
                   "else the 12 frames round(i*(n-1)/11)");
+  cmd->add_option("--times", args->times,
+                  "glTF only: comma-separated times in seconds (default: 12 times over the animation)");
   cmd->add_flag("--end-sites,!--no-end-sites", args->end_sites,
                 "Include end-site positions (default; --no-end-sites leaves them out)");
   args->input.Register(*cmd);

@@ -140,7 +140,7 @@ int RunInfo(const InfoArgs& args) {
   int exit_code = kExitOk;
   const std::optional<formats::LoadedMotion> loaded = LoadForCommand(args.file, args.input, exit_code);
   if (!loaded) return exit_code;
-  const std::string text = args.json ? InfoJson(args.file, *loaded).dump(2) + "\n" : InfoText(args.file, *loaded);
+  const std::string text = args.json ? JsonText(InfoJson(args.file, *loaded), 2) : InfoText(args.file, *loaded);
   std::fputs(text.c_str(), stdout);
   return kExitOk;
 }

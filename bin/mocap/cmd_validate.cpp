@@ -83,7 +83,7 @@ int RunValidate(const ValidateArgs& args) {
     nlohmann::ordered_json items = nlohmann::ordered_json::array();
     for (const formats::Diagnostic& d : diagnostics.items()) items.push_back(DiagnosticJson(d));
     j["diagnostics"] = std::move(items);
-    std::fputs((j.dump(2) + "\n").c_str(), stdout);
+    std::fputs(JsonText(j, 2).c_str(), stdout);
   } else if (valid) {
     std::printf("%s: valid (%d joints, %lld frames, %u warnings)\n", args.file.c_str(),
                 result.value->motion.skeleton.joint_count(),

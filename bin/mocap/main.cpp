@@ -2,6 +2,8 @@
 // mocap: command-line front end. Subcommands register themselves (see command.h).
 #include <algorithm>
 #include <cstdio>
+#include <exception>
+#include <new>
 
 #include "command.h"
 
@@ -16,6 +18,8 @@ int main(int argc, char** argv) {
   using namespace mocap::cli;
   CLI::App app{"mocap: motion-capture conversion, inspection, skinning and retargeting"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "mocap (mocapkit) 0.1.0");
+  app.footer("Exit codes: 0 ok, 1 validation/conformance failure, 2 usage error, 3 bad input, 4 I/O error.");
   int exit_code = kExitOk;
   auto& registry = CommandRegistry();
   std::sort(registry.begin(), registry.end(), [](const CommandEntry& a, const CommandEntry& b) { return a.order < b.order; });
@@ -25,6 +29,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitUsage;
+  } catch (const std::bad_alloc&) {
+    // Limits keep readers far from this; a huge --frames all selection can still get here.
+    std::fputs("mocap: error: out of memory\n", stderr);
+    return kExitIo;
+  } catch (const std::exception& e) {
+    // Library code reports through diagnostics; this only guards third-party throws.
+    std::fprintf(stderr, "mocap: error: %s\n", e.what());
+    return kExitBadInput;
   }
   return exit_code;
 }

@@ -157,6 +157,7 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   loaded.source.channels = BvhChannelsForCanonical(*asf.value);
   loaded.source.units = UnitsText(*asf.value);
   loaded.source.asf_text = std::move(skel->text);
+  loaded.source.euler_principal = amc && AmcAnglesArePrincipal(*asf.value, *amc);
   result.value = std::move(loaded);
   return result;
 }
@@ -180,6 +181,7 @@ Diagnostics SaveAsfAmcFile(const std::string& path, const Motion& motion, const 
     fo.layout = nullptr;
   } else if (options.source) {
     fo.channels = &options.source->channels;
+    fo.principal_angles = options.source->euler_principal;
   }
   const std::string motion_error = motion.skeleton.Validate();
   if (!motion_error.empty() || !motion.clip.Validate(motion.skeleton).empty()) {

@@ -135,4 +135,13 @@ double RoundSignificant(double value, int digits) {
   return parsed.value_or(value);
 }
 
+double RoundDecimals(double value, int decimals) {
+  if (!std::isfinite(value) || std::abs(value) >= 1e15) return value;
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
+  if (result.ec != std::errc()) return value;
+  const double rounded = ParseDouble(std::string_view(buffer, static_cast<size_t>(result.ptr - buffer))).value_or(value);
+  return rounded == 0.0 ? 0.0 : rounded;
+}
+
 }  // namespace mocap::formats::internal

@@ -12,7 +12,6 @@
 namespace mocap::formats {
 namespace {
 
-constexpr int kWrittenDigits = 12;        // significant digits kept for angles and translations
 constexpr double kLossyResidualRad = 1e-9;  // rotation a dof subset cannot express
 
 Vec3 ToVec(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
@@ -24,9 +23,11 @@ Mat3 Compose(const std::vector<int>& axes, const Vec3& angles) {
 }
 
 // Angles (radians, indexed by axis) for the rotation dofs `axes` (application order) that best
-// express `m`; the first frame takes the principal solution, later frames the one nearest to
-// `angles` on entry. Returns the residual rotation angle.
-double Decompose(const Mat3& m, const std::vector<int>& axes, bool have_previous, Vec3& angles) {
+// express `m`. The principal solution (middle angle in [-pi/2, pi/2], the others in (-pi, pi])
+// is what Acclaim exporters write; with `near_previous` (and a previous frame) a 3-dof triple is
+// the equivalent one nearest to `angles` on entry, and 1- or 2-dof angles are unwrapped towards
+// it (their other branch would need the missing axis at pi). Returns the residual rotation angle.
+double Decompose(const Mat3& m, const std::vector<int>& axes, bool near_previous, Vec3& angles) {
   if (axes.empty()) {
     angles.setZero();
     return RotationAngle(Quat(m).normalized(), QuatIdentity());
@@ -45,20 +46,31 @@ double Decompose(const Mat3& m, const std::vector<int>& axes, bool have_previous
     order_axes[2] = (axes[0] + 2) % 3;
   }
   const EulerOrder order = *EulerOrderFromAxes(order_axes[0], order_axes[1], order_axes[2]);
-  Vec3 previous = angles;
-  for (int a = 0; a < 3; ++a) {
-    if (!used[a]) previous[a] = 0.0;
-  }
-  Vec3 result = have_previous ? EulerFromMatrixNear(m, order, previous) : EulerFromMatrix(m, order);
-  for (int a = 0; a < 3; ++a) {
-    if (!used[a]) result[a] = 0.0;
+  const Vec3 previous = angles;
+  Vec3 result;
+  if (axes.size() == 3) {
+    result = near_previous ? EulerFromMatrixNear(m, order, previous) : EulerFromMatrix(m, order);
+  } else {
+    result = EulerFromMatrix(m, order);
+    for (int a = 0; a < 3; ++a) {
+      if (!used[a]) {
+        result[a] = 0.0;
+      } else if (near_previous) {
+        result[a] += 2.0 * kPi * std::round((previous[a] - result[a]) / (2.0 * kPi));
+      }
+    }
   }
   angles = result;
   if (axes.size() == 3) return 0.0;
   return RotationAngle(Quat(Compose(axes, result)).normalized(), Quat(m).normalized());
 }
 
-double Written(double value) { return internal::RoundSignificant(value, kWrittenDigits); }
+// Values as written: angles in degrees and lengths to 1e-10, radians to 1e-12 (removes the
+// float64 noise of the quaternion round trip, ~1e-14, so written values re-read exactly).
+double Written(double value, int decimals = 10) { return internal::RoundDecimals(value, decimals); }
+double WrittenAngle(double rad, AngleUnit unit) {
+  return unit == AngleUnit::kDegrees ? Written(rad * kRadToDeg, 10) : Written(rad, 12);
+}
 
 bool LooksNumeric(std::string_view s) { return internal::ParseDouble(s).has_value(); }
 
@@ -157,7 +169,7 @@ struct LossTracker {
         SourceLocation w;
         diag.Warning(DiagCode::kLossy, w,
                      "joint '" + names[i] + "': its dofs cannot express the rotation exactly (up to " +
-                         internal::FormatDouble(Written(max_residual[i] * kRadToDeg)) + " degrees off)");
+                         internal::FormatDouble(internal::RoundSignificant(max_residual[i] * kRadToDeg, 3)) + " degrees off)");
       }
     }
   }
@@ -171,7 +183,6 @@ AsfAmcDocuments FromLayout(const Motion& motion, const AsfDocument& layout, cons
   const Skeleton& skel = motion.skeleton;
   const Clip& clip = motion.clip;
   const AngleUnit unit = options.amc_angle_unit.value_or(asf.units.angle_unit());
-  const double to_unit = unit == AngleUnit::kDegrees ? kRadToDeg : 1.0;
   const double asf_k = asf.units.angle_unit() == AngleUnit::kDegrees ? kDegToRad : 1.0;
   out.amc = EmptyAmc(asf, clip.frame_count, unit);
   AmcDocument& amc = out.amc;
@@ -207,11 +218,11 @@ AsfAmcDocuments FromLayout(const Motion& motion, const AsfDocument& layout, cons
     double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
     {
       const Mat3 m = root_c.transpose() * clip.rotations[clip.index(f, 0)].toRotationMatrix() * root_c;
-      loss.max_residual[0] = std::max(loss.max_residual[0], Decompose(m, root_axes, f > 0, root_angles));
+      loss.max_residual[0] = std::max(loss.max_residual[0], Decompose(m, root_axes, f > 0 && !options.principal_angles, root_angles));
       const Vec3 t = clip.translations[clip.index(f, 0)];
       for (size_t k = 0; k < asf.root.order.size(); ++k) {
         const AsfDof d = asf.root.order[k];
-        row[k] = IsTranslationDof(d) ? Written(t[DofAxis(d)]) : Written(root_angles[DofAxis(d)] * to_unit);
+        row[k] = IsTranslationDof(d) ? Written(t[DofAxis(d)]) : WrittenAngle(root_angles[DofAxis(d)], unit);
       }
     }
     for (size_t b = 0; b < nb; ++b) extra_length[b] = 0.0;
@@ -229,7 +240,7 @@ AsfAmcDocuments FromLayout(const Motion& motion, const AsfDocument& layout, cons
       }
       if (first_value[b] < 0) continue;
       const Mat3 m = cinv[b] * clip.rotations[clip.index(f, j)].toRotationMatrix() * c[b];
-      const double residual = Decompose(m, axes[b], f > 0, angles[b]);
+      const double residual = Decompose(m, axes[b], f > 0 && !options.principal_angles, angles[b]);
       loss.max_residual[static_cast<size_t>(j)] = std::max(loss.max_residual[static_cast<size_t>(j)], residual);
       Vec3 base = Vec3::Zero();
       if (bone.parent >= 0) {
@@ -240,7 +251,7 @@ AsfAmcDocuments FromLayout(const Motion& motion, const AsfDocument& layout, cons
       double* v = row + first_value[b];
       for (size_t k = 0; k < bone.dofs.size(); ++k) {
         const AsfDof d = bone.dofs[k];
-        if (IsRotationDof(d)) v[k] = Written(angles[b][DofAxis(d)] * to_unit);
+        if (IsRotationDof(d)) v[k] = WrittenAngle(angles[b][DofAxis(d)], unit);
         else if (IsTranslationDof(d)) v[k] = Written(t[DofAxis(d)]);
         else v[k] = Written(extra_length[b]);
       }
@@ -427,7 +438,7 @@ AsfAmcDocuments Generic(const Motion& motion, const AsfFromCanonicalOptions& opt
         loss.max_residual[0], Decompose(clip.rotations[clip.index(f, 0)].toRotationMatrix(), root_axes, f > 0, root_angles));
     for (size_t k = 0; k < asf.root.order.size(); ++k) {
       const AsfDof d = asf.root.order[k];
-      row[k] = IsTranslationDof(d) ? Written(t0[DofAxis(d)]) : Written(root_angles[DofAxis(d)] * kRadToDeg);
+      row[k] = IsTranslationDof(d) ? Written(t0[DofAxis(d)]) : WrittenAngle(root_angles[DofAxis(d)], AngleUnit::kDegrees);
     }
     for (size_t b = 0; b < asf.bones.size(); ++b) {
       const int32_t ci = channel_of_bone[b];
@@ -441,7 +452,7 @@ AsfAmcDocuments Generic(const Motion& motion, const AsfFromCanonicalOptions& opt
       const AsfBone& bone = asf.bones[b];
       for (size_t k = 0; k < bone.dofs.size(); ++k) {
         const AsfDof d = bone.dofs[k];
-        v[k] = IsTranslationDof(d) ? Written(t[DofAxis(d)]) : Written(a[DofAxis(d)] * kRadToDeg);
+        v[k] = IsTranslationDof(d) ? Written(t[DofAxis(d)]) : WrittenAngle(a[DofAxis(d)], AngleUnit::kDegrees);
       }
     }
   }
@@ -450,6 +461,31 @@ AsfAmcDocuments Generic(const Motion& motion, const AsfFromCanonicalOptions& opt
 }
 
 }  // namespace
+
+bool AmcAnglesArePrincipal(const AsfDocument& asf, const AmcDocument& amc) {
+  const double half_turn = amc.angle_unit.value_or(asf.units.angle_unit()) == AngleUnit::kDegrees ? 180.0 : kPi;
+  for (const AmcDocument::Track& t : amc.tracks) {
+    const std::vector<AsfDof>* dofs = &asf.root.order;
+    if (t.name != "root") {
+      const auto b = asf.FindBone(t.name);
+      if (!b) continue;
+      dofs = &asf.bones[static_cast<size_t>(*b)].dofs;
+    }
+    if (dofs->size() != t.value_count) continue;
+    std::vector<size_t> rot;
+    for (size_t k = 0; k < dofs->size(); ++k) {
+      if (IsRotationDof((*dofs)[k])) rot.push_back(k);
+    }
+    for (int64_t f = 0; f < amc.frame_count(); ++f) {
+      const double* v = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame + t.first_value;
+      for (size_t r = 0; r < rot.size(); ++r) {
+        const double limit = (rot.size() == 3 && r == 1) ? 0.5 * half_turn : half_turn;
+        if (std::abs(v[rot[r]]) > limit) return false;
+      }
+    }
+  }
+  return true;
+}
 
 AsfAmcDocuments FromCanonical(const Motion& motion, const AsfFromCanonicalOptions& options, Diagnostics& diagnostics) {
   if (options.layout && LayoutMatches(*options.layout, motion.skeleton)) {

@@ -202,6 +202,16 @@ bool CheckJson(const std::string& file, bool is_glb, bool allow_external, const 
     }
   }
   bool ok = true;
+  // tinygltf drops TRS when a matrix is present: check here.
+  if (const auto nodes = doc.find("nodes"); nodes != doc.end() && nodes->is_array()) {
+    for (size_t i = 0; i < nodes->size(); ++i) {
+      const json& n = (*nodes)[i];
+      if (n.is_object() && n.contains("matrix") && (n.contains("translation") || n.contains("rotation") || n.contains("scale"))) {
+        diag.Error(DiagCode::kGltfNodeGraph, At(file, Ptr("nodes", i)), "node has both matrix and translation/rotation/scale");
+        ok = false;
+      }
+    }
+  }
   auto check_uris = [&](const char* section, bool is_buffer) {
     const auto arr = doc.find(section);
     if (arr == doc.end() || !arr->is_array()) return;

@@ -320,7 +320,12 @@ ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonic
     const GltfAnimation& anim = asset.animations[static_cast<size_t>(a)];
     const FrameRate rate = options.sample_rate ? *options.sample_rate : DefaultGltfSampleRate(asset, a);
     const double fps = rate.fps();
-    const int64_t frames = static_cast<int64_t>(std::ceil(anim.duration_s * fps - 1e-6)) + 1;
+    // Frames up to the first grid time >= duration; a duration within 1e-2 frames of the grid
+    // (float32 key times of a rounded frame time) ends exactly on it.
+    const double span = anim.duration_s * fps;
+    const double nearest = std::round(span);
+    const int64_t frames =
+        static_cast<int64_t>(std::abs(span - nearest) < 1e-2 ? nearest : std::ceil(span)) + 1;
     if (frames < 1 || static_cast<uint64_t>(frames) * static_cast<uint64_t>(joints) > (1ull << 28)) {
       diag.Error(DiagCode::kLimitExceeded, SourceLocation{asset.file, 0, 0, 0, false, "/animations/" + std::to_string(a)},
                  "sampled animation too large");

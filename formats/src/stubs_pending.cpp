@@ -21,13 +21,5 @@ T Unsupported(const std::string& path, const char* what) {
 }
 }  // namespace
 
-#ifndef MOCAP_HAVE_ASSIMP_IO
-ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOptions&) {
-  return Unsupported<ParseResult<LoadedMotion>>(path, "reading FBX/Collada");
-}
-Diagnostics SaveAssimpFile(const std::string& path, const Motion&, const SaveOptions&) {
-  return Unsupported<Diagnostics>(path, "writing FBX/Collada");
-}
-#endif
 
 }  // namespace mocap::formats::internal

@@ -70,10 +70,21 @@ inline Blended BlendMatrices(const Eigen::Matrix4f* mats, const uint16_t* ji, co
 }
 
 inline V4 TransformPoint(const Blended& b, const float* p) { return b.c0 * p[0] + b.c1 * p[1] + b.c2 * p[2] + b.c3; }
-inline V4 TransformNormal(const Blended& b, const float* n) {
-  // Cofactor matrix columns: c1 x c2, c2 x c0, c0 x c1 (= det * inverse transpose).
-  return NormalizedOrZero(b.c1.cross3(b.c2) * n[0] + b.c2.cross3(b.c0) * n[1] + b.c0.cross3(b.c1) * n[2]);
+inline void Cross3(const V4& a, const V4& b, float* out) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
 }
+// Cofactor matrix columns: c1 x c2, c2 x c0, c0 x c1 (= det * inverse transpose).
+inline V4 CofactorTimes(const V4& c0, const V4& c1, const V4& c2, const float* n) {
+  float x[3], y[3], z[3];
+  Cross3(c1, c2, x);
+  Cross3(c2, c0, y);
+  Cross3(c0, c1, z);
+  return V4(x[0] * n[0] + y[0] * n[1] + z[0] * n[2], x[1] * n[0] + y[1] * n[1] + z[1] * n[2],
+            x[2] * n[0] + y[2] * n[1] + z[2] * n[2], 0.f);
+}
+inline V4 TransformNormal(const Blended& b, const float* n) { return NormalizedOrZero(CofactorTimes(b.c0, b.c1, b.c2, n)); }
 
 template <int K>
 void LbsRange(const LinearSkinningJob& job, size_t begin, size_t end) {
@@ -110,7 +121,10 @@ inline BlendedDq BlendDualQuats(const DualQuatf* dqs, const Eigen::Matrix4f* sca
   for (int i = 0; i < K; ++i) {
     const DualQuatf& d = dqs[ji[i]];
     const float w = jw[i];
-    const float signed_w = d.real.dot(q_pivot) < 0.f ? -w : w;
+    // Branchless antipodality: the sign of <q_i, q_pivot> (random signs would defeat branch
+    // prediction). A dot of exactly -0 keeps w's sign, like >= 0.
+    const float dot = d.real[0] * q_pivot[0] + d.real[1] * q_pivot[1] + d.real[2] * q_pivot[2] + d.real[3] * q_pivot[3];
+    const float signed_w = std::copysign(w, dot);
     b.real += d.real * signed_w;
     b.dual += d.dual * signed_w;
     if constexpr (kTwoPhase) {
@@ -133,17 +147,32 @@ inline BlendedDq BlendDualQuats(const DualQuatf* dqs, const Eigen::Matrix4f* sca
 }
 
 // v' = v + 2 d0 x (d0 x v + a0 v) + 2 (a0 de - ae d0 + d0 x de); real = (d0, a0), dual = (de, ae).
+// Written in scalar floats: 3-vector cross products map poorly onto 4-wide shuffles.
+inline void Cross(const float* a, const float* b, float* out) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+inline void DqRotateInto(const float* q, const float* v, float* out) {
+  float t[3], u[3];
+  Cross(q, v, t);
+  for (int c = 0; c < 3; ++c) t[c] += q[3] * v[c];
+  Cross(q, t, u);
+  for (int c = 0; c < 3; ++c) out[c] = v[c] + 2.f * u[c];
+}
 inline V4 DqPoint(const BlendedDq& b, const V4& v) {
-  const V4 d0(b.real[0], b.real[1], b.real[2], 0.f);
-  const float a0 = b.real[3];
-  const V4 de(b.dual[0], b.dual[1], b.dual[2], 0.f);
-  const float ae = b.dual[3];
-  const V4 rot = v + 2.f * d0.cross3(d0.cross3(v) + a0 * v);
-  return rot + 2.f * (a0 * de - ae * d0 + d0.cross3(de));
+  const float* q = b.real.data();
+  const float* e = b.dual.data();
+  float r[3], w[3];
+  DqRotateInto(q, v.data(), r);
+  Cross(q, e, w);
+  return V4(r[0] + 2.f * (q[3] * e[0] - e[3] * q[0] + w[0]), r[1] + 2.f * (q[3] * e[1] - e[3] * q[1] + w[1]),
+            r[2] + 2.f * (q[3] * e[2] - e[3] * q[2] + w[2]), 0.f);
 }
 inline V4 DqRotate(const BlendedDq& b, const V4& n) {
-  const V4 d0(b.real[0], b.real[1], b.real[2], 0.f);
-  return n + 2.f * d0.cross3(d0.cross3(n) + b.real[3] * n);
+  float r[3];
+  DqRotateInto(b.real.data(), n.data(), r);
+  return V4(r[0], r[1], r[2], 0.f);
 }
 
 template <int K, bool kTwoPhase>
@@ -153,7 +182,7 @@ inline void DqsVertex(const BlendedDq& b, const float* p, const float* n, float*
   Store3(out_p, DqPoint(b, v));
   if (n) {
     V4 nn = Load3(n);
-    if constexpr (kTwoPhase) nn = b.s1.cross3(b.s2) * n[0] + b.s2.cross3(b.s0) * n[1] + b.s0.cross3(b.s1) * n[2];
+    if constexpr (kTwoPhase) nn = CofactorTimes(b.s0, b.s1, b.s2, n);
     Store3(out_n, NormalizedOrZero(DqRotate(b, nn)));
   }
 }

@@ -33,6 +33,12 @@ TEST(CliExitCodes, HelpIsOk) {
   }
 }
 
+TEST(CliExitCodes, VersionIsOk) {
+  const CliRun run = RunMocap("--version");
+  EXPECT_EQ(run.code, 0);
+  EXPECT_NE(run.out.find("mocapkit"), std::string::npos) << run.out;
+}
+
 TEST(CliExitCodes, MissingFileIsIoError) {
   const TempDirGuard dir("exit_missing");
   for (const char* command : {"info", "fk", "validate"}) {

@@ -136,5 +136,19 @@ TEST(CliFk, DoublesRoundTrip) {
   EXPECT_EQ(j["positions"][0][0][2].get<double>(), -123456.78901234567);
 }
 
+TEST(CliFk, NonUtf8NamesStillGiveValidJson) {
+  const TempDirGuard dir("fk_latin1");
+  const auto path = dir.path / "latin1.bvh";
+  std::ofstream(path, std::ios::binary) << "HIERARCHY\nROOT Caf\xe9\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
+                                           " End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3\n";
+  for (const char* command : {"fk ", "info --json ", "validate --json "}) {
+    const CliRun run = RunMocap(command + ShellQuote(path));
+    EXPECT_EQ(run.code, 0) << command << run.err;
+    EXPECT_FALSE(ParseJson(run.out).is_discarded()) << command << run.out;
+  }
+  const nlohmann::json j = ParseJson(RunMocap("fk " + ShellQuote(path)).out);
+  EXPECT_EQ(j["joints"][0], "Caf\xef\xbf\xbd");  // the Latin-1 byte becomes U+FFFD
+}
+
 }  // namespace
 }  // namespace mocap::test

@@ -47,6 +47,9 @@ TEST(Readme, CiRunsCommandTwoVerbatim) {
   const std::string ci = ReadText(root / ".ci" / "run");
   EXPECT_NE(ci.find("\n" + commands[1] + "\n"), std::string::npos) << "README command (2) not in .ci/run:\n"
                                                                     << commands[1];
+  // Command (1) runs too, after (2), so the main job cannot rot.
+  EXPECT_GT(ci.find("\n" + commands[0] + "\n"), ci.find("\n" + commands[1] + "\n"));
+  EXPECT_NE(ci.find("\n" + commands[0] + "\n"), std::string::npos);
 }
 
 }  // namespace

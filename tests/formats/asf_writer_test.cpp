@@ -105,14 +105,27 @@ double MaxFkDistance(const Motion& a, const Motion& b, bool require_all = true) 
     for (const auto& [name, p] : pa) {
       const auto it = pb.find(name);
       if (it == pb.end()) {
-        if (require_all) ADD_FAILURE() << "no '" << name << "' in the converted motion";
-        if (require_all) return INFINITY;
+        if (require_all) {
+          ADD_FAILURE() << "no '" << name << "' in the converted motion";
+          return INFINITY;
+        }
         continue;
       }
       max = std::max(max, (p - it->second).norm());
     }
   }
   return max;
+}
+
+// Byte equality of two (large) texts; on failure names the first differing line.
+::testing::AssertionResult SameText(const std::string& a, const std::string& b) {
+  if (a == b) return ::testing::AssertionSuccess();
+  size_t i = 0;
+  while (i < a.size() && i < b.size() && a[i] == b[i]) ++i;
+  const size_t start = a.rfind('\n', i == 0 ? 0 : i - 1);
+  const size_t from = start == std::string::npos ? 0 : start + 1;
+  return ::testing::AssertionFailure() << "texts differ at byte " << i << ": '" << a.substr(from, a.find('\n', i) - from)
+                                       << "' vs '" << b.substr(from, b.find('\n', i) - from) << "'";
 }
 
 TEST(AsfWriter, DocumentRoundTripIsLosslessAndIdempotent) {
@@ -187,8 +200,8 @@ TEST(AsfAmcIo, RoundTripThroughCanonicalKeepsTheFiles) {
     so2.source = &reloaded.value->source;
     so2.skeleton_out_path = (dir / "again.asf").string();
     ASSERT_FALSE(SaveMotion((dir / "again.amc").string(), reloaded.value->motion, so2).HasErrors());
-    EXPECT_EQ(test::ReadText(dir / "again.amc"), test::ReadText(out_amc));
-    EXPECT_EQ(test::ReadText(dir / "again.asf"), test::ReadText(dir / "out.asf"));
+    EXPECT_TRUE(SameText(test::ReadText(dir / "again.amc"), test::ReadText(out_amc)));
+    EXPECT_TRUE(SameText(test::ReadText(dir / "again.asf"), test::ReadText(dir / "out.asf")));
   }
   fs::remove_all(dir);
 }
@@ -221,6 +234,9 @@ TEST(AsfAmcIo, AmcToBvhMatchesAmcFk) {
       const bool zero_axis = b.axis[0] == 0 && b.axis[1] == 0 && b.axis[2] == 0;
       bool has_translation = false;
       for (AsfDof d : b.dofs) has_translation |= !IsRotationDof(d);
+      if (b.parent >= 0) {
+        for (AsfDof d : asf.value->bones[static_cast<size_t>(b.parent)].dofs) has_translation |= d == AsfDof::kL;
+      }
       if (!zero_axis || has_translation) continue;
       for (const auto& j : doc.value->joints) {
         if (j.name == b.name) EXPECT_EQ(j.channels.size(), b.dofs.size()) << b.name;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -265,6 +266,52 @@ TEST(GltfOracle, AnimationSkin00And02And03SkinIdentically) {
     ASSERT_EQ(results[k].size(), results[0].size());
     for (size_t v = 0; v < results[0].size(); ++v) EXPECT_LE((results[k][v] - results[0][v]).norm(), 1e-12);
   }
+}
+
+}  // namespace
+}  // namespace mocap::formats
+
+namespace mocap::formats {
+namespace {
+
+// `mocap fk FILE --animation N --times ...` prints the oracle schema with the same values.
+TEST(GltfOracle, CliFkMatchesOracle) {
+  MOCAP_REQUIRE_SHARED();
+  for (const fs::path& path : OracleFiles()) {
+    SCOPED_TRACE(path.string());
+    const json oracle = json::parse(test::ReadText(path));
+    std::string times;
+    for (const json& t : oracle["times"]) times += (times.empty() ? "" : ",") + t.dump();
+    std::string command = "'" + test::CliPath() + "' fk '" + (test::SharedData() / oracle["data"].get<std::string>()).string() + "'";
+    if (!oracle["animation"].is_null()) command += " --animation " + std::to_string(oracle["animation_index"].get<int>());
+    command += " --times " + times + " 2>/dev/null";
+    std::string out;
+    ASSERT_EQ(test::RunCommand(command, &out), 0) << command;
+    const json ours = json::parse(out, nullptr, false);
+    ASSERT_FALSE(ours.is_discarded()) << out.substr(0, 200);
+    EXPECT_EQ(ours["nodes"], oracle["nodes"]);
+    EXPECT_EQ(ours["node_in_scene"], oracle["node_in_scene"]);
+    ASSERT_EQ(ours["world_positions"].size(), oracle["world_positions"].size());
+    const double tol = oracle["data"].get<std::string>().find("SimpleSkin") != std::string::npos ? kSimpleSkinTol : kOraclePosTol;
+    double worst = 0;
+    for (size_t t = 0; t < oracle["world_positions"].size(); ++t) {
+      for (size_t n = 0; n < oracle["world_positions"][t].size(); ++n) {
+        worst = std::max(worst, (ToVec3(ours["world_positions"][t][n]) - ToVec3(oracle["world_positions"][t][n])).norm());
+      }
+    }
+    EXPECT_LE(worst, tol);
+  }
+}
+
+TEST(GltfOracle, CliFkRejectsHostileFileWithExitCode3) {
+  const auto dir = test::TempDir("gltf_cli_hostile");
+  {
+    std::ofstream(dir / "bad.gltf") << R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"../../etc/passwd"}]})";
+  }
+  std::string out;
+  EXPECT_EQ(test::RunCommand("'" + test::CliPath() + "' fk '" + (dir / "bad.gltf").string() + "' 2>&1", &out), 3) << out;
+  EXPECT_NE(out.find("/buffers/0/uri"), std::string::npos) << out;
+  fs::remove_all(dir);
 }
 
 }  // namespace

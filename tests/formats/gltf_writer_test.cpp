@@ -148,8 +148,13 @@ TEST(GltfWriter, RigIsValidatorCleanAsGlbAndGltf) {
     auto canonical = ToCanonical(a, co);
     ASSERT_TRUE(canonical.ok()) << canonical.diagnostics.FormatAll();
     const GltfCanonical& m = *canonical.value;
-    EXPECT_EQ(m.skeleton.names, rig.skeleton.names);
-    EXPECT_EQ(m.skeleton.parents, rig.skeleton.parents);
+    // Every node is a joint: the rig's joints, then the skinned-mesh node (a root).
+    ASSERT_EQ(m.skeleton.joint_count(), rig.skeleton.joint_count() + 1);
+    for (int32_t j = 0; j < rig.skeleton.joint_count(); ++j) {
+      EXPECT_EQ(m.skeleton.names[static_cast<size_t>(j)], rig.skeleton.names[static_cast<size_t>(j)]);
+      EXPECT_EQ(m.skeleton.parents[static_cast<size_t>(j)], rig.skeleton.parents[static_cast<size_t>(j)]);
+    }
+    EXPECT_EQ(m.skeleton.names.back(), "body");
     ASSERT_EQ(m.skeleton.end_sites.size(), 1u);
     ASSERT_EQ(m.clips.size(), 2u);
     for (size_t c = 0; c < 2; ++c) {

@@ -56,6 +56,8 @@ std::string FormatDouble(double value);
 void AppendDouble(std::string& out, double value);
 // Rounds to `digits` significant decimal digits (keeps 0, inf, nan).
 double RoundSignificant(double value, int digits);
+// Rounds to `decimals` places after the point (values of 1e15 and more are returned as is).
+double RoundDecimals(double value, int decimals);
 
 // A location on a line for diagnostics.
 inline SourceLocation AcclaimWhere(std::string_view file, uint32_t line, uint32_t column, uint64_t line_offset) {

@@ -177,6 +177,9 @@ struct AsfFromCanonicalOptions {
   const AsfDocument* layout = nullptr;
   // Angle unit of the AMC written with a layout (absent: the layout's ASF unit).
   std::optional<AngleUnit> amc_angle_unit;
+  // With a layout: write principal Euler solutions (as some exporters do) instead of values
+  // continuous along the clip (as CMU's do). See AmcAnglesArePrincipal.
+  bool principal_angles = false;
   // Per joint channel names of the source (SourceInfo::channels, BVH names): without a layout
   // they choose each joint's rotation dof order. May be null.
   const std::vector<std::vector<std::string>>* channels = nullptr;
@@ -187,10 +190,17 @@ struct AsfFromCanonicalOptions {
 // rotation order) for joints that rotate, `tx ty tz` for animated non-root translations, the
 // root `order TX TY TZ RX RY RZ`; a child that does not start at its parent's first child gets
 // a dofless bone `<child>_offset`; a canonical root not named `root` becomes a dofless bone of
-// that name under the ASF root. Angles are written in degrees, rounded to 12 significant
-// digits (removes the float64 noise of the quaternion round trip, so ASF/AMC -> ASF/AMC keeps
-// the written values). What cannot be expressed is reported as kLossy.
+// that name under the ASF root. Angles are written in degrees, continuous along the clip
+// (each frame's triple nearest to the previous one). With a layout, in the layout's angle unit,
+// continuous as well unless `principal_angles` asks for the principal Euler solution. Values are rounded to 1e-10 (degrees,
+// lengths) or 1e-12 (radians): this removes the ~1e-14 float64 noise of the quaternion round
+// trip, so ASF/AMC -> ASF/AMC re-writes the source's numbers and writing is idempotent. What the
+// dofs cannot express is reported as kLossy.
 AsfAmcDocuments FromCanonical(const Motion& motion, const AsfFromCanonicalOptions& options, Diagnostics& diagnostics);
+
+// True when every rotation value triple of `motion` is a principal Euler solution (the middle
+// angle within +-90 degrees, the others within +-180; 1- and 2-dof bones within +-180).
+bool AmcAnglesArePrincipal(const AsfDocument& skeleton, const AmcDocument& motion);
 
 // Writers: numbers in the shortest form that re-parses to the same double ("inf"/"-inf" for
 // unbounded limits), locale-independent; identical documents give identical bytes.

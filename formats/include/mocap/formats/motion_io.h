@@ -49,6 +49,9 @@ struct SourceInfo {
   std::vector<std::string> animations;             // glTF: names of all animations in the file
   std::string asf_text;                            // ASF/AMC: the ASF as read, so the ASF/AMC writer can
                                                    // keep its axes, dofs, limits and units
+  bool euler_principal = false;                    // ASF/AMC: every angle triple of the source is a principal
+                                                   // Euler solution (the AMC writer then writes principal
+                                                   // values; else values continuous along the clip)
 };
 
 struct LoadedMotion {

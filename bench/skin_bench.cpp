@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: MIT
+// LBS and DQS on a 100k-vertex mesh with 4 influences (positions + normals), 1 and 2 threads.
+// Counters: vertices/s and bytes moved/s. Bytes per vertex: read 12 (position) + 12 (normal)
+// + 8 (4 x uint16 joints) + 16 (4 x float weights), write 12 + 12 = 72 B (positions only: 48 B).
+// The 100k-vertex working set (7.2 MB) is larger than L2; pass --benchmark_min_time to taste.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "mocap/skin/skinning_jobs.h"
+#include "mocap/skin/skinning_palette.h"
+
+namespace {
+
+using namespace mocap;
+using namespace mocap::skin;
+
+struct BenchMesh {
+  static constexpr size_t kVertices = 100'000;
+  static constexpr int kJoints = 64;
+  std::vector<float> positions, normals, out_p, out_n;
+  std::vector<uint16_t> joints;
+  std::vector<float> weights;
+  SkinningPalette palette;
+  BenchMesh() {
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (size_t v = 0; v < kVertices; ++v) {
+      const Eigen::Vector3d n = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+      for (int c = 0; c < 3; ++c) {
+        positions.push_back(static_cast<float>(u(rng)));
+        normals.push_back(static_cast<float>(n[c]));
+      }
+      // Neighbouring joints, as on a real mesh; weights sorted, summing to 1.
+      const uint16_t j0 = static_cast<uint16_t>(v * kJoints / kVertices);
+      const float w[4] = {0.55f, 0.25f, 0.15f, 0.05f};
+      for (int i = 0; i < 4; ++i) {
+        joints.push_back(static_cast<uint16_t>((j0 + i) % kJoints));
+        weights.push_back(w[i]);
+      }
+    }
+    out_p.resize(positions.size());
+    out_n.resize(normals.size());
+    SkinBinding b;
+    std::vector<Mat4> model;
+    for (int j = 0; j < kJoints; ++j) {
+      b.joints.push_back(j);
+      b.inverse_bind.push_back(Mat4::Identity());
+      Mat4 m = Mat4::Identity();
+      m.topLeftCorner<3, 3>() = Quat(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+      m.topRightCorner<3, 1>() = Vec3(u(rng), u(rng), u(rng));
+      model.push_back(m);
+    }
+    BuildSkinningPalette(b, Mat4::Identity(), model, PaletteOptions{}, palette);
+  }
+};
+
+BenchMesh& Mesh() {
+  static BenchMesh mesh;
+  return mesh;
+}
+
+void SetCounters(benchmark::State& state, bool normals) {
+  const double v = static_cast<double>(BenchMesh::kVertices) * static_cast<double>(state.iterations());
+  state.counters["Mvert/s"] = benchmark::Counter(v / 1e6, benchmark::Counter::kIsRate);
+  state.counters["bytes/s"] = benchmark::Counter(v * (normals ? 72.0 : 48.0), benchmark::Counter::kIsRate,
+                                                 benchmark::Counter::OneK::kIs1024);
+}
+
+void BM_Lbs(benchmark::State& state) {
+  BenchMesh& m = Mesh();
+  const bool normals = state.range(1) != 0;
+  LinearSkinningJob job;
+  job.skinning_matrices = m.palette.matrices;
+  job.influences_per_vertex = 4;
+  job.joint_indices = m.joints;
+  job.joint_weights = m.weights;
+  job.in_positions = m.positions;
+  job.out_positions = m.out_p;
+  if (normals) {
+    job.in_normals = m.normals;
+    job.out_normals = m.out_n;
+  }
+  job.thread_count = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    job.Run();
+    benchmark::DoNotOptimize(m.out_p.data());
+    benchmark::ClobberMemory();
+  }
+  SetCounters(state, normals);
+}
+
+void BM_Dqs(benchmark::State& state) {
+  BenchMesh& m = Mesh();
+  const bool normals = state.range(1) != 0;
+  DualQuatSkinningJob job;
+  job.dual_quats = m.palette.dual_quats;
+  job.influences_per_vertex = 4;
+  job.joint_indices = m.joints;
+  job.joint_weights = m.weights;
+  job.in_positions = m.positions;
+  job.out_positions = m.out_p;
+  if (normals) {
+    job.in_normals = m.normals;
+    job.out_normals = m.out_n;
+  }
+  job.thread_count = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    job.Run();
+    benchmark::DoNotOptimize(m.out_p.data());
+    benchmark::ClobberMemory();
+  }
+  SetCounters(state, normals);
+}
+
+// Args: {threads, normals}
+BENCHMARK(BM_Lbs)->ArgsProduct({{1, 2}, {0, 1}})->ArgNames({"threads", "normals"})->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Dqs)->ArgsProduct({{1, 2}, {0, 1}})->ArgNames({"threads", "normals"})->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+}  // namespace

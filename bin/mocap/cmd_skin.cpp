@@ -1,0 +1,424 @@
+// SPDX-License-Identifier: MIT
+// mocap skin MOTION [--mesh MESH] -o OUT [--method rigid|lbs|dqs|blend] [--fps F | --times t,...]
+// Drives a mesh's skeleton with a motion (joints matched by name) and writes the skinned
+// vertices per frame: .pc2, .mdd, .obj (a sequence, see --help), .exr (vertex animation
+// texture + JSON sidecar) or .glb/.gltf (skin + animation).
+// MESH: a MakeHuman folder (base.obj + default.mhskel + default_weights.mhw) or its .mhskel, an
+// OBJ (automatic weights on the motion's skeleton at rest), or a skinned glTF. Without --mesh
+// the motion must be a skinned glTF (its own meshes and animation).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_common.h"
+#include "command.h"
+#include "mocap/formats/gltf.h"
+#include "mocap/formats/makehuman.h"
+#include "mocap/formats/vertex_cache.h"
+#include "mocap/skeleton/local_to_model_job.h"
+#include "mocap/skin/auto_weights.h"
+#include "mocap/skin/mesh_normals.h"
+#include "mocap/skin/motion_driver.h"
+#include "mocap/skin/skinner.h"
+
+namespace mocap::cli {
+namespace {
+
+struct SkinArgs {
+  std::string motion;
+  std::string mesh;
+  std::string out;
+  std::string method = "lbs";
+  std::string fps_text;
+  std::string times_text;
+  double blend_amount = 0.5;
+  int influences = 8;
+  std::string auto_weights = "smooth";
+  int auto_influences = 4;
+  int threads = 1;
+  bool include_helpers = false;
+  bool vat_half = false;
+  bool vat_offsets = false;
+  bool vat_normals = false;
+  uint32_t vat_width = 4096;
+  InputOptions input;
+};
+
+// A skeleton and the meshes bound to it, in output vertex order.
+struct Rig {
+  Skeleton skeleton;
+  std::vector<skin::SkinnedMesh> meshes;
+  std::string description;
+  // Skinned glTF driven by its own animation: evaluated exactly at each time through the
+  // glTF sampler (not through the uniformly resampled clip).
+  std::optional<formats::GltfAsset> gltf;
+  int32_t gltf_animation = -1;
+  std::vector<int32_t> node_of_joint;
+};
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+std::string Ext(const std::string& path) { return Lower(std::filesystem::path(path).extension().string()); }
+
+int Fail(const std::string& message, int code) {
+  std::fprintf(stderr, "mocap skin: error: %s\n", message.c_str());
+  return code;
+}
+
+// Skinned glTF -> rig (every skinned primitive, in node/primitive order) and optionally its
+// own first/selected animation as a motion.
+int LoadGltfRig(const std::string& path, const SkinArgs& args, Rig& rig, std::optional<Motion>* own_motion) {
+  formats::GltfReadOptions ro;
+  ro.strict = args.input.strict;
+  ro.limits = args.input.limits;
+  auto asset = formats::ReadGltfFile(path, ro);
+  PrintDiagnostics(asset.diagnostics);
+  if (!asset.ok()) return ExitCodeFor(asset.diagnostics);
+  formats::GltfCanonicalOptions co;
+  int32_t animation = -1;
+  if (own_motion && !asset.value->animations.empty()) {
+    const auto a = formats::FindGltfAnimation(*asset.value, args.input.animation);
+    if (!a) return Fail("animation '" + args.input.animation + "' not found in " + path, kExitUsage);
+    animation = *a;
+    co.animations = {animation};
+  } else {
+    co.animations = {};
+    if (!asset.value->animations.empty()) co.animations = {0};
+  }
+  auto canon = formats::ToCanonical(*asset.value, co);
+  PrintDiagnostics(canon.diagnostics);
+  if (!canon.ok()) return ExitCodeFor(canon.diagnostics);
+  if (canon.value->skinned.empty()) return Fail(path + ": no skinned mesh", kExitBadInput);
+  rig.skeleton = canon.value->skeleton;
+  for (const auto& p : canon.value->skinned) rig.meshes.push_back(p.skinned);
+  rig.description = "glTF " + std::to_string(rig.meshes.size()) + " skinned primitive(s)";
+  if (own_motion) {
+    rig.node_of_joint = canon.value->node_of_joint;
+    rig.gltf_animation = animation;
+    rig.gltf = std::move(*asset.value);
+    if (animation < 0 || canon.value->clips.empty()) {
+      *own_motion = Motion{rig.skeleton, Clip::AtRest(rig.skeleton, 1, 1.0 / 30.0)};
+    } else {
+      *own_motion = Motion{rig.skeleton, canon.value->clips[0]};
+    }
+  }
+  return kExitOk;
+}
+
+int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string ext = Ext(args.mesh);
+  if (fs::is_directory(args.mesh, ec) || ext == ".mhskel") {
+    formats::MakeHumanPaths paths;
+    if (ext == ".mhskel") {
+      paths.skeleton = args.mesh;
+      paths.obj = (fs::path(args.mesh).parent_path() / "base.obj").string();
+    } else {
+      paths = formats::MakeHumanFolderPaths(args.mesh);
+    }
+    formats::MakeHumanOptions mo;
+    mo.include_helpers = args.include_helpers;
+    mo.max_bytes = args.input.limits.max_bytes;
+    auto body = formats::LoadMakeHuman(paths, mo);
+    PrintDiagnostics(body.diagnostics);
+    if (!body.ok()) return ExitCodeFor(body.diagnostics);
+    rig.skeleton = body.value->skeleton;
+    rig.meshes.push_back(body.value->skinned);
+    rig.description = "MakeHuman body, " + std::to_string(body.value->skinned.mesh.vertex_count()) + " vertices";
+    return kExitOk;
+  }
+  if (ext == ".obj") {
+    auto obj = formats::ReadObj(args.mesh, args.input.limits.max_bytes);
+    PrintDiagnostics(obj.diagnostics);
+    if (!obj.ok()) return ExitCodeFor(obj.diagnostics);
+    skin::SkinnedMesh sm;
+    sm.mesh = obj.value->mesh;
+    if (sm.mesh.normals.empty()) skin::ComputeVertexNormals(sm.mesh);
+    rig.skeleton = motion.skeleton;
+    const std::vector<Mat4> rest = RestModelTransforms(rig.skeleton);
+    const auto segments = skin::BoneSegments(rig.skeleton, rest);
+    skin::FixedInfluences w;
+    if (args.auto_weights == "rigid") {
+      w = skin::AutoRigidWeights(sm.mesh, segments);
+    } else {
+      skin::AutoWeightOptions ao;
+      ao.influences = args.auto_influences;
+      ao.thread_count = args.threads;
+      w = skin::AutoSmoothWeights(sm.mesh, segments, ao);
+    }
+    sm.binding = skin::BindToSkeleton(rig.skeleton, rest, w);
+    rig.meshes.push_back(std::move(sm));
+    rig.description = "OBJ with automatic " + args.auto_weights + " weights on the motion's skeleton";
+    return kExitOk;
+  }
+  if (ext == ".glb" || ext == ".gltf") return LoadGltfRig(args.mesh, args, rig, nullptr);
+  return Fail("--mesh: unsupported mesh '" + args.mesh + "' (MakeHuman folder or .mhskel, .obj, .glb, .gltf)", kExitUsage);
+}
+
+// Sample times: --times list, --fps over the clip's duration, else the clip's frames.
+bool SampleTimes(const SkinArgs& args, const Clip& clip, std::vector<double>& times, double& fps, bool& uniform,
+                 std::string& error) {
+  uniform = true;
+  if (!args.times_text.empty()) {
+    std::stringstream ss(args.times_text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      char* end = nullptr;
+      const double t = std::strtod(item.c_str(), &end);
+      if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(t)) {
+        error = "--times: bad time '" + item + "'";
+        return false;
+      }
+      times.push_back(t);
+    }
+    uniform = false;
+    fps = clip.rate.fps() > 0 ? clip.rate.fps() : 30.0;
+    return !times.empty();
+  }
+  if (!args.fps_text.empty()) {
+    const auto rate = ParseFrameRate(args.fps_text);
+    if (!rate) {
+      error = "--fps: bad frame rate '" + args.fps_text + "'";
+      return false;
+    }
+    fps = rate->fps();
+    const double duration = clip.duration_s();
+    const auto n = static_cast<int64_t>(std::floor(duration * fps + 1e-9)) + 1;
+    if (n > 10'000'000) {
+      error = "--fps: too many frames";
+      return false;
+    }
+    for (int64_t f = 0; f < n; ++f) times.push_back(clip.start_time_s + static_cast<double>(f) / fps);
+    return true;
+  }
+  fps = clip.frame_time_s > 0 ? 1.0 / clip.frame_time_s : 30.0;
+  for (int64_t f = 0; f < std::max<int64_t>(clip.frame_count, 1); ++f) {
+    times.push_back(clip.start_time_s + static_cast<double>(f) * clip.frame_time_s);
+  }
+  return true;
+}
+
+// Local transforms from model transforms (rotation + translation; rest scale kept).
+void ModelToLocal(const Skeleton& s, const std::vector<Mat4>& model, int64_t frame, Clip& clip) {
+  for (int32_t j = 0; j < s.joint_count(); ++j) {
+    const int32_t p = s.parents[static_cast<size_t>(j)];
+    const Mat4 local = p < 0 ? model[static_cast<size_t>(j)] : Mat4(model[static_cast<size_t>(p)].inverse() * model[static_cast<size_t>(j)]);
+    Mat3 r, st;
+    skin::PolarDecompose(local.topLeftCorner<3, 3>(), r, st);
+    const size_t i = clip.index(frame, j);
+    clip.rotations[i] = Quat(r).normalized();
+    clip.translations[i] = local.topRightCorner<3, 1>();
+  }
+}
+
+int RunSkin(const SkinArgs& args) {
+  const auto method = skin::ParseSkinningMethod(args.method);
+  if (!method) return UsageError("skin", "--method must be rigid, lbs, dqs or blend");
+  if (args.influences < 1 || args.influences > 8) return UsageError("skin", "--influences must be in 1..8");
+  if (args.auto_weights != "rigid" && args.auto_weights != "smooth") return UsageError("skin", "--auto-weights must be rigid or smooth");
+  if (!args.fps_text.empty() && !args.times_text.empty()) return UsageError("skin", "--fps and --times exclude each other");
+  const std::string out_ext = Ext(args.out);
+  if (out_ext != ".pc2" && out_ext != ".mdd" && out_ext != ".obj" && out_ext != ".exr" && out_ext != ".glb" &&
+      out_ext != ".gltf") {
+    return UsageError("skin", "-o: output must end in .pc2, .mdd, .obj, .exr, .glb or .gltf");
+  }
+
+  // ---- motion and rig ----
+  Rig rig;
+  std::optional<Motion> motion;
+  const std::string motion_ext = Ext(args.motion);
+  if (args.mesh.empty()) {
+    if (motion_ext != ".glb" && motion_ext != ".gltf") return UsageError("skin", "--mesh is required unless MOTION is a skinned glTF");
+    if (int rc = LoadGltfRig(args.motion, args, rig, &motion); rc != kExitOk) return rc;
+  } else {
+    int rc = kExitOk;
+    auto loaded = LoadForCommand(args.motion, args.input, rc);
+    if (!loaded) return rc;
+    motion = std::move(loaded->motion);
+    if (rc = LoadRig(args, *motion, rig); rc != kExitOk) return rc;
+  }
+  skin::MotionDriver driver;
+  skin::DriveReport drive_report;
+  std::string error;
+  if (!driver.Init(rig.skeleton, *motion, skin::DriveOptions{}, drive_report, error)) return Fail(error, kExitBadInput);
+  std::fprintf(stderr, "mocap skin: %s; %s\n", rig.description.c_str(), drive_report.Summary().c_str());
+
+  std::vector<double> times;
+  double fps = 30;
+  bool uniform = true;
+  if (!SampleTimes(args, motion->clip, times, fps, uniform, error)) return UsageError("skin", error);
+
+  // ---- skinners ----
+  std::vector<skin::Skinner> skinners(rig.meshes.size());
+  size_t total_vertices = 0;
+  bool with_normals = true;
+  for (size_t m = 0; m < rig.meshes.size(); ++m) {
+    skin::SkinnerOptions so;
+    so.method = *method;
+    so.max_influences = args.influences;
+    so.blend_dqs_amount = static_cast<float>(std::clamp(args.blend_amount, 0.0, 1.0));
+    so.thread_count = args.threads;
+    skin::WeightReport report;
+    if (!skinners[m].Init(rig.meshes[m], so, report, error)) return Fail(error, kExitBadInput);
+    if (!report.ok()) return Fail("mesh " + std::to_string(m) + " weights: " + report.Summary(), kExitBadInput);
+    if (report.vertices_truncated || report.vertices_renormalized) {
+      std::fprintf(stderr, "mocap skin: note: mesh %zu weights: %s\n", m, report.Summary().c_str());
+    }
+    total_vertices += rig.meshes[m].mesh.vertex_count();
+    with_normals = with_normals && skinners[m].has_normals();
+  }
+  if (total_vertices > 0xffffffffull) return Fail("too many vertices", kExitBadInput);
+  const uint32_t nv = static_cast<uint32_t>(total_vertices);
+
+  // Combined topology for OBJ output.
+  skin::Mesh topology;
+  if (out_ext == ".obj") {
+    uint32_t base = 0;
+    for (const auto& sm : rig.meshes) {
+      for (uint32_t i : sm.mesh.triangles) topology.triangles.push_back(base + i);
+      base += static_cast<uint32_t>(sm.mesh.vertex_count());
+    }
+    topology.positions.assign(static_cast<size_t>(nv) * 3, 0.f);
+  }
+
+  // ---- writers ----
+  formats::Diagnostics d;
+  formats::Pc2Writer pc2;
+  formats::MddWriter mdd;
+  formats::ObjSequenceWriter objw;
+  formats::VertexCache vat_cache;
+  std::vector<float> rest_positions;
+  bool opened = true;
+  if (out_ext == ".pc2") opened = pc2.Open(args.out, nv, static_cast<float>(times.front() * fps), uniform ? 1.f : 1.f, d);
+  if (out_ext == ".mdd") opened = mdd.Open(args.out, nv, times, d);
+  if (out_ext == ".obj") opened = objw.Open(args.out, topology, formats::ObjSequenceOptions{}, d);
+  if (out_ext == ".exr") {
+    vat_cache.vertex_count = nv;
+    vat_cache.times_s = times;
+    for (const auto& sm : rig.meshes) rest_positions.insert(rest_positions.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
+  }
+  if (!opened) {
+    PrintDiagnostics(d);
+    return ExitCodeFor(d);
+  }
+  const bool glb = out_ext == ".glb" || out_ext == ".gltf";
+  Clip out_clip;
+  if (glb) {
+    if (!uniform) return UsageError("skin", "--times cannot be written to glTF; use --fps");
+    out_clip = Clip::AtRest(rig.skeleton, static_cast<int64_t>(times.size()), 1.0 / fps);
+    out_clip.rate = FrameRate::FromFps(fps);
+    out_clip.name = motion->clip.name.empty() ? "skin" : motion->clip.name;
+    for (size_t j = 0; j < out_clip.translation_animated.size(); ++j) out_clip.translation_animated[j] = 1;
+  }
+
+  std::vector<Mat4> model;
+  std::vector<float> positions(static_cast<size_t>(nv) * 3), normals;
+  const bool want_normals = with_normals && (out_ext == ".obj" || (out_ext == ".exr" && args.vat_normals));
+  if (want_normals) normals.resize(positions.size());
+  if (out_ext == ".exr" && args.vat_normals && !with_normals) return Fail("--vat-normals: the mesh has no normals", kExitBadInput);
+  ProgressBar progress("skin", static_cast<int64_t>(times.size()), 200);
+  for (size_t f = 0; f < times.size(); ++f) {
+    if (rig.gltf) {
+      const double t = times[f];
+      const std::vector<Mat4> world = formats::SampleNodeWorld(*rig.gltf, rig.gltf_animation, std::span<const double>(&t, 1));
+      model.resize(rig.node_of_joint.size());
+      for (size_t j = 0; j < model.size(); ++j) model[j] = world[static_cast<size_t>(rig.node_of_joint[j])];
+    } else {
+      driver.Evaluate(times[f], model);
+    }
+    if (glb) {
+      ModelToLocal(rig.skeleton, model, static_cast<int64_t>(f), out_clip);
+      progress.Update(static_cast<int64_t>(f + 1));
+      continue;
+    }
+    size_t offset = 0;
+    for (size_t m = 0; m < skinners.size(); ++m) {
+      const size_t n = rig.meshes[m].mesh.vertex_count() * 3;
+      std::span<float> pn = want_normals ? std::span<float>(normals).subspan(offset, n) : std::span<float>();
+      if (!skinners[m].Run(model, std::span<float>(positions).subspan(offset, n), pn)) {
+        return Fail("skinning failed on mesh " + std::to_string(m), kExitBadInput);
+      }
+      offset += n;
+    }
+    bool ok = true;
+    if (out_ext == ".pc2") ok = pc2.WriteFrame(positions, d);
+    if (out_ext == ".mdd") ok = mdd.WriteFrame(positions, d);
+    if (out_ext == ".obj") ok = objw.WriteFrame(positions, normals, d);
+    if (out_ext == ".exr") {
+      vat_cache.positions.insert(vat_cache.positions.end(), positions.begin(), positions.end());
+      vat_cache.normals.insert(vat_cache.normals.end(), normals.begin(), normals.end());
+    }
+    if (!ok) {
+      PrintDiagnostics(d);
+      return ExitCodeFor(d);
+    }
+    progress.Update(static_cast<int64_t>(f + 1));
+  }
+  progress.Finish();
+  if (out_ext == ".pc2") pc2.Close(d);
+  if (out_ext == ".mdd") mdd.Close(d);
+  if (out_ext == ".exr") {
+    formats::VatOptions vo;
+    vo.half = args.vat_half;
+    vo.offsets_from_rest = args.vat_offsets;
+    vo.write_normals = args.vat_normals;
+    vo.max_width = args.vat_width;
+    vo.fps = fps;
+    d.Append(formats::WriteVat(args.out, vat_cache, rest_positions, vo));
+  }
+  if (glb) {
+    formats::GltfWriteOptions go;
+    go.binary = out_ext == ".glb";
+    go.source_file = args.motion;
+    go.options_text = "mocap skin --method " + args.method;
+    const std::vector<Clip> clips = {out_clip};
+    d.Append(formats::WriteGltf(args.out, rig.skeleton, clips, rig.meshes, go));
+  }
+  PrintDiagnostics(d);
+  if (d.HasErrors()) return ExitCodeFor(d);
+  std::fprintf(stderr, "mocap skin: wrote %zu frames x %u vertices (%s) to %s\n", times.size(), nv,
+               skin::SkinningMethodName(*method), args.out.c_str());
+  return kExitOk;
+}
+
+void SetupSkin(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<SkinArgs>();
+  CLI::App* cmd = app.add_subcommand("skin", "Skin a mesh with a motion and write per-frame vertices");
+  cmd->add_option("MOTION", args->motion, "Motion file (joints matched to the mesh skeleton by name)")->required();
+  cmd->add_option("--mesh", args->mesh,
+                  "MakeHuman folder (base.obj + default.mhskel + default_weights.mhw) or .mhskel, an OBJ "
+                  "(automatic weights on the motion's skeleton), or a skinned .glb/.gltf; omit when MOTION is a "
+                  "skinned glTF");
+  cmd->add_option("-o,--output", args->out,
+                  "Output: .pc2, .mdd, .exr (VAT + .json sidecar), .glb/.gltf, or .obj = OBJ sequence (a run of # "
+                  "in the name is the zero-padded frame number, else _#### is inserted before .obj)")
+      ->required();
+  cmd->add_option("--method", args->method, "rigid | lbs | dqs | blend (default lbs)");
+  cmd->add_option("--blend-amount", args->blend_amount, "blend: 0 = LBS .. 1 = DQS (default 0.5)");
+  cmd->add_option("--influences", args->influences, "Influences per vertex kept, 1..8 (default 8)");
+  cmd->add_option("--fps", args->fps_text, "Resample the motion at this rate (e.g. 30, 30000/1001)");
+  cmd->add_option("--times", args->times_text, "Comma-separated sample times in seconds");
+  cmd->add_option("--auto-weights", args->auto_weights, "OBJ meshes: rigid | smooth (default smooth)");
+  cmd->add_option("--auto-influences", args->auto_influences, "OBJ smooth weights: bones per vertex (default 4)");
+  cmd->add_option("--threads", args->threads, "Skinning threads (default 1; 0 = all cores)");
+  cmd->add_flag("--include-helpers", args->include_helpers, "MakeHuman: keep the helper geometry");
+  cmd->add_flag("--vat-half", args->vat_half, "EXR: half-float texels (default float, exact)");
+  cmd->add_flag("--vat-offsets", args->vat_offsets, "EXR: store offsets from the rest mesh");
+  cmd->add_flag("--vat-normals", args->vat_normals, "EXR: also write <stem>_normals.exr");
+  cmd->add_option("--vat-width", args->vat_width, "EXR: maximum texture width (vertices wrap; default 4096)");
+  args->input.Register(*cmd, /*with_fps=*/false);
+  cmd->callback([args, &exit_code] { exit_code = RunSkin(*args); });
+}
+
+MOCAP_REGISTER_COMMAND(60, SetupSkin);
+
+}  // namespace
+}  // namespace mocap::cli

@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: MIT
+// End to end: the MakeHuman body driven through `mocap skin`, every cache format read back.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mocap/formats/makehuman.h"
+#include "mocap/formats/motion_io.h"
+#include "mocap/formats/vertex_cache.h"
+#include "mocap/skeleton/local_to_model_job.h"
+#include "mocap/skin/motion_driver.h"
+#include "mocap/skin/skinner.h"
+#include "test_data.h"
+
+namespace mocap {
+namespace {
+
+std::string MakeHumanDir() { return (test::SharedData() / "body_models" / "makehuman").string(); }
+
+// Bends elbows and knees, twists the forearms, on the MakeHuman skeleton.
+Motion BodyMotion(const Skeleton& s) {
+  Motion m{s, Clip::AtRest(s, 12, 1.0 / 24.0)};
+  m.clip.rate = FrameRate::Rational(24, 1);
+  const auto axis_of = [&](const char* joint) {  // bone direction (world-aligned frames)
+    const int32_t j = *s.FindJoint(joint);
+    for (int32_t c : s.Children(j)) return Vec3(s.rest_local[static_cast<size_t>(c)].translation.normalized());
+    return Vec3(Vec3::UnitY());
+  };
+  for (int64_t f = 0; f < m.clip.frame_count; ++f) {
+    const double a = static_cast<double>(f) / 11.0;
+    const auto set = [&](const char* joint, const Quat& q) {
+      m.clip.rotations[m.clip.index(f, *s.FindJoint(joint))] = q;
+    };
+    for (const char* side : {".L", ".R"}) {
+      const std::string lo1 = std::string("lowerarm01") + side, lo2 = std::string("lowerarm02") + side;
+      const std::string leg = std::string("lowerleg01") + side;
+      set(lo1.c_str(), Quat(Eigen::AngleAxisd(a * 1.8, Vec3::UnitZ())));
+      set(lo2.c_str(), Quat(Eigen::AngleAxisd(a * 1.5, axis_of(lo2.c_str()))));
+      set(leg.c_str(), Quat(Eigen::AngleAxisd(a * 1.6, Vec3::UnitX())));
+    }
+  }
+  return m;
+}
+
+// Runs `mocap skin` and returns its exit status.
+int Skin(const std::string& motion, const std::string& out, const std::string& extra = "") {
+  std::string log;
+  const int rc = test::RunCommand(test::CliPath() + " skin '" + motion + "' --mesh '" + MakeHumanDir() + "' -o '" + out +
+                                      "' " + extra + " 2>&1",
+                                  &log);
+  EXPECT_EQ(rc, 0) << log;
+  return rc;
+}
+
+void ExpectAllFormatsEqual(const std::string& motion, const std::filesystem::path& dir, const std::string& method,
+                           formats::VertexCache* first_out = nullptr) {
+  const std::string m = "--method " + method;
+  ASSERT_EQ(Skin(motion, (dir / "a.pc2").string(), m), 0);
+  ASSERT_EQ(Skin(motion, (dir / "a.mdd").string(), m), 0);
+  ASSERT_EQ(Skin(motion, (dir / "a_####.obj").string(), m), 0);
+  ASSERT_EQ(Skin(motion, (dir / "a.exr").string(), m + " --vat-normals"), 0);
+  auto pc2 = formats::ReadPc2((dir / "a.pc2").string(), {});
+  auto mdd = formats::ReadMdd((dir / "a.mdd").string(), {});
+  auto obj = formats::ReadObjSequence((dir / "a_####.obj").string(), 0, 0, {});
+  auto exr = formats::ReadVat((dir / "a.exr").string(), {});
+  ASSERT_TRUE(pc2.ok()) << pc2.diagnostics.FormatAll();
+  ASSERT_TRUE(mdd.ok()) << mdd.diagnostics.FormatAll();
+  ASSERT_TRUE(obj.ok()) << obj.diagnostics.FormatAll();
+  ASSERT_TRUE(exr.ok()) << exr.diagnostics.FormatAll();
+  ASSERT_GT(pc2.value->frame_count(), 1u);
+  EXPECT_EQ(pc2.value->vertex_count, mdd.value->vertex_count);
+  EXPECT_EQ(pc2.value->positions, mdd.value->positions);  // all float32: bit-identical
+  EXPECT_EQ(pc2.value->positions, obj.value->positions);
+  EXPECT_EQ(pc2.value->positions, exr.value->positions);
+  EXPECT_EQ(obj.value->normals, exr.value->normals);
+  if (first_out) *first_out = std::move(*pc2.value);
+}
+
+TEST(SkinEndToEnd, MakeHumanBodyMotionInEveryCacheFormat) {
+  MOCAP_REQUIRE_SHARED();
+  auto body = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(MakeHumanDir()), {});
+  ASSERT_TRUE(body.ok()) << body.diagnostics.FormatAll();
+  const Motion motion = BodyMotion(body.value->skeleton);
+  const auto dir = test::TempDir("skin_e2e_body");
+  const std::string bvh = (dir / "body.bvh").string();
+  const auto saved = formats::SaveMotion(bvh, motion, {});
+  ASSERT_FALSE(saved.HasErrors()) << saved.FormatAll();
+  formats::VertexCache cache;
+  ExpectAllFormatsEqual(bvh, dir, "dqs", &cache);
+  ASSERT_EQ(cache.frame_count(), 12u);
+
+  // The CLI's result equals in-process skinning of the same motion (the BVH round trip of the
+  // rotations costs at most ~1e-6 of the 17-unit body).
+  skin::Skinner skinner;
+  skin::SkinnerOptions so;
+  so.method = skin::SkinningMethod::kDualQuat;
+  so.max_influences = 8;
+  skin::WeightReport report;
+  std::string error;
+  ASSERT_TRUE(skinner.Init(body.value->skinned, so, report, error)) << error;
+  std::vector<float> out(body.value->skinned.mesh.positions.size());
+  std::vector<Mat4> model = AnimatedModelTransforms(motion.skeleton, motion.clip, 11, 12);
+  ASSERT_TRUE(skinner.Run(model, out, {}));
+  const auto last = cache.Frame(11);
+  double worst = 0, moved = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    worst = std::max(worst, std::abs(static_cast<double>(out[i]) - last[i]));
+    moved = std::max(moved, std::abs(static_cast<double>(out[i]) - body.value->skinned.mesh.positions[i]));
+  }
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_GT(moved, 1.0);  // elbows and knees really bent (decimetres)
+}
+
+TEST(SkinEndToEnd, MakeHumanFacePoseUnitsInEveryCacheFormat) {
+  MOCAP_REQUIRE_SHARED();
+  const std::string bvh = (test::SharedData() / "bvh" / "makehuman" / "face-poseunits.bvh").string();
+  const auto dir = test::TempDir("skin_e2e_face");
+  formats::VertexCache cache;
+  ExpectAllFormatsEqual(bvh, dir, "lbs", &cache);
+  EXPECT_EQ(cache.frame_count(), 60u);
+  // Face pose units move face vertices only: the feet stay where frame 0 has them.
+  size_t moved_low = 0, moved_high = 0;
+  for (size_t f = 1; f < cache.frame_count(); ++f) {
+    const auto a = cache.Frame(0), b = cache.Frame(f);
+    for (size_t v = 0; v < cache.vertex_count; ++v) {
+      const double d = std::hypot(a[3 * v] - b[3 * v], a[3 * v + 1] - b[3 * v + 1], a[3 * v + 2] - b[3 * v + 2]);
+      if (d > 1e-3) (a[3 * v + 1] < 3.0 ? moved_low : moved_high)++;
+    }
+  }
+  EXPECT_EQ(moved_low, 0u);
+  EXPECT_GT(moved_high, 100u);
+}
+
+TEST(SkinEndToEnd, ExitCodesForBadInvocations) {
+  MOCAP_REQUIRE_SHARED();
+  const auto dir = test::TempDir("skin_e2e_bad");
+  const std::string bvh = (test::SharedData() / "bvh" / "makehuman" / "face-poseunits.bvh").string();
+  std::string log;
+  EXPECT_EQ(test::RunCommand(test::CliPath() + " skin '" + bvh + "' --mesh '" + MakeHumanDir() + "' -o '" +
+                                 (dir / "x.txt").string() + "' 2>&1", &log), 2) << log;
+  EXPECT_EQ(test::RunCommand(test::CliPath() + " skin '" + bvh + "' --mesh '" + MakeHumanDir() + "' -o '" +
+                                 (dir / "x.pc2").string() + "' --method wobble 2>&1", &log), 2) << log;
+  EXPECT_EQ(test::RunCommand(test::CliPath() + " skin '" + (dir / "missing.bvh").string() + "' --mesh '" + MakeHumanDir() +
+                                 "' -o '" + (dir / "x.pc2").string() + "' 2>&1", &log), 4) << log;
+}
+
+}  // namespace
+}  // namespace mocap
