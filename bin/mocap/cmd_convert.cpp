@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
-// mocap convert IN OUT [--rotation-order ORDER|keep|auto] [--frames A:B] [--strict] ...
-// Formats come from the extensions. BVH -> BVH with the kept rotation orders works on the
-// document itself (ParseBvh, KeepFrames, WriteBvh), so every value is carried over exactly.
+// mocap convert IN OUT [--rotation-order ORDER|keep|auto] [--frames A:B | --time T0:T1]
+//                      [--fps RATE] [--interp slerp|cubic|nearest] [--no-filter]
+//                      [--time-scale S] [--report FILE.json] [--strict] ...
+// Formats come from the extensions. BVH -> BVH with the kept rotation orders and no change of
+// timing works on the document itself (ParseBvh, KeepFrames, WriteBvh), so every value is
+// carried over exactly. Everything else goes through the canonical model.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -10,6 +14,7 @@
 #include "cli_common.h"
 #include "command.h"
 #include "mocap/formats/bvh.h"
+#include "mocap/skeleton/resample.h"
 
 namespace mocap::cli {
 namespace {
@@ -19,8 +24,108 @@ struct ConvertArgs {
   std::string out;
   std::string rotation_order = "keep";
   std::string frames;
+  std::string time_range;     // --time T0:T1 (seconds, inclusive)
+  std::string fps;            // --fps: output rate (inputs without timing: their rate)
+  std::string source_fps;     // --source-fps: rate of an input without timing (AMC)
+  std::string interp = "slerp";
+  bool no_filter = false;
+  double time_scale = 1.0;
+  std::string report;         // --report FILE.json
   InputOptions input;
 };
+
+// What the timing options ask for, parsed once.
+struct TimingChoice {
+  std::optional<FrameRate> rate;  // resample to this rate
+  ResampleOptions resample;
+  double time_scale = 1.0;
+  bool crop = false;
+  double t0 = 0, t1 = 0;
+  bool changes_timing() const { return rate.has_value() || time_scale != 1.0 || crop; }
+};
+
+// The loss report written by --report: what was approximated or dropped, machine-readable.
+void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const formats::Diagnostics& diagnostics,
+                 const std::optional<Clip>& before, const std::optional<Clip>& after, int exit_code) {
+  if (args.report.empty()) return;
+  nlohmann::ordered_json out;
+  out["input"] = args.in;
+  out["output"] = args.out;
+  out["exit_code"] = exit_code;
+  out["strict"] = args.input.strict;
+  nlohmann::ordered_json losses = nlohmann::ordered_json::array();
+  nlohmann::ordered_json items = nlohmann::ordered_json::array();
+  for (const formats::Diagnostic& d : diagnostics.items()) {
+    nlohmann::ordered_json item;
+    item["code"] = formats::CodeTag(d.code);
+    item["severity"] = d.severity == formats::Severity::kError ? "error" : d.severity == formats::Severity::kWarning ? "warning" : "note";
+    item["file"] = d.where.file;
+    if (d.where.line) item["line"] = d.where.line;
+    if (d.where.column) item["column"] = d.where.column;
+    if (d.where.has_byte_offset) item["byte_offset"] = d.where.byte_offset;
+    if (!d.where.json_pointer.empty()) item["json_pointer"] = d.where.json_pointer;
+    item["message"] = d.message;
+    item["count"] = d.count;
+    if (d.code == formats::DiagCode::kLossy) losses.push_back(item);
+    items.push_back(std::move(item));
+  }
+  out["lossy"] = !losses.empty();
+  out["losses"] = std::move(losses);
+  if (before && after) {
+    nlohmann::ordered_json t;
+    t["source_rate"] = before->rate.ToString();
+    t["source_frame_time"] = before->frame_time_s;
+    t["source_frames"] = before->frame_count;
+    t["output_rate"] = after->rate.ToString();
+    t["output_frame_time"] = after->frame_time_s;
+    t["output_frames"] = after->frame_count;
+    t["resampled"] = timing.rate.has_value();
+    t["interpolation"] = args.interp;
+    t["low_pass_filter"] = !args.no_filter;
+    t["time_scale"] = timing.time_scale;
+    if (timing.crop) t["time_range"] = {timing.t0, timing.t1};
+    out["timing"] = std::move(t);
+  }
+  out["diagnostics"] = std::move(items);
+  formats::Diagnostics io;
+  if (!formats::WriteFileBytes(args.report, JsonText(out, 2) + "\n", io)) PrintDiagnostics(io);
+}
+
+// True when every source key lands on an output frame (upsampling by a whole factor).
+bool KeepsEveryKey(const Clip& source, const FrameRate& rate) {
+  if (!source.rate.is_rational() || !rate.is_rational()) return false;
+  // Output frames per source frame = (rate.num * source.den) / (rate.den * source.num) must be whole.
+  __extension__ typedef __int128 Int128;
+  const Int128 num = static_cast<Int128>(rate.num) * source.rate.den;
+  const Int128 den = static_cast<Int128>(rate.den) * source.rate.num;
+  return num % den == 0;
+}
+
+// Applies --time/--time-scale/--fps to a loaded clip; reports what it changed.
+void ApplyTiming(const ConvertArgs& args, const TimingChoice& timing, Clip& clip, formats::Diagnostics& diagnostics) {
+  formats::SourceLocation where;
+  where.file = args.in;
+  if (timing.crop) {
+    CropTime(clip, timing.t0, timing.t1);
+    clip.start_time_s = 0.0;
+  }
+  if (timing.time_scale != 1.0) {
+    ScaleTime(clip, timing.time_scale);
+    diagnostics.Note(formats::DiagCode::kLossy, where,
+                     "time scaled by " + FormatDouble(timing.time_scale) + ": frame time " + FormatDouble(clip.frame_time_s) + " s");
+  }
+  if (!timing.rate) return;
+  const Clip source = clip;
+  clip = ResampleClip(source, *timing.rate, timing.resample);
+  const std::string what = "resampled from " + source.rate.ToString() + " to " + timing.rate->ToString() + " fps (" +
+                           args.interp + (args.no_filter ? ", no filter" : "") + "): " + std::to_string(source.frame_count) +
+                           " -> " + std::to_string(clip.frame_count) + " frames";
+  if (KeepsEveryKey(source, *timing.rate)) {
+    diagnostics.Note(formats::DiagCode::kLossy, where, what + "; every source key kept exactly");
+  } else {
+    diagnostics.Warning(formats::DiagCode::kLossy, where, what + "; source keys between output frames are approximated");
+  }
+}
 
 struct OrderChoice {
   std::optional<EulerOrder> order;  // empty: keep (or auto)
@@ -99,12 +204,15 @@ int ConvertBvhDocument(const ConvertArgs& args, const formats::LoadOptions& load
   return ExitCodeFor(diagnostics);
 }
 
-int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, const OrderChoice& order) {
+int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, const OrderChoice& order,
+                  const TimingChoice& timing) {
   formats::ParseResult<formats::LoadedMotion> loaded = formats::LoadMotion(args.in, load);
   formats::Diagnostics diagnostics = loaded.diagnostics;
   if (!loaded.ok()) {
     PrintDiagnostics(diagnostics);
-    return diagnostics.HasErrors() ? ExitCodeFor(diagnostics) : kExitBadInput;
+    const int code = diagnostics.HasErrors() ? ExitCodeFor(diagnostics) : kExitBadInput;
+    WriteReport(args, timing, diagnostics, std::nullopt, std::nullopt, code);
+    return code;
   }
   Motion& motion = loaded.value->motion;
   if (!args.frames.empty()) {
@@ -118,6 +226,8 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
     // Frames are re-based: the first kept frame is time 0 of the output.
     motion.clip.start_time_s = 0.0;
   }
+  const Clip before = motion.clip;
+  ApplyTiming(args, timing, motion.clip, diagnostics);
   const formats::FileFormat out_format = formats::FormatFromPath(args.out);
   if ((order.order || order.automatic) && !IsEulerFormat(out_format)) {
     formats::SourceLocation where;
@@ -140,7 +250,25 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
     std::error_code ec;
     std::filesystem::remove(args.out, ec);
   }
+  WriteReport(args, timing, diagnostics, before, motion.clip, code);
   return code;
+}
+
+// Splits "A:B" into two doubles; false on bad syntax.
+bool ParseTimeRange(const std::string& text, double& t0, double& t1) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) return false;
+  try {
+    size_t used = 0;
+    const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+    t0 = a.empty() ? 0.0 : std::stod(a, &used);
+    if (!a.empty() && used != a.size()) return false;
+    t1 = b.empty() ? 1e300 : std::stod(b, &used);
+    if (!b.empty() && used != b.size()) return false;
+  } catch (const std::exception&) {
+    return false;
+  }
+  return std::isfinite(t0) && t0 >= 0 && t1 >= t0;
 }
 
 int RunConvert(const ConvertArgs& args) {
@@ -159,15 +287,53 @@ int RunConvert(const ConvertArgs& args) {
   if (out_format == formats::FileFormat::kUnknown || out_format == formats::FileFormat::kAssimpOther) {
     return UsageError("convert", "cannot write '" + args.out + "': use .bvh, .amc, .gltf, .glb, .fbx or .dae");
   }
-  if (!args.input.fps_text.empty() && in_format == formats::FileFormat::kBvh) {
-    return UsageError("convert", "--fps: a BVH file carries its own frame time; resampling is not supported yet");
+  TimingChoice timing;
+  if (args.interp == "slerp") {
+    timing.resample.rotation = RotationInterp::kSlerp;
+    timing.resample.translation = TranslationInterp::kLinear;
+  } else if (args.interp == "cubic") {
+    timing.resample.rotation = RotationInterp::kCubic;
+    timing.resample.translation = TranslationInterp::kCubic;
+  } else if (args.interp == "nearest") {
+    timing.resample.rotation = RotationInterp::kNearest;
+    timing.resample.translation = TranslationInterp::kNearest;
+  } else {
+    return UsageError("convert", "--interp '" + args.interp + "' is not slerp, cubic or nearest");
   }
-  const std::optional<formats::LoadOptions> load = args.input.ToLoadOptions();
+  timing.resample.filter = !args.no_filter;
+  if (!(args.time_scale > 0) || !std::isfinite(args.time_scale)) {
+    return UsageError("convert", "--time-scale must be a positive number");
+  }
+  timing.time_scale = args.time_scale;
+  if (!args.time_range.empty()) {
+    if (!args.frames.empty()) return UsageError("convert", "--time and --frames cannot be combined");
+    if (!ParseTimeRange(args.time_range, timing.t0, timing.t1)) {
+      return UsageError("convert", "--time '" + args.time_range + "' is not T0:T1 in seconds (T0 <= T1, either may be empty)");
+    }
+    timing.crop = true;
+  }
+  // --fps is the output rate. An input without timing (AMC) takes it as its own rate unless
+  // --source-fps gives that, in which case --fps resamples.
+  ConvertArgs effective = args;
+  const bool untimed_input = in_format == formats::FileFormat::kAmc;
+  std::string output_fps = args.fps;
+  if (untimed_input) {
+    effective.input.fps_text = !args.source_fps.empty() ? args.source_fps : args.fps;
+    if (args.source_fps.empty()) output_fps.clear();
+  } else if (!args.source_fps.empty()) {
+    return UsageError("convert", "--source-fps applies to inputs without timing (AMC) only");
+  }
+  if (!output_fps.empty()) {
+    timing.rate = ParseFrameRate(output_fps);
+    if (!timing.rate) return UsageError("convert", "--fps '" + output_fps + "' is not a frame rate (examples: 30, 29.97, 30000/1001)");
+  }
+  const std::optional<formats::LoadOptions> load = effective.input.ToLoadOptions();
   if (!load) return kExitUsage;
-  if (in_format == formats::FileFormat::kBvh && out_format == formats::FileFormat::kBvh) {
+  if (in_format == formats::FileFormat::kBvh && out_format == formats::FileFormat::kBvh && !timing.changes_timing() &&
+      args.report.empty()) {
     return ConvertBvhDocument(args, *load, order);
   }
-  return ConvertMotion(args, *load, order);
+  return ConvertMotion(effective, *load, order, timing);
 }
 
 void SetupConvert(CLI::App& app, int& exit_code) {
@@ -180,7 +346,16 @@ void SetupConvert(CLI::App& app, int& exit_code) {
                   "written as Zrotation Yrotation Xrotation)")
       ->capture_default_str();
   cmd->add_option("--frames", args->frames, "Keep frames A:B only (0-based, inclusive; A: or :B open-ended)");
-  args->input.Register(*cmd);
+  cmd->add_option("--time", args->time_range, "Keep the frames whose time lies in T0:T1 seconds (inclusive)");
+  cmd->add_option("--fps", args->fps,
+                  "Output frame rate, e.g. 30, 29.97, 30000/1001 (resamples; for an AMC input without "
+                  "--source-fps: the AMC's own rate, default 120)");
+  cmd->add_option("--source-fps", args->source_fps, "Frame rate of an input without timing (AMC), when --fps resamples");
+  cmd->add_option("--interp", args->interp, "Resampling interpolation: slerp (default), cubic or nearest")->capture_default_str();
+  cmd->add_flag("--no-filter", args->no_filter, "Do not low-pass filter before downsampling");
+  cmd->add_option("--time-scale", args->time_scale, "Multiply all times by S (S > 1 plays slower)");
+  cmd->add_option("--report", args->report, "Write a JSON loss report: what was approximated or dropped");
+  args->input.Register(*cmd, /*with_fps=*/false);
   cmd->callback([args, &exit_code] { exit_code = RunConvert(*args); });
 }
 

@@ -41,6 +41,7 @@ struct SkinArgs {
   std::string auto_weights = "smooth";
   int auto_influences = 4;
   int threads = 1;
+  std::string precision = "double";
   bool include_helpers = false;
   bool vat_half = false;
   bool vat_offsets = false;
@@ -224,6 +225,7 @@ int RunSkin(const SkinArgs& args) {
   if (!method) return UsageError("skin", "--method must be rigid, lbs, dqs or blend");
   if (args.influences < 1 || args.influences > 8) return UsageError("skin", "--influences must be in 1..8");
   if (args.auto_weights != "rigid" && args.auto_weights != "smooth") return UsageError("skin", "--auto-weights must be rigid or smooth");
+  if (args.precision != "float" && args.precision != "double") return UsageError("skin", "--precision must be float or double");
   if (!args.fps_text.empty() && !args.times_text.empty()) return UsageError("skin", "--fps and --times exclude each other");
   const std::string out_ext = Ext(args.out);
   if (out_ext != ".pc2" && out_ext != ".mdd" && out_ext != ".obj" && out_ext != ".exr" && out_ext != ".glb" &&
@@ -266,6 +268,7 @@ int RunSkin(const SkinArgs& args) {
     so.max_influences = args.influences;
     so.blend_dqs_amount = static_cast<float>(std::clamp(args.blend_amount, 0.0, 1.0));
     so.thread_count = args.threads;
+    so.double_precision = args.precision == "double";
     skin::WeightReport report;
     if (!skinners[m].Init(rig.meshes[m], so, report, error)) return Fail(error, kExitBadInput);
     if (!report.ok()) return Fail("mesh " + std::to_string(m) + " weights: " + report.Summary(), kExitBadInput);
@@ -409,6 +412,9 @@ void SetupSkin(CLI::App& app, int& exit_code) {
   cmd->add_option("--auto-weights", args->auto_weights, "OBJ meshes: rigid | smooth (default smooth)");
   cmd->add_option("--auto-influences", args->auto_influences, "OBJ smooth weights: bones per vertex (default 4)");
   cmd->add_option("--threads", args->threads, "Skinning threads (default 1; 0 = all cores)");
+  cmd->add_option("--precision", args->precision,
+                  "lbs/rigid: double (default; reference-grade on large coordinates) or float (the fast "
+                  "multi-threaded kernels; dqs/blend always use them)");
   cmd->add_flag("--include-helpers", args->include_helpers, "MakeHuman: keep the helper geometry");
   cmd->add_flag("--vat-half", args->vat_half, "EXR: half-float texels (default float, exact)");
   cmd->add_flag("--vat-offsets", args->vat_offsets, "EXR: store offsets from the rest mesh");

@@ -106,6 +106,7 @@ ParseResult<AmcDocument> ParseAmc(std::string_view text, std::string_view file_n
   bool in_frames = false;
   int64_t previous_label = 0;
   bool stop = false;
+  size_t line_in_frame = 0;
   auto where = [&](uint32_t column) {
     return internal::AcclaimWhere(file_name, lines.line_number(), column, lines.line_offset());
   };
@@ -192,27 +193,36 @@ ParseResult<AmcDocument> ParseAmc(std::string_view text, std::string_view file_n
       }
       doc.frame_labels.push_back(*label);
       std::fill(seen.begin(), seen.end(), 0);
+      line_in_frame = 0;
       continue;
     }
     if (!in_frames) {
       diag.Error(DiagCode::kAmcSyntax, where(tok[0].column), "bone line '" + std::string(first) + "' before the first frame number");
       break;
     }
-    auto it = lookup.find(first);
-    if (it == lookup.end()) {
+    // Files list bones in the same order every frame: try the first frame's order before hashing.
+    int32_t predicted = -1;
+    if (doc.frame_labels.size() > 1 && line_in_frame < doc.line_order.size()) {
+      const uint32_t t = doc.line_order[line_in_frame];
+      if (doc.tracks[t].name == first) predicted = static_cast<int32_t>(t);
+    }
+    ++line_in_frame;
+    auto it = predicted >= 0 ? lookup.end() : lookup.find(first);
+    if (predicted < 0 && it == lookup.end()) {
       diag.Error(DiagCode::kAmcUnknownBone, where(tok[0].column), "bone '" + std::string(first) + "' is not in the skeleton");
       if (diag.error_count() >= 100) break;
       continue;
     }
     const size_t nvalues = tok.size() - 1;
-    if (it->second == kNoDofs) {
+    const int32_t slot = predicted >= 0 ? predicted : it->second;
+    if (slot == kNoDofs) {
       if (nvalues != 0) {
         diag.Error(DiagCode::kAmcValueCount, where(tok[1].column),
                    "bone '" + std::string(first) + "' has no dofs in the skeleton but " + std::to_string(nvalues) + " value(s)");
       }
       continue;
     }
-    const size_t t = static_cast<size_t>(it->second);
+    const size_t t = static_cast<size_t>(slot);
     const AmcDocument::Track& track = doc.tracks[t];
     if (seen[t]) {
       diag.Error(DiagCode::kAmcDuplicateBone, where(tok[0].column), "bone '" + track.name + "' appears twice in one frame");

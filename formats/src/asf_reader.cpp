@@ -553,6 +553,10 @@ std::optional<AsfDocument> AsfParser::Run() {
   if (!seen_bonedata_) {
     Warn(DiagCode::kAsfMissingSection, internal::AcclaimWhere(file_, 1, 1, 0), "no :bonedata section; the skeleton is only the root");
   }
+  if (doc_.bones.empty() && !seen_hierarchy_ && seen_bonedata_) {
+    Warn(DiagCode::kAsfMissingSection, internal::AcclaimWhere(file_, line_no_ > 0 ? line_no_ : 1, 1, 0),
+         "no :hierarchy section");
+  }
   if (!doc_.bones.empty() && !seen_hierarchy_) {
     Error(DiagCode::kAsfMissingSection, internal::AcclaimWhere(file_, line_no_ > 0 ? line_no_ : 1, 1, 0),
           "no :hierarchy section for " + std::to_string(doc_.bones.size()) + " bones");

@@ -370,6 +370,7 @@ Characterization Characterize(const Skeleton& skeleton, const RoleOverrides& ove
 
 std::optional<UserMap> ParseUserMap(std::string_view json_text, MapError& error) {
   using nlohmann::json;
+  error = MapError{};
   json doc = json::parse(json_text.begin(), json_text.end(), nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) {
     // Locate the syntax error with a throwing parse confined to this function.

@@ -393,13 +393,11 @@ RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options)
       }
       size_t e = f;
       while (e < n && c[e]) ++e;
-      // Lock where the foot is on average during the contact (horizontal) and at its lowest
-      // height there: the IK displacement is then at most half the foot's drift.
+      // Lock where the foot is on average during the contact: the IK displacement is then at
+      // most half the foot's drift. Only the horizontal position is locked (see Run()).
       Vec3 at = Vec3::Zero();
-      double low = std::numeric_limits<double>::infinity();
-      for (size_t g = f; g < e; ++g) at += leg.target_traj[g], low = std::min(low, leg.target_traj[g].y());
+      for (size_t g = f; g < e; ++g) at += leg.target_traj[g];
       at /= static_cast<double>(e - f);
-      at.y() = low;
       auto put = [&](int64_t g, double w) {
         if (g < 0 || g >= frames || w <= weight[side][static_cast<size_t>(g)]) return;
         weight[side][static_cast<size_t>(g)] = w;
@@ -427,7 +425,8 @@ RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options)
       if (w <= 0) continue;
       const Leg& leg = legs[side];
       const size_t a = static_cast<size_t>(leg.thigh), b = static_cast<size_t>(leg.shin), c = static_cast<size_t>(leg.foot);
-      const Vec3 goal = (1 - w) * pt.position[c] + w * lock[side][static_cast<size_t>(f)];
+      Vec3 goal = (1 - w) * pt.position[c] + w * lock[side][static_cast<size_t>(f)];
+      goal.y() = pt.position[c].y();  // heights stay as retargeted; skating is horizontal
       const Vec3 pole = pt.rotation[a] * (target_rest_rotation_[a].conjugate() * target_forward_);
       const TwoBoneIkResult ik = SolveTwoBoneIk(pt.position[a], pt.position[b], pt.position[c], goal, pole);
       if (!ik.reached) ++res.feet.ik_unreachable_frames;

@@ -131,7 +131,7 @@ void Filtered(const Clip& clip, int32_t j, double x, double sigma, Quat& rot, Ve
 
 // Joints whose tracks hold nothing the target grid cannot carry: every target frame
 // coincides with a source key, and every source frame equals the interpolation (with the
-// requested interpolants) of those keys, as after an upsampling. Filtering them could only
+// interpolants) of those keys, as after an upsampling. Filtering them could only
 // blur; their coincident keys are taken exactly.
 std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, int64_t frames, const ResampleOptions& options) {
   std::vector<uint8_t> flags(static_cast<size_t>(clip.joint_count), 0);
@@ -155,23 +155,34 @@ std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, 
       if (clip.has_scales()) coarse.scales[o] = clip.scales[i];
     }
   }
-  std::fill(flags.begin(), flags.end(), 1);
-  std::vector<Transform> pose;
+  // A track counts as band-limited when any of the interpolants (the requested one first)
+  // reproduces it: the up-sampling may have used another one than this down-sampling.
   const double coarse_end = coarse.start_time_s + coarse.duration_s();
-  for (int64_t f = 0; f < clip.frame_count; ++f) {
-    const double t = clip.start_time_s + static_cast<double>(f) * clip.frame_time_s;
-    if (t > coarse_end + 1e-9 * clip.frame_time_s) break;  // tail past the last target frame is not output
-    SampleLocalPose(coarse, t, options, pose);
-    for (int32_t j = 0; j < clip.joint_count; ++j) {
-      if (!flags[static_cast<size_t>(j)]) continue;
-      const size_t i = clip.index(f, j);
-      const Transform& p = pose[static_cast<size_t>(j)];
-      const double scale = 1.0 + clip.translations[i].norm();
-      if (RotationAngle(p.rotation, clip.rotations[i]) > 1e-9 || (p.translation - clip.translations[i]).norm() > 1e-9 * scale ||
-          (clip.has_scales() && (p.scale - clip.scales[i]).norm() > 1e-9)) {
-        flags[static_cast<size_t>(j)] = 0;
+  std::vector<Transform> pose;
+  const ResampleOptions variants[] = {
+      options,
+      {RotationInterp::kSlerp, TranslationInterp::kLinear, false},
+      {RotationInterp::kCubic, TranslationInterp::kCubic, false},
+      {RotationInterp::kNearest, TranslationInterp::kNearest, false},
+  };
+  for (const ResampleOptions& variant : variants) {
+    std::vector<uint8_t> ok(static_cast<size_t>(clip.joint_count), 1);
+    for (int64_t f = 0; f < clip.frame_count; ++f) {
+      const double t = clip.start_time_s + static_cast<double>(f) * clip.frame_time_s;
+      if (t > coarse_end + 1e-9 * clip.frame_time_s) break;  // tail past the last target frame is not output
+      SampleLocalPose(coarse, t, variant, pose);
+      for (int32_t j = 0; j < clip.joint_count; ++j) {
+        if (!ok[static_cast<size_t>(j)]) continue;
+        const size_t i = clip.index(f, j);
+        const Transform& p = pose[static_cast<size_t>(j)];
+        const double scale = 1.0 + clip.translations[i].norm();
+        if (RotationAngle(p.rotation, clip.rotations[i]) > 1e-9 || (p.translation - clip.translations[i]).norm() > 1e-9 * scale ||
+            (clip.has_scales() && (p.scale - clip.scales[i]).norm() > 1e-9)) {
+          ok[static_cast<size_t>(j)] = 0;
+        }
       }
     }
+    for (size_t j = 0; j < ok.size(); ++j) flags[j] = flags[j] | ok[j];
   }
   return flags;
 }
@@ -292,9 +303,17 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
 }
 
 void ScaleTime(Clip& clip, double factor) {
-  clip.frame_time_s *= factor;
   clip.start_time_s *= factor;
-  clip.rate = DetectFrameRate(clip.frame_time_s);
+  // A rational source rate scales to a rational rate when one fits (120 fps x 2 -> 60 fps),
+  // and then the frame time is that rate's exact value rather than the scaled text value.
+  const FrameRate scaled = clip.rate.is_rational() ? DetectFrameRate(factor / clip.rate.fps()) : FrameRate{};
+  if (scaled.is_rational()) {
+    clip.rate = scaled;
+    clip.frame_time_s = static_cast<double>(scaled.den) / static_cast<double>(scaled.num);
+  } else {
+    clip.frame_time_s *= factor;
+    clip.rate = DetectFrameRate(clip.frame_time_s);
+  }
 }
 
 void CropTime(Clip& clip, double t0_s, double t1_s) {

@@ -65,8 +65,54 @@ bool Skinner::Init(const SkinnedMesh& mesh, const SkinnerOptions& options, Weigh
   return true;
 }
 
+bool Skinner::RunDouble(std::span<const Mat4> model_from_joint, std::span<float> out_positions,
+                        std::span<float> out_normals) {
+  const SkinBinding& b = mesh_->binding;
+  const size_t nv = positions_.size() / 3;
+  if (out_positions.size() != nv * 3 || (!out_normals.empty() && out_normals.size() != nv * 3)) return false;
+  palette_d_.resize(b.joints.size());
+  for (size_t k = 0; k < b.joints.size(); ++k) {
+    const int32_t j = b.joints[k];
+    if (j < 0 || static_cast<size_t>(j) >= model_from_joint.size()) return false;
+    palette_d_[k] = model_from_joint[static_cast<size_t>(j)] * b.inverse_bind[k] * mesh_->bind_from_mesh;
+  }
+  const size_t k = static_cast<size_t>(weights_.influences_per_vertex);
+  const bool rigid = options_.method == SkinningMethod::kRigid;
+  const bool normals = !out_normals.empty() && !normals_.empty();
+  for (size_t v = 0; v < nv; ++v) {
+    Mat4 m = Mat4::Zero();
+    if (rigid) {
+      m = palette_d_[rigid_joints_[v]];
+    } else {
+      for (size_t i = 0; i < k; ++i) {
+        const float w = weights_.weights[v * k + i];
+        if (w != 0.f) m += static_cast<double>(w) * palette_d_[weights_.joints[v * k + i]];
+      }
+    }
+    const Vec3 p(positions_[3 * v], positions_[3 * v + 1], positions_[3 * v + 2]);
+    const Vec3 q = m.topLeftCorner<3, 3>() * p + m.topRightCorner<3, 1>();
+    for (int c = 0; c < 3; ++c) out_positions[3 * v + static_cast<size_t>(c)] = static_cast<float>(q[c]);
+    if (normals) {
+      const Mat3 a = m.topLeftCorner<3, 3>();
+      Mat3 cof;
+      cof.col(0) = a.col(1).cross(a.col(2));
+      cof.col(1) = a.col(2).cross(a.col(0));
+      cof.col(2) = a.col(0).cross(a.col(1));
+      Vec3 n = cof * Vec3(normals_[3 * v], normals_[3 * v + 1], normals_[3 * v + 2]);
+      const double len = n.norm();
+      n = len > 0 ? Vec3(n / len) : Vec3::Zero();
+      for (int c = 0; c < 3; ++c) out_normals[3 * v + static_cast<size_t>(c)] = static_cast<float>(n[c]);
+    }
+  }
+  return true;
+}
+
 bool Skinner::Run(std::span<const Mat4> model_from_joint, std::span<float> out_positions, std::span<float> out_normals) {
   if (!mesh_) return false;
+  if (options_.double_precision &&
+      (options_.method == SkinningMethod::kLinear || options_.method == SkinningMethod::kRigid)) {
+    return RunDouble(model_from_joint, out_positions, out_normals);
+  }
   PaletteOptions po;
   po.dual_quats = options_.method == SkinningMethod::kDualQuat || options_.method == SkinningMethod::kBlend;
   if (!BuildSkinningPalette(mesh_->binding, mesh_->bind_from_mesh, model_from_joint, po, palette_)) return false;

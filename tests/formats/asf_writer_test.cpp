@@ -239,7 +239,9 @@ TEST(AsfAmcIo, AmcToBvhMatchesAmcFk) {
       }
       if (!zero_axis || has_translation) continue;
       for (const auto& j : doc.value->joints) {
-        if (j.name == b.name) EXPECT_EQ(j.channels.size(), b.dofs.size()) << b.name;
+        if (j.name == b.name) {
+          EXPECT_EQ(j.channels.size(), b.dofs.size()) << b.name;
+        }
       }
     }
   }

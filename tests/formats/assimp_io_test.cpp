@@ -107,7 +107,8 @@ TEST(AssimpIo, FbxAndColladaRoundTripKeepFk) {
   LoadOptions lo;
   lo.sample_rate = FrameRate::Rational(30, 1);
   auto loaded = LoadMotion((dir / "m.dae").string(), lo);
-  ASSERT_TRUE(loaded.ok()) << loaded.diagnostics.FormatAll();
+  ASSERT_TRUE(loaded.ok()) << loaded.value.has_value() << " errors " << loaded.diagnostics.error_count() << " "
+                           << loaded.diagnostics.FormatAll();
   EXPECT_LE(MaxFkError(rig.skeleton, rig.clip, loaded.value->motion.skeleton, loaded.value->motion.clip), kAssimpRel * extent.diagonal);
   fs::remove_all(dir);
 }

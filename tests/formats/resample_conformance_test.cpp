@@ -47,7 +47,8 @@ TEST(ResampleConformance, Cmu0101DownToThirtyAndBackStaysWithinFilterBound) {
   // frame), so on this take (jumps; hand and foot speeds up to ~1.5 units per 120 fps frame)
   // the round trip loses about 3% of each joint's fast excursions: the max stays below 2% and
   // the mean below 0.2% of the body extent (~37 units). Measured: max 0.41, mean 0.023 units.
-  EXPECT_EQ(filtered.frames_compared, source.clip.frame_count - 1);  // 2750 rows -> 688 -> 2749
+  // 2751 rows -> 688 frames at 30 fps -> 2749 at 120 fps (the 30 fps grid ends 2 rows early).
+  EXPECT_EQ(filtered.frames_compared, 4 * ((source.clip.frame_count - 1) / 4) + 1);
   EXPECT_LT(filtered.max_position, 0.02 * filtered.extent);
   EXPECT_LT(mean, 0.002 * filtered.extent);
 }

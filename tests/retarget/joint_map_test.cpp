@@ -88,3 +88,66 @@ TEST(Characterize, AutoMatchingAgreesWithPresetsOnCoreRoles) {
 
 }  // namespace
 }  // namespace mocap::retarget
+
+namespace mocap::retarget {
+namespace {
+
+TEST(ParseUserMap, ReadsRolesAndJointPairs) {
+  MapError e;
+  const auto m = ParseUserMap(R"({"source": {"left_hand": "LeftFingerBase", "left_toes": null},
+                                   "target": {"hips": "mixamorig:Hips"},
+                                   "joints": {"Neck1": "mixamorig:Neck"}})",
+                              e);
+  ASSERT_TRUE(m) << e.message;
+  ASSERT_EQ(m->source_roles.size(), 2u);
+  EXPECT_EQ(m->source_roles[0].first, Role::kLeftHand);
+  EXPECT_EQ(*m->source_roles[0].second, "LeftFingerBase");
+  EXPECT_FALSE(m->source_roles[1].second);
+  ASSERT_EQ(m->joints.size(), 1u);
+  EXPECT_EQ(m->joints[0].first, "Neck1");
+}
+
+TEST(ParseUserMap, ReportsJsonPointerOfBadEntries) {
+  MapError e;
+  EXPECT_FALSE(ParseUserMap(R"({"source": {"left_elbow": "X"}})", e));
+  EXPECT_EQ(e.json_pointer, "/source/left_elbow");
+  EXPECT_FALSE(ParseUserMap(R"({"target": {"hips": 3}})", e));
+  EXPECT_EQ(e.json_pointer, "/target/hips");
+  EXPECT_FALSE(ParseUserMap(R"({"bones": {}})", e));
+  EXPECT_EQ(e.json_pointer, "/bones");
+  EXPECT_FALSE(ParseUserMap(R"({"source": {"hips": "a"},)", e));
+  EXPECT_TRUE(e.json_pointer.empty());
+  EXPECT_GT(e.byte_offset, 0u);
+}
+
+TEST(BuildJointMap, UserMapOverridesPresetsAndNames) {
+  MOCAP_REQUIRE_SHARED();
+  auto cmu = test::LoadShared("bvh/cmu_cgspeed/01_01.bvh");
+  auto mix = test::LoadShared("bvh/mixamo/test_freebvh.bvh");
+  ASSERT_TRUE(cmu && mix);
+  MapError e;
+  const auto user = ParseUserMap(R"({"source": {"left_hand": "LeftFingerBase", "right_toes": null},
+                                      "joints": {"Neck1": "Neck", "RightToeBase": null}})",
+                                 e);
+  ASSERT_TRUE(user) << e.message;
+  JointMapOptions options;
+  options.user = &*user;
+  const JointMap m = BuildJointMap(cmu->skeleton, mix->skeleton, options);
+  EXPECT_EQ(cmu->skeleton.names[static_cast<size_t>(m.source[Role::kLeftHand])], "LeftFingerBase");
+  EXPECT_EQ(m.source.how[static_cast<size_t>(Role::kLeftHand)], MatchSource::kUser);
+  EXPECT_FALSE(m.source.Has(Role::kRightToes));
+  // The explicit pair wins over the neck role: target Neck is driven by source Neck1.
+  const JointPair* p = m.ForTarget(*mix->skeleton.FindJoint("mixamorig:Neck"));
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(cmu->skeleton.names[static_cast<size_t>(p->source)], "Neck1");
+  EXPECT_TRUE(m.unknown_names.empty());
+  // The right toe role is cleared and the null pair stops name matching: the target toe rests.
+  const int32_t rtoe = *mix->skeleton.FindJoint("mixamorig:RightToeBase");
+  EXPECT_EQ(m.ForTarget(rtoe), nullptr);
+  const std::string report = MappingReportJson(m, cmu->skeleton, mix->skeleton);
+  EXPECT_NE(report.find("\"unmapped_target\""), std::string::npos);
+  EXPECT_NE(report.find("\"user\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mocap::retarget

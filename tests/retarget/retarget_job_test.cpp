@@ -90,7 +90,8 @@ ErrorStats DirectionErrors(const Motion& src, const Skeleton& tgt, const Clip& o
       {Role::kRightUpperLeg, Role::kRightLowerLeg}, {Role::kRightLowerLeg, Role::kRightFoot},
       {Role::kLeftFoot, Role::kLeftToes},           {Role::kRightFoot, Role::kRightToes},
       {Role::kNeck, Role::kHead},                   {Role::kLeftShoulder, Role::kLeftUpperArm},
-      {Role::kRightShoulder, Role::kRightUpperArm}, {Role::kHips, Role::kChest}};
+      {Role::kRightShoulder, Role::kRightUpperArm}, {Role::kSpine, Role::kChest},
+      {Role::kRightUpperLeg, Role::kLeftUpperLeg}};  // the last one: pelvis orientation
   const auto fs = AnimatedModelTransforms(src.skeleton, src.clip, 0, src.clip.frame_count);
   const auto ft = AnimatedModelTransforms(tgt, out, 0, out.frame_count);
   const size_t js = static_cast<size_t>(src.skeleton.joint_count()), jt = static_cast<size_t>(tgt.joint_count());
@@ -104,7 +105,7 @@ ErrorStats DirectionErrors(const Motion& src, const Skeleton& tgt, const Clip& o
       const Vec3 dt = ft[o_t + static_cast<size_t>(map.target[b])].block<3, 1>(0, 3) -
                       ft[o_t + static_cast<size_t>(map.target[a])].block<3, 1>(0, 3);
       if (ds.norm() == 0 || dt.norm() == 0) continue;
-      e.Add(std::atan2(ds.cross(dt).norm(), ds.dot(dt)) * kRadToDeg, std::string(RoleName(a)));
+      e.Add(std::atan2(ds.cross(dt).norm(), ds.dot(dt)) * kRadToDeg, std::string(RoleName(a)) + " frame " + std::to_string(f));
     }
   }
   return e;
@@ -142,10 +143,10 @@ TEST_P(CrossRig, BonesPointTheSameWayAndFeetDoNotSkate) {
                 "all mapped bones: mean %.4f max %.4f (%lld bones, worst %s)\n",
                 GetParam().name, mode, e.mean(), e.max, e.count, e.max_at.c_str(), lib.mean_deg, lib.max_deg,
                 static_cast<long long>(lib.bones), lib.worst_bone.c_str());
-    std::printf("[%s feet=%s] root scale %.5f, ground offset %.5f, contacts L %lld R %lld frames; skating "
+    std::printf("[%s feet=%s] root scale %.5f, ground offset %.5f, contacts L %lld R %lld frames, IK out of reach %lld; skating "
                 "(leg lengths/s): source %.5f, target before %.5f, after %.5f\n",
                 GetParam().name, mode, r.root_scale, r.ground_offset, static_cast<long long>(r.feet.contact_frames[0]),
-                static_cast<long long>(r.feet.contact_frames[1]), r.feet.source_skating, r.feet.target_skating_before,
+                static_cast<long long>(r.feet.contact_frames[1]), static_cast<long long>(r.feet.ik_unreachable_frames), r.feet.source_skating, r.feet.target_skating_before,
                 r.feet.target_skating_after);
     EXPECT_GT(e.count, 0u);
     EXPECT_LE(e.mean(), kMeanDirectionDeg) << e.Summary();

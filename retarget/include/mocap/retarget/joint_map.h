@@ -50,7 +50,8 @@ using RoleOverrides = std::vector<std::pair<Role, std::optional<std::string>>>;
 //     "target": { "<role>": "<joint>" | null, ... },
 //     "joints": { "<source joint>": "<target joint>" | null, ... } }
 // All members optional. "joints" adds explicit pairs (null drops any pairing of that source
-// joint). Role names are those of RoleName().
+// joint, including the name match a cleared role would otherwise still get). Role names are
+// those of RoleName().
 struct UserMap {
   RoleOverrides source_roles, target_roles;
   std::vector<std::pair<std::string, std::optional<std::string>>> joints;

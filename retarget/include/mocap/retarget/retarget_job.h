@@ -22,10 +22,9 @@
 // at k times the source's lowest foot/toe joint height.
 //
 // Feet. Contacts are detected on the source (foot joint low and slow, see foot_contacts.h); on
-// the target the foot joint is locked, for the whole contact, at the foot's mean horizontal
-// position over the contact and its lowest height there (locking at the contact start would
-// double the worst IK displacement when the source foot drifts), and reached with analytic
-// two-bone IK (thigh-shin-foot), blended in and out over `blend_time_s`; the foot
+// the target the foot joint's horizontal position is locked, for the whole contact, at its mean
+// over the contact (locking at the contact start would double the worst IK displacement when
+// the foot drifts; its height stays as retargeted), and reached with analytic two-bone IK (thigh-shin-foot), blended in and out over `blend_time_s`; the foot
 // keeps its retargeted model-space rotation.
 #pragma once
 

@@ -19,7 +19,8 @@
 // Rotations are filtered in the tangent space of the nearest source key (weighted mean of
 // log(q_ref^-1 q_i), mapped back with exp), translations component-wise.
 // A joint whose source tracks already lie on the target grid (every target frame is a source
-// key and every source frame equals the interpolation of those keys, within 1e-9, as after
+// key and every source frame equals the slerp, cubic or nearest interpolation of those keys,
+// within 1e-9, as after
 // an upsampling) is not filtered: up-then-down sampling returns the original keys exactly.
 #pragma once
 
@@ -51,8 +52,9 @@ void SampleLocalPose(const Clip& clip, double t_s, const ResampleOptions& option
 // 1 / rate and its `rate` is `rate`.
 Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions& options = {});
 
-// Multiplies time by `factor` (> 0): durations scale, the frame count stays; the rate is
-// re-detected from the new frame time.
+// Multiplies time by `factor` (> 0): durations scale, the frame count stays. A rational rate
+// stays rational when the scaled one fits a candidate (120 fps x 2 -> exactly 60 fps, frame
+// time 1/60); otherwise the frame time is multiplied and the rate re-detected.
 void ScaleTime(Clip& clip, double factor);
 
 // Keeps the frames whose time lies in [t0_s, t1_s] (seconds from the clip start).

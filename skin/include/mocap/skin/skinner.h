@@ -28,6 +28,10 @@ struct SkinnerOptions {
   float blend_dqs_amount = 0.5f;  // kBlend: 0 = LBS, 1 = DQS (uniform; per-vertex via dqs_amount)
   std::vector<float> dqs_amount;  // kBlend: optional per-vertex amounts (#V)
   int thread_count = 1;
+  // kLinear/kRigid only: blend and transform in double (a scalar loop, not the float job).
+  // For reference-grade output on large coordinates (float32 keeps ~7 digits: a 100-unit
+  // model rounds at ~1e-5 per operation).
+  bool double_precision = false;
 };
 
 class Skinner {
@@ -44,6 +48,7 @@ class Skinner {
   const SkinningPalette& palette() const { return palette_; }
 
  private:
+  bool RunDouble(std::span<const Mat4> model_from_joint, std::span<float> out_positions, std::span<float> out_normals);
   const SkinnedMesh* mesh_ = nullptr;
   SkinnerOptions options_;
   FixedInfluences weights_;
@@ -51,6 +56,7 @@ class Skinner {
   std::vector<float> positions_;
   std::vector<float> normals_;
   SkinningPalette palette_;
+  std::vector<Mat4> palette_d_;
 };
 
 }  // namespace mocap::skin

@@ -1,0 +1,192 @@
+// SPDX-License-Identifier: MIT
+// mocap retarget MOTION --to TARGET -o OUT [--map FILE] [--root-scale auto|none|F]
+//                [--feet lock|none] [--report FILE.json]
+// TARGET is any skeleton-bearing file LoadMotion reads (BVH, ASF/AMC, glTF, ...) or a MakeHuman
+// .mhskel (read with base.obj and its weights file from the same folder, which give the joint
+// positions). The output holds the target skeleton with the retargeted clip, in the format of
+// OUT's extension.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_common.h"
+#include "command.h"
+#include "mocap/formats/makehuman.h"
+#include "mocap/retarget/joint_map.h"
+#include "mocap/retarget/retarget_job.h"
+
+namespace mocap::cli {
+namespace {
+
+struct RetargetArgs {
+  std::string in, to, out, map, report;
+  std::string root_scale = "auto";
+  std::string feet = "none";
+  InputOptions input;
+};
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::optional<Skeleton> LoadTargetSkeleton(const std::string& path, const InputOptions& input, int& exit_code) {
+  std::string lower = path;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (EndsWith(lower, ".mhskel")) {
+    const std::filesystem::path p(path);
+    formats::MakeHumanPaths paths = formats::MakeHumanFolderPaths(p.parent_path().string());
+    paths.skeleton = path;
+    formats::MakeHumanOptions options;
+    options.compute_normals = false;
+    formats::ParseResult<formats::MakeHumanBody> body = formats::LoadMakeHuman(paths, options);
+    PrintDiagnostics(body.diagnostics);
+    if (!body.value) {
+      exit_code = body.diagnostics.HasErrors() ? ExitCodeFor(body.diagnostics) : kExitBadInput;
+      return std::nullopt;
+    }
+    return std::move(body.value->skeleton);
+  }
+  std::optional<formats::LoadedMotion> loaded = LoadForCommand(path, input, exit_code);
+  if (!loaded) return std::nullopt;
+  return std::move(loaded->motion.skeleton);
+}
+
+int RunRetarget(const RetargetArgs& args) {
+  retarget::RetargetOptions options;
+  if (args.root_scale == "auto") {
+    options.root_scale.mode = retarget::RootScale::Mode::kAuto;
+  } else if (args.root_scale == "none") {
+    options.root_scale.mode = retarget::RootScale::Mode::kNone;
+  } else {
+    char* end = nullptr;
+    const double f = std::strtod(args.root_scale.c_str(), &end);
+    if (end == args.root_scale.c_str() || *end != '\0' || !(f > 0) || !std::isfinite(f)) {
+      return UsageError("retarget", "--root-scale '" + args.root_scale + "' is not auto, none or a positive number");
+    }
+    options.root_scale.mode = retarget::RootScale::Mode::kFactor;
+    options.root_scale.factor = f;
+  }
+  if (args.feet == "lock") {
+    options.feet = retarget::FeetMode::kLock;
+  } else if (args.feet != "none") {
+    return UsageError("retarget", "--feet '" + args.feet + "' is not lock or none");
+  }
+  const formats::FileFormat out_format = formats::FormatFromPath(args.out);
+  if (out_format == formats::FileFormat::kUnknown || out_format == formats::FileFormat::kAssimpOther) {
+    return UsageError("retarget", "cannot write '" + args.out + "': use .bvh, .amc, .gltf, .glb, .fbx or .dae");
+  }
+
+  std::optional<retarget::UserMap> user;
+  if (!args.map.empty()) {
+    formats::Diagnostics diagnostics;
+    const std::optional<std::string> text = formats::ReadFileBytes(args.map, 64ull << 20, diagnostics);
+    if (!text) {
+      PrintDiagnostics(diagnostics);
+      return ExitCodeFor(diagnostics);
+    }
+    retarget::MapError error;
+    user = retarget::ParseUserMap(*text, error);
+    if (!user) {
+      formats::SourceLocation where;
+      where.file = args.map;
+      where.json_pointer = error.json_pointer;
+      if (error.json_pointer.empty()) {
+        where.byte_offset = error.byte_offset;
+        where.has_byte_offset = true;
+      }
+      diagnostics.Error(formats::DiagCode::kRetargetMapping, where, error.message);
+      PrintDiagnostics(diagnostics);
+      return kExitBadInput;
+    }
+  }
+
+  int exit_code = kExitOk;
+  std::optional<formats::LoadedMotion> source = LoadForCommand(args.in, args.input, exit_code);
+  if (!source) return exit_code;
+  InputOptions target_input = args.input;
+  target_input.skeleton_path.clear();
+  std::optional<Skeleton> target = LoadTargetSkeleton(args.to, target_input, exit_code);
+  if (!target) return exit_code;
+
+  retarget::JointMapOptions map_options;
+  map_options.user = user ? &*user : nullptr;
+  const retarget::JointMap map = retarget::BuildJointMap(source->motion.skeleton, *target, map_options);
+  formats::Diagnostics diagnostics;
+  formats::SourceLocation map_where;
+  map_where.file = args.map.empty() ? args.to : args.map;
+  for (const std::string& name : map.unknown_names) {
+    diagnostics.Warning(formats::DiagCode::kRetargetMapping, map_where, "map names unknown joint '" + name + "'");
+  }
+  if (map.pairs.empty()) {
+    diagnostics.Error(formats::DiagCode::kRetargetMapping, map_where, "no joint of the target could be mapped");
+    PrintDiagnostics(diagnostics);
+    return kExitBadInput;
+  }
+  const retarget::Retargeter retargeter(source->motion.skeleton, *target, map);
+  retarget::RetargetResult result = retargeter.Run(source->motion.clip, options);
+  for (const std::string& w : result.warnings) diagnostics.Warning(formats::DiagCode::kRetargetMapping, map_where, w);
+
+  Motion out{*target, std::move(result.clip)};
+  formats::SaveOptions save;
+  save.strict = args.input.strict;
+  diagnostics.Append(formats::SaveMotion(args.out, out, save));
+
+  const retarget::DirectionStats directions =
+      retarget::BoneDirectionAgreement(source->motion.skeleton, source->motion.clip, out.skeleton, out.clip, map);
+  std::printf("retarget: %s -> %s: %zu joint pairs (source preset %s, target preset %s), %zu target joints at rest\n",
+              args.in.c_str(), args.to.c_str(), map.pairs.size(),
+              map.source.preset.empty() ? "none" : map.source.preset.c_str(),
+              map.target.preset.empty() ? "none" : map.target.preset.c_str(), map.unmapped_target.size());
+  std::printf("root scale %s, ground offset %s; bone directions: mean %.4f deg, max %.4f deg over %lld bones\n",
+              FormatDouble(result.root_scale).c_str(), FormatDouble(result.ground_offset).c_str(),
+              directions.mean_deg, directions.max_deg, static_cast<long long>(directions.bones));
+  std::printf("foot skating (leg lengths/s): source %.5f, target %.5f -> %.5f (feet %s)\n", result.feet.source_skating,
+              result.feet.target_skating_before, result.feet.target_skating_after, args.feet.c_str());
+
+  if (!args.report.empty()) {
+    nlohmann::json report = nlohmann::json::parse(
+        retarget::MappingReportJson(map, source->motion.skeleton, out.skeleton), nullptr, false);
+    report["source_file"] = args.in;
+    report["target_file"] = args.to;
+    report["root_scale"] = result.root_scale;
+    report["ground_offset"] = result.ground_offset;
+    report["source_leg_length"] = result.source_leg_length;
+    report["target_leg_length"] = result.target_leg_length;
+    report["bone_directions"] = {{"bones", directions.bones}, {"mean_deg", directions.mean_deg},
+                                 {"max_deg", directions.max_deg}, {"worst_bone", directions.worst_bone}};
+    report["feet"] = {{"mode", args.feet},
+                      {"contact_frames", result.feet.contact_frames},
+                      {"contact_intervals", result.feet.contact_intervals},
+                      {"source_skating", result.feet.source_skating},
+                      {"target_skating_before", result.feet.target_skating_before},
+                      {"target_skating_after", result.feet.target_skating_after},
+                      {"ik_unreachable_frames", result.feet.ik_unreachable_frames}};
+    report["warnings"] = result.warnings;
+    formats::WriteFileBytes(args.report, report.dump(2) + "\n", diagnostics);
+  }
+  PrintDiagnostics(diagnostics);
+  return ExitCodeFor(diagnostics);
+}
+
+void SetupRetarget(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<RetargetArgs>();
+  CLI::App* cmd = app.add_subcommand("retarget", "Transfer a motion onto another skeleton (names, proportions and "
+                                                  "rest poses may differ)");
+  cmd->add_option("MOTION", args->in, "Source motion file")->required();
+  cmd->add_option("--to", args->to, "Target skeleton: BVH, ASF, glTF/GLB, FBX or MakeHuman .mhskel")->required();
+  cmd->add_option("-o,--output", args->out, "Output motion file (format from the extension)")->required();
+  cmd->add_option("--map", args->map, "JSON joint map overriding presets and automatic matching");
+  cmd->add_option("--root-scale", args->root_scale, "auto (leg length ratio) | none (units only) | a factor")
+      ->capture_default_str();
+  cmd->add_option("--feet", args->feet, "lock: pin feet during contacts with two-bone IK | none")->capture_default_str();
+  cmd->add_option("--report", args->report, "Write the mapping and quality report as JSON");
+  args->input.Register(*cmd);
+  cmd->callback([args, &exit_code] { exit_code = RunRetarget(*args); });
+}
+
+MOCAP_REGISTER_COMMAND(70, SetupRetarget);
+
+}  // namespace
+}  // namespace mocap::cli
