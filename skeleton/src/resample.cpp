@@ -105,28 +105,44 @@ bool CoincidentKey(const Clip& clip, const FrameRate& to, int64_t k, int64_t& so
   return source_frame < clip.frame_count;
 }
 
-// Gaussian low-pass of one joint's tracks, evaluated at continuous source position x.
-void Filtered(const Clip& clip, int32_t j, double x, double sigma, Quat& rot, Vec3& trans, Vec3* scale) {
+// Gaussian kernel around continuous source position x: frames [lo, lo + weights.size()).
+struct Kernel {
+  int64_t lo = 0;
+  int64_t centre = 0;  // nearest source frame: the tangent-space reference
+  std::vector<double> weights;  // normalized to sum 1
+};
+
+void MakeKernel(const Clip& clip, double x, double sigma, Kernel& k) {
   const int64_t radius = static_cast<int64_t>(std::ceil(3 * sigma));
-  const int64_t centre = std::clamp<int64_t>(static_cast<int64_t>(std::llround(x)), 0, clip.frame_count - 1);
-  const int64_t lo = std::max<int64_t>(0, static_cast<int64_t>(std::floor(x)) - radius);
+  k.centre = std::clamp<int64_t>(static_cast<int64_t>(std::llround(x)), 0, clip.frame_count - 1);
+  k.lo = std::max<int64_t>(0, static_cast<int64_t>(std::floor(x)) - radius);
   const int64_t hi = std::min<int64_t>(clip.frame_count - 1, static_cast<int64_t>(std::ceil(x)) + radius);
-  const Quat ref = clip.rotations[clip.index(centre, j)];
-  const Quat ref_inv = ref.conjugate();
-  Vec3 log_sum = Vec3::Zero(), t_sum = Vec3::Zero(), s_sum = Vec3::Zero();
-  double w_sum = 0;
-  for (int64_t i = lo; i <= hi; ++i) {
+  k.weights.resize(static_cast<size_t>(hi - k.lo + 1));
+  double sum = 0;
+  for (int64_t i = k.lo; i <= hi; ++i) {
     const double d = static_cast<double>(i) - x;
     const double w = std::exp(-0.5 * d * d / (sigma * sigma));
-    const size_t idx = clip.index(i, j);
+    k.weights[static_cast<size_t>(i - k.lo)] = w;
+    sum += w;
+  }
+  for (double& w : k.weights) w /= sum;
+}
+
+// Low-pass of one joint's tracks with kernel `k`.
+void Filtered(const Clip& clip, int32_t j, const Kernel& k, Quat& rot, Vec3& trans, Vec3* scale) {
+  const Quat ref = clip.rotations[clip.index(k.centre, j)];
+  const Quat ref_inv = ref.conjugate();
+  Vec3 log_sum = Vec3::Zero(), t_sum = Vec3::Zero(), s_sum = Vec3::Zero();
+  for (size_t n = 0; n < k.weights.size(); ++n) {
+    const double w = k.weights[n];
+    const size_t idx = clip.index(k.lo + static_cast<int64_t>(n), j);
     log_sum += w * QuatLog(SameHemisphere(ref_inv * clip.rotations[idx], QuatIdentity()));
     t_sum += w * clip.translations[idx];
     if (scale) s_sum += w * clip.scales[idx];
-    w_sum += w;
   }
-  rot = (ref * QuatExp(log_sum / w_sum)).normalized();
-  trans = t_sum / w_sum;
-  if (scale) *scale = s_sum / w_sum;
+  rot = (ref * QuatExp(log_sum)).normalized();
+  trans = t_sum;
+  if (scale) *scale = s_sum;
 }
 
 // Joints whose tracks hold nothing the target grid cannot carry: every target frame
@@ -158,7 +174,6 @@ std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, 
   // A track counts as band-limited when any of the interpolants (the requested one first)
   // reproduces it: the up-sampling may have used another one than this down-sampling.
   const double coarse_end = coarse.start_time_s + coarse.duration_s();
-  std::vector<Transform> pose;
   const ResampleOptions variants[] = {
       options,
       {RotationInterp::kSlerp, TranslationInterp::kLinear, false},
@@ -166,19 +181,28 @@ std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, 
       {RotationInterp::kNearest, TranslationInterp::kNearest, false},
   };
   for (const ResampleOptions& variant : variants) {
-    std::vector<uint8_t> ok(static_cast<size_t>(clip.joint_count), 1);
-    for (int64_t f = 0; f < clip.frame_count; ++f) {
+    // Only joints no earlier variant accepted are checked again.
+    std::vector<uint8_t> ok(static_cast<size_t>(clip.joint_count), 0);
+    int32_t remaining = 0;
+    for (size_t j = 0; j < ok.size(); ++j) {
+      ok[j] = flags[j] ? 0 : 1;
+      remaining += ok[j];
+    }
+    for (int64_t f = 0; f < clip.frame_count && remaining > 0; ++f) {
       const double t = clip.start_time_s + static_cast<double>(f) * clip.frame_time_s;
       if (t > coarse_end + 1e-9 * clip.frame_time_s) break;  // tail past the last target frame is not output
-      SampleLocalPose(coarse, t, variant, pose);
+      const SourcePosition p = Locate(coarse, t);
       for (int32_t j = 0; j < clip.joint_count; ++j) {
         if (!ok[static_cast<size_t>(j)]) continue;
         const size_t i = clip.index(f, j);
-        const Transform& p = pose[static_cast<size_t>(j)];
+        const Quat rot = InterpRot(coarse, j, p, variant.rotation);
+        const Vec3 trans = InterpVec(coarse.translations, coarse, j, p, variant.translation);
         const double scale = 1.0 + clip.translations[i].norm();
-        if (RotationAngle(p.rotation, clip.rotations[i]) > 1e-9 || (p.translation - clip.translations[i]).norm() > 1e-9 * scale ||
-            (clip.has_scales() && (p.scale - clip.scales[i]).norm() > 1e-9)) {
+        bool same = RotationAngle(rot, clip.rotations[i]) <= 1e-9 && (trans - clip.translations[i]).norm() <= 1e-9 * scale;
+        if (same && clip.has_scales()) same = (InterpVec(coarse.scales, coarse, j, p, variant.translation) - clip.scales[i]).norm() <= 1e-9;
+        if (!same) {
           ok[static_cast<size_t>(j)] = 0;
+          --remaining;
         }
       }
     }
@@ -254,12 +278,14 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
   const double sigma = 0.4 * ratio;
   const std::vector<uint8_t> band_limited = filter ? BandLimitedJoints(clip, rate, frames, options) : std::vector<uint8_t>();
   std::vector<Transform> pose;
+  Kernel kernel;
   for (int64_t k = 0; k < frames; ++k) {
     const double t = clip.start_time_s + static_cast<double>(k) * out.frame_time_s;
     int64_t src = 0;
     const bool coincident = CoincidentKey(clip, rate, k, src);
     if (filter) {
       const double x = coincident ? static_cast<double>(src) : (t - clip.start_time_s) / clip.frame_time_s;
+      MakeKernel(clip, x, sigma, kernel);
       for (int32_t j = 0; j < clip.joint_count; ++j) {
         const size_t o = out.index(k, j);
         if (coincident && band_limited[static_cast<size_t>(j)]) {
@@ -269,7 +295,7 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
           if (clip.has_scales()) out.scales[o] = clip.scales[i];
           continue;
         }
-        Filtered(clip, j, x, sigma, out.rotations[o], out.translations[o], clip.has_scales() ? &out.scales[o] : nullptr);
+        Filtered(clip, j, kernel, out.rotations[o], out.translations[o], clip.has_scales() ? &out.scales[o] : nullptr);
       }
       continue;
     }
