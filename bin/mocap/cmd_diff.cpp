@@ -110,7 +110,7 @@ int RunDiff(const DiffArgs& args) {
     out["joints"] = std::move(joints);
     out["unmatched_a"] = r.unmatched_a;
     out["unmatched_b"] = r.unmatched_b;
-    std::printf("%s\n", out.dump(2).c_str());
+    std::fputs(JsonText(out, 2).c_str(), stdout);
   } else {
     std::printf("%-28s %12s %12s %12s %12s %12s\n", "joint", "max_pos", "mean_pos", "world_deg", "local_deg", "virt_vertex");
     for (const JointDiff& d : r.joints) {

@@ -110,7 +110,7 @@ int RunFkGltf(const std::string& file, const InputOptions& input, const std::str
   out["world_rotations"] = std::move(rotations);
   out["world_scales"] = std::move(scales);
   out["format"] = formats::FormatName(formats::FormatFromPath(file));
-  const std::string text = out.dump() + "\n";
+  const std::string text = JsonText(out);
   if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
     std::fprintf(stderr, "mocap fk: error: cannot write to stdout\n");
     return kExitIo;

@@ -164,7 +164,7 @@ int RunRetarget(const RetargetArgs& args) {
                       {"target_skating_after", result.feet.target_skating_after},
                       {"ik_unreachable_frames", result.feet.ik_unreachable_frames}};
     report["warnings"] = result.warnings;
-    formats::WriteFileBytes(args.report, report.dump(2) + "\n", diagnostics);
+    formats::WriteFileBytes(args.report, JsonText(report, 2), diagnostics);
   }
   PrintDiagnostics(diagnostics);
   return ExitCodeFor(diagnostics);
