@@ -173,10 +173,29 @@ Diagnostics SaveAsfAmcFile(const std::string& path, const Motion& motion, const 
   std::vector<std::vector<std::string>> forced;
   AsfFromCanonicalOptions fo;
   fo.layout = layout ? &*layout : nullptr;
-  if (options.rotation_order) {
+  if (options.rotation_order || options.rotation_order_auto) {
     static constexpr const char* kRot[3] = {"Xrotation", "Yrotation", "Zrotation"};
-    const auto axes = EulerAxes(*options.rotation_order);
-    forced.assign(static_cast<size_t>(motion.skeleton.joint_count()), {kRot[axes[2]], kRot[axes[1]], kRot[axes[0]]});
+    const int32_t joints = motion.skeleton.joint_count();
+    forced.resize(static_cast<size_t>(joints));
+    for (int32_t j = 0; j < joints; ++j) {
+      EulerOrder order = options.rotation_order.value_or(EulerOrder::kXYZ);
+      if (options.rotation_order_auto) {
+        // The order whose middle angle stays farthest from +-90 degrees over the clip.
+        double best = -1;
+        for (EulerOrder candidate : kAllEulerOrders) {
+          double worst = kPi / 2;
+          for (int64_t f = 0; f < motion.clip.frame_count && worst > best; ++f) {
+            worst = std::min(worst, GimbalMargin(motion.clip.rotations[motion.clip.index(f, j)].toRotationMatrix(), candidate));
+          }
+          if (worst > best) {
+            best = worst;
+            order = candidate;
+          }
+        }
+      }
+      const auto axes = EulerAxes(order);
+      forced[static_cast<size_t>(j)] = {kRot[axes[2]], kRot[axes[1]], kRot[axes[0]]};
+    }
     fo.channels = &forced;
     fo.layout = nullptr;
   } else if (options.source) {

@@ -79,3 +79,25 @@ TEST(CliResample, NtscRateStaysRationalAndTimeOptionsWork) {
 
 }  // namespace
 }  // namespace mocap::test
+
+namespace mocap::test {
+namespace {
+
+TEST(CliResample, AmcReexpressedInEveryOrderAndAutoKeepsFk) {
+  MOCAP_REQUIRE_SHARED();
+  TempDirGuard dir("amc_orders");
+  const auto amc = SharedData() / "asf_amc" / "cmu" / "01_01.amc";
+  const auto asf = SharedData() / "asf_amc" / "cmu" / "01.asf";
+  for (const std::string order : {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "auto"}) {
+    const auto out = dir.path / ("o_" + order + ".amc");
+    const auto out_asf = dir.path / ("o_" + order + ".asf");
+    ASSERT_EQ(RunMocap("convert " + ShellQuote(amc) + " " + ShellQuote(out) + " --skeleton " + ShellQuote(asf) +
+                       " --rotation-order " + order).code, 0) << order;
+    const CliRun diff = RunMocap("diff " + ShellQuote(amc) + " " + ShellQuote(out) + " --skeleton " + ShellQuote(asf) +
+                                 " --skeleton-b " + ShellQuote(out_asf) + " --json --rotation-tolerance 1e-6");
+    EXPECT_EQ(diff.code, 0) << order << "\n" << diff.out.substr(0, 600);
+  }
+}
+
+}  // namespace
+}  // namespace mocap::test
