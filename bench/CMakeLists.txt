@@ -7,8 +7,11 @@ foreach(_source ${MOCAP_BENCH_SOURCES})
   get_filename_component(_name ${_source} NAME_WE)
   string(REGEX REPLACE "_bench$" "" _name ${_name})
   add_executable(mocap_bench_${_name} ${_source})
+  # tinygltf before Assimp on the link line: Assimp (and the draco it pulls in) exports symbols
+  # that Debian's shared tinygltf also defines, and whichever library comes first wins the
+  # interposition; with Assimp first, glTF reading frees memory it did not allocate.
   target_link_libraries(mocap_bench_${_name} PRIVATE mocap::formats mocap::skeleton benchmark::benchmark
-                        mocap_dep_assimp mocap_dep_tinygltf mocap_dep_tbb mocap_warnings)
+                        mocap_dep_tinygltf mocap_dep_assimp mocap_dep_tbb mocap_warnings)
   foreach(_module skin retarget)
     if(TARGET mocap::${_module})
       target_link_libraries(mocap_bench_${_name} PRIVATE mocap::${_module})
