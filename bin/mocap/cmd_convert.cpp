@@ -241,6 +241,13 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   save.rotation_order = order.order;
   save.rotation_order_auto = order.automatic;
   save.source = &loaded.value->source;
+  save.source_path = args.in;
+  save.options_text = "mocap convert --rotation-order " + args.rotation_order +
+                      (args.frames.empty() ? "" : " --frames " + args.frames) +
+                      (args.time_range.empty() ? "" : " --time " + args.time_range) +
+                      (args.fps.empty() ? "" : " --fps " + args.fps + " --interp " + args.interp) +
+                      (args.no_filter ? " --no-filter" : "") +
+                      (args.time_scale != 1.0 ? " --time-scale " + FormatDouble(args.time_scale) : "");
   diagnostics.Append(formats::SaveMotion(args.out, motion, save));
   ApplyStrictLoss(diagnostics, load.strict);
   PrintDiagnostics(diagnostics);

@@ -470,8 +470,15 @@ namespace internal {
 Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const SaveOptions& options) {
   GltfWriteOptions write_options;
   write_options.binary = FormatFromPath(path) == FileFormat::kGlb;
-  (void)options;
-  return WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write_options);
+  write_options.source_file = options.source_path;
+  write_options.options_text = options.options_text;
+  Diagnostics diagnostics = WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write_options);
+  if (options.strict) {
+    bool lossy = false;
+    for (const Diagnostic& d : diagnostics.items()) lossy |= d.code == DiagCode::kLossy && d.severity == Severity::kWarning;
+    if (lossy) diagnostics.PromoteWarnings();
+  }
+  return diagnostics;
 }
 
 }  // namespace internal

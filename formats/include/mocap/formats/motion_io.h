@@ -69,6 +69,8 @@ struct SaveOptions {
   bool rotation_order_auto = false;           // per joint, the order farthest from gimbal lock
   std::string skeleton_out_path;              // ASF written next to an AMC (empty: same stem)
   const SourceInfo* source = nullptr;         // optional: lets writers keep source layout/text
+  std::string source_path;                    // provenance (glTF asset.extras): the input file
+  std::string options_text;                   // provenance: the options that produced the output
 };
 
 // Writes `motion`; warnings of kind kLossy say what could not be carried over.
