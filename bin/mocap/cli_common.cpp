@@ -234,4 +234,29 @@ void ProgressBar::Finish() {
   enabled_ = false;
 }
 
+const char* SeverityName(formats::Severity severity) {
+  switch (severity) {
+    case formats::Severity::kError: return "error";
+    case formats::Severity::kWarning: return "warning";
+    case formats::Severity::kNote: break;
+  }
+  return "note";
+}
+
+nlohmann::ordered_json DiagnosticJson(const formats::Diagnostic& d) {
+  nlohmann::ordered_json j;
+  j["code"] = formats::CodeTag(d.code);
+  j["code_number"] = static_cast<unsigned>(d.code);
+  j["severity"] = SeverityName(d.severity);
+  j["file"] = d.where.file;
+  j["line"] = d.where.line;
+  j["column"] = d.where.column;
+  if (d.where.has_byte_offset) j["byte_offset"] = d.where.byte_offset;
+  if (!d.where.json_pointer.empty()) j["json_pointer"] = d.where.json_pointer;
+  j["message"] = d.message;
+  j["count"] = d.count;
+  j["text"] = d.Format();
+  return j;
+}
+
 }  // namespace mocap::cli

@@ -69,6 +69,11 @@ std::string FormatDouble(double value);
 // with U+FFFD instead of throwing. indent < 0: one line.
 std::string JsonText(const nlohmann::ordered_json& value, int indent = -1);
 
+// One diagnostic as JSON: {"code", "code_number", "severity", "file", "line", "column",
+// "byte_offset"?, "json_pointer"?, "message", "count", "text"} (validate --json, convert --report).
+const char* SeverityName(formats::Severity severity);
+nlohmann::ordered_json DiagnosticJson(const formats::Diagnostic& d);
+
 // Loads a motion with the common options; prints diagnostics. Returns nullopt and sets
 // `exit_code` on failure.
 std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code);

@@ -56,16 +56,7 @@ void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const form
   nlohmann::ordered_json losses = nlohmann::ordered_json::array();
   nlohmann::ordered_json items = nlohmann::ordered_json::array();
   for (const formats::Diagnostic& d : diagnostics.items()) {
-    nlohmann::ordered_json item;
-    item["code"] = formats::CodeTag(d.code);
-    item["severity"] = d.severity == formats::Severity::kError ? "error" : d.severity == formats::Severity::kWarning ? "warning" : "note";
-    item["file"] = d.where.file;
-    if (d.where.line) item["line"] = d.where.line;
-    if (d.where.column) item["column"] = d.where.column;
-    if (d.where.has_byte_offset) item["byte_offset"] = d.where.byte_offset;
-    if (!d.where.json_pointer.empty()) item["json_pointer"] = d.where.json_pointer;
-    item["message"] = d.message;
-    item["count"] = d.count;
+    nlohmann::ordered_json item = DiagnosticJson(d);
     if (d.code == formats::DiagCode::kLossy) losses.push_back(item);
     items.push_back(std::move(item));
   }
@@ -137,14 +128,9 @@ bool IsEulerFormat(formats::FileFormat format) {
          format == formats::FileFormat::kAsf;
 }
 
-// Under --strict a lossy conversion fails: every kLossy warning becomes an error.
+// Under --strict a lossy conversion fails (see Diagnostics::PromoteWarningsIfLossy).
 void ApplyStrictLoss(formats::Diagnostics& diagnostics, bool strict) {
-  if (!strict) return;
-  bool lossy = false;
-  for (const formats::Diagnostic& d : diagnostics.items()) {
-    lossy = lossy || (d.code == formats::DiagCode::kLossy && d.severity == formats::Severity::kWarning);
-  }
-  if (lossy) diagnostics.PromoteWarnings();
+  if (strict) diagnostics.PromoteWarningsIfLossy();
 }
 
 int ConvertBvhDocument(const ConvertArgs& args, const formats::LoadOptions& load, const OrderChoice& order) {

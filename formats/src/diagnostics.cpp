@@ -102,6 +102,15 @@ void Diagnostics::PromoteWarnings() {
   warning_count_ = 0;
 }
 
+void Diagnostics::PromoteWarningsIfLossy() {
+  for (const Diagnostic& d : items_) {
+    if (d.code == DiagCode::kLossy && d.severity == Severity::kWarning) {
+      PromoteWarnings();
+      return;
+    }
+  }
+}
+
 std::string Diagnostics::FormatAll() const {
   std::string out;
   for (const Diagnostic& d : items_) out += d.Format() + "\n";

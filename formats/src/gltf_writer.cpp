@@ -473,11 +473,7 @@ Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const Sa
   write_options.source_file = options.source_path;
   write_options.options_text = options.options_text;
   Diagnostics diagnostics = WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write_options);
-  if (options.strict) {
-    bool lossy = false;
-    for (const Diagnostic& d : diagnostics.items()) lossy |= d.code == DiagCode::kLossy && d.severity == Severity::kWarning;
-    if (lossy) diagnostics.PromoteWarnings();
-  }
+  if (options.strict) diagnostics.PromoteWarningsIfLossy();
   return diagnostics;
 }
 

@@ -136,6 +136,9 @@ class Diagnostics {
   void Append(const Diagnostics& other);
   // Turns every warning into an error (--strict).
   void PromoteWarnings();
+  // When any warning is a kLossy one, turns every warning into an error (--strict on a
+  // conversion: a lossy result fails, a lossless one with unrelated warnings does not).
+  void PromoteWarningsIfLossy();
 
   bool HasErrors() const { return error_count_ > 0; }
   uint32_t error_count() const { return error_count_; }
