@@ -2,9 +2,13 @@
 // LBS and DQS on a 100k-vertex mesh with 4 influences (positions + normals), 1 and 2 threads.
 // Counters: vertices/s and bytes moved/s. Bytes per vertex: read 12 (position) + 12 (normal)
 // + 8 (4 x uint16 joints) + 16 (4 x float weights), write 12 + 12 = 72 B (positions only: 48 B).
-// The 100k-vertex working set (7.2 MB) is larger than L2; pass --benchmark_min_time to taste.
+// Bytes/s is reported in decimal GB (1e9) to compare with bandwidth figures. The working set
+// (7.2 MB) is larger than L2. backend:0 runs what kAuto picks (the AVX2 kernels on a CPU
+// with AVX2 + FMA), backend:1 the scalar kernels. For stable figures on a shared machine:
+//   scripts/bench_best.py build/bench/mocap_bench_skin --repetitions 10
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -67,7 +71,7 @@ void SetCounters(benchmark::State& state, bool normals) {
   const double v = static_cast<double>(BenchMesh::kVertices) * static_cast<double>(state.iterations());
   state.counters["Mvert/s"] = benchmark::Counter(v / 1e6, benchmark::Counter::kIsRate);
   state.counters["bytes/s"] = benchmark::Counter(v * (normals ? 72.0 : 48.0), benchmark::Counter::kIsRate,
-                                                 benchmark::Counter::OneK::kIs1024);
+                                                 benchmark::Counter::OneK::kIs1000);
 }
 
 void BM_Lbs(benchmark::State& state) {
@@ -85,6 +89,7 @@ void BM_Lbs(benchmark::State& state) {
     job.out_normals = m.out_n;
   }
   job.thread_count = static_cast<int>(state.range(0));
+  job.backend = static_cast<SkinningBackend>(state.range(2));
   for (auto _ : state) {
     job.Run();
     benchmark::DoNotOptimize(m.out_p.data());
@@ -108,6 +113,7 @@ void BM_Dqs(benchmark::State& state) {
     job.out_normals = m.out_n;
   }
   job.thread_count = static_cast<int>(state.range(0));
+  job.backend = static_cast<SkinningBackend>(state.range(2));
   for (auto _ : state) {
     job.Run();
     benchmark::DoNotOptimize(m.out_p.data());
@@ -116,8 +122,10 @@ void BM_Dqs(benchmark::State& state) {
   SetCounters(state, normals);
 }
 
-// Args: {threads, normals}
-BENCHMARK(BM_Lbs)->ArgsProduct({{1, 2}, {0, 1}})->ArgNames({"threads", "normals"})->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Dqs)->ArgsProduct({{1, 2}, {0, 1}})->ArgNames({"threads", "normals"})->UseRealTime()->Unit(benchmark::kMicrosecond);
+// Args: threads, normals, backend (0 = auto: the AVX2 kernels where the CPU has them, 1 = scalar).
+constexpr int64_t kAuto = static_cast<int64_t>(SkinningBackend::kAuto);
+constexpr int64_t kScalar = static_cast<int64_t>(SkinningBackend::kScalar);
+BENCHMARK(BM_Lbs)->ArgsProduct({{1, 2}, {0, 1}, {kAuto, kScalar}})->ArgNames({"threads", "normals", "backend"})->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Dqs)->ArgsProduct({{1, 2}, {0, 1}, {kAuto, kScalar}})->ArgNames({"threads", "normals", "backend"})->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -4,9 +4,11 @@
 // template over the influence count so the loop over influences is fully unrolled.
 #include "mocap/skin/skinning_jobs.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "parallel.h"
+#include "skinning_simd.h"
 
 namespace mocap::skin {
 namespace {
@@ -40,10 +42,7 @@ bool InfluencesOk(int k, std::span<const uint16_t> joints, std::span<const float
                   size_t joint_count) {
   if (k < 1 || k > kMaxInfluences) return false;
   if (joints.size() != vertices * static_cast<size_t>(k) || weights.size() != joints.size()) return false;
-  for (uint16_t j : joints) {
-    if (j >= joint_count) return false;
-  }
-  return true;
+  return joints.empty() || internal::MaxIndex(joints) < joint_count;
 }
 
 size_t VertexCount(std::span<const float> in_p) { return in_p.size() / 3; }
@@ -234,8 +233,13 @@ void BlendRange(const BlendSkinningJob& job, size_t begin, size_t end) {
 // Dispatches a template kernel on k = 1..8.
 template <template <int> class Kernel, class Job>
 void DispatchK(const Job& job, size_t vertices) {
+  // Ranges are cut at multiples of 8 vertices (the SIMD step): each vertex then takes the same
+  // path, SIMD or scalar, for every thread count and grain, so results never depend on them.
   const auto run = [&](auto fn) {
-    internal::ParallelRanges(vertices, job.thread_count, job.grain, [&](size_t b, size_t e) { fn(job, b, e); });
+    const size_t blocks = (vertices + 7) / 8;
+    internal::ParallelRanges(blocks, job.thread_count, std::max<size_t>(job.grain / 8, 1), [&](size_t b, size_t e) {
+      fn(job, 8 * b, std::min(vertices, 8 * e));
+    });
   };
   switch (job.influences_per_vertex) {
     case 1: run(Kernel<1>::Fn); break;
@@ -249,14 +253,26 @@ void DispatchK(const Job& job, size_t vertices) {
   }
 }
 
+bool UseSimd(SkinningBackend backend) {
+  return backend == SkinningBackend::kAuto && internal::SimdKernelsAvailable();
+}
+
 template <int K>
 struct LbsKernel {
-  static void Fn(const LinearSkinningJob& j, size_t b, size_t e) { LbsRange<K>(j, b, e); }
+  static void Fn(const LinearSkinningJob& j, size_t b, size_t e) {
+    if (UseSimd(j.backend)) b = internal::LbsSimd(j, b, e);  // b is a multiple of 8 (see DispatchK)
+    LbsRange<K>(j, b, e);
+  }
 };
+template <int K>
+void DqsScalarVertex(const DualQuatSkinningJob& j, size_t v) {
+  DqsRange<K, false>(j, v, v + 1);
+}
 template <int K>
 struct DqsKernel {
   static void Fn(const DualQuatSkinningJob& j, size_t b, size_t e) {
     if (j.scale_shear.empty()) {
+      if (UseSimd(j.backend)) b = internal::DqsSimd(j, b, e, &DqsScalarVertex<K>);
       DqsRange<K, false>(j, b, e);
     } else {
       DqsRange<K, true>(j, b, e);
@@ -276,15 +292,14 @@ struct BlendKernel {
 
 }  // namespace
 
+std::string_view ActiveSkinningKernels() { return internal::SimdKernelsAvailable() ? "avx2+fma" : "scalar"; }
+
 // ---- rigid --------------------------------------------------------------------------------
 bool RigidSkinningJob::Validate() const {
   const size_t n = VertexCount(in_positions);
   if (!StreamsOk(n, in_positions, out_positions, in_normals, out_normals)) return false;
   if (joint_indices.size() != n) return false;
-  for (uint16_t j : joint_indices) {
-    if (j >= skinning_matrices.size()) return false;
-  }
-  return true;
+  return joint_indices.empty() || internal::MaxIndex(joint_indices) < skinning_matrices.size();
 }
 
 bool RigidSkinningJob::Run() const {
@@ -310,6 +325,16 @@ bool LinearSkinningJob::Validate() const {
 
 bool LinearSkinningJob::Run() const {
   if (!Validate()) return false;
+  if (UseSimd(backend) && !internal::IsCacheLineAligned(skinning_matrices.data())) {
+    // A 64-byte matrix straddling two cache lines costs the SIMD blend a third of its speed;
+    // a copy of the palette (joints x 64 B) per Run is cheap next to the vertex streams.
+    thread_local internal::AlignedVector<Eigen::Matrix4f> aligned;
+    aligned.assign(skinning_matrices.begin(), skinning_matrices.end());
+    LinearSkinningJob copy = *this;
+    copy.skinning_matrices = aligned;
+    DispatchK<LbsKernel>(copy, VertexCount(in_positions));
+    return true;
+  }
   DispatchK<LbsKernel>(*this, VertexCount(in_positions));
   return true;
 }
@@ -323,6 +348,14 @@ bool DualQuatSkinningJob::Validate() const {
 
 bool DualQuatSkinningJob::Run() const {
   if (!Validate()) return false;
+  if (UseSimd(backend) && scale_shear.empty() && !internal::IsCacheLineAligned(dual_quats.data())) {
+    thread_local internal::AlignedVector<DualQuatf> aligned;  // as in LinearSkinningJob::Run
+    aligned.assign(dual_quats.begin(), dual_quats.end());
+    DualQuatSkinningJob copy = *this;
+    copy.dual_quats = aligned;
+    DispatchK<DqsKernel>(copy, VertexCount(in_positions));
+    return true;
+  }
   DispatchK<DqsKernel>(*this, VertexCount(in_positions));
   return true;
 }

@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
 
 #include "mocap/skin/skinning_palette.h"
 #include "skin_test_rig.h"
@@ -279,6 +283,97 @@ TEST(SkinningJobs, DqsIgnoresQuaternionSign) {
   }
   ASSERT_TRUE(RunDqs(rig.palette.dual_quats, {}, 4, rig.w.joints, rig.w.weights, rig.positions, b));
   for (size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-5);
+}
+
+// The SIMD kernels (kAuto on an AVX2 CPU) against the scalar ones, on what the SIMD path must
+// hand back or get right: a vertex count that is no multiple of 8, zero normals, unsorted
+// weights (a whole step goes scalar), exactly antipodal equal-weight pairs (the blend's real
+// part vanishes: that vertex goes scalar), every influence count.
+struct BackendCase {
+  RandomRig rig;
+  explicit BackendCase(int k) : rig(16, k, 2003, false, 99u + static_cast<uint32_t>(k)) {
+    const size_t kk = static_cast<size_t>(k);
+    for (size_t c = 0; c < 3; ++c) rig.normals[3 * 5 + c] = 0.f;  // zero normal stays zero
+    if (k >= 2) {
+      // Vertex 21: two joints whose dual quaternions are exact negatives, equal weights.
+      rig.palette.dual_quats[15].real = -rig.palette.dual_quats[14].real;
+      rig.palette.dual_quats[15].dual = -rig.palette.dual_quats[14].dual;
+      for (size_t i = 0; i < kk; ++i) {
+        rig.w.joints[21 * kk + i] = static_cast<uint16_t>(i % 2 == 0 ? 14 : 15);
+        rig.w.weights[21 * kk + i] = i < 2 ? 0.5f : 0.f;
+      }
+      // Vertices 40..47: weights in increasing order (the pivot is the last influence).
+      for (size_t v = 40; v < 48; ++v) std::reverse(rig.w.weights.begin() + v * kk, rig.w.weights.begin() + (v + 1) * kk);
+    }
+  }
+};
+
+TEST(SkinningJobs, SimdKernelsMatchScalarKernels) {
+  std::printf("skinning kernels on this machine: %s\n", std::string(ActiveSkinningKernels()).c_str());
+  for (int k = 1; k <= kMaxInfluences; ++k) {
+    const BackendCase c(k);
+    const RandomRig& rig = c.rig;
+    const size_t n = rig.positions.size();
+    std::vector<float> p[2], nn[2];
+    for (int method = 0; method < 2; ++method) {
+      for (int b = 0; b < 2; ++b) {
+        p[b].assign(n, -1.f);
+        nn[b].assign(n, -1.f);
+        const SkinningBackend backend = b == 0 ? SkinningBackend::kAuto : SkinningBackend::kScalar;
+        if (method == 0) {
+          LinearSkinningJob job;
+          job.skinning_matrices = rig.palette.matrices;
+          job.influences_per_vertex = k;
+          job.joint_indices = rig.w.joints;
+          job.joint_weights = rig.w.weights;
+          job.in_positions = rig.positions;
+          job.out_positions = p[b];
+          job.in_normals = rig.normals;
+          job.out_normals = nn[b];
+          job.backend = backend;
+          ASSERT_TRUE(job.Run());
+        } else {
+          DualQuatSkinningJob job;
+          job.dual_quats = rig.palette.dual_quats;
+          job.influences_per_vertex = k;
+          job.joint_indices = rig.w.joints;
+          job.joint_weights = rig.w.weights;
+          job.in_positions = rig.positions;
+          job.out_positions = p[b];
+          job.in_normals = rig.normals;
+          job.out_normals = nn[b];
+          job.backend = backend;
+          ASSERT_TRUE(job.Run());
+        }
+      }
+      double dp = 0, dn = 0;
+      for (size_t i = 0; i < n; ++i) {
+        ASSERT_TRUE(std::isfinite(p[0][i]) && std::isfinite(nn[0][i])) << "k=" << k << " method " << method << " at " << i / 3;
+        dp = std::max(dp, static_cast<double>(std::abs(p[0][i] - p[1][i])));
+        dn = std::max(dn, static_cast<double>(std::abs(nn[0][i] - nn[1][i])));
+      }
+      // Positions are O(5) units: a few float ulps of difference (fused multiply-adds, another
+      // order of additions). DQS normals differ by the refined rsqrt's ~2^-22; LBS normals also
+      // by the cofactor of blends of random rotations, some near-singular (as in
+      // CheckAgainstReference, which allows 1e-4 against double precision).
+      EXPECT_LT(dp, 1e-5) << "k=" << k << " method " << method;
+      EXPECT_LT(dn, method == 0 ? 5e-5 : 2e-6) << "k=" << k << " method " << method;
+      for (size_t axis = 0; axis < 3; ++axis) EXPECT_EQ(nn[0][3 * 5 + axis], 0.f) << "k=" << k << " method " << method;
+    }
+  }
+}
+
+TEST(SkinningJobs, ResultsDoNotDependOnGrainOrThreads) {
+  const BackendCase c(4);
+  const RandomRig& rig = c.rig;
+  std::vector<float> ref(rig.positions.size()), out(ref.size());
+  ASSERT_TRUE(RunDqs(rig.palette.dual_quats, {}, 4, rig.w.joints, rig.w.weights, rig.positions, ref, {}, {}, 1));
+  for (size_t grain : {1u, 7u, 13u, 100u}) {
+    for (int threads : {2, 3}) {
+      ASSERT_TRUE(RunDqs(rig.palette.dual_quats, {}, 4, rig.w.joints, rig.w.weights, rig.positions, out, {}, {}, threads, grain));
+      EXPECT_EQ(out, ref) << "grain " << grain << " threads " << threads;
+    }
+  }
 }
 
 TEST(SkinningJobs, BlendEndpointsEqualLbsAndDqs) {

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -23,6 +24,16 @@
 namespace mocap::skin {
 
 inline constexpr int kMaxInfluences = 8;
+
+// kAuto runs LBS and single-phase DQS with SIMD kernels when the CPU has AVX2 + FMA (8
+// vertices per step). Their results equal the scalar kernels' within float rounding (fused
+// multiply-adds, another order of additions, normals normalized with a refined reciprocal
+// square root: relative error ~2^-22). Everything else runs the scalar kernels. kScalar
+// forces the scalar kernels (reference, tests, benchmarks).
+enum class SkinningBackend { kAuto, kScalar };
+
+// What kAuto runs on this machine: "avx2+fma" or "scalar".
+std::string_view ActiveSkinningKernels();
 
 // One joint per vertex: v' = T_j v, n' = normalize(cof(T_j) n).
 struct RigidSkinningJob {
@@ -34,6 +45,7 @@ struct RigidSkinningJob {
   std::span<float> out_normals;
   int thread_count = 1;
   size_t grain = 4096;
+  SkinningBackend backend = SkinningBackend::kAuto;
 
   bool Validate() const;
   bool Run() const;
@@ -52,6 +64,7 @@ struct LinearSkinningJob {
   std::span<float> out_normals;
   int thread_count = 1;
   size_t grain = 4096;
+  SkinningBackend backend = SkinningBackend::kAuto;
 
   bool Validate() const;
   bool Run() const;
@@ -73,6 +86,7 @@ struct DualQuatSkinningJob {
   std::span<float> out_normals;
   int thread_count = 1;
   size_t grain = 4096;
+  SkinningBackend backend = SkinningBackend::kAuto;
 
   bool Validate() const;
   bool Run() const;
@@ -96,6 +110,7 @@ struct BlendSkinningJob {
   std::span<float> out_normals;
   int thread_count = 1;
   size_t grain = 4096;
+  SkinningBackend backend = SkinningBackend::kAuto;
 
   bool Validate() const;
   bool Run() const;
