@@ -4,8 +4,10 @@
 // vertices per frame: .pc2, .mdd, .obj (a sequence, see --help), .exr (vertex animation
 // texture + JSON sidecar) or .glb/.gltf (skin + animation).
 // MESH: a MakeHuman folder (base.obj + default.mhskel + default_weights.mhw) or its .mhskel, an
-// OBJ (automatic weights on the motion's skeleton at rest), or a skinned glTF. Without --mesh
-// the motion must be a skinned glTF (its own meshes and animation).
+// OBJ (automatic weights on the motion's skeleton at rest), a skinned glTF, or an FBX/Collada
+// file with a skinned mesh (through Assimp; vertices as Assimp delivers them after joining
+// identical vertices). Without --mesh the motion must be a skinned glTF (its own meshes and
+// animation).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +19,7 @@
 
 #include "cli_common.h"
 #include "command.h"
+#include "mocap/formats/assimp_io.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/formats/makehuman.h"
 #include "mocap/formats/vertex_cache.h"
@@ -161,7 +164,23 @@ int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
     return kExitOk;
   }
   if (ext == ".glb" || ext == ".gltf") return LoadGltfRig(args.mesh, args, rig, nullptr);
-  return Fail("--mesh: unsupported mesh '" + args.mesh + "' (MakeHuman folder or .mhskel, .obj, .glb, .gltf)", kExitUsage);
+  if (ext == ".fbx" || ext == ".dae") {
+    formats::AssimpImportOptions ao;
+    ao.limits = args.input.limits;
+    auto scene = formats::ImportWithAssimp(args.mesh, ao);
+    PrintDiagnostics(scene.diagnostics);
+    if (!scene.ok()) return ExitCodeFor(scene.diagnostics);
+    if (scene.value->skinned_meshes.empty()) return Fail(args.mesh + ": no skinned mesh (no mesh with bones)", kExitBadInput);
+    rig.skeleton = std::move(scene.value->skeleton);
+    rig.meshes = std::move(scene.value->skinned_meshes);
+    size_t vertices = 0;
+    for (const auto& sm : rig.meshes) vertices += sm.mesh.vertex_count();
+    rig.description = "Assimp " + ext.substr(1) + ", " + std::to_string(rig.meshes.size()) + " skinned mesh(es), " +
+                      std::to_string(vertices) + " vertices";
+    return kExitOk;
+  }
+  return Fail("--mesh: unsupported mesh '" + args.mesh + "' (MakeHuman folder or .mhskel, .obj, .glb, .gltf, .fbx, .dae)",
+              kExitUsage);
 }
 
 // Sample times: --times list, --fps over the clip's duration, else the clip's frames.
@@ -398,8 +417,8 @@ void SetupSkin(CLI::App& app, int& exit_code) {
   cmd->add_option("MOTION", args->motion, "Motion file (joints matched to the mesh skeleton by name)")->required();
   cmd->add_option("--mesh", args->mesh,
                   "MakeHuman folder (base.obj + default.mhskel + default_weights.mhw) or .mhskel, an OBJ "
-                  "(automatic weights on the motion's skeleton), or a skinned .glb/.gltf; omit when MOTION is a "
-                  "skinned glTF");
+                  "(automatic weights on the motion's skeleton), a skinned .glb/.gltf, or a skinned .fbx/.dae (through "
+                  "Assimp); omit when MOTION is a skinned glTF");
   cmd->add_option("-o,--output", args->out,
                   "Output: .pc2, .mdd, .exr (VAT + .json sidecar), .glb/.gltf, or .obj = OBJ sequence (a run of # "
                   "in the name is the zero-padded frame number, else _#### is inserted before .obj)")

@@ -104,7 +104,9 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
   const aiScene* scene = nullptr;
   try {
-    scene = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate);
+    // Importers split vertices per face corner; joining identical ones restores the mesh's
+    // shared vertices (and keeps bone weights with them).
+    scene = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
   } catch (const std::exception& e) {
     diag.Error(DiagCode::kAssimpImport, FileLoc(path), std::string("assimp: ") + e.what());
     return result;

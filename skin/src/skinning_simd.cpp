@@ -91,11 +91,6 @@ MOCAP_SIMD_INLINE Transposed4 Transpose4(__m256 r0, __m256 r1, __m256 r2, __m256
           _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2))};
 }
 
-// [a | b] from two 4-float rows in memory.
-MOCAP_SIMD_INLINE __m256 LoadPair(const float* a, const float* b) {
-  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(a)), _mm_loadu_ps(b), 1);
-}
-
 // ---- LBS ----------------------------------------------------------------------------------
 
 // Columns c0..c3 of the 8 blended matrices, x, y, z each (the affine row is not needed).

@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <unordered_map>
 
+#include "mocap/formats/assimp_io.h"
 #include "mocap/formats/makehuman.h"
 #include "mocap/formats/motion_io.h"
 #include "mocap/formats/vertex_cache.h"
@@ -129,6 +133,139 @@ TEST(SkinEndToEnd, MakeHumanFacePoseUnitsInEveryCacheFormat) {
   }
   EXPECT_EQ(moved_low, 0u);
   EXPECT_GT(moved_high, 100u);
+}
+
+// Times shared by the body (12 frames at 24 fps) and the face pose units.
+const char* kTimes = "0,0.04,0.08,0.12,0.16,0.2,0.24,0.28,0.32,0.36,0.4,0.44";
+
+std::string Q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+double MaxAbsDiff(const formats::VertexCache& a, const formats::VertexCache& b) {
+  EXPECT_EQ(a.positions.size(), b.positions.size());
+  if (a.positions.size() != b.positions.size()) return INFINITY;
+  double worst = 0;
+  for (size_t i = 0; i < a.positions.size(); ++i) worst = std::max(worst, std::abs(static_cast<double>(a.positions[i]) - b.positions[i]));
+  return worst;
+}
+
+// The .glb that `mocap skin` writes (skin + animation): validator-clean, and read back by
+// skinning it with its own animation at the same times, it gives the .pc2 written directly
+// (LBS, the skinning glTF defines) within float storage of rotations, matrices and weights.
+void ExpectGlbReadsBack(const std::string& motion, const std::filesystem::path& dir) {
+  ASSERT_EQ(Skin(motion, (dir / "direct.pc2").string(), std::string("--method lbs --times ") + kTimes), 0);
+  ASSERT_EQ(Skin(motion, (dir / "skinned.glb").string(), "--method lbs"), 0);
+  std::string log;
+  ASSERT_EQ(test::RunCommand("node " + Q(std::filesystem::path(MOCAP_SOURCE_DIR) / "scripts" / "gltf_validate.mjs") + " " +
+                                 Q(dir / "skinned.glb") + " 2>&1",
+                             &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("\"numErrors\":0"), std::string::npos) << log;
+  EXPECT_NE(log.find("\"numWarnings\":0"), std::string::npos) << log;
+  ASSERT_EQ(test::RunCommand(test::CliPath() + " skin " + Q(dir / "skinned.glb") + " -o " + Q(dir / "back.pc2") +
+                                 " --times " + kTimes + " 2>&1",
+                             &log),
+            0)
+      << log;
+  auto direct = formats::ReadPc2((dir / "direct.pc2").string(), {});
+  auto back = formats::ReadPc2((dir / "back.pc2").string(), {});
+  ASSERT_TRUE(direct.ok() && back.ok());
+  ASSERT_EQ(direct.value->frame_count(), 12u);
+  const double diff = MaxAbsDiff(*direct.value, *back.value);
+  std::printf("[skin e2e] %s: .glb read back vs .pc2: max %.3g units\n", motion.c_str(), diff);
+  EXPECT_LT(diff, 1e-4);  // the body is 17 units tall
+}
+
+TEST(SkinEndToEnd, MakeHumanGlbIsValidAndReadsBackEqual) {
+  MOCAP_REQUIRE_SHARED();
+  auto body = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(MakeHumanDir()), {});
+  ASSERT_TRUE(body.ok()) << body.diagnostics.FormatAll();
+  const auto dir = test::TempDir("skin_e2e_glb");
+  const std::string bvh = (dir / "body.bvh").string();
+  ASSERT_FALSE(formats::SaveMotion(bvh, BodyMotion(body.value->skeleton), {}).HasErrors());
+  ExpectGlbReadsBack(bvh, dir);
+  ExpectGlbReadsBack((test::SharedData() / "bvh" / "makehuman" / "face-poseunits.bvh").string(), dir);
+}
+
+// FBX (ASCII) and Collada meshes through Assimp: the MakeHuman body written by Assimp's
+// exporters, skinned by `mocap skin --mesh body.dae|.fbx`, gives the same vertices as the
+// MakeHuman folder itself. Assimp's importers may reorder vertices, so vertices are matched by
+// their rest positions.
+TEST(SkinEndToEnd, FbxAndColladaMeshesSkinLikeTheSource) {
+  MOCAP_REQUIRE_SHARED();
+  auto body = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(MakeHumanDir()), {});
+  ASSERT_TRUE(body.ok()) << body.diagnostics.FormatAll();
+  const auto dir = test::TempDir("skin_e2e_assimp");
+  const std::string bvh = (dir / "body.bvh").string();
+  ASSERT_FALSE(formats::SaveMotion(bvh, BodyMotion(body.value->skeleton), {}).HasErrors());
+  ASSERT_EQ(Skin(bvh, (dir / "direct.pc2").string(), std::string("--method lbs --times ") + kTimes), 0);
+  auto direct = formats::ReadPc2((dir / "direct.pc2").string(), {});
+  ASSERT_TRUE(direct.ok());
+  const auto& rest = body.value->skinned.mesh.positions;
+  const size_t n = rest.size() / 3;
+  // Source vertices by rest position on a grid of 1 mm cells (the body is in decimetres).
+  const double cell = 0.01;
+  const auto key = [&](double x, double y, double z) {
+    return std::to_string(std::llround(x / cell)) + "," + std::to_string(std::llround(y / cell)) + "," +
+           std::to_string(std::llround(z / cell));
+  };
+  std::unordered_multimap<std::string, size_t> grid;
+  for (size_t v = 0; v < n; ++v) grid.emplace(key(rest[3 * v], rest[3 * v + 1], rest[3 * v + 2]), v);
+
+  for (const auto& [id, ext] : {std::pair{"fbxa", ".fbx"}, std::pair{"collada", ".dae"}}) {
+    SCOPED_TRACE(id);
+    const auto mesh_path = dir / (std::string("body") + ext);
+    const auto d = formats::ExportWithAssimp(mesh_path.string(), id, body.value->skeleton, {},
+                                             std::span<const skin::SkinnedMesh>(&body.value->skinned, 1));
+    ASSERT_FALSE(d.HasErrors()) << d.FormatAll();
+    std::string log;
+    ASSERT_EQ(test::RunCommand(test::CliPath() + " skin " + Q(bvh) + " --mesh " + Q(mesh_path) + " --method lbs -o " +
+                                   Q(dir / (std::string("via_") + id + ".pc2")) + " --times " + kTimes + " 2>&1",
+                               &log),
+              0)
+        << log;
+    formats::AssimpImportOptions ao;
+    auto imported = formats::ImportWithAssimp(mesh_path.string(), ao);
+    ASSERT_TRUE(imported.ok()) << imported.diagnostics.FormatAll();
+    std::vector<float> imported_rest;
+    for (const auto& sm : imported.value->skinned_meshes) {
+      imported_rest.insert(imported_rest.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
+    }
+    auto via = formats::ReadPc2((dir / (std::string("via_") + id + ".pc2")).string(), {});
+    ASSERT_TRUE(via.ok());
+    ASSERT_EQ(via.value->vertex_count * 3, imported_rest.size());
+    ASSERT_EQ(via.value->frame_count(), direct.value->frame_count());
+    // Match each imported vertex to the source vertex at its rest position (3x3x3 cells).
+    size_t unmatched = 0;
+    double worst = 0;
+    for (size_t v = 0; v < via.value->vertex_count; ++v) {
+      const double x = imported_rest[3 * v], y = imported_rest[3 * v + 1], z = imported_rest[3 * v + 2];
+      size_t best = n;
+      double best_d = 1e-4;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto range = grid.equal_range(key(x + dx * cell, y + dy * cell, z + dz * cell));
+            for (auto it = range.first; it != range.second; ++it) {
+              const size_t s = it->second;
+              const double dd = std::hypot(rest[3 * s] - x, rest[3 * s + 1] - y, rest[3 * s + 2] - z);
+              if (dd < best_d) best_d = dd, best = s;
+            }
+          }
+      if (best == n) {
+        ++unmatched;
+        continue;
+      }
+      for (size_t f = 0; f < via.value->frame_count(); ++f) {
+        const auto a = via.value->Frame(f), b = direct.value->Frame(f);
+        for (size_t c = 0; c < 3; ++c) worst = std::max(worst, std::abs(static_cast<double>(a[3 * v + c]) - b[3 * best + c]));
+      }
+    }
+    std::printf("[skin e2e] %s: %u vertices via Assimp (source %zu), unmatched %zu, max difference %.3g units\n", id,
+                via.value->vertex_count, n, unmatched, worst);
+    EXPECT_EQ(unmatched, 0u);
+    EXPECT_LT(worst, 1e-4);  // text formats (measured: FBX 7e-6, Collada 1e-6 of a 17-unit body)
+  }
 }
 
 TEST(SkinEndToEnd, ExitCodesForBadInvocations) {

@@ -10,7 +10,8 @@
 //  - animations are sampled uniformly (ticks converted with mTicksPerSecond, 25 when the file
 //    gives 0, as Assimp documents) with linear keys and slerp for rotations, clamped at the ends;
 //  - meshes with bones become SkinnedMesh: bone offset matrices are the inverse bind matrices,
-//    bone weights the influences (mesh vertices as Assimp delivers them, triangulated).
+//    bone weights the influences (mesh vertices as Assimp delivers them: triangulated, identical
+//    vertices joined).
 #pragma once
 
 #include <cstdint>
