@@ -830,8 +830,37 @@ struct Reader {
       }
       asset.skins.push_back(std::move(skin));
     }
+    // The spec: a skin's joints MUST have a common root (one node tree): an error. `skeleton`,
+    // when given, MUST be that root or one of its ancestors: a warning, as nothing here uses it.
+    for (size_t k = 0; k < asset.skins.size(); ++k) {
+      const GltfSkin& skin = asset.skins[k];
+      const std::string ptr = Ptr("skins", k);
+      const int32_t root = RootOf(asset, skin.joints[0]);
+      for (size_t j = 1; j < skin.joints.size(); ++j) {
+        if (RootOf(asset, skin.joints[j]) != root) {
+          Error(DiagCode::kGltfSkin, ptr + "/joints/" + std::to_string(j),
+                "skin joint node " + std::to_string(skin.joints[j]) + " is outside the node tree of joint node " +
+                    std::to_string(skin.joints[0]) + " (a skin's joints must have a common root)");
+          return false;
+        }
+      }
+      if (skin.skeleton >= 0) {
+        for (size_t j = 0; j < skin.joints.size(); ++j) {
+          int32_t n = skin.joints[j];
+          while (n >= 0 && n != skin.skeleton) n = asset.nodes[static_cast<size_t>(n)].parent;
+          if (n < 0) {  // `skeleton` is only a hint here (posing uses the joints' own nodes)
+            Warning(DiagCode::kGltfSkin, ptr + "/skeleton",
+                    "skeleton node " + std::to_string(skin.skeleton) + " is not an ancestor of joint node " +
+                        std::to_string(skin.joints[j]) + " (skins/" + std::to_string(k) + "/joints/" + std::to_string(j) +
+                        "); ignored");
+            break;
+          }
+        }
+      }
+    }
     // Joints must live in the scenes of the nodes that use the skin (or in no scene at all, as
-    // glTF-Asset-Generator's Animation_Skin_03 does: then a warning).
+    // glTF-Asset-Generator's Animation_Skin_03 does: a joint tree of its own, valid glTF that
+    // three.js and the validator accept; then a warning).
     for (size_t i = 0; i < count; ++i) {
       const int32_t sk = asset.nodes[i].skin;
       if (sk < 0) continue;

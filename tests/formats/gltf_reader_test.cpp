@@ -269,7 +269,7 @@ TEST(GltfReader, RejectsHostileDocumentsWithPointer) {
   }
 }
 
-TEST(GltfReader, SkinJointInAnotherSceneIsAnError) {
+TEST(GltfReader, SkinJointOutsideTheSceneOrTreeIsAnError) {
   std::string bin;
   json doc = BaseDoc(bin);
   // Node 2 holds the skinned mesh in scene 0; the joint (node 3) is only in scene 1.
@@ -302,6 +302,18 @@ TEST(GltfReader, SkinJointInAnotherSceneIsAnError) {
   auto ok = ParseDoc(doc);
   ASSERT_TRUE(ok.ok()) << ok.diagnostics.FormatAll();
   EXPECT_GE(ok.diagnostics.warning_count(), 1u);
+  // Joints in two node trees (node 1 under scene root 0, node 3 detached): no common root.
+  doc["skins"] = {{{"joints", {1, 3}}}};
+  auto split = ParseDoc(doc);
+  ASSERT_FALSE(split.value.has_value());
+  EXPECT_EQ(FirstErrorCode(split.diagnostics), DiagCode::kGltfSkin);
+  EXPECT_EQ(FirstErrorPointer(split.diagnostics), "/skins/0/joints/1");
+  // A `skeleton` that is no ancestor of the joints: a warning (nothing uses it).
+  doc["skins"] = {{{"joints", {3}}, {"skeleton", 0}}};
+  auto hint = ParseDoc(doc);
+  ASSERT_TRUE(hint.ok()) << hint.diagnostics.FormatAll();
+  EXPECT_NE(hint.diagnostics.FormatAll().find("/skins/0/skeleton"), std::string::npos) << hint.diagnostics.FormatAll();
+  doc["skins"] = {{{"joints", {3}}}};
   // A joint index beyond the skin's joints.
   bin.replace(joint_offset, 2, std::string("\x05\x00", 2));
   SetBuffer(doc, bin);
