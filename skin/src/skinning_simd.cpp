@@ -3,11 +3,13 @@
 //  - positions and normals come in as AoS xyz and are turned into x, y, z registers (lane l =
 //    vertex l) with 5 shuffles, and back with 6;
 //  - LBS blends each vertex's matrix in AoS (the 16-float column-major matrix is two ymm, so an
-//    influence costs two multiply-adds), then transposes the 8 blended matrices into 12
-//    element registers;
-//  - DQS transposes each influence's 8 dual quaternions into 8 component registers, takes the
-//    sign of each against the vertex's pivot (largest weight) and blends in SoA.
-// The arithmetic after that is the scalar kernels' formulas, one register per component.
+//    influence costs two multiply-adds), transposes four blended matrices at a time and joins
+//    the two halves into 12 element registers (four live matrices: no register spills);
+//  - DQS loads each influence's dual quaternions (one 32-byte row per joint), transposes four
+//    at a time with real and dual parts side by side, signs each against the vertex's pivot
+//    and blends; a chunk of 64 vertices is blended before it is transformed.
+// The arithmetic after that is the scalar kernels' formulas, one register per component (DQS
+// folds the normalization into one 2 / |q|^2 scale).
 #include "skinning_simd.h"
 
 #include <algorithm>
@@ -277,46 +279,46 @@ MOCAP_SIMD_TARGET size_t DqsSimdK(const DualQuatSkinningJob& job, size_t begin, 
     for (size_t k = 0; k < steps; ++k) {
       const size_t u = v + 8 * k;
       sorted[k] = BlendGroup<K>(dqs, ji + u * K, jw + u * K, blended[k].g0) &&
-              BlendGroup<K>(dqs, ji + (u + 4) * K, jw + (u + 4) * K, blended[k].g1);
+                  BlendGroup<K>(dqs, ji + (u + 4) * K, jw + (u + 4) * K, blended[k].g1);
     }
     for (size_t k = 0; k < steps; ++k, v += 8) {
-    if (!sorted[k]) {  // some vertex's first weight is not its largest: the scalar kernel's step
-      for (size_t l = 0; l < 8; ++l) redo(job, v + l);
-      continue;
-    }
-    const HalfDq4& g0 = blended[k].g0;
-    const HalfDq4& g1 = blended[k].g1;
-    // Join the groups: real parts = low halves, dual parts = high halves.
-    const Quat8 q{{_mm256_permute2f128_ps(g0.x, g1.x, 0x20), _mm256_permute2f128_ps(g0.y, g1.y, 0x20),
-                   _mm256_permute2f128_ps(g0.z, g1.z, 0x20)},
-                  _mm256_permute2f128_ps(g0.w, g1.w, 0x20)};
-    const Quat8 e{{_mm256_permute2f128_ps(g0.x, g1.x, 0x31), _mm256_permute2f128_ps(g0.y, g1.y, 0x31),
-                   _mm256_permute2f128_ps(g0.z, g1.z, 0x31)},
-                  _mm256_permute2f128_ps(g0.w, g1.w, 0x31)};
-    // Normalizing the blend by 1 / |real| makes the rotation and the translation quadratic in
-    // it, so one scale s = 2 / |real|^2 at the end replaces the normalization (as in the scalar
-    // kernel: v' = v + 2 q x (q x v + w v) + 2 (w_q e - w_e q + q x e) for the unit blend).
-    const __m256 len2 = Fma(q.v.x, q.v.x, Fma(q.v.y, q.v.y, Fma(q.v.z, q.v.z, _mm256_mul_ps(q.w, q.w))));
-    const __m256 ok = _mm256_cmp_ps(len2, _mm256_set1_ps(1e-20f), _CMP_GT_OQ);
-    const __m256 s = _mm256_div_ps(_mm256_set1_ps(2.f), _mm256_max_ps(len2, _mm256_set1_ps(1e-20f)));
-    const V3 p = Load3x8(ip + 3 * v);
-    const V3 rot = RotationTerm(q, p);
-    const V3 qe = Cross(q.v, e.v);
-    const V3 t{_mm256_fnmadd_ps(e.w, q.v.x, Fma(q.w, e.v.x, qe.x)), _mm256_fnmadd_ps(e.w, q.v.y, Fma(q.w, e.v.y, qe.y)),
-               _mm256_fnmadd_ps(e.w, q.v.z, Fma(q.w, e.v.z, qe.z))};
-    Store3x8(op + 3 * v, {Fma(s, _mm256_add_ps(rot.x, t.x), p.x), Fma(s, _mm256_add_ps(rot.y, t.y), p.y),
-                          Fma(s, _mm256_add_ps(rot.z, t.z), p.z)});
-    if (normals) {
-      const V3 n = Load3x8(in_n + 3 * v);
-      const V3 rn = RotationTerm(q, n);
-      Store3x8(on + 3 * v, NormalizedOrZero({Fma(s, rn.x, n.x), Fma(s, rn.y, n.y), Fma(s, rn.z, n.z)}));
-    }
-    const int degenerate = ~_mm256_movemask_ps(ok) & 0xff;
-    if (degenerate != 0) {
-      for (int l = 0; l < 8; ++l) {
-        if (degenerate & (1 << l)) redo(job, v + static_cast<size_t>(l));
+      if (!sorted[k]) {  // some vertex's first weight is not its largest: the scalar kernel's step
+        for (size_t l = 0; l < 8; ++l) redo(job, v + l);
+        continue;
       }
-    }
+      const HalfDq4& g0 = blended[k].g0;
+      const HalfDq4& g1 = blended[k].g1;
+      // Join the groups: real parts = low halves, dual parts = high halves.
+      const Quat8 q{{_mm256_permute2f128_ps(g0.x, g1.x, 0x20), _mm256_permute2f128_ps(g0.y, g1.y, 0x20),
+                     _mm256_permute2f128_ps(g0.z, g1.z, 0x20)},
+                    _mm256_permute2f128_ps(g0.w, g1.w, 0x20)};
+      const Quat8 e{{_mm256_permute2f128_ps(g0.x, g1.x, 0x31), _mm256_permute2f128_ps(g0.y, g1.y, 0x31),
+                     _mm256_permute2f128_ps(g0.z, g1.z, 0x31)},
+                    _mm256_permute2f128_ps(g0.w, g1.w, 0x31)};
+      // Normalizing the blend by 1 / |real| makes the rotation and the translation quadratic in
+      // it, so one scale s = 2 / |real|^2 at the end replaces the normalization (as in the scalar
+      // kernel: v' = v + 2 q x (q x v + w v) + 2 (w_q e - w_e q + q x e) for the unit blend).
+      const __m256 len2 = Fma(q.v.x, q.v.x, Fma(q.v.y, q.v.y, Fma(q.v.z, q.v.z, _mm256_mul_ps(q.w, q.w))));
+      const __m256 ok = _mm256_cmp_ps(len2, _mm256_set1_ps(1e-20f), _CMP_GT_OQ);
+      const __m256 s = _mm256_div_ps(_mm256_set1_ps(2.f), _mm256_max_ps(len2, _mm256_set1_ps(1e-20f)));
+      const V3 p = Load3x8(ip + 3 * v);
+      const V3 rot = RotationTerm(q, p);
+      const V3 qe = Cross(q.v, e.v);
+      const V3 t{_mm256_fnmadd_ps(e.w, q.v.x, Fma(q.w, e.v.x, qe.x)), _mm256_fnmadd_ps(e.w, q.v.y, Fma(q.w, e.v.y, qe.y)),
+                 _mm256_fnmadd_ps(e.w, q.v.z, Fma(q.w, e.v.z, qe.z))};
+      Store3x8(op + 3 * v, {Fma(s, _mm256_add_ps(rot.x, t.x), p.x), Fma(s, _mm256_add_ps(rot.y, t.y), p.y),
+                            Fma(s, _mm256_add_ps(rot.z, t.z), p.z)});
+      if (normals) {
+        const V3 n = Load3x8(in_n + 3 * v);
+        const V3 rn = RotationTerm(q, n);
+        Store3x8(on + 3 * v, NormalizedOrZero({Fma(s, rn.x, n.x), Fma(s, rn.y, n.y), Fma(s, rn.z, n.z)}));
+      }
+      const int degenerate = ~_mm256_movemask_ps(ok) & 0xff;
+      if (degenerate != 0) {
+        for (int l = 0; l < 8; ++l) {
+          if (degenerate & (1 << l)) redo(job, v + static_cast<size_t>(l));
+        }
+      }
     }
   }
   return v;
