@@ -3,6 +3,7 @@
 # Installs every build, test and benchmark dependency of mocapkit from Debian 12
 # packages (and the Khronos glTF-Validator from the npm registry). Idempotent:
 # packages already present are left alone; re-running is cheap.
+#   --fuzz  also clang and its libFuzzer runtime (for scripts/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -15,6 +16,7 @@ packages=(
   libcli11-dev libfast-float-dev libtbb-dev
   nodejs npm
 )
+if [ "${1:-}" = "--fuzz" ]; then packages+=(clang-14 libclang-rt-14-dev); fi
 
 if ! command -v dpkg-query >/dev/null 2>&1 || ! command -v apt-get >/dev/null 2>&1; then
   echo "install-deps: error: needs a Debian system with apt-get (Debian 12 is what CI uses)" >&2

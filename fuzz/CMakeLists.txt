@@ -1,0 +1,13 @@
+# SPDX-License-Identifier: MIT
+# libFuzzer targets (MOCAP_BUILD_FUZZERS=ON, clang only). The top-level CMakeLists adds
+# -fsanitize=fuzzer-no-link to every library so coverage reaches the parsers; combine with
+# MOCAP_SANITIZE=address,undefined. scripts/fuzz.sh builds them and runs each on its seeds.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "MOCAP_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+foreach(_target bvh asf_amc gltf cache)
+  add_executable(mocap_fuzz_${_target} ${_target}_fuzz.cpp)
+  target_link_libraries(mocap_fuzz_${_target} PRIVATE mocap::formats mocap_warnings)
+  target_link_options(mocap_fuzz_${_target} PRIVATE -fsanitize=fuzzer)
+endforeach()
