@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
-// LBS and DQS on a 100k-vertex mesh with 4 influences (positions + normals), 1 and 2 threads.
+// LBS and DQS on a 100k-vertex mesh with 4 influences (positions + normals), 1 and 2 threads;
+// also on a 2M-vertex mesh whose streams do not fit in any cache.
 // Counters: vertices/s and bytes moved/s. Bytes per vertex: read 12 (position) + 12 (normal)
 // + 8 (4 x uint16 joints) + 16 (4 x float weights), write 12 + 12 = 72 B (positions only: 48 B).
 // Bytes/s is reported in decimal GB (1e9) to compare with bandwidth figures. The working set
-// (7.2 MB) is larger than L2. backend:0 runs what kAuto picks (the AVX2 kernels on a CPU
+// (7.2 MB) is larger than L2 but stays in the last-level cache; the 2M-vertex one (144 MB) does not. backend:0 runs what kAuto picks (the AVX2 kernels on a CPU
 // with AVX2 + FMA), backend:1 the scalar kernels. For stable figures on a shared machine:
 //   scripts/bench_best.py build/bench/mocap_bench_skin --repetitions 10
 #include <benchmark/benchmark.h>
@@ -23,23 +24,23 @@ using namespace mocap;
 using namespace mocap::skin;
 
 struct BenchMesh {
-  static constexpr size_t kVertices = 100'000;
   static constexpr int kJoints = 64;
+  size_t vertices;
   std::vector<float> positions, normals, out_p, out_n;
   std::vector<uint16_t> joints;
   std::vector<float> weights;
   SkinningPalette palette;
-  BenchMesh() {
+  explicit BenchMesh(size_t vertex_count) : vertices(vertex_count) {
     std::mt19937 rng(1);
     std::uniform_real_distribution<double> u(-1, 1);
-    for (size_t v = 0; v < kVertices; ++v) {
+    for (size_t v = 0; v < vertices; ++v) {
       const Eigen::Vector3d n = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
       for (int c = 0; c < 3; ++c) {
         positions.push_back(static_cast<float>(u(rng)));
         normals.push_back(static_cast<float>(n[c]));
       }
       // Neighbouring joints, as on a real mesh; weights sorted, summing to 1.
-      const uint16_t j0 = static_cast<uint16_t>(v * kJoints / kVertices);
+      const uint16_t j0 = static_cast<uint16_t>(v * kJoints / vertices);
       const float w[4] = {0.55f, 0.25f, 0.15f, 0.05f};
       for (int i = 0; i < 4; ++i) {
         joints.push_back(static_cast<uint16_t>((j0 + i) % kJoints));
@@ -62,20 +63,23 @@ struct BenchMesh {
   }
 };
 
-BenchMesh& Mesh() {
-  static BenchMesh mesh;
-  return mesh;
+// 100k vertices (7.2 MB: in the last-level cache) and 2M (144 MB: streamed from DRAM).
+BenchMesh& Mesh(int64_t vertices) {
+  static BenchMesh small(100'000);
+  if (vertices == 100'000) return small;
+  static BenchMesh large(2'000'000);
+  return large;
 }
 
-void SetCounters(benchmark::State& state, bool normals) {
-  const double v = static_cast<double>(BenchMesh::kVertices) * static_cast<double>(state.iterations());
+void SetCounters(benchmark::State& state, const BenchMesh& mesh, bool normals) {
+  const double v = static_cast<double>(mesh.vertices) * static_cast<double>(state.iterations());
   state.counters["Mvert/s"] = benchmark::Counter(v / 1e6, benchmark::Counter::kIsRate);
   state.counters["bytes/s"] = benchmark::Counter(v * (normals ? 72.0 : 48.0), benchmark::Counter::kIsRate,
                                                  benchmark::Counter::OneK::kIs1000);
 }
 
 void BM_Lbs(benchmark::State& state) {
-  BenchMesh& m = Mesh();
+  BenchMesh& m = Mesh(state.range(3));
   const bool normals = state.range(1) != 0;
   LinearSkinningJob job;
   job.skinning_matrices = m.palette.matrices;
@@ -95,11 +99,11 @@ void BM_Lbs(benchmark::State& state) {
     benchmark::DoNotOptimize(m.out_p.data());
     benchmark::ClobberMemory();
   }
-  SetCounters(state, normals);
+  SetCounters(state, m, normals);
 }
 
 void BM_Dqs(benchmark::State& state) {
-  BenchMesh& m = Mesh();
+  BenchMesh& m = Mesh(state.range(3));
   const bool normals = state.range(1) != 0;
   DualQuatSkinningJob job;
   job.dual_quats = m.palette.dual_quats;
@@ -119,13 +123,23 @@ void BM_Dqs(benchmark::State& state) {
     benchmark::DoNotOptimize(m.out_p.data());
     benchmark::ClobberMemory();
   }
-  SetCounters(state, normals);
+  SetCounters(state, m, normals);
 }
 
-// Args: threads, normals, backend (0 = auto: the AVX2 kernels where the CPU has them, 1 = scalar).
+// Args: threads, normals, backend (0 = auto: the AVX2 kernels where the CPU has them, 1 = scalar),
+// vertices. The 2M-vertex mesh runs the auto backend with normals only.
 constexpr int64_t kAuto = static_cast<int64_t>(SkinningBackend::kAuto);
 constexpr int64_t kScalar = static_cast<int64_t>(SkinningBackend::kScalar);
-BENCHMARK(BM_Lbs)->ArgsProduct({{1, 2}, {0, 1}, {kAuto, kScalar}})->ArgNames({"threads", "normals", "backend"})->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Dqs)->ArgsProduct({{1, 2}, {0, 1}, {kAuto, kScalar}})->ArgNames({"threads", "normals", "backend"})->UseRealTime()->Unit(benchmark::kMicrosecond);
+void Args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"threads", "normals", "backend", "vertices"});
+  for (int64_t threads : {1, 2}) {
+    for (int64_t normals : {0, 1}) {
+      for (int64_t backend : {kAuto, kScalar}) b->Args({threads, normals, backend, 100'000});
+    }
+    b->Args({threads, 1, kAuto, 2'000'000});
+  }
+}
+BENCHMARK(BM_Lbs)->Apply(Args)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Dqs)->Apply(Args)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace
