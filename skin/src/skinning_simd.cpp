@@ -93,6 +93,22 @@ MOCAP_SIMD_INLINE Transposed4 Transpose4(__m256 r0, __m256 r1, __m256 r2, __m256
           _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2))};
 }
 
+// The vertex streams of a job (LinearSkinningJob and DualQuatSkinningJob alike).
+struct Streams {
+  const uint16_t* joints;
+  const float* weights;
+  const float* in_positions;
+  float* out_positions;
+  const float* in_normals;
+  float* out_normals;
+  bool normals;
+};
+template <class Job>
+Streams StreamsOf(const Job& job) {
+  return {job.joint_indices.data(), job.joint_weights.data(), job.in_positions.data(), job.out_positions.data(),
+          job.in_normals.data(),   job.out_normals.data(),    !job.in_normals.empty()};
+}
+
 // ---- LBS ----------------------------------------------------------------------------------
 
 // Columns c0..c3 of the 8 blended matrices, x, y, z each (the affine row is not needed).
@@ -151,13 +167,7 @@ MOCAP_SIMD_INLINE Matrices8 Blend8(const float* mats, const uint16_t* ji, const 
 template <int K>
 MOCAP_SIMD_TARGET size_t LbsSimdK(const LinearSkinningJob& job, size_t begin, size_t end) {
   const float* mats = job.skinning_matrices.data()->data();
-  const uint16_t* ji = job.joint_indices.data();
-  const float* jw = job.joint_weights.data();
-  const float* ip = job.in_positions.data();
-  float* op = job.out_positions.data();
-  const float* in_n = job.in_normals.data();
-  float* on = job.out_normals.data();
-  const bool normals = !job.in_normals.empty();
+  const auto [ji, jw, ip, op, in_n, on, normals] = StreamsOf(job);
   size_t v = begin;
   for (; v + 8 <= end; v += 8) {
     const Matrices8 m = Blend8<K>(mats, ji + v * K, jw + v * K);
@@ -256,13 +266,7 @@ MOCAP_SIMD_INLINE V3 RotationTerm(const Quat8& b, const V3& v) {
 template <int K>
 MOCAP_SIMD_TARGET size_t DqsSimdK(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo) {
   const float* dqs = job.dual_quats.data()->real.data();
-  const uint16_t* ji = job.joint_indices.data();
-  const float* jw = job.joint_weights.data();
-  const float* ip = job.in_positions.data();
-  float* op = job.out_positions.data();
-  const float* in_n = job.in_normals.data();
-  float* on = job.out_normals.data();
-  const bool normals = !job.in_normals.empty();
+  const auto [ji, jw, ip, op, in_n, on, normals] = StreamsOf(job);
   // Two passes over chunks of up to kChunk vertices: blend (long dependency chains through
   // the loads, transposes and signs), then transform. Each pass's steps are short and
   // independent, so the out-of-order core overlaps several of them; one loop doing both was

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -176,14 +177,29 @@ void ExpectGlbReadsBack(const std::string& motion, const std::filesystem::path& 
   EXPECT_LT(diff, 1e-4);  // the body is 17 units tall
 }
 
+// The MakeHuman body, and BodyMotion on its skeleton saved as `dir`/body.bvh.
+struct BodyAndMotion {
+  std::optional<formats::MakeHumanBody> body;
+  std::string bvh;
+};
+BodyAndMotion LoadBodyAndMotion(const std::filesystem::path& dir) {
+  BodyAndMotion out;
+  auto body = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(MakeHumanDir()), {});
+  EXPECT_TRUE(body.ok()) << body.diagnostics.FormatAll();
+  if (!body.ok()) return out;
+  out.bvh = (dir / "body.bvh").string();
+  const auto saved = formats::SaveMotion(out.bvh, BodyMotion(body.value->skeleton), {});
+  EXPECT_FALSE(saved.HasErrors()) << saved.FormatAll();
+  if (!saved.HasErrors()) out.body = std::move(*body.value);
+  return out;
+}
+
 TEST(SkinEndToEnd, MakeHumanGlbIsValidAndReadsBackEqual) {
   MOCAP_REQUIRE_SHARED();
-  auto body = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(MakeHumanDir()), {});
-  ASSERT_TRUE(body.ok()) << body.diagnostics.FormatAll();
   const auto dir = test::TempDir("skin_e2e_glb");
-  const std::string bvh = (dir / "body.bvh").string();
-  ASSERT_FALSE(formats::SaveMotion(bvh, BodyMotion(body.value->skeleton), {}).HasErrors());
-  ExpectGlbReadsBack(bvh, dir);
+  const BodyAndMotion fixture = LoadBodyAndMotion(dir);
+  ASSERT_TRUE(fixture.body);
+  ExpectGlbReadsBack(fixture.bvh, dir);
   ExpectGlbReadsBack((test::SharedData() / "bvh" / "makehuman" / "face-poseunits.bvh").string(), dir);
 }
 
@@ -193,15 +209,15 @@ TEST(SkinEndToEnd, MakeHumanGlbIsValidAndReadsBackEqual) {
 // their rest positions.
 TEST(SkinEndToEnd, FbxAndColladaMeshesSkinLikeTheSource) {
   MOCAP_REQUIRE_SHARED();
-  auto body = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(MakeHumanDir()), {});
-  ASSERT_TRUE(body.ok()) << body.diagnostics.FormatAll();
   const auto dir = test::TempDir("skin_e2e_assimp");
-  const std::string bvh = (dir / "body.bvh").string();
-  ASSERT_FALSE(formats::SaveMotion(bvh, BodyMotion(body.value->skeleton), {}).HasErrors());
+  const BodyAndMotion fixture = LoadBodyAndMotion(dir);
+  ASSERT_TRUE(fixture.body);
+  const formats::MakeHumanBody& body = *fixture.body;
+  const std::string& bvh = fixture.bvh;
   ASSERT_EQ(Skin(bvh, (dir / "direct.pc2").string(), std::string("--method lbs --times ") + kTimes), 0);
   auto direct = formats::ReadPc2((dir / "direct.pc2").string(), {});
   ASSERT_TRUE(direct.ok());
-  const auto& rest = body.value->skinned.mesh.positions;
+  const auto& rest = body.skinned.mesh.positions;
   const size_t n = rest.size() / 3;
   // Source vertices by rest position on a grid of 1 mm cells (the body is in decimetres).
   const double cell = 0.01;
@@ -215,8 +231,8 @@ TEST(SkinEndToEnd, FbxAndColladaMeshesSkinLikeTheSource) {
   for (const auto& [id, ext] : {std::pair{"fbxa", ".fbx"}, std::pair{"collada", ".dae"}}) {
     SCOPED_TRACE(id);
     const auto mesh_path = dir / (std::string("body") + ext);
-    const auto d = formats::ExportWithAssimp(mesh_path.string(), id, body.value->skeleton, {},
-                                             std::span<const skin::SkinnedMesh>(&body.value->skinned, 1));
+    const auto d = formats::ExportWithAssimp(mesh_path.string(), id, body.skeleton, {},
+                                             std::span<const skin::SkinnedMesh>(&body.skinned, 1));
     ASSERT_FALSE(d.HasErrors()) << d.FormatAll();
     std::string log;
     ASSERT_EQ(test::RunCommand(test::CliPath() + " skin " + Q(bvh) + " --mesh " + Q(mesh_path) + " --method lbs -o " +

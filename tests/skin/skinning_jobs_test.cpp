@@ -320,30 +320,25 @@ TEST(SkinningJobs, SimdKernelsMatchScalarKernels) {
         p[b].assign(n, -1.f);
         nn[b].assign(n, -1.f);
         const SkinningBackend backend = b == 0 ? SkinningBackend::kAuto : SkinningBackend::kScalar;
+        const auto streams = [&](auto& job) {
+          job.influences_per_vertex = k;
+          job.joint_indices = rig.w.joints;
+          job.joint_weights = rig.w.weights;
+          job.in_positions = rig.positions;
+          job.out_positions = p[b];
+          job.in_normals = rig.normals;
+          job.out_normals = nn[b];
+          job.backend = backend;
+          return job.Run();
+        };
         if (method == 0) {
           LinearSkinningJob job;
           job.skinning_matrices = rig.palette.matrices;
-          job.influences_per_vertex = k;
-          job.joint_indices = rig.w.joints;
-          job.joint_weights = rig.w.weights;
-          job.in_positions = rig.positions;
-          job.out_positions = p[b];
-          job.in_normals = rig.normals;
-          job.out_normals = nn[b];
-          job.backend = backend;
-          ASSERT_TRUE(job.Run());
+          ASSERT_TRUE(streams(job));
         } else {
           DualQuatSkinningJob job;
           job.dual_quats = rig.palette.dual_quats;
-          job.influences_per_vertex = k;
-          job.joint_indices = rig.w.joints;
-          job.joint_weights = rig.w.weights;
-          job.in_positions = rig.positions;
-          job.out_positions = p[b];
-          job.in_normals = rig.normals;
-          job.out_normals = nn[b];
-          job.backend = backend;
-          ASSERT_TRUE(job.Run());
+          ASSERT_TRUE(streams(job));
         }
       }
       double dp = 0, dn = 0;
