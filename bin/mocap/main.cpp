@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string>
 
 #include "command.h"
+#include "mocap/skin/skinning_jobs.h"
 
 namespace mocap::cli {
 std::vector<CommandEntry>& CommandRegistry() {
@@ -18,7 +20,9 @@ int main(int argc, char** argv) {
   using namespace mocap::cli;
   CLI::App app{"mocap: motion-capture conversion, inspection, skinning and retargeting"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "mocap (mocapkit) 0.1.0");
+  // The version line also says which skinning kernels this machine runs (for bug reports).
+  app.set_version_flag("--version", std::string("mocap (mocapkit) 0.1.0; skinning kernels: ") +
+                                        std::string(mocap::skin::ActiveSkinningKernels()));
   app.footer("Exit codes: 0 ok, 1 validation/conformance failure, 2 usage error, 3 bad input, 4 I/O error.");
   int exit_code = kExitOk;
   auto& registry = CommandRegistry();

@@ -37,6 +37,7 @@ TEST(CliExitCodes, VersionIsOk) {
   const CliRun run = RunMocap("--version");
   EXPECT_EQ(run.code, 0);
   EXPECT_NE(run.out.find("mocapkit"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("skinning kernels: "), std::string::npos) << run.out;
 }
 
 TEST(CliExitCodes, MissingFileIsIoError) {
