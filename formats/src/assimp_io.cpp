@@ -2,6 +2,7 @@
 // Assimp interchange: aiScene <-> canonical model, and LoadAssimpFile/SaveAssimpFile.
 #include "mocap/formats/assimp_io.h"
 
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -12,6 +13,8 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "internal/format_registry.h"
 #include "mocap/skeleton/local_to_model_job.h"
@@ -85,6 +88,52 @@ Value SampleKeys(const Key* keys, unsigned count, double t, Value fallback, Lerp
   return lerp(keys[k].mValue, keys[k + 1].mValue, u);
 }
 
+// Assimp's file access during an import, confined to the input file's folder (as glTF URIs
+// are): importers open other files by name (OBJ's mtllib, Collada or X references), and a name
+// with "..", an absolute path or a symbolic link must not reach the rest of the machine. Only
+// reading is allowed. Refused names are kept for the diagnostics.
+class FolderJail : public Assimp::DefaultIOSystem {
+ public:
+  explicit FolderJail(const std::filesystem::path& input) {
+    std::error_code ec;
+    root_ = std::filesystem::weakly_canonical(std::filesystem::absolute(input, ec).parent_path(), ec);
+  }
+  bool Exists(const char* file) const override {
+    if (Allowed(file)) return DefaultIOSystem::Exists(file);
+    if (file) refused_.push_back(file);
+    return false;
+  }
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    const std::string m = mode ? mode : "rb";
+    if (m.find_first_of("wa+") != std::string::npos || !Allowed(file)) {
+      if (file) refused_.push_back(file);
+      return nullptr;
+    }
+    return DefaultIOSystem::Open(file, mode);
+  }
+  // Each refused name once, in first-refused order.
+  std::vector<std::string> refused() const {
+    std::vector<std::string> unique;
+    for (const auto& name : refused_) {
+      if (std::find(unique.begin(), unique.end(), name) == unique.end()) unique.push_back(name);
+    }
+    return unique;
+  }
+
+ private:
+  bool Allowed(const char* file) const {
+    if (!file || root_.empty()) return false;
+    std::error_code ec;
+    const auto target = std::filesystem::weakly_canonical(std::filesystem::absolute(file, ec), ec);
+    if (ec) return false;
+    // Component-wise prefix test: root_/x is inside, root_x is not.
+    const auto [r, t] = std::mismatch(root_.begin(), root_.end(), target.begin(), target.end());
+    return r == root_.end();
+  }
+  std::filesystem::path root_;
+  mutable std::vector<std::string> refused_;  // Exists() is const in Assimp's interface
+};
+
 }  // namespace
 
 ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpImportOptions& options) {
@@ -102,15 +151,25 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
   }
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  auto* jail = new FolderJail(path);  // owned by the importer from here on
+  importer.SetIOHandler(jail);
+  const auto report_refused = [&] {
+    for (const std::string& name : jail->refused()) {
+      diag.Warning(DiagCode::kAssimpImport, FileLoc(path),
+                   "refused to open '" + name + "': outside the input file's folder (or not for reading); not read");
+    }
+  };
   const aiScene* scene = nullptr;
   try {
     // Importers split vertices per face corner; joining identical ones restores the mesh's
     // shared vertices (and keeps bone weights with them).
     scene = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
   } catch (const std::exception& e) {
+    report_refused();
     diag.Error(DiagCode::kAssimpImport, FileLoc(path), std::string("assimp: ") + e.what());
     return result;
   }
+  report_refused();
   if (!scene || !scene->mRootNode) {
     diag.Error(DiagCode::kAssimpImport, FileLoc(path), std::string("assimp: ") + importer.GetErrorString());
     return result;

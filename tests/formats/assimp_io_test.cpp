@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <vector>
 #include <iostream>
 
 #include "mocap/formats/assimp_io.h"
@@ -110,6 +111,36 @@ TEST(AssimpIo, FbxAndColladaRoundTripKeepFk) {
   ASSERT_TRUE(loaded.ok()) << loaded.value.has_value() << " errors " << loaded.diagnostics.error_count() << " "
                            << loaded.diagnostics.FormatAll();
   EXPECT_LE(MaxFkError(rig.skeleton, rig.clip, loaded.value->motion.skeleton, loaded.value->motion.clip), kAssimpRel * extent.diagonal);
+  fs::remove_all(dir);
+}
+
+// Files an import opens by name (here OBJ's mtllib) resolve inside the input's folder only.
+TEST(AssimpIo, ImportOpensNoFileOutsideTheInputFolder) {
+  const fs::path dir = test::TempDir("assimp_jail");
+  fs::create_directories(dir / "model");
+  std::ofstream(dir / "secret.mtl") << "newmtl secret\nKd 1 0 0\n";
+  std::ofstream(dir / "model" / "inside.mtl") << "newmtl inside\nKd 0 1 0\n";
+  const auto write_obj = [&](const std::string& mtllib) {
+    std::ofstream(dir / "model" / "m.obj") << "mtllib " << mtllib << "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  };
+  // "..", and a symbolic link inside the folder that points out of it. (Assimp's OBJ reader
+  // puts the folder before an absolute mtllib name, so that one never leaves the folder.)
+  std::error_code ec;
+  fs::create_symlink(dir / "secret.mtl", dir / "model" / "link.mtl", ec);
+  std::vector<std::string> outside_names = {"../secret.mtl"};
+  if (!ec) outside_names.push_back("link.mtl");
+  for (const std::string& name : outside_names) {
+    SCOPED_TRACE(name);
+    write_obj(name);
+    auto r = ImportWithAssimp((dir / "model" / "m.obj").string(), {});
+    ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();  // the geometry still loads
+    EXPECT_NE(r.diagnostics.FormatAll().find("refused to open"), std::string::npos) << r.diagnostics.FormatAll();
+    EXPECT_NE(r.diagnostics.FormatAll().find(name), std::string::npos) << r.diagnostics.FormatAll();
+  }
+  write_obj("inside.mtl");
+  auto ok = ImportWithAssimp((dir / "model" / "m.obj").string(), {});
+  ASSERT_TRUE(ok.ok()) << ok.diagnostics.FormatAll();
+  EXPECT_EQ(ok.diagnostics.FormatAll().find("refused"), std::string::npos) << ok.diagnostics.FormatAll();
   fs::remove_all(dir);
 }
 

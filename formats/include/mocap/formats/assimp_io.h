@@ -9,6 +9,9 @@
 //    decomposed into TRS (shear is lost, with a warning);
 //  - animations are sampled uniformly (ticks converted with mTicksPerSecond, 25 when the file
 //    gives 0, as Assimp documents) with linear keys and slerp for rotations, clamped at the ends;
+//  - files the importer opens by name (OBJ's mtllib, references) resolve inside the input's
+//    folder only: "..", absolute paths and symbolic links out of it are refused (a warning,
+//    "refused to open"; an error with --strict), as glTF URIs are;
 //  - meshes with bones become SkinnedMesh: bone offset matrices are the inverse bind matrices,
 //    bone weights the influences (mesh vertices as Assimp delivers them: triangulated, identical
 //    vertices joined).
