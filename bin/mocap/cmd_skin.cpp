@@ -168,6 +168,10 @@ int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
     formats::AssimpImportOptions ao;
     ao.limits = args.input.limits;
     auto scene = formats::ImportWithAssimp(args.mesh, ao);
+    if (args.input.strict && scene.diagnostics.warning_count() > 0) {
+      scene.diagnostics.PromoteWarnings();
+      scene.value.reset();
+    }
     PrintDiagnostics(scene.diagnostics);
     if (!scene.ok()) return ExitCodeFor(scene.diagnostics);
     if (scene.value->skinned_meshes.empty()) return Fail(args.mesh + ": no skinned mesh (no mesh with bones)", kExitBadInput);
