@@ -296,6 +296,13 @@ int RunSkin(const SkinArgs& args) {
     if (!skinners[m].Init(rig.meshes[m], so, report, error)) return Fail(error, kExitBadInput);
     if (!report.ok()) return Fail("mesh " + std::to_string(m) + " weights: " + report.Summary(), kExitBadInput);
     if (report.vertices_truncated || report.vertices_renormalized) {
+      // Dropping influences approximates the mesh: under --strict that fails before anything
+      // is written (renormalizing alone changes nothing a reader could see).
+      if (args.input.strict && report.vertices_truncated) {
+        return Fail("--strict: mesh " + std::to_string(m) + " weights: " + report.Summary() +
+                        " (raise --influences, at most 8, to keep more)",
+                    kExitBadInput);
+      }
       std::fprintf(stderr, "mocap skin: note: mesh %zu weights: %s\n", m, report.Summary().c_str());
     }
     total_vertices += rig.meshes[m].mesh.vertex_count();
@@ -339,6 +346,14 @@ int RunSkin(const SkinArgs& args) {
   Clip out_clip;
   if (glb) {
     if (!uniform) return UsageError("skin", "--times cannot be written to glTF; use --fps");
+    // glTF defines skinning as linear blend: a .glb carries the skin and the animation, and
+    // every viewer skins it with LBS whatever --method says.
+    if (*method != skin::SkinningMethod::kLinear) {
+      const std::string what = std::string("glTF skins are linear blend skinning: viewers will not apply --method ") +
+                               args.method + " to " + args.out;
+      if (args.input.strict) return Fail("--strict: " + what, kExitBadInput);
+      std::fprintf(stderr, "mocap skin: warning: %s\n", what.c_str());
+    }
     out_clip = Clip::AtRest(rig.skeleton, static_cast<int64_t>(times.size()), 1.0 / fps);
     out_clip.rate = FrameRate::FromFps(fps);
     out_clip.name = motion->clip.name.empty() ? "skin" : motion->clip.name;

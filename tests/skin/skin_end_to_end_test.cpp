@@ -295,6 +295,16 @@ TEST(SkinEndToEnd, ExitCodesForBadInvocations) {
                                  (dir / "x.pc2").string() + "' --method wobble 2>&1", &log), 2) << log;
   EXPECT_EQ(test::RunCommand(test::CliPath() + " skin '" + (dir / "missing.bvh").string() + "' --mesh '" + MakeHumanDir() +
                                  "' -o '" + (dir / "x.pc2").string() + "' 2>&1", &log), 4) << log;
+  // What an output cannot carry: a warning, and under --strict a failure before writing.
+  const std::string base = test::CliPath() + " skin '" + bvh + "' --mesh '" + MakeHumanDir() + "' ";
+  EXPECT_EQ(test::RunCommand(base + "--method dqs --influences 8 -o " + Q(dir / "dqs.glb") + " 2>&1", &log), 0) << log;
+  EXPECT_NE(log.find("glTF skins are linear blend skinning"), std::string::npos) << log;
+  EXPECT_EQ(test::RunCommand(base + "--method dqs --strict -o " + Q(dir / "strict.glb") + " 2>&1", &log), 3) << log;
+  EXPECT_FALSE(std::filesystem::exists(dir / "strict.glb"));
+  // The body has vertices with more than 8 influences: dropping them is a loss under --strict.
+  EXPECT_EQ(test::RunCommand(base + "--strict -o " + Q(dir / "strict.pc2") + " 2>&1", &log), 3) << log;
+  EXPECT_NE(log.find("truncated"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(dir / "strict.pc2"));
 }
 
 }  // namespace
