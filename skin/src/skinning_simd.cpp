@@ -361,9 +361,14 @@ bool SimdKernelsAvailable() {
     default: return fn<8>(__VA_ARGS__);     \
   }
 
-size_t LbsSimd(const LinearSkinningJob& job, size_t begin, size_t end) { MOCAP_DISPATCH_K(LbsSimdK, job, begin, end) }
+// Fewer than 8 vertices: nothing for SIMD, and the palette may be empty (its data() null).
+size_t LbsSimd(const LinearSkinningJob& job, size_t begin, size_t end) {
+  if (end - begin < 8) return begin;
+  MOCAP_DISPATCH_K(LbsSimdK, job, begin, end)
+}
 
 size_t DqsSimd(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo) {
+  if (end - begin < 8) return begin;
   MOCAP_DISPATCH_K(DqsSimdK, job, begin, end, redo)
 }
 #undef MOCAP_DISPATCH_K

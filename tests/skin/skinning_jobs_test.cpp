@@ -358,6 +358,13 @@ TEST(SkinningJobs, SimdKernelsMatchScalarKernels) {
   }
 }
 
+TEST(SkinningJobs, EmptyMeshAndPaletteRunAndDoNothing) {
+  LinearSkinningJob lbs;  // every span empty
+  EXPECT_TRUE(lbs.Run());
+  DualQuatSkinningJob dqs;
+  EXPECT_TRUE(dqs.Run());
+}
+
 TEST(SkinningJobs, ResultsDoNotDependOnGrainOrThreads) {
   const BackendCase c(4);
   const RandomRig& rig = c.rig;
