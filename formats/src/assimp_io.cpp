@@ -96,7 +96,9 @@ class FolderJail : public Assimp::DefaultIOSystem {
  public:
   explicit FolderJail(const std::filesystem::path& input) {
     std::error_code ec;
-    root_ = std::filesystem::weakly_canonical(std::filesystem::absolute(input, ec).parent_path(), ec);
+    const auto absolute = std::filesystem::absolute(input, ec);
+    root_ = std::filesystem::weakly_canonical(absolute.parent_path(), ec);
+    input_ = std::filesystem::weakly_canonical(absolute, ec);  // may be a link to elsewhere
   }
   bool Exists(const char* file) const override {
     if (Allowed(file)) return DefaultIOSystem::Exists(file);
@@ -126,11 +128,12 @@ class FolderJail : public Assimp::DefaultIOSystem {
     std::error_code ec;
     const auto target = std::filesystem::weakly_canonical(std::filesystem::absolute(file, ec), ec);
     if (ec) return false;
+    if (target == input_) return true;  // the input itself, even through a symbolic link
     // Component-wise prefix test: root_/x is inside, root_x is not.
     const auto [r, t] = std::mismatch(root_.begin(), root_.end(), target.begin(), target.end());
     return r == root_.end();
   }
-  std::filesystem::path root_;
+  std::filesystem::path root_, input_;
   mutable std::vector<std::string> refused_;  // Exists() is const in Assimp's interface
 };
 

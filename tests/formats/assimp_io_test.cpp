@@ -141,6 +141,13 @@ TEST(AssimpIo, ImportOpensNoFileOutsideTheInputFolder) {
   auto ok = ImportWithAssimp((dir / "model" / "m.obj").string(), {});
   ASSERT_TRUE(ok.ok()) << ok.diagnostics.FormatAll();
   EXPECT_EQ(ok.diagnostics.FormatAll().find("refused"), std::string::npos) << ok.diagnostics.FormatAll();
+  // The input itself may be a link to a file elsewhere.
+  fs::create_directories(dir / "links");
+  fs::create_symlink(dir / "model" / "m.obj", dir / "links" / "m.obj", ec);
+  if (!ec) {
+    auto linked = ImportWithAssimp((dir / "links" / "m.obj").string(), {});
+    EXPECT_TRUE(linked.ok()) << linked.diagnostics.FormatAll();
+  }
   fs::remove_all(dir);
 }
 
