@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
-// Skinning kernels. The inner loops work on Eigen::Vector4f columns (one SIMD register each):
-// blending a matrix is 4 multiply-adds per influence, a dual quaternion 2. Each kernel is a
-// template over the influence count so the loop over influences is fully unrolled.
+// Skinning jobs: validation, threading, and the scalar kernels (the reference, and the path for
+// what the AVX2 kernels in skinning_simd.cpp hand back). The scalar inner loops work on
+// Eigen::Vector4f columns: blending a matrix is 4 multiply-adds per influence, a dual
+// quaternion 2. Each kernel is a template over the influence count, so the loop over
+// influences is fully unrolled.
 #include "mocap/skin/skinning_jobs.h"
 
 #include <algorithm>
