@@ -180,18 +180,9 @@ Diagnostics SaveAsfAmcFile(const std::string& path, const Motion& motion, const 
     for (int32_t j = 0; j < joints; ++j) {
       EulerOrder order = options.rotation_order.value_or(EulerOrder::kXYZ);
       if (options.rotation_order_auto) {
-        // The order whose middle angle stays farthest from +-90 degrees over the clip.
-        double best = -1;
-        for (EulerOrder candidate : kAllEulerOrders) {
-          double worst = kPi / 2;
-          for (int64_t f = 0; f < motion.clip.frame_count && worst > best; ++f) {
-            worst = std::min(worst, GimbalMargin(motion.clip.rotations[motion.clip.index(f, j)].toRotationMatrix(), candidate));
-          }
-          if (worst > best) {
-            best = worst;
-            order = candidate;
-          }
-        }
+        order = GimbalSafestOrder(
+            motion.clip.frame_count,
+            [&](int64_t f) { return motion.clip.rotations[motion.clip.index(f, j)].toRotationMatrix(); }, order);
       }
       const auto axes = EulerAxes(order);
       forced[static_cast<size_t>(j)] = {kRot[axes[2]], kRot[axes[1]], kRot[axes[0]]};

@@ -267,20 +267,7 @@ BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& o
     if (options.rotation_order) {
       order = *options.rotation_order;
     } else if (options.rotation_order_auto) {
-      // Maximize the minimum gimbal margin over the clip; ties keep the preferred order.
-      std::vector<EulerOrder> candidates = {order};
-      for (EulerOrder o : kAllEulerOrders) {
-        if (o != order) candidates.push_back(o);
-      }
-      double best_margin = -1.0;
-      for (EulerOrder o : candidates) {
-        double margin = kPi;
-        for (int64_t f = 0; f < frames && margin > best_margin; ++f) margin = std::min(margin, GimbalMargin(rotation_matrix(f, j), o));
-        if (margin > best_margin + 1e-12) {
-          best_margin = margin;
-          order = o;
-        }
-      }
+      order = GimbalSafestOrder(frames, [&](int64_t f) { return rotation_matrix(f, j); }, order);
     }
 
     // Candidate channel lists: the layout's own list first (when not re-expressing), then the

@@ -9,7 +9,9 @@
 // A BVH channel list "Zrotation Xrotation Yrotation" is R = Rz * Rx * Ry, i.e. kYXZ.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string_view>
 
@@ -48,5 +50,28 @@ Vec3 EulerFromMatrixNear(const Mat3& m, EulerOrder order, const Vec3& previous_r
 
 // Middle-angle margin to gimbal lock in radians: pi/2 - |middle angle| (>= 0).
 double GimbalMargin(const Mat3& m, EulerOrder order);
+
+// The order whose middle angle stays farthest from gimbal lock over a track: the one that
+// maximizes the smallest GimbalMargin of rotation_at(f) (a Mat3) for f in [0, count).
+// `preferred` is tried first and kept on ties (within 1e-12 rad), then the others in
+// kAllEulerOrders order; with no frames, `preferred`.
+template <class RotationAt>
+EulerOrder GimbalSafestOrder(int64_t count, const RotationAt& rotation_at, EulerOrder preferred) {
+  EulerOrder best = preferred;
+  double best_margin = -1.0;
+  const auto consider = [&](EulerOrder order) {
+    double margin = kPi;
+    for (int64_t f = 0; f < count && margin > best_margin; ++f) margin = std::min(margin, GimbalMargin(rotation_at(f), order));
+    if (margin > best_margin + 1e-12) {
+      best_margin = margin;
+      best = order;
+    }
+  };
+  consider(preferred);
+  for (EulerOrder order : kAllEulerOrders) {
+    if (order != preferred) consider(order);
+  }
+  return best;
+}
 
 }  // namespace mocap
