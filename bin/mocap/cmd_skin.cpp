@@ -167,11 +167,8 @@ int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
   if (ext == ".fbx" || ext == ".dae") {
     formats::AssimpImportOptions ao;
     ao.limits = args.input.limits;
+    ao.strict = args.input.strict;
     auto scene = formats::ImportWithAssimp(args.mesh, ao);
-    if (args.input.strict && scene.diagnostics.warning_count() > 0) {
-      scene.diagnostics.PromoteWarnings();
-      scene.value.reset();
-    }
     PrintDiagnostics(scene.diagnostics);
     if (!scene.ok()) return ExitCodeFor(scene.diagnostics);
     if (scene.value->skinned_meshes.empty()) return Fail(args.mesh + ": no skinned mesh (no mesh with bones)", kExitBadInput);

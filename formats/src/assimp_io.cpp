@@ -314,6 +314,7 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
     out.skinned_meshes.push_back(std::move(sm));
   }
   out.skeleton.unit = LengthUnit::kUnknown;
+  if (options.strict) diag.PromoteWarnings();
   if (!diag.HasErrors()) result.value = std::move(out);
   return result;
 }
@@ -480,6 +481,7 @@ ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOpti
   AssimpImportOptions io;
   io.limits = options.limits;
   io.sample_rate = options.sample_rate;
+  io.strict = options.strict;
   auto scene = ImportWithAssimp(path, io);
   result.diagnostics.Append(scene.diagnostics);
   if (!scene.value) return result;
@@ -503,7 +505,6 @@ ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOpti
   }
   loaded.source.format = FormatFromPath(path);
   loaded.source.animations = scene.value->animation_names;
-  if (options.strict) result.diagnostics.PromoteWarnings();
   if (!result.diagnostics.HasErrors()) result.value = std::move(loaded);
   return result;
 }

@@ -11,7 +11,7 @@
 //    gives 0, as Assimp documents) with linear keys and slerp for rotations, clamped at the ends;
 //  - files the importer opens by name (OBJ's mtllib, references) resolve inside the input's
 //    folder only: "..", absolute paths and symbolic links out of it are refused (a warning,
-//    "refused to open"; an error with --strict), as glTF URIs are;
+//    "refused to open"; an error with strict), as glTF URIs are;
 //  - meshes with bones become SkinnedMesh: bone offset matrices are the inverse bind matrices,
 //    bone weights the influences (mesh vertices as Assimp delivers them: triangulated, identical
 //    vertices joined).
@@ -40,6 +40,7 @@ struct AssimpScene {
 struct AssimpImportOptions {
   std::optional<FrameRate> sample_rate;  // default: 30 fps
   Limits limits;
+  bool strict = false;  // warnings become errors (then no scene)
 };
 
 ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpImportOptions& options);
