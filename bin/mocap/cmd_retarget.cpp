@@ -27,14 +27,8 @@ struct RetargetArgs {
   InputOptions input;
 };
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 std::optional<Skeleton> LoadTargetSkeleton(const std::string& path, const InputOptions& input, int& exit_code) {
-  std::string lower = path;
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (EndsWith(lower, ".mhskel")) {
+  if (formats::LowerExtension(path) == ".mhskel") {
     const std::filesystem::path p(path);
     formats::MakeHumanPaths paths = formats::MakeHumanFolderPaths(p.parent_path().string());
     paths.skeleton = path;

@@ -65,11 +65,6 @@ struct Rig {
   std::vector<int32_t> node_of_joint;
 };
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-std::string Ext(const std::string& path) { return Lower(std::filesystem::path(path).extension().string()); }
 
 int Fail(const std::string& message, int code) {
   std::fprintf(stderr, "mocap skin: error: %s\n", message.c_str());
@@ -119,7 +114,7 @@ int LoadGltfRig(const std::string& path, const SkinArgs& args, Rig& rig, std::op
 int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const std::string ext = Ext(args.mesh);
+  const std::string ext = formats::LowerExtension(args.mesh);
   if (fs::is_directory(args.mesh, ec) || ext == ".mhskel") {
     formats::MakeHumanPaths paths;
     if (ext == ".mhskel") {
@@ -247,7 +242,7 @@ int RunSkin(const SkinArgs& args) {
   if (args.auto_weights != "rigid" && args.auto_weights != "smooth") return UsageError("skin", "--auto-weights must be rigid or smooth");
   if (args.precision != "float" && args.precision != "double") return UsageError("skin", "--precision must be float or double");
   if (!args.fps_text.empty() && !args.times_text.empty()) return UsageError("skin", "--fps and --times exclude each other");
-  const std::string out_ext = Ext(args.out);
+  const std::string out_ext = formats::LowerExtension(args.out);
   if (out_ext != ".pc2" && out_ext != ".mdd" && out_ext != ".obj" && out_ext != ".exr" && out_ext != ".glb" &&
       out_ext != ".gltf") {
     return UsageError("skin", "-o: output must end in .pc2, .mdd, .obj, .exr, .glb or .gltf");
@@ -256,7 +251,7 @@ int RunSkin(const SkinArgs& args) {
   // ---- motion and rig ----
   Rig rig;
   std::optional<Motion> motion;
-  const std::string motion_ext = Ext(args.motion);
+  const std::string motion_ext = formats::LowerExtension(args.motion);
   if (args.mesh.empty()) {
     if (motion_ext != ".glb" && motion_ext != ".gltf") return UsageError("skin", "--mesh is required unless MOTION is a skinned glTF");
     if (int rc = LoadGltfRig(args.motion, args, rig, &motion); rc != kExitOk) return rc;

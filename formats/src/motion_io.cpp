@@ -13,12 +13,6 @@
 namespace mocap::formats {
 namespace {
 
-std::string LowerExtension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
 SourceLocation FileOnly(const std::string& path) {
   SourceLocation where;
   where.file = path;
@@ -26,6 +20,12 @@ SourceLocation FileOnly(const std::string& path) {
 }
 
 }  // namespace
+
+std::string LowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
 
 FileFormat FormatFromPath(const std::string& path) {
   const std::string ext = LowerExtension(path);

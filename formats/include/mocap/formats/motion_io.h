@@ -19,6 +19,8 @@ namespace mocap::formats {
 enum class FileFormat : uint8_t { kUnknown, kBvh, kAsf, kAmc, kGltf, kGlb, kFbx, kCollada, kAssimpOther };
 FileFormat FormatFromPath(const std::string& path);
 const char* FormatName(FileFormat format);
+// The file name's extension in lower case, with its dot (".bvh"); empty when there is none.
+std::string LowerExtension(const std::string& path);
 
 // Resource limits shared by all readers; each breach is DiagCode::kLimitExceeded.
 struct Limits {
