@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace mocap {
 namespace {
@@ -180,7 +181,10 @@ std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, 
       {RotationInterp::kCubic, TranslationInterp::kCubic, false},
       {RotationInterp::kNearest, TranslationInterp::kNearest, false},
   };
-  for (const ResampleOptions& variant : variants) {
+  for (size_t v = 0; v < std::size(variants); ++v) {
+    const ResampleOptions& variant = variants[v];
+    // The requested interpolants are checked first; the same pair is not checked twice.
+    if (v > 0 && variant.rotation == options.rotation && variant.translation == options.translation) continue;
     // Only joints no earlier variant accepted are checked again.
     std::vector<uint8_t> ok(static_cast<size_t>(clip.joint_count), 0);
     int32_t remaining = 0;
