@@ -14,6 +14,8 @@ endif()
 option(MOCAP_BUILD_TESTS "Build the test suite" ${_mocap_top})
 option(MOCAP_BUILD_BENCHMARKS "Build Google Benchmark targets" ${_mocap_top})
 option(MOCAP_BUILD_FUZZERS "Build libFuzzer targets (clang only)" OFF)
+option(MOCAP_WITH_ASSIMP "FBX, Collada and other formats through Assimp (mocap::assimp)" ON)
+option(MOCAP_WITH_OPENEXR "OpenEXR vertex-animation textures in mocap::mesh" ON)
 option(MOCAP_WERROR "Treat warnings in project code as errors" OFF)
 set(MOCAP_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
@@ -35,13 +37,15 @@ if(MOCAP_BUILD_FUZZERS)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in every library
 endif()
 
+# The folder tree is the layering: base <- skeleton <- skin <- formats/*, skeleton <- retarget,
+# skeleton + skin <- body, bin -> all. Each library adds only its own include/ directory, so a
+# library can include another's headers only when it links it.
+add_subdirectory(base)
 add_subdirectory(skeleton)
-foreach(_module skin retarget)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${_module}/CMakeLists.txt)
-    add_subdirectory(${_module})
-  endif()
-endforeach()
+add_subdirectory(skin)
+add_subdirectory(retarget)
 add_subdirectory(formats)
+add_subdirectory(body)
 add_subdirectory(bin)
 
 if(MOCAP_BUILD_TESTS)

@@ -27,11 +27,11 @@ struct AmcBenchInput {
 const AmcBenchInput& Input() {
   static const AmcBenchInput input = [] {
     AmcBenchInput in;
-    mocap::formats::Diagnostics d;
+    mocap::Diagnostics d;
     const std::string data = AmcBenchShared() + "/data/";
-    in.asf = mocap::formats::ReadFileBytes(data + "asf_amc/cmu/01.asf", 1ull << 32, d).value_or("");
-    in.amc = mocap::formats::ReadFileBytes(data + "asf_amc/cmu/01_01.amc", 1ull << 32, d).value_or("");
-    in.bvh = mocap::formats::ReadFileBytes(data + "bvh/cmu_cgspeed/01_01.bvh", 1ull << 32, d).value_or("");
+    in.asf = mocap::ReadFileBytes(data + "asf_amc/cmu/01.asf", 1ull << 32, d).value_or("");
+    in.amc = mocap::ReadFileBytes(data + "asf_amc/cmu/01_01.amc", 1ull << 32, d).value_or("");
+    in.bvh = mocap::ReadFileBytes(data + "bvh/cmu_cgspeed/01_01.bvh", 1ull << 32, d).value_or("");
     auto parsed = mocap::formats::ParseAsf(in.asf, "01.asf", {});
     if (parsed.ok()) in.skeleton = std::move(parsed.value);
     return in;

@@ -58,8 +58,8 @@ std::string SharedDir() {
 
 const std::string& Input(int variant) {
   static const std::string original = [] {
-    mocap::formats::Diagnostics d;
-    auto bytes = mocap::formats::ReadFileBytes(SharedDir() + "/data/bvh/cmu_cgspeed/01_01.bvh", 1ull << 32, d);
+    mocap::Diagnostics d;
+    auto bytes = mocap::ReadFileBytes(SharedDir() + "/data/bvh/cmu_cgspeed/01_01.bvh", 1ull << 32, d);
     if (!bytes) std::fprintf(stderr, "%s", d.FormatAll().c_str());
     return bytes.value_or(std::string());
   }();

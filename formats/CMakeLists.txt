@@ -1,12 +1,21 @@
 # SPDX-License-Identifier: MIT
-# Every .cpp under src/ belongs to the target (globbed so format work does not collide here).
-file(GLOB MOCAP_FORMATS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-set(_formats_public mocap::skeleton)
-if(TARGET mocap::skin)
-  list(APPEND _formats_public mocap::skin)
+# One library per format over a small common vocabulary, and a thin dispatcher over those built:
+#   common     mocap::format_common  FileFormat, Load/SaveOptions, SourceInfo (motion_file.h)
+#   bvh        mocap::bvh            BVH document, reader, writer, canonical mapping
+#   acclaim    mocap::acclaim        ASF/AMC (Acclaim) documents, readers, writers
+#   gltf       mocap::gltf           glTF 2.0 / GLB through tinygltf
+#   assimp     mocap::assimp         FBX, Collada and the rest through Assimp (MOCAP_WITH_ASSIMP)
+#   mesh       mocap::mesh           OBJ meshes and vertex caches: PC2, MDD, OBJ sequences,
+#                                    OpenEXR vertex-animation textures (MOCAP_WITH_OPENEXR)
+#   makehuman  mocap::makehuman      MakeHuman exports (.mhskel, .mhw, .obj, .target)
+#   any        mocap::formats        LoadMotion / SaveMotion, dispatched on the extension
+add_subdirectory(common)
+add_subdirectory(bvh)
+add_subdirectory(acclaim)
+add_subdirectory(gltf)
+if(MOCAP_WITH_ASSIMP)
+  add_subdirectory(assimp)
 endif()
-mocap_add_library(formats
-  SOURCES ${MOCAP_FORMATS_SOURCES}
-  PUBLIC_DEPS ${_formats_public}
-  PRIVATE_DEPS FastFloat::fast_float nlohmann_json::nlohmann_json mocap_dep_tinygltf mocap_dep_assimp
-               mocap_dep_openexr mocap_dep_tbb Threads::Threads)
+add_subdirectory(mesh)
+add_subdirectory(makehuman)
+add_subdirectory(any)

@@ -7,8 +7,8 @@
 
 namespace mocap::fuzz {
 
-inline formats::Limits FuzzLimits() {
-  formats::Limits l;
+inline mocap::Limits FuzzLimits() {
+  mocap::Limits l;
   l.max_joints = 512;
   l.max_depth = 128;
   l.max_frames = 100'000;

@@ -13,25 +13,36 @@ target_compile_definitions(mocap_test_common INTERFACE
   MOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mocap_test_common INTERFACE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json mocap_warnings)
 
-# One gtest executable per module: tests/<module>/*_test.cpp -> mocap_<module>_tests.
-function(mocap_add_module_tests module)
-  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+# One gtest executable per library, its tests in the folder that mirrors the library's:
+# tests/<folder>/*_test.cpp -> mocap_<name>_tests, linked with that library (and, where a test
+# reads shared files as fixtures, the format library that reads them).
+function(mocap_add_module_tests name folder)
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(NOT _sources)
-    return()
+    message(FATAL_ERROR "tests/${folder} has no *_test.cpp")
   endif()
-  add_executable(mocap_${module}_tests ${_sources})
-  target_link_libraries(mocap_${module}_tests PRIVATE mocap_test_common ${ARGN})
-  add_dependencies(mocap_${module}_tests mocap)
-  gtest_discover_tests(mocap_${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
+  add_executable(mocap_${name}_tests ${_sources})
+  target_link_libraries(mocap_${name}_tests PRIVATE mocap_test_common ${ARGN})
+  gtest_discover_tests(mocap_${name}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-mocap_add_module_tests(skeleton mocap::skeleton)
-mocap_add_module_tests(formats mocap::formats mocap::skeleton)
-mocap_add_module_tests(cli mocap::formats mocap::skeleton)
-if(TARGET mocap::skin)
-  mocap_add_module_tests(skin mocap::skin mocap::formats mocap::skeleton)
+mocap_add_module_tests(base base mocap::base)
+mocap_add_module_tests(skeleton skeleton mocap::skeleton)
+mocap_add_module_tests(skin skin mocap::skin)
+mocap_add_module_tests(retarget retarget mocap::retarget mocap::formats mocap::makehuman)
+mocap_add_module_tests(body body mocap::body)
+mocap_add_module_tests(bvh formats/bvh mocap::bvh)
+mocap_add_module_tests(acclaim formats/acclaim mocap::acclaim)
+mocap_add_module_tests(gltf formats/gltf mocap::gltf)
+mocap_add_module_tests(mesh formats/mesh mocap::mesh)
+mocap_add_module_tests(makehuman formats/makehuman mocap::makehuman)
+# Conversions between formats, through the dispatcher.
+set(_all_formats mocap::formats mocap::bvh mocap::acclaim mocap::gltf mocap::demo)
+if(TARGET mocap::assimp)
+  list(APPEND _all_formats mocap::assimp)
 endif()
-if(TARGET mocap::retarget)
-  mocap_add_module_tests(retarget mocap::retarget mocap::formats mocap::skeleton)
-endif()
+mocap_add_module_tests(formats formats ${_all_formats})
+# The command-line tool, run as a process.
+mocap_add_module_tests(cli cli ${_all_formats} mocap::mesh mocap::makehuman mocap::skin)
+add_dependencies(mocap_cli_tests mocap)

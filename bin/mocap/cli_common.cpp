@@ -43,12 +43,12 @@ std::optional<formats::LoadOptions> InputOptions::ToLoadOptions() const {
   return options;
 }
 
-void PrintDiagnostics(const formats::Diagnostics& diagnostics) {
+void PrintDiagnostics(const mocap::Diagnostics& diagnostics) {
   const std::string text = diagnostics.FormatAll();
   if (!text.empty()) std::fputs(text.c_str(), stderr);
   const uint32_t shown_errors = [&] {
     uint32_t n = 0;
-    for (const formats::Diagnostic& d : diagnostics.items()) n += d.severity == formats::Severity::kError ? 1 : 0;
+    for (const mocap::Diagnostic& d : diagnostics.items()) n += d.severity == mocap::Severity::kError ? 1 : 0;
     return n;
   }();
   if (diagnostics.error_count() > shown_errors) {
@@ -56,13 +56,13 @@ void PrintDiagnostics(const formats::Diagnostics& diagnostics) {
   }
 }
 
-int ExitCodeFor(const formats::Diagnostics& diagnostics) {
+int ExitCodeFor(const mocap::Diagnostics& diagnostics) {
   if (!diagnostics.HasErrors()) return kExitOk;
   bool all_lossy = true;
-  for (const formats::Diagnostic& d : diagnostics.items()) {
-    if (d.severity != formats::Severity::kError) continue;
-    if (d.code == formats::DiagCode::kIo) return kExitIo;
-    if (d.code != formats::DiagCode::kLossy) all_lossy = false;
+  for (const mocap::Diagnostic& d : diagnostics.items()) {
+    if (d.severity != mocap::Severity::kError) continue;
+    if (d.code == mocap::DiagCode::kIo) return kExitIo;
+    if (d.code != mocap::DiagCode::kLossy) all_lossy = false;
   }
   return all_lossy ? kExitFailure : kExitBadInput;
 }
@@ -195,7 +195,7 @@ std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, con
   if (options->fps && formats::FormatFromPath(path) == formats::FileFormat::kBvh) {
     std::fprintf(stderr, "mocap: warning: --fps is ignored for BVH input, which has its own frame time\n");
   }
-  formats::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(path, *options);
+  mocap::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(path, *options);
   PrintDiagnostics(result.diagnostics);
   if (!result.ok()) {
     exit_code = result.diagnostics.HasErrors() ? ExitCodeFor(result.diagnostics) : kExitBadInput;
@@ -234,18 +234,18 @@ void ProgressBar::Finish() {
   enabled_ = false;
 }
 
-const char* SeverityName(formats::Severity severity) {
+const char* SeverityName(mocap::Severity severity) {
   switch (severity) {
-    case formats::Severity::kError: return "error";
-    case formats::Severity::kWarning: return "warning";
-    case formats::Severity::kNote: break;
+    case mocap::Severity::kError: return "error";
+    case mocap::Severity::kWarning: return "warning";
+    case mocap::Severity::kNote: break;
   }
   return "note";
 }
 
-nlohmann::ordered_json DiagnosticJson(const formats::Diagnostic& d) {
+nlohmann::ordered_json DiagnosticJson(const mocap::Diagnostic& d) {
   nlohmann::ordered_json j;
-  j["code"] = formats::CodeTag(d.code);
+  j["code"] = mocap::CodeTag(d.code);
   j["code_number"] = static_cast<unsigned>(d.code);
   j["severity"] = SeverityName(d.severity);
   j["file"] = d.where.file;

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "command.h"
-#include "mocap/formats/diagnostics.h"
+#include "mocap/base/diagnostics.h"
 #include "mocap/formats/motion_io.h"
 
 namespace mocap::cli {
@@ -22,7 +22,7 @@ namespace mocap::cli {
 // Options every command that reads a motion accepts (see README "Common options").
 struct InputOptions {
   bool strict = false;
-  formats::Limits limits;
+  mocap::Limits limits;
   std::string skeleton_path;  // --skeleton: the ASF for an AMC
   std::string fps_text;       // --fps: timing for inputs without one (AMC)
   std::string animation;      // --animation: glTF animation index or name
@@ -35,11 +35,11 @@ struct InputOptions {
 };
 
 // Writes every diagnostic in compiler format ("file:line:col: warning[BVH106]: ...") to stderr.
-void PrintDiagnostics(const formats::Diagnostics& diagnostics);
+void PrintDiagnostics(const mocap::Diagnostics& diagnostics);
 
 // kExitOk when there is no error; kExitIo when an error is an I/O error (kIo); kExitFailure
 // when every error is a refused lossy conversion (kLossy, from --strict); else kExitBadInput.
-int ExitCodeFor(const formats::Diagnostics& diagnostics);
+int ExitCodeFor(const mocap::Diagnostics& diagnostics);
 
 // Prints `message` as "mocap <command>: error: <message>" and returns kExitUsage.
 int UsageError(const std::string& command, const std::string& message);
@@ -71,8 +71,8 @@ std::string JsonText(const nlohmann::ordered_json& value, int indent = -1);
 
 // One diagnostic as JSON: {"code", "code_number", "severity", "file", "line", "column",
 // "byte_offset"?, "json_pointer"?, "message", "count", "text"} (validate --json, convert --report).
-const char* SeverityName(formats::Severity severity);
-nlohmann::ordered_json DiagnosticJson(const formats::Diagnostic& d);
+const char* SeverityName(mocap::Severity severity);
+nlohmann::ordered_json DiagnosticJson(const mocap::Diagnostic& d);
 
 // Loads a motion with the common options; prints diagnostics. Returns nullopt and sets
 // `exit_code` on failure.

@@ -45,7 +45,7 @@ struct TimingChoice {
 };
 
 // The loss report written by --report: what was approximated or dropped, machine-readable.
-void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const formats::Diagnostics& diagnostics,
+void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const mocap::Diagnostics& diagnostics,
                  const std::optional<Clip>& before, const std::optional<Clip>& after, int exit_code) {
   if (args.report.empty()) return;
   nlohmann::ordered_json out;
@@ -55,9 +55,9 @@ void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const form
   out["strict"] = args.input.strict;
   nlohmann::ordered_json losses = nlohmann::ordered_json::array();
   nlohmann::ordered_json items = nlohmann::ordered_json::array();
-  for (const formats::Diagnostic& d : diagnostics.items()) {
+  for (const mocap::Diagnostic& d : diagnostics.items()) {
     nlohmann::ordered_json item = DiagnosticJson(d);
-    if (d.code == formats::DiagCode::kLossy) losses.push_back(item);
+    if (d.code == mocap::DiagCode::kLossy) losses.push_back(item);
     items.push_back(std::move(item));
   }
   out["lossy"] = !losses.empty();
@@ -78,8 +78,8 @@ void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const form
     out["timing"] = std::move(t);
   }
   out["diagnostics"] = std::move(items);
-  formats::Diagnostics io;
-  if (!formats::WriteFileBytes(args.report, JsonText(out, 2) + "\n", io)) PrintDiagnostics(io);
+  mocap::Diagnostics io;
+  if (!mocap::WriteFileBytes(args.report, JsonText(out, 2) + "\n", io)) PrintDiagnostics(io);
 }
 
 // True when every source key lands on an output frame (upsampling by a whole factor).
@@ -93,8 +93,8 @@ bool KeepsEveryKey(const Clip& source, const FrameRate& rate) {
 }
 
 // Applies --time/--time-scale/--fps to a loaded clip; reports what it changed.
-void ApplyTiming(const ConvertArgs& args, const TimingChoice& timing, Clip& clip, formats::Diagnostics& diagnostics) {
-  formats::SourceLocation where;
+void ApplyTiming(const ConvertArgs& args, const TimingChoice& timing, Clip& clip, mocap::Diagnostics& diagnostics) {
+  mocap::SourceLocation where;
   where.file = args.in;
   if (timing.crop) {
     CropTime(clip, timing.t0, timing.t1);
@@ -102,7 +102,7 @@ void ApplyTiming(const ConvertArgs& args, const TimingChoice& timing, Clip& clip
   }
   if (timing.time_scale != 1.0) {
     ScaleTime(clip, timing.time_scale);
-    diagnostics.Note(formats::DiagCode::kLossy, where,
+    diagnostics.Note(mocap::DiagCode::kLossy, where,
                      "time scaled by " + FormatDouble(timing.time_scale) + ": frame time " + FormatDouble(clip.frame_time_s) + " s");
   }
   if (!timing.rate) return;
@@ -112,9 +112,9 @@ void ApplyTiming(const ConvertArgs& args, const TimingChoice& timing, Clip& clip
                            args.interp + (args.no_filter ? ", no filter" : "") + "): " + std::to_string(source.frame_count) +
                            " -> " + std::to_string(clip.frame_count) + " frames";
   if (KeepsEveryKey(source, *timing.rate)) {
-    diagnostics.Note(formats::DiagCode::kLossy, where, what + "; every source key kept exactly");
+    diagnostics.Note(mocap::DiagCode::kLossy, where, what + "; every source key kept exactly");
   } else {
-    diagnostics.Warning(formats::DiagCode::kLossy, where, what + "; source keys between output frames are approximated");
+    diagnostics.Warning(mocap::DiagCode::kLossy, where, what + "; source keys between output frames are approximated");
   }
 }
 
@@ -129,13 +129,13 @@ bool IsEulerFormat(formats::FileFormat format) {
 }
 
 // Under --strict a lossy conversion fails (see Diagnostics::PromoteWarningsIfLossy).
-void ApplyStrictLoss(formats::Diagnostics& diagnostics, bool strict) {
+void ApplyStrictLoss(mocap::Diagnostics& diagnostics, bool strict) {
   if (strict) diagnostics.PromoteWarningsIfLossy();
 }
 
 int ConvertBvhDocument(const ConvertArgs& args, const formats::LoadOptions& load, const OrderChoice& order) {
-  formats::Diagnostics diagnostics;
-  const std::optional<std::string> bytes = formats::ReadFileBytes(args.in, load.limits.max_bytes, diagnostics);
+  mocap::Diagnostics diagnostics;
+  const std::optional<std::string> bytes = mocap::ReadFileBytes(args.in, load.limits.max_bytes, diagnostics);
   if (!bytes) {
     PrintDiagnostics(diagnostics);
     return ExitCodeFor(diagnostics);
@@ -143,7 +143,7 @@ int ConvertBvhDocument(const ConvertArgs& args, const formats::LoadOptions& load
   formats::BvhParseOptions parse_options;
   parse_options.strict = load.strict;
   parse_options.limits = load.limits;
-  formats::ParseResult<formats::BvhDocument> parsed = formats::ParseBvh(*bytes, args.in, parse_options);
+  mocap::ParseResult<formats::BvhDocument> parsed = formats::ParseBvh(*bytes, args.in, parse_options);
   diagnostics.Append(parsed.diagnostics);
   if (!parsed.ok()) {
     PrintDiagnostics(diagnostics);
@@ -160,7 +160,7 @@ int ConvertBvhDocument(const ConvertArgs& args, const formats::LoadOptions& load
     formats::KeepFrames(document, first, last);
   }
   // The canonical conversion validates the document even when the order is kept.
-  formats::ParseResult<Motion> canonical = formats::ToCanonical(document, args.in);
+  mocap::ParseResult<Motion> canonical = formats::ToCanonical(document, args.in);
   diagnostics.Append(canonical.diagnostics);
   if (!canonical.ok()) {
     PrintDiagnostics(diagnostics);
@@ -175,25 +175,25 @@ int ConvertBvhDocument(const ConvertArgs& args, const formats::LoadOptions& load
     options.layout = &document;
     options.rotation_order = order.order;
     options.rotation_order_auto = order.automatic;
-    formats::Diagnostics write_diagnostics;
+    mocap::Diagnostics write_diagnostics;
     const formats::BvhDocument reordered = formats::FromCanonical(*canonical.value, options, write_diagnostics);
-    for (const formats::Diagnostic& d : write_diagnostics.items()) {
-      formats::Diagnostic copy = d;
+    for (const mocap::Diagnostic& d : write_diagnostics.items()) {
+      mocap::Diagnostic copy = d;
       if (copy.where.file.empty()) copy.where.file = args.out;
       diagnostics.Report(std::move(copy));
     }
     text = formats::WriteBvh(reordered);
   }
   ApplyStrictLoss(diagnostics, load.strict);
-  if (!diagnostics.HasErrors()) formats::WriteFileBytes(args.out, text, diagnostics);
+  if (!diagnostics.HasErrors()) mocap::WriteFileBytes(args.out, text, diagnostics);
   PrintDiagnostics(diagnostics);
   return ExitCodeFor(diagnostics);
 }
 
 int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, const OrderChoice& order,
                   const TimingChoice& timing) {
-  formats::ParseResult<formats::LoadedMotion> loaded = formats::LoadMotion(args.in, load);
-  formats::Diagnostics diagnostics = loaded.diagnostics;
+  mocap::ParseResult<formats::LoadedMotion> loaded = formats::LoadMotion(args.in, load);
+  mocap::Diagnostics diagnostics = loaded.diagnostics;
   if (!loaded.ok()) {
     PrintDiagnostics(diagnostics);
     const int code = diagnostics.HasErrors() ? ExitCodeFor(diagnostics) : kExitBadInput;
@@ -216,9 +216,9 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   ApplyTiming(args, timing, motion.clip, diagnostics);
   const formats::FileFormat out_format = formats::FormatFromPath(args.out);
   if ((order.order || order.automatic) && !IsEulerFormat(out_format)) {
-    formats::SourceLocation where;
+    mocap::SourceLocation where;
     where.file = args.out;
-    diagnostics.Note(formats::DiagCode::kInvalidArgument, where,
+    diagnostics.Note(mocap::DiagCode::kInvalidArgument, where,
                      std::string("--rotation-order has no effect: ") + formats::FormatName(out_format) +
                          " stores quaternions");
   }

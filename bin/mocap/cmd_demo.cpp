@@ -8,7 +8,7 @@
 
 #include "cli_common.h"
 #include "command.h"
-#include "mocap/formats/demo_motion.h"
+#include "mocap/demo/demo_motion.h"
 
 namespace mocap::cli {
 namespace {
@@ -20,21 +20,21 @@ struct DemoArgs {
 };
 
 int RunDemo(const DemoArgs& args) {
-  formats::DemoWalkOptions options;
+  demo::DemoWalkOptions options;
   const std::optional<FrameRate> rate = ParseFrameRate(args.fps);
   if (!rate) return UsageError("demo", "--fps '" + args.fps + "' is not a frame rate (examples: 30, 30000/1001)");
   options.rate = *rate;
   options.seconds = args.seconds;
-  if (formats::DemoWalkFrameCount(options) < 0) {
+  if (demo::DemoWalkFrameCount(options) < 0) {
     return UsageError("demo", "--seconds must be finite and >= 0, and the walk at most 1e6 frames");
   }
-  formats::Diagnostics diagnostics;
-  std::optional<Motion> motion = formats::GenerateDemoWalk(options, diagnostics);
+  mocap::Diagnostics diagnostics;
+  std::optional<Motion> motion = demo::GenerateDemoWalk(options, diagnostics);
   if (!motion) {
     PrintDiagnostics(diagnostics);
     return kExitUsage;
   }
-  const formats::SourceInfo layout = formats::DemoWalkSourceInfo();
+  const formats::SourceInfo layout = demo::DemoWalkSourceInfo();
   formats::SaveOptions save;
   save.source = &layout;
   diagnostics.Append(formats::SaveMotion(args.out, *motion, save));

@@ -46,7 +46,7 @@ int RunFkGltf(const std::string& file, const InputOptions& input, const std::str
   formats::GltfReadOptions options;
   options.strict = input.strict;
   options.limits = input.limits;
-  const formats::ParseResult<formats::GltfAsset> result = formats::ReadGltfFile(file, options);
+  const mocap::ParseResult<formats::GltfAsset> result = formats::ReadGltfFile(file, options);
   PrintDiagnostics(result.diagnostics);
   if (!result.ok()) return result.diagnostics.HasErrors() ? ExitCodeFor(result.diagnostics) : kExitBadInput;
   const formats::GltfAsset& asset = *result.value;

@@ -34,7 +34,7 @@ std::optional<Skeleton> LoadTargetSkeleton(const std::string& path, const InputO
     paths.skeleton = path;
     formats::MakeHumanOptions options;
     options.compute_normals = false;
-    formats::ParseResult<formats::MakeHumanBody> body = formats::LoadMakeHuman(paths, options);
+    mocap::ParseResult<formats::MakeHumanBody> body = formats::LoadMakeHuman(paths, options);
     PrintDiagnostics(body.diagnostics);
     if (!body.value) {
       exit_code = body.diagnostics.HasErrors() ? ExitCodeFor(body.diagnostics) : kExitBadInput;
@@ -74,8 +74,8 @@ int RunRetarget(const RetargetArgs& args) {
 
   std::optional<retarget::UserMap> user;
   if (!args.map.empty()) {
-    formats::Diagnostics diagnostics;
-    const std::optional<std::string> text = formats::ReadFileBytes(args.map, 64ull << 20, diagnostics);
+    mocap::Diagnostics diagnostics;
+    const std::optional<std::string> text = mocap::ReadFileBytes(args.map, 64ull << 20, diagnostics);
     if (!text) {
       PrintDiagnostics(diagnostics);
       return ExitCodeFor(diagnostics);
@@ -83,14 +83,14 @@ int RunRetarget(const RetargetArgs& args) {
     retarget::MapError error;
     user = retarget::ParseUserMap(*text, error);
     if (!user) {
-      formats::SourceLocation where;
+      mocap::SourceLocation where;
       where.file = args.map;
       where.json_pointer = error.json_pointer;
       if (error.json_pointer.empty()) {
         where.byte_offset = error.byte_offset;
         where.has_byte_offset = true;
       }
-      diagnostics.Error(formats::DiagCode::kRetargetMapping, where, error.message);
+      diagnostics.Error(mocap::DiagCode::kRetargetMapping, where, error.message);
       PrintDiagnostics(diagnostics);
       return kExitBadInput;
     }
@@ -107,20 +107,20 @@ int RunRetarget(const RetargetArgs& args) {
   retarget::JointMapOptions map_options;
   map_options.user = user ? &*user : nullptr;
   const retarget::JointMap map = retarget::BuildJointMap(source->motion.skeleton, *target, map_options);
-  formats::Diagnostics diagnostics;
-  formats::SourceLocation map_where;
+  mocap::Diagnostics diagnostics;
+  mocap::SourceLocation map_where;
   map_where.file = args.map.empty() ? args.to : args.map;
   for (const std::string& name : map.unknown_names) {
-    diagnostics.Warning(formats::DiagCode::kRetargetMapping, map_where, "map names unknown joint '" + name + "'");
+    diagnostics.Warning(mocap::DiagCode::kRetargetMapping, map_where, "map names unknown joint '" + name + "'");
   }
   if (map.pairs.empty()) {
-    diagnostics.Error(formats::DiagCode::kRetargetMapping, map_where, "no joint of the target could be mapped");
+    diagnostics.Error(mocap::DiagCode::kRetargetMapping, map_where, "no joint of the target could be mapped");
     PrintDiagnostics(diagnostics);
     return kExitBadInput;
   }
   const retarget::Retargeter retargeter(source->motion.skeleton, *target, map);
   retarget::RetargetResult result = retargeter.Run(source->motion.clip, options);
-  for (const std::string& w : result.warnings) diagnostics.Warning(formats::DiagCode::kRetargetMapping, map_where, w);
+  for (const std::string& w : result.warnings) diagnostics.Warning(mocap::DiagCode::kRetargetMapping, map_where, w);
 
   Motion out{*target, std::move(result.clip)};
   formats::SaveOptions save;
@@ -158,7 +158,7 @@ int RunRetarget(const RetargetArgs& args) {
                       {"target_skating_after", result.feet.target_skating_after},
                       {"ik_unreachable_frames", result.feet.ik_unreachable_frames}};
     report["warnings"] = result.warnings;
-    formats::WriteFileBytes(args.report, JsonText(report, 2), diagnostics);
+    mocap::WriteFileBytes(args.report, JsonText(report, 2), diagnostics);
   }
   PrintDiagnostics(diagnostics);
   return ExitCodeFor(diagnostics);

@@ -315,7 +315,7 @@ int RunSkin(const SkinArgs& args) {
   }
 
   // ---- writers ----
-  formats::Diagnostics d;
+  mocap::Diagnostics d;
   formats::Pc2Writer pc2;
   formats::MddWriter mdd;
   formats::ObjSequenceWriter objw;

@@ -22,22 +22,22 @@ struct ValidateArgs {
 int RunValidate(const ValidateArgs& args) {
   const std::optional<formats::LoadOptions> options = args.input.ToLoadOptions();
   if (!options) return kExitUsage;
-  formats::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(args.file, *options);
-  formats::Diagnostics& diagnostics = result.diagnostics;
+  mocap::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(args.file, *options);
+  mocap::Diagnostics& diagnostics = result.diagnostics;
   if (result.value) {
-    formats::SourceLocation where;
+    mocap::SourceLocation where;
     where.file = args.file;
     const Motion& motion = result.value->motion;
     if (const std::string problem = motion.skeleton.Validate(); !problem.empty()) {
-      diagnostics.Error(formats::DiagCode::kInvalidModel, where, "skeleton: " + problem);
+      diagnostics.Error(mocap::DiagCode::kInvalidModel, where, "skeleton: " + problem);
     }
     if (const std::string problem = motion.clip.Validate(motion.skeleton); !problem.empty()) {
-      diagnostics.Error(formats::DiagCode::kInvalidModel, where, "clip: " + problem);
+      diagnostics.Error(mocap::DiagCode::kInvalidModel, where, "clip: " + problem);
     }
   } else if (!diagnostics.HasErrors()) {
-    formats::SourceLocation where;
+    mocap::SourceLocation where;
     where.file = args.file;
-    diagnostics.Error(formats::DiagCode::kInvalidModel, where, "reader returned no motion");
+    diagnostics.Error(mocap::DiagCode::kInvalidModel, where, "reader returned no motion");
   }
   if (args.input.strict) diagnostics.PromoteWarnings();
   PrintDiagnostics(diagnostics);
@@ -56,7 +56,7 @@ int RunValidate(const ValidateArgs& args) {
       j["frame_count"] = result.value->motion.clip.frame_count;
     }
     nlohmann::ordered_json items = nlohmann::ordered_json::array();
-    for (const formats::Diagnostic& d : diagnostics.items()) items.push_back(DiagnosticJson(d));
+    for (const mocap::Diagnostic& d : diagnostics.items()) items.push_back(DiagnosticJson(d));
     j["diagnostics"] = std::move(items);
     std::fputs(JsonText(j, 2).c_str(), stdout);
   } else if (valid) {

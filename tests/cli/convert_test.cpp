@@ -14,7 +14,7 @@ namespace {
 
 formats::BvhDocument ParseFile(const std::filesystem::path& path) {
   const std::string text = ReadText(path);
-  formats::ParseResult<formats::BvhDocument> parsed = formats::ParseBvh(text, path.string(), {});
+  mocap::ParseResult<formats::BvhDocument> parsed = formats::ParseBvh(text, path.string(), {});
   EXPECT_TRUE(parsed.value.has_value()) << path << "\n" << parsed.diagnostics.FormatAll();
   return parsed.value ? std::move(*parsed.value) : formats::BvhDocument{};
 }

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "cli_run.h"
-#include "mocap/formats/demo_motion.h"
+#include "mocap/demo/demo_motion.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_math.h"
 
@@ -12,8 +12,8 @@ namespace mocap::test {
 namespace {
 
 TEST(DemoWalk, IsAValidTwentyOneJointHumanoid) {
-  formats::Diagnostics diagnostics;
-  const std::optional<Motion> motion = formats::GenerateDemoWalk({}, diagnostics);
+  mocap::Diagnostics diagnostics;
+  const std::optional<Motion> motion = demo::GenerateDemoWalk({}, diagnostics);
   ASSERT_TRUE(motion) << diagnostics.FormatAll();
   EXPECT_EQ(motion->skeleton.joint_count(), 21);
   EXPECT_EQ(motion->skeleton.end_sites.size(), 5u);
@@ -26,8 +26,8 @@ TEST(DemoWalk, IsAValidTwentyOneJointHumanoid) {
 }
 
 TEST(DemoWalk, WalksForwardWithFeetNearTheGround) {
-  formats::Diagnostics diagnostics;
-  const std::optional<Motion> motion = formats::GenerateDemoWalk({}, diagnostics);
+  mocap::Diagnostics diagnostics;
+  const std::optional<Motion> motion = demo::GenerateDemoWalk({}, diagnostics);
   ASSERT_TRUE(motion);
   const Skeleton& s = motion->skeleton;
   const Clip& c = motion->clip;
@@ -49,11 +49,11 @@ TEST(DemoWalk, WalksForwardWithFeetNearTheGround) {
 }
 
 TEST(DemoWalk, HonoursRateAndDuration) {
-  formats::DemoWalkOptions options;
+  demo::DemoWalkOptions options;
   options.rate = FrameRate::Rational(30000, 1001);
   options.seconds = 1.0;
-  formats::Diagnostics diagnostics;
-  const std::optional<Motion> motion = formats::GenerateDemoWalk(options, diagnostics);
+  mocap::Diagnostics diagnostics;
+  const std::optional<Motion> motion = demo::GenerateDemoWalk(options, diagnostics);
   ASSERT_TRUE(motion);
   EXPECT_EQ(motion->clip.frame_count, 31);  // round(29.97) + 1
   EXPECT_EQ(motion->clip.rate.ToString(), "30000/1001");
@@ -61,15 +61,15 @@ TEST(DemoWalk, HonoursRateAndDuration) {
 }
 
 TEST(DemoWalk, RejectsInvalidOptions) {
-  formats::DemoWalkOptions options;
+  demo::DemoWalkOptions options;
   options.seconds = -1;
-  formats::Diagnostics diagnostics;
-  EXPECT_FALSE(formats::GenerateDemoWalk(options, diagnostics));
+  mocap::Diagnostics diagnostics;
+  EXPECT_FALSE(demo::GenerateDemoWalk(options, diagnostics));
   EXPECT_TRUE(diagnostics.HasErrors());
   options.seconds = 1e12;
-  EXPECT_FALSE(formats::GenerateDemoWalk(options, diagnostics));
+  EXPECT_FALSE(demo::GenerateDemoWalk(options, diagnostics));
   options.seconds = NAN;
-  EXPECT_FALSE(formats::GenerateDemoWalk(options, diagnostics));
+  EXPECT_FALSE(demo::GenerateDemoWalk(options, diagnostics));
 }
 
 TEST(CliDemo, DemoInfoFkConvertChain) {

@@ -29,8 +29,8 @@ std::filesystem::path WriteRotatedCopy(const std::filesystem::path& dir, const s
     }
   }
   const auto out = dir / "rotated.bvh";
-  formats::Diagnostics diagnostics;
-  EXPECT_TRUE(formats::WriteFileBytes(out.string(), formats::WriteBvh(doc), diagnostics));
+  mocap::Diagnostics diagnostics;
+  EXPECT_TRUE(mocap::WriteFileBytes(out.string(), formats::WriteBvh(doc), diagnostics));
   return out;
 }
 
@@ -81,13 +81,13 @@ TEST(CliDiff, MapFileAndMissingFiles) {
   MOCAP_REQUIRE_SHARED();
   TempDirGuard dir("diffmap");
   const auto map = dir.path / "map.json";
-  formats::Diagnostics diagnostics;
-  ASSERT_TRUE(formats::WriteFileBytes(map.string(), "{\"joint_map\": {\"Hips\": \"Hips\"}}", diagnostics));
+  mocap::Diagnostics diagnostics;
+  ASSERT_TRUE(mocap::WriteFileBytes(map.string(), "{\"joint_map\": {\"Hips\": \"Hips\"}}", diagnostics));
   const CliRun run = RunMocap("diff " + ShellQuote(Seed()) + " " + ShellQuote(Seed()) + " --map " + ShellQuote(map));
   EXPECT_EQ(run.code, 0) << run.err;
   EXPECT_EQ(RunMocap("diff " + ShellQuote(Seed()) + " " + ShellQuote(dir.path / "missing.bvh")).code, 4);
   EXPECT_EQ(RunMocap("diff " + ShellQuote(Seed())).code, 2);
-  ASSERT_TRUE(formats::WriteFileBytes(map.string(), "[1, 2]", diagnostics));
+  ASSERT_TRUE(mocap::WriteFileBytes(map.string(), "[1, 2]", diagnostics));
   EXPECT_NE(RunMocap("diff " + ShellQuote(Seed()) + " " + ShellQuote(Seed()) + " --map " + ShellQuote(map)).code, 0);
 }
 

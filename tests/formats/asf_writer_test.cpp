@@ -12,7 +12,7 @@
 
 #include "mocap/formats/asf_amc.h"
 #include "mocap/formats/bvh.h"
-#include "mocap/formats/demo_motion.h"
+#include "mocap/demo/demo_motion.h"
 #include "mocap/formats/motion_io.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_data.h"
@@ -263,9 +263,9 @@ std::vector<BvhCase> BvhCases() {
     if (loaded.ok()) out.push_back({p.filename().string(), std::move(loaded.value->motion), std::move(loaded.value->source)});
   }
   Diagnostics d;
-  auto demo = GenerateDemoWalk({}, d);
+  auto demo = demo::GenerateDemoWalk({}, d);
   EXPECT_TRUE(demo.has_value()) << d.FormatAll();
-  if (demo) out.push_back({"demo walk", std::move(*demo), DemoWalkSourceInfo()});
+  if (demo) out.push_back({"demo walk", std::move(*demo), demo::DemoWalkSourceInfo()});
   return out;
 }
 

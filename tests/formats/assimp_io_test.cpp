@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "mocap/formats/assimp_io.h"
+#include "mocap/formats/motion_io.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_data.h"

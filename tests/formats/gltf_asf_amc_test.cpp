@@ -24,7 +24,7 @@ TEST(GltfFromAsfAmc, EverySharedPairKeepsFk) {
     const auto source = formats::LoadMotion((test::SharedData() / pair.amc).string(), load);
     ASSERT_TRUE(source.ok()) << source.diagnostics.FormatAll();
     const std::string out = (dir / "out.glb").string();
-    const formats::Diagnostics saved = formats::SaveMotion(out, source.value->motion, {});
+    const mocap::Diagnostics saved = formats::SaveMotion(out, source.value->motion, {});
     ASSERT_FALSE(saved.HasErrors()) << saved.FormatAll();
     formats::LoadOptions back_options;
     back_options.sample_rate = source.value->motion.clip.rate;  // keys are at the AMC's rate

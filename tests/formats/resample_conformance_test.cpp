@@ -83,7 +83,7 @@ TEST(ResampleConformance, EveryBvhReexpressedInEveryOrderMatchesItsSource) {
       formats::BvhFromCanonicalOptions options;
       if (variant < 6) options.rotation_order = kAllEulerOrders[static_cast<size_t>(variant)];
       else options.rotation_order_auto = true;
-      formats::Diagnostics diagnostics;
+      mocap::Diagnostics diagnostics;
       const formats::BvhDocument doc = formats::FromCanonical(source, options, diagnostics);
       const std::string text = formats::WriteBvh(doc);
       const auto parsed = formats::ParseBvh(text, "reexpressed.bvh", {});

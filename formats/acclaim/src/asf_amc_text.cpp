@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: MIT
+#include "asf_amc_text.h"
+
+#include <fast_float/fast_float.h>
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+namespace mocap::formats::internal {
+
+AcclaimLines::AcclaimLines(std::string_view text) : text_(text) {
+  if (text_.size() >= 3 && static_cast<unsigned char>(text_[0]) == 0xEF &&
+      static_cast<unsigned char>(text_[1]) == 0xBB && static_cast<unsigned char>(text_[2]) == 0xBF) {
+    pos_ = 3;
+    had_bom_ = true;
+  }
+}
+
+bool AcclaimLines::Next(std::string_view& line) {
+  if (pos_ >= text_.size()) return false;
+  size_t end = pos_;
+  while (end < text_.size() && text_[end] != '\n' && text_[end] != '\r') ++end;
+  line = text_.substr(pos_, end - pos_);
+  line_offset_ = pos_;
+  ++line_number_;
+  if (end < text_.size()) {
+    if (text_[end] == '\r' && end + 1 < text_.size() && text_[end + 1] == '\n') ++end;
+    ++end;
+  }
+  pos_ = end;
+  return true;
+}
+
+namespace {
+inline bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
+}  // namespace
+
+void SplitTokens(std::string_view line, std::vector<AcclaimToken>& out, bool split_parens) {
+  out.clear();
+  size_t i = 0;
+  const size_t n = line.size();
+  while (i < n) {
+    while (i < n && IsBlank(line[i])) ++i;
+    if (i >= n) break;
+    if (split_parens && (line[i] == '(' || line[i] == ')')) {
+      out.push_back({line.substr(i, 1), static_cast<uint32_t>(i + 1)});
+      ++i;
+      continue;
+    }
+    const size_t start = i;
+    while (i < n && !IsBlank(line[i]) && !(split_parens && (line[i] == '(' || line[i] == ')'))) ++i;
+    out.push_back({line.substr(start, i - start), static_cast<uint32_t>(start + 1)});
+  }
+}
+
+char FirstNonBlank(std::string_view line) {
+  for (char c : line) {
+    if (!IsBlank(c)) return c;
+  }
+  return 0;
+}
+
+bool EqualsNoCase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    char x = a[i], y = b[i];
+    if (x >= 'A' && x <= 'Z') x = static_cast<char>(x - 'A' + 'a');
+    if (y >= 'A' && y <= 'Z') y = static_cast<char>(y - 'A' + 'a');
+    if (x != y) return false;
+  }
+  return true;
+}
+
+std::string ToLower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) {
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  }
+  return out;
+}
+
+std::optional<double> ParseDouble(std::string_view token) {
+  if (token.empty()) return std::nullopt;
+  const char* first = token.data();
+  const char* last = token.data() + token.size();
+  if (*first == '+') {
+    ++first;
+    if (first == last || *first == '-' || *first == '+') return std::nullopt;
+  }
+  double value = 0.0;
+  const auto result = fast_float::from_chars(first, last, value);
+  if (result.ec != std::errc() || result.ptr != last) return std::nullopt;
+  return value;
+}
+
+std::optional<int64_t> ParseInt(std::string_view token) {
+  if (token.empty()) return std::nullopt;
+  const char* first = token.data();
+  const char* last = token.data() + token.size();
+  if (*first == '+') ++first;
+  int64_t value = 0;
+  const auto result = std::from_chars(first, last, value);
+  if (result.ec != std::errc() || result.ptr != last) return std::nullopt;
+  return value;
+}
+
+void AppendDouble(std::string& out, double value) {
+  if (std::isnan(value)) {
+    out += "nan";
+    return;
+  }
+  if (std::isinf(value)) {
+    out += value > 0 ? "inf" : "-inf";
+    return;
+  }
+  if (value == 0.0) value = 0.0;  // no "-0"
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  out.append(buffer, result.ptr);
+}
+
+std::string FormatDouble(double value) {
+  std::string out;
+  AppendDouble(out, value);
+  return out;
+}
+
+double RoundSignificant(double value, int digits) {
+  if (value == 0.0 || !std::isfinite(value)) return value;
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::scientific, digits - 1);
+  if (result.ec != std::errc()) return value;
+  const auto parsed = ParseDouble(std::string_view(buffer, static_cast<size_t>(result.ptr - buffer)));
+  return parsed.value_or(value);
+}
+
+double RoundDecimals(double value, int decimals) {
+  if (!std::isfinite(value) || std::abs(value) >= 1e15) return value;
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
+  if (result.ec != std::errc()) return value;
+  const double rounded = ParseDouble(std::string_view(buffer, static_cast<size_t>(result.ptr - buffer))).value_or(value);
+  return rounded == 0.0 ? 0.0 : rounded;
+}
+
+}  // namespace mocap::formats::internal

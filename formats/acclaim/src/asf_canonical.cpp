@@ -1,0 +1,220 @@
+// SPDX-License-Identifier: MIT
+// ASF/AMC -> canonical Skeleton + Clip: the one place Acclaim conventions are interpreted
+// (see asf_amc.h for the formulas).
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "asf_amc_text.h"
+#include "mocap/formats/asf_amc.h"
+
+namespace mocap::formats {
+namespace {
+
+double AngleFactor(AngleUnit unit) { return unit == AngleUnit::kDegrees ? kDegToRad : 1.0; }
+
+Quat AxisQuat(int axis, double angle_rad) {
+  Vec3 v = Vec3::Zero();
+  v[axis] = std::sin(0.5 * angle_rad);
+  return QuatFromXYZW(v.x(), v.y(), v.z(), std::cos(0.5 * angle_rad));
+}
+
+Vec3 ToVec(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
+
+bool IsZero(const std::array<double, 3>& a) { return a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0; }
+
+}  // namespace
+
+std::vector<std::vector<std::string>> BvhChannelsForCanonical(const AsfDocument& asf) {
+  static constexpr const char* kRot[3] = {"Xrotation", "Yrotation", "Zrotation"};
+  std::vector<std::vector<std::string>> out;
+  out.reserve(asf.bones.size() + 1);
+  auto add = [&](const std::vector<AsfDof>& dofs, bool zero_axis, bool translated) {
+    std::vector<std::string> ch;
+    bool has_t = translated;
+    std::vector<int> rot;
+    for (AsfDof d : dofs) {
+      if (IsTranslationDof(d)) has_t = true;
+      if (IsRotationDof(d)) rot.push_back(DofAxis(d));
+    }
+    if (has_t) {
+      ch.emplace_back("Xposition");
+      ch.emplace_back("Yposition");
+      ch.emplace_back("Zposition");
+    }
+    if (!rot.empty()) {
+      if (zero_axis) {
+        for (size_t k = rot.size(); k-- > 0;) ch.emplace_back(kRot[rot[k]]);
+      } else {
+        ch.emplace_back("Zrotation");
+        ch.emplace_back("Yrotation");
+        ch.emplace_back("Xrotation");
+      }
+    }
+    out.push_back(std::move(ch));
+  };
+  add(asf.root.order, IsZero(asf.root.orientation), false);
+  for (int32_t b : asf.canonical_order) {
+    const AsfBone& bone = asf.bones[static_cast<size_t>(b)];
+    bool parent_has_l = false;
+    if (bone.parent >= 0) {
+      for (AsfDof d : asf.bones[static_cast<size_t>(bone.parent)].dofs) parent_has_l |= d == AsfDof::kL;
+    }
+    add(bone.dofs, IsZero(bone.axis), parent_has_l);
+  }
+  return out;
+}
+
+ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, const FrameRate& rate,
+                                std::string_view file_name) {
+  ParseResult<Motion> result;
+  Diagnostics& diag = result.diagnostics;
+  SourceLocation file_where;
+  file_where.file = std::string(file_name);
+  const size_t nb = asf.bones.size();
+  if (asf.canonical_order.size() != nb) {
+    diag.Error(DiagCode::kInvalidArgument, file_where, "ASF document has no canonical bone order (not from ParseAsf?)");
+    return result;
+  }
+  if (!(rate.fps() > 0.0) || !std::isfinite(rate.fps())) {
+    diag.Error(DiagCode::kInvalidArgument, file_where, "frame rate must be positive");
+    return result;
+  }
+  const double asf_k = AngleFactor(asf.units.angle_unit());
+  const double amc_k = amc ? AngleFactor(amc->angle_unit.value_or(asf.units.angle_unit())) : asf_k;
+
+  Motion motion;
+  Skeleton& skel = motion.skeleton;
+  std::vector<int32_t> joint_of_bone(nb, -1);
+  skel.AddJoint("root", -1, Transform{ToVec(asf.root.position), QuatIdentity(), Vec3::Ones()});
+  std::vector<Vec3> vec(nb);        // direction * length per bone
+  std::vector<Quat> c(nb), cinv(nb);
+  std::vector<int> child_count(nb, 0);
+  for (size_t b = 0; b < nb; ++b) {
+    const AsfBone& bone = asf.bones[b];
+    vec[b] = ToVec(bone.direction) * bone.length;
+    c[b] = QuatFromEuler(ToVec(bone.axis) * asf_k, bone.axis_order).normalized();
+    cinv[b] = c[b].conjugate();
+    if (bone.parent >= 0) ++child_count[static_cast<size_t>(bone.parent)];
+  }
+  for (int32_t b : asf.canonical_order) {
+    const AsfBone& bone = asf.bones[static_cast<size_t>(b)];
+    const int32_t parent_joint = bone.parent < 0 ? 0 : joint_of_bone[static_cast<size_t>(bone.parent)];
+    const Vec3 offset = bone.parent < 0 ? Vec3::Zero() : vec[static_cast<size_t>(bone.parent)];
+    joint_of_bone[static_cast<size_t>(b)] = skel.AddJoint(bone.name, parent_joint, Transform{offset, QuatIdentity(), Vec3::Ones()});
+  }
+  for (int32_t b : asf.canonical_order) {
+    if (child_count[static_cast<size_t>(b)] == 0) {
+      const AsfBone& bone = asf.bones[static_cast<size_t>(b)];
+      skel.end_sites.push_back({joint_of_bone[static_cast<size_t>(b)], vec[static_cast<size_t>(b)], bone.name});
+      for (AsfDof d : bone.dofs) {
+        if (d == AsfDof::kL) {
+          diag.Warning(DiagCode::kLossy, bone.where,
+                       "leaf bone '" + bone.name + "' has an 'l' dof; its end site keeps the rest length");
+        }
+      }
+    }
+  }
+  const Quat root_c = QuatFromEuler(ToVec(asf.root.orientation) * asf_k, asf.root.axis).normalized();
+  const Quat root_cinv = root_c.conjugate();
+
+  // Where each bone's values live in an AMC frame row (-1: not in the AMC).
+  std::vector<int64_t> first_value(nb, -1);
+  int64_t root_first = -1;
+  if (amc) {
+    for (const AmcDocument::Track& t : amc->tracks) {
+      if (t.name == "root") {
+        if (t.value_count == asf.root.order.size()) root_first = t.first_value;
+        continue;
+      }
+      if (auto b = asf.FindBone(t.name); b && t.value_count == asf.bones[static_cast<size_t>(*b)].dofs.size()) {
+        first_value[static_cast<size_t>(*b)] = t.first_value;
+      }
+    }
+    if (amc->values.size() != static_cast<size_t>(amc->frame_count()) * amc->values_per_frame) {
+      diag.Error(DiagCode::kInvalidArgument, file_where, "AMC document values do not match its frame count");
+      return result;
+    }
+  }
+  const int64_t frames = amc ? amc->frame_count() : 1;
+  Clip clip = Clip::AtRest(skel, frames, rate.frame_time_s());
+  clip.rate = rate;
+  clip.frame_time_s = rate.frame_time_s();
+  for (AsfDof d : asf.root.order) {
+    if (IsTranslationDof(d)) clip.translation_animated[0] = 1;
+  }
+  for (size_t b = 0; b < nb; ++b) {
+    const int32_t j = joint_of_bone[b];
+    for (AsfDof d : asf.bones[b].dofs) {
+      if (IsTranslationDof(d)) clip.translation_animated[static_cast<size_t>(j)] = 1;
+      if (d == AsfDof::kL) {
+        for (size_t k = 0; k < nb; ++k) {
+          if (asf.bones[k].parent == static_cast<int32_t>(b)) clip.translation_animated[static_cast<size_t>(joint_of_bone[k])] = 1;
+        }
+      }
+    }
+  }
+  if (amc) {
+    std::vector<double> extra_length(nb, 0.0);
+    for (int64_t f = 0; f < frames; ++f) {
+      const double* row = amc->values.data() + static_cast<size_t>(f) * amc->values_per_frame;
+      // Root.
+      {
+        Vec3 t = ToVec(asf.root.position);
+        Quat m = QuatIdentity();
+        if (root_first >= 0) {
+          for (size_t k = 0; k < asf.root.order.size(); ++k) {
+            const double v = row[static_cast<size_t>(root_first) + k];
+            const AsfDof d = asf.root.order[k];
+            if (IsTranslationDof(d)) t[DofAxis(d)] = v;
+            if (IsRotationDof(d)) m = AxisQuat(DofAxis(d), v * amc_k) * m;
+          }
+        }
+        clip.translations[clip.index(f, 0)] = t;
+        clip.rotations[clip.index(f, 0)] = (root_c * m * root_cinv).normalized();
+      }
+      for (int32_t bi : asf.canonical_order) {
+        const size_t b = static_cast<size_t>(bi);
+        const AsfBone& bone = asf.bones[b];
+        const int32_t j = joint_of_bone[b];
+        Quat m = QuatIdentity();
+        Vec3 t = Vec3::Zero();
+        bool has_t = false;
+        extra_length[b] = 0.0;
+        if (first_value[b] >= 0) {
+          for (size_t k = 0; k < bone.dofs.size(); ++k) {
+            const double v = row[static_cast<size_t>(first_value[b]) + k];
+            const AsfDof d = bone.dofs[k];
+            if (IsRotationDof(d)) m = AxisQuat(DofAxis(d), v * amc_k) * m;
+            if (IsTranslationDof(d)) {
+              t[DofAxis(d)] = v;
+              has_t = true;
+            }
+            if (d == AsfDof::kL) extra_length[b] = v;
+          }
+        }
+        clip.rotations[clip.index(f, j)] = (c[b] * m * cinv[b]).normalized();
+        if (clip.translation_animated[static_cast<size_t>(j)]) {
+          Vec3 base = Vec3::Zero();
+          if (bone.parent >= 0) {
+            const size_t p = static_cast<size_t>(bone.parent);
+            base = ToVec(asf.bones[p].direction) * (asf.bones[p].length + extra_length[p]);
+          }
+          if (has_t) base += c[b] * t;
+          clip.translations[clip.index(f, j)] = base;
+        }
+      }
+    }
+  }
+  const std::string skel_error = skel.Validate();
+  const std::string clip_error = skel_error.empty() ? clip.Validate(skel) : std::string();
+  if (!skel_error.empty() || !clip_error.empty()) {
+    diag.Error(DiagCode::kAsfBadNumber, file_where, "canonical motion is invalid: " + skel_error + clip_error);
+    return result;
+  }
+  motion.clip = std::move(clip);
+  result.value = std::move(motion);
+  return result;
+}
+
+}  // namespace mocap::formats

@@ -1,0 +1,521 @@
+// SPDX-License-Identifier: MIT
+// Assimp interchange: aiScene <-> canonical model, and LoadAssimpFile/SaveAssimpFile.
+#include "mocap/formats/assimp_io.h"
+
+#include <assimp/DefaultIOSystem.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "mocap/skeleton/local_to_model_job.h"
+
+namespace mocap::formats {
+namespace {
+
+SourceLocation FileLoc(const std::string& file) {
+  SourceLocation where;
+  where.file = file;
+  return where;
+}
+
+Mat4 ToMat4(const aiMatrix4x4& m) {
+  Mat4 out;
+  out << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3, m.d4;
+  return out;
+}
+
+aiMatrix4x4 ToAi(const Mat4& m) {
+  return aiMatrix4x4(static_cast<ai_real>(m(0, 0)), static_cast<ai_real>(m(0, 1)), static_cast<ai_real>(m(0, 2)),
+                     static_cast<ai_real>(m(0, 3)), static_cast<ai_real>(m(1, 0)), static_cast<ai_real>(m(1, 1)),
+                     static_cast<ai_real>(m(1, 2)), static_cast<ai_real>(m(1, 3)), static_cast<ai_real>(m(2, 0)),
+                     static_cast<ai_real>(m(2, 1)), static_cast<ai_real>(m(2, 2)), static_cast<ai_real>(m(2, 3)),
+                     static_cast<ai_real>(m(3, 0)), static_cast<ai_real>(m(3, 1)), static_cast<ai_real>(m(3, 2)),
+                     static_cast<ai_real>(m(3, 3)));
+}
+
+// TRS of an affine matrix; false when it has shear (the nearest rotation is kept).
+bool Decompose(const Mat4& m, Transform& out) {
+  out.translation = m.block<3, 1>(0, 3);
+  Mat3 r = m.block<3, 3>(0, 0);
+  Vec3 s(r.col(0).norm(), r.col(1).norm(), r.col(2).norm());
+  if (r.determinant() < 0) s.x() = -s.x();
+  if (s.cwiseAbs().minCoeff() < 1e-12) {
+    out.scale = s;
+    out.rotation = QuatIdentity();
+    return false;
+  }
+  for (int c = 0; c < 3; ++c) r.col(c) /= s[c];
+  bool ok = (r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-4;
+  if (!ok) {
+    Eigen::JacobiSVD<Mat3> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    r = svd.matrixU() * svd.matrixV().transpose();
+  }
+  out.rotation = Quat(r).normalized();
+  out.scale = s;
+  return ok;
+}
+
+Quat FromAi(const aiQuaternion& q) { return QuatFromWXYZ(q.w, q.x, q.y, q.z).normalized(); }
+
+// Linear (slerp) interpolation of keys at tick t, clamped.
+template <class Key, class Value, class Lerp>
+Value SampleKeys(const Key* keys, unsigned count, double t, Value fallback, Lerp lerp) {
+  if (count == 0) return fallback;
+  if (t <= keys[0].mTime || count == 1) return lerp(keys[0].mValue, keys[0].mValue, 0.0);
+  if (t >= keys[count - 1].mTime) return lerp(keys[count - 1].mValue, keys[count - 1].mValue, 0.0);
+  unsigned k = 0;
+  unsigned hi = count - 1;
+  while (hi - k > 1) {
+    const unsigned mid = (k + hi) / 2;
+    if (keys[mid].mTime <= t) {
+      k = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  const double dt = keys[k + 1].mTime - keys[k].mTime;
+  const double u = dt > 0 ? (t - keys[k].mTime) / dt : 0.0;
+  return lerp(keys[k].mValue, keys[k + 1].mValue, u);
+}
+
+// Assimp's file access during an import, confined to the input file's folder (as glTF URIs
+// are): importers open other files by name (OBJ's mtllib, Collada or X references), and a name
+// with "..", an absolute path or a symbolic link must not reach the rest of the machine. Only
+// reading is allowed. Refused names are kept for the diagnostics.
+class FolderJail : public Assimp::DefaultIOSystem {
+ public:
+  explicit FolderJail(const std::filesystem::path& input) {
+    std::error_code ec;
+    const auto absolute = std::filesystem::absolute(input, ec);
+    root_ = std::filesystem::weakly_canonical(absolute.parent_path(), ec);
+    input_ = std::filesystem::weakly_canonical(absolute, ec);  // may be a link to elsewhere
+  }
+  bool Exists(const char* file) const override {
+    if (Allowed(file)) return DefaultIOSystem::Exists(file);
+    if (file) refused_.push_back(file);
+    return false;
+  }
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    const std::string m = mode ? mode : "rb";
+    if (m.find_first_of("wa+") != std::string::npos || !Allowed(file)) {
+      if (file) refused_.push_back(file);
+      return nullptr;
+    }
+    return DefaultIOSystem::Open(file, mode);
+  }
+  // Each refused name once, in first-refused order.
+  std::vector<std::string> refused() const {
+    std::vector<std::string> unique;
+    for (const auto& name : refused_) {
+      if (std::find(unique.begin(), unique.end(), name) == unique.end()) unique.push_back(name);
+    }
+    return unique;
+  }
+
+ private:
+  bool Allowed(const char* file) const {
+    if (!file || root_.empty()) return false;
+    std::error_code ec;
+    const auto target = std::filesystem::weakly_canonical(std::filesystem::absolute(file, ec), ec);
+    if (ec) return false;
+    if (target == input_) return true;  // the input itself, even through a symbolic link
+    // Component-wise prefix test: root_/x is inside, root_x is not.
+    const auto [r, t] = std::mismatch(root_.begin(), root_.end(), target.begin(), target.end());
+    return r == root_.end();
+  }
+  std::filesystem::path root_, input_;
+  mutable std::vector<std::string> refused_;  // Exists() is const in Assimp's interface
+};
+
+}  // namespace
+
+ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpImportOptions& options) {
+  ParseResult<AssimpScene> result;
+  Diagnostics& diag = result.diagnostics;
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) {
+    diag.Error(DiagCode::kIo, FileLoc(path), "cannot read file: " + ec.message());
+    return result;
+  }
+  if (size > options.limits.max_bytes) {
+    diag.Error(DiagCode::kLimitExceeded, FileLoc(path), "file larger than the configured limit");
+    return result;
+  }
+  Assimp::Importer importer;
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  auto* jail = new FolderJail(path);  // owned by the importer from here on
+  importer.SetIOHandler(jail);
+  const auto report_refused = [&] {
+    for (const std::string& name : jail->refused()) {
+      diag.Warning(DiagCode::kAssimpImport, FileLoc(path),
+                   "refused to open '" + name + "': outside the input file's folder (or not for reading); not read");
+    }
+  };
+  const aiScene* scene = nullptr;
+  try {
+    // Importers split vertices per face corner; joining identical ones restores the mesh's
+    // shared vertices (and keeps bone weights with them).
+    scene = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  } catch (const std::exception& e) {
+    report_refused();
+    diag.Error(DiagCode::kAssimpImport, FileLoc(path), std::string("assimp: ") + e.what());
+    return result;
+  }
+  report_refused();
+  if (!scene || !scene->mRootNode) {
+    diag.Error(DiagCode::kAssimpImport, FileLoc(path), std::string("assimp: ") + importer.GetErrorString());
+    return result;
+  }
+  AssimpScene out;
+  // Joints: depth-first over the node tree (iterative).
+  std::map<const aiNode*, int32_t> joint_of;
+  std::map<std::string, int32_t> by_name;
+  std::set<std::string> used;
+  std::vector<std::pair<const aiNode*, int32_t>> stack = {{scene->mRootNode, -1}};
+  while (!stack.empty()) {
+    const auto [node, parent] = stack.back();
+    stack.pop_back();
+    if (static_cast<uint32_t>(out.skeleton.joint_count()) >= options.limits.max_joints) {
+      diag.Error(DiagCode::kLimitExceeded, FileLoc(path), "more nodes than the joint limit");
+      return result;
+    }
+    std::string name = node->mName.C_Str();
+    if (name.empty() || used.count(name)) {
+      std::string fresh = "node_" + std::to_string(out.skeleton.joint_count());
+      while (used.count(fresh)) fresh += "_";
+      diag.Warning(DiagCode::kAssimpImport, FileLoc(path),
+                   (name.empty() ? std::string("unnamed node") : "duplicate node name '" + name + "'") + " renamed '" + fresh + "'");
+      name = fresh;
+    }
+    used.insert(name);
+    Transform rest;
+    if (!Decompose(ToMat4(node->mTransformation), rest)) {
+      diag.Warning(DiagCode::kLossy, FileLoc(path), "node '" + name + "' transform has shear; nearest TRS kept");
+    }
+    const int32_t j = out.skeleton.AddJoint(name, parent, rest);
+    joint_of[node] = j;
+    by_name.emplace(node->mName.C_Str(), j);
+    for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], j});
+  }
+  const FrameRate rate = options.sample_rate ? *options.sample_rate : FrameRate::Rational(30, 1);
+  const double fps = rate.fps();
+  for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
+    const aiAnimation* anim = scene->mAnimations[a];
+    const double tps = anim->mTicksPerSecond > 0 ? anim->mTicksPerSecond : 25.0;
+    double duration_ticks = anim->mDuration;
+    for (unsigned c = 0; c < anim->mNumChannels; ++c) {
+      const aiNodeAnim* ch = anim->mChannels[c];
+      if (ch->mNumPositionKeys) duration_ticks = std::max(duration_ticks, ch->mPositionKeys[ch->mNumPositionKeys - 1].mTime);
+      if (ch->mNumRotationKeys) duration_ticks = std::max(duration_ticks, ch->mRotationKeys[ch->mNumRotationKeys - 1].mTime);
+      if (ch->mNumScalingKeys) duration_ticks = std::max(duration_ticks, ch->mScalingKeys[ch->mNumScalingKeys - 1].mTime);
+    }
+    const double duration_s = std::max(0.0, duration_ticks / tps);
+    const double span = duration_s * fps;
+    const int64_t frames = static_cast<int64_t>(std::abs(span - std::round(span)) < 1e-2 ? std::round(span) : std::ceil(span)) + 1;
+    if (!std::isfinite(span) || static_cast<uint64_t>(frames) * static_cast<uint64_t>(out.skeleton.joint_count()) > options.limits.max_values) {
+      diag.Error(DiagCode::kLimitExceeded, FileLoc(path), "animation too long to sample");
+      return result;
+    }
+    Clip clip = Clip::AtRest(out.skeleton, frames, 1.0 / fps);
+    clip.rate = rate;
+    clip.name = anim->mName.length ? anim->mName.C_Str() : "animation_" + std::to_string(a);
+    bool scaled = false;
+    for (const auto& rest : out.skeleton.rest_local) scaled = scaled || rest.scale != Vec3::Ones();
+    for (unsigned c = 0; c < anim->mNumChannels; ++c) scaled = scaled || anim->mChannels[c]->mNumScalingKeys > 0;
+    if (scaled) {
+      clip.scales.resize(clip.rotations.size());
+      for (int64_t f = 0; f < frames; ++f) {
+        for (int32_t j = 0; j < clip.joint_count; ++j) clip.scales[clip.index(f, j)] = out.skeleton.rest_local[static_cast<size_t>(j)].scale;
+      }
+    }
+    for (unsigned c = 0; c < anim->mNumChannels; ++c) {
+      const aiNodeAnim* ch = anim->mChannels[c];
+      const auto it = by_name.find(ch->mNodeName.C_Str());
+      if (it == by_name.end()) {
+        diag.Warning(DiagCode::kAssimpImport, FileLoc(path), std::string("channel for unknown node '") + ch->mNodeName.C_Str() + "' ignored");
+        continue;
+      }
+      const int32_t j = it->second;
+      const Transform& rest = out.skeleton.rest_local[static_cast<size_t>(j)];
+      if (ch->mNumPositionKeys) clip.translation_animated[static_cast<size_t>(j)] = 1;
+      auto lerp3 = [](const aiVector3D& p, const aiVector3D& q, double u) {
+        return Vec3(p.x + (q.x - p.x) * u, p.y + (q.y - p.y) * u, p.z + (q.z - p.z) * u);
+      };
+      auto slerp = [](const aiQuaternion& p, const aiQuaternion& q, double u) { return FromAi(p).slerp(u, FromAi(q)); };
+      for (int64_t f = 0; f < frames; ++f) {
+        const double ticks = std::min(static_cast<double>(f) / fps, duration_s) * tps;
+        const size_t i = clip.index(f, j);
+        clip.translations[i] = SampleKeys(ch->mPositionKeys, ch->mNumPositionKeys, ticks, rest.translation, lerp3);
+        clip.rotations[i] = SampleKeys(ch->mRotationKeys, ch->mNumRotationKeys, ticks, rest.rotation, slerp);
+        if (scaled) clip.scales[i] = SampleKeys(ch->mScalingKeys, ch->mNumScalingKeys, ticks, rest.scale, lerp3);
+      }
+    }
+    clip.MakeHemisphereContinuous();
+    out.animation_names.push_back(clip.name);
+    out.clips.push_back(std::move(clip));
+  }
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    if (!mesh->HasBones()) continue;
+    skin::SkinnedMesh sm;
+    sm.mesh.name = mesh->mName.C_Str();
+    const unsigned v = mesh->mNumVertices;
+    for (unsigned i = 0; i < v; ++i) {
+      sm.mesh.positions.insert(sm.mesh.positions.end(), {static_cast<float>(mesh->mVertices[i].x), static_cast<float>(mesh->mVertices[i].y),
+                                                         static_cast<float>(mesh->mVertices[i].z)});
+      if (mesh->mNormals) {
+        sm.mesh.normals.insert(sm.mesh.normals.end(), {static_cast<float>(mesh->mNormals[i].x), static_cast<float>(mesh->mNormals[i].y),
+                                                       static_cast<float>(mesh->mNormals[i].z)});
+      }
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      if (mesh->mFaces[f].mNumIndices != 3) continue;
+      for (int k = 0; k < 3; ++k) sm.mesh.triangles.push_back(mesh->mFaces[f].mIndices[k]);
+    }
+    std::vector<std::vector<std::pair<uint16_t, float>>> per_vertex(v);
+    bool ok = true;
+    for (unsigned b = 0; b < mesh->mNumBones && ok; ++b) {
+      const aiBone* bone = mesh->mBones[b];
+      const auto it = by_name.find(bone->mName.C_Str());
+      if (it == by_name.end() || b > 65535) {
+        diag.Warning(DiagCode::kAssimpImport, FileLoc(path), std::string("bone '") + bone->mName.C_Str() + "' has no node; mesh skipped");
+        ok = false;
+        break;
+      }
+      sm.binding.joints.push_back(it->second);
+      sm.binding.inverse_bind.push_back(ToMat4(bone->mOffsetMatrix));
+      for (unsigned w = 0; w < bone->mNumWeights; ++w) {
+        const aiVertexWeight& vw = bone->mWeights[w];
+        if (vw.mVertexId < v && vw.mWeight > 0) per_vertex[vw.mVertexId].emplace_back(static_cast<uint16_t>(b), vw.mWeight);
+      }
+    }
+    if (!ok) continue;
+    auto& inf = sm.binding.influences;
+    inf.offsets = {0};
+    for (auto& list : per_vertex) {
+      std::stable_sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+      for (const auto& [j, w] : list) {
+        inf.joints.push_back(j);
+        inf.weights.push_back(w);
+      }
+      inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
+    }
+    out.skinned_meshes.push_back(std::move(sm));
+  }
+  out.skeleton.unit = LengthUnit::kUnknown;
+  if (options.strict) diag.PromoteWarnings();
+  if (!diag.HasErrors()) result.value = std::move(out);
+  return result;
+}
+
+Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_id, const Skeleton& skeleton,
+                             std::span<const Clip> clips, std::span<const skin::SkinnedMesh> skinned_meshes) {
+  Diagnostics diag;
+  if (const std::string problem = skeleton.Validate(); !problem.empty() || skeleton.joint_count() == 0) {
+    diag.Error(DiagCode::kInvalidArgument, FileLoc(path), "invalid skeleton: " + (problem.empty() ? "no joints" : problem));
+    return diag;
+  }
+  auto scene = std::make_unique<aiScene>();
+  const int32_t joints = skeleton.joint_count();
+  std::vector<aiNode*> nodes(static_cast<size_t>(joints));
+  for (int32_t j = 0; j < joints; ++j) {
+    nodes[static_cast<size_t>(j)] = new aiNode(skeleton.names[static_cast<size_t>(j)]);
+    nodes[static_cast<size_t>(j)]->mTransformation = ToAi(skeleton.rest_local[static_cast<size_t>(j)].ToMatrix());
+  }
+  std::vector<std::vector<aiNode*>> children(static_cast<size_t>(joints));
+  std::vector<aiNode*> roots;
+  for (int32_t j = 0; j < joints; ++j) {
+    const int32_t p = skeleton.parents[static_cast<size_t>(j)];
+    if (p < 0) {
+      roots.push_back(nodes[static_cast<size_t>(j)]);
+    } else {
+      children[static_cast<size_t>(p)].push_back(nodes[static_cast<size_t>(j)]);
+    }
+  }
+  for (const EndSite& site : skeleton.end_sites) {
+    auto* leaf = new aiNode(site.name.empty() ? skeleton.names[static_cast<size_t>(site.parent)] + "_end" : site.name);
+    Transform t;
+    t.translation = site.offset;
+    leaf->mTransformation = ToAi(t.ToMatrix());
+    children[static_cast<size_t>(site.parent)].push_back(leaf);
+  }
+  auto attach = [](aiNode* parent, const std::vector<aiNode*>& kids) {
+    if (kids.empty()) return;
+    parent->mNumChildren = static_cast<unsigned>(kids.size());
+    parent->mChildren = new aiNode*[kids.size()];
+    for (size_t k = 0; k < kids.size(); ++k) {
+      parent->mChildren[k] = kids[k];
+      kids[k]->mParent = parent;
+    }
+  };
+  for (int32_t j = 0; j < joints; ++j) attach(nodes[static_cast<size_t>(j)], children[static_cast<size_t>(j)]);
+  aiNode* root = nullptr;  // set below
+  std::vector<aiNode*> top = roots;
+  // Mesh nodes hang under the scene root.
+  std::vector<aiNode*> mesh_nodes;
+  for (size_t m = 0; m < skinned_meshes.size(); ++m) {
+    auto* node = new aiNode(skinned_meshes[m].mesh.name.empty() ? "mesh_" + std::to_string(m) : skinned_meshes[m].mesh.name);
+    node->mNumMeshes = 1;
+    node->mMeshes = new unsigned[1]{static_cast<unsigned>(m)};
+    mesh_nodes.push_back(node);
+  }
+  // Always a wrapper root: Assimp's Collada exporter drops the root node's own transform.
+  root = new aiNode("mocap_root");
+  top.insert(top.end(), mesh_nodes.begin(), mesh_nodes.end());
+  attach(root, top);
+  scene->mRootNode = root;
+  scene->mNumMaterials = 1;
+  scene->mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  if (!skinned_meshes.empty()) {
+    scene->mNumMeshes = static_cast<unsigned>(skinned_meshes.size());
+    scene->mMeshes = new aiMesh*[skinned_meshes.size()];
+    for (size_t m = 0; m < skinned_meshes.size(); ++m) {
+      const skin::SkinnedMesh& sm = skinned_meshes[m];
+      auto* mesh = new aiMesh();
+      scene->mMeshes[m] = mesh;
+      mesh->mName = mesh_nodes[m]->mName;
+      mesh->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+      const unsigned v = static_cast<unsigned>(sm.mesh.vertex_count());
+      mesh->mNumVertices = v;
+      mesh->mVertices = new aiVector3D[v];
+      for (unsigned i = 0; i < v; ++i) mesh->mVertices[i] = aiVector3D(sm.mesh.positions[i * 3], sm.mesh.positions[i * 3 + 1], sm.mesh.positions[i * 3 + 2]);
+      if (!sm.mesh.normals.empty()) {
+        mesh->mNormals = new aiVector3D[v];
+        for (unsigned i = 0; i < v; ++i) mesh->mNormals[i] = aiVector3D(sm.mesh.normals[i * 3], sm.mesh.normals[i * 3 + 1], sm.mesh.normals[i * 3 + 2]);
+      }
+      const unsigned faces = static_cast<unsigned>(sm.mesh.triangle_count());
+      mesh->mNumFaces = faces;
+      mesh->mFaces = new aiFace[faces];
+      for (unsigned f = 0; f < faces; ++f) {
+        mesh->mFaces[f].mNumIndices = 3;
+        mesh->mFaces[f].mIndices = new unsigned[3]{sm.mesh.triangles[f * 3], sm.mesh.triangles[f * 3 + 1], sm.mesh.triangles[f * 3 + 2]};
+      }
+      const auto& b = sm.binding;
+      const auto rest = RestModelTransforms(skeleton);
+      mesh->mNumBones = static_cast<unsigned>(b.joints.size());
+      mesh->mBones = new aiBone*[b.joints.size()];
+      for (size_t k = 0; k < b.joints.size(); ++k) {
+        auto* bone = new aiBone();
+        bone->mName = aiString(skeleton.names[static_cast<size_t>(b.joints[k])]);
+        bone->mOffsetMatrix = ToAi(b.inverse_bind.size() == b.joints.size() ? Mat4(b.inverse_bind[k])
+                                                                          : Mat4(rest[static_cast<size_t>(b.joints[k])].inverse()));
+        std::vector<aiVertexWeight> weights;
+        for (size_t vi = 0; vi + 1 < b.influences.offsets.size(); ++vi) {
+          for (uint32_t i = b.influences.offsets[vi]; i < b.influences.offsets[vi + 1]; ++i) {
+            if (b.influences.joints[i] == k) weights.emplace_back(static_cast<unsigned>(vi), b.influences.weights[i]);
+          }
+        }
+        bone->mNumWeights = static_cast<unsigned>(weights.size());
+        bone->mWeights = new aiVertexWeight[weights.size() ? weights.size() : 1];
+        std::copy(weights.begin(), weights.end(), bone->mWeights);
+        mesh->mBones[k] = bone;
+      }
+    }
+  }
+  if (!clips.empty()) {
+    scene->mNumAnimations = static_cast<unsigned>(clips.size());
+    scene->mAnimations = new aiAnimation*[clips.size()];
+    for (size_t c = 0; c < clips.size(); ++c) {
+      const Clip& clip = clips[c];
+      auto* anim = new aiAnimation();
+      scene->mAnimations[c] = anim;
+      anim->mName = aiString(clip.name.empty() ? "clip_" + std::to_string(c) : clip.name);
+      // Key times in seconds with 1 tick per second: Assimp's Collada exporter writes mTime as
+      // seconds whatever mTicksPerSecond says, so this is the one unit every exporter agrees on.
+      anim->mTicksPerSecond = 1.0;
+      anim->mDuration = static_cast<double>(std::max<int64_t>(clip.frame_count - 1, 0)) * clip.frame_time_s;
+      anim->mNumChannels = static_cast<unsigned>(joints);
+      anim->mChannels = new aiNodeAnim*[static_cast<size_t>(joints)];
+      const unsigned frames = static_cast<unsigned>(clip.frame_count);
+      for (int32_t j = 0; j < joints; ++j) {
+        auto* ch = new aiNodeAnim();
+        anim->mChannels[j] = ch;
+        ch->mNodeName = aiString(skeleton.names[static_cast<size_t>(j)]);
+        ch->mNumPositionKeys = ch->mNumRotationKeys = ch->mNumScalingKeys = frames;
+        ch->mPositionKeys = new aiVectorKey[frames];
+        ch->mRotationKeys = new aiQuatKey[frames];
+        ch->mScalingKeys = new aiVectorKey[frames];
+        for (unsigned f = 0; f < frames; ++f) {
+          const Transform t = clip.Local(f, j);
+          const double time_s = static_cast<double>(f) * clip.frame_time_s;
+          ch->mPositionKeys[f] = aiVectorKey(time_s, aiVector3D(static_cast<ai_real>(t.translation.x()), static_cast<ai_real>(t.translation.y()),
+                                                          static_cast<ai_real>(t.translation.z())));
+          const Quat q = t.rotation.normalized();
+          ch->mRotationKeys[f] = aiQuatKey(time_s, aiQuaternion(static_cast<ai_real>(q.w()), static_cast<ai_real>(q.x()),
+                                                         static_cast<ai_real>(q.y()), static_cast<ai_real>(q.z())));
+          ch->mScalingKeys[f] = aiVectorKey(time_s, aiVector3D(static_cast<ai_real>(t.scale.x()), static_cast<ai_real>(t.scale.y()),
+                                                         static_cast<ai_real>(t.scale.z())));
+        }
+      }
+    }
+  }
+  Assimp::Exporter exporter;
+  aiReturn status = aiReturn_FAILURE;
+  try {
+    status = exporter.Export(scene.get(), format_id, path);
+  } catch (const std::exception& e) {
+    diag.Error(DiagCode::kAssimpExport, FileLoc(path), std::string("assimp: ") + e.what());
+    return diag;
+  }
+  if (status != aiReturn_SUCCESS) {
+    diag.Error(DiagCode::kAssimpExport, FileLoc(path), std::string("assimp export '") + format_id + "': " + exporter.GetErrorString());
+  }
+  return diag;
+}
+
+
+ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOptions& options) {
+  ParseResult<LoadedMotion> result;
+  AssimpImportOptions io;
+  io.limits = options.limits;
+  io.sample_rate = options.sample_rate;
+  io.strict = options.strict;
+  auto scene = ImportWithAssimp(path, io);
+  result.diagnostics.Append(scene.diagnostics);
+  if (!scene.value) return result;
+  LoadedMotion loaded;
+  loaded.motion.skeleton = std::move(scene.value->skeleton);
+  int32_t index = 0;
+  if (!options.animation.empty()) {
+    index = -1;
+    for (size_t a = 0; a < scene.value->animation_names.size(); ++a) {
+      if (scene.value->animation_names[a] == options.animation || std::to_string(a) == options.animation) index = static_cast<int32_t>(a);
+    }
+    if (index < 0) {
+      result.diagnostics.Error(DiagCode::kInvalidArgument, FileLoc(path), "animation '" + options.animation + "' not found");
+      return result;
+    }
+  }
+  if (static_cast<size_t>(index) < scene.value->clips.size()) {
+    loaded.motion.clip = std::move(scene.value->clips[static_cast<size_t>(index)]);
+  } else {
+    loaded.motion.clip = Clip::AtRest(loaded.motion.skeleton, 1, 1.0 / 30.0);
+  }
+  loaded.source.format = FormatFromPath(path);
+  loaded.source.animations = scene.value->animation_names;
+  if (!result.diagnostics.HasErrors()) result.value = std::move(loaded);
+  return result;
+}
+
+Diagnostics SaveAssimpFile(const std::string& path, const Motion& motion, const SaveOptions&) {
+  const FileFormat format = FormatFromPath(path);
+  const char* id = format == FileFormat::kFbx ? "fbx" : format == FileFormat::kCollada ? "collada" : nullptr;
+  if (!id) {
+    Diagnostics d;
+    d.Error(DiagCode::kUnsupported, FileLoc(path), "writing this format through Assimp is not supported (use .fbx or .dae)");
+    return d;
+  }
+  return ExportWithAssimp(path, id, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {});
+}
+
+}  // namespace mocap::formats

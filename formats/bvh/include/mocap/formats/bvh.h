@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+// BVH (Biovision hierarchy): a document that mirrors the file, and the one canonical
+// conversion into Skeleton + Clip.
+//
+// Conventions interpreted by ToCanonical (and only there):
+//  - rotation channels compose in the order listed: "Zrotation Xrotation Yrotation" ->
+//    R = Rz * Rx * Ry (degrees, column vectors);
+//  - a joint's local transform is T(t) * R, where t is its OFFSET, or, when the joint has
+//    position channels, the channel values (they REPLACE the offset, Blender/MotionBuilder
+//    convention; a position axis without a channel counts as 0, as in Blender);
+//  - End Sites become Skeleton::end_sites.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mocap/formats/motion_file.h"
+#include "mocap/skeleton/clip.h"
+#include "mocap/skeleton/euler.h"
+
+namespace mocap::formats {
+
+enum class BvhChannel : uint8_t { kXposition, kYposition, kZposition, kXrotation, kYrotation, kZrotation };
+const char* BvhChannelName(BvhChannel channel);
+// "Xrotation" etc., case-insensitive; nullopt for anything else.
+std::optional<BvhChannel> BvhChannelFromName(std::string_view name);
+inline bool IsPositionChannel(BvhChannel channel) { return static_cast<int>(channel) < 3; }
+// Axis (0 = x, 1 = y, 2 = z) of a channel.
+inline int ChannelAxis(BvhChannel channel) { return static_cast<int>(channel) % 3; }
+
+struct BvhDocument {
+  struct EndSite {
+    std::array<double, 3> offset{};
+    SourceLocation where;
+  };
+  struct Joint {
+    std::string name;
+    int32_t parent = -1;                  // index into joints, -1 for a ROOT
+    bool is_root_keyword = false;         // written as ROOT (else JOINT)
+    std::array<double, 3> offset{};
+    std::vector<BvhChannel> channels;     // as written
+    uint32_t first_channel = 0;           // index of this joint's first value in a motion row
+    std::vector<EndSite> end_sites;       // usually 0 or 1
+    SourceLocation where;
+  };
+  std::vector<Joint> joints;              // file order; parents precede children
+  uint32_t channel_count = 0;             // values per motion row
+  int64_t declared_frames = 0;            // "Frames:" as written
+  int64_t frame_count = 0;                // motion rows kept (see ParseBvh)
+  double frame_time_s = 0.0;              // "Frame Time:" value
+  std::string frame_time_text;            // as written, for lossless writing
+  std::vector<double> motion;             // frame_count * channel_count, row-major
+};
+
+struct BvhParseOptions {
+  bool strict = false;  // warnings become errors
+  Limits limits;
+};
+
+// Parses BVH text. Lenient by default: recoverable problems are warnings with locations.
+// Frame count: every complete motion row present is kept (as Blender does); a `Frames:` value
+// that disagrees is a warning (error with strict).
+ParseResult<BvhDocument> ParseBvh(std::string_view text, std::string_view file_name, const BvhParseOptions& options);
+
+// The one place BVH conventions become the canonical model.
+ParseResult<Motion> ToCanonical(const BvhDocument& document, std::string_view file_name = {});
+
+struct BvhFromCanonicalOptions {
+  // Per-joint channel layout to reproduce (e.g. the source document); may be null.
+  const BvhDocument* layout = nullptr;
+  std::optional<EulerOrder> rotation_order;  // every joint in this order
+  bool rotation_order_auto = false;          // per joint, farthest from gimbal lock over the clip
+};
+
+// Builds a document from a canonical motion with Euler continuity (each frame's triple is the
+// equivalent solution closest to the previous frame). Lossy notes (e.g. reconstruction error)
+// go to `diagnostics`.
+BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& options, Diagnostics& diagnostics);
+
+// Writes a document. Numbers use the shortest representation that re-parses to the same
+// double (locale-independent); the output is byte-identical for identical documents.
+std::string WriteBvh(const BvhDocument& document);
+
+// Keeps motion rows [first, last) (clamped to the rows present); frame_count and
+// declared_frames become the number kept. Values are untouched (value-exact BVH -> BVH).
+void KeepFrames(BvhDocument& document, int64_t first, int64_t last);
+
+// The .bvh entry points behind LoadMotion / SaveMotion (mocap/formats/motion_io.h).
+ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions& options);
+Diagnostics SaveBvhFile(const std::string& path, const Motion& motion, const SaveOptions& options);
+
+}  // namespace mocap::formats

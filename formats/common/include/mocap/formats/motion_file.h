@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: MIT
+// The format-neutral vocabulary of motion files: which format a path names, the options every
+// reader and writer takes, and what a reader says about its source. Each format library
+// (bvh, acclaim, gltf, assimp) implements Load<Format>File / Save<Format>File over these types;
+// mocap/formats/motion_io.h dispatches on the extension.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mocap/base/diagnostics.h"
+#include "mocap/base/file_io.h"
+#include "mocap/base/limits.h"
+#include "mocap/skeleton/clip.h"
+#include "mocap/skeleton/euler.h"
+#include "mocap/skeleton/frame_rate.h"
+
+namespace mocap::formats {
+
+enum class FileFormat : uint8_t { kUnknown, kBvh, kAsf, kAmc, kGltf, kGlb, kFbx, kCollada, kAssimpOther };
+FileFormat FormatFromPath(const std::string& path);
+const char* FormatName(FileFormat format);
+// The file name's extension in lower case, with its dot (".bvh"); empty when there is none.
+std::string LowerExtension(const std::string& path);
+
+struct LoadOptions {
+  bool strict = false;                 // warnings become errors
+  Limits limits;
+  std::string skeleton_path;           // ASF for an AMC (empty: auto-pair in the AMC's folder)
+  std::optional<FrameRate> fps;        // AMC timing (default 120, CMU)
+  std::string animation;               // glTF/Assimp: index or name (empty: first)
+  std::optional<FrameRate> sample_rate;  // glTF: sampling rate for keyed animations (default 30 or key rate)
+};
+
+// Base of the format-specific part of SourceInfo.
+struct FormatSource {
+  virtual ~FormatSource() = default;
+};
+
+// What the source file said, for `mocap info` and loss reports.
+struct SourceInfo {
+  FileFormat format = FileFormat::kUnknown;
+  std::vector<std::vector<std::string>> channels;  // per joint, channel/dof names as written
+  std::string frame_time_text;                     // as written, when the file has one
+  int64_t declared_frames = -1;                    // "Frames:" etc., -1 if none
+  std::string units;                               // declared units, human-readable; empty if unknown
+  std::vector<std::string> animations;             // names of all animations (takes) in the file
+  // What only a writer of the same format can use (the ASF text, say): each format derives its
+  // own type from FormatSource and the others ignore it.
+  std::shared_ptr<const FormatSource> format_source;
+};
+
+struct LoadedMotion {
+  Motion motion;
+  SourceInfo source;
+};
+
+struct SaveOptions {
+  bool strict = false;                        // anything lossy becomes an error
+  // Euler order for BVH/AMC output: empty = keep the source's per-joint orders where known
+  // (else the format default), a value = every joint in that order.
+  std::optional<EulerOrder> rotation_order;
+  bool rotation_order_auto = false;           // per joint, the order farthest from gimbal lock
+  std::string skeleton_out_path;              // ASF written next to an AMC (empty: same stem)
+  const SourceInfo* source = nullptr;         // optional: lets writers keep source layout/text
+  std::string source_path;                    // provenance (glTF asset.extras): the input file
+  std::string options_text;                   // provenance: the options that produced the output
+};
+
+}  // namespace mocap::formats

@@ -1,0 +1,222 @@
+// SPDX-License-Identifier: MIT
+// glTF 2.0 (.gltf + .bin / data: URIs, .glb): a decoded document that mirrors the file, node
+// evaluation at arbitrary times, the canonical mapping into Skeleton + Clip + skinned meshes,
+// and a validator-clean writer.
+//
+// Reading (ReadGltfFile / ParseGltf):
+//  - tinygltf does the JSON and buffer decoding; image decoding is unreachable (no image bytes
+//    are ever read or stored). External buffers resolve only inside the input file's folder:
+//    `..` components, absolute paths, schemes (anything but data:), percent-escapes that decode
+//    to any of those, `\`, `:`, `~`/`$` prefixes and NUL bytes are refused (GLTF407).
+//  - Our own semantic validation follows (accessor ranges incl. stride and count overflow, node
+//    graph cycles and multiple parents, skins, animation samplers, non-decreasing key times).
+//    Every diagnostic carries a JSON pointer ("/accessors/7") and, for GLB structure, a byte
+//    offset.
+//  - Values are kept as written (glTF metres, +Y up); accessor data are decoded to double
+//    (normalized integers mapped per the spec) with sparse substitution applied.
+//
+// Sampling (spec semantics, as three.js): STEP holds the key at or before t; LINEAR lerps
+// translation/scale/weights and slerps rotation along the shortest arc; CUBICSPLINE is the
+// Hermite spline with tangents scaled by the key interval; rotation results are normalized.
+// Times outside the key range clamp to the first/last key. A property that an animation does
+// not drive keeps the node's rest value.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mocap/formats/motion_file.h"
+#include "mocap/skeleton/clip.h"
+#include "mocap/skeleton/frame_rate.h"
+#include "mocap/skeleton/transform.h"
+#include "mocap/skin/skinned_mesh.h"
+
+namespace mocap::formats {
+
+// ---------------------------------------------------------------------------------------------
+// Document
+
+struct GltfNode {
+  std::string name;                // as written (may be empty)
+  int32_t parent = -1;             // node index, -1 for a root
+  std::vector<int32_t> children;   // as written
+  Transform rest;                  // TRS, or the decomposed matrix
+  bool has_matrix = false;         // written as `matrix`
+  Mat4 matrix = Mat4::Identity();  // parent_from_node at rest (TRS composed when !has_matrix)
+  int32_t mesh = -1;
+  int32_t skin = -1;
+  std::vector<double> weights;     // morph weights written on the node (may be empty)
+  bool in_default_scene = false;   // reachable from the default scene (scene 0 if none given)
+  bool end_site_hint = false;      // extras.mocap_end_site == true (written by WriteGltf)
+};
+
+enum class GltfPath : uint8_t { kTranslation, kRotation, kScale, kWeights };
+enum class GltfInterpolation : uint8_t { kStep, kLinear, kCubicSpline };
+
+struct GltfTrack {
+  int32_t node = -1;
+  GltfPath path = GltfPath::kRotation;
+  GltfInterpolation interpolation = GltfInterpolation::kLinear;
+  int32_t components = 4;          // 3 (T, S), 4 (R), morph target count (weights)
+  std::vector<double> times;       // #K seconds, non-decreasing
+  // #K * components values; CUBICSPLINE: #K * 3 * components (in-tangent, value, out-tangent)
+  std::vector<double> values;
+};
+
+struct GltfAnimation {
+  std::string name;                // may be empty
+  std::vector<GltfTrack> tracks;   // one per channel, in channel order
+  double duration_s = 0;           // largest key time (0 if no keys)
+  double first_key_s = 0;          // smallest key time
+};
+
+struct GltfSkin {
+  std::string name;
+  std::vector<int32_t> joints;             // node indices
+  std::vector<Mat4> inverse_bind;          // one per joint (identity when not given)
+  int32_t skeleton = -1;                   // `skeleton` node, -1 if not given
+};
+
+// One primitive of one mesh (triangles as written; other modes keep no triangles).
+struct GltfPrimitive {
+  int32_t mesh = -1;                       // mesh index
+  int32_t primitive = -1;                  // index within the mesh
+  std::string mesh_name;
+  skin::Mesh geometry;                     // POSITION, NORMAL, TEXCOORD_0, indices, morph targets
+  // All JOINTS_n/WEIGHTS_n sets merged per vertex (zero weights dropped), as written:
+  // joint indices refer to the skin's joint list of the node that instantiates the mesh.
+  skin::VariableInfluences influences;
+  int32_t influence_sets = 0;              // number of JOINTS_n/WEIGHTS_n pairs
+};
+
+struct GltfAsset {
+  std::string file;                        // as given by the caller
+  std::vector<GltfNode> nodes;             // file order
+  std::vector<std::vector<int32_t>> scenes;  // root nodes per scene
+  int32_t default_scene = -1;              // `scene`, -1 if not given
+  std::vector<int32_t> topological_order;  // every node, parents before children
+  std::vector<GltfSkin> skins;
+  std::vector<GltfPrimitive> primitives;   // every primitive of every mesh, mesh-major
+  std::vector<GltfAnimation> animations;
+  std::string generator;
+  std::string copyright;
+};
+
+struct GltfReadOptions {
+  bool strict = false;              // warnings become errors
+  Limits limits;
+  bool allow_external_files = true; // false: only data: URIs and the GLB chunk (untrusted mode)
+};
+
+// Reads a .gltf or .glb file. External buffers resolve inside the file's folder only.
+ParseResult<GltfAsset> ReadGltfFile(const std::string& path, const GltfReadOptions& options);
+
+// Parses in-memory bytes (.glb when they start with "glTF", else JSON). `base_dir` is the
+// folder for external buffers; empty = no external files at all.
+ParseResult<GltfAsset> ParseGltf(std::span<const uint8_t> bytes, std::string_view file_name,
+                                 const std::string& base_dir, const GltfReadOptions& options);
+
+// Animation by index ("2") or name; empty text = animation 0. nullopt if not found (or the
+// asset has no animation and the text is not empty).
+std::optional<int32_t> FindGltfAnimation(const GltfAsset& asset, std::string_view index_or_name);
+
+// ---------------------------------------------------------------------------------------------
+// Evaluation at arbitrary times
+
+// Local transforms of every node (node index order) at time t of animation `animation`
+// (-1 = rest pose). Undriven properties keep their rest values. `local` gets node_count
+// matrices; `morph_weights` (optional) gets one vector per node (its mesh's weights).
+void SampleNodeLocal(const GltfAsset& asset, int32_t animation, double t, std::vector<Mat4>& local,
+                     std::vector<std::vector<double>>* morph_weights = nullptr);
+
+// World transforms (world_from_node) of every node at each time: out[i * node_count + n].
+// Rotations may be taken from these with WorldRotation (handles scale).
+std::vector<Mat4> SampleNodeWorld(const GltfAsset& asset, int32_t animation, std::span<const double> times);
+
+// Rotation part of a world matrix (polar decomposition of the 3x3 block); nullopt if singular.
+std::optional<Quat> WorldRotation(const Mat4& world_from_node);
+
+// World positions of the requested vertices of one primitive skinned by `skin_node` (a node
+// with mesh + skin) at time t, per the spec: sum_j w_j * world(joint_j) * ibm_j * (v + morph).
+// Weights are renormalized per vertex when their sum is not 0. Returns false if the node has no
+// skin or the primitive is not its mesh's.
+bool SkinPrimitiveVertices(const GltfAsset& asset, int32_t animation, double t, int32_t skin_node,
+                           int32_t primitive_index, std::span<const int32_t> vertices, std::vector<Vec3>& out);
+
+// ---------------------------------------------------------------------------------------------
+// Canonical mapping
+
+// One skinned primitive bound to the canonical skeleton. binding.joints are canonical joint
+// indices; influences refer to binding.joints (skin joint order).
+struct GltfSkinnedPrimitive {
+  int32_t mesh_index = -1;
+  int32_t node_index = -1;        // the node with mesh + skin
+  int32_t primitive_index = -1;
+  skin::SkinnedMesh skinned;
+};
+
+struct GltfCanonical {
+  Skeleton skeleton;                          // ALL nodes, parents before children
+  std::vector<Clip> clips;                    // requested animation(s), uniformly sampled
+  std::vector<int32_t> joint_of_node;         // node index -> joint index
+  std::vector<int32_t> node_of_joint;         // joint index -> node index
+  std::vector<GltfSkinnedPrimitive> skinned;  // every primitive of every node with mesh + skin
+};
+
+struct GltfCanonicalOptions {
+  // Animations to sample: empty = every animation; else indices.
+  std::vector<int32_t> animations;
+  // Uniform sampling rate. Unset: the key rate when every key of the animation lies on one
+  // frame grid of 1..1000 fps (or a film/video rate) within 1e-4 frames, else 30 fps.
+  std::optional<FrameRate> sample_rate;
+};
+
+// End sites: leaf nodes with end_site_hint that no skin or animation uses become
+// Skeleton::end_sites (WriteGltf writes end sites that way), every other node is a joint.
+// Joint names: node names; empty or duplicate names become "node_<index>" (a warning each).
+// rest_local = node TRS (a matrix that is not TRS-decomposable is a warning: its shear is lost).
+// Clip frame f is at f / rate; the last frame is the first grid time >= duration (clamped).
+ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonicalOptions& options);
+
+// Sampling rate ToCanonical uses for `animation` when no rate is given.
+FrameRate DefaultGltfSampleRate(const GltfAsset& asset, int32_t animation);
+
+// ---------------------------------------------------------------------------------------------
+// Writing
+
+struct GltfWriteOptions {
+  bool binary = true;                 // .glb; false: .gltf with a .bin beside it (same stem)
+  bool step = false;                  // STEP instead of LINEAR interpolation
+  std::string generator = "mocapkit";
+  // Provenance written to asset.extras: {"source": ..., "source_sha256": ..., "options": ...}.
+  std::string source_file;            // path of the source (its SHA-256 is computed if readable)
+  std::string options_text;           // free text (e.g. the command line options)
+};
+
+// Writes skeleton + clips (+ skinned meshes bound to `skeleton`) to `path`.
+//  - nodes = joints in skeleton order; end sites are not written (glTF has no such concept,
+//    a kLossy note says so); rest TRS on the nodes.
+//  - per clip one animation: rotation tracks as unit quaternions kept in one hemisphere,
+//    translation only where animated, scale only where not 1; key times f * frame_time_s in
+//    float32, first key exactly 0, strictly increasing (else an error).
+//  - skinned meshes: one mesh + skin node each, JOINTS_0/WEIGHTS_0 (+ _1 beyond 4 influences),
+//    weights renormalized in float32, inverseBindMatrices from the binding (or from the rest
+//    pose when the binding has none).
+//  - min/max on POSITION and animation inputs, 4-byte alignment, GLB chunks padded.
+Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::span<const Clip> clips,
+                      std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options);
+
+// In-memory variant: the .glb bytes (options.binary is ignored).
+std::string WriteGlbBytes(const Skeleton& skeleton, std::span<const Clip> clips,
+                          std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options,
+                          Diagnostics& diagnostics);
+
+// The .gltf/.glb entry points behind LoadMotion / SaveMotion (mocap/formats/motion_io.h).
+ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOptions& options);
+Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const SaveOptions& options);
+
+}  // namespace mocap::formats

@@ -1,0 +1,425 @@
+// SPDX-License-Identifier: MIT
+// glTF evaluation at arbitrary times (spec sampler semantics), skinning of primitives, the
+// canonical mapping into Skeleton + Clip + skinned meshes, and LoadGltfFile.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "mocap/formats/gltf.h"
+
+namespace mocap::formats {
+namespace {
+
+struct NodeTrs {
+  Transform trs;
+  bool use_matrix = false;
+};
+
+// Index k of the segment [times[k], times[k+1]) containing t, and the local parameter u.
+// Returns false when t clamps to a single key (then k is that key).
+bool Segment(const std::vector<double>& times, double t, size_t& k, double& u, double& dt) {
+  const size_t n = times.size();
+  if (n == 1 || t <= times.front()) {
+    k = 0;
+    return false;
+  }
+  if (t >= times.back()) {
+    k = n - 1;
+    return false;
+  }
+  k = static_cast<size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+  dt = times[k + 1] - times[k];
+  u = (t - times[k]) / dt;
+  return true;
+}
+
+Quat NormalizedQuat(const double* v) {
+  Quat q = QuatFromXYZW(v[0], v[1], v[2], v[3]);
+  const double n = q.norm();
+  return n > 0 ? Quat(q.coeffs() / n) : QuatIdentity();
+}
+
+// Evaluates `track` at t into `out` (track.components values; rotations normalized).
+void EvaluateTrack(const GltfTrack& track, double t, double* out) {
+  const size_t c = static_cast<size_t>(track.components);
+  const bool cubic = track.interpolation == GltfInterpolation::kCubicSpline;
+  const size_t stride = cubic ? 3 * c : c;
+  const size_t value_offset = cubic ? c : 0;
+  size_t k = 0;
+  double u = 0;
+  double dt = 0;
+  const bool between = Segment(track.times, t, k, u, dt);
+  const double* a = track.values.data() + k * stride + value_offset;
+  if (!between || track.interpolation == GltfInterpolation::kStep) {
+    for (size_t i = 0; i < c; ++i) out[i] = a[i];
+  } else if (!cubic) {
+    const double* b = track.values.data() + (k + 1) * stride;
+    if (track.path == GltfPath::kRotation) {
+      const Quat q = NormalizedQuat(a).slerp(u, NormalizedQuat(b));
+      for (size_t i = 0; i < 4; ++i) out[i] = q.coeffs()[static_cast<Eigen::Index>(i)];
+      return;
+    }
+    for (size_t i = 0; i < c; ++i) out[i] = a[i] + (b[i] - a[i]) * u;
+  } else {
+    const double* out_tangent = track.values.data() + k * stride + 2 * c;
+    const double* b = track.values.data() + (k + 1) * stride + c;
+    const double* in_tangent = track.values.data() + (k + 1) * stride;
+    const double u2 = u * u;
+    const double u3 = u2 * u;
+    const double h00 = 2 * u3 - 3 * u2 + 1;
+    const double h10 = u3 - 2 * u2 + u;
+    const double h01 = -2 * u3 + 3 * u2;
+    const double h11 = u3 - u2;
+    for (size_t i = 0; i < c; ++i) {
+      out[i] = h00 * a[i] + h10 * dt * out_tangent[i] + h01 * b[i] + h11 * dt * in_tangent[i];
+    }
+  }
+  if (track.path == GltfPath::kRotation) {
+    const Quat q = NormalizedQuat(out);
+    for (size_t i = 0; i < 4; ++i) out[i] = q.coeffs()[static_cast<Eigen::Index>(i)];
+  }
+}
+
+// Rest weights of node n's mesh instance: node weights, else the first primitive's defaults.
+std::vector<double> RestWeights(const GltfAsset& asset, const GltfNode& node) {
+  if (!node.weights.empty()) return node.weights;
+  for (const auto& p : asset.primitives) {
+    if (p.mesh == node.mesh) return {p.geometry.morph_default_weights.begin(), p.geometry.morph_default_weights.end()};
+  }
+  return {};
+}
+
+void SampleTrs(const GltfAsset& asset, int32_t animation, double t, std::vector<NodeTrs>& trs,
+               std::vector<std::vector<double>>* weights) {
+  const size_t n = asset.nodes.size();
+  trs.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    trs[i].trs = asset.nodes[i].rest;
+    trs[i].use_matrix = asset.nodes[i].has_matrix;
+  }
+  if (weights) {
+    weights->assign(n, {});
+    for (size_t i = 0; i < n; ++i) {
+      if (asset.nodes[i].mesh >= 0) (*weights)[i] = RestWeights(asset, asset.nodes[i]);
+    }
+  }
+  if (animation < 0 || static_cast<size_t>(animation) >= asset.animations.size()) return;
+  std::vector<double> value;
+  for (const GltfTrack& track : asset.animations[static_cast<size_t>(animation)].tracks) {
+    value.resize(static_cast<size_t>(track.components));
+    EvaluateTrack(track, t, value.data());
+    Transform& x = trs[static_cast<size_t>(track.node)].trs;
+    switch (track.path) {
+      case GltfPath::kTranslation: x.translation = Vec3(value[0], value[1], value[2]); break;
+      case GltfPath::kRotation: x.rotation = QuatFromXYZW(value[0], value[1], value[2], value[3]); break;
+      case GltfPath::kScale: x.scale = Vec3(value[0], value[1], value[2]); break;
+      case GltfPath::kWeights:
+        if (weights) (*weights)[static_cast<size_t>(track.node)] = value;
+        break;
+    }
+  }
+}
+
+void WorldFromLocal(const GltfAsset& asset, const std::vector<Mat4>& local, Mat4* world) {
+  for (int32_t n : asset.topological_order) {
+    const int32_t p = asset.nodes[static_cast<size_t>(n)].parent;
+    world[n] = p < 0 ? local[static_cast<size_t>(n)] : Mat4(world[p] * local[static_cast<size_t>(n)]);
+  }
+}
+
+std::vector<int32_t> DepthFirstOrder(const GltfAsset& asset) {
+  std::vector<int32_t> order;
+  order.reserve(asset.nodes.size());
+  std::vector<int32_t> stack;
+  for (size_t r = 0; r < asset.nodes.size(); ++r) {
+    if (asset.nodes[r].parent >= 0) continue;
+    stack.push_back(static_cast<int32_t>(r));
+    while (!stack.empty()) {
+      const int32_t n = stack.back();
+      stack.pop_back();
+      order.push_back(n);
+      const auto& children = asset.nodes[static_cast<size_t>(n)].children;
+      for (auto it = children.rbegin(); it != children.rend(); ++it) stack.push_back(*it);
+    }
+  }
+  return order;
+}
+
+}  // namespace
+
+void SampleNodeLocal(const GltfAsset& asset, int32_t animation, double t, std::vector<Mat4>& local,
+                     std::vector<std::vector<double>>* morph_weights) {
+  std::vector<NodeTrs> trs;
+  SampleTrs(asset, animation, t, trs, morph_weights);
+  local.resize(trs.size());
+  for (size_t i = 0; i < trs.size(); ++i) {
+    local[i] = trs[i].use_matrix ? asset.nodes[i].matrix : trs[i].trs.ToMatrix();
+  }
+}
+
+std::vector<Mat4> SampleNodeWorld(const GltfAsset& asset, int32_t animation, std::span<const double> times) {
+  const size_t n = asset.nodes.size();
+  std::vector<Mat4> out(times.size() * n);
+  std::vector<Mat4> local;
+  for (size_t i = 0; i < times.size(); ++i) {
+    SampleNodeLocal(asset, animation, times[i], local);
+    WorldFromLocal(asset, local, out.data() + i * n);
+  }
+  return out;
+}
+
+std::optional<Quat> WorldRotation(const Mat4& world_from_node) {
+  Mat3 m = world_from_node.block<3, 3>(0, 0);
+  Vec3 s(m.col(0).norm(), m.col(1).norm(), m.col(2).norm());
+  if (s.minCoeff() < 1e-12) return std::nullopt;
+  if (m.determinant() < 0) s.x() = -s.x();
+  for (int c = 0; c < 3; ++c) m.col(c) /= s[c];
+  return Quat(m).normalized();
+}
+
+bool SkinPrimitiveVertices(const GltfAsset& asset, int32_t animation, double t, int32_t skin_node,
+                           int32_t primitive_index, std::span<const int32_t> vertices, std::vector<Vec3>& out) {
+  if (skin_node < 0 || static_cast<size_t>(skin_node) >= asset.nodes.size()) return false;
+  const GltfNode& node = asset.nodes[static_cast<size_t>(skin_node)];
+  if (node.skin < 0 || node.mesh < 0) return false;
+  const GltfPrimitive* prim = nullptr;
+  for (const auto& p : asset.primitives) {
+    if (p.mesh == node.mesh && p.primitive == primitive_index) prim = &p;
+  }
+  if (!prim || prim->influence_sets == 0) return false;
+  std::vector<Mat4> local;
+  std::vector<std::vector<double>> weights;
+  SampleNodeLocal(asset, animation, t, local, &weights);
+  std::vector<Mat4> world(asset.nodes.size());
+  WorldFromLocal(asset, local, world.data());
+  const GltfSkin& skin = asset.skins[static_cast<size_t>(node.skin)];
+  std::vector<Mat4> skinning(skin.joints.size());
+  for (size_t j = 0; j < skin.joints.size(); ++j) skinning[j] = world[static_cast<size_t>(skin.joints[j])] * skin.inverse_bind[j];
+  const auto& morph = weights[static_cast<size_t>(skin_node)];
+  const size_t vertex_count = prim->geometry.vertex_count();
+  out.clear();
+  for (int32_t v : vertices) {
+    if (v < 0 || static_cast<size_t>(v) >= vertex_count) return false;
+    const size_t vi = static_cast<size_t>(v);
+    Vec3 p(prim->geometry.positions[vi * 3], prim->geometry.positions[vi * 3 + 1], prim->geometry.positions[vi * 3 + 2]);
+    for (size_t m = 0; m < prim->geometry.morph_position_deltas.size() && m < morph.size(); ++m) {
+      const auto& d = prim->geometry.morph_position_deltas[m];
+      p += morph[m] * Vec3(d[vi * 3], d[vi * 3 + 1], d[vi * 3 + 2]);
+    }
+    const auto& inf = prim->influences;
+    double total = 0;
+    for (uint32_t i = inf.offsets[vi]; i < inf.offsets[vi + 1]; ++i) total += inf.weights[i];
+    Vec3 sum = Vec3::Zero();
+    for (uint32_t i = inf.offsets[vi]; i < inf.offsets[vi + 1]; ++i) {
+      const double w = total > 0 ? inf.weights[i] / total : 0.0;
+      sum += w * (skinning[inf.joints[i]] * p.homogeneous()).head<3>();
+    }
+    out.push_back(sum);
+  }
+  return true;
+}
+
+FrameRate DefaultGltfSampleRate(const GltfAsset& asset, int32_t animation) {
+  const FrameRate fallback = FrameRate::Rational(30, 1);
+  if (animation < 0 || static_cast<size_t>(animation) >= asset.animations.size()) return fallback;
+  double min_dt = INFINITY;
+  for (const auto& track : asset.animations[static_cast<size_t>(animation)].tracks) {
+    for (size_t k = 1; k < track.times.size(); ++k) {
+      const double dt = track.times[k] - track.times[k - 1];
+      if (dt > 1e-6) min_dt = std::min(min_dt, dt);
+    }
+  }
+  if (!std::isfinite(min_dt)) return fallback;
+  const FrameRate rate = DetectFrameRate(min_dt);
+  if (!rate.is_rational() || rate.fps() > 1000) return fallback;
+  const double fps = rate.fps();
+  for (const auto& track : asset.animations[static_cast<size_t>(animation)].tracks) {
+    for (double t : track.times) {
+      const double frames = t * fps;
+      if (std::abs(frames - std::round(frames)) > 1e-3) return fallback;  // float32 key times
+    }
+  }
+  return rate;
+}
+
+ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonicalOptions& options) {
+  ParseResult<GltfCanonical> result;
+  Diagnostics& diag = result.diagnostics;
+  GltfCanonical out;
+  const size_t n = asset.nodes.size();
+  // End-site candidates: flagged leaves that nothing animates or skins.
+  std::vector<uint8_t> is_site(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    const GltfNode& node = asset.nodes[i];
+    is_site[i] = node.end_site_hint && node.children.empty() && node.mesh < 0 && node.parent >= 0;
+  }
+  for (const auto& skin : asset.skins) {
+    for (int32_t j : skin.joints) is_site[static_cast<size_t>(j)] = 0;
+  }
+  for (const auto& anim : asset.animations) {
+    for (const auto& track : anim.tracks) is_site[static_cast<size_t>(track.node)] = 0;
+  }
+  std::vector<int32_t> order;
+  for (int32_t node : DepthFirstOrder(asset)) {
+    if (!is_site[static_cast<size_t>(node)]) order.push_back(node);
+  }
+  out.joint_of_node.assign(n, -1);
+  out.node_of_joint = order;
+  std::set<std::string> used;
+  for (const auto& node : asset.nodes) {
+    if (!node.name.empty()) used.insert(node.name);
+  }
+  std::map<std::string, int> seen;
+  for (size_t j = 0; j < order.size(); ++j) {
+    const size_t node_index = static_cast<size_t>(order[j]);
+    const GltfNode& node = asset.nodes[node_index];
+    out.joint_of_node[node_index] = static_cast<int32_t>(j);
+    std::string name = node.name;
+    const bool duplicate = !name.empty() && seen[name]++ > 0;
+    if (name.empty() || duplicate) {
+      std::string fresh = "node_" + std::to_string(node_index);
+      while (used.count(fresh)) fresh += "_";
+      used.insert(fresh);
+      SourceLocation where;
+      where.file = asset.file;
+      where.json_pointer = "/nodes/" + std::to_string(node_index) + "/name";
+      diag.Warning(DiagCode::kGltfNodeGraph, where,
+                   std::string(name.empty() ? "unnamed node" : "duplicate node name '" + name + "'") + " renamed '" +
+                       fresh + "'");
+      name = fresh;
+    }
+    const int32_t parent = node.parent < 0 ? -1 : out.joint_of_node[static_cast<size_t>(node.parent)];
+    out.skeleton.AddJoint(name, parent, node.rest);
+  }
+  out.skeleton.unit = LengthUnit::kMeter;
+  for (size_t i = 0; i < n; ++i) {
+    if (!is_site[i]) continue;
+    EndSite site;
+    site.parent = out.joint_of_node[static_cast<size_t>(asset.nodes[i].parent)];
+    site.offset = asset.nodes[i].rest.translation;
+    site.name = asset.nodes[i].name;
+    out.skeleton.end_sites.push_back(site);
+  }
+
+  std::vector<int32_t> animations = options.animations;
+  if (animations.empty()) {
+    for (size_t a = 0; a < asset.animations.size(); ++a) animations.push_back(static_cast<int32_t>(a));
+  }
+  bool any_rest_scale = false;
+  for (const auto& node : asset.nodes) any_rest_scale = any_rest_scale || (node.rest.scale - Vec3::Ones()).norm() > 0;
+  const int32_t joints = out.skeleton.joint_count();
+  std::vector<NodeTrs> trs;
+  for (int32_t a : animations) {
+    if (a < 0 || static_cast<size_t>(a) >= asset.animations.size()) {
+      diag.Error(DiagCode::kInvalidArgument, SourceLocation{asset.file, 0, 0, 0, false, "/animations"},
+                 "animation " + std::to_string(a) + " does not exist");
+      return result;
+    }
+    const GltfAnimation& anim = asset.animations[static_cast<size_t>(a)];
+    const FrameRate rate = options.sample_rate ? *options.sample_rate : DefaultGltfSampleRate(asset, a);
+    const double fps = rate.fps();
+    // Frames up to the first grid time >= duration; a duration within 1e-2 frames of the grid
+    // (float32 key times of a rounded frame time) ends exactly on it.
+    const double span = anim.duration_s * fps;
+    const double nearest = std::round(span);
+    const int64_t frames =
+        static_cast<int64_t>(std::abs(span - nearest) < 1e-2 ? nearest : std::ceil(span)) + 1;
+    if (frames < 1 || static_cast<uint64_t>(frames) * static_cast<uint64_t>(joints) > (1ull << 28)) {
+      diag.Error(DiagCode::kLimitExceeded, SourceLocation{asset.file, 0, 0, 0, false, "/animations/" + std::to_string(a)},
+                 "sampled animation too large");
+      return result;
+    }
+    Clip clip = Clip::AtRest(out.skeleton, frames, 1.0 / fps);
+    clip.rate = rate;
+    clip.name = anim.name.empty() ? "animation_" + std::to_string(a) : anim.name;
+    bool has_scale = any_rest_scale;
+    for (const auto& track : anim.tracks) {
+      const int32_t j = out.joint_of_node[static_cast<size_t>(track.node)];
+      if (track.path == GltfPath::kTranslation) clip.translation_animated[static_cast<size_t>(j)] = 1;
+      if (track.path == GltfPath::kScale) has_scale = true;
+    }
+    if (has_scale) clip.scales.assign(clip.rotations.size(), Vec3::Ones());
+    for (int64_t f = 0; f < frames; ++f) {
+      SampleTrs(asset, a, std::min(static_cast<double>(f) / fps, anim.duration_s), trs, nullptr);
+      for (int32_t j = 0; j < joints; ++j) {
+        const Transform& x = trs[static_cast<size_t>(out.node_of_joint[static_cast<size_t>(j)])].trs;
+        const size_t i = clip.index(f, j);
+        clip.rotations[i] = x.rotation;
+        clip.translations[i] = x.translation;
+        if (has_scale) clip.scales[i] = x.scale;
+      }
+    }
+    clip.MakeHemisphereContinuous();
+    out.clips.push_back(std::move(clip));
+  }
+
+  for (size_t i = 0; i < n; ++i) {
+    const GltfNode& node = asset.nodes[i];
+    if (node.mesh < 0 || node.skin < 0) continue;
+    const GltfSkin& skin = asset.skins[static_cast<size_t>(node.skin)];
+    for (const auto& prim : asset.primitives) {
+      if (prim.mesh != node.mesh) continue;
+      GltfSkinnedPrimitive sp;
+      sp.mesh_index = prim.mesh;
+      sp.node_index = static_cast<int32_t>(i);
+      sp.primitive_index = prim.primitive;
+      sp.skinned.mesh = prim.geometry;
+      for (int32_t joint_node : skin.joints) sp.skinned.binding.joints.push_back(out.joint_of_node[static_cast<size_t>(joint_node)]);
+      sp.skinned.binding.inverse_bind = skin.inverse_bind;
+      sp.skinned.binding.influences = prim.influences;
+      if (!node.weights.empty()) {
+        sp.skinned.mesh.morph_default_weights.assign(node.weights.begin(), node.weights.end());
+      }
+      out.skinned.push_back(std::move(sp));
+    }
+  }
+  if (!diag.HasErrors()) result.value = std::move(out);
+  return result;
+}
+
+
+ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOptions& options) {
+  ParseResult<LoadedMotion> result;
+  GltfReadOptions read_options;
+  read_options.strict = options.strict;
+  read_options.limits = options.limits;
+  auto asset = ReadGltfFile(path, read_options);
+  result.diagnostics.Append(asset.diagnostics);
+  if (!asset.value) return result;
+  const auto animation = FindGltfAnimation(*asset.value, options.animation);
+  if (!animation) {
+    SourceLocation where;
+    where.file = path;
+    where.json_pointer = "/animations";
+    result.diagnostics.Error(DiagCode::kInvalidArgument, where,
+                             "animation '" + options.animation + "' not found (" +
+                                 std::to_string(asset.value->animations.size()) + " animations)");
+    return result;
+  }
+  GltfCanonicalOptions canonical_options;
+  canonical_options.sample_rate = options.sample_rate;
+  if (*animation >= 0) canonical_options.animations = {*animation};
+  auto canonical = ToCanonical(*asset.value, canonical_options);
+  result.diagnostics.Append(canonical.diagnostics);
+  if (!canonical.value) return result;
+  LoadedMotion loaded;
+  loaded.motion.skeleton = std::move(canonical.value->skeleton);
+  if (*animation >= 0) {
+    loaded.motion.clip = std::move(canonical.value->clips.front());
+  } else {
+    loaded.motion.clip = Clip::AtRest(loaded.motion.skeleton, 1, 1.0 / 30.0);
+    loaded.motion.clip.name = "rest";
+  }
+  loaded.source.format = FormatFromPath(path);
+  loaded.source.units = "m (glTF)";
+  for (size_t a = 0; a < asset.value->animations.size(); ++a) {
+    const auto& name = asset.value->animations[a].name;
+    loaded.source.animations.push_back(name.empty() ? std::to_string(a) : name);
+  }
+  if (options.strict) result.diagnostics.PromoteWarnings();
+  if (!result.diagnostics.HasErrors()) result.value = std::move(loaded);
+  return result;
+}
+
+}  // namespace mocap::formats

@@ -1,0 +1,480 @@
+// SPDX-License-Identifier: MIT
+// glTF writer: Skeleton + clips (+ skinned meshes) -> validator-clean .glb or .gltf + .bin.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "mocap/formats/gltf.h"
+
+#include "mocap/base/sha256.h"
+#include "mocap/skeleton/local_to_model_job.h"
+
+namespace mocap::formats {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+constexpr int kFloat = 5126;
+constexpr int kUShort = 5123;
+constexpr int kUInt = 5125;
+constexpr int kArrayBuffer = 34962;
+constexpr int kElementArrayBuffer = 34963;
+
+SourceLocation FileLoc(const std::string& file) {
+  SourceLocation where;
+  where.file = file;
+  return where;
+}
+
+bool Finite(const Vec3& v) { return v.allFinite(); }
+
+struct Builder {
+  std::string bin;
+  json views = json::array();
+  json accessors = json::array();
+
+  int AddView(const void* data, size_t bytes, int target) {
+    while (bin.size() % 4 != 0) bin.push_back('\0');
+    json view = {{"buffer", 0}, {"byteOffset", static_cast<uint64_t>(bin.size())}, {"byteLength", static_cast<uint64_t>(bytes)}};
+    if (target) view["target"] = target;
+    bin.append(static_cast<const char*>(data), bytes);
+    views.push_back(std::move(view));
+    return static_cast<int>(views.size()) - 1;
+  }
+  // Float accessor with `components` per element; min/max when asked.
+  int AddFloats(const std::vector<float>& values, int components, const char* type, int target, bool min_max) {
+    const int view = AddView(values.data(), values.size() * sizeof(float), target);
+    const size_t count = values.size() / static_cast<size_t>(components);
+    json acc = {{"bufferView", view}, {"componentType", kFloat}, {"count", count}, {"type", type}};
+    if (min_max) {
+      std::vector<float> lo(static_cast<size_t>(components), INFINITY), hi(static_cast<size_t>(components), -INFINITY);
+      for (size_t i = 0; i < values.size(); ++i) {
+        const size_t c = i % static_cast<size_t>(components);
+        lo[c] = std::min(lo[c], values[i]);
+        hi[c] = std::max(hi[c], values[i]);
+      }
+      json jlo = json::array(), jhi = json::array();
+      for (size_t c = 0; c < lo.size(); ++c) {
+        jlo.push_back(static_cast<double>(lo[c]));
+        jhi.push_back(static_cast<double>(hi[c]));
+      }
+      acc["min"] = jlo;
+      acc["max"] = jhi;
+    }
+    accessors.push_back(std::move(acc));
+    return static_cast<int>(accessors.size()) - 1;
+  }
+  template <class T>
+  int AddIntegers(const std::vector<T>& values, int component_type, const char* type, size_t count, int target) {
+    const int view = AddView(values.data(), values.size() * sizeof(T), target);
+    accessors.push_back({{"bufferView", view}, {"componentType", component_type}, {"count", count}, {"type", type}});
+    return static_cast<int>(accessors.size()) - 1;
+  }
+};
+
+std::string UriEncode(const std::string& name) {
+  static const char* kHex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : name) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
+      out.push_back(static_cast<char>(c));
+    } else {
+      out.push_back('%');
+      out.push_back(kHex[c >> 4]);
+      out.push_back(kHex[c & 15]);
+    }
+  }
+  return out;
+}
+
+// Float32 weights that sum to 1 as exactly as float allows (largest weight absorbs the rest).
+void RenormalizeFloat(float* w, int k) {
+  double sum = 0;
+  for (int i = 0; i < k; ++i) sum += w[i];
+  if (sum <= 0) return;
+  int largest = 0;
+  for (int i = 0; i < k; ++i) {
+    w[i] = static_cast<float>(w[i] / sum);
+    if (w[i] > w[largest]) largest = i;
+  }
+  double others = 0;
+  for (int i = 0; i < k; ++i) {
+    if (i != largest) others += w[i];
+  }
+  w[largest] = static_cast<float>(1.0 - others);
+}
+
+struct Document {
+  json doc;
+  std::string bin;
+};
+
+bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::span<const skin::SkinnedMesh> meshes,
+                   const GltfWriteOptions& options, const std::string& file, Document& out, Diagnostics& diag) {
+  if (const std::string problem = skeleton.Validate(); !problem.empty()) {
+    diag.Error(DiagCode::kInvalidArgument, FileLoc(file), "invalid skeleton: " + problem);
+    return false;
+  }
+  const int32_t joints = skeleton.joint_count();
+  Builder b;
+  json nodes = json::array();
+  std::vector<json> children(static_cast<size_t>(joints), json::array());
+  for (int32_t j = 0; j < joints; ++j) {
+    const Transform& rest = skeleton.rest_local[static_cast<size_t>(j)];
+    if (!Finite(rest.translation) || !rest.rotation.coeffs().allFinite() || !Finite(rest.scale)) {
+      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), "non-finite rest transform of joint '" + skeleton.names[static_cast<size_t>(j)] + "'");
+      return false;
+    }
+    json node = {{"name", skeleton.names[static_cast<size_t>(j)]}};
+    if (rest.translation != Vec3::Zero()) node["translation"] = {rest.translation.x(), rest.translation.y(), rest.translation.z()};
+    const Quat q = rest.rotation.normalized();
+    if (q.coeffs() != QuatIdentity().coeffs()) node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+    if (rest.scale != Vec3::Ones()) node["scale"] = {rest.scale.x(), rest.scale.y(), rest.scale.z()};
+    nodes.push_back(std::move(node));
+    const int32_t p = skeleton.parents[static_cast<size_t>(j)];
+    if (p >= 0) children[static_cast<size_t>(p)].push_back(j);
+  }
+  // End sites as flagged leaf nodes (the reader turns them back into end sites).
+  for (size_t e = 0; e < skeleton.end_sites.size(); ++e) {
+    const EndSite& site = skeleton.end_sites[e];
+    if (site.parent < 0 || site.parent >= joints || !Finite(site.offset)) {
+      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), "invalid end site " + std::to_string(e));
+      return false;
+    }
+    std::string name = site.name.empty() ? skeleton.names[static_cast<size_t>(site.parent)] + "_end" : site.name;
+    json node = {{"name", name}, {"extras", {{"mocap_end_site", true}}}};
+    if (site.offset != Vec3::Zero()) node["translation"] = {site.offset.x(), site.offset.y(), site.offset.z()};
+    children[static_cast<size_t>(site.parent)].push_back(static_cast<int>(nodes.size()));
+    nodes.push_back(std::move(node));
+  }
+  for (int32_t j = 0; j < joints; ++j) {
+    if (!children[static_cast<size_t>(j)].empty()) nodes[static_cast<size_t>(j)]["children"] = children[static_cast<size_t>(j)];
+  }
+  json scene_nodes = json::array();
+  for (int32_t j = 0; j < joints; ++j) {
+    if (skeleton.parents[static_cast<size_t>(j)] < 0) scene_nodes.push_back(j);
+  }
+
+  // Animations.
+  json animations = json::array();
+  const char* interpolation = options.step ? "STEP" : "LINEAR";
+  for (size_t c = 0; c < clips.size(); ++c) {
+    const Clip& clip = clips[c];
+    if (const std::string problem = clip.Validate(skeleton); !problem.empty()) {
+      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), "clip " + std::to_string(c) + ": " + problem);
+      return false;
+    }
+    if (clip.frame_count < 1) continue;
+    std::vector<float> times(static_cast<size_t>(clip.frame_count));
+    for (int64_t f = 0; f < clip.frame_count; ++f) {
+      times[static_cast<size_t>(f)] = static_cast<float>(static_cast<double>(f) * clip.frame_time_s);
+      if (f > 0 && !(times[static_cast<size_t>(f)] > times[static_cast<size_t>(f - 1)])) {
+        diag.Error(DiagCode::kLimitExceeded, FileLoc(file),
+                   "clip '" + clip.name + "': key times are not strictly increasing in float32 at frame " +
+                       std::to_string(f) + " (frame time " + std::to_string(clip.frame_time_s) + " s)");
+        return false;
+      }
+    }
+    const int input = b.AddFloats(times, 1, "SCALAR", 0, true);
+    json channels = json::array();
+    json samplers = json::array();
+    auto add_channel = [&](int32_t j, const char* path, int output) {
+      samplers.push_back({{"input", input}, {"interpolation", interpolation}, {"output", output}});
+      channels.push_back({{"sampler", static_cast<int>(samplers.size()) - 1}, {"target", {{"node", j}, {"path", path}}}});
+    };
+    const size_t frames = static_cast<size_t>(clip.frame_count);
+    for (int32_t j = 0; j < joints; ++j) {
+      const Transform& rest = skeleton.rest_local[static_cast<size_t>(j)];
+      bool rotated = false;
+      bool scaled = false;
+      for (size_t f = 0; f < frames; ++f) {
+        const size_t i = clip.index(static_cast<int64_t>(f), j);
+        rotated = rotated || RotationAngle(clip.rotations[i], rest.rotation) > 0 ||
+                  clip.rotations[i].coeffs() != rest.rotation.coeffs();
+        if (clip.has_scales()) scaled = scaled || clip.scales[i] != rest.scale;
+      }
+      if (rotated) {
+        std::vector<float> values(frames * 4);
+        Quat previous = QuatIdentity();
+        for (size_t f = 0; f < frames; ++f) {
+          Quat q = clip.rotations[clip.index(static_cast<int64_t>(f), j)].normalized();
+          if (f > 0) q = SameHemisphere(q, previous);
+          previous = q;
+          for (int k = 0; k < 4; ++k) values[f * 4 + static_cast<size_t>(k)] = static_cast<float>(q.coeffs()[k]);
+        }
+        add_channel(j, "rotation", b.AddFloats(values, 4, "VEC4", 0, false));
+      }
+      if (clip.translation_animated[static_cast<size_t>(j)]) {
+        std::vector<float> values(frames * 3);
+        for (size_t f = 0; f < frames; ++f) {
+          const Vec3& t = clip.translations[clip.index(static_cast<int64_t>(f), j)];
+          for (int k = 0; k < 3; ++k) values[f * 3 + static_cast<size_t>(k)] = static_cast<float>(t[k]);
+        }
+        add_channel(j, "translation", b.AddFloats(values, 3, "VEC3", 0, false));
+      }
+      if (scaled) {
+        std::vector<float> values(frames * 3);
+        for (size_t f = 0; f < frames; ++f) {
+          const Vec3& s = clip.scales[clip.index(static_cast<int64_t>(f), j)];
+          for (int k = 0; k < 3; ++k) values[f * 3 + static_cast<size_t>(k)] = static_cast<float>(s[k]);
+        }
+        add_channel(j, "scale", b.AddFloats(values, 3, "VEC3", 0, false));
+      }
+    }
+    if (channels.empty()) {
+      // A motionless clip still needs one channel: the first root's rotation at rest.
+      std::vector<float> values(frames * 4);
+      const Quat q = skeleton.rest_local[0].rotation.normalized();
+      for (size_t f = 0; f < frames; ++f) {
+        for (int k = 0; k < 4; ++k) values[f * 4 + static_cast<size_t>(k)] = static_cast<float>(q.coeffs()[k]);
+      }
+      add_channel(0, "rotation", b.AddFloats(values, 4, "VEC4", 0, false));
+    }
+    json anim = {{"channels", channels}, {"samplers", samplers}};
+    if (!clip.name.empty()) anim = {{"name", clip.name}, {"channels", channels}, {"samplers", samplers}};
+    animations.push_back(std::move(anim));
+  }
+
+  // Skinned meshes.
+  json gmeshes = json::array();
+  json skins = json::array();
+  const std::vector<Mat4> rest_model = RestModelTransforms(skeleton);
+  for (size_t m = 0; m < meshes.size(); ++m) {
+    const skin::SkinnedMesh& sm = meshes[m];
+    const std::string mname = "mesh " + std::to_string(m);
+    if (const std::string problem = sm.mesh.Validate(); !problem.empty()) {
+      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), mname + ": " + problem);
+      return false;
+    }
+    const size_t vcount = sm.mesh.vertex_count();
+    const auto& binding = sm.binding;
+    if (vcount == 0 || binding.joints.empty() || binding.influences.vertex_count() != vcount) {
+      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), mname + ": needs vertices, joints and one influence row per vertex");
+      return false;
+    }
+    for (int32_t j : binding.joints) {
+      if (j < 0 || j >= joints) {
+        diag.Error(DiagCode::kInvalidArgument, FileLoc(file), mname + ": skin joint " + std::to_string(j) + " out of range");
+        return false;
+      }
+    }
+    size_t max_influences = 1;
+    for (size_t v = 0; v < vcount; ++v) {
+      max_influences = std::max<size_t>(max_influences, binding.influences.offsets[v + 1] - binding.influences.offsets[v]);
+    }
+    const int k = max_influences > 4 ? 8 : 4;
+    if (max_influences > 8) {
+      diag.Warning(DiagCode::kLossy, FileLoc(file), mname + ": more than 8 influences per vertex; the smallest are dropped");
+    }
+    skin::WeightReport report;
+    skin::FixedInfluences fixed = skin::ToFixed(binding.influences, k, binding.joints.size(), report);
+    if (!report.ok()) {
+      diag.Error(DiagCode::kSkinWeights, FileLoc(file), mname + ": " + report.Summary());
+      return false;
+    }
+    const Eigen::Matrix4d& bind = sm.bind_from_mesh;
+    const Eigen::Matrix3d normal_matrix = bind.block<3, 3>(0, 0).inverse().transpose();
+    std::vector<float> positions(vcount * 3);
+    std::vector<float> normals;
+    bool normals_ok = !sm.mesh.normals.empty();
+    if (normals_ok) normals.resize(vcount * 3);
+    for (size_t v = 0; v < vcount; ++v) {
+      const Vec3 p = (bind * Vec3(sm.mesh.positions[v * 3], sm.mesh.positions[v * 3 + 1], sm.mesh.positions[v * 3 + 2]).homogeneous()).head<3>();
+      for (int c = 0; c < 3; ++c) positions[v * 3 + static_cast<size_t>(c)] = static_cast<float>(p[c]);
+      if (normals_ok) {
+        Vec3 n = normal_matrix * Vec3(sm.mesh.normals[v * 3], sm.mesh.normals[v * 3 + 1], sm.mesh.normals[v * 3 + 2]);
+        if (!(n.norm() > 1e-12) || !n.allFinite()) {
+          normals_ok = false;
+          continue;
+        }
+        n.normalize();
+        for (int c = 0; c < 3; ++c) normals[v * 3 + static_cast<size_t>(c)] = static_cast<float>(n[c]);
+      }
+    }
+    if (!sm.mesh.normals.empty() && !normals_ok) {
+      diag.Warning(DiagCode::kLossy, FileLoc(file), mname + ": zero-length normals; normals not written");
+    }
+    json attributes;
+    attributes["POSITION"] = b.AddFloats(positions, 3, "VEC3", kArrayBuffer, true);
+    if (normals_ok) attributes["NORMAL"] = b.AddFloats(normals, 3, "VEC3", kArrayBuffer, false);
+    if (!sm.mesh.uvs.empty()) attributes["TEXCOORD_0"] = b.AddFloats(sm.mesh.uvs, 2, "VEC2", kArrayBuffer, false);
+    for (int set = 0; set < k / 4; ++set) {
+      std::vector<uint16_t> jv(vcount * 4);
+      std::vector<float> wv(vcount * 4);
+      for (size_t v = 0; v < vcount; ++v) {
+        for (int c = 0; c < 4; ++c) {
+          const size_t src = v * static_cast<size_t>(k) + static_cast<size_t>(set * 4 + c);
+          jv[v * 4 + static_cast<size_t>(c)] = fixed.weights[src] > 0 ? fixed.joints[src] : 0;
+          wv[v * 4 + static_cast<size_t>(c)] = fixed.weights[src];
+        }
+      }
+      if (k == 4) {
+        for (size_t v = 0; v < vcount; ++v) RenormalizeFloat(wv.data() + v * 4, 4);
+      }
+      attributes["JOINTS_" + std::to_string(set)] = b.AddIntegers(jv, kUShort, "VEC4", vcount, kArrayBuffer);
+      attributes["WEIGHTS_" + std::to_string(set)] = b.AddFloats(wv, 4, "VEC4", kArrayBuffer, false);
+    }
+    if (k == 8) {
+      // Renormalize across both sets: rewrite the stored floats in place.
+      json& w0 = b.accessors[attributes["WEIGHTS_0"].get<size_t>()];
+      json& w1 = b.accessors[attributes["WEIGHTS_1"].get<size_t>()];
+      const size_t o0 = b.views[w0["bufferView"].get<size_t>()]["byteOffset"].get<size_t>();
+      const size_t o1 = b.views[w1["bufferView"].get<size_t>()]["byteOffset"].get<size_t>();
+      for (size_t v = 0; v < vcount; ++v) {
+        float w[8];
+        std::memcpy(w, b.bin.data() + o0 + v * 16, 16);
+        std::memcpy(w + 4, b.bin.data() + o1 + v * 16, 16);
+        RenormalizeFloat(w, 8);
+        std::memcpy(b.bin.data() + o0 + v * 16, w, 16);
+        std::memcpy(b.bin.data() + o1 + v * 16, w + 4, 16);
+      }
+    }
+    json primitive = {{"attributes", attributes}, {"mode", 4}};
+    if (!sm.mesh.triangles.empty()) {
+      if (vcount <= 65535) {
+        std::vector<uint16_t> idx(sm.mesh.triangles.begin(), sm.mesh.triangles.end());
+        primitive["indices"] = b.AddIntegers(idx, kUShort, "SCALAR", idx.size(), kElementArrayBuffer);
+      } else {
+        primitive["indices"] = b.AddIntegers(sm.mesh.triangles, kUInt, "SCALAR", sm.mesh.triangles.size(), kElementArrayBuffer);
+      }
+    }
+    if (!sm.mesh.morph_position_deltas.empty()) {
+      json targets = json::array();
+      for (const auto& deltas : sm.mesh.morph_position_deltas) {
+        std::vector<float> d(deltas.begin(), deltas.end());
+        const Eigen::Matrix3d linear = bind.block<3, 3>(0, 0);
+        for (size_t v = 0; v < vcount; ++v) {
+          const Vec3 x = linear * Vec3(deltas[v * 3], deltas[v * 3 + 1], deltas[v * 3 + 2]);
+          for (int c = 0; c < 3; ++c) d[v * 3 + static_cast<size_t>(c)] = static_cast<float>(x[c]);
+        }
+        targets.push_back({{"POSITION", b.AddFloats(d, 3, "VEC3", kArrayBuffer, true)}});
+      }
+      primitive["targets"] = targets;
+    }
+    json gmesh = {{"name", sm.mesh.name.empty() ? mname : sm.mesh.name}, {"primitives", json::array({primitive})}};
+    if (!sm.mesh.morph_position_deltas.empty()) {
+      json weights = json::array();
+      for (size_t t = 0; t < sm.mesh.morph_position_deltas.size(); ++t) {
+        weights.push_back(t < sm.mesh.morph_default_weights.size() ? sm.mesh.morph_default_weights[t] : 0.0f);
+      }
+      gmesh["weights"] = weights;
+    }
+    gmeshes.push_back(std::move(gmesh));
+    std::vector<float> ibm(binding.joints.size() * 16);
+    for (size_t j = 0; j < binding.joints.size(); ++j) {
+      Mat4 inv = binding.inverse_bind.size() == binding.joints.size()
+                     ? Mat4(binding.inverse_bind[j])
+                     : Mat4(rest_model[static_cast<size_t>(binding.joints[j])].inverse());
+      inv.row(3) << 0, 0, 0, 1;
+      for (int c = 0; c < 4; ++c) {
+        for (int r = 0; r < 4; ++r) ibm[j * 16 + static_cast<size_t>(c * 4 + r)] = static_cast<float>(inv(r, c));
+      }
+    }
+    json skin_joints = json::array();
+    for (int32_t j : binding.joints) skin_joints.push_back(j);
+    skins.push_back({{"inverseBindMatrices", b.AddFloats(ibm, 16, "MAT4", 0, false)}, {"joints", skin_joints}});
+    scene_nodes.push_back(static_cast<int>(nodes.size()));
+    nodes.push_back({{"name", sm.mesh.name.empty() ? mname : sm.mesh.name},
+                     {"mesh", static_cast<int>(gmeshes.size()) - 1},
+                     {"skin", static_cast<int>(skins.size()) - 1}});
+  }
+
+  json& doc = out.doc;
+  json extras = {{"mocapkit", {{"options", options.options_text}}}};
+  if (!options.source_file.empty()) {
+    extras["mocapkit"]["source"] = std::filesystem::path(options.source_file).filename().string();
+    Diagnostics ignored;
+    if (const auto bytes = ReadFileBytes(options.source_file, 2ull << 30, ignored)) {
+      extras["mocapkit"]["source_sha256"] = Sha256Hex(*bytes);
+    }
+  }
+  doc["asset"] = {{"version", "2.0"}, {"generator", options.generator}, {"extras", extras}};
+  doc["scene"] = 0;
+  doc["scenes"] = json::array({json{{"nodes", scene_nodes}}});
+  doc["nodes"] = nodes;
+  if (!gmeshes.empty()) {
+    doc["meshes"] = gmeshes;
+    doc["skins"] = skins;
+  }
+  if (!animations.empty()) doc["animations"] = animations;
+  while (b.bin.size() % 4 != 0) b.bin.push_back('\0');
+  if (!b.bin.empty()) {
+    doc["accessors"] = b.accessors;
+    doc["bufferViews"] = b.views;
+    doc["buffers"] = json::array({json{{"byteLength", static_cast<uint64_t>(b.bin.size())}}});
+  }
+  out.bin = std::move(b.bin);
+  return true;
+}
+
+void PutU32(std::string& s, uint32_t v) {
+  for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+
+std::string GlbBytes(const json& doc, const std::string& bin) {
+  std::string text = doc.dump();
+  while (text.size() % 4 != 0) text.push_back(' ');
+  std::string out;
+  const uint64_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+  out.reserve(static_cast<size_t>(total));
+  PutU32(out, 0x46546C67);
+  PutU32(out, 2);
+  PutU32(out, static_cast<uint32_t>(total));
+  PutU32(out, static_cast<uint32_t>(text.size()));
+  PutU32(out, 0x4E4F534A);
+  out += text;
+  if (!bin.empty()) {
+    PutU32(out, static_cast<uint32_t>(bin.size()));
+    PutU32(out, 0x004E4942);
+    out += bin;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string WriteGlbBytes(const Skeleton& skeleton, std::span<const Clip> clips,
+                          std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options,
+                          Diagnostics& diagnostics) {
+  Document document;
+  if (!BuildDocument(skeleton, clips, skinned_meshes, options, "<memory>", document, diagnostics)) return {};
+  return GlbBytes(document.doc, document.bin);
+}
+
+Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::span<const Clip> clips,
+                      std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options) {
+  Diagnostics diag;
+  Document document;
+  if (!BuildDocument(skeleton, clips, skinned_meshes, options, path, document, diag)) return diag;
+  if (document.bin.size() > 0xFFFFFFF0ull) {
+    diag.Error(DiagCode::kLimitExceeded, FileLoc(path), "binary data larger than 4 GiB");
+    return diag;
+  }
+  if (options.binary) {
+    WriteFileBytes(path, GlbBytes(document.doc, document.bin), diag);
+    return diag;
+  }
+  if (!document.bin.empty()) {
+    std::filesystem::path bin_path(path);
+    bin_path.replace_extension(".bin");
+    document.doc["buffers"][0]["uri"] = UriEncode(bin_path.filename().string());
+    if (!WriteFileBytes(bin_path.string(), document.bin, diag)) return diag;
+  }
+  WriteFileBytes(path, document.doc.dump(1), diag);
+  return diag;
+}
+
+
+Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const SaveOptions& options) {
+  GltfWriteOptions write_options;
+  write_options.binary = FormatFromPath(path) == FileFormat::kGlb;
+  write_options.source_file = options.source_path;
+  write_options.options_text = options.options_text;
+  Diagnostics diagnostics = WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write_options);
+  if (options.strict) diagnostics.PromoteWarningsIfLossy();
+  return diagnostics;
+}
+
+}  // namespace mocap::formats

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: MIT
+// MakeHuman body model import (CC0 assets): base.obj (the hm08 base mesh), a skeleton file
+// (.mhskel, JSON) and a weights file (.mhw, JSON).
+//
+// File formats as read here:
+//  - .mhskel: {"bones": {name: {"head": joint, "tail": joint, "parent": name|null,
+//    "rotation_plane": plane, "reference": ...}}, "joints": {joint: [vertex indices]},
+//    "planes": {plane: [3 joints]}, "weights_file": name, ...}. A joint's position is the
+//    mean of its listed base-mesh vertices (the helper "joint-*" cubes of base.obj).
+//  - .mhw: {"weights": {bone: [[vertex, weight], ...]}, ...}.
+//  - base.obj: Y up, 1 unit = 1 decimetre; group "body" is the skin, the other groups
+//    ("helper-*" tights/skirt/hair/teeth/tongue/eyes/eyelashes/genitals, "joint-*" cubes)
+//    are helper geometry.
+//
+// Result: Skeleton with one joint per bone, parents before children (depth first from the
+// root, children in file order); joint frames are world-aligned (rest rotation identity,
+// translation = head - parent head; the root's = its head), leaf bones get an end site at
+// their tail. The bind pose equals the rest pose (inverse bind = inverse rest model transform).
+// Rotation planes/roll are not used (world-aligned frames need none).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mocap/base/diagnostics.h"
+#include "mocap/skeleton/skeleton.h"
+#include "mocap/skin/skin_weights.h"
+#include "mocap/skin/skinned_mesh.h"
+
+namespace mocap::formats {
+
+struct MakeHumanOptions {
+  bool include_helpers = false;   // keep helper geometry faces and all vertices
+  bool compute_normals = true;    // area-weighted vertex normals when the OBJ has none
+  uint64_t max_bytes = 1ull << 30;
+};
+
+struct MakeHumanBody {
+  Skeleton skeleton;
+  skin::SkinnedMesh skinned;               // binding.joints[k] = k (every skeleton joint)
+  std::vector<uint32_t> source_vertex;     // kept vertex -> base.obj vertex index (ascending)
+  size_t obj_vertex_count = 0;
+  std::vector<std::string> bones_without_weights;  // skeleton bones the .mhw does not mention
+  skin::WeightReport weight_report;        // of the kept vertices' weights as read (sums, gaps)
+  uint32_t max_influences = 0;             // largest influence count of a kept vertex
+};
+
+struct MakeHumanPaths {
+  std::string obj, skeleton, weights;
+};
+
+// Paths inside a folder: base.obj, default.mhskel, and the weights file the skeleton names
+// (default_weights.mhw when it names none).
+MakeHumanPaths MakeHumanFolderPaths(const std::string& folder);
+
+ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const MakeHumanOptions& options);
+
+}  // namespace mocap::formats

@@ -1,0 +1,336 @@
+// SPDX-License-Identifier: MIT
+// Wavefront OBJ mesh reader, OBJ-sequence writer and reader.
+#include <fast_float/fast_float.h>
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "mocap/base/file_io.h"
+#include "mocap/formats/vertex_cache.h"
+
+namespace mocap::formats {
+namespace {
+
+SourceLocation LineLoc(std::string_view file, uint32_t line, uint32_t column = 1) {
+  SourceLocation w;
+  w.file = std::string(file);
+  w.line = line;
+  w.column = column;
+  return w;
+}
+SourceLocation FileLoc(const std::string& path) {
+  SourceLocation w;
+  w.file = path;
+  return w;
+}
+
+bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+// Splits a line (without comment) into whitespace-separated tokens.
+void Tokens(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && IsSpace(line[i])) ++i;
+    const size_t b = i;
+    while (i < line.size() && !IsSpace(line[i])) ++i;
+    if (i > b) out.push_back(line.substr(b, i - b));
+  }
+}
+
+bool ParseFloat(std::string_view s, float& out) {
+  const auto res = fast_float::from_chars(s.data(), s.data() + s.size(), out);
+  return res.ec == std::errc() && res.ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+// Resolves an OBJ index (1-based, negative = relative to the current count) to 0-based.
+bool ResolveIndex(std::string_view s, size_t count, int64_t& out) {
+  if (s.empty()) return false;
+  int64_t v = 0;
+  const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (res.ec != std::errc() || res.ptr != s.data() + s.size() || v == 0) return false;
+  out = v > 0 ? v - 1 : static_cast<int64_t>(count) + v;
+  return out >= 0 && out < static_cast<int64_t>(count);
+}
+
+void AppendFloat(std::string& out, float x) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x);
+  out.append(buf, res.ptr);
+}
+
+}  // namespace
+
+ParseResult<ObjMesh> ParseObj(std::string_view text, std::string_view file) {
+  ParseResult<ObjMesh> r;
+  auto& d = r.diagnostics;
+  ObjMesh m;
+  m.groups.push_back("");
+  uint32_t group = 0;
+  std::vector<float> vn, vt;
+  std::vector<int64_t> normal_of_vertex, uv_of_vertex;  // -1 unset, -2 conflicting
+  bool uv_conflict = false;
+  std::vector<std::string_view> tok;
+  std::vector<int64_t> fv, fn, ft;
+  uint32_t line_no = 0;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t eol = text.find('\n', pos);
+    if (eol == std::string_view::npos) eol = text.size();
+    std::string_view line = text.substr(pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    if (const size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+    Tokens(line, tok);
+    if (tok.empty()) {
+      if (eol == text.size()) break;
+      continue;
+    }
+    const std::string_view key = tok[0];
+    const auto column_of = [&](size_t t) {
+      return static_cast<uint32_t>(tok[t].data() - line.data()) + 1;
+    };
+    if (key == "v" || key == "vn" || key == "vt") {
+      const size_t need = key == "vt" ? 2 : 3;
+      if (tok.size() < need + 1) {
+        d.Error(DiagCode::kCacheFormat, LineLoc(file, line_no), "'" + std::string(key) + "' needs " + std::to_string(need) + " numbers");
+        return r;
+      }
+      float x[3] = {0, 0, 0};
+      for (size_t i = 0; i < need; ++i) {
+        if (!ParseFloat(tok[i + 1], x[i])) {
+          d.Error(DiagCode::kCacheFormat, LineLoc(file, line_no, column_of(i + 1)),
+                  "bad number '" + std::string(tok[i + 1]) + "'");
+          return r;
+        }
+      }
+      auto& dst = key == "v" ? m.mesh.positions : key == "vn" ? vn : vt;
+      dst.insert(dst.end(), x, x + need);
+      if (key == "v") {
+        normal_of_vertex.push_back(-1);
+        uv_of_vertex.push_back(-1);
+      }
+    } else if (key == "f") {
+      if (tok.size() < 4) {
+        d.Error(DiagCode::kCacheFormat, LineLoc(file, line_no), "face with fewer than 3 vertices");
+        return r;
+      }
+      fv.clear();
+      fn.clear();
+      ft.clear();
+      const size_t nv = m.mesh.positions.size() / 3;
+      for (size_t i = 1; i < tok.size(); ++i) {
+        const std::string_view c = tok[i];
+        const size_t s1 = c.find('/');
+        const std::string_view sv = c.substr(0, s1);
+        std::string_view st, sn;
+        if (s1 != std::string_view::npos) {
+          const size_t s2 = c.find('/', s1 + 1);
+          st = c.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
+          if (s2 != std::string_view::npos) sn = c.substr(s2 + 1);
+        }
+        int64_t vi = 0, ti = -1, ni = -1;
+        if (!ResolveIndex(sv, nv, vi) || (!st.empty() && !ResolveIndex(st, vt.size() / 2, ti)) ||
+            (!sn.empty() && !ResolveIndex(sn, vn.size() / 3, ni))) {
+          d.Error(DiagCode::kCacheFormat, LineLoc(file, line_no, column_of(i)),
+                  "face index '" + std::string(c) + "' out of range");
+          return r;
+        }
+        fv.push_back(vi);
+        ft.push_back(ti);
+        fn.push_back(ni);
+      }
+      for (size_t i = 0; i < fv.size(); ++i) {
+        int64_t& n = normal_of_vertex[static_cast<size_t>(fv[i])];
+        if (n == -1) n = fn[i];
+        else if (n != fn[i]) n = -2;
+        int64_t& t = uv_of_vertex[static_cast<size_t>(fv[i])];
+        if (t == -1) t = ft[i];
+        else if (t != ft[i]) uv_conflict = true;
+      }
+      ++m.polygon_count;
+      for (size_t i = 2; i < fv.size(); ++i) {
+        m.mesh.triangles.insert(m.mesh.triangles.end(), {static_cast<uint32_t>(fv[0]), static_cast<uint32_t>(fv[i - 1]),
+                                                         static_cast<uint32_t>(fv[i])});
+        m.triangle_group.push_back(group);
+      }
+    } else if (key == "g" || key == "o") {
+      std::string name;
+      for (size_t i = 1; i < tok.size(); ++i) name += (i > 1 ? " " : "") + std::string(tok[i]);
+      group = static_cast<uint32_t>(m.groups.size());
+      for (uint32_t g = 0; g < m.groups.size(); ++g) {
+        if (m.groups[g] == name) group = g;
+      }
+      if (group == m.groups.size()) m.groups.push_back(name);
+    }
+    if (eol == text.size()) break;
+  }
+  const size_t nv = m.mesh.positions.size() / 3;
+  // Per-vertex normals/uvs only when every corner of a vertex agrees (and all are present).
+  bool normals_ok = !vn.empty();
+  for (size_t v = 0; v < nv && normals_ok; ++v) normals_ok = normal_of_vertex[v] >= 0 || normal_of_vertex[v] == -1;
+  if (normals_ok) {
+    m.mesh.normals.assign(nv * 3, 0.f);
+    for (size_t v = 0; v < nv; ++v) {
+      if (normal_of_vertex[v] < 0) continue;
+      for (int c = 0; c < 3; ++c) m.mesh.normals[3 * v + static_cast<size_t>(c)] = vn[3 * static_cast<size_t>(normal_of_vertex[v]) + static_cast<size_t>(c)];
+    }
+  }
+  m.normals_per_vertex = vn.empty() || normals_ok;
+  if (!vt.empty() && !uv_conflict) {
+    m.mesh.uvs.assign(nv * 2, 0.f);
+    for (size_t v = 0; v < nv; ++v) {
+      if (uv_of_vertex[v] < 0) continue;
+      m.mesh.uvs[2 * v] = vt[2 * static_cast<size_t>(uv_of_vertex[v])];
+      m.mesh.uvs[2 * v + 1] = vt[2 * static_cast<size_t>(uv_of_vertex[v]) + 1];
+    }
+  }
+  r.value = std::move(m);
+  return r;
+}
+
+ParseResult<ObjMesh> ReadObj(const std::string& path, uint64_t max_bytes) {
+  ParseResult<ObjMesh> r;
+  auto bytes = ReadFileBytes(path, max_bytes, r.diagnostics);
+  if (!bytes) return r;
+  return ParseObj(*bytes, path);
+}
+
+std::string ObjSequenceFramePath(const std::string& pattern, int64_t frame) {
+  std::string p = pattern;
+  size_t b = p.rfind('#');
+  size_t len = 0;
+  if (b == std::string::npos) {
+    const std::filesystem::path fp(pattern);
+    const std::string ext = fp.extension().string();
+    const size_t stem_end = p.size() - ext.size();
+    p = p.substr(0, stem_end) + "_####" + ext;
+    b = stem_end + 4;
+  }
+  while (b > 0 && p[b - 1] == '#') --b;
+  while (b + len < p.size() && p[b + len] == '#') ++len;
+  std::string digits = std::to_string(frame < 0 ? -frame : frame);
+  if (digits.size() < len) digits.insert(0, len - digits.size(), '0');
+  if (frame < 0) digits.insert(0, "-");
+  return p.substr(0, b) + digits + p.substr(b + len);
+}
+
+bool ObjSequenceWriter::Open(const std::string& pattern, const skin::Mesh& topology, const ObjSequenceOptions& options,
+                             Diagnostics& d) {
+  if (const std::string e = topology.Validate(); !e.empty()) {
+    d.Error(DiagCode::kInvalidArgument, FileLoc(pattern), "mesh: " + e);
+    return false;
+  }
+  pattern_ = pattern;
+  topology_ = &topology;
+  options_ = options;
+  frames_ = 0;
+  return true;
+}
+
+bool ObjSequenceWriter::WriteFrame(std::span<const float> positions, std::span<const float> normals, Diagnostics& d) {
+  const std::string path = ObjSequenceFramePath(pattern_, options_.first_frame + frames_);
+  if (!topology_) {
+    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "OBJ sequence writer is not open");
+    return false;
+  }
+  const skin::Mesh& t = *topology_;
+  const size_t nv = t.vertex_count();
+  if (positions.size() != nv * 3 || (!normals.empty() && normals.size() != nv * 3)) {
+    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "frame size differs from the mesh's vertex count");
+    return false;
+  }
+  const bool with_n = options_.write_normals && !normals.empty();
+  const bool with_t = !t.uvs.empty();
+  std::string out;
+  out.reserve(nv * 40 + t.triangles.size() * 12);
+  out += "# mocapkit OBJ sequence frame " + std::to_string(options_.first_frame + frames_) + "\n";
+  const auto put3 = [&out](const char* key, const float* x) {
+    out += key;
+    for (int c = 0; c < 3; ++c) {
+      out += ' ';
+      AppendFloat(out, x[c]);
+    }
+    out += '\n';
+  };
+  for (size_t v = 0; v < nv; ++v) put3("v", positions.data() + 3 * v);
+  if (with_t) {
+    for (size_t v = 0; v < nv; ++v) {
+      out += "vt ";
+      AppendFloat(out, t.uvs[2 * v]);
+      out += ' ';
+      AppendFloat(out, t.uvs[2 * v + 1]);
+      out += '\n';
+    }
+  }
+  if (with_n) {
+    for (size_t v = 0; v < nv; ++v) put3("vn", normals.data() + 3 * v);
+  }
+  for (size_t f = 0; f + 2 < t.triangles.size(); f += 3) {
+    out += 'f';
+    for (int c = 0; c < 3; ++c) {
+      const std::string i = std::to_string(t.triangles[f + static_cast<size_t>(c)] + 1);
+      out += ' ';
+      out += i;
+      if (with_t || with_n) {
+        out += '/';
+        if (with_t) out += i;
+        if (with_n) out += "/" + i;
+      }
+    }
+    out += '\n';
+  }
+  if (!WriteFileBytes(path, out, d)) return false;
+  ++frames_;
+  return true;
+}
+
+ParseResult<VertexCache> ReadObjSequence(const std::string& pattern, int64_t first_frame, double fps,
+                                         const CacheReadOptions& options) {
+  ParseResult<VertexCache> r;
+  VertexCache c;
+  bool with_normals = true;
+  for (int64_t f = first_frame;; ++f) {
+    const std::string path = ObjSequenceFramePath(pattern, f);
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      if (f == first_frame) {
+        r.diagnostics.Error(DiagCode::kIo, FileLoc(path), "first frame of the OBJ sequence not found");
+        return r;
+      }
+      break;
+    }
+    if (static_cast<uint64_t>(f - first_frame) >= options.max_frames) {
+      r.diagnostics.Error(DiagCode::kLimitExceeded, FileLoc(path), "too many frames");
+      return r;
+    }
+    auto obj = ReadObj(path, options.max_bytes);
+    r.diagnostics.Append(obj.diagnostics);
+    if (!obj.ok()) return r;
+    const skin::Mesh& m = obj.value->mesh;
+    if (f == first_frame) {
+      c.vertex_count = static_cast<uint32_t>(m.vertex_count());
+      with_normals = !m.normals.empty();
+    } else if (m.vertex_count() != c.vertex_count) {
+      r.diagnostics.Error(DiagCode::kCacheFormat, FileLoc(path),
+                          "frame has " + std::to_string(m.vertex_count()) + " vertices, the first has " +
+                              std::to_string(c.vertex_count));
+      return r;
+    }
+    c.positions.insert(c.positions.end(), m.positions.begin(), m.positions.end());
+    if (with_normals && m.normals.size() == m.positions.size()) {
+      c.normals.insert(c.normals.end(), m.normals.begin(), m.normals.end());
+    } else {
+      with_normals = false;
+      c.normals.clear();
+    }
+    const double index = static_cast<double>(f);
+    c.times_s.push_back(fps > 0 ? index / fps : index);
+  }
+  r.value = std::move(c);
+  return r;
+}
+
+}  // namespace mocap::formats

@@ -1,0 +1,310 @@
+// SPDX-License-Identifier: MIT
+// Vertex animation textures in OpenEXR with a JSON sidecar. OpenEXR throws; every call is
+// wrapped and turned into a diagnostic here.
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <half.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "mocap/base/file_io.h"
+#include "mocap/formats/vertex_cache.h"
+
+namespace mocap::formats {
+namespace {
+
+constexpr const char* kVatFormatName = "mocapkit-vat";
+
+SourceLocation FileLoc(const std::string& path) {
+  SourceLocation w;
+  w.file = path;
+  return w;
+}
+SourceLocation JsonLoc(const std::string& path, const std::string& pointer) {
+  SourceLocation w;
+  w.file = path;
+  w.json_pointer = pointer;
+  return w;
+}
+
+struct Layout {
+  uint32_t width = 0, rows_per_frame = 0, height = 0;
+};
+Layout MakeLayout(uint32_t vertices, uint32_t frames, uint32_t max_width) {
+  Layout l;
+  l.width = std::max<uint32_t>(1, std::min(vertices, std::max<uint32_t>(1, max_width)));
+  l.rows_per_frame = vertices == 0 ? 1 : (vertices + l.width - 1) / l.width;
+  l.height = std::max<uint32_t>(1, l.rows_per_frame * frames);
+  return l;
+}
+
+// Writes `values` (frames * vertices * 3, frame-major) into an RGB EXR.
+void WriteTexture(const std::string& path, const std::vector<float>& values, uint32_t vertices, uint32_t frames,
+                  const Layout& l, bool half_type) {
+  const size_t texels = static_cast<size_t>(l.width) * l.height;
+  Imf::Header header(static_cast<int>(l.width), static_cast<int>(l.height));
+  header.compression() = Imf::ZIP_COMPRESSION;
+  const Imf::PixelType type = half_type ? Imf::HALF : Imf::FLOAT;
+  for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(type));
+  Imf::FrameBuffer fb;
+  std::vector<float> fbuf;
+  std::vector<half> hbuf;
+  if (half_type) {
+    hbuf.assign(texels * 3, half(0.f));
+  } else {
+    fbuf.assign(texels * 3, 0.f);
+  }
+  for (uint32_t f = 0; f < frames; ++f) {
+    for (uint32_t v = 0; v < vertices; ++v) {
+      const size_t texel = (static_cast<size_t>(f) * l.rows_per_frame + v / l.width) * l.width + v % l.width;
+      const size_t src = (static_cast<size_t>(f) * vertices + v) * 3;
+      for (size_t c = 0; c < 3; ++c) {
+        if (half_type) {
+          hbuf[texel * 3 + c] = half(values[src + c]);
+        } else {
+          fbuf[texel * 3 + c] = values[src + c];
+        }
+      }
+    }
+  }
+  char* base = half_type ? reinterpret_cast<char*>(hbuf.data()) : reinterpret_cast<char*>(fbuf.data());
+  const size_t elem = half_type ? sizeof(half) : sizeof(float);
+  const char* names[3] = {"R", "G", "B"};
+  for (size_t c = 0; c < 3; ++c) {
+    fb.insert(names[c], Imf::Slice(type, base + c * elem, 3 * elem, 3 * elem * l.width));
+  }
+  Imf::OutputFile file(path.c_str(), header);
+  file.setFrameBuffer(fb);
+  file.writePixels(static_cast<int>(l.height));
+}
+
+// Reads an RGB EXR as float into values (frames * vertices * 3). Returns an error message or "".
+std::string ReadTexture(const std::string& path, uint32_t vertices, uint32_t frames, const Layout& l,
+                        std::vector<float>& values) {
+  Imf::InputFile file(path.c_str());
+  const Imath::Box2i dw = file.header().dataWindow();
+  const int64_t w = static_cast<int64_t>(dw.max.x) - dw.min.x + 1;
+  const int64_t h = static_cast<int64_t>(dw.max.y) - dw.min.y + 1;
+  if (w != l.width || h != l.height) {
+    return "texture is " + std::to_string(w) + "x" + std::to_string(h) + ", sidecar says " + std::to_string(l.width) +
+           "x" + std::to_string(l.height);
+  }
+  for (const char* c : {"R", "G", "B"}) {
+    if (!file.header().channels().findChannel(c)) return std::string("texture has no channel ") + c;
+  }
+  std::vector<float> buf(static_cast<size_t>(w) * static_cast<size_t>(h) * 3);
+  Imf::FrameBuffer fb;
+  const char* names[3] = {"R", "G", "B"};
+  // Slice base is relative to the data window origin.
+  char* origin = reinterpret_cast<char*>(buf.data()) -
+                 (static_cast<ptrdiff_t>(dw.min.y) * w + dw.min.x) * static_cast<ptrdiff_t>(3 * sizeof(float));
+  for (size_t c = 0; c < 3; ++c) {
+    fb.insert(names[c], Imf::Slice(Imf::FLOAT, origin + c * sizeof(float), 3 * sizeof(float),
+                                   3 * sizeof(float) * static_cast<size_t>(w)));
+  }
+  file.setFrameBuffer(fb);
+  file.readPixels(dw.min.y, dw.max.y);
+  values.assign(static_cast<size_t>(frames) * vertices * 3, 0.f);
+  for (uint32_t f = 0; f < frames; ++f) {
+    for (uint32_t v = 0; v < vertices; ++v) {
+      const size_t texel = (static_cast<size_t>(f) * l.rows_per_frame + v / l.width) * l.width + v % l.width;
+      const size_t dst = (static_cast<size_t>(f) * vertices + v) * 3;
+      for (size_t c = 0; c < 3; ++c) values[dst + c] = buf[texel * 3 + c];
+    }
+  }
+  return {};
+}
+
+std::string SiblingName(const std::string& exr_path, const std::string& suffix, const std::string& ext) {
+  const std::filesystem::path p(exr_path);
+  return p.stem().string() + suffix + ext;
+}
+
+}  // namespace
+
+std::string VatSidecarPath(const std::string& exr_path) {
+  std::filesystem::path p(exr_path);
+  p.replace_extension(".json");
+  return p.string();
+}
+
+Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::span<const float> rest,
+                     const VatOptions& options) {
+  Diagnostics d;
+  const uint32_t nv = cache.vertex_count;
+  const size_t frames = cache.frame_count();
+  if (cache.positions.size() != frames * nv * 3 || frames > std::numeric_limits<int32_t>::max()) {
+    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "inconsistent vertex cache");
+    return d;
+  }
+  if (options.offsets_from_rest && rest.size() != static_cast<size_t>(nv) * 3) {
+    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "offsets from rest need the rest positions of every vertex");
+    return d;
+  }
+  if (options.write_normals && cache.normals.size() != cache.positions.size()) {
+    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "normals texture requested but the cache has no normals");
+    return d;
+  }
+  const Layout l = MakeLayout(nv, static_cast<uint32_t>(frames), options.max_width);
+  if (static_cast<uint64_t>(l.rows_per_frame) * frames > static_cast<uint64_t>(std::numeric_limits<int32_t>::max())) {
+    d.Error(DiagCode::kLimitExceeded, FileLoc(path), "texture too tall");
+    return d;
+  }
+  std::vector<float> values = cache.positions;
+  if (options.offsets_from_rest) {
+    for (size_t i = 0; i < values.size(); ++i) values[i] -= rest[i % rest.size()];
+  }
+  std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
+  for (size_t i = 0; i < values.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], static_cast<double>(values[i]));
+    hi[i % 3] = std::max(hi[i % 3], static_cast<double>(values[i]));
+  }
+  if (values.empty()) lo = hi = {0, 0, 0};
+  const std::string normals_name = options.write_normals ? SiblingName(path, "_normals", ".exr") : "";
+  try {
+    WriteTexture(path, values, nv, static_cast<uint32_t>(frames), l, options.half);
+    if (options.write_normals) {
+      const std::string np = (std::filesystem::path(path).parent_path() / normals_name).string();
+      WriteTexture(np, cache.normals, nv, static_cast<uint32_t>(frames), l, options.half);
+    }
+  } catch (const std::exception& e) {
+    d.Error(DiagCode::kIo, FileLoc(path), std::string("OpenEXR: ") + e.what());
+    return d;
+  }
+  nlohmann::json j;
+  j["format"] = kVatFormatName;
+  j["version"] = 1;
+  j["vertex_count"] = nv;
+  j["frame_count"] = frames;
+  j["fps"] = options.fps;
+  j["width"] = l.width;
+  j["height"] = l.height;
+  j["rows_per_frame"] = l.rows_per_frame;
+  j["layout"] = "texel (x = v % width, y = frame * rows_per_frame + v / width), scanline 0 at the top; RGB = xyz";
+  j["content"] = options.offsets_from_rest ? "offset_from_rest" : "absolute";
+  j["pixel_type"] = options.half ? "half" : "float";
+  j["bounds_min"] = lo;
+  j["bounds_max"] = hi;
+  j["positions_texture"] = std::filesystem::path(path).filename().string();
+  j["normals_texture"] = options.write_normals ? nlohmann::json(normals_name) : nlohmann::json(nullptr);
+  j["times_s"] = cache.times_s;
+  WriteFileBytes(VatSidecarPath(path), j.dump(2) + "\n", d);
+  return d;
+}
+
+ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float> rest, VatInfo* info_out,
+                                 const CacheReadOptions& options) {
+  ParseResult<VertexCache> r;
+  auto& d = r.diagnostics;
+  const std::string sidecar = VatSidecarPath(path);
+  auto text = ReadFileBytes(sidecar, 1ull << 28, d);
+  if (!text) return r;
+  nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    d.Error(DiagCode::kCacheFormat, FileLoc(sidecar), "sidecar is not a JSON object");
+    return r;
+  }
+  VatInfo info;
+  const auto get_uint = [&](const char* key, uint32_t& out) {
+    if (!j.contains(key) || !j[key].is_number_unsigned() || j[key].get<uint64_t>() > std::numeric_limits<int32_t>::max()) {
+      d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, std::string("/") + key), std::string("missing or bad '") + key + "'");
+      return false;
+    }
+    out = static_cast<uint32_t>(j[key].get<uint64_t>());
+    return true;
+  };
+  if (!j.contains("format") || j["format"] != kVatFormatName) {
+    d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/format"), "not a mocapkit VAT sidecar");
+    return r;
+  }
+  if (!get_uint("vertex_count", info.vertex_count) || !get_uint("frame_count", info.frame_count) ||
+      !get_uint("width", info.width) || !get_uint("height", info.height) ||
+      !get_uint("rows_per_frame", info.rows_per_frame)) {
+    return r;
+  }
+  if (info.vertex_count > options.max_vertices || info.frame_count > options.max_frames) {
+    d.Error(DiagCode::kLimitExceeded, JsonLoc(sidecar, "/vertex_count"), "VAT exceeds the limits");
+    return r;
+  }
+  const Layout expect = MakeLayout(info.vertex_count, info.frame_count, info.width);
+  if (info.width == 0 || expect.width != info.width || expect.rows_per_frame != info.rows_per_frame ||
+      expect.height != info.height) {
+    d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/width"), "width, height and rows_per_frame are inconsistent");
+    return r;
+  }
+  if (static_cast<uint64_t>(info.width) * info.height * 12 > options.max_bytes) {
+    d.Error(DiagCode::kLimitExceeded, JsonLoc(sidecar, "/height"), "texture would exceed the memory limit");
+    return r;
+  }
+  const std::string content = j.value("content", "");
+  if (content != "absolute" && content != "offset_from_rest") {
+    d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/content"), "content must be absolute or offset_from_rest");
+    return r;
+  }
+  info.offsets_from_rest = content == "offset_from_rest";
+  info.half = j.value("pixel_type", "") == "half";
+  info.fps = j.contains("fps") && j["fps"].is_number() ? j["fps"].get<double>() : 0.0;
+  if (j.contains("bounds_min") && j["bounds_min"].is_array()) {
+    for (const auto& x : j["bounds_min"]) info.bounds_min.push_back(x.is_number() ? x.get<double>() : 0.0);
+  }
+  if (j.contains("bounds_max") && j["bounds_max"].is_array()) {
+    for (const auto& x : j["bounds_max"]) info.bounds_max.push_back(x.is_number() ? x.get<double>() : 0.0);
+  }
+  info.positions_file = std::filesystem::path(path).filename().string();
+  if (j.contains("normals_texture") && j["normals_texture"].is_string()) {
+    info.normals_file = j["normals_texture"].get<std::string>();
+    info.has_normals = true;
+    if (info.normals_file.find('/') != std::string::npos || info.normals_file.find('\\') != std::string::npos) {
+      d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/normals_texture"), "normals texture must be a plain file name");
+      return r;
+    }
+  }
+  if (info.offsets_from_rest && rest.size() != static_cast<size_t>(info.vertex_count) * 3) {
+    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "texture holds offsets from rest: rest positions required");
+    return r;
+  }
+  VertexCache c;
+  c.vertex_count = info.vertex_count;
+  const Layout l{info.width, info.rows_per_frame, info.height};
+  try {
+    if (const std::string e = ReadTexture(path, info.vertex_count, info.frame_count, l, c.positions); !e.empty()) {
+      d.Error(DiagCode::kCacheFormat, FileLoc(path), e);
+      return r;
+    }
+    if (info.has_normals) {
+      const std::string np = (std::filesystem::path(path).parent_path() / info.normals_file).string();
+      if (const std::string e = ReadTexture(np, info.vertex_count, info.frame_count, l, c.normals); !e.empty()) {
+        d.Error(DiagCode::kCacheFormat, FileLoc(np), e);
+        return r;
+      }
+    }
+  } catch (const std::exception& e) {
+    d.Error(DiagCode::kCacheFormat, FileLoc(path), std::string("OpenEXR: ") + e.what());
+    return r;
+  }
+  for (size_t i = 0; i < c.positions.size(); ++i) {
+    if (!std::isfinite(c.positions[i])) {
+      d.Error(DiagCode::kCacheFormat, FileLoc(path), "non-finite texel in frame " + std::to_string(i / (3ull * info.vertex_count)));
+      return r;
+    }
+    if (info.offsets_from_rest) c.positions[i] += rest[i % rest.size()];
+  }
+  if (j.contains("times_s") && j["times_s"].is_array() && j["times_s"].size() == info.frame_count) {
+    for (const auto& t : j["times_s"]) c.times_s.push_back(t.is_number() ? t.get<double>() : 0.0);
+  } else {
+    for (uint32_t f = 0; f < info.frame_count; ++f) c.times_s.push_back(info.fps > 0 ? f / info.fps : f);
+  }
+  if (info_out) *info_out = info;
+  r.value = std::move(c);
+  return r;
+}
+
+}  // namespace mocap::formats
