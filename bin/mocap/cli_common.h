@@ -9,8 +9,10 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "command.h"
@@ -97,5 +99,18 @@ class ProgressBar {
   bool drawn_ = false;
   std::chrono::steady_clock::time_point last_draw_;
 };
+
+// Adds subcommand `name` to `app`. Its arguments live as long as the app (the returned pointer
+// is for registering options); when the subcommand is chosen, `run` gets them and its result
+// becomes the process's exit code.
+template <class Args>
+std::pair<CLI::App*, Args*> AddSubcommand(CLI::App& app, const char* name, const std::string& about, int& exit_code,
+                                          int (*run)(const Args&)) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(name, about);
+  cmd->callback([args, run, &exit_code] { exit_code = run(*args); });
+  return {cmd, args.get()};
+}
+
 
 }  // namespace mocap::cli

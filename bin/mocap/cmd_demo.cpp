@@ -43,13 +43,12 @@ int RunDemo(const DemoArgs& args) {
 }
 
 void SetupDemo(CLI::App& app, int& exit_code) {
-  auto args = std::make_shared<DemoArgs>();
-  CLI::App* cmd = app.add_subcommand("demo", "Write the bundled procedural walk (21 joints) to OUT");
+  auto [cmd, args] = AddSubcommand<DemoArgs>(app, "demo",
+      "Write the bundled procedural walk (21 joints) to OUT", exit_code, RunDemo);
   cmd->add_option("OUT", args->out, "Output file; the format comes from the extension (.bvh, ...)")->required();
   cmd->add_option("--fps", args->fps, "Frame rate, e.g. 30, 120 or 30000/1001")->capture_default_str();
   cmd->add_option("--seconds", args->seconds, "Duration in seconds (frames = round(seconds*fps) + 1)")
       ->capture_default_str();
-  cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });
 }
 
 MOCAP_REGISTER_COMMAND(90, SetupDemo);

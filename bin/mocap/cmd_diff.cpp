@@ -132,8 +132,8 @@ int RunDiff(const DiffArgs& args) {
 }
 
 void Setup(CLI::App& app, int& exit_code) {
-  auto args = std::make_shared<DiffArgs>();
-  CLI::App* cmd = app.add_subcommand("diff", "Compare two motions numerically (exit 0 within tolerance, 1 outside)");
+  auto [cmd, args] = AddSubcommand<DiffArgs>(app, "diff",
+      "Compare two motions numerically (exit 0 within tolerance, 1 outside)", exit_code, RunDiff);
   cmd->add_option("A", args->a, "Reference motion")->required();
   cmd->add_option("B", args->b, "Motion to compare")->required();
   args->input.Register(*cmd);
@@ -144,7 +144,6 @@ void Setup(CLI::App& app, int& exit_code) {
   cmd->add_option("--vv-tolerance", args->vv_tolerance, "Max virtual-vertex error (default: not checked)");
   cmd->add_option("--shell", args->shell, "Virtual-vertex shell distance (default 2% of A's rest extent)");
   cmd->add_flag("--json", args->json, "Machine-readable report on stdout");
-  cmd->callback([args, &exit_code] { exit_code = RunDiff(*args); });
 }
 
 MOCAP_REGISTER_COMMAND(50, Setup);

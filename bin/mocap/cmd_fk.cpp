@@ -109,8 +109,8 @@ int RunFk(const FkArgs& args) {
 }
 
 void SetupFk(CLI::App& app, int& exit_code) {
-  auto args = std::make_shared<FkArgs>();
-  CLI::App* cmd = app.add_subcommand("fk", "World positions of joints and end sites as JSON (oracle schema)");
+  auto [cmd, args] = AddSubcommand<FkArgs>(app, "fk",
+      "World positions of joints and end sites as JSON (oracle schema)", exit_code, RunFk);
   cmd->add_option("IN", args->file, "Motion file")->required();
   cmd->add_option("--frames", args->frames,
                   "all | i,j,k | A:B (0-based, inclusive); default: all frames when there are at most 12, "
@@ -120,7 +120,6 @@ void SetupFk(CLI::App& app, int& exit_code) {
   cmd->add_flag("--end-sites,!--no-end-sites", args->end_sites,
                 "Include end-site positions (default; --no-end-sites leaves them out)");
   args->input.Register(*cmd);
-  cmd->callback([args, &exit_code] { exit_code = RunFk(*args); });
 }
 
 MOCAP_REGISTER_COMMAND(30, SetupFk);

@@ -146,12 +146,11 @@ int RunInfo(const InfoArgs& args) {
 }
 
 void SetupInfo(CLI::App& app, int& exit_code) {
-  auto args = std::make_shared<InfoArgs>();
-  CLI::App* cmd = app.add_subcommand("info", "Print joints, hierarchy, channels, frames, rate, duration and units");
+  auto [cmd, args] = AddSubcommand<InfoArgs>(app, "info",
+      "Print joints, hierarchy, channels, frames, rate, duration and units", exit_code, RunInfo);
   cmd->add_option("FILE", args->file, "Motion file (.bvh, .amc, .asf, .gltf, .glb, ...)")->required();
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
   args->input.Register(*cmd);
-  cmd->callback([args, &exit_code] { exit_code = RunInfo(*args); });
 }
 
 MOCAP_REGISTER_COMMAND(10, SetupInfo);

@@ -73,12 +73,11 @@ int RunValidate(const ValidateArgs& args) {
 }
 
 void SetupValidate(CLI::App& app, int& exit_code) {
-  auto args = std::make_shared<ValidateArgs>();
-  CLI::App* cmd = app.add_subcommand("validate", "Check that a motion file parses and converts cleanly");
+  auto [cmd, args] = AddSubcommand<ValidateArgs>(app, "validate",
+      "Check that a motion file parses and converts cleanly", exit_code, RunValidate);
   cmd->add_option("FILE", args->file, "Motion file")->required();
   cmd->add_flag("--json", args->json, "Print a JSON report on stdout");
   args->input.Register(*cmd);
-  cmd->callback([args, &exit_code] { exit_code = RunValidate(*args); });
 }
 
 MOCAP_REGISTER_COMMAND(40, SetupValidate);

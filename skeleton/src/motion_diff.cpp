@@ -42,21 +42,18 @@ Quat RotationOf(const Mat4& m) {
   return Quat(r).normalized();
 }
 
-}  // namespace
-
-DiffReport DiffMotions(const Motion& a, const Motion& b, const DiffOptions& options) {
-  DiffReport report;
-  report.extent = RestDiagonal(a.skeleton);
-  report.shell_distance = options.shell_distance > 0 ? options.shell_distance : 0.02 * report.extent;
-
+// Pairs each joint of A with B's joint of the same name (or its name in the joint map); the
+// report gets one JointDiff per pair and the names left unmatched on each side.
+std::vector<std::pair<int32_t, int32_t>> MatchJoints(const Skeleton& a, const Skeleton& b, const DiffOptions& options,
+                                                     DiffReport& report) {
   std::unordered_map<std::string, std::string> map(options.joint_map.begin(), options.joint_map.end());
   std::vector<std::pair<int32_t, int32_t>> pairs;
-  std::vector<bool> b_used(static_cast<size_t>(b.skeleton.joint_count()), false);
-  for (int32_t ja = 0; ja < a.skeleton.joint_count(); ++ja) {
-    const std::string& name = a.skeleton.names[static_cast<size_t>(ja)];
+  std::vector<bool> b_used(static_cast<size_t>(b.joint_count()), false);
+  for (int32_t ja = 0; ja < a.joint_count(); ++ja) {
+    const std::string& name = a.names[static_cast<size_t>(ja)];
     auto it = map.find(name);
     const std::string& target = it != map.end() ? it->second : name;
-    if (auto jb = b.skeleton.FindJoint(target)) {
+    if (auto jb = b.FindJoint(target)) {
       pairs.emplace_back(ja, *jb);
       b_used[static_cast<size_t>(*jb)] = true;
       JointDiff d;
@@ -67,83 +64,62 @@ DiffReport DiffMotions(const Motion& a, const Motion& b, const DiffOptions& opti
       report.unmatched_a.push_back(name);
     }
   }
-  for (int32_t jb = 0; jb < b.skeleton.joint_count(); ++jb) {
-    if (!b_used[static_cast<size_t>(jb)]) report.unmatched_b.push_back(b.skeleton.names[static_cast<size_t>(jb)]);
+  for (int32_t jb = 0; jb < b.joint_count(); ++jb) {
+    if (!b_used[static_cast<size_t>(jb)]) report.unmatched_b.push_back(b.names[static_cast<size_t>(jb)]);
   }
+  return pairs;
+}
 
-  const Clip& ca = a.clip;
-  const Clip& cb = b.clip;
-  const bool same_timing = ca.frame_time_s == cb.frame_time_s && ca.start_time_s == cb.start_time_s;
-  report.resampled = !same_timing;
+// Whether A's frame time `t` lies within B's clip (1e-9 s of slack at both ends).
+bool WithinClip(const Clip& clip, double t) {
+  return t >= clip.start_time_s - 1e-9 && t <= clip.start_time_s + clip.duration_s() + 1e-9;
+}
+
+// How many of A's frames can be compared: all common frames when the timings agree, else the
+// first run of A's frame times that fall within B's clip.
+int64_t ComparableFrames(const Clip& ca, const Clip& cb, bool same_timing) {
+  if (same_timing) return std::min(ca.frame_count, cb.frame_count);
   int64_t frames = 0;
-  if (same_timing) {
-    frames = std::min(ca.frame_count, cb.frame_count);
-  } else if (ca.frame_count > 0 && cb.frame_count > 0) {
-    const double b_end = cb.start_time_s + cb.duration_s();
-    for (int64_t k = 0; k < ca.frame_count; ++k) {
-      const double t = ca.start_time_s + static_cast<double>(k) * ca.frame_time_s;
-      if (t < cb.start_time_s - 1e-9 || t > b_end + 1e-9) {
-        if (frames > 0) break;
-        continue;
-      }
-      ++frames;
+  if (ca.frame_count <= 0 || cb.frame_count <= 0) return 0;
+  for (int64_t k = 0; k < ca.frame_count; ++k) {
+    if (!WithinClip(cb, ca.start_time_s + static_cast<double>(k) * ca.frame_time_s)) {
+      if (frames > 0) break;
+      continue;
     }
+    ++frames;
   }
-  report.frames_compared = frames;
+  return frames;
+}
 
-  std::vector<Transform> local_a(static_cast<size_t>(a.skeleton.joint_count()));
-  std::vector<Transform> local_b(static_cast<size_t>(b.skeleton.joint_count()));
-  std::vector<Mat4> model_a, model_b;
-  std::vector<double> sum(pairs.size(), 0.0);
-  std::vector<double> worst_score(pairs.size(), -1.0);
-  const ResampleOptions sample;
-  int64_t compared = 0;
-  for (int64_t k = 0; k < ca.frame_count && compared < frames; ++k) {
-    const double t = ca.start_time_s + static_cast<double>(k) * ca.frame_time_s;
-    if (same_timing) {
-      for (int32_t j = 0; j < b.skeleton.joint_count(); ++j) local_b[static_cast<size_t>(j)] = cb.Local(k, j);
-    } else {
-      if (t < cb.start_time_s - 1e-9 || t > cb.start_time_s + cb.duration_s() + 1e-9) continue;
-      SampleLocalPose(cb, t, sample, local_b);
-    }
-    for (int32_t j = 0; j < a.skeleton.joint_count(); ++j) local_a[static_cast<size_t>(j)] = ca.Local(k, j);
-    ModelFromLocal(a.skeleton, local_a, model_a);
-    ModelFromLocal(b.skeleton, local_b, model_b);
-    for (size_t p = 0; p < pairs.size(); ++p) {
-      const Mat4& ma = model_a[static_cast<size_t>(pairs[p].first)];
-      const Mat4& mb = model_b[static_cast<size_t>(pairs[p].second)];
-      JointDiff& d = report.joints[p];
-      const double pos = (ma.topRightCorner<3, 1>() - mb.topRightCorner<3, 1>()).norm();
-      const double world_deg = RotationAngle(RotationOf(ma), RotationOf(mb)) * kRadToDeg;
-      const double local_deg =
-          RotationAngle(local_a[static_cast<size_t>(pairs[p].first)].rotation, local_b[static_cast<size_t>(pairs[p].second)].rotation) *
-          kRadToDeg;
-      double vv = 0;
-      for (int axis = 0; axis < 3; ++axis) {
-        Eigen::Vector4d v = Eigen::Vector4d::Zero();
-        v[axis] = report.shell_distance;
-        v[3] = 1;
-        vv = std::max(vv, (ma * v - mb * v).head<3>().norm());
-      }
-      d.max_position = std::max(d.max_position, pos);
-      d.max_world_rotation_deg = std::max(d.max_world_rotation_deg, world_deg);
-      d.max_local_rotation_deg = std::max(d.max_local_rotation_deg, local_deg);
-      d.max_virtual_vertex = std::max(d.max_virtual_vertex, vv);
-      const double score = pos + world_deg;
-      if (score > worst_score[p]) {
-        worst_score[p] = score;
-        d.worst_frame = k;
-      }
-      sum[p] += pos;
-    }
-    ++compared;
+// The errors of one joint pair on one frame, folded into its JointDiff.
+struct PairErrors {
+  double position = 0;
+  double world_deg = 0;
+  double local_deg = 0;
+  double virtual_vertex = 0;
+};
+
+PairErrors MeasurePair(const Mat4& ma, const Mat4& mb, const Quat& local_a, const Quat& local_b, double shell) {
+  PairErrors e;
+  e.position = (ma.topRightCorner<3, 1>() - mb.topRightCorner<3, 1>()).norm();
+  e.world_deg = RotationAngle(RotationOf(ma), RotationOf(mb)) * kRadToDeg;
+  e.local_deg = RotationAngle(local_a, local_b) * kRadToDeg;
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Vector4d v = Eigen::Vector4d::Zero();
+    v[axis] = shell;
+    v[3] = 1;
+    e.virtual_vertex = std::max(e.virtual_vertex, (ma * v - mb * v).head<3>().norm());
   }
-  report.frames_compared = compared;
+  return e;
+}
+
+// Maxima over the pairs, and the worst joint: by local rotation, else by position.
+void Summarize(const std::vector<double>& position_sums, int64_t compared, DiffReport& report) {
   double worst_local = -1, worst_pos = -1;
   std::string by_pos;
-  for (size_t p = 0; p < pairs.size(); ++p) {
+  for (size_t p = 0; p < report.joints.size(); ++p) {
     JointDiff& d = report.joints[p];
-    d.mean_position = compared ? sum[p] / static_cast<double>(compared) : 0;
+    d.mean_position = compared ? position_sums[p] / static_cast<double>(compared) : 0;
     report.max_position = std::max(report.max_position, d.max_position);
     report.max_world_rotation_deg = std::max(report.max_world_rotation_deg, d.max_world_rotation_deg);
     report.max_local_rotation_deg = std::max(report.max_local_rotation_deg, d.max_local_rotation_deg);
@@ -158,6 +134,61 @@ DiffReport DiffMotions(const Motion& a, const Motion& b, const DiffOptions& opti
     }
   }
   if (worst_local <= 0) report.worst_joint = worst_pos > 0 ? by_pos : std::string();
+}
+
+}  // namespace
+
+DiffReport DiffMotions(const Motion& a, const Motion& b, const DiffOptions& options) {
+  DiffReport report;
+  report.extent = RestDiagonal(a.skeleton);
+  report.shell_distance = options.shell_distance > 0 ? options.shell_distance : 0.02 * report.extent;
+  const std::vector<std::pair<int32_t, int32_t>> pairs = MatchJoints(a.skeleton, b.skeleton, options, report);
+
+  const Clip& ca = a.clip;
+  const Clip& cb = b.clip;
+  const bool same_timing = ca.frame_time_s == cb.frame_time_s && ca.start_time_s == cb.start_time_s;
+  report.resampled = !same_timing;
+  const int64_t frames = ComparableFrames(ca, cb, same_timing);
+
+  std::vector<Transform> local_a(static_cast<size_t>(a.skeleton.joint_count()));
+  std::vector<Transform> local_b(static_cast<size_t>(b.skeleton.joint_count()));
+  std::vector<Mat4> model_a, model_b;
+  std::vector<double> sum(pairs.size(), 0.0);
+  std::vector<double> worst_score(pairs.size(), -1.0);
+  const ResampleOptions sample;
+  int64_t compared = 0;
+  for (int64_t k = 0; k < ca.frame_count && compared < frames; ++k) {
+    const double t = ca.start_time_s + static_cast<double>(k) * ca.frame_time_s;
+    if (same_timing) {
+      for (int32_t j = 0; j < b.skeleton.joint_count(); ++j) local_b[static_cast<size_t>(j)] = cb.Local(k, j);
+    } else {
+      if (!WithinClip(cb, t)) continue;
+      SampleLocalPose(cb, t, sample, local_b);
+    }
+    for (int32_t j = 0; j < a.skeleton.joint_count(); ++j) local_a[static_cast<size_t>(j)] = ca.Local(k, j);
+    ModelFromLocal(a.skeleton, local_a, model_a);
+    ModelFromLocal(b.skeleton, local_b, model_b);
+    for (size_t p = 0; p < pairs.size(); ++p) {
+      const auto [ja, jb] = pairs[p];
+      const PairErrors e = MeasurePair(model_a[static_cast<size_t>(ja)], model_b[static_cast<size_t>(jb)],
+                                       local_a[static_cast<size_t>(ja)].rotation,
+                                       local_b[static_cast<size_t>(jb)].rotation, report.shell_distance);
+      JointDiff& d = report.joints[p];
+      d.max_position = std::max(d.max_position, e.position);
+      d.max_world_rotation_deg = std::max(d.max_world_rotation_deg, e.world_deg);
+      d.max_local_rotation_deg = std::max(d.max_local_rotation_deg, e.local_deg);
+      d.max_virtual_vertex = std::max(d.max_virtual_vertex, e.virtual_vertex);
+      const double score = e.position + e.world_deg;
+      if (score > worst_score[p]) {
+        worst_score[p] = score;
+        d.worst_frame = k;
+      }
+      sum[p] += e.position;
+    }
+    ++compared;
+  }
+  report.frames_compared = compared;
+  Summarize(sum, compared, report);
   return report;
 }
 
