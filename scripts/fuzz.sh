@@ -12,16 +12,21 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 seconds="${1:-30}"
 shared="${MOCAP_SHARED_DIR:-../shared}"
 
-scripts/install-deps.sh --fuzz
-cmake -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DMOCAP_BUILD_FUZZERS=ON -DMOCAP_SANITIZE=address,undefined \
-  -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF
+# MOCAP_FUZZ_BUILD=DIR reuses a build folder already configured with MOCAP_BUILD_FUZZERS=ON
+# (CI's sanitizer build): its fuzz targets are built there and nothing is configured again.
+build="${MOCAP_FUZZ_BUILD:-build-fuzz}"
 targets=(bvh asf_amc gltf cache)
-cmake --build build-fuzz --target "${targets[@]/#/mocap_fuzz_}"
+scripts/install-deps.sh --fuzz
+if [ -z "${MOCAP_FUZZ_BUILD:-}" ]; then
+  cmake -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DMOCAP_BUILD_FUZZERS=ON -DMOCAP_SANITIZE=address,undefined \
+    -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF
+fi
+cmake --build "$build" --target "${targets[@]/#/mocap_fuzz_}"
 
-corpus=build-fuzz/corpus
+corpus="$build/corpus"
 rm -rf "$corpus"
-mkdir -p "$corpus"/{bvh,asf_amc,gltf,cache} build-fuzz/artifacts
+mkdir -p "$corpus"/{bvh,asf_amc,gltf,cache} "$build/artifacts"
 small() { find "$@" -type f -size -256k 2>/dev/null || true; }
 for f in $(small tests/data/bvh tests/data/cli "$shared/data/bvh" | grep -i '\.bvh$'); do
   cp "$f" "$corpus/bvh/$(basename "$f")"
@@ -63,9 +68,9 @@ status=0
 for t in "${targets[@]}"; do
   echo "=== fuzz: mocap_fuzz_$t for $what ($(ls "$corpus/$t" | wc -l) seeds)"
   if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-    "build-fuzz/fuzz/mocap_fuzz_$t" "$corpus/$t" "${budget[@]}" -max_len=262144 -timeout=10 \
-    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$t-" 2>&1 | tail -n 25; then
-    echo "=== fuzz: mocap_fuzz_$t FAILED (reproducer in build-fuzz/artifacts/)" >&2
+    "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" "${budget[@]}" -max_len=262144 -timeout=10 \
+    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/artifacts/$t-" 2>&1 | tail -n 25; then
+    echo "=== fuzz: mocap_fuzz_$t FAILED (reproducer in $build/artifacts/)" >&2
     status=1
   fi
 done

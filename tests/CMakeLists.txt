@@ -12,6 +12,10 @@ target_compile_definitions(mocap_test_common INTERFACE
   MOCAP_CLI_PATH="$<TARGET_FILE:mocap>"
   MOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mocap_test_common INTERFACE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json mocap_warnings)
+# The test code itself is compiled at -O1 in optimized builds (the libraries under test keep the
+# build type's flags): about a quarter less compile time for the test executables, which are more
+# than half of the build, at no cost in what the tests check.
+target_compile_options(mocap_test_common INTERFACE $<$<CONFIG:Release>:-O1>)
 
 # One gtest executable per library, its tests in the folder that mirrors the library's:
 # tests/<folder>/*_test.cpp -> mocap_<name>_tests, linked with that library (and, where a test
