@@ -95,61 +95,48 @@ void Counters(benchmark::State& state, const std::string& text, double peak_mib)
   state.counters["budget_MiB"] = 2 * file_mib + 16;
 }
 
-void BM_BvhParseDocument(benchmark::State& state) {
+// Times `run` on the input of state.range(0) (false from `run`: the benchmark fails with
+// `error`), then measures the peak memory of one more run.
+template <typename Run>
+void TimeInput(benchmark::State& state, const char* error, Run run) {
   const std::string& text = Input(static_cast<int>(state.range(0)));
   if (text.empty()) {
     state.SkipWithError("input missing (set MOCAP_SHARED_DIR)");
     return;
   }
   for (auto _ : state) {
-    auto result = ParseBvh(text, "01_01.bvh", {});
-    if (!result.ok()) state.SkipWithError("parse failed");
-    benchmark::DoNotOptimize(result);
+    if (!run(text)) state.SkipWithError(error);
   }
   PeakScope scope;
-  { auto result = ParseBvh(text, "01_01.bvh", {}); benchmark::DoNotOptimize(result); }
+  run(text);
   Counters(state, text, scope.PeakMiB());
 }
 
+void BM_BvhParseDocument(benchmark::State& state) {
+  TimeInput(state, "parse failed", [](const std::string& text) {
+    auto result = ParseBvh(text, "01_01.bvh", {});
+    benchmark::DoNotOptimize(result);
+    return result.ok();
+  });
+}
+
 void BM_BvhParseAndCanonical(benchmark::State& state) {
-  const std::string& text = Input(static_cast<int>(state.range(0)));
-  if (text.empty()) {
-    state.SkipWithError("input missing (set MOCAP_SHARED_DIR)");
-    return;
-  }
-  auto run = [&] {
+  TimeInput(state, "parse failed", [](const std::string& text) {
     auto result = ParseBvh(text, "01_01.bvh", {});
     if (!result.ok()) return false;
     auto motion = mocap::formats::ToCanonical(*result.value, "01_01.bvh");
     benchmark::DoNotOptimize(motion);
     return motion.ok();
-  };
-  for (auto _ : state) {
-    if (!run()) state.SkipWithError("parse failed");
-  }
-  PeakScope scope;
-  run();
-  Counters(state, text, scope.PeakMiB());
+  });
 }
 
 void BM_AssimpBvhImport(benchmark::State& state) {
-  const std::string& text = Input(static_cast<int>(state.range(0)));
-  if (text.empty()) {
-    state.SkipWithError("input missing (set MOCAP_SHARED_DIR)");
-    return;
-  }
-  auto run = [&] {
+  TimeInput(state, "assimp import failed", [](const std::string& text) {
     Assimp::Importer importer;
     const aiScene* scene = importer.ReadFileFromMemory(text.data(), text.size(), 0, "bvh");
     benchmark::DoNotOptimize(scene);
     return scene != nullptr && scene->mNumAnimations > 0;
-  };
-  for (auto _ : state) {
-    if (!run()) state.SkipWithError("assimp import failed");
-  }
-  PeakScope scope;
-  run();
-  Counters(state, text, scope.PeakMiB());
+  });
 }
 
 BENCHMARK(BM_BvhParseDocument)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);

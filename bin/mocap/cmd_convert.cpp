@@ -3,8 +3,8 @@
 //                      [--fps RATE] [--interp slerp|cubic|nearest] [--no-filter]
 //                      [--time-scale S] [--report FILE.json] [--strict] ...
 // Formats come from the extensions. BVH -> BVH with the kept rotation orders and no change of
-// timing works on the document itself (ParseBvh, KeepFrames, WriteBvh), so every value is
-// carried over exactly. Everything else goes through the canonical model.
+// timing works on the document itself (formats::ConvertBvhFile), so every value is carried
+// over exactly. Everything else goes through the canonical model.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -134,60 +134,21 @@ void ApplyStrictLoss(mocap::Diagnostics& diagnostics, bool strict) {
 }
 
 int ConvertBvhDocument(const ConvertArgs& args, const formats::LoadOptions& load, const OrderChoice& order) {
-  mocap::Diagnostics diagnostics;
-  const std::optional<std::string> bytes = mocap::ReadFileBytes(args.in, load.limits.max_bytes, diagnostics);
-  if (!bytes) {
-    PrintDiagnostics(diagnostics);
-    return ExitCodeFor(diagnostics);
-  }
-  formats::BvhParseOptions parse_options;
-  parse_options.strict = load.strict;
-  parse_options.limits = load.limits;
-  mocap::ParseResult<formats::BvhDocument> parsed = formats::ParseBvh(*bytes, args.in, parse_options);
-  diagnostics.Append(parsed.diagnostics);
-  if (!parsed.ok()) {
-    PrintDiagnostics(diagnostics);
-    return diagnostics.HasErrors() ? ExitCodeFor(diagnostics) : kExitBadInput;
-  }
-  formats::BvhDocument& document = *parsed.value;
+  formats::BvhConvertOptions options;
+  options.load = load;
+  options.rotation_order = order.order;
+  options.rotation_order_auto = order.automatic;
+  std::string frames_error;
   if (!args.frames.empty()) {
-    int64_t first = 0, last = 0;
-    std::string error;
-    if (!ParseFrameRange(args.frames, document.frame_count, first, last, error)) {
-      PrintDiagnostics(diagnostics);
-      return UsageError("convert", "--frames: " + error);
-    }
-    formats::KeepFrames(document, first, last);
+    options.frames = [&](int64_t frame_count, int64_t& first, int64_t& last) {
+      return ParseFrameRange(args.frames, frame_count, first, last, frames_error);
+    };
   }
-  // The canonical conversion validates the document even when the order is kept.
-  mocap::ParseResult<Motion> canonical = formats::ToCanonical(document, args.in);
-  diagnostics.Append(canonical.diagnostics);
-  if (!canonical.ok()) {
-    PrintDiagnostics(diagnostics);
-    return diagnostics.HasErrors() ? ExitCodeFor(diagnostics) : kExitBadInput;
-  }
-
-  std::string text;
-  if (!order.order && !order.automatic) {
-    text = formats::WriteBvh(document);
-  } else {
-    formats::BvhFromCanonicalOptions options;
-    options.layout = &document;
-    options.rotation_order = order.order;
-    options.rotation_order_auto = order.automatic;
-    mocap::Diagnostics write_diagnostics;
-    const formats::BvhDocument reordered = formats::FromCanonical(*canonical.value, options, write_diagnostics);
-    for (const mocap::Diagnostic& d : write_diagnostics.items()) {
-      mocap::Diagnostic copy = d;
-      if (copy.where.file.empty()) copy.where.file = args.out;
-      diagnostics.Report(std::move(copy));
-    }
-    text = formats::WriteBvh(reordered);
-  }
-  ApplyStrictLoss(diagnostics, load.strict);
-  if (!diagnostics.HasErrors()) mocap::WriteFileBytes(args.out, text, diagnostics);
-  PrintDiagnostics(diagnostics);
-  return ExitCodeFor(diagnostics);
+  const mocap::ParseResult<std::string> written = formats::ConvertBvhFile(args.in, args.out, options);
+  PrintDiagnostics(written.diagnostics);
+  if (!frames_error.empty()) return UsageError("convert", "--frames: " + frames_error);
+  if (!written.value && !written.diagnostics.HasErrors()) return kExitBadInput;
+  return ExitCodeFor(written.diagnostics);
 }
 
 int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, const OrderChoice& order,

@@ -22,6 +22,7 @@
 #include "mocap/formats/assimp_io.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/formats/makehuman.h"
+#include "mocap/formats/vat.h"
 #include "mocap/formats/vertex_cache.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skin/auto_weights.h"

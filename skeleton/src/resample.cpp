@@ -39,6 +39,24 @@ SourcePosition Locate(const Clip& clip, double t_s) {
   return p;
 }
 
+// The key of joint j at frame f as a transform (scale 1 without scale tracks).
+Transform KeyAt(const Clip& clip, int64_t f, int32_t j) {
+  const size_t i = clip.index(f, j);
+  Transform key;
+  key.rotation = clip.rotations[i];
+  key.translation = clip.translations[i];
+  if (clip.has_scales()) key.scale = clip.scales[i];
+  return key;
+}
+
+// Stores `key` as the key of joint j at frame k (its scale only where `clip` has scale tracks).
+void SetKey(Clip& clip, int64_t k, int32_t j, const Transform& key) {
+  const size_t o = clip.index(k, j);
+  clip.rotations[o] = key.rotation;
+  clip.translations[o] = key.translation;
+  if (clip.has_scales()) clip.scales[o] = key.scale;
+}
+
 Vec3 Lerp(const Vec3& a, const Vec3& b, double u) { return a + (b - a) * u; }
 
 // Catmull-Rom Hermite between p1 and p2 with neighbours p0, p3.
@@ -165,12 +183,7 @@ std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, 
   for (int64_t k = 0; k < frames; ++k) {
     int64_t src = 0;
     if (!CoincidentKey(clip, rate, k, src)) return flags;  // not an integer decimation
-    for (int32_t j = 0; j < clip.joint_count; ++j) {
-      const size_t o = coarse.index(k, j), i = clip.index(src, j);
-      coarse.rotations[o] = clip.rotations[i];
-      coarse.translations[o] = clip.translations[i];
-      if (clip.has_scales()) coarse.scales[o] = clip.scales[i];
-    }
+    for (int32_t j = 0; j < clip.joint_count; ++j) SetKey(coarse, k, j, KeyAt(clip, src, j));
   }
   // A track counts as band-limited when any of the interpolants (the requested one first)
   // reproduces it: the up-sampling may have used another one than this down-sampling.
@@ -253,6 +266,31 @@ void SampleLocalPose(const Clip& clip, double t_s, const ResampleOptions& option
   }
 }
 
+namespace {
+
+// Frame count of `clip` resampled at `rate`: every k with k / rate <= duration.
+int64_t ResampledFrameCount(const Clip& clip, const FrameRate& rate) {
+  if (clip.frame_count <= 0) return 0;
+  if (clip.rate.is_rational() && rate.is_rational()) {
+    const Int128 num = static_cast<Int128>(clip.frame_count - 1) * clip.rate.den * rate.num;
+    const Int128 den = static_cast<Int128>(clip.rate.num) * rate.den;
+    return static_cast<int64_t>(num / den) + 1;
+  }
+  return static_cast<int64_t>(std::floor(clip.duration_s() * rate.fps() + 1e-9)) + 1;
+}
+
+// Untouched translation tracks stay exactly at rest (filtering a constant is exact only up
+// to rounding): copies them from the source.
+void KeepRestTranslations(const Clip& clip, Clip& out) {
+  if (clip.translation_animated.size() != static_cast<size_t>(clip.joint_count) || clip.frame_count <= 0) return;
+  for (int32_t j = 0; j < clip.joint_count; ++j) {
+    if (clip.translation_animated[static_cast<size_t>(j)]) continue;
+    for (int64_t k = 0; k < out.frame_count; ++k) out.translations[out.index(k, j)] = clip.translations[clip.index(0, j)];
+  }
+}
+
+}  // namespace
+
 Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions& options) {
   Clip out;
   out.name = clip.name;
@@ -261,17 +299,7 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
   out.rate = rate;
   out.frame_time_s = rate.is_rational() ? static_cast<double>(rate.den) / static_cast<double>(rate.num) : 1.0 / rate.fps();
   out.translation_animated = clip.translation_animated;
-  // Frame count: every k with k / rate <= duration.
-  int64_t frames = 0;
-  if (clip.frame_count > 0) {
-    if (clip.rate.is_rational() && rate.is_rational()) {
-      const Int128 num = static_cast<Int128>(clip.frame_count - 1) * clip.rate.den * rate.num;
-      const Int128 den = static_cast<Int128>(clip.rate.num) * rate.den;
-      frames = static_cast<int64_t>(num / den) + 1;
-    } else {
-      frames = static_cast<int64_t>(std::floor(clip.duration_s() * rate.fps() + 1e-9)) + 1;
-    }
-  }
+  const int64_t frames = ResampledFrameCount(clip, rate);
   out.frame_count = frames;
   const size_t n = static_cast<size_t>(frames) * static_cast<size_t>(clip.joint_count);
   out.rotations.resize(n);
@@ -291,43 +319,23 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
       const double x = coincident ? static_cast<double>(src) : (t - clip.start_time_s) / clip.frame_time_s;
       MakeKernel(clip, x, sigma, kernel);
       for (int32_t j = 0; j < clip.joint_count; ++j) {
-        const size_t o = out.index(k, j);
         if (coincident && band_limited[static_cast<size_t>(j)]) {
-          const size_t i = clip.index(src, j);
-          out.rotations[o] = clip.rotations[i];
-          out.translations[o] = clip.translations[i];
-          if (clip.has_scales()) out.scales[o] = clip.scales[i];
+          SetKey(out, k, j, KeyAt(clip, src, j));
           continue;
         }
+        const size_t o = out.index(k, j);
         Filtered(clip, j, kernel, out.rotations[o], out.translations[o], clip.has_scales() ? &out.scales[o] : nullptr);
       }
       continue;
     }
     if (coincident) {
-      for (int32_t j = 0; j < clip.joint_count; ++j) {
-        const size_t o = out.index(k, j), i = clip.index(src, j);
-        out.rotations[o] = clip.rotations[i];
-        out.translations[o] = clip.translations[i];
-        if (clip.has_scales()) out.scales[o] = clip.scales[i];
-      }
+      for (int32_t j = 0; j < clip.joint_count; ++j) SetKey(out, k, j, KeyAt(clip, src, j));
       continue;
     }
     SampleLocalPose(clip, t, options, pose);
-    for (int32_t j = 0; j < clip.joint_count; ++j) {
-      const size_t o = out.index(k, j);
-      out.rotations[o] = pose[static_cast<size_t>(j)].rotation;
-      out.translations[o] = pose[static_cast<size_t>(j)].translation;
-      if (clip.has_scales()) out.scales[o] = pose[static_cast<size_t>(j)].scale;
-    }
+    for (int32_t j = 0; j < clip.joint_count; ++j) SetKey(out, k, j, pose[static_cast<size_t>(j)]);
   }
-  // Untouched translation tracks stay exactly at rest (filtering a constant is exact only up
-  // to rounding): copy them from the source.
-  for (int32_t j = 0; j < clip.joint_count; ++j) {
-    if (clip.translation_animated.size() == static_cast<size_t>(clip.joint_count) && !clip.translation_animated[static_cast<size_t>(j)] &&
-        clip.frame_count > 0) {
-      for (int64_t k = 0; k < frames; ++k) out.translations[out.index(k, j)] = clip.translations[clip.index(0, j)];
-    }
-  }
+  KeepRestTranslations(clip, out);
   out.MakeHemisphereContinuous();
   return out;
 }

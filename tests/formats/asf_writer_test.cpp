@@ -48,6 +48,20 @@ std::vector<Pair> AllPairs() {
   return out;
 }
 
+// The pair's AMC loaded with its ASF.
+ParseResult<LoadedMotion> LoadPair(const Pair& p) {
+  LoadOptions lo;
+  lo.skeleton_path = p.asf;
+  return LoadMotion(p.amc, lo);
+}
+
+// Saves a loaded motion with its source's layout (SaveOptions::source).
+Diagnostics SaveWithSource(const std::string& path, const LoadedMotion& loaded) {
+  SaveOptions so;
+  so.source = &loaded.source;
+  return SaveMotion(path, loaded.motion, so);
+}
+
 void ExpectSameAsf(const AsfDocument& a, const AsfDocument& b) {
   EXPECT_EQ(a.name, b.name);
   EXPECT_EQ(a.version, b.version);
@@ -158,14 +172,10 @@ TEST(AsfAmcIo, RoundTripThroughCanonicalKeepsTheFiles) {
   const fs::path dir = test::TempDir("asf_round_trip");
   for (const Pair& p : AllPairs()) {
     SCOPED_TRACE(p.amc);
-    LoadOptions lo;
-    lo.skeleton_path = p.asf;
-    auto loaded = LoadMotion(p.amc, lo);
+    auto loaded = LoadPair(p);
     ASSERT_TRUE(loaded.ok()) << loaded.diagnostics.FormatAll();
-    SaveOptions so;
-    so.source = &loaded.value->source;
     const std::string out_amc = (dir / "out.amc").string();
-    const Diagnostics saved = SaveMotion(out_amc, loaded.value->motion, so);
+    const Diagnostics saved = SaveWithSource(out_amc, *loaded.value);
     ASSERT_FALSE(saved.HasErrors()) << saved.FormatAll();
     EXPECT_EQ(saved.warning_count(), 0u) << saved.FormatAll();
     ASSERT_TRUE(fs::exists(dir / "out.asf"));
@@ -211,14 +221,10 @@ TEST(AsfAmcIo, AmcToBvhMatchesAmcFk) {
   const fs::path dir = test::TempDir("amc_to_bvh");
   for (const Pair& p : AllPairs()) {
     SCOPED_TRACE(p.amc);
-    LoadOptions lo;
-    lo.skeleton_path = p.asf;
-    auto amc = LoadMotion(p.amc, lo);
+    auto amc = LoadPair(p);
     ASSERT_TRUE(amc.ok()) << amc.diagnostics.FormatAll();
-    SaveOptions so;
-    so.source = &amc.value->source;
     const std::string bvh_path = (dir / "out.bvh").string();
-    const Diagnostics saved = SaveMotion(bvh_path, amc.value->motion, so);
+    const Diagnostics saved = SaveWithSource(bvh_path, *amc.value);
     ASSERT_FALSE(saved.HasErrors()) << saved.FormatAll();
     auto bvh = LoadMotion(bvh_path, {});
     ASSERT_TRUE(bvh.ok()) << bvh.diagnostics.FormatAll();

@@ -13,9 +13,7 @@
 namespace mocap::formats {
 
 std::optional<uint32_t> AmcDocument::FindTrack(std::string_view track_name) const {
-  for (size_t i = 0; i < tracks.size(); ++i) {
-    if (tracks[i].name == track_name) return static_cast<uint32_t>(i);
-  }
+  if (const std::optional<size_t> i = internal::IndexOfName(tracks, track_name)) return static_cast<uint32_t>(*i);
   return std::nullopt;
 }
 
@@ -67,6 +65,246 @@ std::vector<std::string> AmcFirstFrameBoneNames(std::string_view text) {
   return names;
 }
 
+namespace {
+
+// One pass over an AMC text against its skeleton's track layout.
+class AmcParser {
+ public:
+  AmcParser(std::string_view text, std::string_view file_name, const AsfDocument& asf, const AsfAmcParseOptions& options,
+            Diagnostics& diag)
+      : file_name_(file_name), asf_(asf), options_(options), diag_(diag), lines_(text) {}
+
+  AmcDocument Run();
+
+ private:
+  SourceLocation Where(uint32_t column) const {
+    return internal::AcclaimWhere(file_name_, lines_.line_number(), column, lines_.line_offset());
+  }
+  void SetUpTracks();
+  void HeaderKeyword(std::string_view keyword, uint32_t column);
+  bool FrameLabel(std::string_view text, uint32_t column);  // false: stop reading
+  bool BoneLine();                                          // false: stop reading
+  void CloseFrame();
+  void CompleteLineOrder();
+
+  std::string_view file_name_;
+  const AsfDocument& asf_;
+  const AsfAmcParseOptions& options_;
+  Diagnostics& diag_;
+  internal::AcclaimLines lines_;
+  AmcDocument doc_;
+  std::unordered_map<std::string_view, int32_t> lookup_;  // track index, or kNoDofs
+  uint64_t max_frames_ = 0;
+  std::vector<AcclaimToken> tok_;
+  std::vector<uint8_t> seen_;  // per track: listed in the current frame
+  SourceLocation frame_where_;
+  bool in_frames_ = false;
+  int64_t previous_label_ = 0;
+  size_t line_in_frame_ = 0;
+};
+
+// Layout: root, then every bone with dofs in :bonedata order.
+void AmcParser::SetUpTracks() {
+  doc_.tracks.push_back({"root", static_cast<uint32_t>(asf_.root.order.size()), 0});
+  for (const AsfBone& b : asf_.bones) {
+    if (b.dofs.empty()) continue;
+    doc_.tracks.push_back({b.name, static_cast<uint32_t>(b.dofs.size()), 0});
+  }
+  uint32_t offset = 0;
+  for (auto& t : doc_.tracks) {
+    t.first_value = offset;
+    offset += t.value_count;
+  }
+  doc_.values_per_frame = offset;
+  for (size_t i = 0; i < doc_.tracks.size(); ++i) lookup_[doc_.tracks[i].name] = static_cast<int32_t>(i);
+  for (const AsfBone& b : asf_.bones) {
+    if (b.dofs.empty()) lookup_.emplace(b.name, kNoDofs);
+  }
+  const uint32_t vpf = doc_.values_per_frame;
+  const uint64_t max_frames_by_values = vpf > 0 ? options_.limits.max_values / vpf : options_.limits.max_frames;
+  max_frames_ = std::min<uint64_t>(options_.limits.max_frames, max_frames_by_values);
+  seen_.assign(doc_.tracks.size(), 0);
+}
+
+AmcDocument AmcParser::Run() {
+  SetUpTracks();
+  std::string_view line;
+  while (lines_.Next(line)) {
+    internal::SplitTokens(line, tok_);
+    if (tok_.empty()) continue;
+    const std::string_view first = tok_[0].text;
+    if (first.size() > options_.limits.max_token_bytes) {
+      diag_.Error(DiagCode::kLimitExceeded, Where(tok_[0].column), "token exceeds the size limit");
+      break;
+    }
+    if (first.front() == '#') {
+      if (!in_frames_) doc_.comments.emplace_back(line);
+      continue;
+    }
+    if (first.front() == ':') {
+      HeaderKeyword(first, tok_[0].column);
+      continue;
+    }
+    if (tok_.size() == 1 && (LooksLikeLabel(first) || internal::ParseDouble(first))) {
+      if (!FrameLabel(first, tok_[0].column)) break;
+      continue;
+    }
+    if (!in_frames_) {
+      diag_.Error(DiagCode::kAmcSyntax, Where(tok_[0].column), "bone line '" + std::string(first) + "' before the first frame number");
+      break;
+    }
+    if (!BoneLine()) break;
+  }
+  if (!diag_.HasErrors()) CloseFrame();
+  if (!diag_.HasErrors() && doc_.frame_labels.empty()) {
+    diag_.Error(DiagCode::kAmcEmpty, internal::AcclaimWhere(file_name_, lines_.line_number() > 0 ? lines_.line_number() : 1, 1, 0),
+                "no frames");
+  }
+  CompleteLineOrder();
+  return std::move(doc_);
+}
+
+void AmcParser::HeaderKeyword(std::string_view keyword, uint32_t column) {
+  if (in_frames_) {
+    diag_.Error(DiagCode::kAmcSyntax, Where(column), "header keyword '" + std::string(keyword) + "' after the first frame");
+    return;
+  }
+  if (internal::EqualsNoCase(keyword, ":FULLY-SPECIFIED")) {
+    doc_.fully_specified = true;
+  } else if (internal::EqualsNoCase(keyword, ":DEGREES") || internal::EqualsNoCase(keyword, ":RADIANS")) {
+    const AngleUnit u = internal::EqualsNoCase(keyword, ":DEGREES") ? AngleUnit::kDegrees : AngleUnit::kRadians;
+    if (doc_.angle_unit && *doc_.angle_unit != u) {
+      diag_.Warning(DiagCode::kAmcAngleUnits, Where(column), "both :DEGREES and :RADIANS; the last one wins");
+    }
+    doc_.angle_unit = u;
+    const AngleUnit asf_angle = asf_.units.angle_unit();
+    if (u != asf_angle) {
+      diag_.Warning(DiagCode::kAmcAngleUnits, Where(column),
+                    std::string("AMC declares ") + (u == AngleUnit::kDegrees ? "degrees" : "radians") +
+                        " but the ASF :units angle is " + (asf_angle == AngleUnit::kDegrees ? "deg" : "rad") +
+                        "; AMC values are read as the AMC declares");
+    }
+  } else {
+    diag_.Warning(DiagCode::kAmcSyntax, Where(column), "unknown header keyword '" + std::string(keyword) + "' ignored");
+  }
+}
+
+// A frame number line: closes the previous frame and starts a new one holding its values.
+bool AmcParser::FrameLabel(std::string_view text, uint32_t column) {
+  const auto label = internal::ParseInt(text);
+  if (!label) {
+    diag_.Error(DiagCode::kAmcFrameNumber, Where(column), "frame number '" + std::string(text) + "' is not an integer in range");
+    return false;
+  }
+  CloseFrame();
+  if (static_cast<uint64_t>(doc_.frame_labels.size()) >= max_frames_) {
+    diag_.Error(DiagCode::kLimitExceeded, Where(column),
+                "more than " + std::to_string(max_frames_) + " frames (limit on frames or values)");
+    return false;
+  }
+  if (doc_.frame_labels.empty()) {
+    if (*label != 1) {
+      diag_.Warning(DiagCode::kAmcFrameNumber, Where(column), "the first frame is numbered " + std::to_string(*label) + ", not 1");
+    }
+  } else if (*label != previous_label_ + 1 || previous_label_ == INT64_MAX) {
+    diag_.Warning(DiagCode::kAmcFrameNumber, Where(column),
+                  "frame numbers do not count up by one (" + std::to_string(*label) + " after " +
+                      std::to_string(previous_label_) + " is the first); frames are taken in file order");
+  }
+  previous_label_ = *label;
+  in_frames_ = true;
+  frame_where_ = Where(column);
+  const uint32_t vpf = doc_.values_per_frame;
+  const size_t base = doc_.values.size();
+  if (doc_.frame_labels.empty()) {
+    doc_.values.resize(base + vpf, 0.0);
+  } else {
+    doc_.values.resize(base + vpf);
+    std::copy(doc_.values.begin() + static_cast<std::ptrdiff_t>(base - vpf),
+              doc_.values.begin() + static_cast<std::ptrdiff_t>(base), doc_.values.begin() + static_cast<std::ptrdiff_t>(base));
+  }
+  doc_.frame_labels.push_back(*label);
+  std::fill(seen_.begin(), seen_.end(), 0);
+  line_in_frame_ = 0;
+  return true;
+}
+
+// A bone line of the current frame: "name value...".
+bool AmcParser::BoneLine() {
+  const std::string_view first = tok_[0].text;
+  // Files list bones in the same order every frame: try the first frame's order before hashing.
+  int32_t predicted = -1;
+  if (doc_.frame_labels.size() > 1 && line_in_frame_ < doc_.line_order.size()) {
+    const uint32_t t = doc_.line_order[line_in_frame_];
+    if (doc_.tracks[t].name == first) predicted = static_cast<int32_t>(t);
+  }
+  ++line_in_frame_;
+  auto it = predicted >= 0 ? lookup_.end() : lookup_.find(first);
+  if (predicted < 0 && it == lookup_.end()) {
+    diag_.Error(DiagCode::kAmcUnknownBone, Where(tok_[0].column), "bone '" + std::string(first) + "' is not in the skeleton");
+    return diag_.error_count() < 100;
+  }
+  const size_t nvalues = tok_.size() - 1;
+  const int32_t slot = predicted >= 0 ? predicted : it->second;
+  if (slot == kNoDofs) {
+    if (nvalues != 0) {
+      diag_.Error(DiagCode::kAmcValueCount, Where(tok_[1].column),
+                  "bone '" + std::string(first) + "' has no dofs in the skeleton but " + std::to_string(nvalues) + " value(s)");
+    }
+    return true;
+  }
+  const size_t t = static_cast<size_t>(slot);
+  const AmcDocument::Track& track = doc_.tracks[t];
+  if (seen_[t]) {
+    diag_.Error(DiagCode::kAmcDuplicateBone, Where(tok_[0].column), "bone '" + track.name + "' appears twice in one frame");
+    return diag_.error_count() < 100;
+  }
+  seen_[t] = 1;
+  if (doc_.frame_labels.size() == 1) doc_.line_order.push_back(static_cast<uint32_t>(t));
+  if (nvalues != track.value_count) {
+    const uint32_t col = nvalues > track.value_count ? tok_[track.value_count + 1].column
+                                                     : tok_.back().column + static_cast<uint32_t>(tok_.back().text.size());
+    diag_.Error(DiagCode::kAmcValueCount, Where(col),
+                "bone '" + track.name + "' has " + std::to_string(nvalues) + " value(s), expected " +
+                    std::to_string(track.value_count) + " (" + DofList(asf_, track.name) + ")");
+    return diag_.error_count() < 100;
+  }
+  double* out = doc_.values.data() + (doc_.values.size() - doc_.values_per_frame) + track.first_value;
+  for (size_t k = 0; k < nvalues; ++k) {
+    const auto v = internal::ParseDouble(tok_[k + 1].text);
+    if (!v || !std::isfinite(*v)) {
+      diag_.Error(DiagCode::kAmcBadNumber, Where(tok_[k + 1].column),
+                  "bone '" + track.name + "': '" + std::string(tok_[k + 1].text) + "' is not a finite number");
+      break;
+    }
+    out[k] = *v;
+  }
+  return diag_.error_count() < 100;
+}
+
+// Warns about the tracks the frame just read did not list (they hold the previous values).
+void AmcParser::CloseFrame() {
+  if (doc_.frame_labels.empty()) return;
+  for (size_t t = 0; t < doc_.tracks.size(); ++t) {
+    if (seen_[t]) continue;
+    if (doc_.tracks[t].value_count == 0) continue;
+    diag_.Warning(DiagCode::kAmcMissingBone, frame_where_,
+                  "bone '" + doc_.tracks[t].name + "' missing from a frame; the previous frame's values are held");
+  }
+}
+
+// Bones of the first frame in order; those it omits follow in track order.
+void AmcParser::CompleteLineOrder() {
+  if (doc_.line_order.empty() && doc_.tracks.empty()) return;
+  std::vector<uint8_t> listed(doc_.tracks.size(), 0);
+  for (uint32_t t : doc_.line_order) listed[t] = 1;
+  for (uint32_t t = 0; t < doc_.tracks.size(); ++t) {
+    if (!listed[t]) doc_.line_order.push_back(t);
+  }
+}
+
+}  // namespace
+
 ParseResult<AmcDocument> ParseAmc(std::string_view text, std::string_view file_name, const AsfDocument& asf,
                                   const AsfAmcParseOptions& options) {
   ParseResult<AmcDocument> result;
@@ -75,196 +313,7 @@ ParseResult<AmcDocument> ParseAmc(std::string_view text, std::string_view file_n
     diag.Error(DiagCode::kLimitExceeded, internal::AcclaimWhere(file_name, 0, 0, 0), "input exceeds the byte limit");
     return result;
   }
-  AmcDocument doc;
-  // Layout: root, then every bone with dofs in :bonedata order.
-  doc.tracks.push_back({"root", static_cast<uint32_t>(asf.root.order.size()), 0});
-  for (const AsfBone& b : asf.bones) {
-    if (b.dofs.empty()) continue;
-    doc.tracks.push_back({b.name, static_cast<uint32_t>(b.dofs.size()), 0});
-  }
-  uint32_t offset = 0;
-  for (auto& t : doc.tracks) {
-    t.first_value = offset;
-    offset += t.value_count;
-  }
-  doc.values_per_frame = offset;
-  std::unordered_map<std::string_view, int32_t> lookup;
-  for (size_t i = 0; i < doc.tracks.size(); ++i) lookup[doc.tracks[i].name] = static_cast<int32_t>(i);
-  for (const AsfBone& b : asf.bones) {
-    if (b.dofs.empty()) lookup.emplace(b.name, kNoDofs);
-  }
-  const uint32_t vpf = doc.values_per_frame;
-  const uint64_t max_frames_by_values = vpf > 0 ? options.limits.max_values / vpf : options.limits.max_frames;
-  const uint64_t max_frames = std::min<uint64_t>(options.limits.max_frames, max_frames_by_values);
-
-  internal::AcclaimLines lines(text);
-  std::string_view line;
-  std::vector<AcclaimToken> tok;
-  std::vector<uint8_t> seen(doc.tracks.size(), 0);
-  std::vector<SourceLocation> none;
-  SourceLocation frame_where;
-  bool in_frames = false;
-  int64_t previous_label = 0;
-  bool stop = false;
-  size_t line_in_frame = 0;
-  auto where = [&](uint32_t column) {
-    return internal::AcclaimWhere(file_name, lines.line_number(), column, lines.line_offset());
-  };
-  auto close_frame = [&]() {
-    if (doc.frame_labels.empty()) return;
-    for (size_t t = 0; t < doc.tracks.size(); ++t) {
-      if (seen[t]) continue;
-      if (doc.tracks[t].value_count == 0) continue;
-      diag.Warning(DiagCode::kAmcMissingBone, frame_where,
-                   "bone '" + doc.tracks[t].name + "' missing from a frame; the previous frame's values are held");
-    }
-  };
-  const AngleUnit asf_angle = asf.units.angle_unit();
-  while (!stop && lines.Next(line)) {
-    internal::SplitTokens(line, tok);
-    if (tok.empty()) continue;
-    const std::string_view first = tok[0].text;
-    if (first.size() > options.limits.max_token_bytes) {
-      diag.Error(DiagCode::kLimitExceeded, where(tok[0].column), "token exceeds the size limit");
-      break;
-    }
-    if (first.front() == '#') {
-      if (!in_frames) doc.comments.emplace_back(line);
-      continue;
-    }
-    if (first.front() == ':') {
-      if (in_frames) {
-        diag.Error(DiagCode::kAmcSyntax, where(tok[0].column), "header keyword '" + std::string(first) + "' after the first frame");
-        continue;
-      }
-      if (internal::EqualsNoCase(first, ":FULLY-SPECIFIED")) {
-        doc.fully_specified = true;
-      } else if (internal::EqualsNoCase(first, ":DEGREES") || internal::EqualsNoCase(first, ":RADIANS")) {
-        const AngleUnit u = internal::EqualsNoCase(first, ":DEGREES") ? AngleUnit::kDegrees : AngleUnit::kRadians;
-        if (doc.angle_unit && *doc.angle_unit != u) {
-          diag.Warning(DiagCode::kAmcAngleUnits, where(tok[0].column), "both :DEGREES and :RADIANS; the last one wins");
-        }
-        doc.angle_unit = u;
-        if (u != asf_angle) {
-          diag.Warning(DiagCode::kAmcAngleUnits, where(tok[0].column),
-                       std::string("AMC declares ") + (u == AngleUnit::kDegrees ? "degrees" : "radians") +
-                           " but the ASF :units angle is " + (asf_angle == AngleUnit::kDegrees ? "deg" : "rad") +
-                           "; AMC values are read as the AMC declares");
-        }
-      } else {
-        diag.Warning(DiagCode::kAmcSyntax, where(tok[0].column), "unknown header keyword '" + std::string(first) + "' ignored");
-      }
-      continue;
-    }
-    if (tok.size() == 1 && (LooksLikeLabel(first) || internal::ParseDouble(first))) {
-      const auto label = internal::ParseInt(first);
-      if (!label) {
-        diag.Error(DiagCode::kAmcFrameNumber, where(tok[0].column),
-                   "frame number '" + std::string(first) + "' is not an integer in range");
-        break;
-      }
-      close_frame();
-      if (static_cast<uint64_t>(doc.frame_labels.size()) >= max_frames) {
-        diag.Error(DiagCode::kLimitExceeded, where(tok[0].column),
-                   "more than " + std::to_string(max_frames) + " frames (limit on frames or values)");
-        stop = true;
-        break;
-      }
-      if (doc.frame_labels.empty()) {
-        if (*label != 1) {
-          diag.Warning(DiagCode::kAmcFrameNumber, where(tok[0].column),
-                       "the first frame is numbered " + std::to_string(*label) + ", not 1");
-        }
-      } else if (*label != previous_label + 1 || previous_label == INT64_MAX) {
-        diag.Warning(DiagCode::kAmcFrameNumber, where(tok[0].column),
-                     "frame numbers do not count up by one (" + std::to_string(*label) + " after " +
-                         std::to_string(previous_label) + " is the first); frames are taken in file order");
-      }
-      previous_label = *label;
-      in_frames = true;
-      frame_where = where(tok[0].column);
-      const size_t base = doc.values.size();
-      if (doc.frame_labels.empty()) {
-        doc.values.resize(base + vpf, 0.0);
-      } else {
-        doc.values.resize(base + vpf);
-        std::copy(doc.values.begin() + static_cast<std::ptrdiff_t>(base - vpf),
-                  doc.values.begin() + static_cast<std::ptrdiff_t>(base), doc.values.begin() + static_cast<std::ptrdiff_t>(base));
-      }
-      doc.frame_labels.push_back(*label);
-      std::fill(seen.begin(), seen.end(), 0);
-      line_in_frame = 0;
-      continue;
-    }
-    if (!in_frames) {
-      diag.Error(DiagCode::kAmcSyntax, where(tok[0].column), "bone line '" + std::string(first) + "' before the first frame number");
-      break;
-    }
-    // Files list bones in the same order every frame: try the first frame's order before hashing.
-    int32_t predicted = -1;
-    if (doc.frame_labels.size() > 1 && line_in_frame < doc.line_order.size()) {
-      const uint32_t t = doc.line_order[line_in_frame];
-      if (doc.tracks[t].name == first) predicted = static_cast<int32_t>(t);
-    }
-    ++line_in_frame;
-    auto it = predicted >= 0 ? lookup.end() : lookup.find(first);
-    if (predicted < 0 && it == lookup.end()) {
-      diag.Error(DiagCode::kAmcUnknownBone, where(tok[0].column), "bone '" + std::string(first) + "' is not in the skeleton");
-      if (diag.error_count() >= 100) break;
-      continue;
-    }
-    const size_t nvalues = tok.size() - 1;
-    const int32_t slot = predicted >= 0 ? predicted : it->second;
-    if (slot == kNoDofs) {
-      if (nvalues != 0) {
-        diag.Error(DiagCode::kAmcValueCount, where(tok[1].column),
-                   "bone '" + std::string(first) + "' has no dofs in the skeleton but " + std::to_string(nvalues) + " value(s)");
-      }
-      continue;
-    }
-    const size_t t = static_cast<size_t>(slot);
-    const AmcDocument::Track& track = doc.tracks[t];
-    if (seen[t]) {
-      diag.Error(DiagCode::kAmcDuplicateBone, where(tok[0].column), "bone '" + track.name + "' appears twice in one frame");
-      if (diag.error_count() >= 100) break;
-      continue;
-    }
-    seen[t] = 1;
-    if (doc.frame_labels.size() == 1) doc.line_order.push_back(static_cast<uint32_t>(t));
-    if (nvalues != track.value_count) {
-      const uint32_t col = nvalues > track.value_count ? tok[track.value_count + 1].column
-                                                       : tok.back().column + static_cast<uint32_t>(tok.back().text.size());
-      diag.Error(DiagCode::kAmcValueCount, where(col),
-                 "bone '" + track.name + "' has " + std::to_string(nvalues) + " value(s), expected " +
-                     std::to_string(track.value_count) + " (" + DofList(asf, track.name) + ")");
-      if (diag.error_count() >= 100) break;
-      continue;
-    }
-    double* out = doc.values.data() + (doc.values.size() - vpf) + track.first_value;
-    for (size_t k = 0; k < nvalues; ++k) {
-      const auto v = internal::ParseDouble(tok[k + 1].text);
-      if (!v || !std::isfinite(*v)) {
-        diag.Error(DiagCode::kAmcBadNumber, where(tok[k + 1].column),
-                   "bone '" + track.name + "': '" + std::string(tok[k + 1].text) + "' is not a finite number");
-        break;
-      }
-      out[k] = *v;
-    }
-    if (diag.error_count() >= 100) break;
-  }
-  if (!diag.HasErrors()) close_frame();
-  if (!diag.HasErrors() && doc.frame_labels.empty()) {
-    diag.Error(DiagCode::kAmcEmpty, internal::AcclaimWhere(file_name, lines.line_number() > 0 ? lines.line_number() : 1, 1, 0),
-               "no frames");
-  }
-  // Bones of the first frame in order; those it omits follow in track order.
-  if (!doc.line_order.empty() || !doc.tracks.empty()) {
-    std::vector<uint8_t> listed(doc.tracks.size(), 0);
-    for (uint32_t t : doc.line_order) listed[t] = 1;
-    for (uint32_t t = 0; t < doc.tracks.size(); ++t) {
-      if (!listed[t]) doc.line_order.push_back(t);
-    }
-  }
+  AmcDocument doc = AmcParser(text, file_name, asf, options, diag).Run();
   if (options.strict) diag.PromoteWarnings();
   if (!diag.HasErrors()) result.value = std::move(doc);
   return result;

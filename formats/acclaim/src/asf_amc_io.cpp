@@ -28,12 +28,6 @@ using internal::ToLower;
 
 namespace fs = std::filesystem;
 
-SourceLocation FileWhere(const std::string& path) {
-  SourceLocation w;
-  w.file = path;
-  return w;
-}
-
 std::string UnitsText(const AsfDocument& asf) {
   std::string out;
   auto add = [&](const std::string& s) { out += (out.empty() ? "" : ", ") + s; };
@@ -90,11 +84,11 @@ std::optional<Skeleton_> PairSkeleton(const std::string& amc_path, std::string_v
     return s;
   };
   if (fits.size() == 1) {
-    diag.Note(DiagCode::kAmcPairing, FileWhere(amc_path), "paired with skeleton '" + fits[0].path + "' (the only .asf here that fits)");
+    diag.Note(DiagCode::kAmcPairing, SourceLocation::File(amc_path), "paired with skeleton '" + fits[0].path + "' (the only .asf here that fits)");
     return std::move(fits[0]);
   }
   if (fits.empty()) {
-    diag.Error(DiagCode::kAmcPairing, FileWhere(amc_path),
+    diag.Error(DiagCode::kAmcPairing, SourceLocation::File(amc_path),
                "no .asf in '" + dir.string() + "' has the bones of this AMC; give the skeleton (--skeleton)");
     return std::nullopt;
   }
@@ -105,11 +99,11 @@ std::optional<Skeleton_> PairSkeleton(const std::string& amc_path, std::string_v
   }
   if (prefixed.size() == 1) {
     Skeleton_& pick = fits[prefixed[0]];
-    diag.Note(DiagCode::kAmcPairing, FileWhere(amc_path),
+    diag.Note(DiagCode::kAmcPairing, SourceLocation::File(amc_path),
               "paired with skeleton '" + pick.path + "' (its name begins the AMC's; skeletons that fit: " + list() + ")");
     return std::move(pick);
   }
-  diag.Error(DiagCode::kAmcPairing, FileWhere(amc_path),
+  diag.Error(DiagCode::kAmcPairing, SourceLocation::File(amc_path),
              "several skeletons fit this AMC (" + list() + "); choose one (--skeleton)");
   return std::nullopt;
 }
@@ -201,12 +195,12 @@ Diagnostics SaveAsfAmcFile(const std::string& path, const Motion& motion, const 
   }
   const std::string motion_error = motion.skeleton.Validate();
   if (!motion_error.empty() || !motion.clip.Validate(motion.skeleton).empty()) {
-    diag.Error(DiagCode::kInvalidArgument, FileWhere(path), "invalid motion: " + motion_error + motion.clip.Validate(motion.skeleton));
+    diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "invalid motion: " + motion_error + motion.clip.Validate(motion.skeleton));
     return diag;
   }
   AsfAmcDocuments docs = FromCanonical(motion, fo, diag);
   if (!is_amc && motion.clip.frame_count > 1) {
-    diag.Warning(DiagCode::kLossy, FileWhere(path),
+    diag.Warning(DiagCode::kLossy, SourceLocation::File(path),
                  "an .asf holds only the skeleton; " + std::to_string(motion.clip.frame_count) + " frames not written (write an .amc)");
   }
   if (options.strict) diag.PromoteWarnings();

@@ -59,6 +59,15 @@ double RoundSignificant(double value, int digits);
 // Rounds to `decimals` places after the point (values of 1e15 and more are returned as is).
 double RoundDecimals(double value, int decimals);
 
+// Index of the first of `items` (anything with a `name` member) called `name`.
+template <typename Item>
+std::optional<size_t> IndexOfName(const std::vector<Item>& items, std::string_view name) {
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (items[i].name == name) return i;
+  }
+  return std::nullopt;
+}
+
 // A location on a line for diagnostics.
 inline SourceLocation AcclaimWhere(std::string_view file, uint32_t line, uint32_t column, uint64_t line_offset) {
   SourceLocation where;

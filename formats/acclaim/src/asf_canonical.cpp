@@ -65,81 +65,76 @@ std::vector<std::vector<std::string>> BvhChannelsForCanonical(const AsfDocument&
   return out;
 }
 
-ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, const FrameRate& rate,
-                                std::string_view file_name) {
-  ParseResult<Motion> result;
-  Diagnostics& diag = result.diagnostics;
-  SourceLocation file_where;
-  file_where.file = std::string(file_name);
-  const size_t nb = asf.bones.size();
-  if (asf.canonical_order.size() != nb) {
-    diag.Error(DiagCode::kInvalidArgument, file_where, "ASF document has no canonical bone order (not from ParseAsf?)");
-    return result;
-  }
-  if (!(rate.fps() > 0.0) || !std::isfinite(rate.fps())) {
-    diag.Error(DiagCode::kInvalidArgument, file_where, "frame rate must be positive");
-    return result;
-  }
-  const double asf_k = AngleFactor(asf.units.angle_unit());
-  const double amc_k = amc ? AngleFactor(amc->angle_unit.value_or(asf.units.angle_unit())) : asf_k;
+namespace {
 
-  Motion motion;
-  Skeleton& skel = motion.skeleton;
-  std::vector<int32_t> joint_of_bone(nb, -1);
+// Per bone: its joint, its vector to the child (direction * length) and its axis rotation C.
+struct BoneFrames {
+  std::vector<int32_t> joint_of_bone;
+  std::vector<Vec3> vec;
+  std::vector<Quat> c, cinv;
+};
+
+// Joints (root first, then the bones in canonical order) and an end site per leaf bone.
+BoneFrames BuildSkeleton(const AsfDocument& asf, double asf_k, Skeleton& skel, Diagnostics& diag) {
+  const size_t nb = asf.bones.size();
+  BoneFrames frames;
+  frames.joint_of_bone.assign(nb, -1);
+  frames.vec.resize(nb);
+  frames.c.resize(nb);
+  frames.cinv.resize(nb);
   skel.AddJoint("root", -1, Transform{ToVec(asf.root.position), QuatIdentity(), Vec3::Ones()});
-  std::vector<Vec3> vec(nb);        // direction * length per bone
-  std::vector<Quat> c(nb), cinv(nb);
   std::vector<int> child_count(nb, 0);
   for (size_t b = 0; b < nb; ++b) {
     const AsfBone& bone = asf.bones[b];
-    vec[b] = ToVec(bone.direction) * bone.length;
-    c[b] = QuatFromEuler(ToVec(bone.axis) * asf_k, bone.axis_order).normalized();
-    cinv[b] = c[b].conjugate();
+    frames.vec[b] = ToVec(bone.direction) * bone.length;
+    frames.c[b] = QuatFromEuler(ToVec(bone.axis) * asf_k, bone.axis_order).normalized();
+    frames.cinv[b] = frames.c[b].conjugate();
     if (bone.parent >= 0) ++child_count[static_cast<size_t>(bone.parent)];
   }
   for (int32_t b : asf.canonical_order) {
     const AsfBone& bone = asf.bones[static_cast<size_t>(b)];
-    const int32_t parent_joint = bone.parent < 0 ? 0 : joint_of_bone[static_cast<size_t>(bone.parent)];
-    const Vec3 offset = bone.parent < 0 ? Vec3::Zero() : vec[static_cast<size_t>(bone.parent)];
-    joint_of_bone[static_cast<size_t>(b)] = skel.AddJoint(bone.name, parent_joint, Transform{offset, QuatIdentity(), Vec3::Ones()});
+    const int32_t parent_joint = bone.parent < 0 ? 0 : frames.joint_of_bone[static_cast<size_t>(bone.parent)];
+    const Vec3 offset = bone.parent < 0 ? Vec3::Zero() : frames.vec[static_cast<size_t>(bone.parent)];
+    frames.joint_of_bone[static_cast<size_t>(b)] =
+        skel.AddJoint(bone.name, parent_joint, Transform{offset, QuatIdentity(), Vec3::Ones()});
   }
   for (int32_t b : asf.canonical_order) {
-    if (child_count[static_cast<size_t>(b)] == 0) {
-      const AsfBone& bone = asf.bones[static_cast<size_t>(b)];
-      skel.end_sites.push_back({joint_of_bone[static_cast<size_t>(b)], vec[static_cast<size_t>(b)], bone.name});
-      for (AsfDof d : bone.dofs) {
-        if (d == AsfDof::kL) {
-          diag.Warning(DiagCode::kLossy, bone.where,
-                       "leaf bone '" + bone.name + "' has an 'l' dof; its end site keeps the rest length");
-        }
+    if (child_count[static_cast<size_t>(b)] != 0) continue;
+    const AsfBone& bone = asf.bones[static_cast<size_t>(b)];
+    skel.end_sites.push_back({frames.joint_of_bone[static_cast<size_t>(b)], frames.vec[static_cast<size_t>(b)], bone.name});
+    for (AsfDof d : bone.dofs) {
+      if (d == AsfDof::kL) {
+        diag.Warning(DiagCode::kLossy, bone.where, "leaf bone '" + bone.name + "' has an 'l' dof; its end site keeps the rest length");
       }
     }
   }
-  const Quat root_c = QuatFromEuler(ToVec(asf.root.orientation) * asf_k, asf.root.axis).normalized();
-  const Quat root_cinv = root_c.conjugate();
+  return frames;
+}
 
-  // Where each bone's values live in an AMC frame row (-1: not in the AMC).
-  std::vector<int64_t> first_value(nb, -1);
+// Where the root's and each bone's values live in an AMC frame row (-1: not in the AMC).
+struct ValueLayout {
   int64_t root_first = -1;
-  if (amc) {
-    for (const AmcDocument::Track& t : amc->tracks) {
-      if (t.name == "root") {
-        if (t.value_count == asf.root.order.size()) root_first = t.first_value;
-        continue;
-      }
-      if (auto b = asf.FindBone(t.name); b && t.value_count == asf.bones[static_cast<size_t>(*b)].dofs.size()) {
-        first_value[static_cast<size_t>(*b)] = t.first_value;
-      }
+  std::vector<int64_t> first_value;
+};
+
+ValueLayout LocateValues(const AsfDocument& asf, const AmcDocument& amc) {
+  ValueLayout layout;
+  layout.first_value.assign(asf.bones.size(), -1);
+  for (const AmcDocument::Track& t : amc.tracks) {
+    if (t.name == "root") {
+      if (t.value_count == asf.root.order.size()) layout.root_first = t.first_value;
+      continue;
     }
-    if (amc->values.size() != static_cast<size_t>(amc->frame_count()) * amc->values_per_frame) {
-      diag.Error(DiagCode::kInvalidArgument, file_where, "AMC document values do not match its frame count");
-      return result;
+    if (auto b = asf.FindBone(t.name); b && t.value_count == asf.bones[static_cast<size_t>(*b)].dofs.size()) {
+      layout.first_value[static_cast<size_t>(*b)] = t.first_value;
     }
   }
-  const int64_t frames = amc ? amc->frame_count() : 1;
-  Clip clip = Clip::AtRest(skel, frames, rate.frame_time_s());
-  clip.rate = rate;
-  clip.frame_time_s = rate.frame_time_s();
+  return layout;
+}
+
+// Joints with translation dofs, and the children of bones with an 'l' (length) dof.
+void MarkAnimatedTranslations(const AsfDocument& asf, const std::vector<int32_t>& joint_of_bone, Clip& clip) {
+  const size_t nb = asf.bones.size();
   for (AsfDof d : asf.root.order) {
     if (IsTranslationDof(d)) clip.translation_animated[0] = 1;
   }
@@ -154,58 +149,106 @@ ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, 
       }
     }
   }
-  if (amc) {
-    std::vector<double> extra_length(nb, 0.0);
-    for (int64_t f = 0; f < frames; ++f) {
-      const double* row = amc->values.data() + static_cast<size_t>(f) * amc->values_per_frame;
-      // Root.
-      {
-        Vec3 t = ToVec(asf.root.position);
-        Quat m = QuatIdentity();
-        if (root_first >= 0) {
-          for (size_t k = 0; k < asf.root.order.size(); ++k) {
-            const double v = row[static_cast<size_t>(root_first) + k];
-            const AsfDof d = asf.root.order[k];
-            if (IsTranslationDof(d)) t[DofAxis(d)] = v;
-            if (IsRotationDof(d)) m = AxisQuat(DofAxis(d), v * amc_k) * m;
-          }
-        }
-        clip.translations[clip.index(f, 0)] = t;
-        clip.rotations[clip.index(f, 0)] = (root_c * m * root_cinv).normalized();
-      }
-      for (int32_t bi : asf.canonical_order) {
-        const size_t b = static_cast<size_t>(bi);
-        const AsfBone& bone = asf.bones[b];
-        const int32_t j = joint_of_bone[b];
-        Quat m = QuatIdentity();
-        Vec3 t = Vec3::Zero();
-        bool has_t = false;
-        extra_length[b] = 0.0;
-        if (first_value[b] >= 0) {
-          for (size_t k = 0; k < bone.dofs.size(); ++k) {
-            const double v = row[static_cast<size_t>(first_value[b]) + k];
-            const AsfDof d = bone.dofs[k];
-            if (IsRotationDof(d)) m = AxisQuat(DofAxis(d), v * amc_k) * m;
-            if (IsTranslationDof(d)) {
-              t[DofAxis(d)] = v;
-              has_t = true;
-            }
-            if (d == AsfDof::kL) extra_length[b] = v;
-          }
-        }
-        clip.rotations[clip.index(f, j)] = (c[b] * m * cinv[b]).normalized();
-        if (clip.translation_animated[static_cast<size_t>(j)]) {
-          Vec3 base = Vec3::Zero();
-          if (bone.parent >= 0) {
-            const size_t p = static_cast<size_t>(bone.parent);
-            base = ToVec(asf.bones[p].direction) * (asf.bones[p].length + extra_length[p]);
-          }
-          if (has_t) base += c[b] * t;
-          clip.translations[clip.index(f, j)] = base;
-        }
-      }
+}
+
+// The root's key of one AMC row.
+void RootKey(const AsfDocument& asf, const double* row, int64_t root_first, double amc_k, const Quat& root_c,
+             Transform& key) {
+  Vec3 t = ToVec(asf.root.position);
+  Quat m = QuatIdentity();
+  if (root_first >= 0) {
+    for (size_t k = 0; k < asf.root.order.size(); ++k) {
+      const double v = row[static_cast<size_t>(root_first) + k];
+      const AsfDof d = asf.root.order[k];
+      if (IsTranslationDof(d)) t[DofAxis(d)] = v;
+      if (IsRotationDof(d)) m = AxisQuat(DofAxis(d), v * amc_k) * m;
     }
   }
+  key.translation = t;
+  key.rotation = (root_c * m * root_c.conjugate()).normalized();
+}
+
+// Every AMC row as clip keys: R = C * M * C^-1 per bone, translations from the parent's
+// (length-extended) bone vector plus C * t.
+void FillFrames(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
+                const ValueLayout& layout, Clip& clip) {
+  const size_t nb = asf.bones.size();
+  const Quat root_c = QuatFromEuler(ToVec(asf.root.orientation) * AngleFactor(asf.units.angle_unit()), asf.root.axis).normalized();
+  std::vector<double> extra_length(nb, 0.0);
+  for (int64_t f = 0; f < clip.frame_count; ++f) {
+    const double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
+    Transform root;
+    RootKey(asf, row, layout.root_first, amc_k, root_c, root);
+    clip.translations[clip.index(f, 0)] = root.translation;
+    clip.rotations[clip.index(f, 0)] = root.rotation;
+    for (int32_t bi : asf.canonical_order) {
+      const size_t b = static_cast<size_t>(bi);
+      const AsfBone& bone = asf.bones[b];
+      const int32_t j = bones.joint_of_bone[b];
+      Quat m = QuatIdentity();
+      Vec3 t = Vec3::Zero();
+      bool has_t = false;
+      extra_length[b] = 0.0;
+      if (layout.first_value[b] >= 0) {
+        for (size_t k = 0; k < bone.dofs.size(); ++k) {
+          const double v = row[static_cast<size_t>(layout.first_value[b]) + k];
+          const AsfDof d = bone.dofs[k];
+          if (IsRotationDof(d)) m = AxisQuat(DofAxis(d), v * amc_k) * m;
+          if (IsTranslationDof(d)) {
+            t[DofAxis(d)] = v;
+            has_t = true;
+          }
+          if (d == AsfDof::kL) extra_length[b] = v;
+        }
+      }
+      clip.rotations[clip.index(f, j)] = (bones.c[b] * m * bones.cinv[b]).normalized();
+      if (!clip.translation_animated[static_cast<size_t>(j)]) continue;
+      Vec3 base = Vec3::Zero();
+      if (bone.parent >= 0) {
+        const size_t p = static_cast<size_t>(bone.parent);
+        base = ToVec(asf.bones[p].direction) * (asf.bones[p].length + extra_length[p]);
+      }
+      if (has_t) base += bones.c[b] * t;
+      clip.translations[clip.index(f, j)] = base;
+    }
+  }
+}
+
+}  // namespace
+
+ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, const FrameRate& rate,
+                                std::string_view file_name) {
+  ParseResult<Motion> result;
+  Diagnostics& diag = result.diagnostics;
+  const SourceLocation file_where = SourceLocation::File(file_name);
+  if (asf.canonical_order.size() != asf.bones.size()) {
+    diag.Error(DiagCode::kInvalidArgument, file_where, "ASF document has no canonical bone order (not from ParseAsf?)");
+    return result;
+  }
+  if (!(rate.fps() > 0.0) || !std::isfinite(rate.fps())) {
+    diag.Error(DiagCode::kInvalidArgument, file_where, "frame rate must be positive");
+    return result;
+  }
+  const double asf_k = AngleFactor(asf.units.angle_unit());
+  const double amc_k = amc ? AngleFactor(amc->angle_unit.value_or(asf.units.angle_unit())) : asf_k;
+
+  Motion motion;
+  Skeleton& skel = motion.skeleton;
+  const BoneFrames bones = BuildSkeleton(asf, asf_k, skel, diag);
+  ValueLayout layout;
+  if (amc) {
+    layout = LocateValues(asf, *amc);
+    if (amc->values.size() != static_cast<size_t>(amc->frame_count()) * amc->values_per_frame) {
+      diag.Error(DiagCode::kInvalidArgument, file_where, "AMC document values do not match its frame count");
+      return result;
+    }
+  }
+  const int64_t frames = amc ? amc->frame_count() : 1;
+  Clip clip = Clip::AtRest(skel, frames, rate.frame_time_s());
+  clip.rate = rate;
+  clip.frame_time_s = rate.frame_time_s();
+  MarkAnimatedTranslations(asf, bones.joint_of_bone, clip);
+  if (amc) FillFrames(asf, *amc, amc_k, bones, layout, clip);
   const std::string skel_error = skel.Validate();
   const std::string clip_error = skel_error.empty() ? clip.Validate(skel) : std::string();
   if (!skel_error.empty() || !clip_error.empty()) {

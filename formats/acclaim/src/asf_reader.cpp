@@ -31,9 +31,7 @@ std::optional<AsfDof> ParseAsfDof(std::string_view name) {
 }
 
 std::optional<int32_t> AsfDocument::FindBone(std::string_view bone_name) const {
-  for (size_t i = 0; i < bones.size(); ++i) {
-    if (bones[i].name == bone_name) return static_cast<int32_t>(i);
-  }
+  if (const std::optional<size_t> i = internal::IndexOfName(bones, bone_name)) return static_cast<int32_t>(*i);
   return std::nullopt;
 }
 
@@ -65,8 +63,12 @@ class AsfParser {
 
   bool StartSection(const AcclaimToken& keyword);
   void UnitsLine(std::string_view line);
+  // The dofs listed after the key, each once; `unknown` and `repeated` begin the errors for a
+  // token that is no allowed dof or repeats one.
+  std::vector<AsfDof> DofList(bool allow_length, const char* unknown, const char* repeated);
   void RootLine();
   void BonedataLine(std::string_view line);
+  void BoneKeyword(const std::string& key, std::string_view line);
   void HierarchyLine();
   void FinishBone();
   bool Numbers(size_t first, size_t count, double* out, std::string_view what, bool finite = true);
@@ -74,6 +76,10 @@ class AsfParser {
   void LimitTokens(std::string_view line, size_t skip_keyword);
   bool CheckName(const AcclaimToken& t);
   void Resolve();
+  // Parent per bone from :hierarchy (-2: none given) and the location that set it.
+  void ResolveParents(std::vector<int32_t>& parent, std::vector<const SourceLocation*>& set_at);
+  void CheckCyclesAndDepth(const std::vector<int32_t>& parent, const std::vector<const SourceLocation*>& set_at);
+  void SortParentsFirst(const std::vector<int32_t>& parent);
 
   std::string_view text_;
   std::string_view file_;
@@ -234,25 +240,30 @@ void AsfParser::UnitsLine(std::string_view line) {
   }
 }
 
+std::vector<AsfDof> AsfParser::DofList(bool allow_length, const char* unknown, const char* repeated) {
+  std::vector<AsfDof> dofs;
+  uint32_t seen = 0;
+  for (size_t i = 1; i < tok_.size(); ++i) {
+    const auto d = ParseAsfDof(tok_[i].text);
+    if (!d || (!allow_length && *d == AsfDof::kL)) {
+      Error(DiagCode::kAsfBadDof, Where(tok_[i]), unknown + std::string(tok_[i].text) + "'");
+      continue;
+    }
+    if (seen & (1u << static_cast<int>(*d))) {
+      Error(DiagCode::kAsfBadDof, Where(tok_[i]), repeated + std::string(tok_[i].text) + "' repeated");
+      continue;
+    }
+    seen |= 1u << static_cast<int>(*d);
+    dofs.push_back(*d);
+  }
+  return dofs;
+}
+
 void AsfParser::RootLine() {
   const std::string key = internal::ToLower(tok_[0].text);
   AsfRoot& root = doc_.root;
   if (key == "order") {
-    root.order.clear();
-    uint32_t seen = 0;
-    for (size_t i = 1; i < tok_.size(); ++i) {
-      const auto d = ParseAsfDof(tok_[i].text);
-      if (!d || *d == AsfDof::kL) {
-        Error(DiagCode::kAsfBadDof, Where(tok_[i]), "root order: unknown channel '" + std::string(tok_[i].text) + "'");
-        continue;
-      }
-      if (seen & (1u << static_cast<int>(*d))) {
-        Error(DiagCode::kAsfBadDof, Where(tok_[i]), "root order: channel '" + std::string(tok_[i].text) + "' repeated");
-        continue;
-      }
-      seen |= 1u << static_cast<int>(*d);
-      root.order.push_back(*d);
-    }
+    root.order = DofList(/*allow_length=*/false, "root order: unknown channel '", "root order: channel '");
     if (root.order.size() < 6 && !diag_.HasErrors()) {
       Warn(DiagCode::kAsfBadDof, Where(tok_[0]), "root order lists " + std::to_string(root.order.size()) +
                                                     " of the 6 channels; missing ones keep the rest value");
@@ -405,6 +416,11 @@ void AsfParser::BonedataLine(std::string_view line) {
     return;
   }
   limits_open_ = false;
+  BoneKeyword(key, line);
+}
+
+// A keyword line inside a bone's begin/end block.
+void AsfParser::BoneKeyword(const std::string& key, std::string_view line) {
   if (key == "id") {
     if (tok_.size() < 2) {
       Error(DiagCode::kAsfSyntax, Where(tok_[0]), "'id' needs a number");
@@ -437,21 +453,7 @@ void AsfParser::BonedataLine(std::string_view line) {
     }
     if (const auto o = Order(tok_[4])) bone_.axis_order = *o;
   } else if (key == "dof") {
-    bone_.dofs.clear();
-    uint32_t seen = 0;
-    for (size_t i = 1; i < tok_.size(); ++i) {
-      const auto d = ParseAsfDof(tok_[i].text);
-      if (!d) {
-        Error(DiagCode::kAsfBadDof, Where(tok_[i]), "unknown dof '" + std::string(tok_[i].text) + "'");
-        continue;
-      }
-      if (seen & (1u << static_cast<int>(*d))) {
-        Error(DiagCode::kAsfBadDof, Where(tok_[i]), "dof '" + std::string(tok_[i].text) + "' repeated");
-        continue;
-      }
-      seen |= 1u << static_cast<int>(*d);
-      bone_.dofs.push_back(*d);
-    }
+    bone_.dofs = DofList(/*allow_length=*/true, "unknown dof '", "dof '");
     if (tok_.size() == 1) Warn(DiagCode::kAsfBadDof, Where(tok_[0]), "empty 'dof' line");
   } else if (key == "limits") {
     bone_.limits.clear();
@@ -571,6 +573,22 @@ void AsfParser::Resolve() {
   const size_t n = doc_.bones.size();
   std::vector<int32_t> parent(n, -2);
   std::vector<const SourceLocation*> set_at(n, nullptr);
+  ResolveParents(parent, set_at);
+  if (diag_.HasErrors()) return;
+  for (size_t i = 0; i < n; ++i) {
+    if (parent[i] == -2) {
+      Warn(DiagCode::kAsfOrphanBone, doc_.bones[i].where,
+           "bone '" + doc_.bones[i].name + "' is not in :hierarchy; attached to the root");
+      parent[i] = -1;
+    }
+    doc_.bones[i].parent = parent[i];
+  }
+  CheckCyclesAndDepth(parent, set_at);
+  if (diag_.HasErrors()) return;
+  SortParentsFirst(parent);
+}
+
+void AsfParser::ResolveParents(std::vector<int32_t>& parent, std::vector<const SourceLocation*>& set_at) {
   for (size_t l = 0; l < doc_.hierarchy.size(); ++l) {
     const AsfHierarchyLine& h = doc_.hierarchy[l];
     const HierRef& ref = hier_refs_[l];
@@ -608,15 +626,10 @@ void AsfParser::Resolve() {
       set_at[static_cast<size_t>(ci)] = &ref.children[c];
     }
   }
-  if (diag_.HasErrors()) return;
-  for (size_t i = 0; i < n; ++i) {
-    if (parent[i] == -2) {
-      Warn(DiagCode::kAsfOrphanBone, doc_.bones[i].where,
-           "bone '" + doc_.bones[i].name + "' is not in :hierarchy; attached to the root");
-      parent[i] = -1;
-    }
-    doc_.bones[i].parent = parent[i];
-  }
+}
+
+void AsfParser::CheckCyclesAndDepth(const std::vector<int32_t>& parent, const std::vector<const SourceLocation*>& set_at) {
+  const size_t n = doc_.bones.size();
   // Cycles and depth, without recursion: walk each chain once (0 new, 1 on the walk, 2 done).
   std::vector<uint8_t> state(n, 0);
   std::vector<uint32_t> depth(n, 0);
@@ -648,7 +661,10 @@ void AsfParser::Resolve() {
       depth_reported = true;
     }
   }
-  if (diag_.HasErrors()) return;
+}
+
+void AsfParser::SortParentsFirst(const std::vector<int32_t>& parent) {
+  const size_t n = doc_.bones.size();
   // Parents before children, :bonedata order where it already is.
   std::vector<std::vector<int32_t>> waiting(n);
   std::vector<uint8_t> placed(n, 0);

@@ -25,26 +25,22 @@ std::string Upper(const char* s) {
   return out;
 }
 
-}  // namespace
+// `prefix`, the value and a line end.
+void AppendNumberLine(std::string& out, const char* prefix, double value) {
+  out += prefix;
+  AppendDouble(out, value);
+  out += '\n';
+}
 
-std::string WriteAsf(const AsfDocument& doc) {
-  std::string out;
-  out.reserve(256 + doc.bones.size() * 256);
+// Comments, :version, :name, :units and :documentation.
+void AppendHeader(std::string& out, const AsfDocument& doc) {
   for (const std::string& c : doc.comments) out += c + '\n';
   out += ":version " + (doc.version.empty() ? std::string("1.10") : doc.version) + '\n';
   out += ":name " + (doc.name.empty() ? std::string("mocapkit") : doc.name) + '\n';
   if (doc.has_units) {
     out += ":units\n";
-    if (doc.units.mass) {
-      out += "  mass ";
-      AppendDouble(out, *doc.units.mass);
-      out += '\n';
-    }
-    if (doc.units.length) {
-      out += "  length ";
-      AppendDouble(out, *doc.units.length);
-      out += '\n';
-    }
+    if (doc.units.mass) AppendNumberLine(out, "  mass ", *doc.units.mass);
+    if (doc.units.length) AppendNumberLine(out, "  length ", *doc.units.length);
     if (doc.units.angle) out += *doc.units.angle == AngleUnit::kDegrees ? "  angle deg\n" : "  angle rad\n";
     for (const auto& [key, value] : doc.units.other) out += "  " + key + (value.empty() ? "" : " " + value) + '\n';
   }
@@ -52,52 +48,54 @@ std::string WriteAsf(const AsfDocument& doc) {
     out += ":documentation\n";
     for (const std::string& line : doc.documentation) out += line + '\n';
   }
+}
+
+void AppendRoot(std::string& out, const AsfRoot& root) {
   out += ":root\n  order";
-  for (AsfDof d : doc.root.order) out += ' ' + Upper(AsfDofName(d));
+  for (AsfDof d : root.order) out += ' ' + Upper(AsfDofName(d));
   out += "\n  axis ";
-  out += EulerOrderName(doc.root.axis);
+  out += EulerOrderName(root.axis);
   out += "\n  position ";
-  AppendTriple(out, doc.root.position);
+  AppendTriple(out, root.position);
   out += "\n  orientation ";
-  AppendTriple(out, doc.root.orientation);
-  out += "\n:bonedata\n";
-  for (const AsfBone& b : doc.bones) {
-    out += "  begin\n";
-    if (b.id) out += "    id " + std::to_string(*b.id) + '\n';
-    out += "    name " + b.name + '\n';
-    out += "    direction ";
-    AppendTriple(out, b.direction);
-    out += "\n    length ";
-    AppendDouble(out, b.length);
-    out += "\n    axis ";
-    AppendTriple(out, b.axis);
-    out += ' ';
-    out += EulerOrderName(b.axis_order);
+  AppendTriple(out, root.orientation);
+  out += '\n';
+}
+
+// One begin/end block of :bonedata.
+void AppendBone(std::string& out, const AsfBone& b) {
+  out += "  begin\n";
+  if (b.id) out += "    id " + std::to_string(*b.id) + '\n';
+  out += "    name " + b.name + '\n';
+  out += "    direction ";
+  AppendTriple(out, b.direction);
+  out += "\n    length ";
+  AppendDouble(out, b.length);
+  out += "\n    axis ";
+  AppendTriple(out, b.axis);
+  out += ' ';
+  out += EulerOrderName(b.axis_order);
+  out += '\n';
+  if (!b.dofs.empty()) {
+    out += "    dof";
+    for (AsfDof d : b.dofs) out += ' ' + std::string(AsfDofName(d));
     out += '\n';
-    if (!b.dofs.empty()) {
-      out += "    dof";
-      for (AsfDof d : b.dofs) out += ' ' + std::string(AsfDofName(d));
-      out += '\n';
-    }
-    for (size_t i = 0; i < b.limits.size(); ++i) {
-      out += i == 0 ? "    limits (" : "           (";
-      AppendDouble(out, b.limits[i].min);
-      out += ' ';
-      AppendDouble(out, b.limits[i].max);
-      out += ")\n";
-    }
-    if (b.bodymass) {
-      out += "    bodymass ";
-      AppendDouble(out, *b.bodymass);
-      out += '\n';
-    }
-    if (b.cofmass) {
-      out += "    cofmass ";
-      AppendDouble(out, *b.cofmass);
-      out += '\n';
-    }
-    out += "  end\n";
   }
+  for (size_t i = 0; i < b.limits.size(); ++i) {
+    out += i == 0 ? "    limits (" : "           (";
+    AppendDouble(out, b.limits[i].min);
+    out += ' ';
+    AppendDouble(out, b.limits[i].max);
+    out += ")\n";
+  }
+  if (b.bodymass) AppendNumberLine(out, "    bodymass ", *b.bodymass);
+  if (b.cofmass) AppendNumberLine(out, "    cofmass ", *b.cofmass);
+  out += "  end\n";
+}
+
+// :hierarchy as written, or (without lines) from the parent indices: the root first, then
+// parents in :bonedata order.
+void AppendHierarchy(std::string& out, const AsfDocument& doc) {
   out += ":hierarchy\n  begin\n";
   if (!doc.hierarchy.empty()) {
     for (const AsfHierarchyLine& h : doc.hierarchy) {
@@ -106,7 +104,6 @@ std::string WriteAsf(const AsfDocument& doc) {
       out += '\n';
     }
   } else {
-    // From the parent indices: the root first, then parents in :bonedata order.
     auto line_for = [&](int32_t parent, const std::string& name) {
       std::string line;
       for (const AsfBone& b : doc.bones) {
@@ -118,6 +115,18 @@ std::string WriteAsf(const AsfDocument& doc) {
     for (size_t i = 0; i < doc.bones.size(); ++i) line_for(static_cast<int32_t>(i), doc.bones[i].name);
   }
   out += "  end\n";
+}
+
+}  // namespace
+
+std::string WriteAsf(const AsfDocument& doc) {
+  std::string out;
+  out.reserve(256 + doc.bones.size() * 256);
+  AppendHeader(out, doc);
+  AppendRoot(out, doc.root);
+  out += ":bonedata\n";
+  for (const AsfBone& b : doc.bones) AppendBone(out, b);
+  AppendHierarchy(out, doc);
   return out;
 }
 

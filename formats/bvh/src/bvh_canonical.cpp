@@ -69,34 +69,39 @@ std::string SanitizeName(const std::string& name) {
   return out;
 }
 
-}  // namespace
+// How one joint's channels map onto its rotation and translation.
+struct ChannelPlan {
+  std::vector<std::pair<int, uint32_t>> rotations;  // (axis, value index) in listed order
+  int position_index[3] = {-1, -1, -1};
+  bool has_position = false;
+};
 
-ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_name) {
-  ParseResult<Motion> result;
-  Diagnostics& diag = result.diagnostics;
-  SourceLocation file_only;
-  file_only.file = std::string(file_name);
-
-  const size_t joint_count = doc.joints.size();
-  const size_t cc = doc.channel_count;
-  if (doc.frame_count < 0 || doc.motion.size() != static_cast<size_t>(doc.frame_count) * cc) {
-    diag.Error(DiagCode::kInvalidArgument, file_only, "document motion size does not match frame_count x channel_count");
-    return result;
+ChannelPlan PlanChannels(const BvhDocument::Joint& joint) {
+  ChannelPlan plan;
+  for (size_t k = 0; k < joint.channels.size(); ++k) {
+    const uint32_t index = joint.first_channel + static_cast<uint32_t>(k);
+    const BvhChannel c = joint.channels[k];
+    if (IsPositionChannel(c)) {
+      plan.position_index[ChannelAxis(c)] = static_cast<int>(index);
+      plan.has_position = true;
+    } else {
+      plan.rotations.emplace_back(ChannelAxis(c), index);
+    }
   }
-  Motion motion;
-  Skeleton& skeleton = motion.skeleton;
-  struct Plan {
-    std::vector<std::pair<int, uint32_t>> rotations;  // (axis, value index) in listed order
-    int position_index[3] = {-1, -1, -1};
-    bool has_position = false;
-  };
-  std::vector<Plan> plans(joint_count);
-  for (size_t j = 0; j < joint_count; ++j) {
+  return plan;
+}
+
+// Adds the document's joints and end sites to `skeleton` and plans their channels; false
+// (with an error) on a joint whose parent or channel range is invalid.
+bool BuildSkeleton(const BvhDocument& doc, std::string_view file_name, Skeleton& skeleton, std::vector<ChannelPlan>& plans,
+                   Diagnostics& diag) {
+  for (size_t j = 0; j < doc.joints.size(); ++j) {
     const BvhDocument::Joint& joint = doc.joints[j];
-    if (joint.parent >= static_cast<int32_t>(j) || joint.parent < -1 || joint.first_channel + joint.channels.size() > cc) {
+    if (joint.parent >= static_cast<int32_t>(j) || joint.parent < -1 ||
+        joint.first_channel + joint.channels.size() > doc.channel_count) {
       diag.Error(DiagCode::kInvalidArgument, WithFile(joint.where, file_name),
                  "document joint '" + joint.name + "' has an invalid parent or channel range");
-      return result;
+      return false;
     }
     Transform rest;
     rest.translation = Vec3(joint.offset[0], joint.offset[1], joint.offset[2]);
@@ -107,24 +112,16 @@ ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_na
       e.offset = Vec3(site.offset[0], site.offset[1], site.offset[2]);
       skeleton.end_sites.push_back(e);
     }
-    Plan& plan = plans[j];
-    for (size_t k = 0; k < joint.channels.size(); ++k) {
-      const uint32_t index = joint.first_channel + static_cast<uint32_t>(k);
-      const BvhChannel c = joint.channels[k];
-      if (IsPositionChannel(c)) {
-        plan.position_index[ChannelAxis(c)] = static_cast<int>(index);
-        plan.has_position = true;
-      } else {
-        plan.rotations.emplace_back(ChannelAxis(c), index);
-      }
-    }
+    plans.push_back(PlanChannels(joint));
   }
-  if (std::string problem = skeleton.Validate(); !problem.empty()) {
-    diag.Error(DiagCode::kBvhDuplicateName, file_only, "invalid skeleton: " + problem);
-    return result;
-  }
+  return true;
+}
 
-  Clip& clip = motion.clip;
+// The motion rows as rotations (composed in listed order) and translations, per the plans.
+void FillClip(const BvhDocument& doc, std::string_view file_name, const Skeleton& skeleton,
+              const std::vector<ChannelPlan>& plans, Clip& clip, Diagnostics& diag) {
+  const size_t joint_count = doc.joints.size();
+  const size_t cc = doc.channel_count;
   clip.joint_count = static_cast<int32_t>(joint_count);
   clip.frame_count = doc.frame_count;
   clip.frame_time_s = doc.frame_time_s;
@@ -140,7 +137,7 @@ ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_na
   for (int64_t f = 0; f < doc.frame_count; ++f) {
     const double* row = doc.motion.data() + static_cast<size_t>(f) * cc;
     for (size_t j = 0; j < joint_count; ++j) {
-      const Plan& plan = plans[j];
+      const ChannelPlan& plan = plans[j];
       const size_t out = clip.index(f, static_cast<int32_t>(j));
       double q[4] = {0.0, 0.0, 0.0, 1.0};
       for (const auto& [axis, index] : plan.rotations) {
@@ -169,6 +166,170 @@ ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_na
       }
     }
   }
+}
+
+// DFS pre-order of the joints: the order a nested hierarchy is written (and re-read) in.
+std::vector<int32_t> PreorderJoints(const Skeleton& skeleton) {
+  const int32_t joint_count = skeleton.joint_count();
+  std::vector<std::vector<int32_t>> children(static_cast<size_t>(joint_count));
+  std::vector<int32_t> roots;
+  for (int32_t j = 0; j < joint_count; ++j) {
+    const int32_t p = skeleton.parents[static_cast<size_t>(j)];
+    (p >= 0 ? children[static_cast<size_t>(p)] : roots).push_back(j);
+  }
+  std::vector<int32_t> preorder;
+  preorder.reserve(static_cast<size_t>(joint_count));
+  std::vector<int32_t> stack(roots.rbegin(), roots.rend());
+  while (!stack.empty()) {
+    const int32_t j = stack.back();
+    stack.pop_back();
+    preorder.push_back(j);
+    const auto& c = children[static_cast<size_t>(j)];
+    for (auto it = c.rbegin(); it != c.rend(); ++it) stack.push_back(*it);
+  }
+  return preorder;
+}
+
+// A valid BVH name for joint j not in `used` (then added to it).
+std::string UniqueBvhName(const std::string& name_in, int32_t j, std::set<std::string>& used) {
+  std::string name = SanitizeName(name_in);
+  if (name.empty()) name = "joint_" + std::to_string(j);
+  if (used.count(name)) {
+    int suffix = 1;
+    while (used.count(name + "_" + std::to_string(suffix))) ++suffix;
+    name += "_" + std::to_string(suffix);
+  }
+  used.insert(name);
+  return name;
+}
+
+Mat3 RotationMatrix(const Clip& clip, int64_t f, int32_t j) {
+  return clip.rotations[clip.index(f, j)].normalized().toRotationMatrix();
+}
+
+// One joint's channels and their values (frames x channels), with the reconstruction errors.
+struct JointValues {
+  std::vector<BvhChannel> channels;
+  std::vector<double> values;
+  double rotation_error_rad = 0.0;
+  double translation_error = 0.0;
+};
+
+// Joint j's tracks expressed in `channels` (rotations decomposed in the listed order, or
+// `order` when none is listed; a joint without position channels keeps `offset`).
+JointValues SolveChannels(const Clip& clip, int32_t j, const std::vector<BvhChannel>& channels, EulerOrder order,
+                          const Vec3& offset) {
+  JointValues out;
+  out.channels = channels;
+  const int64_t frames = clip.frame_count;
+  const std::vector<int> listed = ListedRotationAxes(channels);
+  const EulerOrder decomposition = listed.empty() ? order : CompletedOrder(listed);
+  bool has_axis[3] = {false, false, false};
+  bool has_pos_axis[3] = {false, false, false};
+  bool has_pos = false;
+  for (BvhChannel c : channels) {
+    (IsPositionChannel(c) ? has_pos_axis : has_axis)[ChannelAxis(c)] = true;
+    has_pos |= IsPositionChannel(c);
+  }
+  out.values.resize(static_cast<size_t>(frames) * channels.size());
+  Vec3 previous = Vec3::Zero();
+  for (int64_t f = 0; f < frames; ++f) {
+    const Mat3 m = RotationMatrix(clip, f, j);
+    Vec3 angles = EulerFromMatrixNear(m, decomposition, previous);
+    previous = angles;
+    Vec3 written_rad = Vec3::Zero();
+    Vec3 deg = Vec3::Zero();
+    for (int a = 0; a < 3; ++a) {
+      if (has_axis[a]) {
+        deg[a] = angles[a] * kRadToDeg;
+        written_rad[a] = deg[a] * kDegToRad;
+      }
+    }
+    const Quat reconstructed(MatrixFromEuler(written_rad, decomposition));
+    out.rotation_error_rad = std::max(out.rotation_error_rad, RotationAngle(reconstructed, clip.rotations[clip.index(f, j)]));
+    const Vec3& t = clip.translations[clip.index(f, j)];
+    Vec3 written_t = has_pos ? Vec3::Zero() : offset;
+    for (int a = 0; a < 3; ++a) {
+      if (has_pos_axis[a]) written_t[a] = t[a];
+    }
+    out.translation_error = std::max(out.translation_error, (written_t - t).cwiseAbs().maxCoeff());
+    double* row = out.values.data() + static_cast<size_t>(f) * channels.size();
+    for (size_t c = 0; c < channels.size(); ++c) {
+      const int axis = ChannelAxis(channels[c]);
+      row[c] = IsPositionChannel(channels[c]) ? t[axis] : deg[axis];
+    }
+  }
+  return out;
+}
+
+// Joint j's channels and values: the layout's own list when it reproduces the clip exactly
+// (and the orders are not re-expressed), else the full list in the rotation order chosen as
+// forced, auto, from the layout, or the common ZXY listing (kYXZ).
+JointValues JointChannels(const Motion& motion, int32_t j, const BvhDocument::Joint* layout_joint,
+                          const BvhFromCanonicalOptions& options) {
+  const Skeleton& skeleton = motion.skeleton;
+  const Clip& clip = motion.clip;
+  const size_t ju = static_cast<size_t>(j);
+  const bool translation_animated = ju < clip.translation_animated.size() && clip.translation_animated[ju] != 0;
+  bool layout_has_position = false;
+  if (layout_joint) {
+    for (BvhChannel c : layout_joint->channels) layout_has_position |= IsPositionChannel(c);
+  }
+  const bool needs_position = skeleton.parents[ju] < 0 || translation_animated || layout_has_position;
+
+  EulerOrder order = EulerOrder::kYXZ;
+  if (layout_joint && !ListedRotationAxes(layout_joint->channels).empty()) {
+    order = CompletedOrder(ListedRotationAxes(layout_joint->channels));
+  }
+  if (options.rotation_order) {
+    order = *options.rotation_order;
+  } else if (options.rotation_order_auto) {
+    order = GimbalSafestOrder(clip.frame_count, [&](int64_t f) { return RotationMatrix(clip, f, j); }, order);
+  }
+  const Vec3& offset = skeleton.rest_local[ju].translation;
+  if (layout_joint && !options.rotation_order && !options.rotation_order_auto) {
+    JointValues own = SolveChannels(clip, j, layout_joint->channels, order, offset);
+    if (!(own.rotation_error_rad > 1e-9 || own.translation_error != 0.0)) return own;
+  }
+  std::vector<BvhChannel> full;
+  if (needs_position) full = {BvhChannel::kXposition, BvhChannel::kYposition, BvhChannel::kZposition};
+  for (BvhChannel c : RotationChannels(order)) full.push_back(c);
+  return SolveChannels(clip, j, full, order, offset);
+}
+
+// The document's Frame Time: the clip's, or (when BVH cannot hold it) its rate's or 1/30 s.
+void SetFrameTime(const Clip& clip, const BvhDocument* layout, BvhDocument& doc, Diagnostics& diagnostics) {
+  double frame_time = clip.frame_time_s;
+  if (!(frame_time >= 1e-6) || !std::isfinite(frame_time)) {
+    const double fallback = clip.rate.fps() > 0 ? clip.rate.frame_time_s() : 1.0 / 30.0;
+    diagnostics.Warning(DiagCode::kLossy, SourceLocation(),
+                        "frame time " + Shortest(frame_time) + " s cannot be written to BVH; wrote " + Shortest(fallback));
+    frame_time = fallback;
+  }
+  doc.frame_time_s = frame_time;
+  doc.frame_time_text = (layout && layout->frame_time_s == frame_time && !layout->frame_time_text.empty())
+                            ? layout->frame_time_text
+                            : Shortest(frame_time);
+}
+
+}  // namespace
+
+ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_name) {
+  ParseResult<Motion> result;
+  Diagnostics& diag = result.diagnostics;
+  const SourceLocation file_only = SourceLocation::File(file_name);
+  if (doc.frame_count < 0 || doc.motion.size() != static_cast<size_t>(doc.frame_count) * doc.channel_count) {
+    diag.Error(DiagCode::kInvalidArgument, file_only, "document motion size does not match frame_count x channel_count");
+    return result;
+  }
+  Motion motion;
+  std::vector<ChannelPlan> plans;
+  if (!BuildSkeleton(doc, file_name, motion.skeleton, plans, diag)) return result;
+  if (std::string problem = motion.skeleton.Validate(); !problem.empty()) {
+    diag.Error(DiagCode::kBvhDuplicateName, file_only, "invalid skeleton: " + problem);
+    return result;
+  }
+  FillClip(doc, file_name, motion.skeleton, plans, motion.clip, diag);
   result.value = std::move(motion);
   return result;
 }
@@ -185,31 +346,9 @@ BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& o
     diagnostics.Note(DiagCode::kLossy, nowhere, "channel layout ignored: it has a different joint count");
     layout = nullptr;
   }
-
-  // DFS pre-order: the order a nested hierarchy is written (and re-read) in.
-  std::vector<std::vector<int32_t>> children(static_cast<size_t>(joint_count));
-  std::vector<int32_t> preorder;
-  preorder.reserve(static_cast<size_t>(joint_count));
-  {
-    std::vector<int32_t> roots;
-    for (int32_t j = 0; j < joint_count; ++j) {
-      const int32_t p = skeleton.parents[static_cast<size_t>(j)];
-      (p >= 0 ? children[static_cast<size_t>(p)] : roots).push_back(j);
-    }
-    std::vector<int32_t> stack(roots.rbegin(), roots.rend());
-    while (!stack.empty()) {
-      const int32_t j = stack.back();
-      stack.pop_back();
-      preorder.push_back(j);
-      const auto& c = children[static_cast<size_t>(j)];
-      for (auto it = c.rbegin(); it != c.rend(); ++it) stack.push_back(*it);
-    }
-  }
+  const std::vector<int32_t> preorder = PreorderJoints(skeleton);
   std::vector<int32_t> new_index(static_cast<size_t>(joint_count), -1);
   for (size_t k = 0; k < preorder.size(); ++k) new_index[static_cast<size_t>(preorder[k])] = static_cast<int32_t>(k);
-
-  // Local rotation matrices, frame-major.
-  auto rotation_matrix = [&](int64_t f, int32_t j) { return clip.rotations[clip.index(f, j)].normalized().toRotationMatrix(); };
 
   BvhDocument doc;
   doc.joints.resize(preorder.size());
@@ -217,27 +356,13 @@ BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& o
   bool renamed = false;
   double max_rotation_error_rad = 0.0;
   double max_translation_error = 0.0;
-
-  struct JointValues {
-    std::vector<BvhChannel> channels;
-    std::vector<double> values;  // frames x channels
-  };
   std::vector<JointValues> per_joint(preorder.size());
-
   for (size_t k = 0; k < preorder.size(); ++k) {
     const int32_t j = preorder[k];
     const size_t ju = static_cast<size_t>(j);
     BvhDocument::Joint& out = doc.joints[k];
-    std::string name = SanitizeName(skeleton.names[ju]);
-    if (name.empty()) name = "joint_" + std::to_string(j);
-    if (used_names.count(name)) {
-      int suffix = 1;
-      while (used_names.count(name + "_" + std::to_string(suffix))) ++suffix;
-      name += "_" + std::to_string(suffix);
-    }
-    if (name != skeleton.names[ju]) renamed = true;
-    used_names.insert(name);
-    out.name = name;
+    out.name = UniqueBvhName(skeleton.names[ju], j, used_names);
+    if (out.name != skeleton.names[ju]) renamed = true;
     const int32_t parent = skeleton.parents[ju];
     out.parent = parent >= 0 ? new_index[static_cast<size_t>(parent)] : -1;
     out.is_root_keyword = parent < 0;
@@ -250,83 +375,9 @@ BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& o
         out.end_sites.push_back(e);
       }
     }
-
-    const bool translation_animated = ju < clip.translation_animated.size() && clip.translation_animated[ju] != 0;
-    const BvhDocument::Joint* layout_joint = layout ? &layout->joints[ju] : nullptr;
-    bool layout_has_position = false;
-    if (layout_joint) {
-      for (BvhChannel c : layout_joint->channels) layout_has_position |= IsPositionChannel(c);
-    }
-    const bool needs_position = parent < 0 || translation_animated || layout_has_position;
-
-    // Rotation order: forced, auto, from the layout, or the common ZXY listing (kYXZ).
-    EulerOrder order = EulerOrder::kYXZ;
-    if (layout_joint && !ListedRotationAxes(layout_joint->channels).empty()) {
-      order = CompletedOrder(ListedRotationAxes(layout_joint->channels));
-    }
-    if (options.rotation_order) {
-      order = *options.rotation_order;
-    } else if (options.rotation_order_auto) {
-      order = GimbalSafestOrder(frames, [&](int64_t f) { return rotation_matrix(f, j); }, order);
-    }
-
-    // Candidate channel lists: the layout's own list first (when not re-expressing), then the
-    // full list. A candidate is accepted when it reproduces the clip exactly.
-    std::vector<std::vector<BvhChannel>> candidates;
-    if (layout_joint && !options.rotation_order && !options.rotation_order_auto) candidates.push_back(layout_joint->channels);
-    std::vector<BvhChannel> full;
-    if (needs_position) full = {BvhChannel::kXposition, BvhChannel::kYposition, BvhChannel::kZposition};
-    for (BvhChannel c : RotationChannels(order)) full.push_back(c);
-    candidates.push_back(full);
-
-    for (size_t ci = 0; ci < candidates.size(); ++ci) {
-      const std::vector<BvhChannel>& channels = candidates[ci];
-      const bool last_candidate = ci + 1 == candidates.size();
-      const std::vector<int> listed = ListedRotationAxes(channels);
-      const EulerOrder decomposition = listed.empty() ? order : CompletedOrder(listed);
-      bool has_axis[3] = {false, false, false};
-      bool has_pos_axis[3] = {false, false, false};
-      bool has_pos = false;
-      for (BvhChannel c : channels) {
-        (IsPositionChannel(c) ? has_pos_axis : has_axis)[ChannelAxis(c)] = true;
-        has_pos |= IsPositionChannel(c);
-      }
-      std::vector<double> values(static_cast<size_t>(frames) * channels.size());
-      double rot_error = 0.0, pos_error = 0.0;
-      Vec3 previous = Vec3::Zero();
-      for (int64_t f = 0; f < frames; ++f) {
-        const Mat3 m = rotation_matrix(f, j);
-        Vec3 angles = EulerFromMatrixNear(m, decomposition, previous);
-        previous = angles;
-        Vec3 written_rad = Vec3::Zero();
-        Vec3 deg = Vec3::Zero();
-        for (int a = 0; a < 3; ++a) {
-          if (has_axis[a]) {
-            deg[a] = angles[a] * kRadToDeg;
-            written_rad[a] = deg[a] * kDegToRad;
-          }
-        }
-        const Quat reconstructed(MatrixFromEuler(written_rad, decomposition));
-        rot_error = std::max(rot_error, RotationAngle(reconstructed, clip.rotations[clip.index(f, j)]));
-        const Vec3& t = clip.translations[clip.index(f, j)];
-        Vec3 written_t = has_pos ? Vec3::Zero() : offset;
-        for (int a = 0; a < 3; ++a) {
-          if (has_pos_axis[a]) written_t[a] = t[a];
-        }
-        pos_error = std::max(pos_error, (written_t - t).cwiseAbs().maxCoeff());
-        double* row = values.data() + static_cast<size_t>(f) * channels.size();
-        for (size_t c = 0; c < channels.size(); ++c) {
-          const int axis = ChannelAxis(channels[c]);
-          row[c] = IsPositionChannel(channels[c]) ? t[axis] : deg[axis];
-        }
-      }
-      if (!last_candidate && (rot_error > 1e-9 || pos_error != 0.0)) continue;
-      max_rotation_error_rad = std::max(max_rotation_error_rad, rot_error);
-      max_translation_error = std::max(max_translation_error, pos_error);
-      per_joint[k].channels = channels;
-      per_joint[k].values = std::move(values);
-      break;
-    }
+    per_joint[k] = JointChannels(motion, j, layout ? &layout->joints[ju] : nullptr, options);
+    max_rotation_error_rad = std::max(max_rotation_error_rad, per_joint[k].rotation_error_rad);
+    max_translation_error = std::max(max_translation_error, per_joint[k].translation_error);
     out.channels = per_joint[k].channels;
     out.first_channel = doc.channel_count;
     doc.channel_count += static_cast<uint32_t>(out.channels.size());
@@ -342,18 +393,7 @@ BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& o
                   doc.motion.data() + static_cast<size_t>(f) * doc.channel_count + doc.joints[k].first_channel);
     }
   }
-
-  double frame_time = clip.frame_time_s;
-  if (!(frame_time >= 1e-6) || !std::isfinite(frame_time)) {
-    const double fallback = clip.rate.fps() > 0 ? clip.rate.frame_time_s() : 1.0 / 30.0;
-    diagnostics.Warning(DiagCode::kLossy, nowhere,
-                        "frame time " + Shortest(frame_time) + " s cannot be written to BVH; wrote " + Shortest(fallback));
-    frame_time = fallback;
-  }
-  doc.frame_time_s = frame_time;
-  doc.frame_time_text = (layout && layout->frame_time_s == frame_time && !layout->frame_time_text.empty())
-                            ? layout->frame_time_text
-                            : Shortest(frame_time);
+  SetFrameTime(clip, layout, doc, diagnostics);
 
   if (clip.has_scales()) {
     bool non_unit = false;

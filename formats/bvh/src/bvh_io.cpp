@@ -1,19 +1,45 @@
 // SPDX-License-Identifier: MIT
-// BVH file entry points behind LoadMotion / SaveMotion.
+// BVH file entry points behind LoadMotion / SaveMotion, and the value-exact BVH -> BVH conversion.
 #include <charconv>
 
 #include "mocap/formats/bvh.h"
 
 namespace mocap::formats {
+namespace {
 
-ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions& options) {
-  ParseResult<LoadedMotion> result;
+// Reads and parses a .bvh file under the options' byte limit and strictness.
+ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOptions& options) {
+  ParseResult<BvhDocument> result;
   std::optional<std::string> bytes = ReadFileBytes(path, options.limits.max_bytes, result.diagnostics);
   if (!bytes) return result;
   BvhParseOptions parse_options;
   parse_options.strict = options.strict;
   parse_options.limits = options.limits;
   ParseResult<BvhDocument> parsed = ParseBvh(*bytes, path, parse_options);
+  result.diagnostics.Append(parsed.diagnostics);
+  result.value = std::move(parsed.value);
+  return result;
+}
+
+// FromCanonical for a document to be written to `path`: its notes without a file are filed
+// under that path.
+BvhDocument FromCanonicalFor(const std::string& path, const Motion& motion, const BvhFromCanonicalOptions& options,
+                             Diagnostics& diagnostics) {
+  Diagnostics conversion;
+  BvhDocument doc = FromCanonical(motion, options, conversion);
+  for (const Diagnostic& d : conversion.items()) {
+    Diagnostic copy = d;
+    if (copy.where.file.empty()) copy.where.file = path;
+    diagnostics.Report(std::move(copy));
+  }
+  return doc;
+}
+
+}  // namespace
+
+ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions& options) {
+  ParseResult<LoadedMotion> result;
+  ParseResult<BvhDocument> parsed = ReadBvhDocument(path, options);
   result.diagnostics.Append(parsed.diagnostics);
   if (!parsed.value) return result;
   const BvhDocument& doc = *parsed.value;
@@ -69,17 +95,43 @@ Diagnostics SaveBvhFile(const std::string& path, const Motion& motion, const Sav
   from.layout = have_layout ? &layout : nullptr;
   from.rotation_order = options.rotation_order;
   from.rotation_order_auto = options.rotation_order_auto;
-  Diagnostics conversion;
-  const BvhDocument doc = FromCanonical(motion, from, conversion);
-  for (const Diagnostic& d : conversion.items()) {
-    Diagnostic copy = d;
-    if (copy.where.file.empty()) copy.where.file = path;
-    diagnostics.Report(std::move(copy));
-  }
+  const BvhDocument doc = FromCanonicalFor(path, motion, from, diagnostics);
   if (options.strict) diagnostics.PromoteWarnings();
   if (diagnostics.HasErrors()) return diagnostics;
   WriteFileBytes(path, WriteBvh(doc), diagnostics);
   return diagnostics;
+}
+
+ParseResult<std::string> ConvertBvhFile(const std::string& in_path, const std::string& out_path,
+                                        const BvhConvertOptions& options) {
+  ParseResult<std::string> result;
+  ParseResult<BvhDocument> parsed = ReadBvhDocument(in_path, options.load);
+  result.diagnostics.Append(parsed.diagnostics);
+  if (!parsed.ok()) return result;
+  BvhDocument& document = *parsed.value;
+  if (options.frames) {
+    int64_t first = 0, last = 0;
+    if (!options.frames(document.frame_count, first, last)) return result;
+    KeepFrames(document, first, last);
+  }
+  // The canonical conversion validates the document even when the orders are kept.
+  ParseResult<Motion> canonical = ToCanonical(document, in_path);
+  result.diagnostics.Append(canonical.diagnostics);
+  if (!canonical.ok()) return result;
+
+  if (!options.rotation_order && !options.rotation_order_auto) {
+    result.value = WriteBvh(document);
+  } else {
+    BvhFromCanonicalOptions from;
+    from.layout = &document;
+    from.rotation_order = options.rotation_order;
+    from.rotation_order_auto = options.rotation_order_auto;
+    result.value = WriteBvh(FromCanonicalFor(out_path, *canonical.value, from, result.diagnostics));
+  }
+  if (options.load.strict) result.diagnostics.PromoteWarningsIfLossy();
+  if (!result.diagnostics.HasErrors()) WriteFileBytes(out_path, *result.value, result.diagnostics);
+  if (result.diagnostics.HasErrors()) result.value.reset();
+  return result;
 }
 
 }  // namespace mocap::formats

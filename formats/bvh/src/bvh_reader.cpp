@@ -246,12 +246,30 @@ class Parser {
   }
   bool CheckEncoding();
   bool ParseHierarchy();
+  // What one hierarchy keyword led to: carry on, the MOTION keyword (done), or an error.
+  enum class Step { kNext, kMotion, kFailed };
+  Step TopLevelItem(const Token& t, Keyword kw, std::vector<Block>& stack);
+  Step EndSiteItem(const Token& t, Keyword kw, std::vector<Block>& stack);
+  Step JointItem(const Token& t, Keyword kw, std::vector<Block>& stack);
+  void ReportHierarchyEof(const Token& t, const std::vector<Block>& stack);
+  bool CheckJointSection(const Token& t, const Block& block, bool seen, const char* section);
+  bool OpenEndSite(const Token& end, std::vector<Block>& stack);
   bool OpenJoint(const Token& keyword, bool root, std::vector<Block>& stack);
+  bool ReadJointName(const Token& keyword, bool root, Token& first, std::string& name);
   bool ReadOffset(std::array<double, 3>& offset, const std::string& owner);
   bool ReadChannels(const Token& keyword, BvhDocument::Joint& joint);
   bool ExpectLabel(std::string_view first_word, std::string_view second_word, const char* label);
   Token ReadValueToken();
   bool ParseMotion();
+  bool ParseFrameCount(Token& frames_token, uint64_t& declared);
+  bool ParseFrameTime();
+  bool ParseNoChannelMotion(const Token& frames_token, uint64_t declared, const char* p);
+  bool ParseRows(const Token& frames_token, uint64_t declared, const char* p);
+  // How reading one motion row ended: complete, the last row cut short (dropped), or an error.
+  enum class RowEnd { kComplete, kDropped, kFailed };
+  RowEnd ReadRow(const char*& p, uint64_t row, double* out);
+  RowEnd ReadValue(const char*& p, const char* row_start, uint64_t row, double& out);
+  void ReportExtraValues(const char* p, uint64_t row);
 
   std::string_view text_;
   std::string_view file_;
@@ -449,7 +467,34 @@ bool Parser::OpenJoint(const Token& keyword, bool root, std::vector<Block>& stac
           "hierarchy deeper than " + std::to_string(options_.limits.max_depth) + " levels (limit max_depth)");
     return false;
   }
-  Token t = Next();
+  Token t;
+  std::string name;
+  if (!ReadJointName(keyword, root, t, name)) return false;
+  const int32_t index = static_cast<int32_t>(doc_.joints.size());
+  const auto [it, inserted] = names_.emplace(name, index);
+  if (!inserted) {
+    Error(DiagCode::kBvhDuplicateName, t.begin,
+          "duplicate joint name " + Quoted(name) + " (first at line " +
+              std::to_string(doc_.joints[static_cast<size_t>(it->second)].where.line) + ")");
+    return false;
+  }
+  BvhDocument::Joint joint;
+  joint.name = std::move(name);
+  joint.is_root_keyword = root;
+  joint.parent = stack.empty() ? -1 : stack.back().joint;
+  joint.where = locator_.At(keyword.begin);
+  doc_.joints.push_back(std::move(joint));
+  if (!stack.empty()) stack.back().has_children = true;
+  Block block;
+  block.joint = index;
+  stack.push_back(block);
+  return true;
+}
+
+// The name after ROOT/JOINT (its words up to the line end or a brace, joined by one space)
+// and the '{' after it, with warnings about the name; `t` is the name's first token.
+bool Parser::ReadJointName(const Token& keyword, bool root, Token& t, std::string& name) {
+  t = Next();
   if (failed_) return false;
   if (t.eof || t.newline_before || Classify(t.text) == Keyword::kOpen || Classify(t.text) == Keyword::kClose) {
     if (t.eof && !t.newline_before) {
@@ -459,7 +504,7 @@ bool Parser::OpenJoint(const Token& keyword, bool root, std::vector<Block>& stac
     }
     return false;
   }
-  std::string name(t.text);
+  name = std::string(t.text);
   size_t name_end = t.end;
   bool spaced = false;
   for (;;) {
@@ -494,25 +539,6 @@ bool Parser::OpenJoint(const Token& keyword, bool root, std::vector<Block>& stac
   for (char c : name) control |= static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
   if (control) Warning(DiagCode::kBvhSuspiciousName, t.begin, "joint name " + Quoted(name) + " contains control characters");
   if (!IsValidUtf8(name)) Warning(DiagCode::kBvhSuspiciousName, t.begin, "joint name " + Quoted(name) + " is not valid UTF-8");
-
-  const int32_t index = static_cast<int32_t>(doc_.joints.size());
-  const auto [it, inserted] = names_.emplace(name, index);
-  if (!inserted) {
-    Error(DiagCode::kBvhDuplicateName, t.begin,
-          "duplicate joint name " + Quoted(name) + " (first at line " +
-              std::to_string(doc_.joints[static_cast<size_t>(it->second)].where.line) + ")");
-    return false;
-  }
-  BvhDocument::Joint joint;
-  joint.name = std::move(name);
-  joint.is_root_keyword = root;
-  joint.parent = stack.empty() ? -1 : stack.back().joint;
-  joint.where = locator_.At(keyword.begin);
-  doc_.joints.push_back(std::move(joint));
-  if (!stack.empty()) stack.back().has_children = true;
-  Block block;
-  block.joint = index;
-  stack.push_back(block);
   return true;
 }
 
@@ -532,160 +558,175 @@ bool Parser::ParseHierarchy() {
     t = Next();
     if (failed_) return false;
     if (t.eof) {
-      if (!stack.empty()) {
-        const Block& b = stack.back();
-        Error(DiagCode::kBvhUnexpectedEof, t.begin,
-              "end of file inside " + (b.end_site ? "an End Site of " : std::string()) + JointLabel(b.joint) +
-                  ": missing '}'");
-      } else if (doc_.joints.empty()) {
-        Error(DiagCode::kBvhNoRoot, t.begin, "the hierarchy has no ROOT");
-      } else {
-        Error(DiagCode::kBvhMissingMotion, t.begin, "no MOTION section after the hierarchy");
-      }
+      ReportHierarchyEof(t, stack);
       return false;
     }
     const Keyword kw = Classify(t.text);
-    if (stack.empty()) {
-      switch (kw) {
-        case Keyword::kRoot:
-          if (!OpenJoint(t, true, stack)) return false;
-          continue;
-        case Keyword::kMotion:
-          if (doc_.joints.empty()) {
-            Error(DiagCode::kBvhNoRoot, t.begin, "the hierarchy has no ROOT");
-            return false;
-          }
-          return true;
-        case Keyword::kClose: Error(DiagCode::kBvhUnexpectedToken, t.begin, "unmatched '}'"); return false;
-        case Keyword::kHierarchy: Error(DiagCode::kBvhDuplicateSection, t.begin, "second HIERARCHY keyword"); return false;
-        default:
-          Error(DiagCode::kBvhUnexpectedToken, t.begin, "expected ROOT or MOTION, found " + Quoted(t.text));
-          return false;
-      }
-    }
-    const size_t top = stack.size() - 1;
-    const int32_t joint_index = stack[top].joint;
-    BvhDocument::Joint& joint = doc_.joints[static_cast<size_t>(joint_index)];
-    if (stack[top].end_site) {
-      BvhDocument::EndSite& site = joint.end_sites.back();
-      switch (kw) {
-        case Keyword::kOffset:
-          if (stack[top].has_offset) {
-            Error(DiagCode::kBvhDuplicateSection, t.begin, "second OFFSET in the End Site of " + JointLabel(joint_index));
-            return false;
-          }
-          if (!ReadOffset(site.offset, "the End Site of " + JointLabel(joint_index))) return false;
-          stack[top].has_offset = true;
-          continue;
-        case Keyword::kClose:
-          if (!stack[top].has_offset) {
-            Error(DiagCode::kBvhMissingOffset, t.begin, "End Site of " + JointLabel(joint_index) + " has no OFFSET");
-            return false;
-          }
-          stack.pop_back();
-          continue;
-        case Keyword::kMotion:
-          Error(DiagCode::kBvhUnexpectedToken, t.begin, "MOTION inside the End Site of " + JointLabel(joint_index) + ": missing '}'");
-          return false;
-        default:
-          Error(DiagCode::kBvhUnexpectedToken, t.begin,
-                Quoted(t.text) + " inside the End Site of " + JointLabel(joint_index) + " (only OFFSET is allowed)");
-          return false;
-      }
-    }
-    switch (kw) {
-      case Keyword::kOffset:
-        if (stack[top].has_offset) {
-          Error(DiagCode::kBvhDuplicateSection, t.begin, "second OFFSET in " + JointLabel(joint_index));
-          return false;
-        }
-        if (stack[top].has_children) {
-          Error(DiagCode::kBvhUnexpectedToken, t.begin, "OFFSET after a child block of " + JointLabel(joint_index));
-          return false;
-        }
-        if (stack[top].has_channels) {
-          Warning(DiagCode::kBvhUnexpectedToken, t.begin, "OFFSET after CHANNELS in " + JointLabel(joint_index));
-        }
-        if (!ReadOffset(joint.offset, JointLabel(joint_index))) return false;
-        stack[top].has_offset = true;
-        continue;
-      case Keyword::kChannels:
-        if (stack[top].has_channels) {
-          Error(DiagCode::kBvhDuplicateSection, t.begin, "second CHANNELS in " + JointLabel(joint_index));
-          return false;
-        }
-        if (stack[top].has_children) {
-          Error(DiagCode::kBvhUnexpectedToken, t.begin, "CHANNELS after a child block of " + JointLabel(joint_index));
-          return false;
-        }
-        if (!ReadChannels(t, joint)) return false;
-        stack[top].has_channels = true;
-        continue;
-      case Keyword::kJoint:
-        if (!stack[top].has_offset) {
-          Error(DiagCode::kBvhMissingOffset, t.begin, JointLabel(joint_index) + " has no OFFSET before its children");
-          return false;
-        }
-        if (!OpenJoint(t, false, stack)) return false;
-        continue;
-      case Keyword::kRoot:
-        Error(DiagCode::kBvhUnexpectedToken, t.begin, "ROOT inside " + JointLabel(joint_index));
-        return false;
-      case Keyword::kEnd: {
-        const Token site = Next();
-        if (failed_) return false;
-        if (!EqualsNoCase(site.text, "site")) {
-          Error(DiagCode::kBvhUnexpectedToken, site.begin, "expected 'Site' after 'End', found " + Quoted(site.text));
-          return false;
-        }
-        const Token open = Next();
-        if (failed_) return false;
-        if (open.text != "{") {
-          Error(DiagCode::kBvhUnexpectedToken, open.begin, "expected '{' after End Site, found " + Quoted(open.text));
-          return false;
-        }
-        if (!stack[top].has_offset) {
-          Error(DiagCode::kBvhMissingOffset, t.begin, JointLabel(joint_index) + " has no OFFSET before its End Site");
-          return false;
-        }
-        if (stack.size() >= options_.limits.max_depth) {
-          Error(DiagCode::kBvhDepthLimit, t.begin, "hierarchy deeper than " + std::to_string(options_.limits.max_depth) + " levels");
-          return false;
-        }
-        BvhDocument::EndSite end_site;
-        end_site.where = locator_.At(t.begin);
-        joint.end_sites.push_back(std::move(end_site));
-        stack[top].has_children = true;
-        Block block;
-        block.joint = joint_index;
-        block.end_site = true;
-        stack.push_back(block);
-        continue;
-      }
-      case Keyword::kClose:
-        if (!stack[top].has_offset) {
-          Error(DiagCode::kBvhMissingOffset, t.begin, JointLabel(joint_index) + " has no OFFSET");
-          return false;
-        }
-        if (!stack[top].has_children) {
-          Note(DiagCode::kBvhMissingEndSite, joint.where, "leaf " + JointLabel(joint_index) + " has no End Site");
-        }
-        stack.pop_back();
-        continue;
-      case Keyword::kMotion:
-        Error(DiagCode::kBvhUnexpectedToken, t.begin, "MOTION inside " + JointLabel(joint_index) + ": missing '}'");
-        return false;
-      case Keyword::kHierarchy:
-        Error(DiagCode::kBvhDuplicateSection, t.begin, "HIERARCHY inside " + JointLabel(joint_index));
-        return false;
-      case Keyword::kOpen:
-        Error(DiagCode::kBvhUnexpectedToken, t.begin, "unexpected '{' in " + JointLabel(joint_index));
-        return false;
-      case Keyword::kOther:
-        Error(DiagCode::kBvhUnexpectedToken, t.begin, "unexpected " + Quoted(t.text) + " in " + JointLabel(joint_index));
-        return false;
-    }
+    const Step step = stack.empty()             ? TopLevelItem(t, kw, stack)
+                      : stack.back().end_site ? EndSiteItem(t, kw, stack)
+                                              : JointItem(t, kw, stack);
+    if (step != Step::kNext) return step == Step::kMotion;
   }
+}
+
+void Parser::ReportHierarchyEof(const Token& t, const std::vector<Block>& stack) {
+  if (!stack.empty()) {
+    const Block& b = stack.back();
+    Error(DiagCode::kBvhUnexpectedEof, t.begin,
+          "end of file inside " + (b.end_site ? "an End Site of " : std::string()) + JointLabel(b.joint) + ": missing '}'");
+  } else if (doc_.joints.empty()) {
+    Error(DiagCode::kBvhNoRoot, t.begin, "the hierarchy has no ROOT");
+  } else {
+    Error(DiagCode::kBvhMissingMotion, t.begin, "no MOTION section after the hierarchy");
+  }
+}
+
+Parser::Step Parser::TopLevelItem(const Token& t, Keyword kw, std::vector<Block>& stack) {
+  switch (kw) {
+    case Keyword::kRoot: return OpenJoint(t, true, stack) ? Step::kNext : Step::kFailed;
+    case Keyword::kMotion:
+      if (doc_.joints.empty()) {
+        Error(DiagCode::kBvhNoRoot, t.begin, "the hierarchy has no ROOT");
+        return Step::kFailed;
+      }
+      return Step::kMotion;
+    case Keyword::kClose: Error(DiagCode::kBvhUnexpectedToken, t.begin, "unmatched '}'"); return Step::kFailed;
+    case Keyword::kHierarchy: Error(DiagCode::kBvhDuplicateSection, t.begin, "second HIERARCHY keyword"); return Step::kFailed;
+    default:
+      Error(DiagCode::kBvhUnexpectedToken, t.begin, "expected ROOT or MOTION, found " + Quoted(t.text));
+      return Step::kFailed;
+  }
+}
+
+Parser::Step Parser::EndSiteItem(const Token& t, Keyword kw, std::vector<Block>& stack) {
+  Block& block = stack.back();
+  const int32_t joint_index = block.joint;
+  BvhDocument::EndSite& site = doc_.joints[static_cast<size_t>(joint_index)].end_sites.back();
+  switch (kw) {
+    case Keyword::kOffset:
+      if (block.has_offset) {
+        Error(DiagCode::kBvhDuplicateSection, t.begin, "second OFFSET in the End Site of " + JointLabel(joint_index));
+        return Step::kFailed;
+      }
+      if (!ReadOffset(site.offset, "the End Site of " + JointLabel(joint_index))) return Step::kFailed;
+      block.has_offset = true;
+      return Step::kNext;
+    case Keyword::kClose:
+      if (!block.has_offset) {
+        Error(DiagCode::kBvhMissingOffset, t.begin, "End Site of " + JointLabel(joint_index) + " has no OFFSET");
+        return Step::kFailed;
+      }
+      stack.pop_back();
+      return Step::kNext;
+    case Keyword::kMotion:
+      Error(DiagCode::kBvhUnexpectedToken, t.begin, "MOTION inside the End Site of " + JointLabel(joint_index) + ": missing '}'");
+      return Step::kFailed;
+    default:
+      Error(DiagCode::kBvhUnexpectedToken, t.begin,
+            Quoted(t.text) + " inside the End Site of " + JointLabel(joint_index) + " (only OFFSET is allowed)");
+      return Step::kFailed;
+  }
+}
+
+// False (with an error) for a second OFFSET or CHANNELS in a joint, or one after a child block.
+bool Parser::CheckJointSection(const Token& t, const Block& block, bool seen, const char* section) {
+  if (seen) {
+    Error(DiagCode::kBvhDuplicateSection, t.begin, std::string("second ") + section + " in " + JointLabel(block.joint));
+    return false;
+  }
+  if (block.has_children) {
+    Error(DiagCode::kBvhUnexpectedToken, t.begin, std::string(section) + " after a child block of " + JointLabel(block.joint));
+    return false;
+  }
+  return true;
+}
+
+Parser::Step Parser::JointItem(const Token& t, Keyword kw, std::vector<Block>& stack) {
+  Block& block = stack.back();
+  const int32_t joint_index = block.joint;
+  BvhDocument::Joint& joint = doc_.joints[static_cast<size_t>(joint_index)];
+  switch (kw) {
+    case Keyword::kOffset:
+      if (!CheckJointSection(t, block, block.has_offset, "OFFSET")) return Step::kFailed;
+      if (block.has_channels) {
+        Warning(DiagCode::kBvhUnexpectedToken, t.begin, "OFFSET after CHANNELS in " + JointLabel(joint_index));
+      }
+      if (!ReadOffset(joint.offset, JointLabel(joint_index))) return Step::kFailed;
+      block.has_offset = true;
+      return Step::kNext;
+    case Keyword::kChannels:
+      if (!CheckJointSection(t, block, block.has_channels, "CHANNELS")) return Step::kFailed;
+      if (!ReadChannels(t, joint)) return Step::kFailed;
+      block.has_channels = true;
+      return Step::kNext;
+    case Keyword::kJoint:
+      if (!block.has_offset) {
+        Error(DiagCode::kBvhMissingOffset, t.begin, JointLabel(joint_index) + " has no OFFSET before its children");
+        return Step::kFailed;
+      }
+      return OpenJoint(t, false, stack) ? Step::kNext : Step::kFailed;
+    case Keyword::kRoot:
+      Error(DiagCode::kBvhUnexpectedToken, t.begin, "ROOT inside " + JointLabel(joint_index));
+      return Step::kFailed;
+    case Keyword::kEnd: return OpenEndSite(t, stack) ? Step::kNext : Step::kFailed;
+    case Keyword::kClose:
+      if (!block.has_offset) {
+        Error(DiagCode::kBvhMissingOffset, t.begin, JointLabel(joint_index) + " has no OFFSET");
+        return Step::kFailed;
+      }
+      if (!block.has_children) {
+        Note(DiagCode::kBvhMissingEndSite, joint.where, "leaf " + JointLabel(joint_index) + " has no End Site");
+      }
+      stack.pop_back();
+      return Step::kNext;
+    case Keyword::kMotion:
+      Error(DiagCode::kBvhUnexpectedToken, t.begin, "MOTION inside " + JointLabel(joint_index) + ": missing '}'");
+      return Step::kFailed;
+    case Keyword::kHierarchy:
+      Error(DiagCode::kBvhDuplicateSection, t.begin, "HIERARCHY inside " + JointLabel(joint_index));
+      return Step::kFailed;
+    case Keyword::kOpen:
+      Error(DiagCode::kBvhUnexpectedToken, t.begin, "unexpected '{' in " + JointLabel(joint_index));
+      return Step::kFailed;
+    case Keyword::kOther:
+      Error(DiagCode::kBvhUnexpectedToken, t.begin, "unexpected " + Quoted(t.text) + " in " + JointLabel(joint_index));
+      return Step::kFailed;
+  }
+  return Step::kNext;
+}
+
+// "End Site {" after its "End" keyword: a block for the End Site of the joint on top.
+bool Parser::OpenEndSite(const Token& end, std::vector<Block>& stack) {
+  const int32_t joint_index = stack.back().joint;
+  const Token site = Next();
+  if (failed_) return false;
+  if (!EqualsNoCase(site.text, "site")) {
+    Error(DiagCode::kBvhUnexpectedToken, site.begin, "expected 'Site' after 'End', found " + Quoted(site.text));
+    return false;
+  }
+  const Token open = Next();
+  if (failed_) return false;
+  if (open.text != "{") {
+    Error(DiagCode::kBvhUnexpectedToken, open.begin, "expected '{' after End Site, found " + Quoted(open.text));
+    return false;
+  }
+  if (!stack.back().has_offset) {
+    Error(DiagCode::kBvhMissingOffset, end.begin, JointLabel(joint_index) + " has no OFFSET before its End Site");
+    return false;
+  }
+  if (stack.size() >= options_.limits.max_depth) {
+    Error(DiagCode::kBvhDepthLimit, end.begin, "hierarchy deeper than " + std::to_string(options_.limits.max_depth) + " levels");
+    return false;
+  }
+  BvhDocument::EndSite end_site;
+  end_site.where = locator_.At(end.begin);
+  doc_.joints[static_cast<size_t>(joint_index)].end_sites.push_back(std::move(end_site));
+  stack.back().has_children = true;
+  Block block;
+  block.joint = joint_index;
+  block.end_site = true;
+  stack.push_back(block);
+  return true;
 }
 
 // Matches `first_word` [whitespace `second_word`] [horizontal space] ':' case-insensitively.
@@ -733,13 +774,23 @@ Parser::Token Parser::ReadValueToken() {
 }
 
 bool Parser::ParseMotion() {
+  Token frames_token;
+  uint64_t declared = 0;
+  if (!ParseFrameCount(frames_token, declared)) return false;
+  if (!ParseFrameTime()) return false;
+  const char* const p = text_.data() + pos_;
+  if (doc_.channel_count == 0) return ParseNoChannelMotion(frames_token, declared, p);
+  return ParseRows(frames_token, declared, p);
+}
+
+// "Frames: N" within the limits.
+bool Parser::ParseFrameCount(Token& frames_token, uint64_t& declared) {
   if (!ExpectLabel("frames", {}, "Frames:")) return false;
-  const Token frames_token = ReadValueToken();
+  frames_token = ReadValueToken();
   if (frames_token.eof) {
     Error(DiagCode::kBvhBadInteger, frames_token.begin, "expected a frame count after 'Frames:'");
     return false;
   }
-  uint64_t declared = 0;
   const IntStatus status = ParseStrictInt(frames_token.text, declared);
   if (status == IntStatus::kBad) {
     Error(DiagCode::kBvhBadInteger, frames_token.begin,
@@ -763,7 +814,11 @@ bool Parser::ParseMotion() {
     return false;
   }
   doc_.declared_frames = static_cast<int64_t>(declared);
+  return true;
+}
 
+// "Frame Time: t" alone on its line.
+bool Parser::ParseFrameTime() {
   if (!ExpectLabel("frame", "time", "Frame Time:")) return false;
   const Token time_token = ReadValueToken();
   double frame_time = 0;
@@ -779,36 +834,42 @@ bool Parser::ParseMotion() {
   }
   doc_.frame_time_s = frame_time;
   doc_.frame_time_text = std::string(time_token.text);
-
-  const char* const base = text_.data();
-  const char* p = base + pos_;
-  const char* const end = base + text_.size();
   // The rest of the Frame Time line must be empty.
-  while (p < end && IsHSpace(*p)) ++p;
-  if (p < end && !IsNewline(*p)) {
-    Error(DiagCode::kBvhUnexpectedToken, static_cast<size_t>(p - base), "unexpected text after the Frame Time value");
+  while (pos_ < text_.size() && IsHSpace(text_[pos_])) ++pos_;
+  if (pos_ < text_.size() && !IsNewline(text_[pos_])) {
+    Error(DiagCode::kBvhUnexpectedToken, pos_, "unexpected text after the Frame Time value");
     return false;
   }
+  return true;
+}
 
-  if (cc == 0) {
-    const char* q = p;
-    while (q < end && IsSpace(*q)) ++q;
-    if (q < end) {
-      Error(DiagCode::kBvhChannelCount, static_cast<size_t>(q - base), "motion values present but the hierarchy has no channels");
-      return false;
-    }
-    const uint64_t remaining = static_cast<uint64_t>(end - p);
-    if (declared > remaining) {
-      Warning(DiagCode::kBvhFrameCountMismatch, frames_token.begin,
-              "Frames: declares " + std::to_string(declared) + " frames of 0 channels but only " +
-                  std::to_string(remaining) + " line breaks can follow; keeping 0");
-      doc_.frame_count = 0;
-    } else {
-      doc_.frame_count = static_cast<int64_t>(declared);
-    }
-    return true;
+// A hierarchy without channels: no values may follow; the frames are only counted.
+bool Parser::ParseNoChannelMotion(const Token& frames_token, uint64_t declared, const char* p) {
+  const char* const base = text_.data();
+  const char* const end = base + text_.size();
+  const char* q = p;
+  while (q < end && IsSpace(*q)) ++q;
+  if (q < end) {
+    Error(DiagCode::kBvhChannelCount, static_cast<size_t>(q - base), "motion values present but the hierarchy has no channels");
+    return false;
   }
+  const uint64_t remaining = static_cast<uint64_t>(end - p);
+  if (declared > remaining) {
+    Warning(DiagCode::kBvhFrameCountMismatch, frames_token.begin,
+            "Frames: declares " + std::to_string(declared) + " frames of 0 channels but only " + std::to_string(remaining) +
+                " line breaks can follow; keeping 0");
+    doc_.frame_count = 0;
+  } else {
+    doc_.frame_count = static_cast<int64_t>(declared);
+  }
+  return true;
+}
 
+// Every complete motion row from `p` on (see ParseBvh for the frame count kept).
+bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char* p) {
+  const char* const base = text_.data();
+  const char* const end = base + text_.size();
+  const uint64_t cc = doc_.channel_count;
   // Rows cannot outnumber what the remaining bytes can hold ("0 " per value at least).
   auto plausible_rows = [&](const char* from) { return static_cast<uint64_t>(end - from) / (2 * cc) + 1; };
   uint64_t capacity_rows = std::min<uint64_t>(declared, plausible_rows(p));
@@ -816,11 +877,9 @@ bool Parser::ParseMotion() {
   motion.resize(static_cast<size_t>(capacity_rows * cc));
   uint64_t rows = 0;
   const uint64_t max_rows = std::min<uint64_t>(options_.limits.max_frames, options_.limits.max_values / cc);
-
   for (;;) {
     while (p < end && IsSpace(*p)) ++p;
     if (p >= end) break;
-    const char* const row_start = p;
     if ((*p == 'H' || *p == 'h') && end - p >= 9 && EqualsNoCase(std::string_view(p, 9), "hierarchy")) {
       Warning(DiagCode::kBvhTrailingData, static_cast<size_t>(p - base),
               "a second HIERARCHY after the motion data (concatenated files?); ignored from here");
@@ -835,78 +894,11 @@ bool Parser::ParseMotion() {
       capacity_rows = std::min<uint64_t>({std::max<uint64_t>(capacity_rows * 2, 16), rows + plausible_rows(p), max_rows});
       motion.resize(static_cast<size_t>(capacity_rows * cc));
     }
-    double* out = motion.data() + rows * cc;
-    for (uint64_t k = 0; k < cc; ++k) {
-      if (k > 0) {
-        const char* before = p;
-        while (p < end && IsHSpace(*p)) ++p;
-        if (p >= end || IsNewline(*p)) {
-          const char* q = p;
-          while (q < end && IsSpace(*q)) ++q;
-          if (q >= end) {
-            Warning(DiagCode::kBvhChannelCount, static_cast<size_t>(row_start - base),
-                    "last motion row (frame " + std::to_string(rows) + ") is incomplete: " + std::to_string(k) + " of " +
-                        std::to_string(cc) + " values; dropped");
-            goto done;
-          }
-          Error(DiagCode::kBvhChannelCount, static_cast<size_t>(p - base),
-                "motion row of frame " + std::to_string(rows) + " has " + std::to_string(k) + " values, expected " +
-                    std::to_string(cc));
-          return false;
-        }
-        if (p == before) {
-          Error(DiagCode::kBvhBadNumber, static_cast<size_t>(p - base), "expected whitespace between motion values");
-          return false;
-        }
-      }
-      if (const char* q = ParsePlainDecimal(p, end, out[k]); q && (q == end || IsSpace(*q))) {
-        p = q;
-        continue;
-      }
-      auto result = fast_float::from_chars(p, end, out[k]);
-      if (result.ec != std::errc() || (result.ptr < end && !IsSpace(*result.ptr))) {
-        const char* token_end = p;
-        while (token_end < end && !IsSpace(*token_end)) ++token_end;
-        double v = 0;
-        if (ParseDoubleToken(std::string_view(p, static_cast<size_t>(token_end - p)), v)) {
-          out[k] = v;  // a leading '+'
-          result.ptr = token_end;
-        } else if (token_end >= end) {
-          Warning(DiagCode::kBvhChannelCount, static_cast<size_t>(row_start - base),
-                  "last motion row (frame " + std::to_string(rows) + ") is cut off in a number; dropped");
-          goto done;
-        } else {
-          Error(DiagCode::kBvhBadNumber, static_cast<size_t>(p - base),
-                "bad number " + Quoted(std::string_view(p, static_cast<size_t>(token_end - p))) + " in the motion row of frame " +
-                    std::to_string(rows));
-          return false;
-        }
-      }
-      if (!std::isfinite(out[k])) {
-        Error(DiagCode::kBvhNonFinite, static_cast<size_t>(p - base),
-              "non-finite motion value " + Quoted(std::string_view(p, static_cast<size_t>(result.ptr - p))) + " in frame " +
-                  std::to_string(rows));
-        return false;
-      }
-      p = result.ptr;
-    }
-    while (p < end && IsHSpace(*p)) ++p;
-    if (p < end && !IsNewline(*p)) {
-      uint64_t extra = 0;
-      for (const char* q = p; q < end && !IsNewline(*q);) {
-        while (q < end && IsHSpace(*q)) ++q;
-        if (q >= end || IsNewline(*q)) break;
-        ++extra;
-        while (q < end && !IsSpace(*q)) ++q;
-      }
-      Error(DiagCode::kBvhChannelCount, static_cast<size_t>(p - base),
-            "motion row of frame " + std::to_string(rows) + " has " + std::to_string(cc + extra) + " values, expected " +
-                std::to_string(cc));
-      return false;
-    }
+    const RowEnd row_end = ReadRow(p, rows, motion.data() + rows * cc);
+    if (row_end == RowEnd::kFailed) return false;
+    if (row_end == RowEnd::kDropped) break;
     ++rows;
   }
-done:
   motion.resize(static_cast<size_t>(rows * cc));
   doc_.frame_count = static_cast<int64_t>(rows);
   if (rows != declared) {
@@ -915,6 +907,98 @@ done:
                 " complete motion rows are present; keeping " + std::to_string(rows));
   }
   return true;
+}
+
+// One motion row of channel_count values starting at `p` (moved past it).
+Parser::RowEnd Parser::ReadRow(const char*& p, uint64_t row, double* out) {
+  const char* const base = text_.data();
+  const char* const end = base + text_.size();
+  const uint64_t cc = doc_.channel_count;
+  const char* const row_start = p;
+  for (uint64_t k = 0; k < cc; ++k) {
+    if (k > 0) {
+      const char* before = p;
+      while (p < end && IsHSpace(*p)) ++p;
+      if (p >= end || IsNewline(*p)) {
+        const char* q = p;
+        while (q < end && IsSpace(*q)) ++q;
+        if (q >= end) {
+          Warning(DiagCode::kBvhChannelCount, static_cast<size_t>(row_start - base),
+                  "last motion row (frame " + std::to_string(row) + ") is incomplete: " + std::to_string(k) + " of " +
+                      std::to_string(cc) + " values; dropped");
+          return RowEnd::kDropped;
+        }
+        Error(DiagCode::kBvhChannelCount, static_cast<size_t>(p - base),
+              "motion row of frame " + std::to_string(row) + " has " + std::to_string(k) + " values, expected " +
+                  std::to_string(cc));
+        return RowEnd::kFailed;
+      }
+      if (p == before) {
+        Error(DiagCode::kBvhBadNumber, static_cast<size_t>(p - base), "expected whitespace between motion values");
+        return RowEnd::kFailed;
+      }
+    }
+    const RowEnd value_end = ReadValue(p, row_start, row, out[k]);
+    if (value_end != RowEnd::kComplete) return value_end;
+  }
+  while (p < end && IsHSpace(*p)) ++p;
+  if (p < end && !IsNewline(*p)) {
+    ReportExtraValues(p, row);
+    return RowEnd::kFailed;
+  }
+  return RowEnd::kComplete;
+}
+
+// One motion value at `p` (moved past it); the fast plain-decimal path first.
+Parser::RowEnd Parser::ReadValue(const char*& p, const char* row_start, uint64_t row, double& out) {
+  const char* const base = text_.data();
+  const char* const end = base + text_.size();
+  if (const char* q = ParsePlainDecimal(p, end, out); q && (q == end || IsSpace(*q))) {
+    p = q;
+    return RowEnd::kComplete;
+  }
+  auto result = fast_float::from_chars(p, end, out);
+  if (result.ec != std::errc() || (result.ptr < end && !IsSpace(*result.ptr))) {
+    const char* token_end = p;
+    while (token_end < end && !IsSpace(*token_end)) ++token_end;
+    double v = 0;
+    if (ParseDoubleToken(std::string_view(p, static_cast<size_t>(token_end - p)), v)) {
+      out = v;  // a leading '+'
+      result.ptr = token_end;
+    } else if (token_end >= end) {
+      Warning(DiagCode::kBvhChannelCount, static_cast<size_t>(row_start - base),
+              "last motion row (frame " + std::to_string(row) + ") is cut off in a number; dropped");
+      return RowEnd::kDropped;
+    } else {
+      Error(DiagCode::kBvhBadNumber, static_cast<size_t>(p - base),
+            "bad number " + Quoted(std::string_view(p, static_cast<size_t>(token_end - p))) + " in the motion row of frame " +
+                std::to_string(row));
+      return RowEnd::kFailed;
+    }
+  }
+  if (!std::isfinite(out)) {
+    Error(DiagCode::kBvhNonFinite, static_cast<size_t>(p - base),
+          "non-finite motion value " + Quoted(std::string_view(p, static_cast<size_t>(result.ptr - p))) + " in frame " +
+              std::to_string(row));
+    return RowEnd::kFailed;
+  }
+  p = result.ptr;
+  return RowEnd::kComplete;
+}
+
+// The error for a row with more values than channels, counting them up to the line end.
+void Parser::ReportExtraValues(const char* p, uint64_t row) {
+  const char* const end = text_.data() + text_.size();
+  uint64_t extra = 0;
+  for (const char* q = p; q < end && !IsNewline(*q);) {
+    while (q < end && IsHSpace(*q)) ++q;
+    if (q >= end || IsNewline(*q)) break;
+    ++extra;
+    while (q < end && !IsSpace(*q)) ++q;
+  }
+  Error(DiagCode::kBvhChannelCount, static_cast<size_t>(p - text_.data()),
+        "motion row of frame " + std::to_string(row) + " has " + std::to_string(doc_.channel_count + extra) +
+            " values, expected " + std::to_string(doc_.channel_count));
 }
 
 std::optional<BvhDocument> Parser::Run() {

@@ -28,15 +28,44 @@ void AppendOffset(std::string& out, size_t depth, const std::array<double, 3>& o
   out += '\n';
 }
 
-}  // namespace
+// "ROOT/JOINT name {", the OFFSET and the CHANNELS line of a joint at `depth`.
+void AppendJointHead(std::string& out, size_t depth, const BvhDocument::Joint& joint) {
+  Indent(out, depth);
+  out += depth == 0 ? "ROOT " : "JOINT ";
+  out += joint.name;
+  out += '\n';
+  Indent(out, depth);
+  out += "{\n";
+  AppendOffset(out, depth + 1, joint.offset);
+  if (joint.channels.empty()) return;
+  Indent(out, depth + 1);
+  out += "CHANNELS ";
+  out += std::to_string(joint.channels.size());
+  for (BvhChannel c : joint.channels) {
+    out += ' ';
+    out += BvhChannelName(c);
+  }
+  out += '\n';
+}
 
-std::string WriteBvh(const BvhDocument& doc) {
+// The End Sites of a joint whose block is at `depth` + 1, then the block's "}".
+void AppendJointTail(std::string& out, size_t depth, const BvhDocument::Joint& joint) {
+  for (const BvhDocument::EndSite& site : joint.end_sites) {
+    Indent(out, depth + 1);
+    out += "End Site\n";
+    Indent(out, depth + 1);
+    out += "{\n";
+    AppendOffset(out, depth + 2, site.offset);
+    Indent(out, depth + 1);
+    out += "}\n";
+  }
+  Indent(out, depth);
+  out += "}\n";
+}
+
+// Writes the joints nested depth-first (pre-order, the file order); returns that order.
+std::vector<size_t> AppendHierarchy(std::string& out, const BvhDocument& doc) {
   const size_t joint_count = doc.joints.size();
-  std::string out;
-  out.reserve(256 + joint_count * 96 + doc.motion.size() * 10);
-  out += "HIERARCHY\n";
-
-  // Children lists, then a depth-first walk (pre-order), which is the file order.
   std::vector<std::vector<size_t>> children(joint_count);
   std::vector<size_t> roots;
   for (size_t j = 0; j < joint_count; ++j) {
@@ -61,55 +90,23 @@ std::string WriteBvh(const BvhDocument& doc) {
     stack.pop_back();
     const BvhDocument::Joint& joint = doc.joints[item.joint];
     if (item.close) {
-      for (const BvhDocument::EndSite& site : joint.end_sites) {
-        Indent(out, depth);
-        out += "End Site\n";
-        Indent(out, depth);
-        out += "{\n";
-        AppendOffset(out, depth + 1, site.offset);
-        Indent(out, depth);
-        out += "}\n";
-      }
       --depth;
-      Indent(out, depth);
-      out += "}\n";
+      AppendJointTail(out, depth, joint);
       continue;
     }
     order.push_back(item.joint);
-    Indent(out, depth);
-    out += depth == 0 ? "ROOT " : "JOINT ";
-    out += joint.name;
-    out += '\n';
-    Indent(out, depth);
-    out += "{\n";
+    AppendJointHead(out, depth, joint);
     ++depth;
-    AppendOffset(out, depth, joint.offset);
-    if (!joint.channels.empty()) {
-      Indent(out, depth);
-      out += "CHANNELS ";
-      out += std::to_string(joint.channels.size());
-      for (BvhChannel c : joint.channels) {
-        out += ' ';
-        out += BvhChannelName(c);
-      }
-      out += '\n';
-    }
     stack.push_back({item.joint, true});
     const auto& c = children[item.joint];
     for (auto it = c.rbegin(); it != c.rend(); ++it) stack.push_back({*it, false});
   }
+  return order;
+}
 
-  out += "MOTION\nFrames: ";
-  out += std::to_string(doc.frame_count);
-  out += "\nFrame Time: ";
-  if (!doc.frame_time_text.empty()) {
-    out += doc.frame_time_text;
-  } else {
-    AppendDouble(out, doc.frame_time_s);
-  }
-  out += '\n';
-
-  // Value columns per joint in the written order (identity for documents from ParseBvh).
+// The motion rows, each joint's value columns in the written joint `order` (identity for
+// documents from ParseBvh).
+void AppendMotionRows(std::string& out, const BvhDocument& doc, const std::vector<size_t>& order) {
   struct Span {
     size_t first, count;
   };
@@ -142,6 +139,25 @@ std::string WriteBvh(const BvhDocument& doc) {
     }
     out += '\n';
   }
+}
+
+}  // namespace
+
+std::string WriteBvh(const BvhDocument& doc) {
+  std::string out;
+  out.reserve(256 + doc.joints.size() * 96 + doc.motion.size() * 10);
+  out += "HIERARCHY\n";
+  const std::vector<size_t> order = AppendHierarchy(out, doc);
+  out += "MOTION\nFrames: ";
+  out += std::to_string(doc.frame_count);
+  out += "\nFrame Time: ";
+  if (!doc.frame_time_text.empty()) {
+    out += doc.frame_time_text;
+  } else {
+    AppendDouble(out, doc.frame_time_s);
+  }
+  out += '\n';
+  AppendMotionRows(out, doc, order);
   return out;
 }
 

@@ -24,12 +24,6 @@ SourceLocation JsonLoc(const std::string& file, const std::string& pointer) {
   w.json_pointer = pointer;
   return w;
 }
-SourceLocation FileLoc(const std::string& file) {
-  SourceLocation w;
-  w.file = file;
-  return w;
-}
-
 // "~" and "/" are escaped in JSON pointers (RFC 6901).
 std::string PointerToken(const std::string& s) {
   std::string out;
@@ -46,7 +40,7 @@ std::optional<Json> ReadJson(const std::string& path, uint64_t max_bytes, Diagno
   if (!text) return std::nullopt;
   Json j = Json::parse(*text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) {
-    d.Error(DiagCode::kCacheFormat, FileLoc(path), "not a JSON object");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), "not a JSON object");
     return std::nullopt;
   }
   return j;
@@ -54,94 +48,82 @@ std::optional<Json> ReadJson(const std::string& path, uint64_t max_bytes, Diagno
 
 bool IsHelperGroup(const std::string& g) { return g.rfind("helper-", 0) == 0 || g.rfind("joint-", 0) == 0; }
 
-}  // namespace
-
-MakeHumanPaths MakeHumanFolderPaths(const std::string& folder) {
-  const std::filesystem::path dir(folder);
-  return {(dir / "base.obj").string(), (dir / "default.mhskel").string(), ""};
+// The weights file: as given, else the skeleton's "weights_file" (a plain name) beside it.
+std::optional<std::string> WeightsPath(const MakeHumanPaths& paths, const Json& sj, Diagnostics& d) {
+  if (!paths.weights.empty()) return paths.weights;
+  std::string name = "default_weights.mhw";
+  if (sj.contains("weights_file") && sj["weights_file"].is_string()) name = sj["weights_file"].get<std::string>();
+  if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos || name == "..") {
+    d.Error(DiagCode::kInvalidArgument, JsonLoc(paths.skeleton, "/weights_file"), "weights_file must be a plain file name");
+    return std::nullopt;
+  }
+  return (std::filesystem::path(paths.skeleton).parent_path() / name).string();
 }
 
-ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const MakeHumanOptions& options) {
-  ParseResult<MakeHumanBody> r;
-  auto& d = r.diagnostics;
-  auto obj = ReadObj(paths.obj, options.max_bytes);
-  d.Append(obj.diagnostics);
-  if (!obj.ok()) return r;
-  const skin::Mesh& src = obj.value->mesh;
+// Joint positions: the mean of their vertices.
+bool JointPositions(const Json& sj, const std::string& skel_path, const skin::Mesh& src, std::map<std::string, Vec3>& joint_pos,
+                    Diagnostics& d) {
   const size_t nv = src.vertex_count();
-  const auto skel_json = ReadJson(paths.skeleton, options.max_bytes, d);
-  if (!skel_json) return r;
-  const Json& sj = *skel_json;
-  std::string weights_path = paths.weights;
-  if (weights_path.empty()) {
-    std::string name = "default_weights.mhw";
-    if (sj.contains("weights_file") && sj["weights_file"].is_string()) name = sj["weights_file"].get<std::string>();
-    if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos || name == "..") {
-      d.Error(DiagCode::kInvalidArgument, JsonLoc(paths.skeleton, "/weights_file"), "weights_file must be a plain file name");
-      return r;
-    }
-    weights_path = (std::filesystem::path(paths.skeleton).parent_path() / name).string();
-  }
-  const auto weights_json = ReadJson(weights_path, options.max_bytes, d);
-  if (!weights_json) return r;
-
-  // ---- joints: mean of their vertices ----
-  if (!sj.contains("bones") || !sj["bones"].is_object() || !sj.contains("joints") || !sj["joints"].is_object()) {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, ""), "skeleton needs 'bones' and 'joints' objects");
-    return r;
-  }
-  std::map<std::string, Vec3> joint_pos;
   for (const auto& [name, list] : sj["joints"].items()) {
     const std::string ptr = "/joints/" + PointerToken(name);
     if (!list.is_array() || list.empty()) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, ptr), "joint '" + name + "' needs a non-empty vertex list");
-      return r;
+      d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr), "joint '" + name + "' needs a non-empty vertex list");
+      return false;
     }
     Vec3 sum = Vec3::Zero();
     for (size_t i = 0; i < list.size(); ++i) {
       if (!list[i].is_number_integer() || list[i].get<int64_t>() < 0 || list[i].get<int64_t>() >= static_cast<int64_t>(nv)) {
-        d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, ptr + "/" + std::to_string(i)),
+        d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr + "/" + std::to_string(i)),
                 "joint '" + name + "': vertex index out of range (" + std::to_string(nv) + " vertices)");
-        return r;
+        return false;
       }
       const size_t v = list[i].get<size_t>();
       sum += Vec3(src.positions[3 * v], src.positions[3 * v + 1], src.positions[3 * v + 2]);
     }
     joint_pos[name] = sum / static_cast<double>(list.size());
   }
+  return true;
+}
 
-  // ---- bones: depth-first order from the roots ----
-  struct Bone {
-    std::string name, parent;
-    Vec3 head, tail;
-  };
-  std::vector<Bone> bones;
-  std::map<std::string, size_t> bone_index;
+struct MhBone {
+  std::string name, parent;
+  Vec3 head, tail;
+};
+
+// The bones in file order, with head and tail at their joints.
+bool ReadBones(const Json& sj, const std::string& skel_path, const std::map<std::string, Vec3>& joint_pos,
+               std::vector<MhBone>& bones, std::map<std::string, size_t>& bone_index, Diagnostics& d) {
   for (const auto& [name, b] : sj["bones"].items()) {
     const std::string ptr = "/bones/" + PointerToken(name);
     if (!b.is_object() || !b.contains("head") || !b["head"].is_string() || !b.contains("tail") || !b["tail"].is_string()) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, ptr), "bone '" + name + "' needs head and tail joints");
-      return r;
+      d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr), "bone '" + name + "' needs head and tail joints");
+      return false;
     }
-    Bone bone;
+    MhBone bone;
     bone.name = name;
     if (b.contains("parent") && b["parent"].is_string()) bone.parent = b["parent"].get<std::string>();
     for (const char* end : {"head", "tail"}) {
       const std::string jn = b[end].get<std::string>();
       auto it = joint_pos.find(jn);
       if (it == joint_pos.end()) {
-        d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, ptr + "/" + end), "unknown joint '" + jn + "'");
-        return r;
+        d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr + "/" + end), "unknown joint '" + jn + "'");
+        return false;
       }
       (std::string(end) == "head" ? bone.head : bone.tail) = it->second;
     }
     if (bone_index.count(name)) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, ptr), "duplicate bone '" + name + "'");
-      return r;
+      d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr), "duplicate bone '" + name + "'");
+      return false;
     }
     bone_index[name] = bones.size();
     bones.push_back(bone);
   }
+  return true;
+}
+
+// The skeleton in depth-first order from the roots; a leaf bone's tail becomes an end site.
+bool BuildSkeleton(const std::vector<MhBone>& bones, const std::map<std::string, size_t>& bone_index,
+                   const std::string& skel_path, Skeleton& sk, Diagnostics& d) {
   std::vector<std::vector<size_t>> children(bones.size());
   std::vector<size_t> roots;
   for (size_t i = 0; i < bones.size(); ++i) {
@@ -151,14 +133,12 @@ ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const Make
     }
     auto it = bone_index.find(bones[i].parent);
     if (it == bone_index.end()) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, "/bones/" + PointerToken(bones[i].name) + "/parent"),
+      d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, "/bones/" + PointerToken(bones[i].name) + "/parent"),
               "unknown parent bone '" + bones[i].parent + "'");
-      return r;
+      return false;
     }
     children[it->second].push_back(i);
   }
-  MakeHumanBody body;
-  Skeleton& sk = body.skeleton;
   sk.unit = LengthUnit::kDecimeter;
   std::vector<int32_t> joint_of_bone(bones.size(), -1);
   std::vector<std::pair<size_t, int32_t>> stack;  // (bone, parent joint)
@@ -176,16 +156,21 @@ ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const Make
     for (auto c = children[b].rbegin(); c != children[b].rend(); ++c) stack.emplace_back(*c, joint_of_bone[b]);
   }
   if (static_cast<size_t>(sk.joint_count()) != bones.size()) {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, "/bones"), "bone hierarchy has a cycle");
-    return r;
+    d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, "/bones"), "bone hierarchy has a cycle");
+    return false;
   }
   if (const std::string e = sk.Validate(); !e.empty()) {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, "/bones"), e);
-    return r;
+    d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, "/bones"), e);
+    return false;
   }
+  return true;
+}
 
-  // ---- mesh: body faces (or everything), referenced vertices in order ----
-  const ObjMesh& om = *obj.value;
+// The mesh: body faces (or everything), referenced vertices in order. Returns each OBJ
+// vertex's index in the kept mesh (-1: dropped).
+std::vector<int64_t> KeepMesh(const ObjMesh& om, const MakeHumanOptions& options, MakeHumanBody& body) {
+  const skin::Mesh& src = om.mesh;
+  const size_t nv = src.vertex_count();
   std::vector<uint8_t> keep(nv, options.include_helpers ? 1 : 0);
   std::vector<uint32_t> tris;
   for (size_t t = 0; t < om.triangle_group.size(); ++t) {
@@ -199,33 +184,36 @@ ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const Make
   std::vector<int64_t> new_index(nv, -1);
   skin::Mesh& mesh = body.skinned.mesh;
   mesh.name = "makehuman";
+  auto append = [](std::vector<float>& to, const std::vector<float>& from, size_t v, size_t width) {
+    to.insert(to.end(), from.begin() + static_cast<std::ptrdiff_t>(width * v),
+              from.begin() + static_cast<std::ptrdiff_t>(width * v + width));
+  };
   for (size_t v = 0; v < nv; ++v) {
     if (!keep[v]) continue;
     new_index[v] = static_cast<int64_t>(body.source_vertex.size());
     body.source_vertex.push_back(static_cast<uint32_t>(v));
-    mesh.positions.insert(mesh.positions.end(), src.positions.begin() + static_cast<std::ptrdiff_t>(3 * v),
-                          src.positions.begin() + static_cast<std::ptrdiff_t>(3 * v + 3));
-    if (!src.normals.empty()) {
-      mesh.normals.insert(mesh.normals.end(), src.normals.begin() + static_cast<std::ptrdiff_t>(3 * v),
-                          src.normals.begin() + static_cast<std::ptrdiff_t>(3 * v + 3));
-    }
-    if (!src.uvs.empty()) {
-      mesh.uvs.insert(mesh.uvs.end(), src.uvs.begin() + static_cast<std::ptrdiff_t>(2 * v),
-                      src.uvs.begin() + static_cast<std::ptrdiff_t>(2 * v + 2));
-    }
+    append(mesh.positions, src.positions, v, 3);
+    if (!src.normals.empty()) append(mesh.normals, src.normals, v, 3);
+    if (!src.uvs.empty()) append(mesh.uvs, src.uvs, v, 2);
   }
   for (uint32_t v : tris) mesh.triangles.push_back(static_cast<uint32_t>(new_index[v]));
   if (mesh.normals.empty() && options.compute_normals) skin::ComputeVertexNormals(mesh);
   body.obj_vertex_count = nv;
+  return new_index;
+}
 
-  // ---- weights ----
-  const Json& wj = *weights_json;
+using VertexWeights = std::vector<std::vector<std::pair<uint16_t, float>>>;  // per kept vertex: (joint, weight)
+
+// The .mhw weights of the kept vertices; bones without any weights are listed in `body`.
+bool ReadWeights(const Json& wj, const std::string& weights_path, const std::vector<int64_t>& new_index,
+                 MakeHumanBody& body, VertexWeights& per_vertex, Diagnostics& d) {
+  const Skeleton& sk = body.skeleton;
+  const size_t nv = new_index.size();
   if (!wj.contains("weights") || !wj["weights"].is_object()) {
     d.Error(DiagCode::kSkinWeights, JsonLoc(weights_path, "/weights"), "weights file needs a 'weights' object");
-    return r;
+    return false;
   }
-  const size_t kept = body.source_vertex.size();
-  std::vector<std::vector<std::pair<uint16_t, float>>> per_vertex(kept);
+  per_vertex.assign(body.source_vertex.size(), {});
   std::vector<uint8_t> bone_weighted(static_cast<size_t>(sk.joint_count()), 0);
   for (const auto& [bone, list] : wj["weights"].items()) {
     const std::string ptr = "/weights/" + PointerToken(bone);
@@ -237,19 +225,19 @@ ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const Make
     bone_weighted[static_cast<size_t>(*j)] = 1;
     if (!list.is_array()) {
       d.Error(DiagCode::kSkinWeights, JsonLoc(weights_path, ptr), "bone weights must be an array");
-      return r;
+      return false;
     }
     for (size_t i = 0; i < list.size(); ++i) {
       const Json& e = list[i];
       if (!e.is_array() || e.size() != 2 || !e[0].is_number_integer() || !e[1].is_number()) {
         d.Error(DiagCode::kSkinWeights, JsonLoc(weights_path, ptr + "/" + std::to_string(i)), "expected [vertex, weight]");
-        return r;
+        return false;
       }
       const int64_t v = e[0].get<int64_t>();
       if (v < 0 || v >= static_cast<int64_t>(nv)) {
         d.Error(DiagCode::kSkinWeights, JsonLoc(weights_path, ptr + "/" + std::to_string(i) + "/0"),
                 "vertex " + std::to_string(v) + " out of range (" + std::to_string(nv) + " vertices)");
-        return r;
+        return false;
       }
       const int64_t nvx = new_index[static_cast<size_t>(v)];
       if (nvx < 0) continue;  // helper vertex not kept
@@ -259,6 +247,12 @@ ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const Make
   for (int32_t j = 0; j < sk.joint_count(); ++j) {
     if (!bone_weighted[static_cast<size_t>(j)]) body.bones_without_weights.push_back(sk.names[static_cast<size_t>(j)]);
   }
+  return true;
+}
+
+// The skin binding: every joint, its inverse bind matrix, and the weights as influences.
+void Bind(const VertexWeights& per_vertex, const std::string& weights_path, MakeHumanBody& body, Diagnostics& d) {
+  const Skeleton& sk = body.skeleton;
   skin::SkinBinding& b = body.skinned.binding;
   const std::vector<Mat4> rest = RestModelTransforms(sk);
   for (int32_t j = 0; j < sk.joint_count(); ++j) {
@@ -281,6 +275,44 @@ ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const Make
     d.Warning(DiagCode::kSkinWeights, JsonLoc(weights_path, "/weights"),
               std::to_string(body.weight_report.vertices_without_weights) + " kept vertices have no weights");
   }
+}
+
+}  // namespace
+
+MakeHumanPaths MakeHumanFolderPaths(const std::string& folder) {
+  const std::filesystem::path dir(folder);
+  return {(dir / "base.obj").string(), (dir / "default.mhskel").string(), ""};
+}
+
+ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const MakeHumanOptions& options) {
+  ParseResult<MakeHumanBody> r;
+  auto& d = r.diagnostics;
+  auto obj = ReadObj(paths.obj, options.max_bytes);
+  d.Append(obj.diagnostics);
+  if (!obj.ok()) return r;
+  const auto skel_json = ReadJson(paths.skeleton, options.max_bytes, d);
+  if (!skel_json) return r;
+  const Json& sj = *skel_json;
+  const std::optional<std::string> weights_path = WeightsPath(paths, sj, d);
+  if (!weights_path) return r;
+  const auto weights_json = ReadJson(*weights_path, options.max_bytes, d);
+  if (!weights_json) return r;
+
+  if (!sj.contains("bones") || !sj["bones"].is_object() || !sj.contains("joints") || !sj["joints"].is_object()) {
+    d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, ""), "skeleton needs 'bones' and 'joints' objects");
+    return r;
+  }
+  std::map<std::string, Vec3> joint_pos;
+  if (!JointPositions(sj, paths.skeleton, obj.value->mesh, joint_pos, d)) return r;
+  std::vector<MhBone> bones;
+  std::map<std::string, size_t> bone_index;
+  if (!ReadBones(sj, paths.skeleton, joint_pos, bones, bone_index, d)) return r;
+  MakeHumanBody body;
+  if (!BuildSkeleton(bones, bone_index, paths.skeleton, body.skeleton, d)) return r;
+  const std::vector<int64_t> new_index = KeepMesh(*obj.value, options, body);
+  VertexWeights per_vertex;
+  if (!ReadWeights(*weights_json, *weights_path, new_index, body, per_vertex, d)) return r;
+  Bind(per_vertex, *weights_path, body, d);
   r.value = std::move(body);
   return r;
 }

@@ -2,8 +2,10 @@
 // PC2 (little-endian) and MDD (big-endian) point caches: streaming writers and readers.
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include "mocap/base/file_io.h"
 #include "mocap/formats/vertex_cache.h"
@@ -45,12 +47,6 @@ SourceLocation At(std::string_view file, uint64_t offset) {
   w.has_byte_offset = true;
   return w;
 }
-SourceLocation FileLoc(const std::string& path) {
-  SourceLocation w;
-  w.file = path;
-  return w;
-}
-
 bool WriteAll(std::FILE* f, const std::string& bytes) {
   return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
 }
@@ -59,7 +55,7 @@ bool WriteAll(std::FILE* f, const std::string& bytes) {
 bool EncodeFrame(std::span<const float> positions, uint32_t vertex_count, bool big_endian, const std::string& path,
                  std::string& out, Diagnostics& d) {
   if (positions.size() != 3 * static_cast<size_t>(vertex_count)) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path),
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path),
             "frame has " + std::to_string(positions.size()) + " floats, expected " + std::to_string(3ull * vertex_count));
     return false;
   }
@@ -67,7 +63,7 @@ bool EncodeFrame(std::span<const float> positions, uint32_t vertex_count, bool b
   out.reserve(positions.size() * 4);
   for (float x : positions) {
     if (!std::isfinite(x)) {
-      d.Error(DiagCode::kInvalidArgument, FileLoc(path), "non-finite vertex position in frame");
+      d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "non-finite vertex position in frame");
       return false;
     }
     PutFloat(out, x, big_endian);
@@ -113,11 +109,80 @@ bool CheckSize(std::string_view bytes, std::string_view file, uint64_t header, u
   return true;
 }
 
+using CacheParser = ParseResult<VertexCache> (*)(std::string_view bytes, std::string_view file_name,
+                                                const CacheReadOptions& options);
+
+// Reads `path` under the byte limit and parses it with `parse`.
+ParseResult<VertexCache> ReadCacheFile(CacheParser parse, const std::string& path, const CacheReadOptions& options) {
+  ParseResult<VertexCache> r;
+  auto bytes = ReadFileBytes(path, options.max_bytes, r.diagnostics);
+  if (!bytes) return r;
+  return parse(*bytes, path, options);
+}
+
 }  // namespace
+
+namespace internal {
+
+struct CacheFile {
+  std::FILE* stream = nullptr;
+};
+
+void CacheFileCloser::operator()(CacheFile* file) const {
+  if (file->stream) std::fclose(file->stream);
+  delete file;
+}
+
+}  // namespace internal
+
+// ---- Streaming writers ----------------------------------------------------------------------
+bool StreamingCacheWriter::Create(const std::string& path, uint32_t vertex_count, const std::string& header,
+                                  Diagnostics& d) {
+  path_ = path;
+  vertex_count_ = vertex_count;
+  frames_ = 0;
+  std::FILE* stream = std::fopen(path.c_str(), "wb");
+  if (!stream) {
+    d.Error(DiagCode::kIo, SourceLocation::File(path), "cannot create file");
+    return false;
+  }
+  file_.reset(new internal::CacheFile{stream});
+  if (!WriteAll(stream, header)) {
+    d.Error(DiagCode::kIo, SourceLocation::File(path), "write failed");
+    return false;
+  }
+  return true;
+}
+
+bool StreamingCacheWriter::CheckOpen(const char* format, Diagnostics& d) const {
+  if (file_) return true;
+  d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path_), std::string(format) + " writer is not open");
+  return false;
+}
+
+bool StreamingCacheWriter::AppendFrame(std::span<const float> positions, bool big_endian, Diagnostics& d) {
+  std::string buf;
+  if (!EncodeFrame(positions, vertex_count_, big_endian, path_, buf, d)) return false;
+  if (!WriteAll(file_->stream, buf)) {
+    d.Error(DiagCode::kIo, SourceLocation::File(path_), "write failed");
+    return false;
+  }
+  ++frames_;
+  return true;
+}
+
+bool StreamingCacheWriter::CloseFile(long patch_offset, const std::string& patch, Diagnostics& d) {
+  std::FILE* stream = std::exchange(file_->stream, nullptr);
+  file_.reset();
+  bool ok = patch.empty() || (std::fseek(stream, patch_offset, SEEK_SET) == 0 && WriteAll(stream, patch));
+  ok = std::fclose(stream) == 0 && ok;
+  if (!ok) d.Error(DiagCode::kIo, SourceLocation::File(path_), "write failed");
+  return ok;
+}
 
 // ---- PC2 ----------------------------------------------------------------------------------
 Pc2Writer::~Pc2Writer() {
-  if (file_) {
+  if (is_open()) {
     Diagnostics ignored;
     Close(ignored);
   }
@@ -125,17 +190,9 @@ Pc2Writer::~Pc2Writer() {
 
 bool Pc2Writer::Open(const std::string& path, uint32_t vertex_count, float start_frame, float sample_rate,
                      Diagnostics& d) {
-  if (file_) Close(d);
+  if (is_open()) Close(d);
   if (vertex_count > static_cast<uint32_t>(std::numeric_limits<int32_t>::max())) {
-    d.Error(DiagCode::kLimitExceeded, FileLoc(path), "too many vertices for PC2");
-    return false;
-  }
-  path_ = path;
-  vertex_count_ = vertex_count;
-  frames_ = 0;
-  file_ = std::fopen(path.c_str(), "wb");
-  if (!file_) {
-    d.Error(DiagCode::kIo, FileLoc(path), "cannot create file");
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "too many vertices for PC2");
     return false;
   }
   std::string h(kPc2Magic, sizeof kPc2Magic);
@@ -144,37 +201,18 @@ bool Pc2Writer::Open(const std::string& path, uint32_t vertex_count, float start
   PutFloat(h, start_frame, false);
   PutFloat(h, sample_rate, false);
   Put32(h, 0, false);  // sample count, patched by Close
-  if (!WriteAll(file_, h)) {
-    d.Error(DiagCode::kIo, FileLoc(path), "write failed");
-    return false;
-  }
-  return true;
+  return Create(path, vertex_count, h, d);
 }
 
 bool Pc2Writer::WriteFrame(std::span<const float> positions, Diagnostics& d) {
-  if (!file_) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path_), "PC2 writer is not open");
-    return false;
-  }
-  std::string buf;
-  if (!EncodeFrame(positions, vertex_count_, false, path_, buf, d)) return false;
-  if (!WriteAll(file_, buf)) {
-    d.Error(DiagCode::kIo, FileLoc(path_), "write failed");
-    return false;
-  }
-  ++frames_;
-  return true;
+  return CheckOpen("PC2", d) && AppendFrame(positions, false, d);
 }
 
 bool Pc2Writer::Close(Diagnostics& d) {
-  if (!file_) return false;
+  if (!is_open()) return false;
   std::string count;
   Put32(count, frames_, false);
-  bool ok = std::fseek(file_, 28, SEEK_SET) == 0 && WriteAll(file_, count);
-  ok = std::fclose(file_) == 0 && ok;
-  file_ = nullptr;
-  if (!ok) d.Error(DiagCode::kIo, FileLoc(path_), "write failed");
-  return ok;
+  return CloseFile(28, count, d);
 }
 
 ParseResult<VertexCache> ParsePc2(std::string_view bytes, std::string_view file, const CacheReadOptions& options) {
@@ -233,73 +271,50 @@ ParseResult<VertexCache> ParsePc2(std::string_view bytes, std::string_view file,
 }
 
 ParseResult<VertexCache> ReadPc2(const std::string& path, const CacheReadOptions& options) {
-  ParseResult<VertexCache> r;
-  auto bytes = ReadFileBytes(path, options.max_bytes, r.diagnostics);
-  if (!bytes) return r;
-  return ParsePc2(*bytes, path, options);
+  return ReadCacheFile(ParsePc2, path, options);
 }
 
 // ---- MDD ----------------------------------------------------------------------------------
 MddWriter::~MddWriter() {
-  if (file_) {
+  if (is_open()) {
     Diagnostics ignored;
     Close(ignored);
   }
 }
 
 bool MddWriter::Open(const std::string& path, uint32_t vertex_count, std::span<const double> times_s, Diagnostics& d) {
-  if (file_) Close(d);
+  if (is_open()) Close(d);
+  // Set before the limit check: later "not open" errors name this path.
   path_ = path;
   vertex_count_ = vertex_count;
   frames_ = 0;
   if (times_s.size() > static_cast<size_t>(std::numeric_limits<int32_t>::max()) ||
       vertex_count > static_cast<uint32_t>(std::numeric_limits<int32_t>::max())) {
-    d.Error(DiagCode::kLimitExceeded, FileLoc(path), "too many frames or vertices for MDD");
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "too many frames or vertices for MDD");
     return false;
   }
   frames_expected_ = static_cast<uint32_t>(times_s.size());
-  file_ = std::fopen(path.c_str(), "wb");
-  if (!file_) {
-    d.Error(DiagCode::kIo, FileLoc(path), "cannot create file");
-    return false;
-  }
   std::string h;
   Put32(h, frames_expected_, true);
   Put32(h, vertex_count, true);
   for (double t : times_s) PutFloat(h, static_cast<float>(t), true);
-  if (!WriteAll(file_, h)) {
-    d.Error(DiagCode::kIo, FileLoc(path), "write failed");
-    return false;
-  }
-  return true;
+  return Create(path, vertex_count, h, d);
 }
 
 bool MddWriter::WriteFrame(std::span<const float> positions, Diagnostics& d) {
-  if (!file_) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path_), "MDD writer is not open");
-    return false;
-  }
+  if (!CheckOpen("MDD", d)) return false;
   if (frames_ >= frames_expected_) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path_), "more frames than announced in the MDD header");
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path_), "more frames than announced in the MDD header");
     return false;
   }
-  std::string buf;
-  if (!EncodeFrame(positions, vertex_count_, true, path_, buf, d)) return false;
-  if (!WriteAll(file_, buf)) {
-    d.Error(DiagCode::kIo, FileLoc(path_), "write failed");
-    return false;
-  }
-  ++frames_;
-  return true;
+  return AppendFrame(positions, true, d);
 }
 
 bool MddWriter::Close(Diagnostics& d) {
-  if (!file_) return false;
-  bool ok = std::fclose(file_) == 0;
-  file_ = nullptr;
-  if (!ok) d.Error(DiagCode::kIo, FileLoc(path_), "write failed");
+  if (!is_open()) return false;
+  bool ok = CloseFile(0, {}, d);
   if (frames_ != frames_expected_) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path_),
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path_),
             "wrote " + std::to_string(frames_) + " of " + std::to_string(frames_expected_) + " announced frames");
     ok = false;
   }
@@ -352,10 +367,7 @@ ParseResult<VertexCache> ParseMdd(std::string_view bytes, std::string_view file,
 }
 
 ParseResult<VertexCache> ReadMdd(const std::string& path, const CacheReadOptions& options) {
-  ParseResult<VertexCache> r;
-  auto bytes = ReadFileBytes(path, options.max_bytes, r.diagnostics);
-  if (!bytes) return r;
-  return ParseMdd(*bytes, path, options);
+  return ReadCacheFile(ParseMdd, path, options);
 }
 
 }  // namespace mocap::formats

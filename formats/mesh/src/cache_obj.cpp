@@ -20,12 +20,6 @@ SourceLocation LineLoc(std::string_view file, uint32_t line, uint32_t column = 1
   w.column = column;
   return w;
 }
-SourceLocation FileLoc(const std::string& path) {
-  SourceLocation w;
-  w.file = path;
-  return w;
-}
-
 bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
 // Splits a line (without comment) into whitespace-separated tokens.
@@ -61,19 +55,155 @@ void AppendFloat(std::string& out, float x) {
   out.append(buf, res.ptr);
 }
 
+// The state of ParseObj between lines.
+class ObjParser {
+ public:
+  explicit ObjParser(std::string_view file, Diagnostics& d) : file_(file), d_(d) { m_.groups.push_back(""); }
+
+  // One line's tokens (after its comment is cut); false (with an error) stops the parse.
+  bool Line(const std::vector<std::string_view>& tok, std::string_view line, uint32_t line_no);
+  ObjMesh Finish();
+
+ private:
+  bool VertexData(const std::vector<std::string_view>& tok, std::string_view line, uint32_t line_no);
+  bool Face(const std::vector<std::string_view>& tok, std::string_view line, uint32_t line_no);
+  void Group(const std::vector<std::string_view>& tok);
+
+  std::string_view file_;
+  Diagnostics& d_;
+  ObjMesh m_;
+  uint32_t group_ = 0;
+  std::vector<float> vn_, vt_;
+  std::vector<int64_t> normal_of_vertex_, uv_of_vertex_;  // -1 unset, -2 conflicting
+  bool uv_conflict_ = false;
+  std::vector<int64_t> fv_, fn_, ft_;
+};
+
+uint32_t ColumnOf(std::string_view token, std::string_view line) { return static_cast<uint32_t>(token.data() - line.data()) + 1; }
+
+bool ObjParser::Line(const std::vector<std::string_view>& tok, std::string_view line, uint32_t line_no) {
+  const std::string_view key = tok[0];
+  if (key == "v" || key == "vn" || key == "vt") return VertexData(tok, line, line_no);
+  if (key == "f") return Face(tok, line, line_no);
+  if (key == "g" || key == "o") Group(tok);
+  return true;
+}
+
+// "v", "vn" or "vt" and its numbers.
+bool ObjParser::VertexData(const std::vector<std::string_view>& tok, std::string_view line, uint32_t line_no) {
+  const std::string_view key = tok[0];
+  const size_t need = key == "vt" ? 2 : 3;
+  if (tok.size() < need + 1) {
+    d_.Error(DiagCode::kCacheFormat, LineLoc(file_, line_no), "'" + std::string(key) + "' needs " + std::to_string(need) + " numbers");
+    return false;
+  }
+  float x[3] = {0, 0, 0};
+  for (size_t i = 0; i < need; ++i) {
+    if (!ParseFloat(tok[i + 1], x[i])) {
+      d_.Error(DiagCode::kCacheFormat, LineLoc(file_, line_no, ColumnOf(tok[i + 1], line)),
+               "bad number '" + std::string(tok[i + 1]) + "'");
+      return false;
+    }
+  }
+  auto& dst = key == "v" ? m_.mesh.positions : key == "vn" ? vn_ : vt_;
+  dst.insert(dst.end(), x, x + need);
+  if (key == "v") {
+    normal_of_vertex_.push_back(-1);
+    uv_of_vertex_.push_back(-1);
+  }
+  return true;
+}
+
+// "f" with v, v/t, v//n or v/t/n corners, triangulated as a fan.
+bool ObjParser::Face(const std::vector<std::string_view>& tok, std::string_view line, uint32_t line_no) {
+  if (tok.size() < 4) {
+    d_.Error(DiagCode::kCacheFormat, LineLoc(file_, line_no), "face with fewer than 3 vertices");
+    return false;
+  }
+  fv_.clear();
+  fn_.clear();
+  ft_.clear();
+  const size_t nv = m_.mesh.positions.size() / 3;
+  for (size_t i = 1; i < tok.size(); ++i) {
+    const std::string_view c = tok[i];
+    const size_t s1 = c.find('/');
+    const std::string_view sv = c.substr(0, s1);
+    std::string_view st, sn;
+    if (s1 != std::string_view::npos) {
+      const size_t s2 = c.find('/', s1 + 1);
+      st = c.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
+      if (s2 != std::string_view::npos) sn = c.substr(s2 + 1);
+    }
+    int64_t vi = 0, ti = -1, ni = -1;
+    if (!ResolveIndex(sv, nv, vi) || (!st.empty() && !ResolveIndex(st, vt_.size() / 2, ti)) ||
+        (!sn.empty() && !ResolveIndex(sn, vn_.size() / 3, ni))) {
+      d_.Error(DiagCode::kCacheFormat, LineLoc(file_, line_no, ColumnOf(c, line)), "face index '" + std::string(c) + "' out of range");
+      return false;
+    }
+    fv_.push_back(vi);
+    ft_.push_back(ti);
+    fn_.push_back(ni);
+  }
+  for (size_t i = 0; i < fv_.size(); ++i) {
+    int64_t& n = normal_of_vertex_[static_cast<size_t>(fv_[i])];
+    if (n == -1) n = fn_[i];
+    else if (n != fn_[i]) n = -2;
+    int64_t& t = uv_of_vertex_[static_cast<size_t>(fv_[i])];
+    if (t == -1) t = ft_[i];
+    else if (t != ft_[i]) uv_conflict_ = true;
+  }
+  ++m_.polygon_count;
+  for (size_t i = 2; i < fv_.size(); ++i) {
+    m_.mesh.triangles.insert(m_.mesh.triangles.end(), {static_cast<uint32_t>(fv_[0]), static_cast<uint32_t>(fv_[i - 1]),
+                                                       static_cast<uint32_t>(fv_[i])});
+    m_.triangle_group.push_back(group_);
+  }
+  return true;
+}
+
+// "g" or "o": the group of the faces that follow.
+void ObjParser::Group(const std::vector<std::string_view>& tok) {
+  std::string name;
+  for (size_t i = 1; i < tok.size(); ++i) name += (i > 1 ? " " : "") + std::string(tok[i]);
+  group_ = static_cast<uint32_t>(m_.groups.size());
+  for (uint32_t g = 0; g < m_.groups.size(); ++g) {
+    if (m_.groups[g] == name) group_ = g;
+  }
+  if (group_ == m_.groups.size()) m_.groups.push_back(name);
+}
+
+// Per-vertex normals/uvs only when every corner of a vertex agrees (and all are present).
+ObjMesh ObjParser::Finish() {
+  const size_t nv = m_.mesh.positions.size() / 3;
+  bool normals_ok = !vn_.empty();
+  for (size_t v = 0; v < nv && normals_ok; ++v) normals_ok = normal_of_vertex_[v] >= 0 || normal_of_vertex_[v] == -1;
+  if (normals_ok) {
+    m_.mesh.normals.assign(nv * 3, 0.f);
+    for (size_t v = 0; v < nv; ++v) {
+      if (normal_of_vertex_[v] < 0) continue;
+      for (int c = 0; c < 3; ++c) {
+        m_.mesh.normals[3 * v + static_cast<size_t>(c)] = vn_[3 * static_cast<size_t>(normal_of_vertex_[v]) + static_cast<size_t>(c)];
+      }
+    }
+  }
+  m_.normals_per_vertex = vn_.empty() || normals_ok;
+  if (!vt_.empty() && !uv_conflict_) {
+    m_.mesh.uvs.assign(nv * 2, 0.f);
+    for (size_t v = 0; v < nv; ++v) {
+      if (uv_of_vertex_[v] < 0) continue;
+      m_.mesh.uvs[2 * v] = vt_[2 * static_cast<size_t>(uv_of_vertex_[v])];
+      m_.mesh.uvs[2 * v + 1] = vt_[2 * static_cast<size_t>(uv_of_vertex_[v]) + 1];
+    }
+  }
+  return std::move(m_);
+}
+
 }  // namespace
 
 ParseResult<ObjMesh> ParseObj(std::string_view text, std::string_view file) {
   ParseResult<ObjMesh> r;
-  auto& d = r.diagnostics;
-  ObjMesh m;
-  m.groups.push_back("");
-  uint32_t group = 0;
-  std::vector<float> vn, vt;
-  std::vector<int64_t> normal_of_vertex, uv_of_vertex;  // -1 unset, -2 conflicting
-  bool uv_conflict = false;
+  ObjParser parser(file, r.diagnostics);
   std::vector<std::string_view> tok;
-  std::vector<int64_t> fv, fn, ft;
   uint32_t line_no = 0;
   size_t pos = 0;
   while (pos <= text.size()) {
@@ -84,110 +214,10 @@ ParseResult<ObjMesh> ParseObj(std::string_view text, std::string_view file) {
     ++line_no;
     if (const size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     Tokens(line, tok);
-    if (tok.empty()) {
-      if (eol == text.size()) break;
-      continue;
-    }
-    const std::string_view key = tok[0];
-    const auto column_of = [&](size_t t) {
-      return static_cast<uint32_t>(tok[t].data() - line.data()) + 1;
-    };
-    if (key == "v" || key == "vn" || key == "vt") {
-      const size_t need = key == "vt" ? 2 : 3;
-      if (tok.size() < need + 1) {
-        d.Error(DiagCode::kCacheFormat, LineLoc(file, line_no), "'" + std::string(key) + "' needs " + std::to_string(need) + " numbers");
-        return r;
-      }
-      float x[3] = {0, 0, 0};
-      for (size_t i = 0; i < need; ++i) {
-        if (!ParseFloat(tok[i + 1], x[i])) {
-          d.Error(DiagCode::kCacheFormat, LineLoc(file, line_no, column_of(i + 1)),
-                  "bad number '" + std::string(tok[i + 1]) + "'");
-          return r;
-        }
-      }
-      auto& dst = key == "v" ? m.mesh.positions : key == "vn" ? vn : vt;
-      dst.insert(dst.end(), x, x + need);
-      if (key == "v") {
-        normal_of_vertex.push_back(-1);
-        uv_of_vertex.push_back(-1);
-      }
-    } else if (key == "f") {
-      if (tok.size() < 4) {
-        d.Error(DiagCode::kCacheFormat, LineLoc(file, line_no), "face with fewer than 3 vertices");
-        return r;
-      }
-      fv.clear();
-      fn.clear();
-      ft.clear();
-      const size_t nv = m.mesh.positions.size() / 3;
-      for (size_t i = 1; i < tok.size(); ++i) {
-        const std::string_view c = tok[i];
-        const size_t s1 = c.find('/');
-        const std::string_view sv = c.substr(0, s1);
-        std::string_view st, sn;
-        if (s1 != std::string_view::npos) {
-          const size_t s2 = c.find('/', s1 + 1);
-          st = c.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
-          if (s2 != std::string_view::npos) sn = c.substr(s2 + 1);
-        }
-        int64_t vi = 0, ti = -1, ni = -1;
-        if (!ResolveIndex(sv, nv, vi) || (!st.empty() && !ResolveIndex(st, vt.size() / 2, ti)) ||
-            (!sn.empty() && !ResolveIndex(sn, vn.size() / 3, ni))) {
-          d.Error(DiagCode::kCacheFormat, LineLoc(file, line_no, column_of(i)),
-                  "face index '" + std::string(c) + "' out of range");
-          return r;
-        }
-        fv.push_back(vi);
-        ft.push_back(ti);
-        fn.push_back(ni);
-      }
-      for (size_t i = 0; i < fv.size(); ++i) {
-        int64_t& n = normal_of_vertex[static_cast<size_t>(fv[i])];
-        if (n == -1) n = fn[i];
-        else if (n != fn[i]) n = -2;
-        int64_t& t = uv_of_vertex[static_cast<size_t>(fv[i])];
-        if (t == -1) t = ft[i];
-        else if (t != ft[i]) uv_conflict = true;
-      }
-      ++m.polygon_count;
-      for (size_t i = 2; i < fv.size(); ++i) {
-        m.mesh.triangles.insert(m.mesh.triangles.end(), {static_cast<uint32_t>(fv[0]), static_cast<uint32_t>(fv[i - 1]),
-                                                         static_cast<uint32_t>(fv[i])});
-        m.triangle_group.push_back(group);
-      }
-    } else if (key == "g" || key == "o") {
-      std::string name;
-      for (size_t i = 1; i < tok.size(); ++i) name += (i > 1 ? " " : "") + std::string(tok[i]);
-      group = static_cast<uint32_t>(m.groups.size());
-      for (uint32_t g = 0; g < m.groups.size(); ++g) {
-        if (m.groups[g] == name) group = g;
-      }
-      if (group == m.groups.size()) m.groups.push_back(name);
-    }
+    if (!tok.empty() && !parser.Line(tok, line, line_no)) return r;
     if (eol == text.size()) break;
   }
-  const size_t nv = m.mesh.positions.size() / 3;
-  // Per-vertex normals/uvs only when every corner of a vertex agrees (and all are present).
-  bool normals_ok = !vn.empty();
-  for (size_t v = 0; v < nv && normals_ok; ++v) normals_ok = normal_of_vertex[v] >= 0 || normal_of_vertex[v] == -1;
-  if (normals_ok) {
-    m.mesh.normals.assign(nv * 3, 0.f);
-    for (size_t v = 0; v < nv; ++v) {
-      if (normal_of_vertex[v] < 0) continue;
-      for (int c = 0; c < 3; ++c) m.mesh.normals[3 * v + static_cast<size_t>(c)] = vn[3 * static_cast<size_t>(normal_of_vertex[v]) + static_cast<size_t>(c)];
-    }
-  }
-  m.normals_per_vertex = vn.empty() || normals_ok;
-  if (!vt.empty() && !uv_conflict) {
-    m.mesh.uvs.assign(nv * 2, 0.f);
-    for (size_t v = 0; v < nv; ++v) {
-      if (uv_of_vertex[v] < 0) continue;
-      m.mesh.uvs[2 * v] = vt[2 * static_cast<size_t>(uv_of_vertex[v])];
-      m.mesh.uvs[2 * v + 1] = vt[2 * static_cast<size_t>(uv_of_vertex[v]) + 1];
-    }
-  }
-  r.value = std::move(m);
+  r.value = parser.Finish();
   return r;
 }
 
@@ -220,7 +250,7 @@ std::string ObjSequenceFramePath(const std::string& pattern, int64_t frame) {
 bool ObjSequenceWriter::Open(const std::string& pattern, const skin::Mesh& topology, const ObjSequenceOptions& options,
                              Diagnostics& d) {
   if (const std::string e = topology.Validate(); !e.empty()) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(pattern), "mesh: " + e);
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(pattern), "mesh: " + e);
     return false;
   }
   pattern_ = pattern;
@@ -233,13 +263,13 @@ bool ObjSequenceWriter::Open(const std::string& pattern, const skin::Mesh& topol
 bool ObjSequenceWriter::WriteFrame(std::span<const float> positions, std::span<const float> normals, Diagnostics& d) {
   const std::string path = ObjSequenceFramePath(pattern_, options_.first_frame + frames_);
   if (!topology_) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "OBJ sequence writer is not open");
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "OBJ sequence writer is not open");
     return false;
   }
   const skin::Mesh& t = *topology_;
   const size_t nv = t.vertex_count();
   if (positions.size() != nv * 3 || (!normals.empty() && normals.size() != nv * 3)) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "frame size differs from the mesh's vertex count");
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "frame size differs from the mesh's vertex count");
     return false;
   }
   const bool with_n = options_.write_normals && !normals.empty();
@@ -297,13 +327,13 @@ ParseResult<VertexCache> ReadObjSequence(const std::string& pattern, int64_t fir
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) {
       if (f == first_frame) {
-        r.diagnostics.Error(DiagCode::kIo, FileLoc(path), "first frame of the OBJ sequence not found");
+        r.diagnostics.Error(DiagCode::kIo, SourceLocation::File(path), "first frame of the OBJ sequence not found");
         return r;
       }
       break;
     }
     if (static_cast<uint64_t>(f - first_frame) >= options.max_frames) {
-      r.diagnostics.Error(DiagCode::kLimitExceeded, FileLoc(path), "too many frames");
+      r.diagnostics.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "too many frames");
       return r;
     }
     auto obj = ReadObj(path, options.max_bytes);
@@ -314,7 +344,7 @@ ParseResult<VertexCache> ReadObjSequence(const std::string& pattern, int64_t fir
       c.vertex_count = static_cast<uint32_t>(m.vertex_count());
       with_normals = !m.normals.empty();
     } else if (m.vertex_count() != c.vertex_count) {
-      r.diagnostics.Error(DiagCode::kCacheFormat, FileLoc(path),
+      r.diagnostics.Error(DiagCode::kCacheFormat, SourceLocation::File(path),
                           "frame has " + std::to_string(m.vertex_count()) + " vertices, the first has " +
                               std::to_string(c.vertex_count));
       return r;

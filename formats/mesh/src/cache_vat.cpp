@@ -16,18 +16,13 @@
 #include <limits>
 
 #include "mocap/base/file_io.h"
-#include "mocap/formats/vertex_cache.h"
+#include "mocap/formats/vat.h"
 
 namespace mocap::formats {
 namespace {
 
 constexpr const char* kVatFormatName = "mocapkit-vat";
 
-SourceLocation FileLoc(const std::string& path) {
-  SourceLocation w;
-  w.file = path;
-  return w;
-}
 SourceLocation JsonLoc(const std::string& path, const std::string& pointer) {
   SourceLocation w;
   w.file = path;
@@ -142,20 +137,20 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
   const uint32_t nv = cache.vertex_count;
   const size_t frames = cache.frame_count();
   if (cache.positions.size() != frames * nv * 3 || frames > std::numeric_limits<int32_t>::max()) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "inconsistent vertex cache");
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "inconsistent vertex cache");
     return d;
   }
   if (options.offsets_from_rest && rest.size() != static_cast<size_t>(nv) * 3) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "offsets from rest need the rest positions of every vertex");
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "offsets from rest need the rest positions of every vertex");
     return d;
   }
   if (options.write_normals && cache.normals.size() != cache.positions.size()) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "normals texture requested but the cache has no normals");
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "normals texture requested but the cache has no normals");
     return d;
   }
   const Layout l = MakeLayout(nv, static_cast<uint32_t>(frames), options.max_width);
   if (static_cast<uint64_t>(l.rows_per_frame) * frames > static_cast<uint64_t>(std::numeric_limits<int32_t>::max())) {
-    d.Error(DiagCode::kLimitExceeded, FileLoc(path), "texture too tall");
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "texture too tall");
     return d;
   }
   std::vector<float> values = cache.positions;
@@ -176,7 +171,7 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
       WriteTexture(np, cache.normals, nv, static_cast<uint32_t>(frames), l, options.half);
     }
   } catch (const std::exception& e) {
-    d.Error(DiagCode::kIo, FileLoc(path), std::string("OpenEXR: ") + e.what());
+    d.Error(DiagCode::kIo, SourceLocation::File(path), std::string("OpenEXR: ") + e.what());
     return d;
   }
   nlohmann::json j;
@@ -200,19 +195,11 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
   return d;
 }
 
-ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float> rest, VatInfo* info_out,
-                                 const CacheReadOptions& options) {
-  ParseResult<VertexCache> r;
-  auto& d = r.diagnostics;
-  const std::string sidecar = VatSidecarPath(path);
-  auto text = ReadFileBytes(sidecar, 1ull << 28, d);
-  if (!text) return r;
-  nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) {
-    d.Error(DiagCode::kCacheFormat, FileLoc(sidecar), "sidecar is not a JSON object");
-    return r;
-  }
-  VatInfo info;
+namespace {
+
+// The sidecar's format name, sizes and layout, checked against the limits.
+bool ReadSidecarLayout(const nlohmann::json& j, const std::string& sidecar, const CacheReadOptions& options, VatInfo& info,
+                       Diagnostics& d) {
   const auto get_uint = [&](const char* key, uint32_t& out) {
     if (!j.contains(key) || !j[key].is_number_unsigned() || j[key].get<uint64_t>() > std::numeric_limits<int32_t>::max()) {
       d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, std::string("/") + key), std::string("missing or bad '") + key + "'");
@@ -223,31 +210,45 @@ ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float>
   };
   if (!j.contains("format") || j["format"] != kVatFormatName) {
     d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/format"), "not a mocapkit VAT sidecar");
-    return r;
+    return false;
   }
   if (!get_uint("vertex_count", info.vertex_count) || !get_uint("frame_count", info.frame_count) ||
       !get_uint("width", info.width) || !get_uint("height", info.height) ||
       !get_uint("rows_per_frame", info.rows_per_frame)) {
-    return r;
+    return false;
   }
   if (info.vertex_count > options.max_vertices || info.frame_count > options.max_frames) {
     d.Error(DiagCode::kLimitExceeded, JsonLoc(sidecar, "/vertex_count"), "VAT exceeds the limits");
-    return r;
+    return false;
   }
   const Layout expect = MakeLayout(info.vertex_count, info.frame_count, info.width);
   if (info.width == 0 || expect.width != info.width || expect.rows_per_frame != info.rows_per_frame ||
       expect.height != info.height) {
     d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/width"), "width, height and rows_per_frame are inconsistent");
-    return r;
+    return false;
   }
   if (static_cast<uint64_t>(info.width) * info.height * 12 > options.max_bytes) {
     d.Error(DiagCode::kLimitExceeded, JsonLoc(sidecar, "/height"), "texture would exceed the memory limit");
-    return r;
+    return false;
   }
+  return true;
+}
+
+// The sidecar of the texture at `path` into `info` (and `j`, for the frame times).
+bool ReadSidecar(const std::string& path, const CacheReadOptions& options, nlohmann::json& j, VatInfo& info, Diagnostics& d) {
+  const std::string sidecar = VatSidecarPath(path);
+  auto text = ReadFileBytes(sidecar, 1ull << 28, d);
+  if (!text) return false;
+  j = nlohmann::json::parse(*text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    d.Error(DiagCode::kCacheFormat, SourceLocation::File(sidecar), "sidecar is not a JSON object");
+    return false;
+  }
+  if (!ReadSidecarLayout(j, sidecar, options, info, d)) return false;
   const std::string content = j.value("content", "");
   if (content != "absolute" && content != "offset_from_rest") {
     d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/content"), "content must be absolute or offset_from_rest");
-    return r;
+    return false;
   }
   info.offsets_from_rest = content == "offset_from_rest";
   info.half = j.value("pixel_type", "") == "half";
@@ -264,35 +265,53 @@ ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float>
     info.has_normals = true;
     if (info.normals_file.find('/') != std::string::npos || info.normals_file.find('\\') != std::string::npos) {
       d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/normals_texture"), "normals texture must be a plain file name");
-      return r;
+      return false;
     }
   }
-  if (info.offsets_from_rest && rest.size() != static_cast<size_t>(info.vertex_count) * 3) {
-    d.Error(DiagCode::kInvalidArgument, FileLoc(path), "texture holds offsets from rest: rest positions required");
-    return r;
-  }
-  VertexCache c;
-  c.vertex_count = info.vertex_count;
+  return true;
+}
+
+// The positions texture and, when the sidecar names one, the normals texture.
+bool ReadTextures(const std::string& path, const VatInfo& info, VertexCache& c, Diagnostics& d) {
   const Layout l{info.width, info.rows_per_frame, info.height};
   try {
     if (const std::string e = ReadTexture(path, info.vertex_count, info.frame_count, l, c.positions); !e.empty()) {
-      d.Error(DiagCode::kCacheFormat, FileLoc(path), e);
-      return r;
+      d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), e);
+      return false;
     }
     if (info.has_normals) {
       const std::string np = (std::filesystem::path(path).parent_path() / info.normals_file).string();
       if (const std::string e = ReadTexture(np, info.vertex_count, info.frame_count, l, c.normals); !e.empty()) {
-        d.Error(DiagCode::kCacheFormat, FileLoc(np), e);
-        return r;
+        d.Error(DiagCode::kCacheFormat, SourceLocation::File(np), e);
+        return false;
       }
     }
   } catch (const std::exception& e) {
-    d.Error(DiagCode::kCacheFormat, FileLoc(path), std::string("OpenEXR: ") + e.what());
+    d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), std::string("OpenEXR: ") + e.what());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float> rest, VatInfo* info_out,
+                                 const CacheReadOptions& options) {
+  ParseResult<VertexCache> r;
+  auto& d = r.diagnostics;
+  nlohmann::json j;
+  VatInfo info;
+  if (!ReadSidecar(path, options, j, info, d)) return r;
+  if (info.offsets_from_rest && rest.size() != static_cast<size_t>(info.vertex_count) * 3) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "texture holds offsets from rest: rest positions required");
     return r;
   }
+  VertexCache c;
+  c.vertex_count = info.vertex_count;
+  if (!ReadTextures(path, info, c, d)) return r;
   for (size_t i = 0; i < c.positions.size(); ++i) {
     if (!std::isfinite(c.positions[i])) {
-      d.Error(DiagCode::kCacheFormat, FileLoc(path), "non-finite texel in frame " + std::to_string(i / (3ull * info.vertex_count)));
+      d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), "non-finite texel in frame " + std::to_string(i / (3ull * info.vertex_count)));
       return r;
     }
     if (info.offsets_from_rest) c.positions[i] += rest[i % rest.size()];

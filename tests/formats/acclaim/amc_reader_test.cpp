@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "acclaim_test_util.h"
 #include "mocap/formats/asf_amc.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_data.h"
@@ -17,12 +18,7 @@ namespace {
 // Positions computed by hand are exact up to double rounding of sin/cos.
 constexpr double kHandTol = 1e-12;
 
-::testing::AssertionResult HasDiag(const Diagnostics& d, DiagCode code, uint32_t line, Severity severity) {
-  for (const Diagnostic& x : d.items()) {
-    if (x.code == code && x.where.line == line && x.severity == severity) return ::testing::AssertionSuccess();
-  }
-  return ::testing::AssertionFailure() << "no " << CodeTag(code) << " on line " << line << "; got:\n" << d.FormatAll();
-}
+using test_util::HasDiag;
 
 const char* kTwoBones =
     ":version 1.10\n:name t\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n"
@@ -35,6 +31,11 @@ AsfDocument TwoBones() { return *ParseAsf(kTwoBones, "t.asf", {}).value; }
 ParseResult<AmcDocument> Amc(const std::string& text, AsfAmcParseOptions options = {}) {
   static const AsfDocument asf = TwoBones();
   return ParseAmc(text, "t.amc", asf, options);
+}
+
+// True when reading `text` against TwoBones() reports `code` of `severity` on `line`.
+::testing::AssertionResult AmcReports(const std::string& text, DiagCode code, uint32_t line, Severity severity) {
+  return HasDiag(Amc(text).diagnostics, code, line, severity);
 }
 
 Motion Canonical(const std::string& asf_text, const std::string& amc_text) {
@@ -82,10 +83,9 @@ TEST(AmcReader, WarnsOnFrameNumbersButKeepsFileOrder) {
   EXPECT_EQ(r.value->values[16], 2.0);
   EXPECT_TRUE(HasDiag(r.diagnostics, DiagCode::kAmcFrameNumber, 1, Severity::kWarning));
   EXPECT_TRUE(HasDiag(r.diagnostics, DiagCode::kAmcFrameNumber, 4, Severity::kWarning));
-  auto huge = Amc("1\nroot 0 0 0 0 0 0\n99999999999999999999\n");
-  EXPECT_TRUE(HasDiag(huge.diagnostics, DiagCode::kAmcFrameNumber, 3, Severity::kError));
-  auto fractional = Amc("1\nroot 0 0 0 0 0 0\n12.5\n");
-  EXPECT_TRUE(HasDiag(fractional.diagnostics, DiagCode::kAmcFrameNumber, 3, Severity::kError));
+  EXPECT_TRUE(AmcReports("1\nroot 0 0 0 0 0 0\n99999999999999999999\n",
+                         DiagCode::kAmcFrameNumber, 3, Severity::kError));
+  EXPECT_TRUE(AmcReports("1\nroot 0 0 0 0 0 0\n12.5\n", DiagCode::kAmcFrameNumber, 3, Severity::kError));
 }
 
 TEST(AmcReader, HoldsTheValuesOfAMissingBone) {
@@ -104,13 +104,11 @@ TEST(AmcReader, HoldsTheValuesOfAMissingBone) {
 }
 
 TEST(AmcReader, RejectsValueCountMismatch) {
-  auto few = Amc("1\nroot 0 0 0 0 0 0\na 1\n");
-  EXPECT_TRUE(HasDiag(few.diagnostics, DiagCode::kAmcValueCount, 3, Severity::kError));
+  EXPECT_TRUE(AmcReports("1\nroot 0 0 0 0 0 0\na 1\n", DiagCode::kAmcValueCount, 3, Severity::kError));
   auto many = Amc("1\nroot 0 0 0 0 0 0\na 1 2 3\n");
   ASSERT_TRUE(HasDiag(many.diagnostics, DiagCode::kAmcValueCount, 3, Severity::kError));
   EXPECT_EQ(many.diagnostics.items()[0].where.column, 7u);
-  auto dofless = Amc("1\nroot 0 0 0 0 0 0\na 1 2\nb 5\n");
-  EXPECT_TRUE(HasDiag(dofless.diagnostics, DiagCode::kAmcValueCount, 4, Severity::kError));
+  EXPECT_TRUE(AmcReports("1\nroot 0 0 0 0 0 0\na 1 2\nb 5\n", DiagCode::kAmcValueCount, 4, Severity::kError));
   auto bare = Amc("1\nroot 0 0 0 0 0 0\na 1 2\nb\n");
   EXPECT_TRUE(bare.ok()) << bare.diagnostics.FormatAll();
 }
@@ -127,14 +125,10 @@ TEST(AmcReader, RejectsBadNumbers) {
 }
 
 TEST(AmcReader, RejectsUnknownAndDuplicateBonesAndEmptyFiles) {
-  auto unknown = Amc("1\nroot 0 0 0 0 0 0\nghost 1 2\n");
-  EXPECT_TRUE(HasDiag(unknown.diagnostics, DiagCode::kAmcUnknownBone, 3, Severity::kError));
-  auto twice = Amc("1\nroot 0 0 0 0 0 0\na 1 2\na 1 2\n");
-  EXPECT_TRUE(HasDiag(twice.diagnostics, DiagCode::kAmcDuplicateBone, 4, Severity::kError));
-  auto empty = Amc(":FULLY-SPECIFIED\n:DEGREES\n");
-  EXPECT_TRUE(HasDiag(empty.diagnostics, DiagCode::kAmcEmpty, 2, Severity::kError));
-  auto early = Amc(":DEGREES\nroot 0 0 0 0 0 0\n");
-  EXPECT_TRUE(HasDiag(early.diagnostics, DiagCode::kAmcSyntax, 2, Severity::kError));
+  EXPECT_TRUE(AmcReports("1\nroot 0 0 0 0 0 0\nghost 1 2\n", DiagCode::kAmcUnknownBone, 3, Severity::kError));
+  EXPECT_TRUE(AmcReports("1\nroot 0 0 0 0 0 0\na 1 2\na 1 2\n", DiagCode::kAmcDuplicateBone, 4, Severity::kError));
+  EXPECT_TRUE(AmcReports(":FULLY-SPECIFIED\n:DEGREES\n", DiagCode::kAmcEmpty, 2, Severity::kError));
+  EXPECT_TRUE(AmcReports(":DEGREES\nroot 0 0 0 0 0 0\n", DiagCode::kAmcSyntax, 2, Severity::kError));
 }
 
 TEST(AmcReader, LimitsFramesWithoutAllocatingByLabel) {

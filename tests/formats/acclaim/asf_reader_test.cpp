@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "acclaim_test_util.h"
 #include "mocap/formats/asf_amc.h"
 #include "test_data.h"
 
@@ -24,11 +25,11 @@ const Diagnostic* Find(const Diagnostics& d, DiagCode code) {
   return nullptr;
 }
 
-::testing::AssertionResult HasDiag(const Diagnostics& d, DiagCode code, uint32_t line, Severity severity) {
-  for (const Diagnostic& x : d.items()) {
-    if (x.code == code && x.where.line == line && x.severity == severity) return ::testing::AssertionSuccess();
-  }
-  return ::testing::AssertionFailure() << "no " << CodeTag(code) << " on line " << line << "; got:\n" << d.FormatAll();
+using test_util::HasDiag;
+
+// True when parsing `text` reports `code` of `severity` on `line`.
+::testing::AssertionResult AsfReports(const std::string& text, DiagCode code, uint32_t line, Severity severity) {
+  return HasDiag(Parse(text).diagnostics, code, line, severity);
 }
 
 // A small valid skeleton; `bones` and `hierarchy` are inserted verbatim.
@@ -177,8 +178,8 @@ TEST(AsfReader, RejectsBadDofs) {
   EXPECT_EQ(Find(unknown.diagnostics, DiagCode::kAsfBadDof)->where.column, 12u);
   auto repeated = Parse(Skeleton(Bone("a", "    dof rx RX\n"), "    root a\n"));
   EXPECT_TRUE(HasDiag(repeated.diagnostics, DiagCode::kAsfBadDof, 16, Severity::kError));
-  auto root_order = Parse(":root\n  order TX TY TX\n:bonedata\n:hierarchy\n  begin\n  end\n");
-  EXPECT_TRUE(HasDiag(root_order.diagnostics, DiagCode::kAsfBadDof, 2, Severity::kError));
+  EXPECT_TRUE(AsfReports(":root\n  order TX TY TX\n:bonedata\n:hierarchy\n  begin\n  end\n",
+                         DiagCode::kAsfBadDof, 2, Severity::kError));
   auto empty = Parse(Skeleton(Bone("a", "    dof\n"), "    root a\n"));
   EXPECT_TRUE(empty.ok());
   EXPECT_TRUE(HasDiag(empty.diagnostics, DiagCode::kAsfBadDof, 16, Severity::kWarning));
@@ -216,12 +217,11 @@ TEST(AsfReader, RejectsBadAxisAndNumbers) {
 }
 
 TEST(AsfReader, RejectsUnbalancedBeginEnd) {
-  auto no_end = Parse(":bonedata\n  begin\n    name a\n:hierarchy\n  begin\n    root a\n  end\n");
-  EXPECT_TRUE(HasDiag(no_end.diagnostics, DiagCode::kAsfSyntax, 2, Severity::kError));
-  auto stray_end = Parse(":bonedata\n  end\n:hierarchy\n  begin\n  end\n");
-  EXPECT_TRUE(HasDiag(stray_end.diagnostics, DiagCode::kAsfSyntax, 2, Severity::kError));
-  auto nested = Parse(":bonedata\n  begin\n    name a\n  begin\n    name b\n  end\n:hierarchy\n  begin\n  end\n");
-  EXPECT_TRUE(HasDiag(nested.diagnostics, DiagCode::kAsfSyntax, 4, Severity::kError));
+  EXPECT_TRUE(AsfReports(":bonedata\n  begin\n    name a\n:hierarchy\n  begin\n    root a\n  end\n",
+                         DiagCode::kAsfSyntax, 2, Severity::kError));
+  EXPECT_TRUE(AsfReports(":bonedata\n  end\n:hierarchy\n  begin\n  end\n", DiagCode::kAsfSyntax, 2, Severity::kError));
+  EXPECT_TRUE(AsfReports(":bonedata\n  begin\n    name a\n  begin\n    name b\n  end\n:hierarchy\n  begin\n  end\n",
+                         DiagCode::kAsfSyntax, 4, Severity::kError));
   auto truncated = Parse(Skeleton(Bone("a"), "    root a\n").substr(0, 160));
   EXPECT_FALSE(truncated.ok());
 }

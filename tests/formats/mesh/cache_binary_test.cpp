@@ -27,6 +27,16 @@ std::vector<std::vector<float>> RandomFrames(size_t frames, uint32_t vertices, u
 
 std::string Bytes(const std::filesystem::path& p) { return test::ReadText(p); }
 
+// Writes a PC2 file of RandomFrames(frames, vertices, seed) and returns its bytes.
+void WriteRandomPc2(const std::string& path, size_t frames, uint32_t vertices, uint32_t seed, std::string& bytes) {
+  Diagnostics d;
+  Pc2Writer w;
+  ASSERT_TRUE(w.Open(path, vertices, 0.f, 1.f, d));
+  for (const auto& f : RandomFrames(frames, vertices, seed)) ASSERT_TRUE(w.WriteFrame(f, d));
+  ASSERT_TRUE(w.Close(d));
+  bytes = Bytes(path);
+}
+
 TEST(Pc2Cache, WritesLittleEndianHeaderAndStreamsFrames) {
   const auto dir = test::TempDir("pc2");
   const std::string path = (dir / "a.pc2").string();
@@ -65,13 +75,8 @@ TEST(Pc2Cache, WritesLittleEndianHeaderAndStreamsFrames) {
 
 TEST(Pc2Cache, RejectsEveryTruncatedPrefixWithByteOffset) {
   const auto dir = test::TempDir("pc2t");
-  const std::string path = (dir / "a.pc2").string();
-  Diagnostics d;
-  Pc2Writer w;
-  ASSERT_TRUE(w.Open(path, 3, 0.f, 1.f, d));
-  for (const auto& f : RandomFrames(2, 3, 2)) ASSERT_TRUE(w.WriteFrame(f, d));
-  ASSERT_TRUE(w.Close(d));
-  const std::string b = Bytes(path);
+  std::string b;
+  ASSERT_NO_FATAL_FAILURE(WriteRandomPc2((dir / "a.pc2").string(), 2, 3, 2, b));
   for (size_t n = 0; n < b.size(); ++n) {
     auto r = ParsePc2(std::string_view(b).substr(0, n), "t.pc2", {});
     ASSERT_FALSE(r.ok()) << "prefix " << n;
@@ -90,13 +95,8 @@ TEST(Pc2Cache, RejectsEveryTruncatedPrefixWithByteOffset) {
 
 TEST(Pc2Cache, SurvivesEveryPatchedByte) {
   const auto dir = test::TempDir("pc2p");
-  const std::string path = (dir / "a.pc2").string();
-  Diagnostics d;
-  Pc2Writer w;
-  ASSERT_TRUE(w.Open(path, 2, 0.f, 1.f, d));
-  for (const auto& f : RandomFrames(2, 2, 3)) ASSERT_TRUE(w.WriteFrame(f, d));
-  ASSERT_TRUE(w.Close(d));
-  const std::string b = Bytes(path);
+  std::string b;
+  ASSERT_NO_FATAL_FAILURE(WriteRandomPc2((dir / "a.pc2").string(), 2, 2, 3, b));
   for (size_t i = 0; i < b.size(); ++i) {
     for (unsigned char v : {0x00, 0x7f, 0x80, 0xff}) {
       std::string m = b;

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -92,5 +93,23 @@ void KeepFrames(BvhDocument& document, int64_t first, int64_t last);
 // The .bvh entry points behind LoadMotion / SaveMotion (mocap/formats/motion_io.h).
 ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions& options);
 Diagnostics SaveBvhFile(const std::string& path, const Motion& motion, const SaveOptions& options);
+
+struct BvhConvertOptions {
+  LoadOptions load;                          // limits and strict of the input (strict: see ConvertBvhFile)
+  std::optional<EulerOrder> rotation_order;  // every joint in this order; neither: each joint's own
+  bool rotation_order_auto = false;          // per joint, farthest from gimbal lock over the clip
+  // Picks the motion rows [first, last) to keep from the `frame_count` rows read; returning false
+  // stops the conversion (the callback keeps the reason). Empty: every row.
+  std::function<bool(int64_t frame_count, int64_t& first, int64_t& last)> frames;
+};
+
+// Value-exact BVH -> BVH without a change of timing: reads `in_path`, keeps the rows `frames`
+// picks, validates the document through ToCanonical and writes `out_path`. With the orders kept
+// the document itself is written, so every value is carried over exactly; otherwise each joint's
+// rotations are re-solved in the asked order (FromCanonical with the document as layout). With
+// load.strict a lossy result fails (PromoteWarningsIfLossy). Nothing is written when there are
+// errors. The value is the text written; empty when nothing was written.
+ParseResult<std::string> ConvertBvhFile(const std::string& in_path, const std::string& out_path,
+                                        const BvhConvertOptions& options);
 
 }  // namespace mocap::formats

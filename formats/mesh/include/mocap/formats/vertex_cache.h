@@ -12,15 +12,13 @@
 //  - OBJ sequence: one Wavefront OBJ per frame with identical vertex order and faces. Frame
 //    file names come from a pattern, see ObjSequenceFramePath. Coordinates are written with
 //    the shortest decimal that reads back to the same float (exact round trip).
-//  - VAT (vertex animation texture), OpenEXR: one RGB texel per vertex per frame, see
-//    VatLayout; a JSON sidecar <stem>.json describes it; optional normals texture
-//    <stem>_normals.exr.
+//  - VAT (vertex animation texture), OpenEXR: see mocap/formats/vat.h.
 // Readers treat files as hostile: every inconsistency is a Diagnostic (code kCacheFormat, with
 // the byte offset for binary formats, line for OBJ), never a crash.
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -55,12 +53,43 @@ struct CacheReadOptions {
   double fps = 0.0;                  // PC2 only: > 0 converts frames to seconds in times_s
 };
 
+namespace internal {
+struct CacheFile;  // the output stream of a streaming writer, defined with the writers
+struct CacheFileCloser {
+  void operator()(CacheFile* file) const;
+};
+}  // namespace internal
+
+// What the PC2 and MDD writers share: one output file (so no copies) and the frames written.
+class StreamingCacheWriter {
+ public:
+  StreamingCacheWriter(const StreamingCacheWriter&) = delete;
+  StreamingCacheWriter& operator=(const StreamingCacheWriter&) = delete;
+
+ protected:
+  StreamingCacheWriter() = default;
+  ~StreamingCacheWriter() = default;
+  // Creates `path` and writes `header`; resets the frame count. False with a diagnostic.
+  bool Create(const std::string& path, uint32_t vertex_count, const std::string& header, Diagnostics& diagnostics);
+  // False with a diagnostic naming the format when no file is open.
+  bool CheckOpen(const char* format, Diagnostics& diagnostics) const;
+  // Appends one frame of vertex_count * 3 floats in the byte order of the format.
+  bool AppendFrame(std::span<const float> positions, bool big_endian, Diagnostics& diagnostics);
+  // Overwrites `patch` at byte `patch_offset` when not empty, then closes. False (with a
+  // diagnostic) on I/O failure.
+  bool CloseFile(long patch_offset, const std::string& patch, Diagnostics& diagnostics);
+  bool is_open() const { return file_ != nullptr; }
+
+  std::unique_ptr<internal::CacheFile, internal::CacheFileCloser> file_;
+  std::string path_;
+  uint32_t vertex_count_ = 0;
+  uint32_t frames_ = 0;
+};
+
 // ---- PC2 ----------------------------------------------------------------------------------
-class Pc2Writer {
+class Pc2Writer : public StreamingCacheWriter {
  public:
   Pc2Writer() = default;
-  Pc2Writer(const Pc2Writer&) = delete;
-  Pc2Writer& operator=(const Pc2Writer&) = delete;
   ~Pc2Writer();
   bool Open(const std::string& path, uint32_t vertex_count, float start_frame, float sample_rate,
             Diagnostics& diagnostics);
@@ -69,23 +98,15 @@ class Pc2Writer {
   // Patches the sample count and closes; false (with a diagnostic) on I/O failure.
   bool Close(Diagnostics& diagnostics);
   uint32_t frames_written() const { return frames_; }
-
- private:
-  std::FILE* file_ = nullptr;
-  std::string path_;
-  uint32_t vertex_count_ = 0;
-  uint32_t frames_ = 0;
 };
 
 ParseResult<VertexCache> ParsePc2(std::string_view bytes, std::string_view file_name, const CacheReadOptions& options);
 ParseResult<VertexCache> ReadPc2(const std::string& path, const CacheReadOptions& options);
 
 // ---- MDD ----------------------------------------------------------------------------------
-class MddWriter {
+class MddWriter : public StreamingCacheWriter {
  public:
   MddWriter() = default;
-  MddWriter(const MddWriter&) = delete;
-  MddWriter& operator=(const MddWriter&) = delete;
   ~MddWriter();
   // times_s: the time of every frame that will be written (its size is the frame count).
   bool Open(const std::string& path, uint32_t vertex_count, std::span<const double> times_s, Diagnostics& diagnostics);
@@ -94,11 +115,7 @@ class MddWriter {
   bool Close(Diagnostics& diagnostics);
 
  private:
-  std::FILE* file_ = nullptr;
-  std::string path_;
-  uint32_t vertex_count_ = 0;
   uint32_t frames_expected_ = 0;
-  uint32_t frames_ = 0;
 };
 
 ParseResult<VertexCache> ParseMdd(std::string_view bytes, std::string_view file_name, const CacheReadOptions& options);
@@ -148,37 +165,5 @@ class ObjSequenceWriter {
 // (fps <= 0: the frame index).
 ParseResult<VertexCache> ReadObjSequence(const std::string& pattern, int64_t first_frame, double fps,
                                          const CacheReadOptions& options);
-
-// ---- VAT (OpenEXR) ------------------------------------------------------------------------
-// Layout: width = min(vertex_count, max_width); rows_per_frame = ceil(vertex_count / width);
-// height = frame_count * rows_per_frame. Vertex v of frame f is the texel
-// (x = v % width, y = f * rows_per_frame + v / width), scanline 0 at the top (EXR order);
-// RGB = xyz, unused texels 0. Channel type half or float, ZIP-compressed (lossless).
-struct VatOptions {
-  bool half = false;                // half: 11-bit mantissa; float: exact
-  bool offsets_from_rest = false;   // store p - rest instead of p
-  bool write_normals = false;       // also <stem>_normals.exr (needs cache normals)
-  uint32_t max_width = 4096;
-  double fps = 30.0;                // written to the sidecar
-};
-
-struct VatInfo {
-  uint32_t vertex_count = 0, frame_count = 0, width = 0, height = 0, rows_per_frame = 0;
-  bool half = false, offsets_from_rest = false, has_normals = false;
-  double fps = 0;
-  std::vector<double> bounds_min, bounds_max;  // 3 each: of the stored values over all frames
-  std::string positions_file, normals_file;    // file names relative to the sidecar
-};
-
-// Writes <path> (.exr), its sidecar (<stem>.json) and optionally the normals texture.
-// `rest`: vertex_count * 3 floats, required when offsets_from_rest.
-Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::span<const float> rest,
-                     const VatOptions& options);
-// Reads the texture and its sidecar back into positions (rest added when the texture holds
-// offsets; `rest` is then required) and normals when present.
-ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float> rest, VatInfo* info = nullptr,
-                                 const CacheReadOptions& options = {});
-// Sidecar path for a VAT texture path ("anim.exr" -> "anim.json").
-std::string VatSidecarPath(const std::string& exr_path);
 
 }  // namespace mocap::formats
