@@ -10,6 +10,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "cli_common.h"
 #include "command.h"
@@ -47,8 +48,8 @@ std::optional<Skeleton> LoadTargetSkeleton(const std::string& path, const InputO
   return std::move(loaded->motion.skeleton);
 }
 
-int RunRetarget(const RetargetArgs& args) {
-  retarget::RetargetOptions options;
+// --root-scale, --feet and the output format: kExitOk, else the usage error's exit code.
+int ParseRetargetOptions(const RetargetArgs& args, retarget::RetargetOptions& options) {
   if (args.root_scale == "auto") {
     options.root_scale.mode = retarget::RootScale::Mode::kAuto;
   } else if (args.root_scale == "none") {
@@ -71,30 +72,72 @@ int RunRetarget(const RetargetArgs& args) {
   if (out_format == formats::FileFormat::kUnknown || out_format == formats::FileFormat::kAssimpOther) {
     return UsageError("retarget", "cannot write '" + args.out + "': use .bvh, .amc, .gltf, .glb, .fbx or .dae");
   }
+  return kExitOk;
+}
 
-  std::optional<retarget::UserMap> user;
-  if (!args.map.empty()) {
-    mocap::Diagnostics diagnostics;
-    const std::optional<std::string> text = mocap::ReadFileBytes(args.map, 64ull << 20, diagnostics);
-    if (!text) {
-      PrintDiagnostics(diagnostics);
-      return ExitCodeFor(diagnostics);
-    }
-    retarget::MapError error;
-    user = retarget::ParseUserMap(*text, error);
-    if (!user) {
-      mocap::SourceLocation where;
-      where.file = args.map;
-      where.json_pointer = error.json_pointer;
-      if (error.json_pointer.empty()) {
-        where.byte_offset = error.byte_offset;
-        where.has_byte_offset = true;
-      }
-      diagnostics.Error(mocap::DiagCode::kRetargetMapping, where, error.message);
-      PrintDiagnostics(diagnostics);
-      return kExitBadInput;
-    }
+// Reads and parses --map (when given) into `user`: kExitOk, else the exit code (diagnostics printed).
+int LoadUserMap(const RetargetArgs& args, std::optional<retarget::UserMap>& user) {
+  if (args.map.empty()) return kExitOk;
+  mocap::Diagnostics diagnostics;
+  const std::optional<std::string> text = mocap::ReadFileBytes(args.map, 64ull << 20, diagnostics);
+  if (text) user = retarget::ParseUserMap(*text, args.map, diagnostics);
+  if (user) return kExitOk;
+  PrintDiagnostics(diagnostics);
+  return text ? kExitBadInput : ExitCodeFor(diagnostics);
+}
+
+// Appends the retarget library's diagnostics (which have no location) located at `where`.
+void AppendAt(const mocap::Diagnostics& from, const mocap::SourceLocation& where, mocap::Diagnostics& to) {
+  for (mocap::Diagnostic d : from.items()) {
+    d.where = where;
+    to.Report(std::move(d));
   }
+}
+
+void PrintRetargetSummary(const RetargetArgs& args, const retarget::JointMap& map,
+                          const retarget::RetargetResult& result, const retarget::DirectionStats& directions) {
+  std::printf("retarget: %s -> %s: %zu joint pairs (source preset %s, target preset %s), %zu target joints at rest\n",
+              args.in.c_str(), args.to.c_str(), map.pairs.size(),
+              map.source.preset.empty() ? "none" : map.source.preset.c_str(),
+              map.target.preset.empty() ? "none" : map.target.preset.c_str(), map.unmapped_target.size());
+  std::printf("root scale %s, ground offset %s; bone directions: mean %.4f deg, max %.4f deg over %lld bones\n",
+              FormatDouble(result.root_scale).c_str(), FormatDouble(result.ground_offset).c_str(),
+              directions.mean_deg, directions.max_deg, static_cast<long long>(directions.bones));
+  std::printf("foot skating (leg lengths/s): source %.5f, target %.5f -> %.5f (feet %s)\n", result.feet.source_skating,
+              result.feet.target_skating_before, result.feet.target_skating_after, args.feet.c_str());
+}
+
+// --report: the mapping report with the figures of the run.
+void WriteRetargetReport(const RetargetArgs& args, const retarget::JointMap& map, const Skeleton& source,
+                         const Skeleton& target, const retarget::RetargetResult& result,
+                         const retarget::DirectionStats& directions, mocap::Diagnostics& diagnostics) {
+  nlohmann::json report = nlohmann::json::parse(retarget::MappingReportJson(map, source, target), nullptr, false);
+  report["source_file"] = args.in;
+  report["target_file"] = args.to;
+  report["root_scale"] = result.root_scale;
+  report["ground_offset"] = result.ground_offset;
+  report["source_leg_length"] = result.source_leg_length;
+  report["target_leg_length"] = result.target_leg_length;
+  report["bone_directions"] = {{"bones", directions.bones}, {"mean_deg", directions.mean_deg},
+                               {"max_deg", directions.max_deg}, {"worst_bone", directions.worst_bone}};
+  report["feet"] = {{"mode", args.feet},
+                    {"contact_frames", result.feet.contact_frames},
+                    {"contact_intervals", result.feet.contact_intervals},
+                    {"source_skating", result.feet.source_skating},
+                    {"target_skating_before", result.feet.target_skating_before},
+                    {"target_skating_after", result.feet.target_skating_after},
+                    {"ik_unreachable_frames", result.feet.ik_unreachable_frames}};
+  std::vector<std::string> warnings;
+  for (const mocap::Diagnostic& d : result.diagnostics.items()) warnings.push_back(d.message);
+  report["warnings"] = warnings;
+  mocap::WriteFileBytes(args.report, JsonText(report, 2), diagnostics);
+}
+
+int RunRetarget(const RetargetArgs& args) {
+  retarget::RetargetOptions options;
+  if (int rc = ParseRetargetOptions(args, options); rc != kExitOk) return rc;
+  std::optional<retarget::UserMap> user;
+  if (int rc = LoadUserMap(args, user); rc != kExitOk) return rc;
 
   int exit_code = kExitOk;
   std::optional<formats::LoadedMotion> source = LoadForCommand(args.in, args.input, exit_code);
@@ -108,19 +151,15 @@ int RunRetarget(const RetargetArgs& args) {
   map_options.user = user ? &*user : nullptr;
   const retarget::JointMap map = retarget::BuildJointMap(source->motion.skeleton, *target, map_options);
   mocap::Diagnostics diagnostics;
-  mocap::SourceLocation map_where;
-  map_where.file = args.map.empty() ? args.to : args.map;
-  for (const std::string& name : map.unknown_names) {
-    diagnostics.Warning(mocap::DiagCode::kRetargetMapping, map_where, "map names unknown joint '" + name + "'");
-  }
+  const mocap::SourceLocation map_where = mocap::SourceLocation::File(args.map.empty() ? args.to : args.map);
+  AppendAt(retarget::MapDiagnostics(map), map_where, diagnostics);
   if (map.pairs.empty()) {
-    diagnostics.Error(mocap::DiagCode::kRetargetMapping, map_where, "no joint of the target could be mapped");
     PrintDiagnostics(diagnostics);
     return kExitBadInput;
   }
   const retarget::Retargeter retargeter(source->motion.skeleton, *target, map);
   retarget::RetargetResult result = retargeter.Run(source->motion.clip, options);
-  for (const std::string& w : result.warnings) diagnostics.Warning(mocap::DiagCode::kRetargetMapping, map_where, w);
+  AppendAt(result.diagnostics, map_where, diagnostics);
 
   Motion out{*target, std::move(result.clip)};
   formats::SaveOptions save;
@@ -129,36 +168,9 @@ int RunRetarget(const RetargetArgs& args) {
 
   const retarget::DirectionStats directions =
       retarget::BoneDirectionAgreement(source->motion.skeleton, source->motion.clip, out.skeleton, out.clip, map);
-  std::printf("retarget: %s -> %s: %zu joint pairs (source preset %s, target preset %s), %zu target joints at rest\n",
-              args.in.c_str(), args.to.c_str(), map.pairs.size(),
-              map.source.preset.empty() ? "none" : map.source.preset.c_str(),
-              map.target.preset.empty() ? "none" : map.target.preset.c_str(), map.unmapped_target.size());
-  std::printf("root scale %s, ground offset %s; bone directions: mean %.4f deg, max %.4f deg over %lld bones\n",
-              FormatDouble(result.root_scale).c_str(), FormatDouble(result.ground_offset).c_str(),
-              directions.mean_deg, directions.max_deg, static_cast<long long>(directions.bones));
-  std::printf("foot skating (leg lengths/s): source %.5f, target %.5f -> %.5f (feet %s)\n", result.feet.source_skating,
-              result.feet.target_skating_before, result.feet.target_skating_after, args.feet.c_str());
-
+  PrintRetargetSummary(args, map, result, directions);
   if (!args.report.empty()) {
-    nlohmann::json report = nlohmann::json::parse(
-        retarget::MappingReportJson(map, source->motion.skeleton, out.skeleton), nullptr, false);
-    report["source_file"] = args.in;
-    report["target_file"] = args.to;
-    report["root_scale"] = result.root_scale;
-    report["ground_offset"] = result.ground_offset;
-    report["source_leg_length"] = result.source_leg_length;
-    report["target_leg_length"] = result.target_leg_length;
-    report["bone_directions"] = {{"bones", directions.bones}, {"mean_deg", directions.mean_deg},
-                                 {"max_deg", directions.max_deg}, {"worst_bone", directions.worst_bone}};
-    report["feet"] = {{"mode", args.feet},
-                      {"contact_frames", result.feet.contact_frames},
-                      {"contact_intervals", result.feet.contact_intervals},
-                      {"source_skating", result.feet.source_skating},
-                      {"target_skating_before", result.feet.target_skating_before},
-                      {"target_skating_after", result.feet.target_skating_after},
-                      {"ik_unreachable_frames", result.feet.ik_unreachable_frames}};
-    report["warnings"] = result.warnings;
-    mocap::WriteFileBytes(args.report, JsonText(report, 2), diagnostics);
+    WriteRetargetReport(args, map, source->motion.skeleton, out.skeleton, result, directions, diagnostics);
   }
   PrintDiagnostics(diagnostics);
   return ExitCodeFor(diagnostics);

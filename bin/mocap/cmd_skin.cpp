@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // mocap skin MOTION [--mesh MESH] -o OUT [--method rigid|lbs|dqs|blend] [--fps F | --times t,...]
-// Drives a mesh's skeleton with a motion (joints matched by name) and writes the skinned
-// vertices per frame: .pc2, .mdd, .obj (a sequence, see --help), .exr (vertex animation
-// texture + JSON sidecar) or .glb/.gltf (skin + animation).
+// Drives a mesh's skeleton with a motion (joints matched by name, by the retarget library's
+// MotionDriver) and writes the skinned vertices per frame: .pc2, .mdd, .obj (a sequence, see
+// --help), .exr (vertex animation texture + JSON sidecar) or .glb/.gltf (skin + animation).
 // MESH: a MakeHuman folder (base.obj + default.mhskel + default_weights.mhw) or its .mhskel, an
 // OBJ (automatic weights on the motion's skeleton at rest), a skinned glTF, or an FBX/Collada
 // file with a skinned mesh (through Assimp; vertices as Assimp delivers them after joining
@@ -24,10 +24,10 @@
 #include "mocap/formats/makehuman.h"
 #include "mocap/formats/vat.h"
 #include "mocap/formats/vertex_cache.h"
+#include "mocap/retarget/motion_driver.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skin/auto_weights.h"
 #include "mocap/skin/mesh_normals.h"
-#include "mocap/skin/motion_driver.h"
 #include "mocap/skin/skinner.h"
 
 namespace mocap::cli {
@@ -236,57 +236,58 @@ void ModelToLocal(const Skeleton& s, const std::vector<Mat4>& model, int64_t fra
   }
 }
 
-int RunSkin(const SkinArgs& args) {
-  const auto method = skin::ParseSkinningMethod(args.method);
-  if (!method) return UsageError("skin", "--method must be rigid, lbs, dqs or blend");
+// Checks the options that need no file: kExitOk, else the usage error's exit code.
+int CheckSkinArgs(const SkinArgs& args, const std::string& out_ext) {
+  if (!skin::ParseSkinningMethod(args.method)) return UsageError("skin", "--method must be rigid, lbs, dqs or blend");
   if (args.influences < 1 || args.influences > 8) return UsageError("skin", "--influences must be in 1..8");
   if (args.auto_weights != "rigid" && args.auto_weights != "smooth") return UsageError("skin", "--auto-weights must be rigid or smooth");
   if (args.precision != "float" && args.precision != "double") return UsageError("skin", "--precision must be float or double");
   if (!args.fps_text.empty() && !args.times_text.empty()) return UsageError("skin", "--fps and --times exclude each other");
-  const std::string out_ext = formats::LowerExtension(args.out);
   if (out_ext != ".pc2" && out_ext != ".mdd" && out_ext != ".obj" && out_ext != ".exr" && out_ext != ".glb" &&
       out_ext != ".gltf") {
     return UsageError("skin", "-o: output must end in .pc2, .mdd, .obj, .exr, .glb or .gltf");
   }
+  return kExitOk;
+}
 
-  // ---- motion and rig ----
-  Rig rig;
-  std::optional<Motion> motion;
-  const std::string motion_ext = formats::LowerExtension(args.motion);
+// The motion and the rig it drives: MOTION's own skinned glTF without --mesh, else --mesh.
+int LoadMotionAndRig(const SkinArgs& args, Rig& rig, std::optional<Motion>& motion) {
   if (args.mesh.empty()) {
+    const std::string motion_ext = formats::LowerExtension(args.motion);
     if (motion_ext != ".glb" && motion_ext != ".gltf") return UsageError("skin", "--mesh is required unless MOTION is a skinned glTF");
-    if (int rc = LoadGltfRig(args.motion, args, rig, &motion); rc != kExitOk) return rc;
-  } else {
-    int rc = kExitOk;
-    auto loaded = LoadForCommand(args.motion, args.input, rc);
-    if (!loaded) return rc;
-    motion = std::move(loaded->motion);
-    if (rc = LoadRig(args, *motion, rig); rc != kExitOk) return rc;
+    return LoadGltfRig(args.motion, args, rig, &motion);
   }
-  skin::MotionDriver driver;
-  skin::DriveReport drive_report;
-  std::string error;
-  if (!driver.Init(rig.skeleton, *motion, skin::DriveOptions{}, drive_report, error)) return Fail(error, kExitBadInput);
-  std::fprintf(stderr, "mocap skin: %s; %s\n", rig.description.c_str(), drive_report.Summary().c_str());
+  int rc = kExitOk;
+  auto loaded = LoadForCommand(args.motion, args.input, rc);
+  if (!loaded) return rc;
+  motion = std::move(loaded->motion);
+  return LoadRig(args, *motion, rig);
+}
 
-  std::vector<double> times;
-  double fps = 30;
-  bool uniform = true;
-  if (!SampleTimes(args, motion->clip, times, fps, uniform, error)) return UsageError("skin", error);
+// Prints the errors of `diagnostics` as "mocap skin: error: ..." and returns `code`.
+int Fail(const mocap::Diagnostics& diagnostics, int code) {
+  for (const mocap::Diagnostic& d : diagnostics.items()) {
+    if (d.severity == mocap::Severity::kError) Fail(d.message, code);
+  }
+  return code;
+}
 
-  // ---- skinners ----
-  std::vector<skin::Skinner> skinners(rig.meshes.size());
-  size_t total_vertices = 0;
-  bool with_normals = true;
+// One Skinner per mesh; notes on the weights conversion, refusals under --strict.
+int MakeSkinners(const SkinArgs& args, skin::SkinningMethod method, const Rig& rig,
+                 std::vector<skin::Skinner>& skinners, size_t& total_vertices, bool& with_normals) {
+  skinners.resize(rig.meshes.size());
+  total_vertices = 0;
+  with_normals = true;
   for (size_t m = 0; m < rig.meshes.size(); ++m) {
     skin::SkinnerOptions so;
-    so.method = *method;
+    so.method = method;
     so.max_influences = args.influences;
     so.blend_dqs_amount = static_cast<float>(std::clamp(args.blend_amount, 0.0, 1.0));
     so.thread_count = args.threads;
     so.double_precision = args.precision == "double";
     skin::WeightReport report;
-    if (!skinners[m].Init(rig.meshes[m], so, report, error)) return Fail(error, kExitBadInput);
+    mocap::Diagnostics d;
+    if (!skinners[m].Init(rig.meshes[m], so, report, d)) return Fail(d, kExitBadInput);
     if (!report.ok()) return Fail("mesh " + std::to_string(m) + " weights: " + report.Summary(), kExitBadInput);
     if (report.vertices_truncated || report.vertices_renormalized) {
       // Dropping influences approximates the mesh: under --strict that fails before anything
@@ -301,125 +302,196 @@ int RunSkin(const SkinArgs& args) {
     total_vertices += rig.meshes[m].mesh.vertex_count();
     with_normals = with_normals && skinners[m].has_normals();
   }
-  if (total_vertices > 0xffffffffull) return Fail("too many vertices", kExitBadInput);
-  const uint32_t nv = static_cast<uint32_t>(total_vertices);
+  return kExitOk;
+}
 
-  // Combined topology for OBJ output.
-  skin::Mesh topology;
-  if (out_ext == ".obj") {
+// Where the frames go: skinned vertices into a .pc2/.mdd/.obj sequence/.exr, or, for
+// .glb/.gltf, the joint poses into a clip written with the skin.
+struct SkinOutput {
+  std::string ext;
+  bool glb = false;
+  uint32_t vertex_count = 0;
+  bool want_normals = false;
+  formats::Pc2Writer pc2;
+  formats::MddWriter mdd;
+  skin::Mesh topology;  // .obj: every mesh's triangles over the combined vertices (the writer keeps a pointer)
+  formats::ObjSequenceWriter obj;
+  formats::VertexCache vat_cache;
+  std::vector<float> rest_positions;
+  Clip clip;  // glTF
+  mocap::Diagnostics d;
+};
+
+// Opens the vertex writers (or prepares the glTF clip); kExitOk or the exit code of a failure.
+int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig& rig, const Motion& motion,
+                   const std::vector<double>& times, double fps, bool uniform, bool with_normals, SkinOutput& out) {
+  out.glb = out.ext == ".glb" || out.ext == ".gltf";
+  const uint32_t nv = out.vertex_count;
+  bool opened = true;
+  if (out.ext == ".pc2") opened = out.pc2.Open(args.out, nv, static_cast<float>(times.front() * fps), 1.f, out.d);
+  if (out.ext == ".mdd") opened = out.mdd.Open(args.out, nv, times, out.d);
+  if (out.ext == ".obj") {
+    skin::Mesh& topology = out.topology;
     uint32_t base = 0;
     for (const auto& sm : rig.meshes) {
       for (uint32_t i : sm.mesh.triangles) topology.triangles.push_back(base + i);
       base += static_cast<uint32_t>(sm.mesh.vertex_count());
     }
     topology.positions.assign(static_cast<size_t>(nv) * 3, 0.f);
+    opened = out.obj.Open(args.out, topology, formats::ObjSequenceOptions{}, out.d);
   }
-
-  // ---- writers ----
-  mocap::Diagnostics d;
-  formats::Pc2Writer pc2;
-  formats::MddWriter mdd;
-  formats::ObjSequenceWriter objw;
-  formats::VertexCache vat_cache;
-  std::vector<float> rest_positions;
-  bool opened = true;
-  if (out_ext == ".pc2") opened = pc2.Open(args.out, nv, static_cast<float>(times.front() * fps), uniform ? 1.f : 1.f, d);
-  if (out_ext == ".mdd") opened = mdd.Open(args.out, nv, times, d);
-  if (out_ext == ".obj") opened = objw.Open(args.out, topology, formats::ObjSequenceOptions{}, d);
-  if (out_ext == ".exr") {
-    vat_cache.vertex_count = nv;
-    vat_cache.times_s = times;
-    for (const auto& sm : rig.meshes) rest_positions.insert(rest_positions.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
+  if (out.ext == ".exr") {
+    out.vat_cache.vertex_count = nv;
+    out.vat_cache.times_s = times;
+    for (const auto& sm : rig.meshes) {
+      out.rest_positions.insert(out.rest_positions.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
+    }
   }
   if (!opened) {
-    PrintDiagnostics(d);
-    return ExitCodeFor(d);
+    PrintDiagnostics(out.d);
+    return ExitCodeFor(out.d);
   }
-  const bool glb = out_ext == ".glb" || out_ext == ".gltf";
-  Clip out_clip;
-  if (glb) {
+  if (out.glb) {
     if (!uniform) return UsageError("skin", "--times cannot be written to glTF; use --fps");
     // glTF defines skinning as linear blend: a .glb carries the skin and the animation, and
     // every viewer skins it with LBS whatever --method says.
-    if (*method != skin::SkinningMethod::kLinear) {
+    if (method != skin::SkinningMethod::kLinear) {
       const std::string what = std::string("glTF skins are linear blend skinning: viewers will not apply --method ") +
                                args.method + " to " + args.out;
       if (args.input.strict) return Fail("--strict: " + what, kExitBadInput);
       std::fprintf(stderr, "mocap skin: warning: %s\n", what.c_str());
     }
-    out_clip = Clip::AtRest(rig.skeleton, static_cast<int64_t>(times.size()), 1.0 / fps);
-    out_clip.rate = FrameRate::FromFps(fps);
-    out_clip.name = motion->clip.name.empty() ? "skin" : motion->clip.name;
-    for (size_t j = 0; j < out_clip.translation_animated.size(); ++j) out_clip.translation_animated[j] = 1;
+    out.clip = Clip::AtRest(rig.skeleton, static_cast<int64_t>(times.size()), 1.0 / fps);
+    out.clip.rate = FrameRate::FromFps(fps);
+    out.clip.name = motion.clip.name.empty() ? "skin" : motion.clip.name;
+    for (size_t j = 0; j < out.clip.translation_animated.size(); ++j) out.clip.translation_animated[j] = 1;
   }
+  out.want_normals = with_normals && (out.ext == ".obj" || (out.ext == ".exr" && args.vat_normals));
+  if (out.ext == ".exr" && args.vat_normals && !with_normals) return Fail("--vat-normals: the mesh has no normals", kExitBadInput);
+  return kExitOk;
+}
 
-  std::vector<Mat4> model;
-  std::vector<float> positions(static_cast<size_t>(nv) * 3), normals;
-  const bool want_normals = with_normals && (out_ext == ".obj" || (out_ext == ".exr" && args.vat_normals));
-  if (want_normals) normals.resize(positions.size());
-  if (out_ext == ".exr" && args.vat_normals && !with_normals) return Fail("--vat-normals: the mesh has no normals", kExitBadInput);
-  ProgressBar progress("skin", static_cast<int64_t>(times.size()), 200);
-  for (size_t f = 0; f < times.size(); ++f) {
-    if (rig.gltf) {
-      const double t = times[f];
-      const std::vector<Mat4> world = formats::SampleNodeWorld(*rig.gltf, rig.gltf_animation, std::span<const double>(&t, 1));
-      model.resize(rig.node_of_joint.size());
-      for (size_t j = 0; j < model.size(); ++j) model[j] = world[static_cast<size_t>(rig.node_of_joint[j])];
-    } else {
-      driver.Evaluate(times[f], model);
-    }
-    if (glb) {
-      ModelToLocal(rig.skeleton, model, static_cast<int64_t>(f), out_clip);
-      progress.Update(static_cast<int64_t>(f + 1));
-      continue;
-    }
-    size_t offset = 0;
-    for (size_t m = 0; m < skinners.size(); ++m) {
-      const size_t n = rig.meshes[m].mesh.vertex_count() * 3;
-      std::span<float> pn = want_normals ? std::span<float>(normals).subspan(offset, n) : std::span<float>();
-      if (!skinners[m].Run(model, std::span<float>(positions).subspan(offset, n), pn)) {
-        return Fail("skinning failed on mesh " + std::to_string(m), kExitBadInput);
-      }
-      offset += n;
-    }
-    bool ok = true;
-    if (out_ext == ".pc2") ok = pc2.WriteFrame(positions, d);
-    if (out_ext == ".mdd") ok = mdd.WriteFrame(positions, d);
-    if (out_ext == ".obj") ok = objw.WriteFrame(positions, normals, d);
-    if (out_ext == ".exr") {
-      vat_cache.positions.insert(vat_cache.positions.end(), positions.begin(), positions.end());
-      vat_cache.normals.insert(vat_cache.normals.end(), normals.begin(), normals.end());
-    }
-    if (!ok) {
-      PrintDiagnostics(d);
-      return ExitCodeFor(d);
-    }
-    progress.Update(static_cast<int64_t>(f + 1));
+// One frame of skinned vertices (all meshes, in order) to the writer.
+bool WriteSkinnedFrame(SkinOutput& out, std::span<const float> positions, std::span<const float> normals) {
+  if (out.ext == ".pc2") return out.pc2.WriteFrame(positions, out.d);
+  if (out.ext == ".mdd") return out.mdd.WriteFrame(positions, out.d);
+  if (out.ext == ".obj") return out.obj.WriteFrame(positions, normals, out.d);
+  if (out.ext == ".exr") {
+    out.vat_cache.positions.insert(out.vat_cache.positions.end(), positions.begin(), positions.end());
+    out.vat_cache.normals.insert(out.vat_cache.normals.end(), normals.begin(), normals.end());
   }
-  progress.Finish();
-  if (out_ext == ".pc2") pc2.Close(d);
-  if (out_ext == ".mdd") mdd.Close(d);
-  if (out_ext == ".exr") {
+  return true;
+}
+
+// Closes the streams or writes the whole-file outputs (.exr, .glb/.gltf).
+void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutput& out) {
+  if (out.ext == ".pc2") out.pc2.Close(out.d);
+  if (out.ext == ".mdd") out.mdd.Close(out.d);
+  if (out.ext == ".exr") {
     formats::VatOptions vo;
     vo.half = args.vat_half;
     vo.offsets_from_rest = args.vat_offsets;
     vo.write_normals = args.vat_normals;
     vo.max_width = args.vat_width;
     vo.fps = fps;
-    d.Append(formats::WriteVat(args.out, vat_cache, rest_positions, vo));
+    out.d.Append(formats::WriteVat(args.out, out.vat_cache, out.rest_positions, vo));
   }
-  if (glb) {
+  if (out.glb) {
     formats::GltfWriteOptions go;
-    go.binary = out_ext == ".glb";
+    go.binary = out.ext == ".glb";
     go.source_file = args.motion;
     go.options_text = "mocap skin --method " + args.method;
-    const std::vector<Clip> clips = {out_clip};
-    d.Append(formats::WriteGltf(args.out, rig.skeleton, clips, rig.meshes, go));
+    const std::vector<Clip> clips = {out.clip};
+    out.d.Append(formats::WriteGltf(args.out, rig.skeleton, clips, rig.meshes, go));
   }
-  PrintDiagnostics(d);
-  if (d.HasErrors()) return ExitCodeFor(d);
-  std::fprintf(stderr, "mocap skin: wrote %zu frames x %u vertices (%s) to %s\n", times.size(), nv,
-               skin::SkinningMethodName(*method), args.out.c_str());
+}
+
+// Joint model transforms of the rig at time t: a glTF's own animation exactly through the glTF
+// sampler, else the motion mapped onto the rig's skeleton.
+void RigPose(const Rig& rig, const retarget::MotionDriver& driver, double t, std::vector<Mat4>& model) {
+  if (!rig.gltf) {
+    driver.Evaluate(t, model);
+    return;
+  }
+  const std::vector<Mat4> world = formats::SampleNodeWorld(*rig.gltf, rig.gltf_animation, std::span<const double>(&t, 1));
+  model.resize(rig.node_of_joint.size());
+  for (size_t j = 0; j < model.size(); ++j) model[j] = world[static_cast<size_t>(rig.node_of_joint[j])];
+}
+
+// Skins every mesh at `model` into the combined vertex streams.
+bool SkinAll(std::vector<skin::Skinner>& skinners, const Rig& rig, const std::vector<Mat4>& model, bool want_normals,
+             std::vector<float>& positions, std::vector<float>& normals, size_t& failed_mesh) {
+  size_t offset = 0;
+  for (size_t m = 0; m < skinners.size(); ++m) {
+    const size_t n = rig.meshes[m].mesh.vertex_count() * 3;
+    std::span<float> pn = want_normals ? std::span<float>(normals).subspan(offset, n) : std::span<float>();
+    if (!skinners[m].Run(model, std::span<float>(positions).subspan(offset, n), pn)) {
+      failed_mesh = m;
+      return false;
+    }
+    offset += n;
+  }
+  return true;
+}
+
+int RunSkin(const SkinArgs& args) {
+  const std::string out_ext = formats::LowerExtension(args.out);
+  if (int rc = CheckSkinArgs(args, out_ext); rc != kExitOk) return rc;
+  const skin::SkinningMethod method = *skin::ParseSkinningMethod(args.method);
+  Rig rig;
+  std::optional<Motion> motion;
+  if (int rc = LoadMotionAndRig(args, rig, motion); rc != kExitOk) return rc;
+  // The motion's source -> rig mapping is the retarget library's; skin only sees rig poses.
+  retarget::MotionDriver driver;
+  retarget::DriveReport drive_report;
+  mocap::Diagnostics drive_diagnostics;
+  if (!driver.Init(rig.skeleton, *motion, retarget::DriveOptions{}, drive_report, drive_diagnostics)) {
+    return Fail(drive_diagnostics, kExitBadInput);
+  }
+  std::fprintf(stderr, "mocap skin: %s; %s\n", rig.description.c_str(), drive_report.Summary().c_str());
+
+  std::vector<double> times;
+  double fps = 30;
+  bool uniform = true;
+  std::string error;
+  if (!SampleTimes(args, motion->clip, times, fps, uniform, error)) return UsageError("skin", error);
+
+  std::vector<skin::Skinner> skinners;
+  size_t total_vertices = 0;
+  bool with_normals = true;
+  if (int rc = MakeSkinners(args, method, rig, skinners, total_vertices, with_normals); rc != kExitOk) return rc;
+  if (total_vertices > 0xffffffffull) return Fail("too many vertices", kExitBadInput);
+  SkinOutput out;
+  out.ext = out_ext;
+  out.vertex_count = static_cast<uint32_t>(total_vertices);
+  if (int rc = OpenSkinOutput(args, method, rig, *motion, times, fps, uniform, with_normals, out); rc != kExitOk) return rc;
+
+  std::vector<Mat4> model;
+  std::vector<float> positions(static_cast<size_t>(out.vertex_count) * 3), normals;
+  if (out.want_normals) normals.resize(positions.size());
+  ProgressBar progress("skin", static_cast<int64_t>(times.size()), 200);
+  for (size_t f = 0; f < times.size(); ++f) {
+    RigPose(rig, driver, times[f], model);
+    if (out.glb) {
+      ModelToLocal(rig.skeleton, model, static_cast<int64_t>(f), out.clip);
+    } else {
+      size_t failed_mesh = 0;
+      if (!SkinAll(skinners, rig, model, out.want_normals, positions, normals, failed_mesh)) {
+        return Fail("skinning failed on mesh " + std::to_string(failed_mesh), kExitBadInput);
+      }
+      if (!WriteSkinnedFrame(out, positions, normals)) {
+        PrintDiagnostics(out.d);
+        return ExitCodeFor(out.d);
+      }
+    }
+    progress.Update(static_cast<int64_t>(f + 1));
+  }
+  progress.Finish();
+  FinishSkinOutput(args, rig, fps, out);
+  PrintDiagnostics(out.d);
+  if (out.d.HasErrors()) return ExitCodeFor(out.d);
+  std::fprintf(stderr, "mocap skin: wrote %zu frames x %u vertices (%s) to %s\n", times.size(), out.vertex_count,
+               skin::SkinningMethodName(method), args.out.c_str());
   return kExitOk;
 }
 

@@ -58,12 +58,13 @@ Role MirrorRole(Role role) {
 }
 
 std::span<const Role> RoleNextCandidates(Role role) {
-  static constexpr R kLeftArm[] = {R::kLeftUpperArm, R::kLeftLowerArm, R::kLeftHand};
-  static constexpr R kRightArm[] = {R::kRightUpperArm, R::kRightLowerArm, R::kRightHand};
-  static constexpr R kLeftLeg[] = {R::kLeftLowerLeg, R::kLeftFoot, R::kLeftToes};
-  static constexpr R kRightLeg[] = {R::kRightLowerLeg, R::kRightFoot, R::kRightToes};
-  static constexpr R kLeftHandNext[] = {R::kLeftMiddle1, R::kLeftIndex1, R::kLeftRing1};
-  static constexpr R kRightHandNext[] = {R::kRightMiddle1, R::kRightIndex1, R::kRightRing1};
+  // Per side (left, right): the arm and leg chains, and the fingers that may end a hand bone.
+  static constexpr R kArm[2][3] = {{R::kLeftUpperArm, R::kLeftLowerArm, R::kLeftHand},
+                                   {R::kRightUpperArm, R::kRightLowerArm, R::kRightHand}};
+  static constexpr R kLeg[2][3] = {{R::kLeftLowerLeg, R::kLeftFoot, R::kLeftToes},
+                                   {R::kRightLowerLeg, R::kRightFoot, R::kRightToes}};
+  static constexpr R kHandNext[2][3] = {{R::kLeftMiddle1, R::kLeftIndex1, R::kLeftRing1},
+                                        {R::kRightMiddle1, R::kRightIndex1, R::kRightRing1}};
   static std::array<Role, kRoleCount> finger_next = [] {
     std::array<Role, kRoleCount> next{};
     next.fill(R::kCount);
@@ -72,26 +73,20 @@ std::span<const Role> RoleNextCandidates(Role role) {
     }
     return next;
   }();
-  switch (role) {
+  const size_t side = RoleSide(role) == Side::kRight ? 1 : 0;
+  switch (side ? MirrorRole(role) : role) {  // the left role of a limb
     case R::kHips: return {kTorsoNext, 5};
     case R::kSpine: return {kTorsoNext + 1, 4};
     case R::kChest: return {kTorsoNext + 2, 3};
     case R::kUpperChest: return {kTorsoNext + 3, 2};
     case R::kNeck: return {kTorsoNext + 4, 1};
-    case R::kLeftShoulder: return {kLeftArm, 1};
-    case R::kLeftUpperArm: return {kLeftArm + 1, 1};
-    case R::kLeftLowerArm: return {kLeftArm + 2, 1};
-    case R::kRightShoulder: return {kRightArm, 1};
-    case R::kRightUpperArm: return {kRightArm + 1, 1};
-    case R::kRightLowerArm: return {kRightArm + 2, 1};
-    case R::kLeftHand: return {kLeftHandNext, 3};
-    case R::kRightHand: return {kRightHandNext, 3};
-    case R::kLeftUpperLeg: return {kLeftLeg, 1};
-    case R::kLeftLowerLeg: return {kLeftLeg + 1, 1};
-    case R::kLeftFoot: return {kLeftLeg + 2, 1};
-    case R::kRightUpperLeg: return {kRightLeg, 1};
-    case R::kRightLowerLeg: return {kRightLeg + 1, 1};
-    case R::kRightFoot: return {kRightLeg + 2, 1};
+    case R::kLeftShoulder: return {kArm[side], 1};
+    case R::kLeftUpperArm: return {kArm[side] + 1, 1};
+    case R::kLeftLowerArm: return {kArm[side] + 2, 1};
+    case R::kLeftHand: return {kHandNext[side], 3};
+    case R::kLeftUpperLeg: return {kLeg[side], 1};
+    case R::kLeftLowerLeg: return {kLeg[side] + 1, 1};
+    case R::kLeftFoot: return {kLeg[side] + 2, 1};
     default: break;
   }
   const int i = static_cast<int>(role);

@@ -134,37 +134,70 @@ int32_t LowestCommonAncestor(const Skeleton& s, int32_t a, int32_t b) {
   return -1;
 }
 
-// Automatic matching: fills roles still empty in `c`.
-void AutoMatch(const Skeleton& s, Characterization& c) {
-  const int32_t n = s.joint_count();
-  std::vector<NameInfo> info(static_cast<size_t>(n));
-  for (int32_t j = 0; j < n; ++j) info[static_cast<size_t>(j)] = Analyze(s.names[static_cast<size_t>(j)]);
-  std::vector<uint8_t> used(static_cast<size_t>(n), 0);
-  for (int r = 0; r < kRoleCount; ++r) {
-    if (c.joint[static_cast<size_t>(r)] >= 0) used[static_cast<size_t>(c.joint[static_cast<size_t>(r)])] = 1;
-  }
-  auto set = [&](Role role, int32_t j) {
-    const size_t r = static_cast<size_t>(role);
-    if (j < 0 || c.joint[r] >= 0 || used[static_cast<size_t>(j)]) return;
-    c.joint[r] = j;
-    c.how[r] = MatchSource::kAuto;
-    used[static_cast<size_t>(j)] = 1;
+// Predicates on a joint's analysed name.
+auto KeyIs(Words words) {
+  return [words](const NameInfo& ni) {
+    for (std::string_view w : words) {
+      if (ni.key == w) return true;
+    }
+    return false;
   };
+}
+auto KeyHas(Words words, Words not_words = {}) {
+  return [words, not_words](const NameInfo& ni) {
+    return Contains(ni.key, words) && !(!not_words.empty() && Contains(ni.key, not_words));
+  };
+}
+
+const Words kFingerWords = {"thumb", "index", "middle", "ring", "pinky", "little", "finger", "carpal"};
+
+// Automatic matching: fills roles still empty in a characterization, each joint used once.
+class AutoMatcher {
+ public:
+  AutoMatcher(const Skeleton& s, Characterization& c) : s_(s), c_(c), n_(s.joint_count()) {
+    info_.resize(static_cast<size_t>(n_));
+    for (int32_t j = 0; j < n_; ++j) info_[static_cast<size_t>(j)] = Analyze(s.names[static_cast<size_t>(j)]);
+    used_.assign(static_cast<size_t>(n_), 0);
+    for (int r = 0; r < kRoleCount; ++r) {
+      if (c.joint[static_cast<size_t>(r)] >= 0) used_[static_cast<size_t>(c.joint[static_cast<size_t>(r)])] = 1;
+    }
+  }
+
+  void Run() {
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      MatchLimbs(side);
+      MatchFingers(side);
+    }
+    MatchHead();
+    MatchHips();
+    MatchSpine();
+  }
+
+ private:
+  void Set(Role role, int32_t j) {
+    const size_t r = static_cast<size_t>(role);
+    if (j < 0 || c_.joint[r] >= 0 || used_[static_cast<size_t>(j)]) return;
+    c_.joint[r] = j;
+    c_.how[r] = MatchSource::kAuto;
+    used_[static_cast<size_t>(j)] = 1;
+  }
+
   // First (shallowest, then earliest) unused joint on `side` satisfying `pred`.
-  auto find = [&](Side side, auto pred, int32_t under = -1) -> int32_t {
+  template <class Pred>
+  int32_t Find(Side side, Pred pred, int32_t under = -1) const {
     int32_t best = -1;
-    for (int32_t j = 0; j < n; ++j) {
-      const NameInfo& ni = info[static_cast<size_t>(j)];
-      if (used[static_cast<size_t>(j)] || ni.side != side || !pred(ni)) continue;
-      if (under >= 0 && !IsAncestor(s, under, j)) continue;
-      if (best < 0 || s.Depth(j) < s.Depth(best)) best = j;
+    for (int32_t j = 0; j < n_; ++j) {
+      const NameInfo& ni = info_[static_cast<size_t>(j)];
+      if (used_[static_cast<size_t>(j)] || ni.side != side || !pred(ni)) continue;
+      if (under >= 0 && !IsAncestor(s_, under, j)) continue;
+      if (best < 0 || s_.Depth(j) < s_.Depth(best)) best = j;
     }
     // A helper offset joint ("__UpLeg_L" above "UpLeg_L") yields to its same-named child.
     for (bool moved = best >= 0; moved;) {
       moved = false;
-      for (int32_t ch : s.Children(best)) {
-        if (!used[static_cast<size_t>(ch)] && info[static_cast<size_t>(ch)].key == info[static_cast<size_t>(best)].key &&
-            info[static_cast<size_t>(ch)].side == side) {
+      for (int32_t ch : s_.Children(best)) {
+        if (!used_[static_cast<size_t>(ch)] && info_[static_cast<size_t>(ch)].key == info_[static_cast<size_t>(best)].key &&
+            info_[static_cast<size_t>(ch)].side == side) {
           best = ch;
           moved = true;
           break;
@@ -172,68 +205,59 @@ void AutoMatch(const Skeleton& s, Characterization& c) {
       }
     }
     return best;
-  };
-  auto key_is = [](Words words) {
-    return [words](const NameInfo& ni) {
-      for (std::string_view w : words) {
-        if (ni.key == w) return true;
-      }
-      return false;
-    };
-  };
-  auto key_has = [](Words words, Words not_words = {}) {
-    return [words, not_words](const NameInfo& ni) {
-      return Contains(ni.key, words) && !(!not_words.empty() && Contains(ni.key, not_words));
-    };
-  };
-  const Words kFingerWords = {"thumb", "index", "middle", "ring", "pinky", "little", "finger", "carpal"};
-  for (Side side : {Side::kLeft, Side::kRight}) {
+  }
+
+  void MatchLimbs(Side side) {
     const int o = side == Side::kLeft ? 0 : 4;
     auto role = [o](Role left_role) { return RoleAt(static_cast<int>(left_role) + o); };
-    set(role(R::kLeftShoulder), find(side, key_has({"clavicle", "collar", "shoulder"})));
-    set(role(R::kLeftUpperArm), find(side, key_is({"arm", "armupper"})));
-    set(role(R::kLeftUpperArm), find(side, key_has({"upperarm", "uparm", "humerus"})));
-    set(role(R::kLeftLowerArm), find(side, key_has({"forearm", "lowerarm", "loarm", "radius", "elbow", "ulna"})));
-    set(role(R::kLeftHand), find(side, key_has({"hand", "wrist"}, kFingerWords)));
-    set(role(R::kLeftUpperLeg), find(side, key_has({"upleg", "upperleg", "thigh", "femur"})));
-    set(role(R::kLeftLowerLeg), find(side, key_is({"leg", "leglower"})));
-    set(role(R::kLeftLowerLeg), find(side, key_has({"lowerleg", "loleg", "calf", "shin", "tibia", "knee"})));
-    set(role(R::kLeftFoot), find(side, key_has({"foot", "ankle"}, {"toe"})));
-    set(role(R::kLeftToes), find(side, key_has({"toe", "ball"}, {"end", "nub", "site"})));
-    // Numbered chains ("arm_joint_L_1", "leg_joint_L_3"): the limb word's joints in depth order.
-    auto chain = [&](std::string_view word, std::vector<Role> roles) {
-      std::vector<int32_t> joints;
-      for (int32_t j = 0; j < n; ++j) {
-        const NameInfo& ni = info[static_cast<size_t>(j)];
-        if (ni.side == side && ni.key.find(word) != std::string::npos && !Contains(ni.key, kFingerWords)) {
-          joints.push_back(j);
-        }
+    Set(role(R::kLeftShoulder), Find(side, KeyHas({"clavicle", "collar", "shoulder"})));
+    Set(role(R::kLeftUpperArm), Find(side, KeyIs({"arm", "armupper"})));
+    Set(role(R::kLeftUpperArm), Find(side, KeyHas({"upperarm", "uparm", "humerus"})));
+    Set(role(R::kLeftLowerArm), Find(side, KeyHas({"forearm", "lowerarm", "loarm", "radius", "elbow", "ulna"})));
+    Set(role(R::kLeftHand), Find(side, KeyHas({"hand", "wrist"}, kFingerWords)));
+    Set(role(R::kLeftUpperLeg), Find(side, KeyHas({"upleg", "upperleg", "thigh", "femur"})));
+    Set(role(R::kLeftLowerLeg), Find(side, KeyIs({"leg", "leglower"})));
+    Set(role(R::kLeftLowerLeg), Find(side, KeyHas({"lowerleg", "loleg", "calf", "shin", "tibia", "knee"})));
+    Set(role(R::kLeftFoot), Find(side, KeyHas({"foot", "ankle"}, {"toe"})));
+    Set(role(R::kLeftToes), Find(side, KeyHas({"toe", "ball"}, {"end", "nub", "site"})));
+    MatchChain(side, "arm", {role(R::kLeftUpperArm), role(R::kLeftLowerArm), role(R::kLeftHand)});
+    MatchChain(side, "leg", {role(R::kLeftUpperLeg), role(R::kLeftLowerLeg), role(R::kLeftFoot), role(R::kLeftToes)});
+  }
+
+  // Numbered chains ("arm_joint_L_1", "leg_joint_L_3"): the limb word's joints in depth order.
+  void MatchChain(Side side, std::string_view word, std::vector<Role> roles) {
+    std::vector<int32_t> joints;
+    for (int32_t j = 0; j < n_; ++j) {
+      const NameInfo& ni = info_[static_cast<size_t>(j)];
+      if (ni.side == side && ni.key.find(word) != std::string::npos && !Contains(ni.key, kFingerWords)) {
+        joints.push_back(j);
       }
-      std::stable_sort(joints.begin(), joints.end(), [&](int32_t a, int32_t b) { return s.Depth(a) < s.Depth(b); });
-      size_t k = 0;
-      for (Role r : roles) {
-        if (k >= joints.size()) break;
-        const int32_t j = joints[k];
-        if (c.joint[static_cast<size_t>(r)] == j) {
-          ++k;
-          continue;
-        }
-        if (c.joint[static_cast<size_t>(r)] >= 0) continue;
-        if (k > 0 && !IsAncestor(s, joints[k - 1], j)) break;
-        set(r, j);
+    }
+    std::stable_sort(joints.begin(), joints.end(), [&](int32_t a, int32_t b) { return s_.Depth(a) < s_.Depth(b); });
+    size_t k = 0;
+    for (Role r : roles) {
+      if (k >= joints.size()) break;
+      const int32_t j = joints[k];
+      if (c_.joint[static_cast<size_t>(r)] == j) {
         ++k;
+        continue;
       }
-    };
-    chain("arm", {role(R::kLeftUpperArm), role(R::kLeftLowerArm), role(R::kLeftHand)});
-    chain("leg", {role(R::kLeftUpperLeg), role(R::kLeftLowerLeg), role(R::kLeftFoot), role(R::kLeftToes)});
-    // Fingers: "<name><n>" (thumb1, index2) or "finger<k><n>" (MakeHuman finger2-1).
+      if (c_.joint[static_cast<size_t>(r)] >= 0) continue;
+      if (k > 0 && !IsAncestor(s_, joints[k - 1], j)) break;
+      Set(r, j);
+      ++k;
+    }
+  }
+
+  // Fingers: "<name><n>" (thumb1, index2) or "finger<k><n>" (MakeHuman finger2-1).
+  void MatchFingers(Side side) {
     constexpr std::string_view kFingers[5][2] = {{"thumb", "1"}, {"index", "2"}, {"middle", "3"}, {"ring", "4"},
                                                  {"pinky", "5"}};
     for (int f = 0; f < 5; ++f) {
       for (int k = 0; k < 3; ++k) {
         const std::string seg = std::to_string(k + 1);
         const Role r = RoleAt(kFirstFingerRole + (side == Side::kLeft ? 0 : 15) + f * 3 + k);
-        set(r, find(side, [&](const NameInfo& ni) {
+        Set(r, Find(side, [&](const NameInfo& ni) {
               const auto& t = ni.tokens;
               if (t.size() >= 2 && t[t.size() - 1] == seg &&
                   (t[t.size() - 2].ends_with(kFingers[f][0]) || (f == 4 && t[t.size() - 2].ends_with("little")))) {
@@ -245,49 +269,66 @@ void AutoMatch(const Skeleton& s, Characterization& c) {
       }
     }
   }
-  // Torso.
-  set(R::kNeck, find(Side::kCenter, key_has({"neck"})));
-  set(R::kHead, find(Side::kCenter, key_has({"head"}, {"top", "end", "nub", "site"})));
-  if (c.Has(R::kNeck) && !c.Has(R::kHead)) {
-    set(R::kHead, find(Side::kCenter, key_has({"neck"}), c[R::kNeck]));
+
+  void MatchHead() {
+    Set(R::kNeck, Find(Side::kCenter, KeyHas({"neck"})));
+    Set(R::kHead, Find(Side::kCenter, KeyHas({"head"}, {"top", "end", "nub", "site"})));
+    if (c_.Has(R::kNeck) && !c_.Has(R::kHead)) {
+      Set(R::kHead, Find(Side::kCenter, KeyHas({"neck"}), c_[R::kNeck]));
+    }
   }
+
+  // Neck, else head, else -1: the top of the spine chain.
+  int32_t SpineTop() const { return c_.Has(R::kNeck) ? c_[R::kNeck] : (c_.Has(R::kHead) ? c_[R::kHead] : -1); }
+
   // Hips: the lowest common ancestor of both upper legs and the head when those are known.
-  if (!c.Has(R::kHips)) {
+  void MatchHips() {
+    if (c_.Has(R::kHips)) return;
     int32_t lca = -1;
-    if (c.Has(R::kLeftUpperLeg) && c.Has(R::kRightUpperLeg)) {
-      lca = LowestCommonAncestor(s, c[R::kLeftUpperLeg], c[R::kRightUpperLeg]);
-      const int32_t top = c.Has(R::kNeck) ? c[R::kNeck] : (c.Has(R::kHead) ? c[R::kHead] : -1);
-      if (lca >= 0 && top >= 0) lca = LowestCommonAncestor(s, lca, top);
+    if (c_.Has(R::kLeftUpperLeg) && c_.Has(R::kRightUpperLeg)) {
+      lca = LowestCommonAncestor(s_, c_[R::kLeftUpperLeg], c_[R::kRightUpperLeg]);
+      const int32_t top = SpineTop();
+      if (lca >= 0 && top >= 0) lca = LowestCommonAncestor(s_, lca, top);
     }
-    if (lca >= 0 && !used[static_cast<size_t>(lca)]) {
-      set(R::kHips, lca);
+    if (lca >= 0 && !used_[static_cast<size_t>(lca)]) {
+      Set(R::kHips, lca);
     } else {
-      set(R::kHips, find(Side::kCenter, key_is({"hips", "pelvis", "hip"})));
-      set(R::kHips, find(Side::kCenter, key_is({"root"})));
+      Set(R::kHips, Find(Side::kCenter, KeyIs({"hips", "pelvis", "hip"})));
+      Set(R::kHips, Find(Side::kCenter, KeyIs({"root"})));
     }
   }
+
   // Spine chain: the joints strictly between hips and neck.
-  const int32_t top = c.Has(R::kNeck) ? c[R::kNeck] : (c.Has(R::kHead) ? c[R::kHead] : -1);
-  if (c.Has(R::kHips) && top >= 0 && IsAncestor(s, c[R::kHips], top)) {
+  void MatchSpine() {
+    const int32_t top = SpineTop();
+    if (!c_.Has(R::kHips) || top < 0 || !IsAncestor(s_, c_[R::kHips], top)) return;
     std::vector<int32_t> path;
-    for (int32_t j = s.parents[static_cast<size_t>(top)]; j >= 0 && j != c[R::kHips]; j = s.parents[static_cast<size_t>(j)]) {
+    for (int32_t j = s_.parents[static_cast<size_t>(top)]; j >= 0 && j != c_[R::kHips]; j = s_.parents[static_cast<size_t>(j)]) {
       path.push_back(j);
     }
     std::reverse(path.begin(), path.end());
     for (int32_t j : path) {
-      const std::string& key = info[static_cast<size_t>(j)].key;
-      if (key.find("upperchest") != std::string::npos) set(R::kUpperChest, j);
-      else if (Contains(key, {"chest", "thorax"})) set(R::kChest, j);
+      const std::string& key = info_[static_cast<size_t>(j)].key;
+      if (key.find("upperchest") != std::string::npos) Set(R::kUpperChest, j);
+      else if (Contains(key, {"chest", "thorax"})) Set(R::kChest, j);
     }
     std::vector<int32_t> free;
     for (int32_t j : path) {
-      if (!used[static_cast<size_t>(j)]) free.push_back(j);
+      if (!used_[static_cast<size_t>(j)]) free.push_back(j);
     }
-    if (!free.empty()) set(R::kSpine, free.front());
-    if (free.size() >= 2) set(R::kChest, free[free.size() >= 3 ? free.size() - 2 : 1]);
-    if (free.size() >= 3) set(R::kUpperChest, free.back());
+    if (!free.empty()) Set(R::kSpine, free.front());
+    if (free.size() >= 2) Set(R::kChest, free[free.size() >= 3 ? free.size() - 2 : 1]);
+    if (free.size() >= 3) Set(R::kUpperChest, free.back());
   }
-}
+
+  const Skeleton& s_;
+  Characterization& c_;
+  const int32_t n_;
+  std::vector<NameInfo> info_;
+  std::vector<uint8_t> used_;
+};
+
+void AutoMatch(const Skeleton& s, Characterization& c) { AutoMatcher(s, c).Run(); }
 
 }  // namespace
 
@@ -431,6 +472,21 @@ std::optional<UserMap> ParseUserMap(std::string_view json_text, MapError& error)
   return map;
 }
 
+std::optional<UserMap> ParseUserMap(std::string_view json_text, const std::string& file_name, Diagnostics& diagnostics) {
+  MapError error;
+  std::optional<UserMap> map = ParseUserMap(json_text, error);
+  if (!map) {
+    SourceLocation where = SourceLocation::File(file_name);
+    where.json_pointer = error.json_pointer;
+    if (error.json_pointer.empty()) {
+      where.byte_offset = error.byte_offset;
+      where.has_byte_offset = true;
+    }
+    diagnostics.Error(DiagCode::kRetargetMapping, where, error.message);
+  }
+  return map;
+}
+
 JointMap BuildJointMap(const Skeleton& source, const Skeleton& target, const JointMapOptions& options) {
   JointMap m;
   static const UserMap kEmpty;
@@ -501,6 +557,15 @@ JointMap BuildJointMap(const Skeleton& source, const Skeleton& target, const Joi
     if (tgt_used[static_cast<size_t>(j)] < 0) m.unmapped_target.push_back(j);
   }
   return m;
+}
+
+Diagnostics MapDiagnostics(const JointMap& map) {
+  Diagnostics d;
+  for (const std::string& name : map.unknown_names) {
+    d.Warning(DiagCode::kRetargetMapping, {}, "map names unknown joint '" + name + "'");
+  }
+  if (map.pairs.empty()) d.Error(DiagCode::kRetargetMapping, {}, "no joint of the target could be mapped");
+  return d;
 }
 
 std::string MappingReportJson(const JointMap& map, const Skeleton& source, const Skeleton& target) {

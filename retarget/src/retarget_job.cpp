@@ -172,7 +172,7 @@ Retargeter::Retargeter(const Skeleton& source, const Skeleton& target, const Joi
     source_root_ = hp->source;
     target_root_ = hp->target;
   } else {
-    setup_warnings_.push_back("hips not mapped on both skeletons: no root motion");
+    setup_diagnostics_.Warning(DiagCode::kRetargetMapping, {}, "hips not mapped on both skeletons: no root motion");
   }
   source_leg_ = LegLength(cs, rs);
   target_leg_ = LegLength(ct, rt);
@@ -218,51 +218,79 @@ Retargeter::Retargeter(const Skeleton& source, const Skeleton& target, const Joi
   }
 }
 
-RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options) const {
-  RetargetResult res;
-  res.warnings = setup_warnings_;
-  const int32_t nt = target_.joint_count();
-  const int64_t frames = clip.frame_count;
-  const double dt = clip.frame_time_s > 0 ? clip.frame_time_s : 1.0 / 30.0;
-  res.source_leg_length = source_leg_;
-  res.target_leg_length = target_leg_;
-
-  double k = 1;
-  switch (options.root_scale.mode) {
-    case RootScale::Mode::kAuto:
-      if (source_leg_ > 0 && target_leg_ > 0) {
-        k = target_leg_ / source_leg_;
-      } else {
-        res.warnings.push_back("legs not mapped on both skeletons: root scale 1");
-      }
-      break;
-    case RootScale::Mode::kNone: {
-      const double ms = MetersPerUnit(source_.unit), mt = MetersPerUnit(target_.unit);
-      if (ms > 0 && mt > 0) k = ms / mt;
-      break;
-    }
-    case RootScale::Mode::kFactor: k = options.root_scale.factor; break;
-  }
-  res.root_scale = k;
-
-  Clip& out = res.clip;
-  out = Clip::AtRest(target_, frames, clip.frame_time_s);
-  out.name = clip.name;
-  out.rate = clip.rate;
-  out.start_time_s = clip.start_time_s;
-  out.scales.clear();
-  if (target_root_ >= 0) out.translation_animated[static_cast<size_t>(target_root_)] = 1;
-
-  // Foot/toe joints used for the ground and the contacts.
-  std::vector<std::pair<int32_t, int32_t>> ground_pairs;  // (source, target)
-  for (Role r : {Role::kLeftFoot, Role::kRightFoot, Role::kLeftToes, Role::kRightToes}) {
-    if (const JointPair* p = RolePair(map_, r)) ground_pairs.emplace_back(p->source, p->target);
-  }
+struct Retargeter::ClipFeet {
+  // A mapped thigh-shin-foot chain of the target and the foot's trajectories over the clip.
   struct Leg {
     int32_t thigh = -1, shin = -1, foot = -1, source_foot = -1;
     std::vector<Vec3> source_traj, target_traj;
   };
-  std::array<Leg, 2> legs;
+  std::vector<std::pair<int32_t, int32_t>> ground_pairs;  // foot/toe joints (source, target)
+  std::array<Leg, 2> legs;                                // left, right (thigh < 0: not mapped)
+  double min_s = std::numeric_limits<double>::infinity(), min_t = min_s;  // lowest ground joint heights
+  std::vector<Quat> root_parent_inv;       // per frame: the target root's parent world rotation^-1
+  std::vector<double> root_parent_scale;   // and its scale (identity and 1 for a root without parent)
+  std::array<std::vector<uint8_t>, 2> contacts;  // per side, per frame (source detection)
+};
+
+namespace {
+
+// Lock goals and blend weights for one side: the foot is pulled with weight 1 during each
+// contact, fading over `blend` frames before and after, to its mean position over the contact.
+void LockGoals(const std::vector<uint8_t>& c, const std::vector<Vec3>& target_traj, int64_t frames, int blend,
+               std::vector<double>& weight, std::vector<Vec3>& lock) {
+  weight.assign(static_cast<size_t>(frames), 0.0);
+  lock.assign(static_cast<size_t>(frames), Vec3::Zero());
+  size_t f = 0;
+  const size_t n = c.size();
+  while (f < n) {
+    if (!c[f]) {
+      ++f;
+      continue;
+    }
+    size_t e = f;
+    while (e < n && c[e]) ++e;
+    // Lock where the foot is on average during the contact: the IK displacement is then at
+    // most half the foot's drift. Only the horizontal position is locked (see LockFeet()).
+    Vec3 at = Vec3::Zero();
+    for (size_t g = f; g < e; ++g) at += target_traj[g];
+    at /= static_cast<double>(e - f);
+    auto put = [&](int64_t g, double w) {
+      if (g < 0 || g >= frames || w <= weight[static_cast<size_t>(g)]) return;
+      weight[static_cast<size_t>(g)] = w;
+      lock[static_cast<size_t>(g)] = at;
+    };
+    for (size_t g = f; g < e; ++g) put(static_cast<int64_t>(g), 1.0);
+    for (int i = 1; i <= blend; ++i) {
+      const double w = 1.0 - static_cast<double>(i) / (blend + 1);
+      put(static_cast<int64_t>(f) - i, w);
+      put(static_cast<int64_t>(e) - 1 + i, w);
+    }
+    f = e;
+  }
+}
+
+}  // namespace
+
+double Retargeter::RootScaleFactor(const RootScale& root_scale, RetargetResult& res) const {
+  switch (root_scale.mode) {
+    case RootScale::Mode::kAuto:
+      if (source_leg_ > 0 && target_leg_ > 0) return target_leg_ / source_leg_;
+      res.diagnostics.Warning(DiagCode::kRetargetMapping, {}, "legs not mapped on both skeletons: root scale 1");
+      return 1;
+    case RootScale::Mode::kNone: {
+      const double ms = MetersPerUnit(source_.unit), mt = MetersPerUnit(target_.unit);
+      return ms > 0 && mt > 0 ? ms / mt : 1;
+    }
+    case RootScale::Mode::kFactor: return root_scale.factor;
+  }
+  return 1;
+}
+
+// Foot/toe joints used for the ground and the contacts.
+void Retargeter::FindFeet(int64_t frames, ClipFeet& feet) const {
+  for (Role r : {Role::kLeftFoot, Role::kRightFoot, Role::kLeftToes, Role::kRightToes}) {
+    if (const JointPair* p = RolePair(map_, r)) feet.ground_pairs.emplace_back(p->source, p->target);
+  }
   for (int side = 0; side < 2; ++side) {
     const int o = side * 4;
     const JointPair* up = RolePair(map_, RoleAt(static_cast<int>(Role::kLeftUpperLeg) + o));
@@ -270,19 +298,23 @@ RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options)
     const JointPair* ft = RolePair(map_, RoleAt(static_cast<int>(Role::kLeftFoot) + o));
     if (!up || !lo || !ft) continue;
     if (!IsAncestor(target_, up->target, lo->target) || !IsAncestor(target_, lo->target, ft->target)) continue;
-    legs[static_cast<size_t>(side)] = Leg{up->target, lo->target, ft->target, ft->source, {}, {}};
-    legs[static_cast<size_t>(side)].source_traj.resize(static_cast<size_t>(frames));
-    legs[static_cast<size_t>(side)].target_traj.resize(static_cast<size_t>(frames));
+    ClipFeet::Leg& leg = feet.legs[static_cast<size_t>(side)];
+    leg = ClipFeet::Leg{up->target, lo->target, ft->target, ft->source, {}, {}};
+    leg.source_traj.resize(static_cast<size_t>(frames));
+    leg.target_traj.resize(static_cast<size_t>(frames));
   }
+  feet.root_parent_inv.assign(static_cast<size_t>(frames), QuatIdentity());
+  feet.root_parent_scale.assign(static_cast<size_t>(frames), 1.0);
+}
 
+// The rotations and root translation of every frame (see the header), recording the ground
+// heights and foot trajectories.
+void Retargeter::RetargetFrames(const Clip& clip, double k, Clip& out, ClipFeet& feet) const {
+  const int32_t nt = target_.joint_count();
   WorldPose ps;
   WorldPose pt;
   pt.Resize(static_cast<size_t>(nt));
-  double min_s = std::numeric_limits<double>::infinity(), min_t = min_s;
-  std::vector<Quat> root_parent_inv(static_cast<size_t>(frames), QuatIdentity());
-  std::vector<double> root_parent_scale(static_cast<size_t>(frames), 1.0);
-
-  for (int64_t f = 0; f < frames; ++f) {
+  for (int64_t f = 0; f < clip.frame_count; ++f) {
     ComputeWorldPose(source_, &clip, f, ps);
     for (int32_t j = 0; j < nt; ++j) {
       const size_t t = static_cast<size_t>(j);
@@ -311,8 +343,8 @@ RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options)
         const Vec3 want = k * ps.position[static_cast<size_t>(source_root_)];
         tr = p < 0 ? want : Vec3(pt.rotation[q].conjugate() * (want - pt.position[q]) / pt.scale[q]);
         if (p >= 0) {
-          root_parent_inv[static_cast<size_t>(f)] = pt.rotation[q].conjugate();
-          root_parent_scale[static_cast<size_t>(f)] = pt.scale[q];
+          feet.root_parent_inv[static_cast<size_t>(f)] = pt.rotation[q].conjugate();
+          feet.root_parent_scale[static_cast<size_t>(f)] = pt.scale[q];
         }
       }
       out.translations[i] = tr;
@@ -327,44 +359,46 @@ RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options)
         pt.scale[t] = pt.scale[q] * sc;
       }
     }
-    for (const auto& [s, t] : ground_pairs) {
-      min_s = std::min(min_s, ps.position[static_cast<size_t>(s)].y());
-      min_t = std::min(min_t, pt.position[static_cast<size_t>(t)].y());
+    for (const auto& [s, t] : feet.ground_pairs) {
+      feet.min_s = std::min(feet.min_s, ps.position[static_cast<size_t>(s)].y());
+      feet.min_t = std::min(feet.min_t, pt.position[static_cast<size_t>(t)].y());
     }
-    for (Leg& leg : legs) {
+    for (ClipFeet::Leg& leg : feet.legs) {
       if (leg.thigh < 0) continue;
       leg.source_traj[static_cast<size_t>(f)] = ps.position[static_cast<size_t>(leg.source_foot)];
       leg.target_traj[static_cast<size_t>(f)] = pt.position[static_cast<size_t>(leg.foot)];
     }
   }
+}
 
-  // Ground: the lowest target foot joint ends at k times the source's lowest.
-  if (options.keep_ground && target_root_ >= 0 && !ground_pairs.empty() && frames > 0) {
-    res.ground_offset = k * min_s - min_t;
-    const Vec3 up_offset(0, res.ground_offset, 0);
-    for (int64_t f = 0; f < frames; ++f) {
-      out.translations[out.index(f, target_root_)] +=
-          root_parent_inv[static_cast<size_t>(f)] * up_offset / root_parent_scale[static_cast<size_t>(f)];
-    }
-    for (Leg& leg : legs) {
-      for (Vec3& p : leg.target_traj) p += up_offset;
-    }
+// Ground: the lowest target foot joint ends at k times the source's lowest.
+void Retargeter::KeepGround(double k, Clip& out, ClipFeet& feet, RetargetResult& res) const {
+  res.ground_offset = k * feet.min_s - feet.min_t;
+  const Vec3 up_offset(0, res.ground_offset, 0);
+  for (int64_t f = 0; f < out.frame_count; ++f) {
+    out.translations[out.index(f, target_root_)] +=
+        feet.root_parent_inv[static_cast<size_t>(f)] * up_offset / feet.root_parent_scale[static_cast<size_t>(f)];
   }
+  for (ClipFeet::Leg& leg : feet.legs) {
+    for (Vec3& p : leg.target_traj) p += up_offset;
+  }
+}
 
-  // Foot contacts (source detection) and skating figures.
-  std::array<std::vector<uint8_t>, 2> contacts;
+// Foot contacts (source detection) and the skating figures before IK; the number of legs used.
+int Retargeter::MeasureSkating(const ContactOptions& options, double dt, ClipFeet& feet, RetargetResult& res) const {
   double skate_s = 0, skate_before = 0;
   int legs_used = 0;
   for (size_t side = 0; side < 2; ++side) {
-    Leg& leg = legs[side];
+    const ClipFeet::Leg& leg = feet.legs[side];
     if (leg.thigh < 0 || !(source_leg_ > 0) || !(target_leg_ > 0)) continue;
-    contacts[side] = DetectContacts(leg.source_traj, dt, source_leg_, options.contacts);
-    for (size_t f = 0; f < contacts[side].size(); ++f) {
-      res.feet.contact_frames[side] += contacts[side][f];
-      if (contacts[side][f] && (f == 0 || !contacts[side][f - 1])) ++res.feet.contact_intervals[side];
+    std::vector<uint8_t>& contacts = feet.contacts[side];
+    contacts = DetectContacts(leg.source_traj, dt, source_leg_, options);
+    for (size_t f = 0; f < contacts.size(); ++f) {
+      res.feet.contact_frames[side] += contacts[f];
+      if (contacts[f] && (f == 0 || !contacts[f - 1])) ++res.feet.contact_intervals[side];
     }
-    skate_s += FootSkating(leg.source_traj, contacts[side], dt, source_leg_);
-    skate_before += FootSkating(leg.target_traj, contacts[side], dt, target_leg_);
+    skate_s += FootSkating(leg.source_traj, contacts, dt, source_leg_);
+    skate_before += FootSkating(leg.target_traj, contacts, dt, target_leg_);
     ++legs_used;
   }
   if (legs_used) {
@@ -372,48 +406,23 @@ RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options)
     res.feet.target_skating_before = skate_before / legs_used;
   }
   res.feet.target_skating_after = res.feet.target_skating_before;
-  if (options.feet != FeetMode::kLock || legs_used == 0) return res;
+  return legs_used;
+}
 
-  // Lock goals and blend weights per side.
+// Pins the feet during contacts with two-bone IK (see the header).
+void Retargeter::LockFeet(const RetargetOptions& options, double dt, const ClipFeet& feet, Clip& out,
+                          RetargetResult& res) const {
+  const int64_t frames = out.frame_count;
   const int blend = std::max(1, static_cast<int>(std::lround(options.blend_time_s / dt)));
   std::array<std::vector<double>, 2> weight;
   std::array<std::vector<Vec3>, 2> lock;
   for (size_t side = 0; side < 2; ++side) {
-    if (contacts[side].empty()) continue;
-    const Leg& leg = legs[side];
-    weight[side].assign(static_cast<size_t>(frames), 0.0);
-    lock[side].assign(static_cast<size_t>(frames), Vec3::Zero());
-    const auto& c = contacts[side];
-    size_t f = 0;
-    const size_t n = c.size();
-    while (f < n) {
-      if (!c[f]) {
-        ++f;
-        continue;
-      }
-      size_t e = f;
-      while (e < n && c[e]) ++e;
-      // Lock where the foot is on average during the contact: the IK displacement is then at
-      // most half the foot's drift. Only the horizontal position is locked (see Run()).
-      Vec3 at = Vec3::Zero();
-      for (size_t g = f; g < e; ++g) at += leg.target_traj[g];
-      at /= static_cast<double>(e - f);
-      auto put = [&](int64_t g, double w) {
-        if (g < 0 || g >= frames || w <= weight[side][static_cast<size_t>(g)]) return;
-        weight[side][static_cast<size_t>(g)] = w;
-        lock[side][static_cast<size_t>(g)] = at;
-      };
-      for (size_t g = f; g < e; ++g) put(static_cast<int64_t>(g), 1.0);
-      for (int i = 1; i <= blend; ++i) {
-        const double w = 1.0 - static_cast<double>(i) / (blend + 1);
-        put(static_cast<int64_t>(f) - i, w);
-        put(static_cast<int64_t>(e) - 1 + i, w);
-      }
-      f = e;
+    if (!feet.contacts[side].empty()) {
+      LockGoals(feet.contacts[side], feet.legs[side].target_traj, frames, blend, weight[side], lock[side]);
     }
   }
-
-  std::vector<Quat> new_world(static_cast<size_t>(nt));
+  WorldPose pt;
+  std::vector<Quat> new_world(static_cast<size_t>(target_.joint_count()));
   for (int64_t f = 0; f < frames; ++f) {
     bool any = false;
     for (size_t side = 0; side < 2; ++side) any = any || (!weight[side].empty() && weight[side][static_cast<size_t>(f)] > 0);
@@ -423,7 +432,7 @@ RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options)
       if (weight[side].empty()) continue;
       const double w = weight[side][static_cast<size_t>(f)];
       if (w <= 0) continue;
-      const Leg& leg = legs[side];
+      const ClipFeet::Leg& leg = feet.legs[side];
       const size_t a = static_cast<size_t>(leg.thigh), b = static_cast<size_t>(leg.shin), c = static_cast<size_t>(leg.foot);
       Vec3 goal = (1 - w) * pt.position[c] + w * lock[side][static_cast<size_t>(f)];
       goal.y() = pt.position[c].y();  // heights stay as retargeted; skating is horizontal
@@ -449,11 +458,38 @@ RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options)
     }
   }
   out.MakeHemisphereContinuous();
+}
+
+RetargetResult Retargeter::Run(const Clip& clip, const RetargetOptions& options) const {
+  RetargetResult res;
+  res.diagnostics = setup_diagnostics_;
+  const int64_t frames = clip.frame_count;
+  const double dt = clip.frame_time_s > 0 ? clip.frame_time_s : 1.0 / 30.0;
+  res.source_leg_length = source_leg_;
+  res.target_leg_length = target_leg_;
+  const double k = RootScaleFactor(options.root_scale, res);
+  res.root_scale = k;
+
+  Clip& out = res.clip;
+  out = Clip::AtRest(target_, frames, clip.frame_time_s);
+  out.name = clip.name;
+  out.rate = clip.rate;
+  out.start_time_s = clip.start_time_s;
+  out.scales.clear();
+  if (target_root_ >= 0) out.translation_animated[static_cast<size_t>(target_root_)] = 1;
+
+  ClipFeet feet;
+  FindFeet(frames, feet);
+  RetargetFrames(clip, k, out, feet);
+  if (options.keep_ground && target_root_ >= 0 && !feet.ground_pairs.empty() && frames > 0) KeepGround(k, out, feet, res);
+  const int legs_used = MeasureSkating(options.contacts, dt, feet, res);
+  if (options.feet != FeetMode::kLock || legs_used == 0) return res;
+  LockFeet(options, dt, feet, out, res);
   double skate_after = 0;
   for (size_t side = 0; side < 2; ++side) {
-    if (contacts[side].empty()) continue;
-    const std::vector<Vec3> traj = JointTrajectory(target_, out, legs[side].foot);
-    skate_after += FootSkating(traj, contacts[side], dt, target_leg_);
+    if (feet.contacts[side].empty()) continue;
+    const std::vector<Vec3> traj = JointTrajectory(target_, out, feet.legs[side].foot);
+    skate_after += FootSkating(traj, feet.contacts[side], dt, target_leg_);
   }
   res.feet.target_skating_after = skate_after / legs_used;
   return res;

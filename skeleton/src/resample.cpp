@@ -361,4 +361,32 @@ void CropTime(Clip& clip, double t0_s, double t1_s) {
   clip.KeepFrames(std::max<int64_t>(first, 0), std::min(last, clip.frame_count));
 }
 
+void SampleLocalPoseOrRest(const Skeleton& skeleton, const Clip& clip, double t_s, std::vector<Transform>& out) {
+  const size_t joints = static_cast<size_t>(skeleton.joint_count());
+  out.resize(joints);
+  if (clip.frame_count <= 0) {
+    for (size_t j = 0; j < joints; ++j) out[j] = skeleton.rest_local[j];
+    return;
+  }
+  double f = clip.frame_time_s > 0 ? (t_s - clip.start_time_s) / clip.frame_time_s : 0.0;
+  if (!std::isfinite(f)) f = 0;
+  f = std::clamp(f, 0.0, static_cast<double>(clip.frame_count - 1));
+  const int64_t f0 = static_cast<int64_t>(std::floor(f));
+  const int64_t f1 = std::min<int64_t>(f0 + 1, clip.frame_count - 1);
+  const double a = f - static_cast<double>(f0);
+  for (size_t j = 0; j < joints; ++j) {
+    const Transform t0 = clip.Local(f0, static_cast<int32_t>(j));
+    if (a == 0.0 || f1 == f0) {
+      out[j] = t0;
+      continue;
+    }
+    const Transform t1 = clip.Local(f1, static_cast<int32_t>(j));
+    Transform t;
+    t.translation = (1 - a) * t0.translation + a * t1.translation;
+    t.rotation = t0.rotation.slerp(a, t1.rotation).normalized();
+    t.scale = (1 - a) * t0.scale + a * t1.scale;
+    out[j] = t;
+  }
+}
+
 }  // namespace mocap

@@ -23,37 +23,32 @@ std::optional<SkinningMethod> ParseSkinningMethod(std::string_view name) {
   return std::nullopt;
 }
 
-bool Skinner::Init(const SkinnedMesh& mesh, const SkinnerOptions& options, WeightReport& report, std::string& error) {
+bool Skinner::Init(const SkinnedMesh& mesh, const SkinnerOptions& options, WeightReport& report,
+                   Diagnostics& diagnostics) {
   mesh_ = &mesh;
   options_ = options;
-  if (const std::string e = mesh.mesh.Validate(); !e.empty()) {
-    error = "mesh: " + e;
+  const auto fail = [&](DiagCode code, std::string message) {
+    diagnostics.Error(code, {}, std::move(message));
     return false;
-  }
+  };
+  if (const std::string e = mesh.mesh.Validate(); !e.empty()) return fail(DiagCode::kSkinBinding, "mesh: " + e);
   const SkinBinding& b = mesh.binding;
   if (b.inverse_bind.size() != b.joints.size()) {
-    error = "binding: inverse bind matrix count differs from joint count";
-    return false;
+    return fail(DiagCode::kSkinBinding, "binding: inverse bind matrix count differs from joint count");
   }
   if (b.influences.vertex_count() != mesh.mesh.vertex_count()) {
-    error = "binding: weights cover " + std::to_string(b.influences.vertex_count()) + " vertices, mesh has " +
-            std::to_string(mesh.mesh.vertex_count());
-    return false;
+    return fail(DiagCode::kSkinBinding, "binding: weights cover " + std::to_string(b.influences.vertex_count()) +
+                                            " vertices, mesh has " + std::to_string(mesh.mesh.vertex_count()));
   }
   if (options.max_influences < 1 || options.max_influences > 8) {
-    error = "max influences must be in 1..8";
-    return false;
+    return fail(DiagCode::kInvalidArgument, "max influences must be in 1..8");
   }
   if (options.method == SkinningMethod::kBlend && !options.dqs_amount.empty() &&
       options.dqs_amount.size() != mesh.mesh.vertex_count()) {
-    error = "per-vertex blend amounts do not cover the mesh";
-    return false;
+    return fail(DiagCode::kSkinWeights, "per-vertex blend amounts do not cover the mesh");
   }
   weights_ = ToFixed(b.influences, options.max_influences, b.joints.size(), report);
-  if (report.size_mismatch) {
-    error = "binding: inconsistent weight arrays";
-    return false;
-  }
+  if (report.size_mismatch) return fail(DiagCode::kSkinWeights, "binding: inconsistent weight arrays");
   rigid_joints_.clear();
   if (options.method == SkinningMethod::kRigid) {
     const size_t k = static_cast<size_t>(weights_.influences_per_vertex);
@@ -63,6 +58,13 @@ bool Skinner::Init(const SkinnedMesh& mesh, const SkinnerOptions& options, Weigh
   positions_ = mesh.mesh.positions;
   normals_ = mesh.mesh.normals;
   return true;
+}
+
+bool Skinner::Init(const SkinnedMesh& mesh, const SkinnerOptions& options, WeightReport& report, std::string& error) {
+  Diagnostics diagnostics;
+  if (Init(mesh, options, report, diagnostics)) return true;
+  error = diagnostics.items().front().message;
+  return false;
 }
 
 bool Skinner::RunDouble(std::span<const Mat4> model_from_joint, std::span<float> out_positions,
@@ -116,66 +118,21 @@ bool Skinner::Run(std::span<const Mat4> model_from_joint, std::span<float> out_p
   PaletteOptions po;
   po.dual_quats = options_.method == SkinningMethod::kDualQuat || options_.method == SkinningMethod::kBlend;
   if (!BuildSkinningPalette(mesh_->binding, mesh_->bind_from_mesh, model_from_joint, po, palette_)) return false;
-  const std::span<const float> in_n = out_normals.empty() ? std::span<const float>() : std::span<const float>(normals_);
-  const int k = weights_.influences_per_vertex;
-  const std::span<const uint16_t> joints = weights_.joints;
-  const std::span<const float> weights = weights_.weights;
+  SkinningStreams streams;
+  streams.in_positions = positions_;
+  streams.out_positions = out_positions;
+  if (!out_normals.empty()) streams.in_normals = normals_;
+  streams.out_normals = out_normals;
+  streams.thread_count = options_.thread_count;
+  const SkinningInfluences influences{weights_.influences_per_vertex, weights_.joints, weights_.weights};
   switch (options_.method) {
-    case SkinningMethod::kRigid: {
-      RigidSkinningJob job;
-      job.skinning_matrices = palette_.matrices;
-      job.joint_indices = rigid_joints_;
-      job.in_positions = positions_;
-      job.out_positions = out_positions;
-      job.in_normals = in_n;
-      job.out_normals = out_normals;
-      job.thread_count = options_.thread_count;
-      return job.Run();
-    }
-    case SkinningMethod::kLinear: {
-      LinearSkinningJob job;
-      job.skinning_matrices = palette_.matrices;
-      job.influences_per_vertex = k;
-      job.joint_indices = joints;
-      job.joint_weights = weights;
-      job.in_positions = positions_;
-      job.out_positions = out_positions;
-      job.in_normals = in_n;
-      job.out_normals = out_normals;
-      job.thread_count = options_.thread_count;
-      return job.Run();
-    }
-    case SkinningMethod::kDualQuat: {
-      DualQuatSkinningJob job;
-      job.dual_quats = palette_.dual_quats;
-      job.scale_shear = palette_.scale_shear;
-      job.influences_per_vertex = k;
-      job.joint_indices = joints;
-      job.joint_weights = weights;
-      job.in_positions = positions_;
-      job.out_positions = out_positions;
-      job.in_normals = in_n;
-      job.out_normals = out_normals;
-      job.thread_count = options_.thread_count;
-      return job.Run();
-    }
-    case SkinningMethod::kBlend: {
-      BlendSkinningJob job;
-      job.skinning_matrices = palette_.matrices;
-      job.dual_quats = palette_.dual_quats;
-      job.scale_shear = palette_.scale_shear;
-      job.dqs_amount = options_.dqs_amount;
-      job.uniform_dqs_amount = options_.blend_dqs_amount;
-      job.influences_per_vertex = k;
-      job.joint_indices = joints;
-      job.joint_weights = weights;
-      job.in_positions = positions_;
-      job.out_positions = out_positions;
-      job.in_normals = in_n;
-      job.out_normals = out_normals;
-      job.thread_count = options_.thread_count;
-      return job.Run();
-    }
+    case SkinningMethod::kRigid: return RigidSkinningJob{streams, palette_.matrices, rigid_joints_}.Run();
+    case SkinningMethod::kLinear: return LinearSkinningJob{streams, influences, palette_.matrices}.Run();
+    case SkinningMethod::kDualQuat:
+      return DualQuatSkinningJob{streams, influences, palette_.dual_quats, palette_.scale_shear}.Run();
+    case SkinningMethod::kBlend:
+      return BlendSkinningJob{streams, influences, palette_.matrices, palette_.dual_quats, palette_.scale_shear,
+                              options_.dqs_amount, options_.blend_dqs_amount}.Run();
   }
   return false;
 }

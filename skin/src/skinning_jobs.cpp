@@ -292,6 +292,23 @@ struct BlendKernel {
   }
 };
 
+// Runs `job` on a cache-line aligned copy of its palette (the span `palette`) when the SIMD
+// kernels will run and the palette is not aligned: a 64-byte matrix straddling two cache lines
+// costs the SIMD blend a third of its speed, and a copy of the palette (joints x 64 B) per Run
+// is cheap next to the vertex streams.
+template <template <int> class Kernel, class Job, class T>
+void RunWithAlignedPalette(const Job& job, std::span<const T> Job::*palette, bool simd) {
+  if (simd && !internal::IsCacheLineAligned((job.*palette).data())) {
+    thread_local internal::AlignedVector<T> aligned;
+    aligned.assign((job.*palette).begin(), (job.*palette).end());
+    Job copy = job;
+    copy.*palette = aligned;
+    DispatchK<Kernel>(copy, VertexCount(job.in_positions));
+    return;
+  }
+  DispatchK<Kernel>(job, VertexCount(job.in_positions));
+}
+
 }  // namespace
 
 std::string_view ActiveSkinningKernels() { return internal::SimdKernelsAvailable() ? "avx2+fma" : "scalar"; }
@@ -327,17 +344,7 @@ bool LinearSkinningJob::Validate() const {
 
 bool LinearSkinningJob::Run() const {
   if (!Validate()) return false;
-  if (UseSimd(backend) && !internal::IsCacheLineAligned(skinning_matrices.data())) {
-    // A 64-byte matrix straddling two cache lines costs the SIMD blend a third of its speed;
-    // a copy of the palette (joints x 64 B) per Run is cheap next to the vertex streams.
-    thread_local internal::AlignedVector<Eigen::Matrix4f> aligned;
-    aligned.assign(skinning_matrices.begin(), skinning_matrices.end());
-    LinearSkinningJob copy = *this;
-    copy.skinning_matrices = aligned;
-    DispatchK<LbsKernel>(copy, VertexCount(in_positions));
-    return true;
-  }
-  DispatchK<LbsKernel>(*this, VertexCount(in_positions));
+  RunWithAlignedPalette<LbsKernel>(*this, &LinearSkinningJob::skinning_matrices, UseSimd(backend));
   return true;
 }
 
@@ -350,15 +357,7 @@ bool DualQuatSkinningJob::Validate() const {
 
 bool DualQuatSkinningJob::Run() const {
   if (!Validate()) return false;
-  if (UseSimd(backend) && scale_shear.empty() && !internal::IsCacheLineAligned(dual_quats.data())) {
-    thread_local internal::AlignedVector<DualQuatf> aligned;  // as in LinearSkinningJob::Run
-    aligned.assign(dual_quats.begin(), dual_quats.end());
-    DualQuatSkinningJob copy = *this;
-    copy.dual_quats = aligned;
-    DispatchK<DqsKernel>(copy, VertexCount(in_positions));
-    return true;
-  }
-  DispatchK<DqsKernel>(*this, VertexCount(in_positions));
+  RunWithAlignedPalette<DqsKernel>(*this, &DualQuatSkinningJob::dual_quats, UseSimd(backend) && scale_shear.empty());
   return true;
 }
 

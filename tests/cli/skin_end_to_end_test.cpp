@@ -14,7 +14,6 @@
 #include "mocap/formats/vat.h"
 #include "mocap/formats/vertex_cache.h"
 #include "mocap/skeleton/local_to_model_job.h"
-#include "mocap/skin/motion_driver.h"
 #include "mocap/skin/skinner.h"
 #include "test_data.h"
 

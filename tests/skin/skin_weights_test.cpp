@@ -8,7 +8,6 @@
 
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skin/auto_weights.h"
-#include "mocap/skin/motion_driver.h"
 #include "skin_test_rig.h"
 
 namespace mocap::skin {
@@ -128,56 +127,6 @@ TEST(AutoWeights, RigidPicksNearestSegmentAndSmoothIsConvex) {
   const SkinBinding b = BindToSkeleton(s, rest, smooth);
   EXPECT_EQ(b.influences.vertex_count(), c.mesh.vertex_count());
   EXPECT_LT((b.inverse_bind[1] * rest[1] - Mat4::Identity()).norm(), 1e-15);
-}
-
-TEST(MotionDriver, DirectModeReproducesTheMotionOnItsOwnSkeleton) {
-  const Skeleton s = TwoBoneX();
-  Motion m{s, Clip::AtRest(s, 3, 0.5)};
-  m.clip.rotations[m.clip.index(2, 1)] = Quat(Eigen::AngleAxisd(1.0, Vec3::UnitZ()));
-  MotionDriver d;
-  DriveReport report;
-  std::string error;
-  ASSERT_TRUE(d.Init(s, m, DriveOptions{}, report, error)) << error;
-  EXPECT_EQ(report.mode, DriveMode::kDirect);
-  std::vector<Mat4> model;
-  d.Evaluate(1.0, model);
-  const auto expect = AnimatedModelTransforms(s, m.clip, 2, 3);
-  EXPECT_LT((model[1] - expect[1]).norm(), 1e-12);
-  d.Evaluate(0.75, model);  // halfway between frames 1 and 2: slerp to 0.5 rad
-  EXPECT_NEAR(std::atan2(model[1](1, 0), model[1](0, 0)), 0.5, 1e-12);
-}
-
-TEST(MotionDriver, WorldDeltaCarriesRotationsAcrossAxisSystems) {
-  // Source: the same two bones in a Z-up, doubled-length frame (x, y, z)_src = 2 (x, -z, y).
-  const Skeleton target = TwoBoneX();
-  Skeleton src;
-  Transform t;
-  src.AddJoint("a", -1, t);
-  t.translation = Vec3(4, 0, 0);
-  src.AddJoint("b", 0, t);
-  src.AddJoint("c", 1, t);  // a third point so the axis fit is determined
-  Skeleton tgt = target;
-  Transform tc;
-  tc.translation = Vec3(2, 0.0, 0);
-  tgt.AddJoint("c", 1, tc);
-  // Bend the source's joint b by 90 degrees about the source's z (= target y).
-  Motion m{src, Clip::AtRest(src, 1, 1.0)};
-  m.clip.rotations[m.clip.index(0, 1)] = Quat(Eigen::AngleAxisd(kPi / 2, Vec3::UnitZ()));
-  // Make the fit non-degenerate: put c off the line in both skeletons.
-  m.skeleton.rest_local[2].translation = Vec3(0, 0, 4);
-  m.clip.translations[m.clip.index(0, 2)] = Vec3(0, 0, 4);
-  tgt.rest_local[2].translation = Vec3(0, 2, 0);
-  MotionDriver d;
-  DriveReport report;
-  std::string error;
-  ASSERT_TRUE(d.Init(tgt, m, DriveOptions{}, report, error)) << error;
-  EXPECT_EQ(report.mode, DriveMode::kWorldDelta);
-  EXPECT_NEAR(report.scale, 0.5, 1e-9);
-  std::vector<Mat4> model;
-  d.Evaluate(0, model);
-  // Target rotation of b: 90 degrees about target y (source z maps to target y).
-  const Mat3 expected = Eigen::AngleAxisd(kPi / 2, Vec3::UnitY()).toRotationMatrix();
-  EXPECT_LT((model[1].topLeftCorner<3, 3>() - expected).norm(), 1e-9);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "mocap/base/diagnostics.h"
 #include "mocap/retarget/humanoid_roles.h"
 #include "mocap/skeleton/skeleton.h"
 
@@ -65,6 +66,9 @@ struct MapError {
 
 // Parses a user map; on error returns nullopt and fills `error`.
 std::optional<UserMap> ParseUserMap(std::string_view json_text, MapError& error);
+// The same, reporting the error in `diagnostics` (kRetargetMapping) located in `file_name`: at
+// the JSON pointer of the bad entry, or at the byte offset of a syntax error.
+std::optional<UserMap> ParseUserMap(std::string_view json_text, const std::string& file_name, Diagnostics& diagnostics);
 
 struct CharacterizeOptions {
   bool use_presets = true;
@@ -107,6 +111,10 @@ struct JointMapOptions {
 };
 
 JointMap BuildJointMap(const Skeleton& source, const Skeleton& target, const JointMapOptions& options = {});
+
+// A built map's problems (kRetargetMapping, no location): a warning per user-map name that is
+// not a joint, an error when no target joint could be mapped.
+Diagnostics MapDiagnostics(const JointMap& map);
 
 // The mapping report as JSON text (pretty-printed): per role the source and target joint and
 // how each was matched, extra pairs, unmapped joints on both sides, presets used.

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Drives a mesh's skeleton ("target") with a motion on a skeleton with the same joint NAMES
-// ("source"), at arbitrary times. Two modes:
+// Drives a skeleton ("target", e.g. a skinned mesh's) with a motion on a skeleton with the same
+// joint NAMES ("source"), at arbitrary times. Two modes:
 //  - kDirect: the source's local transforms are copied joint by joint (used when both rest
 //    poses agree: the same skeleton, e.g. a glTF's own animation).
 //  - kWorldDelta: for differing rest frames or axes (e.g. MakeHuman's BVH export is Z-up and
@@ -10,19 +10,21 @@
 //    bone lengths stay the target's; a root's position moves by s * C * (source root motion).
 //    C (a proper rotation) and s (length ratio) are fitted to the matched rest joint positions
 //    (least squares, Umeyama); C snaps to the nearest axis permutation within 20 degrees.
-// Unmatched target joints keep their rest local transform. Times outside the clip clamp to it;
-// between frames translations interpolate linearly and rotations by slerp.
+// Unmatched target joints keep their rest local transform. The source is sampled with the
+// skeleton library's SampleLocalPoseOrRest (slerp rotations, linear translations; times outside
+// the clip clamp to it).
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "mocap/base/diagnostics.h"
 #include "mocap/skeleton/clip.h"
 #include "mocap/skeleton/conventions.h"
 #include "mocap/skeleton/skeleton.h"
 
-namespace mocap::skin {
+namespace mocap::retarget {
 
 enum class DriveMode : uint8_t { kAuto, kDirect, kWorldDelta };
 
@@ -43,14 +45,12 @@ struct DriveReport {
   std::string Summary() const;
 };
 
-// Samples a clip's local transforms at a time (seconds).
-void SampleLocal(const Skeleton& skeleton, const Clip& clip, double time_s, std::vector<Transform>& local);
-
 class MotionDriver {
  public:
-  // False (with `error` set) when no joint name matches or the inputs are invalid.
+  // False, with an error in `diagnostics` (no location: the caller knows the files), when the
+  // motion is invalid (kInvalidModel) or no joint name matches (kRetargetMapping).
   bool Init(const Skeleton& target, const Motion& source, const DriveOptions& options, DriveReport& report,
-            std::string& error);
+            Diagnostics& diagnostics);
   // model_from_joint of the target skeleton at `time_s`.
   void Evaluate(double time_s, std::vector<Mat4>& model_from_joint) const;
 
@@ -66,6 +66,9 @@ class MotionDriver {
   mutable std::vector<Transform> source_local_;
   mutable std::vector<Transform> target_local_;
   mutable std::vector<Mat4> source_model_;
+
+  void FitRestAxes(DriveReport& report);
+  void EvaluateWorldDelta(std::vector<Mat4>& model_from_joint) const;
 };
 
-}  // namespace mocap::skin
+}  // namespace mocap::retarget

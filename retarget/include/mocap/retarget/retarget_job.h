@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "mocap/base/diagnostics.h"
 #include "mocap/retarget/foot_contacts.h"
 #include "mocap/retarget/joint_map.h"
 #include "mocap/skeleton/clip.h"
@@ -70,7 +71,7 @@ struct RetargetResult {
   double ground_offset = 0;         // vertical offset added to the hips (target units)
   double source_leg_length = 0, target_leg_length = 0;
   FootReport feet;
-  std::vector<std::string> warnings;  // e.g. "no legs mapped: root scale 1"
+  Diagnostics diagnostics;  // warnings (kRetargetMapping, no location), e.g. "legs not mapped on both skeletons: root scale 1"
 };
 
 // Precomputed retargeting setup for one source/target skeleton pair (owns copies of nothing
@@ -88,6 +89,13 @@ class Retargeter {
 
  private:
   struct Bone { int32_t source_next = -1, target_next = -1; Vec3 target_local_dir = Vec3::Zero(); };
+  struct ClipFeet;  // the ground and foot data Run() gathers (retarget_job.cpp)
+  double RootScaleFactor(const RootScale& root_scale, RetargetResult& res) const;
+  void FindFeet(int64_t frames, ClipFeet& feet) const;
+  void RetargetFrames(const Clip& clip, double k, Clip& out, ClipFeet& feet) const;
+  void KeepGround(double k, Clip& out, ClipFeet& feet, RetargetResult& res) const;
+  int MeasureSkating(const ContactOptions& options, double dt, ClipFeet& feet, RetargetResult& res) const;
+  void LockFeet(const RetargetOptions& options, double dt, const ClipFeet& feet, Clip& out, RetargetResult& res) const;
   const Skeleton& source_;
   const Skeleton& target_;
   JointMap map_;
@@ -98,7 +106,7 @@ class Retargeter {
   int32_t target_root_ = -1, source_root_ = -1;  // hips joints
   double source_leg_ = 0, target_leg_ = 0;
   Vec3 target_forward_ = Vec3::UnitZ();
-  std::vector<std::string> setup_warnings_;
+  Diagnostics setup_diagnostics_;
 };
 
 // Model-space bone direction agreement between a source motion and its retargeted target

@@ -67,4 +67,12 @@ Quat QuatExp(const Vec3& v);
 // Spherical linear interpolation along the shorter arc; u = 0 returns a exactly, u = 1 b.
 Quat Slerp(const Quat& a, const Quat& b, double u);
 
+// Local transforms of every joint of `skeleton` at time `t_s` for drivers that evaluate a clip
+// at arbitrary times (mocap skin): the skeleton's rest pose for an empty clip, else the frames
+// around t (clamped to the clip, no snapping onto keys) blended as (1 - a) x0 + a x1 for
+// translations and scales and with Eigen's slerp (then normalized) for rotations. Numerically
+// this is not SampleLocalPose (another slerp and lerp form): it keeps the vertices `mocap skin`
+// writes bit for bit what they were.
+void SampleLocalPoseOrRest(const Skeleton& skeleton, const Clip& clip, double t_s, std::vector<Transform>& out);
+
 }  // namespace mocap

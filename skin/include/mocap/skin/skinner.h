@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mocap/base/diagnostics.h"
 #include "mocap/skeleton/conventions.h"
 #include "mocap/skin/skin_weights.h"
 #include "mocap/skin/skinned_mesh.h"
@@ -36,8 +37,12 @@ struct SkinnerOptions {
 
 class Skinner {
  public:
-  // False (with `error`) when the mesh or weights cannot be skinned; `report` says what the
-  // conversion changed (truncation, renormalization) and what it found.
+  // False, with an error in `diagnostics` (no location: the caller knows the file), when the
+  // mesh (kSkinBinding), its binding (kSkinBinding), its weights (kSkinWeights) or the options
+  // (kInvalidArgument) cannot be skinned; `report` says what the weights conversion changed
+  // (truncation, renormalization) and what it found.
+  bool Init(const SkinnedMesh& mesh, const SkinnerOptions& options, WeightReport& report, Diagnostics& diagnostics);
+  // The same, with the error's message in `error`.
   bool Init(const SkinnedMesh& mesh, const SkinnerOptions& options, WeightReport& report, std::string& error);
   // model_from_joint: one per skeleton joint. out_normals may be empty (or the mesh has none).
   bool Run(std::span<const Mat4> model_from_joint, std::span<float> out_positions, std::span<float> out_normals);

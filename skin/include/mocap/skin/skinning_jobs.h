@@ -35,10 +35,8 @@ enum class SkinningBackend { kAuto, kScalar };
 // What kAuto runs on this machine: "avx2+fma" or "scalar".
 std::string_view ActiveSkinningKernels();
 
-// One joint per vertex: v' = T_j v, n' = normalize(cof(T_j) n).
-struct RigidSkinningJob {
-  std::span<const Eigen::Matrix4f> skinning_matrices;  // per joint, world_from_bind
-  std::span<const uint16_t> joint_indices;             // #V
+// The vertex streams and threading every job has (layout above).
+struct SkinningStreams {
   std::span<const float> in_positions;
   std::span<float> out_positions;
   std::span<const float> in_normals;
@@ -46,6 +44,19 @@ struct RigidSkinningJob {
   int thread_count = 1;
   size_t grain = 4096;
   SkinningBackend backend = SkinningBackend::kAuto;
+};
+
+// The k influences per vertex of the blending jobs (layout above).
+struct SkinningInfluences {
+  int influences_per_vertex = 4;
+  std::span<const uint16_t> joint_indices;
+  std::span<const float> joint_weights;
+};
+
+// One joint per vertex: v' = T_j v, n' = normalize(cof(T_j) n).
+struct RigidSkinningJob : SkinningStreams {
+  std::span<const Eigen::Matrix4f> skinning_matrices;  // per joint, world_from_bind
+  std::span<const uint16_t> joint_indices;             // #V
 
   bool Validate() const;
   bool Run() const;
@@ -53,18 +64,8 @@ struct RigidSkinningJob {
 
 // Linear blend skinning: M = sum_i w_i T_{j_i}; v' = M v; n' = normalize(cof(M) n) (cofactor
 // = det * inverse transpose, exact for non-uniform scale).
-struct LinearSkinningJob {
+struct LinearSkinningJob : SkinningStreams, SkinningInfluences {
   std::span<const Eigen::Matrix4f> skinning_matrices;  // per joint, world_from_bind
-  int influences_per_vertex = 4;
-  std::span<const uint16_t> joint_indices;
-  std::span<const float> joint_weights;
-  std::span<const float> in_positions;
-  std::span<float> out_positions;
-  std::span<const float> in_normals;
-  std::span<float> out_normals;
-  int thread_count = 1;
-  size_t grain = 4096;
-  SkinningBackend backend = SkinningBackend::kAuto;
 
   bool Validate() const;
   bool Run() const;
@@ -74,19 +75,9 @@ struct LinearSkinningJob {
 // influence; other dual quaternions are flipped into the pivot's hemisphere, blended,
 // normalized by the real part's norm. With scale_shear non-empty, two-phase: the S_j are
 // first blended linearly (v1 = (sum w S) v, n1 = cof(sum w S) n), then DLB moves v1, n1.
-struct DualQuatSkinningJob {
+struct DualQuatSkinningJob : SkinningStreams, SkinningInfluences {
   std::span<const DualQuatf> dual_quats;               // per joint, unit
   std::span<const Eigen::Matrix4f> scale_shear;        // empty, or per joint (upper 3x3)
-  int influences_per_vertex = 4;
-  std::span<const uint16_t> joint_indices;
-  std::span<const float> joint_weights;
-  std::span<const float> in_positions;
-  std::span<float> out_positions;
-  std::span<const float> in_normals;
-  std::span<float> out_normals;
-  int thread_count = 1;
-  size_t grain = 4096;
-  SkinningBackend backend = SkinningBackend::kAuto;
 
   bool Validate() const;
   bool Run() const;
@@ -95,22 +86,12 @@ struct DualQuatSkinningJob {
 // Per-vertex blend of LBS and DQS results: v' = (1 - a) v_lbs + a v_dqs, normals blended then
 // normalized. a = dqs_amount[v] (#V values in [0, 1]) or, when dqs_amount is empty,
 // uniform_dqs_amount.
-struct BlendSkinningJob {
+struct BlendSkinningJob : SkinningStreams, SkinningInfluences {
   std::span<const Eigen::Matrix4f> skinning_matrices;
   std::span<const DualQuatf> dual_quats;
   std::span<const Eigen::Matrix4f> scale_shear;        // as DualQuatSkinningJob
   std::span<const float> dqs_amount;
   float uniform_dqs_amount = 0.5f;
-  int influences_per_vertex = 4;
-  std::span<const uint16_t> joint_indices;
-  std::span<const float> joint_weights;
-  std::span<const float> in_positions;
-  std::span<float> out_positions;
-  std::span<const float> in_normals;
-  std::span<float> out_normals;
-  int thread_count = 1;
-  size_t grain = 4096;
-  SkinningBackend backend = SkinningBackend::kAuto;
 
   bool Validate() const;
   bool Run() const;
