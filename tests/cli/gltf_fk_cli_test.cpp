@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "gltf_oracle_util.h"
 #include "test_data.h"
 #include "test_math.h"
 
@@ -16,29 +17,10 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-// Same tolerances as tests/formats/gltf/gltf_oracle_test.cpp (three.js vs float64: 4.3e-5;
-// SimpleSkin's non-unit rotation keys need 1e-3).
-constexpr double kOraclePosTol = 1e-4;
-constexpr double kSimpleSkinTol = 1e-3;
-
-std::vector<fs::path> OracleFiles() {
-  std::vector<fs::path> out;
-  for (const auto& p : test::FilesWithExtension(test::SharedOracles() / "gltf", ".json")) out.push_back(p);
-  return out;
-}
-
-Vec3 ToVec3(const json& a) { return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); }
-
-}  // namespace
-}  // namespace mocap::formats
-
-namespace mocap::formats {
-namespace {
-
 // `mocap fk FILE --animation N --times ...` prints the oracle schema with the same values.
 TEST(GltfOracle, CliFkMatchesOracle) {
   MOCAP_REQUIRE_SHARED();
-  for (const fs::path& path : OracleFiles()) {
+  for (const fs::path& path : test::GltfOracleFiles()) {
     SCOPED_TRACE(path.string());
     const json oracle = json::parse(test::ReadText(path));
     std::string times;
@@ -53,11 +35,11 @@ TEST(GltfOracle, CliFkMatchesOracle) {
     EXPECT_EQ(ours["nodes"], oracle["nodes"]);
     EXPECT_EQ(ours["node_in_scene"], oracle["node_in_scene"]);
     ASSERT_EQ(ours["world_positions"].size(), oracle["world_positions"].size());
-    const double tol = oracle["data"].get<std::string>().find("SimpleSkin") != std::string::npos ? kSimpleSkinTol : kOraclePosTol;
+    const double tol = test::IsSimpleSkin(oracle["data"].get<std::string>()) ? test::kSimpleSkinTol : test::kOraclePosTol;
     double worst = 0;
     for (size_t t = 0; t < oracle["world_positions"].size(); ++t) {
       for (size_t n = 0; n < oracle["world_positions"][t].size(); ++n) {
-        worst = std::max(worst, (ToVec3(ours["world_positions"][t][n]) - ToVec3(oracle["world_positions"][t][n])).norm());
+        worst = std::max(worst, (test::ToVec3(ours["world_positions"][t][n]) - test::ToVec3(oracle["world_positions"][t][n])).norm());
       }
     }
     EXPECT_LE(worst, tol);

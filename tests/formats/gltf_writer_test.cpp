@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 
 #include "mocap/formats/gltf.h"
@@ -42,6 +43,23 @@ void ExpectValidatorClean(const fs::path& path) {
 }
 
 ParseResult<GltfAsset> ReadBack(const fs::path& path) { return ReadGltfFile(path.string(), GltfReadOptions{}); }
+
+// Calls check(name, dir) for each of `names` (paths below shared/data), under its trace, with
+// one fresh temporary folder `dir`; stops at the first fatal failure (as an ASSERT in a loop of
+// the test would), else expects every file checked and removes the folder.
+template <class Check>
+void ForEachSharedFile(const std::string& temp_name, std::initializer_list<const char*> names, Check check) {
+  const fs::path dir = test::TempDir(temp_name);
+  size_t files = 0;
+  for (const char* name : names) {
+    SCOPED_TRACE(name);
+    check(name, dir);
+    if (::testing::Test::HasFatalFailure()) return;
+    ++files;
+  }
+  EXPECT_EQ(files, names.size());
+  fs::remove_all(dir);
+}
 
 // A small skinned rig: 3 joints, 2 clips, a mesh with up to 6 influences and a morph target.
 struct Rig {
@@ -268,11 +286,7 @@ TEST(GltfWriter, BvhToGltfKeepsFkForEverySharedBvh) {
 // glTF -> glTF with skins: the rewritten samples skin to the same positions.
 TEST(GltfWriter, SharedSkinnedSamplesRoundTripThroughWriter) {
   MOCAP_REQUIRE_SHARED();
-  const fs::path dir = test::TempDir("gltf_writer_skinned");
-  size_t files = 0;
-  for (const char* name : {"gltf/CesiumMan/CesiumMan.glb", "gltf/Fox/glTF-Binary/Fox.glb", "gltf/RiggedFigure/RiggedFigure.glb",
-                           "gltf/asset_generator/Animation_Skin/Animation_Skin_06.gltf"}) {
-    SCOPED_TRACE(name);
+  const auto check = [](const char* name, const fs::path& dir) {
     auto src = ReadGltfFile((test::SharedData() / name).string(), GltfReadOptions{});
     ASSERT_TRUE(src.ok()) << src.diagnostics.FormatAll();
     GltfCanonicalOptions co;
@@ -315,20 +329,18 @@ TEST(GltfWriter, SharedSkinnedSamplesRoundTripThroughWriter) {
       }
     }
     EXPECT_LE(err.max, 1e-5 * std::max(size, 1.0)) << err.Summary();
-    ++files;
-  }
-  EXPECT_EQ(files, 4u);
-  fs::remove_all(dir);
+  };
+  ASSERT_NO_FATAL_FAILURE(ForEachSharedFile("gltf_writer_skinned",
+                                            {"gltf/CesiumMan/CesiumMan.glb", "gltf/Fox/glTF-Binary/Fox.glb",
+                                             "gltf/RiggedFigure/RiggedFigure.glb",
+                                             "gltf/asset_generator/Animation_Skin/Animation_Skin_06.gltf"},
+                                            check));
 }
 
 // glTF -> BVH: FK of the BVH equals the canonical glTF motion (skeletons without scale).
 TEST(GltfWriter, GltfToBvhKeepsFk) {
   MOCAP_REQUIRE_SHARED();
-  const fs::path dir = test::TempDir("gltf_to_bvh");
-  size_t files = 0;
-  for (const char* name : {"gltf/Fox/glTF-Binary/Fox.glb", "gltf/SimpleSkin/SimpleSkin.gltf", "gltf/AnimatedCube/AnimatedCube.gltf",
-                           "gltf/asset_generator/Animation_Skin/Animation_Skin_01.gltf"}) {
-    SCOPED_TRACE(name);
+  const auto check = [](const char* name, const fs::path& dir) {
     auto loaded = LoadMotion((test::SharedData() / name).string(), LoadOptions{});
     ASSERT_TRUE(loaded.ok()) << loaded.diagnostics.FormatAll();
     const Motion& motion = loaded.value->motion;
@@ -352,10 +364,12 @@ TEST(GltfWriter, GltfToBvhKeepsFk) {
       }
     }
     EXPECT_LE(err.max, kCrossFormatRel) << err.Summary();
-    ++files;
-  }
-  EXPECT_EQ(files, 4u);
-  fs::remove_all(dir);
+  };
+  ASSERT_NO_FATAL_FAILURE(ForEachSharedFile("gltf_to_bvh",
+                                            {"gltf/Fox/glTF-Binary/Fox.glb", "gltf/SimpleSkin/SimpleSkin.gltf",
+                                             "gltf/AnimatedCube/AnimatedCube.gltf",
+                                             "gltf/asset_generator/Animation_Skin/Animation_Skin_01.gltf"},
+                                            check));
 }
 
 TEST(GltfWriter, ProvenanceInAssetExtras) {

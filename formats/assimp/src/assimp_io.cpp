@@ -21,12 +21,6 @@
 namespace mocap::formats {
 namespace {
 
-SourceLocation FileLoc(const std::string& file) {
-  SourceLocation where;
-  where.file = file;
-  return where;
-}
-
 Mat4 ToMat4(const aiMatrix4x4& m) {
   Mat4 out;
   out << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3, m.d4;
@@ -40,28 +34,6 @@ aiMatrix4x4 ToAi(const Mat4& m) {
                      static_cast<ai_real>(m(2, 1)), static_cast<ai_real>(m(2, 2)), static_cast<ai_real>(m(2, 3)),
                      static_cast<ai_real>(m(3, 0)), static_cast<ai_real>(m(3, 1)), static_cast<ai_real>(m(3, 2)),
                      static_cast<ai_real>(m(3, 3)));
-}
-
-// TRS of an affine matrix; false when it has shear (the nearest rotation is kept).
-bool Decompose(const Mat4& m, Transform& out) {
-  out.translation = m.block<3, 1>(0, 3);
-  Mat3 r = m.block<3, 3>(0, 0);
-  Vec3 s(r.col(0).norm(), r.col(1).norm(), r.col(2).norm());
-  if (r.determinant() < 0) s.x() = -s.x();
-  if (s.cwiseAbs().minCoeff() < 1e-12) {
-    out.scale = s;
-    out.rotation = QuatIdentity();
-    return false;
-  }
-  for (int c = 0; c < 3; ++c) r.col(c) /= s[c];
-  bool ok = (r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-4;
-  if (!ok) {
-    Eigen::JacobiSVD<Mat3> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    r = svd.matrixU() * svd.matrixV().transpose();
-  }
-  out.rotation = Quat(r).normalized();
-  out.scale = s;
-  return ok;
 }
 
 Quat FromAi(const aiQuaternion& q) { return QuatFromWXYZ(q.w, q.x, q.y, q.z).normalized(); }
@@ -136,28 +108,25 @@ class FolderJail : public Assimp::DefaultIOSystem {
   mutable std::vector<std::string> refused_;  // Exists() is const in Assimp's interface
 };
 
-}  // namespace
-
-ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpImportOptions& options) {
-  ParseResult<AssimpScene> result;
-  Diagnostics& diag = result.diagnostics;
+// The scene of `path`, read by `importer` (which owns it) inside a FolderJail; nullptr after
+// an error. Files the importer was refused are warnings.
+const aiScene* ReadScene(Assimp::Importer& importer, const std::string& path, const Limits& limits, Diagnostics& diag) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) {
-    diag.Error(DiagCode::kIo, FileLoc(path), "cannot read file: " + ec.message());
-    return result;
+    diag.Error(DiagCode::kIo, SourceLocation::File(path), "cannot read file: " + ec.message());
+    return nullptr;
   }
-  if (size > options.limits.max_bytes) {
-    diag.Error(DiagCode::kLimitExceeded, FileLoc(path), "file larger than the configured limit");
-    return result;
+  if (size > limits.max_bytes) {
+    diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "file larger than the configured limit");
+    return nullptr;
   }
-  Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
   auto* jail = new FolderJail(path);  // owned by the importer from here on
   importer.SetIOHandler(jail);
   const auto report_refused = [&] {
     for (const std::string& name : jail->refused()) {
-      diag.Warning(DiagCode::kAssimpImport, FileLoc(path),
+      diag.Warning(DiagCode::kAssimpImport, SourceLocation::File(path),
                    "refused to open '" + name + "': outside the input file's folder (or not for reading); not read");
     }
   };
@@ -168,149 +137,186 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
     scene = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
   } catch (const std::exception& e) {
     report_refused();
-    diag.Error(DiagCode::kAssimpImport, FileLoc(path), std::string("assimp: ") + e.what());
-    return result;
+    diag.Error(DiagCode::kAssimpImport, SourceLocation::File(path), std::string("assimp: ") + e.what());
+    return nullptr;
   }
   report_refused();
   if (!scene || !scene->mRootNode) {
-    diag.Error(DiagCode::kAssimpImport, FileLoc(path), std::string("assimp: ") + importer.GetErrorString());
-    return result;
+    diag.Error(DiagCode::kAssimpImport, SourceLocation::File(path), std::string("assimp: ") + importer.GetErrorString());
+    return nullptr;
   }
-  AssimpScene out;
-  // Joints: depth-first over the node tree (iterative).
-  std::map<const aiNode*, int32_t> joint_of;
-  std::map<std::string, int32_t> by_name;
+  return scene;
+}
+
+// Joints: every node, depth-first over the node tree (iterative). `by_name`: node name (as
+// written) -> joint. False after an error.
+bool AddJoints(const aiScene& scene, const std::string& path, const Limits& limits, Skeleton& skeleton,
+               std::map<std::string, int32_t>& by_name, Diagnostics& diag) {
   std::set<std::string> used;
-  std::vector<std::pair<const aiNode*, int32_t>> stack = {{scene->mRootNode, -1}};
+  std::vector<std::pair<const aiNode*, int32_t>> stack = {{scene.mRootNode, -1}};
   while (!stack.empty()) {
     const auto [node, parent] = stack.back();
     stack.pop_back();
-    if (static_cast<uint32_t>(out.skeleton.joint_count()) >= options.limits.max_joints) {
-      diag.Error(DiagCode::kLimitExceeded, FileLoc(path), "more nodes than the joint limit");
-      return result;
+    if (static_cast<uint32_t>(skeleton.joint_count()) >= limits.max_joints) {
+      diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "more nodes than the joint limit");
+      return false;
     }
     std::string name = node->mName.C_Str();
     if (name.empty() || used.count(name)) {
-      std::string fresh = "node_" + std::to_string(out.skeleton.joint_count());
+      std::string fresh = "node_" + std::to_string(skeleton.joint_count());
       while (used.count(fresh)) fresh += "_";
-      diag.Warning(DiagCode::kAssimpImport, FileLoc(path),
+      diag.Warning(DiagCode::kAssimpImport, SourceLocation::File(path),
                    (name.empty() ? std::string("unnamed node") : "duplicate node name '" + name + "'") + " renamed '" + fresh + "'");
       name = fresh;
     }
     used.insert(name);
     Transform rest;
-    if (!Decompose(ToMat4(node->mTransformation), rest)) {
-      diag.Warning(DiagCode::kLossy, FileLoc(path), "node '" + name + "' transform has shear; nearest TRS kept");
+    // 1e-4, looser than the glTF reader's 1e-5: these are float32 products of Assimp's
+    // importers (FBX pivot chains, Collada transform stacks), not values as written.
+    if (DecomposeTrs(ToMat4(node->mTransformation), 1e-4, rest) != TrsFit::kExact) {
+      diag.Warning(DiagCode::kLossy, SourceLocation::File(path), "node '" + name + "' transform has shear; nearest TRS kept");
     }
-    const int32_t j = out.skeleton.AddJoint(name, parent, rest);
-    joint_of[node] = j;
+    const int32_t j = skeleton.AddJoint(name, parent, rest);
     by_name.emplace(node->mName.C_Str(), j);
     for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], j});
   }
-  const FrameRate rate = options.sample_rate ? *options.sample_rate : FrameRate::Rational(30, 1);
+  return true;
+}
+
+// Seconds to the last key of any channel (or mDuration, if later).
+double DurationSeconds(const aiAnimation& anim, double ticks_per_second) {
+  double duration_ticks = anim.mDuration;
+  for (unsigned c = 0; c < anim.mNumChannels; ++c) {
+    const aiNodeAnim* ch = anim.mChannels[c];
+    if (ch->mNumPositionKeys) duration_ticks = std::max(duration_ticks, ch->mPositionKeys[ch->mNumPositionKeys - 1].mTime);
+    if (ch->mNumRotationKeys) duration_ticks = std::max(duration_ticks, ch->mRotationKeys[ch->mNumRotationKeys - 1].mTime);
+    if (ch->mNumScalingKeys) duration_ticks = std::max(duration_ticks, ch->mScalingKeys[ch->mNumScalingKeys - 1].mTime);
+  }
+  return std::max(0.0, duration_ticks / ticks_per_second);
+}
+
+// Channel `ch` sampled into joint j of `clip` (frame f at f / fps, clamped to the duration).
+void SampleChannel(const aiNodeAnim& ch, int32_t j, const Transform& rest, double fps, double duration_s, double tps,
+                   Clip& clip) {
+  if (ch.mNumPositionKeys) clip.translation_animated[static_cast<size_t>(j)] = 1;
+  auto lerp3 = [](const aiVector3D& p, const aiVector3D& q, double u) {
+    return Vec3(p.x + (q.x - p.x) * u, p.y + (q.y - p.y) * u, p.z + (q.z - p.z) * u);
+  };
+  auto slerp = [](const aiQuaternion& p, const aiQuaternion& q, double u) { return FromAi(p).slerp(u, FromAi(q)); };
+  for (int64_t f = 0; f < clip.frame_count; ++f) {
+    const double ticks = std::min(static_cast<double>(f) / fps, duration_s) * tps;
+    const size_t i = clip.index(f, j);
+    clip.translations[i] = SampleKeys(ch.mPositionKeys, ch.mNumPositionKeys, ticks, rest.translation, lerp3);
+    clip.rotations[i] = SampleKeys(ch.mRotationKeys, ch.mNumRotationKeys, ticks, rest.rotation, slerp);
+    if (clip.has_scales()) clip.scales[i] = SampleKeys(ch.mScalingKeys, ch.mNumScalingKeys, ticks, rest.scale, lerp3);
+  }
+}
+
+// Animation a sampled uniformly at `rate`; nullopt (with an error) when too long.
+std::optional<Clip> SampleAnimation(const aiAnimation& anim, unsigned a, const FrameRate& rate, const Skeleton& skeleton,
+                                    const std::map<std::string, int32_t>& by_name, const std::string& path,
+                                    const Limits& limits, Diagnostics& diag) {
   const double fps = rate.fps();
+  const double tps = anim.mTicksPerSecond > 0 ? anim.mTicksPerSecond : 25.0;
+  const double duration_s = DurationSeconds(anim, tps);
+  const double span = duration_s * fps;
+  const int64_t frames = static_cast<int64_t>(std::abs(span - std::round(span)) < 1e-2 ? std::round(span) : std::ceil(span)) + 1;
+  if (!std::isfinite(span) || static_cast<uint64_t>(frames) * static_cast<uint64_t>(skeleton.joint_count()) > limits.max_values) {
+    diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "animation too long to sample");
+    return std::nullopt;
+  }
+  Clip clip = Clip::AtRest(skeleton, frames, 1.0 / fps);
+  clip.rate = rate;
+  clip.name = anim.mName.length ? anim.mName.C_Str() : "animation_" + std::to_string(a);
+  bool scaled = false;
+  for (const auto& rest : skeleton.rest_local) scaled = scaled || rest.scale != Vec3::Ones();
+  for (unsigned c = 0; c < anim.mNumChannels; ++c) scaled = scaled || anim.mChannels[c]->mNumScalingKeys > 0;
+  if (scaled) {
+    clip.scales.resize(clip.rotations.size());
+    for (int64_t f = 0; f < frames; ++f) {
+      for (int32_t j = 0; j < clip.joint_count; ++j) clip.scales[clip.index(f, j)] = skeleton.rest_local[static_cast<size_t>(j)].scale;
+    }
+  }
+  for (unsigned c = 0; c < anim.mNumChannels; ++c) {
+    const aiNodeAnim* ch = anim.mChannels[c];
+    const auto it = by_name.find(ch->mNodeName.C_Str());
+    if (it == by_name.end()) {
+      diag.Warning(DiagCode::kAssimpImport, SourceLocation::File(path), std::string("channel for unknown node '") + ch->mNodeName.C_Str() + "' ignored");
+      continue;
+    }
+    SampleChannel(*ch, it->second, skeleton.rest_local[static_cast<size_t>(it->second)], fps, duration_s, tps, clip);
+  }
+  clip.MakeHemisphereContinuous();
+  return clip;
+}
+
+// A mesh with bones as a SkinnedMesh; nullopt (with a warning) when a bone names no node.
+std::optional<skin::SkinnedMesh> SkinnedMeshOf(const aiMesh& mesh, const std::map<std::string, int32_t>& by_name,
+                                               const std::string& path, Diagnostics& diag) {
+  skin::SkinnedMesh sm;
+  sm.mesh.name = mesh.mName.C_Str();
+  const unsigned v = mesh.mNumVertices;
+  for (unsigned i = 0; i < v; ++i) {
+    sm.mesh.positions.insert(sm.mesh.positions.end(), {static_cast<float>(mesh.mVertices[i].x), static_cast<float>(mesh.mVertices[i].y),
+                                                       static_cast<float>(mesh.mVertices[i].z)});
+    if (mesh.mNormals) {
+      sm.mesh.normals.insert(sm.mesh.normals.end(), {static_cast<float>(mesh.mNormals[i].x), static_cast<float>(mesh.mNormals[i].y),
+                                                     static_cast<float>(mesh.mNormals[i].z)});
+    }
+  }
+  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    if (mesh.mFaces[f].mNumIndices != 3) continue;
+    for (int k = 0; k < 3; ++k) sm.mesh.triangles.push_back(mesh.mFaces[f].mIndices[k]);
+  }
+  std::vector<std::vector<std::pair<uint16_t, float>>> per_vertex(v);
+  for (unsigned b = 0; b < mesh.mNumBones; ++b) {
+    const aiBone* bone = mesh.mBones[b];
+    const auto it = by_name.find(bone->mName.C_Str());
+    if (it == by_name.end() || b > 65535) {
+      diag.Warning(DiagCode::kAssimpImport, SourceLocation::File(path), std::string("bone '") + bone->mName.C_Str() + "' has no node; mesh skipped");
+      return std::nullopt;
+    }
+    sm.binding.joints.push_back(it->second);
+    sm.binding.inverse_bind.push_back(ToMat4(bone->mOffsetMatrix));
+    for (unsigned w = 0; w < bone->mNumWeights; ++w) {
+      const aiVertexWeight& vw = bone->mWeights[w];
+      if (vw.mVertexId < v && vw.mWeight > 0) per_vertex[vw.mVertexId].emplace_back(static_cast<uint16_t>(b), vw.mWeight);
+    }
+  }
+  auto& inf = sm.binding.influences;
+  inf.offsets = {0};
+  for (auto& list : per_vertex) {
+    std::stable_sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+    for (const auto& [j, w] : list) {
+      inf.joints.push_back(j);
+      inf.weights.push_back(w);
+    }
+    inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
+  }
+  return sm;
+}
+
+}  // namespace
+
+ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpImportOptions& options) {
+  ParseResult<AssimpScene> result;
+  Diagnostics& diag = result.diagnostics;
+  Assimp::Importer importer;
+  const aiScene* scene = ReadScene(importer, path, options.limits, diag);
+  if (!scene) return result;
+  AssimpScene out;
+  std::map<std::string, int32_t> by_name;
+  if (!AddJoints(*scene, path, options.limits, out.skeleton, by_name, diag)) return result;
+  const FrameRate rate = options.sample_rate ? *options.sample_rate : FrameRate::Rational(30, 1);
   for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
-    const aiAnimation* anim = scene->mAnimations[a];
-    const double tps = anim->mTicksPerSecond > 0 ? anim->mTicksPerSecond : 25.0;
-    double duration_ticks = anim->mDuration;
-    for (unsigned c = 0; c < anim->mNumChannels; ++c) {
-      const aiNodeAnim* ch = anim->mChannels[c];
-      if (ch->mNumPositionKeys) duration_ticks = std::max(duration_ticks, ch->mPositionKeys[ch->mNumPositionKeys - 1].mTime);
-      if (ch->mNumRotationKeys) duration_ticks = std::max(duration_ticks, ch->mRotationKeys[ch->mNumRotationKeys - 1].mTime);
-      if (ch->mNumScalingKeys) duration_ticks = std::max(duration_ticks, ch->mScalingKeys[ch->mNumScalingKeys - 1].mTime);
-    }
-    const double duration_s = std::max(0.0, duration_ticks / tps);
-    const double span = duration_s * fps;
-    const int64_t frames = static_cast<int64_t>(std::abs(span - std::round(span)) < 1e-2 ? std::round(span) : std::ceil(span)) + 1;
-    if (!std::isfinite(span) || static_cast<uint64_t>(frames) * static_cast<uint64_t>(out.skeleton.joint_count()) > options.limits.max_values) {
-      diag.Error(DiagCode::kLimitExceeded, FileLoc(path), "animation too long to sample");
-      return result;
-    }
-    Clip clip = Clip::AtRest(out.skeleton, frames, 1.0 / fps);
-    clip.rate = rate;
-    clip.name = anim->mName.length ? anim->mName.C_Str() : "animation_" + std::to_string(a);
-    bool scaled = false;
-    for (const auto& rest : out.skeleton.rest_local) scaled = scaled || rest.scale != Vec3::Ones();
-    for (unsigned c = 0; c < anim->mNumChannels; ++c) scaled = scaled || anim->mChannels[c]->mNumScalingKeys > 0;
-    if (scaled) {
-      clip.scales.resize(clip.rotations.size());
-      for (int64_t f = 0; f < frames; ++f) {
-        for (int32_t j = 0; j < clip.joint_count; ++j) clip.scales[clip.index(f, j)] = out.skeleton.rest_local[static_cast<size_t>(j)].scale;
-      }
-    }
-    for (unsigned c = 0; c < anim->mNumChannels; ++c) {
-      const aiNodeAnim* ch = anim->mChannels[c];
-      const auto it = by_name.find(ch->mNodeName.C_Str());
-      if (it == by_name.end()) {
-        diag.Warning(DiagCode::kAssimpImport, FileLoc(path), std::string("channel for unknown node '") + ch->mNodeName.C_Str() + "' ignored");
-        continue;
-      }
-      const int32_t j = it->second;
-      const Transform& rest = out.skeleton.rest_local[static_cast<size_t>(j)];
-      if (ch->mNumPositionKeys) clip.translation_animated[static_cast<size_t>(j)] = 1;
-      auto lerp3 = [](const aiVector3D& p, const aiVector3D& q, double u) {
-        return Vec3(p.x + (q.x - p.x) * u, p.y + (q.y - p.y) * u, p.z + (q.z - p.z) * u);
-      };
-      auto slerp = [](const aiQuaternion& p, const aiQuaternion& q, double u) { return FromAi(p).slerp(u, FromAi(q)); };
-      for (int64_t f = 0; f < frames; ++f) {
-        const double ticks = std::min(static_cast<double>(f) / fps, duration_s) * tps;
-        const size_t i = clip.index(f, j);
-        clip.translations[i] = SampleKeys(ch->mPositionKeys, ch->mNumPositionKeys, ticks, rest.translation, lerp3);
-        clip.rotations[i] = SampleKeys(ch->mRotationKeys, ch->mNumRotationKeys, ticks, rest.rotation, slerp);
-        if (scaled) clip.scales[i] = SampleKeys(ch->mScalingKeys, ch->mNumScalingKeys, ticks, rest.scale, lerp3);
-      }
-    }
-    clip.MakeHemisphereContinuous();
-    out.animation_names.push_back(clip.name);
-    out.clips.push_back(std::move(clip));
+    std::optional<Clip> clip = SampleAnimation(*scene->mAnimations[a], a, rate, out.skeleton, by_name, path, options.limits, diag);
+    if (!clip) return result;
+    out.animation_names.push_back(clip->name);
+    out.clips.push_back(std::move(*clip));
   }
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    if (!mesh->HasBones()) continue;
-    skin::SkinnedMesh sm;
-    sm.mesh.name = mesh->mName.C_Str();
-    const unsigned v = mesh->mNumVertices;
-    for (unsigned i = 0; i < v; ++i) {
-      sm.mesh.positions.insert(sm.mesh.positions.end(), {static_cast<float>(mesh->mVertices[i].x), static_cast<float>(mesh->mVertices[i].y),
-                                                         static_cast<float>(mesh->mVertices[i].z)});
-      if (mesh->mNormals) {
-        sm.mesh.normals.insert(sm.mesh.normals.end(), {static_cast<float>(mesh->mNormals[i].x), static_cast<float>(mesh->mNormals[i].y),
-                                                       static_cast<float>(mesh->mNormals[i].z)});
-      }
-    }
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      if (mesh->mFaces[f].mNumIndices != 3) continue;
-      for (int k = 0; k < 3; ++k) sm.mesh.triangles.push_back(mesh->mFaces[f].mIndices[k]);
-    }
-    std::vector<std::vector<std::pair<uint16_t, float>>> per_vertex(v);
-    bool ok = true;
-    for (unsigned b = 0; b < mesh->mNumBones && ok; ++b) {
-      const aiBone* bone = mesh->mBones[b];
-      const auto it = by_name.find(bone->mName.C_Str());
-      if (it == by_name.end() || b > 65535) {
-        diag.Warning(DiagCode::kAssimpImport, FileLoc(path), std::string("bone '") + bone->mName.C_Str() + "' has no node; mesh skipped");
-        ok = false;
-        break;
-      }
-      sm.binding.joints.push_back(it->second);
-      sm.binding.inverse_bind.push_back(ToMat4(bone->mOffsetMatrix));
-      for (unsigned w = 0; w < bone->mNumWeights; ++w) {
-        const aiVertexWeight& vw = bone->mWeights[w];
-        if (vw.mVertexId < v && vw.mWeight > 0) per_vertex[vw.mVertexId].emplace_back(static_cast<uint16_t>(b), vw.mWeight);
-      }
-    }
-    if (!ok) continue;
-    auto& inf = sm.binding.influences;
-    inf.offsets = {0};
-    for (auto& list : per_vertex) {
-      std::stable_sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
-      for (const auto& [j, w] : list) {
-        inf.joints.push_back(j);
-        inf.weights.push_back(w);
-      }
-      inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
-    }
-    out.skinned_meshes.push_back(std::move(sm));
+    if (!scene->mMeshes[m]->HasBones()) continue;
+    if (auto sm = SkinnedMeshOf(*scene->mMeshes[m], by_name, path, diag)) out.skinned_meshes.push_back(std::move(*sm));
   }
   out.skeleton.unit = LengthUnit::kUnknown;
   if (options.strict) diag.PromoteWarnings();
@@ -318,14 +324,12 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
   return result;
 }
 
-Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_id, const Skeleton& skeleton,
-                             std::span<const Clip> clips, std::span<const skin::SkinnedMesh> skinned_meshes) {
-  Diagnostics diag;
-  if (const std::string problem = skeleton.Validate(); !problem.empty() || skeleton.joint_count() == 0) {
-    diag.Error(DiagCode::kInvalidArgument, FileLoc(path), "invalid skeleton: " + (problem.empty() ? "no joints" : problem));
-    return diag;
-  }
-  auto scene = std::make_unique<aiScene>();
+namespace {
+
+// One aiNode per joint (rest transform), end sites as leaf nodes, and the wrapper root
+// "mocap_root" above the skeleton's roots and one node per mesh (mesh m at node m).
+aiNode* BuildNodeTree(const Skeleton& skeleton, std::span<const skin::SkinnedMesh> skinned_meshes,
+                      std::vector<aiNode*>& mesh_nodes) {
   const int32_t joints = skeleton.joint_count();
   std::vector<aiNode*> nodes(static_cast<size_t>(joints));
   for (int32_t j = 0; j < joints; ++j) {
@@ -333,11 +337,11 @@ Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_
     nodes[static_cast<size_t>(j)]->mTransformation = ToAi(skeleton.rest_local[static_cast<size_t>(j)].ToMatrix());
   }
   std::vector<std::vector<aiNode*>> children(static_cast<size_t>(joints));
-  std::vector<aiNode*> roots;
+  std::vector<aiNode*> top;
   for (int32_t j = 0; j < joints; ++j) {
     const int32_t p = skeleton.parents[static_cast<size_t>(j)];
     if (p < 0) {
-      roots.push_back(nodes[static_cast<size_t>(j)]);
+      top.push_back(nodes[static_cast<size_t>(j)]);
     } else {
       children[static_cast<size_t>(p)].push_back(nodes[static_cast<size_t>(j)]);
     }
@@ -359,10 +363,7 @@ Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_
     }
   };
   for (int32_t j = 0; j < joints; ++j) attach(nodes[static_cast<size_t>(j)], children[static_cast<size_t>(j)]);
-  aiNode* root = nullptr;  // set below
-  std::vector<aiNode*> top = roots;
   // Mesh nodes hang under the scene root.
-  std::vector<aiNode*> mesh_nodes;
   for (size_t m = 0; m < skinned_meshes.size(); ++m) {
     auto* node = new aiNode(skinned_meshes[m].mesh.name.empty() ? "mesh_" + std::to_string(m) : skinned_meshes[m].mesh.name);
     node->mNumMeshes = 1;
@@ -370,109 +371,129 @@ Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_
     mesh_nodes.push_back(node);
   }
   // Always a wrapper root: Assimp's Collada exporter drops the root node's own transform.
-  root = new aiNode("mocap_root");
+  aiNode* root = new aiNode("mocap_root");
   top.insert(top.end(), mesh_nodes.begin(), mesh_nodes.end());
   attach(root, top);
-  scene->mRootNode = root;
+  return root;
+}
+
+// Bone k of `sm`: its joint's name, offset matrix and vertex weights.
+aiBone* BoneOf(const skin::SkinnedMesh& sm, size_t k, const Skeleton& skeleton, const std::vector<Mat4>& rest) {
+  const auto& b = sm.binding;
+  auto* bone = new aiBone();
+  bone->mName = aiString(skeleton.names[static_cast<size_t>(b.joints[k])]);
+  bone->mOffsetMatrix = ToAi(b.inverse_bind.size() == b.joints.size() ? Mat4(b.inverse_bind[k])
+                                                                    : Mat4(rest[static_cast<size_t>(b.joints[k])].inverse()));
+  std::vector<aiVertexWeight> weights;
+  for (size_t vi = 0; vi + 1 < b.influences.offsets.size(); ++vi) {
+    for (uint32_t i = b.influences.offsets[vi]; i < b.influences.offsets[vi + 1]; ++i) {
+      if (b.influences.joints[i] == k) weights.emplace_back(static_cast<unsigned>(vi), b.influences.weights[i]);
+    }
+  }
+  bone->mNumWeights = static_cast<unsigned>(weights.size());
+  bone->mWeights = new aiVertexWeight[weights.size() ? weights.size() : 1];
+  std::copy(weights.begin(), weights.end(), bone->mWeights);
+  return bone;
+}
+
+aiMesh* MeshOf(const skin::SkinnedMesh& sm, const aiString& name, const Skeleton& skeleton) {
+  auto* mesh = new aiMesh();
+  mesh->mName = name;
+  mesh->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  const unsigned v = static_cast<unsigned>(sm.mesh.vertex_count());
+  mesh->mNumVertices = v;
+  mesh->mVertices = new aiVector3D[v];
+  for (unsigned i = 0; i < v; ++i) mesh->mVertices[i] = aiVector3D(sm.mesh.positions[i * 3], sm.mesh.positions[i * 3 + 1], sm.mesh.positions[i * 3 + 2]);
+  if (!sm.mesh.normals.empty()) {
+    mesh->mNormals = new aiVector3D[v];
+    for (unsigned i = 0; i < v; ++i) mesh->mNormals[i] = aiVector3D(sm.mesh.normals[i * 3], sm.mesh.normals[i * 3 + 1], sm.mesh.normals[i * 3 + 2]);
+  }
+  const unsigned faces = static_cast<unsigned>(sm.mesh.triangle_count());
+  mesh->mNumFaces = faces;
+  mesh->mFaces = new aiFace[faces];
+  for (unsigned f = 0; f < faces; ++f) {
+    mesh->mFaces[f].mNumIndices = 3;
+    mesh->mFaces[f].mIndices = new unsigned[3]{sm.mesh.triangles[f * 3], sm.mesh.triangles[f * 3 + 1], sm.mesh.triangles[f * 3 + 2]};
+  }
+  const auto rest = RestModelTransforms(skeleton);
+  mesh->mNumBones = static_cast<unsigned>(sm.binding.joints.size());
+  mesh->mBones = new aiBone*[sm.binding.joints.size()];
+  for (size_t k = 0; k < sm.binding.joints.size(); ++k) mesh->mBones[k] = BoneOf(sm, k, skeleton, rest);
+  return mesh;
+}
+
+// Clip c as an animation: every joint keyed at every frame, times in seconds.
+aiAnimation* AnimationOf(const Clip& clip, size_t c, const Skeleton& skeleton) {
+  const int32_t joints = skeleton.joint_count();
+  auto* anim = new aiAnimation();
+  anim->mName = aiString(clip.name.empty() ? "clip_" + std::to_string(c) : clip.name);
+  // Key times in seconds with 1 tick per second: Assimp's Collada exporter writes mTime as
+  // seconds whatever mTicksPerSecond says, so this is the one unit every exporter agrees on.
+  anim->mTicksPerSecond = 1.0;
+  anim->mDuration = static_cast<double>(std::max<int64_t>(clip.frame_count - 1, 0)) * clip.frame_time_s;
+  anim->mNumChannels = static_cast<unsigned>(joints);
+  anim->mChannels = new aiNodeAnim*[static_cast<size_t>(joints)];
+  const unsigned frames = static_cast<unsigned>(clip.frame_count);
+  for (int32_t j = 0; j < joints; ++j) {
+    auto* ch = new aiNodeAnim();
+    anim->mChannels[j] = ch;
+    ch->mNodeName = aiString(skeleton.names[static_cast<size_t>(j)]);
+    ch->mNumPositionKeys = ch->mNumRotationKeys = ch->mNumScalingKeys = frames;
+    ch->mPositionKeys = new aiVectorKey[frames];
+    ch->mRotationKeys = new aiQuatKey[frames];
+    ch->mScalingKeys = new aiVectorKey[frames];
+    for (unsigned f = 0; f < frames; ++f) {
+      const Transform t = clip.Local(f, j);
+      const double time_s = static_cast<double>(f) * clip.frame_time_s;
+      ch->mPositionKeys[f] = aiVectorKey(time_s, aiVector3D(static_cast<ai_real>(t.translation.x()), static_cast<ai_real>(t.translation.y()),
+                                                      static_cast<ai_real>(t.translation.z())));
+      const Quat q = t.rotation.normalized();
+      ch->mRotationKeys[f] = aiQuatKey(time_s, aiQuaternion(static_cast<ai_real>(q.w()), static_cast<ai_real>(q.x()),
+                                                     static_cast<ai_real>(q.y()), static_cast<ai_real>(q.z())));
+      ch->mScalingKeys[f] = aiVectorKey(time_s, aiVector3D(static_cast<ai_real>(t.scale.x()), static_cast<ai_real>(t.scale.y()),
+                                                     static_cast<ai_real>(t.scale.z())));
+    }
+  }
+  return anim;
+}
+
+}  // namespace
+
+Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_id, const Skeleton& skeleton,
+                             std::span<const Clip> clips, std::span<const skin::SkinnedMesh> skinned_meshes) {
+  Diagnostics diag;
+  if (const std::string problem = skeleton.Validate(); !problem.empty() || skeleton.joint_count() == 0) {
+    diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "invalid skeleton: " + (problem.empty() ? "no joints" : problem));
+    return diag;
+  }
+  auto scene = std::make_unique<aiScene>();
+  std::vector<aiNode*> mesh_nodes;
+  scene->mRootNode = BuildNodeTree(skeleton, skinned_meshes, mesh_nodes);
   scene->mNumMaterials = 1;
   scene->mMaterials = new aiMaterial*[1]{new aiMaterial()};
   if (!skinned_meshes.empty()) {
     scene->mNumMeshes = static_cast<unsigned>(skinned_meshes.size());
     scene->mMeshes = new aiMesh*[skinned_meshes.size()];
-    for (size_t m = 0; m < skinned_meshes.size(); ++m) {
-      const skin::SkinnedMesh& sm = skinned_meshes[m];
-      auto* mesh = new aiMesh();
-      scene->mMeshes[m] = mesh;
-      mesh->mName = mesh_nodes[m]->mName;
-      mesh->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
-      const unsigned v = static_cast<unsigned>(sm.mesh.vertex_count());
-      mesh->mNumVertices = v;
-      mesh->mVertices = new aiVector3D[v];
-      for (unsigned i = 0; i < v; ++i) mesh->mVertices[i] = aiVector3D(sm.mesh.positions[i * 3], sm.mesh.positions[i * 3 + 1], sm.mesh.positions[i * 3 + 2]);
-      if (!sm.mesh.normals.empty()) {
-        mesh->mNormals = new aiVector3D[v];
-        for (unsigned i = 0; i < v; ++i) mesh->mNormals[i] = aiVector3D(sm.mesh.normals[i * 3], sm.mesh.normals[i * 3 + 1], sm.mesh.normals[i * 3 + 2]);
-      }
-      const unsigned faces = static_cast<unsigned>(sm.mesh.triangle_count());
-      mesh->mNumFaces = faces;
-      mesh->mFaces = new aiFace[faces];
-      for (unsigned f = 0; f < faces; ++f) {
-        mesh->mFaces[f].mNumIndices = 3;
-        mesh->mFaces[f].mIndices = new unsigned[3]{sm.mesh.triangles[f * 3], sm.mesh.triangles[f * 3 + 1], sm.mesh.triangles[f * 3 + 2]};
-      }
-      const auto& b = sm.binding;
-      const auto rest = RestModelTransforms(skeleton);
-      mesh->mNumBones = static_cast<unsigned>(b.joints.size());
-      mesh->mBones = new aiBone*[b.joints.size()];
-      for (size_t k = 0; k < b.joints.size(); ++k) {
-        auto* bone = new aiBone();
-        bone->mName = aiString(skeleton.names[static_cast<size_t>(b.joints[k])]);
-        bone->mOffsetMatrix = ToAi(b.inverse_bind.size() == b.joints.size() ? Mat4(b.inverse_bind[k])
-                                                                          : Mat4(rest[static_cast<size_t>(b.joints[k])].inverse()));
-        std::vector<aiVertexWeight> weights;
-        for (size_t vi = 0; vi + 1 < b.influences.offsets.size(); ++vi) {
-          for (uint32_t i = b.influences.offsets[vi]; i < b.influences.offsets[vi + 1]; ++i) {
-            if (b.influences.joints[i] == k) weights.emplace_back(static_cast<unsigned>(vi), b.influences.weights[i]);
-          }
-        }
-        bone->mNumWeights = static_cast<unsigned>(weights.size());
-        bone->mWeights = new aiVertexWeight[weights.size() ? weights.size() : 1];
-        std::copy(weights.begin(), weights.end(), bone->mWeights);
-        mesh->mBones[k] = bone;
-      }
-    }
+    for (size_t m = 0; m < skinned_meshes.size(); ++m) scene->mMeshes[m] = MeshOf(skinned_meshes[m], mesh_nodes[m]->mName, skeleton);
   }
   if (!clips.empty()) {
     scene->mNumAnimations = static_cast<unsigned>(clips.size());
     scene->mAnimations = new aiAnimation*[clips.size()];
-    for (size_t c = 0; c < clips.size(); ++c) {
-      const Clip& clip = clips[c];
-      auto* anim = new aiAnimation();
-      scene->mAnimations[c] = anim;
-      anim->mName = aiString(clip.name.empty() ? "clip_" + std::to_string(c) : clip.name);
-      // Key times in seconds with 1 tick per second: Assimp's Collada exporter writes mTime as
-      // seconds whatever mTicksPerSecond says, so this is the one unit every exporter agrees on.
-      anim->mTicksPerSecond = 1.0;
-      anim->mDuration = static_cast<double>(std::max<int64_t>(clip.frame_count - 1, 0)) * clip.frame_time_s;
-      anim->mNumChannels = static_cast<unsigned>(joints);
-      anim->mChannels = new aiNodeAnim*[static_cast<size_t>(joints)];
-      const unsigned frames = static_cast<unsigned>(clip.frame_count);
-      for (int32_t j = 0; j < joints; ++j) {
-        auto* ch = new aiNodeAnim();
-        anim->mChannels[j] = ch;
-        ch->mNodeName = aiString(skeleton.names[static_cast<size_t>(j)]);
-        ch->mNumPositionKeys = ch->mNumRotationKeys = ch->mNumScalingKeys = frames;
-        ch->mPositionKeys = new aiVectorKey[frames];
-        ch->mRotationKeys = new aiQuatKey[frames];
-        ch->mScalingKeys = new aiVectorKey[frames];
-        for (unsigned f = 0; f < frames; ++f) {
-          const Transform t = clip.Local(f, j);
-          const double time_s = static_cast<double>(f) * clip.frame_time_s;
-          ch->mPositionKeys[f] = aiVectorKey(time_s, aiVector3D(static_cast<ai_real>(t.translation.x()), static_cast<ai_real>(t.translation.y()),
-                                                          static_cast<ai_real>(t.translation.z())));
-          const Quat q = t.rotation.normalized();
-          ch->mRotationKeys[f] = aiQuatKey(time_s, aiQuaternion(static_cast<ai_real>(q.w()), static_cast<ai_real>(q.x()),
-                                                         static_cast<ai_real>(q.y()), static_cast<ai_real>(q.z())));
-          ch->mScalingKeys[f] = aiVectorKey(time_s, aiVector3D(static_cast<ai_real>(t.scale.x()), static_cast<ai_real>(t.scale.y()),
-                                                         static_cast<ai_real>(t.scale.z())));
-        }
-      }
-    }
+    for (size_t c = 0; c < clips.size(); ++c) scene->mAnimations[c] = AnimationOf(clips[c], c, skeleton);
   }
   Assimp::Exporter exporter;
   aiReturn status = aiReturn_FAILURE;
   try {
     status = exporter.Export(scene.get(), format_id, path);
   } catch (const std::exception& e) {
-    diag.Error(DiagCode::kAssimpExport, FileLoc(path), std::string("assimp: ") + e.what());
+    diag.Error(DiagCode::kAssimpExport, SourceLocation::File(path), std::string("assimp: ") + e.what());
     return diag;
   }
   if (status != aiReturn_SUCCESS) {
-    diag.Error(DiagCode::kAssimpExport, FileLoc(path), std::string("assimp export '") + format_id + "': " + exporter.GetErrorString());
+    diag.Error(DiagCode::kAssimpExport, SourceLocation::File(path), std::string("assimp export '") + format_id + "': " + exporter.GetErrorString());
   }
   return diag;
 }
-
 
 ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOptions& options) {
   ParseResult<LoadedMotion> result;
@@ -492,7 +513,7 @@ ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOpti
       if (scene.value->animation_names[a] == options.animation || std::to_string(a) == options.animation) index = static_cast<int32_t>(a);
     }
     if (index < 0) {
-      result.diagnostics.Error(DiagCode::kInvalidArgument, FileLoc(path), "animation '" + options.animation + "' not found");
+      result.diagnostics.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "animation '" + options.animation + "' not found");
       return result;
     }
   }
@@ -512,7 +533,7 @@ Diagnostics SaveAssimpFile(const std::string& path, const Motion& motion, const 
   const char* id = format == FileFormat::kFbx ? "fbx" : format == FileFormat::kCollada ? "collada" : nullptr;
   if (!id) {
     Diagnostics d;
-    d.Error(DiagCode::kUnsupported, FileLoc(path), "writing this format through Assimp is not supported (use .fbx or .dae)");
+    d.Error(DiagCode::kUnsupported, SourceLocation::File(path), "writing this format through Assimp is not supported (use .fbx or .dae)");
     return d;
   }
   return ExportWithAssimp(path, id, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {});

@@ -153,25 +153,8 @@ bool IsNonNegativeInteger(const json& v, uint64_t limit) {
   return false;
 }
 
-// JSON-level checks that must precede tinygltf: version, required extensions, URIs, sizes.
-bool CheckJson(const std::string& file, bool is_glb, bool allow_external, const Limits& limits, PrePass& pre,
-               Diagnostics& diag) {
-  if (!CheckJsonDepth(pre.json_text, file, pre.json_offset, diag)) return false;
-  json doc;
-  try {
-    doc = json::parse(pre.json_text);
-  } catch (const json::parse_error& e) {
-    diag.Error(DiagCode::kGltfJson, AtByte(file, pre.json_offset + (e.byte > 0 ? e.byte - 1 : 0)),
-               std::string("invalid JSON: ") + e.what());
-    return false;
-  } catch (const std::exception& e) {
-    diag.Error(DiagCode::kGltfJson, AtByte(file, pre.json_offset), std::string("invalid JSON: ") + e.what());
-    return false;
-  }
-  if (!doc.is_object()) {
-    diag.Error(DiagCode::kGltfJson, At(file, ""), "top-level JSON value is not an object");
-    return false;
-  }
+// asset.version 2.x, asset.minVersion 2.0 if given, and only the required extensions we read.
+bool CheckVersionAndExtensions(const json& doc, const std::string& file, Diagnostics& diag) {
   const auto asset = doc.find("asset");
   if (asset == doc.end() || !asset->is_object() || !asset->contains("version") || !(*asset)["version"].is_string()) {
     diag.Error(DiagCode::kGltfJson, At(file, "/asset"), "missing asset.version");
@@ -201,8 +184,12 @@ bool CheckJson(const std::string& file, bool is_glb, bool allow_external, const 
       }
     }
   }
+  return true;
+}
+
+// tinygltf drops TRS when a matrix is present: check here. False after an error (all reported).
+bool CheckMatrixNodes(const json& doc, const std::string& file, Diagnostics& diag) {
   bool ok = true;
-  // tinygltf drops TRS when a matrix is present: check here.
   if (const auto nodes = doc.find("nodes"); nodes != doc.end() && nodes->is_array()) {
     for (size_t i = 0; i < nodes->size(); ++i) {
       const json& n = (*nodes)[i];
@@ -212,53 +199,95 @@ bool CheckJson(const std::string& file, bool is_glb, bool allow_external, const 
       }
     }
   }
-  auto check_uris = [&](const char* section, bool is_buffer) {
+  return ok;
+}
+
+struct UriCheck {
+  const std::string& file;
+  bool is_glb = false;
+  bool allow_external = false;
+  const Limits& limits;
+  PrePass& pre;
+  Diagnostics& diag;
+
+  // The URIs (and, for buffers, byteLength) of every item of `section`; the allowed external
+  // buffers go to pre.allowed_files. False after an error (all reported).
+  bool Check(const json& doc, const char* section, bool is_buffer) {
     const auto arr = doc.find(section);
-    if (arr == doc.end() || !arr->is_array()) return;
+    if (arr == doc.end() || !arr->is_array()) return true;
+    bool ok = true;
     for (size_t i = 0; i < arr->size(); ++i) {
       const json& item = (*arr)[i];
       if (!item.is_object()) continue;
       const std::string ptr = Ptr(section, i);
-      if (is_buffer) {
-        const auto bl = item.find("byteLength");
-        if (bl == item.end() || !IsNonNegativeInteger(*bl, limits.max_bytes) ||
-            (bl->is_number_unsigned() && bl->get<uint64_t>() == 0)) {
-          diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/byteLength"),
-                     "buffer byteLength must be an integer in 1.." + std::to_string(limits.max_bytes));
-          ok = false;
-        }
-      }
+      if (is_buffer && !ByteLengthOk(item, ptr)) ok = false;
       const auto uri = item.find("uri");
-      if (uri == item.end()) continue;
-      if (!uri->is_string()) {
-        diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"), "uri is not a string");
-        ok = false;
-        continue;
-      }
-      const std::string text = uri->get<std::string>();
-      if (text.rfind("data:", 0) == 0) {
-        if (is_glb && is_buffer) diag.Warning(DiagCode::kGltfUri, At(file, ptr + "/uri"), "data: URI inside a GLB");
-        continue;
-      }
-      const std::string problem = gltf_internal::UriProblem(text);
-      if (!problem.empty()) {
-        diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"), "refused URI '" + text.substr(0, 200) + "': " + problem);
-        ok = false;
-        continue;
-      }
-      if (is_buffer) {
-        if (!allow_external) {
-          diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"),
-                     "external buffer '" + text.substr(0, 200) + "' refused: external files are disabled");
-          ok = false;
-          continue;
-        }
-        pre.allowed_files.insert(*gltf_internal::PercentDecode(text, true));
-      }
+      if (uri != item.end() && !UriOk(*uri, ptr, is_buffer)) ok = false;
     }
-  };
-  check_uris("buffers", true);
-  check_uris("images", false);
+    return ok;
+  }
+
+  bool ByteLengthOk(const json& item, const std::string& ptr) {
+    const auto bl = item.find("byteLength");
+    if (bl == item.end() || !IsNonNegativeInteger(*bl, limits.max_bytes) ||
+        (bl->is_number_unsigned() && bl->get<uint64_t>() == 0)) {
+      diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/byteLength"),
+                 "buffer byteLength must be an integer in 1.." + std::to_string(limits.max_bytes));
+      return false;
+    }
+    return true;
+  }
+
+  bool UriOk(const json& uri, const std::string& ptr, bool is_buffer) {
+    if (!uri.is_string()) {
+      diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"), "uri is not a string");
+      return false;
+    }
+    const std::string text = uri.get<std::string>();
+    if (text.rfind("data:", 0) == 0) {
+      if (is_glb && is_buffer) diag.Warning(DiagCode::kGltfUri, At(file, ptr + "/uri"), "data: URI inside a GLB");
+      return true;
+    }
+    const std::string problem = gltf_internal::UriProblem(text);
+    if (!problem.empty()) {
+      diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"), "refused URI '" + text.substr(0, 200) + "': " + problem);
+      return false;
+    }
+    if (!is_buffer) return true;
+    if (!allow_external) {
+      diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"),
+                 "external buffer '" + text.substr(0, 200) + "' refused: external files are disabled");
+      return false;
+    }
+    pre.allowed_files.insert(*gltf_internal::PercentDecode(text, true));
+    return true;
+  }
+};
+
+// JSON-level checks that must precede tinygltf: version, required extensions, URIs, sizes.
+bool CheckJson(const std::string& file, bool is_glb, bool allow_external, const Limits& limits, PrePass& pre,
+               Diagnostics& diag) {
+  if (!CheckJsonDepth(pre.json_text, file, pre.json_offset, diag)) return false;
+  json doc;
+  try {
+    doc = json::parse(pre.json_text);
+  } catch (const json::parse_error& e) {
+    diag.Error(DiagCode::kGltfJson, AtByte(file, pre.json_offset + (e.byte > 0 ? e.byte - 1 : 0)),
+               std::string("invalid JSON: ") + e.what());
+    return false;
+  } catch (const std::exception& e) {
+    diag.Error(DiagCode::kGltfJson, AtByte(file, pre.json_offset), std::string("invalid JSON: ") + e.what());
+    return false;
+  }
+  if (!doc.is_object()) {
+    diag.Error(DiagCode::kGltfJson, At(file, ""), "top-level JSON value is not an object");
+    return false;
+  }
+  if (!CheckVersionAndExtensions(doc, file, diag)) return false;
+  bool ok = CheckMatrixNodes(doc, file, diag);
+  UriCheck uris{file, is_glb, allow_external, limits, pre, diag};
+  ok = uris.Check(doc, "buffers", true) && ok;
+  ok = uris.Check(doc, "images", false) && ok;
   return ok;
 }
 
@@ -409,6 +438,105 @@ struct Reader {
     return true;
   }
 
+  // Element layout of an accessor: components, component size, and for matrices the column
+  // count and padded column size.
+  struct Layout {
+    int components = 0;
+    int csize = 0;
+    int columns = 1;
+    int rows = 0;
+    int column_bytes = 0;
+    uint64_t element_size = 0;
+  };
+  // Components and component size of `acc`; false (with a diagnostic) on a type, component
+  // type or normalized flag the spec refuses.
+  bool AccessorLayout(const tinygltf::Accessor& acc, const std::string& ptr, Layout& layout) {
+    layout.components = ComponentCount(acc.type);
+    layout.csize = ComponentSize(acc.componentType);
+    if (layout.components == 0) {
+      Error(DiagCode::kGltfAccessor, ptr + "/type", "unknown accessor type");
+      return false;
+    }
+    if (layout.csize == 0) {
+      Error(DiagCode::kGltfAccessor, ptr + "/componentType",
+            "componentType " + std::to_string(acc.componentType) + " is not allowed in glTF 2.0");
+      return false;
+    }
+    if (acc.normalized && (acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                           acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) {
+      Error(DiagCode::kGltfAccessor, ptr + "/normalized", "normalized is only allowed on 8- and 16-bit components");
+      return false;
+    }
+    return true;
+  }
+
+  // The count of `acc` (at least 1, within the decoded-value limit; else false with a
+  // diagnostic), then the rest of `layout`.
+  bool CheckCount(const tinygltf::Accessor& acc, const std::string& ptr, Layout& layout) {
+    if (acc.count == 0) {
+      Error(DiagCode::kGltfAccessor, ptr + "/count", "accessor count must be at least 1");
+      return false;
+    }
+    const uint64_t count = acc.count;
+    const auto components = static_cast<uint64_t>(layout.components);
+    if (count > options.limits.max_values / components || decoded_values + count * components > options.limits.max_values) {
+      diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/count"),
+                 "accessor count " + std::to_string(count) + " exceeds the decoded-value limit");
+      return false;
+    }
+    // Matrix columns of 1- and 2-byte components are padded to 4 bytes.
+    layout.rows = layout.components;
+    if (acc.type == TINYGLTF_TYPE_MAT2 || acc.type == TINYGLTF_TYPE_MAT3 || acc.type == TINYGLTF_TYPE_MAT4) {
+      layout.columns = acc.type == TINYGLTF_TYPE_MAT2 ? 2 : acc.type == TINYGLTF_TYPE_MAT3 ? 3 : 4;
+      layout.rows = layout.columns;
+    }
+    layout.column_bytes =
+        (layout.columns > 1) ? ((layout.rows * layout.csize + 3) / 4) * 4 : layout.rows * layout.csize;
+    layout.element_size = static_cast<uint64_t>(layout.column_bytes) * static_cast<uint64_t>(layout.columns);
+    return true;
+  }
+
+  // The bufferView data of `acc` into `out`, every range checked.
+  bool ReadDense(const tinygltf::Accessor& acc, const std::string& ptr, const Layout& layout, std::vector<double>& out) {
+    const uint8_t* data = nullptr;
+    uint64_t length = 0;
+    int stride = 0;
+    if (!ViewRange(acc.bufferView, ptr + "/bufferView", data, length, stride)) return false;
+    const uint64_t count = acc.count;
+    const uint64_t element_size = layout.element_size;
+    const uint64_t step = stride ? static_cast<uint64_t>(stride) : element_size;
+    if (step < element_size) {
+      Error(DiagCode::kGltfAccessor, ptr, "byteStride " + std::to_string(step) + " is smaller than the element (" +
+                                              std::to_string(element_size) + " bytes)");
+      return false;
+    }
+    if (acc.byteOffset % static_cast<uint64_t>(layout.csize) != 0) {
+      Error(DiagCode::kGltfAccessor, ptr + "/byteOffset", "byteOffset is not a multiple of the component size");
+      return false;
+    }
+    // offset + step * (count - 1) + element_size <= length, without overflow.
+    const bool fits = acc.byteOffset <= length && element_size <= length - acc.byteOffset &&
+                      (count - 1) <= (length - acc.byteOffset - element_size) / step;
+    if (!fits) {
+      Error(DiagCode::kGltfAccessor, ptr,
+            "byteOffset + count * stride exceeds bufferView " + std::to_string(acc.bufferView) + " (offset " +
+                std::to_string(acc.byteOffset) + ", count " + std::to_string(count) + ", stride " +
+                std::to_string(step) + ", " + std::to_string(length) + " bytes)");
+      return false;
+    }
+    for (uint64_t i = 0; i < count; ++i) {
+      const uint8_t* element = data + acc.byteOffset + i * step;
+      double* dst = out.data() + i * static_cast<uint64_t>(layout.components);
+      for (int c = 0; c < layout.columns; ++c) {
+        for (int r = 0; r < layout.rows; ++r) {
+          dst[c * layout.rows + r] =
+              ReadComponent(element + c * layout.column_bytes + r * layout.csize, acc.componentType, acc.normalized);
+        }
+      }
+    }
+    return true;
+  }
+
   // Decodes accessor `index` into `out` (count * components doubles). `components` gets the
   // component count. Checks every range; false (with a diagnostic) on error.
   bool ReadAccessor(int index, const std::string& user_ptr, std::vector<double>& out, int& components,
@@ -419,80 +547,15 @@ struct Reader {
     }
     const auto& acc = model.accessors[static_cast<size_t>(index)];
     const std::string ptr = Ptr("accessors", static_cast<size_t>(index));
-    components = ComponentCount(acc.type);
-    const int csize = ComponentSize(acc.componentType);
-    if (components == 0) {
-      Error(DiagCode::kGltfAccessor, ptr + "/type", "unknown accessor type");
-      return false;
-    }
-    if (csize == 0) {
-      Error(DiagCode::kGltfAccessor, ptr + "/componentType",
-            "componentType " + std::to_string(acc.componentType) + " is not allowed in glTF 2.0");
-      return false;
-    }
-    if (acc.normalized && (acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
-                           acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) {
-      Error(DiagCode::kGltfAccessor, ptr + "/normalized", "normalized is only allowed on 8- and 16-bit components");
-      return false;
-    }
+    Layout layout;
+    const bool layout_ok = AccessorLayout(acc, ptr, layout);
+    components = layout.components;
+    if (!layout_ok) return false;
     if (component_type_out) *component_type_out = acc.componentType;
-    if (acc.count == 0) {
-      Error(DiagCode::kGltfAccessor, ptr + "/count", "accessor count must be at least 1");
-      return false;
-    }
-    const uint64_t count = acc.count;
-    if (count > options.limits.max_values / static_cast<uint64_t>(components) ||
-        decoded_values + count * static_cast<uint64_t>(components) > options.limits.max_values) {
-      diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/count"),
-                 "accessor count " + std::to_string(count) + " exceeds the decoded-value limit");
-      return false;
-    }
-    // Matrix columns of 1- and 2-byte components are padded to 4 bytes.
-    int columns = 1;
-    int rows = components;
-    if (acc.type == TINYGLTF_TYPE_MAT2 || acc.type == TINYGLTF_TYPE_MAT3 || acc.type == TINYGLTF_TYPE_MAT4) {
-      columns = acc.type == TINYGLTF_TYPE_MAT2 ? 2 : acc.type == TINYGLTF_TYPE_MAT3 ? 3 : 4;
-      rows = columns;
-    }
-    const int column_bytes = (columns > 1) ? ((rows * csize + 3) / 4) * 4 : rows * csize;
-    const uint64_t element_size = static_cast<uint64_t>(column_bytes) * static_cast<uint64_t>(columns);
-    out.assign(static_cast<size_t>(count * static_cast<uint64_t>(components)), 0.0);
-    if (acc.bufferView >= 0) {
-      const uint8_t* data = nullptr;
-      uint64_t length = 0;
-      int stride = 0;
-      if (!ViewRange(acc.bufferView, ptr + "/bufferView", data, length, stride)) return false;
-      const uint64_t step = stride ? static_cast<uint64_t>(stride) : element_size;
-      if (step < element_size) {
-        Error(DiagCode::kGltfAccessor, ptr, "byteStride " + std::to_string(step) + " is smaller than the element (" +
-                                                std::to_string(element_size) + " bytes)");
-        return false;
-      }
-      if (acc.byteOffset % static_cast<uint64_t>(csize) != 0) {
-        Error(DiagCode::kGltfAccessor, ptr + "/byteOffset", "byteOffset is not a multiple of the component size");
-        return false;
-      }
-      // offset + step * (count - 1) + element_size <= length, without overflow.
-      const bool fits = acc.byteOffset <= length && element_size <= length - acc.byteOffset &&
-                        (count - 1) <= (length - acc.byteOffset - element_size) / step;
-      if (!fits) {
-        Error(DiagCode::kGltfAccessor, ptr,
-              "byteOffset + count * stride exceeds bufferView " + std::to_string(acc.bufferView) + " (offset " +
-                  std::to_string(acc.byteOffset) + ", count " + std::to_string(count) + ", stride " +
-                  std::to_string(step) + ", " + std::to_string(length) + " bytes)");
-        return false;
-      }
-      for (uint64_t i = 0; i < count; ++i) {
-        const uint8_t* element = data + acc.byteOffset + i * step;
-        double* dst = out.data() + i * static_cast<uint64_t>(components);
-        for (int c = 0; c < columns; ++c) {
-          for (int r = 0; r < rows; ++r) {
-            dst[c * rows + r] = ReadComponent(element + c * column_bytes + r * csize, acc.componentType, acc.normalized);
-          }
-        }
-      }
-    }
-    if (acc.sparse.isSparse && !ApplySparse(acc, ptr, out, components, csize)) return false;
+    if (!CheckCount(acc, ptr, layout)) return false;
+    out.assign(static_cast<size_t>(acc.count * static_cast<uint64_t>(components)), 0.0);
+    if (acc.bufferView >= 0 && !ReadDense(acc, ptr, layout, out)) return false;
+    if (acc.sparse.isSparse && !ApplySparse(acc, ptr, out, components, layout.csize)) return false;
     if (acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
       for (size_t i = 0; i < out.size(); ++i) {
         if (!std::isfinite(out[i])) {
@@ -502,6 +565,21 @@ struct Reader {
       }
     }
     decoded_values += out.size();
+    return true;
+  }
+
+  // `n` sparse elements of `element_size` bytes at `byte_offset` in buffer view `view`; `what`
+  // is "indices" or "values". False (with a diagnostic) when they do not fit.
+  bool SparseRange(int view, int byte_offset, uint64_t n, uint64_t element_size, const std::string& sptr,
+                   const char* what, const uint8_t*& data, uint64_t& offset) {
+    uint64_t length = 0;
+    int stride = 0;
+    if (!ViewRange(view, sptr + "/" + what + "/bufferView", data, length, stride)) return false;
+    offset = static_cast<uint64_t>(std::max(byte_offset, 0));
+    if (byte_offset < 0 || offset > length || n > (length - offset) / element_size) {
+      Error(DiagCode::kGltfAccessor, sptr + "/" + what, std::string("sparse ") + what + " exceed their bufferView");
+      return false;
+    }
     return true;
   }
 
@@ -524,22 +602,15 @@ struct Reader {
       return false;
     }
     const uint8_t* idata = nullptr;
-    uint64_t ilength = 0;
-    int istride = 0;
-    if (!ViewRange(acc.sparse.indices.bufferView, sptr + "/indices/bufferView", idata, ilength, istride)) return false;
-    const uint64_t ioffset = static_cast<uint64_t>(std::max(acc.sparse.indices.byteOffset, 0));
-    if (acc.sparse.indices.byteOffset < 0 || ioffset > ilength || n > (ilength - ioffset) / static_cast<uint64_t>(isize)) {
-      Error(DiagCode::kGltfAccessor, sptr + "/indices", "sparse indices exceed their bufferView");
+    uint64_t ioffset = 0;
+    if (!SparseRange(acc.sparse.indices.bufferView, acc.sparse.indices.byteOffset, n, static_cast<uint64_t>(isize), sptr,
+                     "indices", idata, ioffset)) {
       return false;
     }
     const uint8_t* vdata = nullptr;
-    uint64_t vlength = 0;
-    int vstride = 0;
-    if (!ViewRange(acc.sparse.values.bufferView, sptr + "/values/bufferView", vdata, vlength, vstride)) return false;
-    const uint64_t voffset = static_cast<uint64_t>(std::max(acc.sparse.values.byteOffset, 0));
+    uint64_t voffset = 0;
     const uint64_t vsize = static_cast<uint64_t>(components) * static_cast<uint64_t>(csize);
-    if (acc.sparse.values.byteOffset < 0 || voffset > vlength || n > (vlength - voffset) / vsize) {
-      Error(DiagCode::kGltfAccessor, sptr + "/values", "sparse values exceed their bufferView");
+    if (!SparseRange(acc.sparse.values.bufferView, acc.sparse.values.byteOffset, n, vsize, sptr, "values", vdata, voffset)) {
       return false;
     }
     int64_t previous = -1;
@@ -590,25 +661,17 @@ struct Reader {
         Error(DiagCode::kGltfNodeGraph, ptr + "/matrix", "matrix is not an affine transform (last row must be 0 0 0 1)");
         return false;
       }
-      node.rest.translation = node.matrix.block<3, 1>(0, 3);
-      Mat3 m = node.matrix.block<3, 3>(0, 0);
-      Vec3 s(m.col(0).norm(), m.col(1).norm(), m.col(2).norm());
-      if (m.determinant() < 0) s.x() = -s.x();
-      if (s.cwiseAbs().minCoeff() < 1e-12) {
-        Warning(DiagCode::kGltfNodeGraph, ptr + "/matrix", "matrix has a zero scale; rotation taken as identity");
-        node.rest.scale = s;
-        return true;
+      // 1e-5: a rotation written with float32 digits is orthonormal to ~1e-7, shear is not.
+      switch (DecomposeTrs(node.matrix, 1e-5, node.rest)) {
+        case TrsFit::kExact: break;
+        case TrsFit::kZeroScale:
+          Warning(DiagCode::kGltfNodeGraph, ptr + "/matrix", "matrix has a zero scale; rotation taken as identity");
+          break;
+        case TrsFit::kShear:
+          Warning(DiagCode::kGltfNodeGraph, ptr + "/matrix",
+                  "matrix is not decomposable into TRS (shear); the skeleton keeps the nearest TRS");
+          break;
       }
-      Mat3 r = m;
-      for (int c = 0; c < 3; ++c) r.col(c) /= s[c];
-      if ((r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-5) {
-        Warning(DiagCode::kGltfNodeGraph, ptr + "/matrix",
-                "matrix is not decomposable into TRS (shear); the skeleton keeps the nearest TRS");
-        Eigen::JacobiSVD<Mat3> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        r = svd.matrixU() * svd.matrixV().transpose();
-      }
-      node.rest.rotation = Quat(r).normalized();
-      node.rest.scale = s;
       return true;
     }
     if (!n.translation.empty()) node.rest.translation = Vec3(n.translation[0], n.translation[1], n.translation[2]);
@@ -629,40 +692,35 @@ struct Reader {
     return true;
   }
 
-  bool ReadNodes(GltfAsset& asset) {
-    const size_t count = model.nodes.size();
-    if (count > options.limits.max_joints) {
-      diag.Error(DiagCode::kGltfLimit, At(file, "/nodes"),
-                 std::to_string(count) + " nodes exceed the limit of " + std::to_string(options.limits.max_joints));
-      return false;
+  // Node i's own fields (no links yet); false after an error.
+  bool ReadNode(size_t i, GltfNode& node) {
+    const auto& n = model.nodes[i];
+    node.name = n.name;
+    node.weights = n.weights;
+    node.end_site_hint = n.extras.IsObject() && n.extras.Has("mocap_end_site") &&
+                         n.extras.Get("mocap_end_site").IsBool() && n.extras.Get("mocap_end_site").Get<bool>();
+    bool ok = ReadNodeTransform(i, node);
+    if (n.mesh >= 0 && static_cast<size_t>(n.mesh) >= model.meshes.size()) {
+      Error(DiagCode::kGltfNodeGraph, Ptr("nodes", i) + "/mesh", "mesh " + std::to_string(n.mesh) + " does not exist");
+      ok = false;
     }
-    asset.nodes.resize(count);
-    bool ok = true;
-    for (size_t i = 0; i < count; ++i) {
-      const auto& n = model.nodes[i];
-      GltfNode& node = asset.nodes[i];
-      node.name = n.name;
-      node.weights = n.weights;
-      node.end_site_hint = n.extras.IsObject() && n.extras.Has("mocap_end_site") &&
-                           n.extras.Get("mocap_end_site").IsBool() && n.extras.Get("mocap_end_site").Get<bool>();
-      if (!ReadNodeTransform(i, node)) ok = false;
-      if (n.mesh >= 0 && static_cast<size_t>(n.mesh) >= model.meshes.size()) {
-        Error(DiagCode::kGltfNodeGraph, Ptr("nodes", i) + "/mesh", "mesh " + std::to_string(n.mesh) + " does not exist");
-        ok = false;
-      }
-      if (n.skin >= 0 && static_cast<size_t>(n.skin) >= model.skins.size()) {
-        Error(DiagCode::kGltfSkin, Ptr("nodes", i) + "/skin", "skin " + std::to_string(n.skin) + " does not exist");
-        ok = false;
-      }
-      if (n.skin >= 0 && n.mesh < 0) {
-        Error(DiagCode::kGltfSkin, Ptr("nodes", i) + "/skin", "node has a skin but no mesh");
-        ok = false;
-      }
-      node.mesh = n.mesh;
-      node.skin = n.skin;
-      node.parent = -1;
+    if (n.skin >= 0 && static_cast<size_t>(n.skin) >= model.skins.size()) {
+      Error(DiagCode::kGltfSkin, Ptr("nodes", i) + "/skin", "skin " + std::to_string(n.skin) + " does not exist");
+      ok = false;
     }
-    if (!ok) return false;
+    if (n.skin >= 0 && n.mesh < 0) {
+      Error(DiagCode::kGltfSkin, Ptr("nodes", i) + "/skin", "node has a skin but no mesh");
+      ok = false;
+    }
+    node.mesh = n.mesh;
+    node.skin = n.skin;
+    node.parent = -1;
+    return ok;
+  }
+
+  // Parents and children from every node's `children`: each node at most one parent.
+  bool LinkChildren(GltfAsset& asset) {
+    const size_t count = asset.nodes.size();
     for (size_t i = 0; i < count; ++i) {
       const auto& children = model.nodes[i].children;
       for (size_t k = 0; k < children.size(); ++k) {
@@ -687,7 +745,12 @@ struct Reader {
         asset.nodes[i].children.push_back(c);
       }
     }
-    // Parents before children; nodes never reached from a root lie on a cycle.
+    return true;
+  }
+
+  // Parents before children; nodes never reached from a root lie on a cycle.
+  bool OrderTopologically(GltfAsset& asset) {
+    const size_t count = asset.nodes.size();
     std::vector<int32_t> depth(count, 0);
     asset.topological_order.clear();
     asset.topological_order.reserve(count);
@@ -715,6 +778,19 @@ struct Reader {
       return false;
     }
     return true;
+  }
+
+  bool ReadNodes(GltfAsset& asset) {
+    const size_t count = model.nodes.size();
+    if (count > options.limits.max_joints) {
+      diag.Error(DiagCode::kGltfLimit, At(file, "/nodes"),
+                 std::to_string(count) + " nodes exceed the limit of " + std::to_string(options.limits.max_joints));
+      return false;
+    }
+    asset.nodes.resize(count);
+    bool ok = true;
+    for (size_t i = 0; i < count; ++i) ok = ReadNode(i, asset.nodes[i]) && ok;
+    return ok && LinkChildren(asset) && OrderTopologically(asset);
   }
 
   bool ReadScenes(GltfAsset& asset) {
@@ -767,101 +843,104 @@ struct Reader {
     return n;
   }
 
-  bool ReadSkins(GltfAsset& asset) {
-    const size_t count = asset.nodes.size();
+  // Skin k's joints (distinct, existing nodes), `skeleton` and inverse bind matrices.
+  bool ReadSkin(size_t k, size_t node_count, GltfSkin& skin) {
+    const auto& s = model.skins[k];
+    const std::string ptr = Ptr("skins", k);
+    skin.name = s.name;
+    if (s.joints.empty()) {
+      Error(DiagCode::kGltfSkin, ptr + "/joints", "skin has no joints");
+      return false;
+    }
+    if (s.joints.size() > 65536) {
+      diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/joints"), "skin has more than 65536 joints");
+      return false;
+    }
+    std::set<int> unique;
+    for (size_t j = 0; j < s.joints.size(); ++j) {
+      const int n = s.joints[j];
+      const std::string jptr = ptr + "/joints/" + std::to_string(j);
+      if (n < 0 || static_cast<size_t>(n) >= node_count) {
+        Error(DiagCode::kGltfSkin, jptr, "joint node " + std::to_string(n) + " does not exist");
+        return false;
+      }
+      if (!unique.insert(n).second) {
+        Error(DiagCode::kGltfSkin, jptr, "joint node " + std::to_string(n) + " listed twice");
+        return false;
+      }
+      skin.joints.push_back(n);
+    }
+    if (s.skeleton >= 0 && static_cast<size_t>(s.skeleton) >= node_count) {
+      Error(DiagCode::kGltfSkin, ptr + "/skeleton", "skeleton node " + std::to_string(s.skeleton) + " does not exist");
+      return false;
+    }
+    skin.skeleton = s.skeleton;
+    skin.inverse_bind.assign(skin.joints.size(), Mat4::Identity());
+    return s.inverseBindMatrices < 0 || ReadInverseBind(s.inverseBindMatrices, ptr, skin);
+  }
+
+  bool ReadInverseBind(int accessor, const std::string& ptr, GltfSkin& skin) {
+    std::vector<double> values;
+    int components = 0;
+    if (!ReadAccessor(accessor, ptr + "/inverseBindMatrices", values, components)) return false;
+    const auto& acc = model.accessors[static_cast<size_t>(accessor)];
+    if (acc.type != TINYGLTF_TYPE_MAT4 || acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
+      Error(DiagCode::kGltfSkin, ptr + "/inverseBindMatrices", "inverseBindMatrices must be MAT4 float");
+      return false;
+    }
+    if (acc.count < skin.joints.size()) {
+      Error(DiagCode::kGltfSkin, ptr + "/inverseBindMatrices",
+            "inverseBindMatrices has " + std::to_string(acc.count) + " matrices for " +
+                std::to_string(skin.joints.size()) + " joints");
+      return false;
+    }
+    for (size_t j = 0; j < skin.joints.size(); ++j) {
+      for (int c = 0; c < 4; ++c) {
+        for (int r = 0; r < 4; ++r) skin.inverse_bind[j](r, c) = values[j * 16 + static_cast<size_t>(c * 4 + r)];
+      }
+    }
+    return true;
+  }
+
+  // The spec: a skin's joints MUST have a common root (one node tree): an error. `skeleton`,
+  // when given, MUST be that root or one of its ancestors: a warning, as nothing here uses it.
+  bool CheckSkinTree(const GltfAsset& asset, size_t k) {
+    const GltfSkin& skin = asset.skins[k];
+    const std::string ptr = Ptr("skins", k);
+    const int32_t root = RootOf(asset, skin.joints[0]);
+    for (size_t j = 1; j < skin.joints.size(); ++j) {
+      if (RootOf(asset, skin.joints[j]) != root) {
+        Error(DiagCode::kGltfSkin, ptr + "/joints/" + std::to_string(j),
+              "skin joint node " + std::to_string(skin.joints[j]) + " is outside the node tree of joint node " +
+                  std::to_string(skin.joints[0]) + " (a skin's joints must have a common root)");
+        return false;
+      }
+    }
+    if (skin.skeleton < 0) return true;
+    for (size_t j = 0; j < skin.joints.size(); ++j) {
+      int32_t n = skin.joints[j];
+      while (n >= 0 && n != skin.skeleton) n = asset.nodes[static_cast<size_t>(n)].parent;
+      if (n < 0) {  // `skeleton` is only a hint here (posing uses the joints' own nodes)
+        Warning(DiagCode::kGltfSkin, ptr + "/skeleton",
+                "skeleton node " + std::to_string(skin.skeleton) + " is not an ancestor of joint node " +
+                    std::to_string(skin.joints[j]) + " (skins/" + std::to_string(k) + "/joints/" + std::to_string(j) +
+                    "); ignored");
+        break;
+      }
+    }
+    return true;
+  }
+
+  // Joints must live in the scenes of the nodes that use the skin (or in no scene at all, as
+  // glTF-Asset-Generator's Animation_Skin_03 does: a joint tree of its own, valid glTF that
+  // three.js and the validator accept; then a warning).
+  bool CheckSkinScenes(const GltfAsset& asset) {
     // Scenes that contain each root.
     std::map<int32_t, std::set<size_t>> scenes_of_root;
     for (size_t s = 0; s < asset.scenes.size(); ++s) {
       for (int32_t r : asset.scenes[s]) scenes_of_root[r].insert(s);
     }
-    for (size_t k = 0; k < model.skins.size(); ++k) {
-      const auto& s = model.skins[k];
-      const std::string ptr = Ptr("skins", k);
-      GltfSkin skin;
-      skin.name = s.name;
-      if (s.joints.empty()) {
-        Error(DiagCode::kGltfSkin, ptr + "/joints", "skin has no joints");
-        return false;
-      }
-      if (s.joints.size() > 65536) {
-        diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/joints"), "skin has more than 65536 joints");
-        return false;
-      }
-      std::set<int> unique;
-      for (size_t j = 0; j < s.joints.size(); ++j) {
-        const int n = s.joints[j];
-        const std::string jptr = ptr + "/joints/" + std::to_string(j);
-        if (n < 0 || static_cast<size_t>(n) >= count) {
-          Error(DiagCode::kGltfSkin, jptr, "joint node " + std::to_string(n) + " does not exist");
-          return false;
-        }
-        if (!unique.insert(n).second) {
-          Error(DiagCode::kGltfSkin, jptr, "joint node " + std::to_string(n) + " listed twice");
-          return false;
-        }
-        skin.joints.push_back(n);
-      }
-      if (s.skeleton >= 0 && static_cast<size_t>(s.skeleton) >= count) {
-        Error(DiagCode::kGltfSkin, ptr + "/skeleton", "skeleton node " + std::to_string(s.skeleton) + " does not exist");
-        return false;
-      }
-      skin.skeleton = s.skeleton;
-      skin.inverse_bind.assign(skin.joints.size(), Mat4::Identity());
-      if (s.inverseBindMatrices >= 0) {
-        std::vector<double> values;
-        int components = 0;
-        if (!ReadAccessor(s.inverseBindMatrices, ptr + "/inverseBindMatrices", values, components)) return false;
-        const auto& acc = model.accessors[static_cast<size_t>(s.inverseBindMatrices)];
-        if (acc.type != TINYGLTF_TYPE_MAT4 || acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
-          Error(DiagCode::kGltfSkin, ptr + "/inverseBindMatrices", "inverseBindMatrices must be MAT4 float");
-          return false;
-        }
-        if (acc.count < skin.joints.size()) {
-          Error(DiagCode::kGltfSkin, ptr + "/inverseBindMatrices",
-                "inverseBindMatrices has " + std::to_string(acc.count) + " matrices for " +
-                    std::to_string(skin.joints.size()) + " joints");
-          return false;
-        }
-        for (size_t j = 0; j < skin.joints.size(); ++j) {
-          for (int c = 0; c < 4; ++c) {
-            for (int r = 0; r < 4; ++r) skin.inverse_bind[j](r, c) = values[j * 16 + static_cast<size_t>(c * 4 + r)];
-          }
-        }
-      }
-      asset.skins.push_back(std::move(skin));
-    }
-    // The spec: a skin's joints MUST have a common root (one node tree): an error. `skeleton`,
-    // when given, MUST be that root or one of its ancestors: a warning, as nothing here uses it.
-    for (size_t k = 0; k < asset.skins.size(); ++k) {
-      const GltfSkin& skin = asset.skins[k];
-      const std::string ptr = Ptr("skins", k);
-      const int32_t root = RootOf(asset, skin.joints[0]);
-      for (size_t j = 1; j < skin.joints.size(); ++j) {
-        if (RootOf(asset, skin.joints[j]) != root) {
-          Error(DiagCode::kGltfSkin, ptr + "/joints/" + std::to_string(j),
-                "skin joint node " + std::to_string(skin.joints[j]) + " is outside the node tree of joint node " +
-                    std::to_string(skin.joints[0]) + " (a skin's joints must have a common root)");
-          return false;
-        }
-      }
-      if (skin.skeleton >= 0) {
-        for (size_t j = 0; j < skin.joints.size(); ++j) {
-          int32_t n = skin.joints[j];
-          while (n >= 0 && n != skin.skeleton) n = asset.nodes[static_cast<size_t>(n)].parent;
-          if (n < 0) {  // `skeleton` is only a hint here (posing uses the joints' own nodes)
-            Warning(DiagCode::kGltfSkin, ptr + "/skeleton",
-                    "skeleton node " + std::to_string(skin.skeleton) + " is not an ancestor of joint node " +
-                        std::to_string(skin.joints[j]) + " (skins/" + std::to_string(k) + "/joints/" + std::to_string(j) +
-                        "); ignored");
-            break;
-          }
-        }
-      }
-    }
-    // Joints must live in the scenes of the nodes that use the skin (or in no scene at all, as
-    // glTF-Asset-Generator's Animation_Skin_03 does: a joint tree of its own, valid glTF that
-    // three.js and the validator accept; then a warning).
-    for (size_t i = 0; i < count; ++i) {
+    for (size_t i = 0; i < asset.nodes.size(); ++i) {
       const int32_t sk = asset.nodes[i].skin;
       if (sk < 0) continue;
       const auto& node_scenes = scenes_of_root[RootOf(asset, static_cast<int32_t>(i))];
@@ -888,164 +967,210 @@ struct Reader {
     return true;
   }
 
-  bool ReadMeshes(GltfAsset& asset) {
-    for (size_t m = 0; m < model.meshes.size(); ++m) {
-      const auto& mesh = model.meshes[m];
-      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
-        const auto& prim = mesh.primitives[p];
-        const std::string ptr = Ptr("meshes", m) + "/primitives/" + std::to_string(p);
-        GltfPrimitive out;
-        out.mesh = static_cast<int32_t>(m);
-        out.primitive = static_cast<int32_t>(p);
-        out.mesh_name = mesh.name;
-        out.geometry.name = mesh.name;
-        const auto pos = prim.attributes.find("POSITION");
-        if (pos == prim.attributes.end()) {
-          Warning(DiagCode::kGltfMesh, ptr + "/attributes", "primitive has no POSITION; skipped");
-          asset.primitives.push_back(std::move(out));
-          continue;
-        }
-        std::vector<double> values;
-        int components = 0;
-        auto read = [&](const std::string& semantic, int accessor, int want_components, std::vector<double>& v,
-                        int* ctype = nullptr) {
-          if (!ReadAccessor(accessor, ptr + "/attributes/" + semantic, v, components, ctype)) return false;
-          if (components != want_components) {
-            Error(DiagCode::kGltfMesh, ptr + "/attributes/" + semantic,
-                  semantic + " has " + std::to_string(components) + " components (expected " +
-                      std::to_string(want_components) + ")");
-            return false;
-          }
-          return true;
-        };
-        if (!read("POSITION", pos->second, 3, values)) return false;
-        const size_t vertex_count = values.size() / 3;
-        out.geometry.positions.assign(values.begin(), values.end());
-        auto same_count = [&](const std::string& semantic, const std::vector<double>& v, int comps) {
-          if (v.size() != vertex_count * static_cast<size_t>(comps)) {
-            Error(DiagCode::kGltfMesh, ptr + "/attributes/" + semantic,
-                  semantic + " count differs from POSITION count " + std::to_string(vertex_count));
-            return false;
-          }
-          return true;
-        };
-        if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-          if (!read("NORMAL", it->second, 3, values) || !same_count("NORMAL", values, 3)) return false;
-          out.geometry.normals.assign(values.begin(), values.end());
-        }
-        if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
-          if (!read("TEXCOORD_0", it->second, 2, values) || !same_count("TEXCOORD_0", values, 2)) return false;
-          out.geometry.uvs.assign(values.begin(), values.end());
-        }
-        // Influences: every JOINTS_n/WEIGHTS_n pair.
-        std::vector<std::vector<std::pair<uint16_t, float>>> per_vertex(vertex_count);
-        for (int set = 0;; ++set) {
-          const std::string js = "JOINTS_" + std::to_string(set);
-          const std::string ws = "WEIGHTS_" + std::to_string(set);
-          const auto jt = prim.attributes.find(js);
-          const auto wt = prim.attributes.find(ws);
-          if (jt == prim.attributes.end() && wt == prim.attributes.end()) break;
-          if (jt == prim.attributes.end() || wt == prim.attributes.end()) {
-            Error(DiagCode::kGltfMesh, ptr + "/attributes", js + " and " + ws + " must come in pairs");
-            return false;
-          }
-          std::vector<double> joints;
-          std::vector<double> weights;
-          int jtype = 0;
-          int wtype = 0;
-          if (!read(js, jt->second, 4, joints, &jtype) || !same_count(js, joints, 4)) return false;
-          if (!read(ws, wt->second, 4, weights, &wtype) || !same_count(ws, weights, 4)) return false;
-          if (jtype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && jtype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
-            Error(DiagCode::kGltfMesh, ptr + "/attributes/" + js, js + " must be unsigned byte or short");
-            return false;
-          }
-          const auto& wacc = model.accessors[static_cast<size_t>(wt->second)];
-          if (wtype != TINYGLTF_COMPONENT_TYPE_FLOAT && !wacc.normalized) {
-            Error(DiagCode::kGltfMesh, ptr + "/attributes/" + ws, ws + " must be float or normalized integers");
-            return false;
-          }
-          for (size_t v = 0; v < vertex_count; ++v) {
-            for (int c = 0; c < 4; ++c) {
-              const double w = weights[v * 4 + static_cast<size_t>(c)];
-              if (w < 0) {
-                Error(DiagCode::kGltfMesh, ptr + "/attributes/" + ws, "negative weight at vertex " + std::to_string(v));
-                return false;
-              }
-              if (w > 0) {
-                per_vertex[v].emplace_back(static_cast<uint16_t>(joints[v * 4 + static_cast<size_t>(c)]),
-                                           static_cast<float>(w));
-              }
-            }
-          }
-          out.influence_sets = set + 1;
-        }
-        if (out.influence_sets > 0) {
-          auto& inf = out.influences;
-          inf.offsets.assign(1, 0);
-          for (auto& list : per_vertex) {
-            std::stable_sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-            for (const auto& [j, w] : list) {
-              inf.joints.push_back(j);
-              inf.weights.push_back(w);
-            }
-            inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
-          }
-        }
-        // Indices.
-        if (prim.mode == TINYGLTF_MODE_TRIANGLES || prim.mode == -1) {
-          if (prim.indices >= 0) {
-            int ctype = 0;
-            if (!ReadAccessor(prim.indices, ptr + "/indices", values, components, &ctype)) return false;
-            if (components != 1 || ctype == TINYGLTF_COMPONENT_TYPE_FLOAT || ctype == TINYGLTF_COMPONENT_TYPE_BYTE ||
-                ctype == TINYGLTF_COMPONENT_TYPE_SHORT) {
-              Error(DiagCode::kGltfMesh, ptr + "/indices", "indices must be unsigned integer scalars");
-              return false;
-            }
-            if (values.size() % 3 != 0) {
-              Error(DiagCode::kGltfMesh, ptr + "/indices", "triangle index count is not a multiple of 3");
-              return false;
-            }
-            for (size_t i = 0; i < values.size(); ++i) {
-              if (values[i] >= static_cast<double>(vertex_count)) {
-                Error(DiagCode::kGltfMesh, ptr + "/indices",
-                      "index " + std::to_string(static_cast<uint64_t>(values[i])) + " at " + std::to_string(i) +
-                          " exceeds the vertex count " + std::to_string(vertex_count));
-                return false;
-              }
-              out.geometry.triangles.push_back(static_cast<uint32_t>(values[i]));
-            }
-          } else if (vertex_count % 3 == 0) {
-            for (size_t i = 0; i < vertex_count; ++i) out.geometry.triangles.push_back(static_cast<uint32_t>(i));
-          }
-        } else {
-          Warning(DiagCode::kGltfMesh, ptr + "/mode", "non-triangle primitive: no triangles kept");
-        }
-        // Morph targets (POSITION deltas).
-        for (size_t t = 0; t < prim.targets.size(); ++t) {
-          std::vector<float> deltas(vertex_count * 3, 0.0f);
-          if (auto it = prim.targets[t].find("POSITION"); it != prim.targets[t].end()) {
-            const std::string tptr = ptr + "/targets/" + std::to_string(t) + "/POSITION";
-            if (!ReadAccessor(it->second, tptr, values, components)) return false;
-            if (components != 3 || values.size() != vertex_count * 3) {
-              Error(DiagCode::kGltfMesh, tptr, "morph target POSITION must be VEC3 with the vertex count");
-              return false;
-            }
-            deltas.assign(values.begin(), values.end());
-          }
-          out.geometry.morph_position_deltas.push_back(std::move(deltas));
-        }
-        out.geometry.morph_default_weights.assign(prim.targets.size(), 0.0f);
-        if (!mesh.weights.empty()) {
-          if (mesh.weights.size() != prim.targets.size()) {
-            Error(DiagCode::kGltfMesh, Ptr("meshes", m) + "/weights", "mesh weights count differs from morph target count");
-            return false;
-          }
-          for (size_t t = 0; t < mesh.weights.size(); ++t) out.geometry.morph_default_weights[t] = static_cast<float>(mesh.weights[t]);
-        }
-        asset.primitives.push_back(std::move(out));
-      }
+  bool ReadSkins(GltfAsset& asset) {
+    for (size_t k = 0; k < model.skins.size(); ++k) {
+      GltfSkin skin;
+      if (!ReadSkin(k, asset.nodes.size(), skin)) return false;
+      asset.skins.push_back(std::move(skin));
     }
-    // Joint indices of every skinned instance.
+    for (size_t k = 0; k < asset.skins.size(); ++k) {
+      if (!CheckSkinTree(asset, k)) return false;
+    }
+    return CheckSkinScenes(asset);
+  }
+
+  // Attribute `semantic` of the primitive at `ptr`: accessor `accessor` with `want_components`.
+  bool ReadAttribute(const std::string& ptr, const std::string& semantic, int accessor, int want_components,
+                     std::vector<double>& v, int* ctype = nullptr) {
+    int components = 0;
+    if (!ReadAccessor(accessor, ptr + "/attributes/" + semantic, v, components, ctype)) return false;
+    if (components != want_components) {
+      Error(DiagCode::kGltfMesh, ptr + "/attributes/" + semantic,
+            semantic + " has " + std::to_string(components) + " components (expected " + std::to_string(want_components) +
+                ")");
+      return false;
+    }
+    return true;
+  }
+
+  // An attribute with `comps` components per POSITION vertex.
+  bool SameCount(const std::string& ptr, const std::string& semantic, const std::vector<double>& v, int comps,
+                 size_t vertex_count) {
+    if (v.size() != vertex_count * static_cast<size_t>(comps)) {
+      Error(DiagCode::kGltfMesh, ptr + "/attributes/" + semantic,
+            semantic + " count differs from POSITION count " + std::to_string(vertex_count));
+      return false;
+    }
+    return true;
+  }
+
+  // NORMAL and TEXCOORD_0, when present.
+  bool ReadNormalsAndUvs(const tinygltf::Primitive& prim, const std::string& ptr, GltfPrimitive& out) {
+    const size_t vertex_count = out.geometry.vertex_count();
+    std::vector<double> values;
+    if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
+      if (!ReadAttribute(ptr, "NORMAL", it->second, 3, values) || !SameCount(ptr, "NORMAL", values, 3, vertex_count)) {
+        return false;
+      }
+      out.geometry.normals.assign(values.begin(), values.end());
+    }
+    if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
+      if (!ReadAttribute(ptr, "TEXCOORD_0", it->second, 2, values) ||
+          !SameCount(ptr, "TEXCOORD_0", values, 2, vertex_count)) {
+        return false;
+      }
+      out.geometry.uvs.assign(values.begin(), values.end());
+    }
+    return true;
+  }
+
+  // Every JOINTS_n/WEIGHTS_n pair merged per vertex (zero weights dropped, largest first).
+  bool ReadInfluences(const tinygltf::Primitive& prim, const std::string& ptr, GltfPrimitive& out) {
+    const size_t vertex_count = out.geometry.vertex_count();
+    std::vector<std::vector<std::pair<uint16_t, float>>> per_vertex(vertex_count);
+    for (int set = 0;; ++set) {
+      const std::string js = "JOINTS_" + std::to_string(set);
+      const std::string ws = "WEIGHTS_" + std::to_string(set);
+      const auto jt = prim.attributes.find(js);
+      const auto wt = prim.attributes.find(ws);
+      if (jt == prim.attributes.end() && wt == prim.attributes.end()) break;
+      if (jt == prim.attributes.end() || wt == prim.attributes.end()) {
+        Error(DiagCode::kGltfMesh, ptr + "/attributes", js + " and " + ws + " must come in pairs");
+        return false;
+      }
+      std::vector<double> joints;
+      std::vector<double> weights;
+      int jtype = 0;
+      int wtype = 0;
+      if (!ReadAttribute(ptr, js, jt->second, 4, joints, &jtype) || !SameCount(ptr, js, joints, 4, vertex_count)) return false;
+      if (!ReadAttribute(ptr, ws, wt->second, 4, weights, &wtype) || !SameCount(ptr, ws, weights, 4, vertex_count)) return false;
+      if (jtype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && jtype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+        Error(DiagCode::kGltfMesh, ptr + "/attributes/" + js, js + " must be unsigned byte or short");
+        return false;
+      }
+      const auto& wacc = model.accessors[static_cast<size_t>(wt->second)];
+      if (wtype != TINYGLTF_COMPONENT_TYPE_FLOAT && !wacc.normalized) {
+        Error(DiagCode::kGltfMesh, ptr + "/attributes/" + ws, ws + " must be float or normalized integers");
+        return false;
+      }
+      for (size_t v = 0; v < vertex_count; ++v) {
+        for (int c = 0; c < 4; ++c) {
+          const double w = weights[v * 4 + static_cast<size_t>(c)];
+          if (w < 0) {
+            Error(DiagCode::kGltfMesh, ptr + "/attributes/" + ws, "negative weight at vertex " + std::to_string(v));
+            return false;
+          }
+          if (w > 0) {
+            per_vertex[v].emplace_back(static_cast<uint16_t>(joints[v * 4 + static_cast<size_t>(c)]), static_cast<float>(w));
+          }
+        }
+      }
+      out.influence_sets = set + 1;
+    }
+    if (out.influence_sets == 0) return true;
+    auto& inf = out.influences;
+    inf.offsets.assign(1, 0);
+    for (auto& list : per_vertex) {
+      std::stable_sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+      for (const auto& [j, w] : list) {
+        inf.joints.push_back(j);
+        inf.weights.push_back(w);
+      }
+      inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
+    }
+    return true;
+  }
+
+  // Triangles: the indices as written, or every vertex in order when there are none.
+  bool ReadTriangles(const tinygltf::Primitive& prim, const std::string& ptr, GltfPrimitive& out) {
+    const size_t vertex_count = out.geometry.vertex_count();
+    if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) {
+      Warning(DiagCode::kGltfMesh, ptr + "/mode", "non-triangle primitive: no triangles kept");
+      return true;
+    }
+    if (prim.indices < 0) {
+      if (vertex_count % 3 == 0) {
+        for (size_t i = 0; i < vertex_count; ++i) out.geometry.triangles.push_back(static_cast<uint32_t>(i));
+      }
+      return true;
+    }
+    std::vector<double> values;
+    int components = 0;
+    int ctype = 0;
+    if (!ReadAccessor(prim.indices, ptr + "/indices", values, components, &ctype)) return false;
+    if (components != 1 || ctype == TINYGLTF_COMPONENT_TYPE_FLOAT || ctype == TINYGLTF_COMPONENT_TYPE_BYTE ||
+        ctype == TINYGLTF_COMPONENT_TYPE_SHORT) {
+      Error(DiagCode::kGltfMesh, ptr + "/indices", "indices must be unsigned integer scalars");
+      return false;
+    }
+    if (values.size() % 3 != 0) {
+      Error(DiagCode::kGltfMesh, ptr + "/indices", "triangle index count is not a multiple of 3");
+      return false;
+    }
+    for (size_t i = 0; i < values.size(); ++i) {
+      if (values[i] >= static_cast<double>(vertex_count)) {
+        Error(DiagCode::kGltfMesh, ptr + "/indices",
+              "index " + std::to_string(static_cast<uint64_t>(values[i])) + " at " + std::to_string(i) +
+                  " exceeds the vertex count " + std::to_string(vertex_count));
+        return false;
+      }
+      out.geometry.triangles.push_back(static_cast<uint32_t>(values[i]));
+    }
+    return true;
+  }
+
+  // Morph targets (POSITION deltas) and the mesh's default weights.
+  bool ReadMorphTargets(const tinygltf::Mesh& mesh, size_t m, const tinygltf::Primitive& prim, const std::string& ptr,
+                        GltfPrimitive& out) {
+    const size_t vertex_count = out.geometry.vertex_count();
+    std::vector<double> values;
+    int components = 0;
+    for (size_t t = 0; t < prim.targets.size(); ++t) {
+      std::vector<float> deltas(vertex_count * 3, 0.0f);
+      if (auto it = prim.targets[t].find("POSITION"); it != prim.targets[t].end()) {
+        const std::string tptr = ptr + "/targets/" + std::to_string(t) + "/POSITION";
+        if (!ReadAccessor(it->second, tptr, values, components)) return false;
+        if (components != 3 || values.size() != vertex_count * 3) {
+          Error(DiagCode::kGltfMesh, tptr, "morph target POSITION must be VEC3 with the vertex count");
+          return false;
+        }
+        deltas.assign(values.begin(), values.end());
+      }
+      out.geometry.morph_position_deltas.push_back(std::move(deltas));
+    }
+    out.geometry.morph_default_weights.assign(prim.targets.size(), 0.0f);
+    if (mesh.weights.empty()) return true;
+    if (mesh.weights.size() != prim.targets.size()) {
+      Error(DiagCode::kGltfMesh, Ptr("meshes", m) + "/weights", "mesh weights count differs from morph target count");
+      return false;
+    }
+    for (size_t t = 0; t < mesh.weights.size(); ++t) out.geometry.morph_default_weights[t] = static_cast<float>(mesh.weights[t]);
+    return true;
+  }
+
+  // Primitive p of mesh m (one without POSITION is kept empty, with a warning).
+  bool ReadPrimitive(size_t m, size_t p, GltfPrimitive& out) {
+    const auto& mesh = model.meshes[m];
+    const auto& prim = mesh.primitives[p];
+    const std::string ptr = Ptr("meshes", m) + "/primitives/" + std::to_string(p);
+    out.mesh = static_cast<int32_t>(m);
+    out.primitive = static_cast<int32_t>(p);
+    out.mesh_name = mesh.name;
+    out.geometry.name = mesh.name;
+    const auto pos = prim.attributes.find("POSITION");
+    if (pos == prim.attributes.end()) {
+      Warning(DiagCode::kGltfMesh, ptr + "/attributes", "primitive has no POSITION; skipped");
+      return true;
+    }
+    std::vector<double> values;
+    if (!ReadAttribute(ptr, "POSITION", pos->second, 3, values)) return false;
+    out.geometry.positions.assign(values.begin(), values.end());
+    return ReadNormalsAndUvs(prim, ptr, out) && ReadInfluences(prim, ptr, out) && ReadTriangles(prim, ptr, out) &&
+           ReadMorphTargets(mesh, m, prim, ptr, out);
+  }
+
+  // Joint indices of every skinned instance must lie in its skin.
+  bool CheckInfluenceJoints(const GltfAsset& asset) {
     for (size_t i = 0; i < asset.nodes.size(); ++i) {
       const GltfNode& node = asset.nodes[i];
       if (node.mesh < 0) continue;
@@ -1070,115 +1195,160 @@ struct Reader {
     return true;
   }
 
+  bool ReadMeshes(GltfAsset& asset) {
+    for (size_t m = 0; m < model.meshes.size(); ++m) {
+      for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
+        GltfPrimitive out;
+        if (!ReadPrimitive(m, p, out)) return false;
+        asset.primitives.push_back(std::move(out));
+      }
+    }
+    return CheckInfluenceJoints(asset);
+  }
+
+  // The target path of channel `cptr` and its component count (weights: 1 per accessor element).
+  bool ReadTargetPath(const std::string& path, const std::string& cptr, GltfTrack& track, int& want) {
+    if (path == "translation") {
+      track.path = GltfPath::kTranslation;
+      want = 3;
+    } else if (path == "rotation") {
+      track.path = GltfPath::kRotation;
+      want = 4;
+    } else if (path == "scale") {
+      track.path = GltfPath::kScale;
+      want = 3;
+    } else if (path == "weights") {
+      track.path = GltfPath::kWeights;
+      want = 1;
+    } else {
+      Error(DiagCode::kGltfAnimation, cptr + "/target/path", "unknown target path '" + path + "'");
+      return false;
+    }
+    return true;
+  }
+
+  bool ReadInterpolation(const std::string& interpolation, const std::string& sptr, GltfTrack& track) {
+    if (interpolation == "STEP") {
+      track.interpolation = GltfInterpolation::kStep;
+    } else if (interpolation == "CUBICSPLINE") {
+      track.interpolation = GltfInterpolation::kCubicSpline;
+    } else if (interpolation == "LINEAR" || interpolation.empty()) {
+      track.interpolation = GltfInterpolation::kLinear;
+    } else {
+      Error(DiagCode::kGltfAnimation, sptr + "/interpolation", "unknown interpolation '" + interpolation + "'");
+      return false;
+    }
+    return true;
+  }
+
+  // Sampler input: float scalars, non-negative, non-decreasing (a repeated time is a warning).
+  bool ReadKeyTimes(int accessor, const std::string& sptr, GltfTrack& track) {
+    int components = 0;
+    int ctype = 0;
+    if (!ReadAccessor(accessor, sptr + "/input", track.times, components, &ctype)) return false;
+    if (components != 1 || ctype != TINYGLTF_COMPONENT_TYPE_FLOAT) {
+      Error(DiagCode::kGltfAnimation, sptr + "/input", "animation input must be float scalars");
+      return false;
+    }
+    for (size_t k = 0; k < track.times.size(); ++k) {
+      if (track.times[k] < 0) {
+        Error(DiagCode::kGltfAnimation, sptr + "/input", "negative key time at key " + std::to_string(k));
+        return false;
+      }
+      if (k > 0 && track.times[k] < track.times[k - 1]) {
+        Error(DiagCode::kGltfAnimation, sptr + "/input",
+              "key times decrease at key " + std::to_string(k) + " (" + std::to_string(track.times[k - 1]) + " > " +
+                  std::to_string(track.times[k]) + ")");
+        return false;
+      }
+      if (k > 0 && track.times[k] == track.times[k - 1]) {
+        Warning(DiagCode::kGltfAnimation, sptr + "/input", "repeated key time");
+      }
+    }
+    return true;
+  }
+
+  // Sampler output: one value (CUBICSPLINE: three) of `want` components per key time.
+  bool ReadKeyValues(int accessor, const std::string& sptr, int want, GltfTrack& track) {
+    int components = 0;
+    if (!ReadAccessor(accessor, sptr + "/output", track.values, components)) return false;
+    const size_t keys = track.times.size();
+    const size_t per_key = track.interpolation == GltfInterpolation::kCubicSpline ? 3 : 1;
+    if (track.interpolation == GltfInterpolation::kCubicSpline && keys < 2) {
+      Error(DiagCode::kGltfAnimation, sptr, "CUBICSPLINE needs at least 2 keys");
+      return false;
+    }
+    if (track.path == GltfPath::kWeights) {
+      if (components != 1 || track.values.size() % (keys * per_key) != 0) {
+        Error(DiagCode::kGltfAnimation, sptr + "/output", "weights output count is not a multiple of the key count");
+        return false;
+      }
+      track.components = static_cast<int32_t>(track.values.size() / (keys * per_key));
+      return true;
+    }
+    if (components != want) {
+      Error(DiagCode::kGltfAnimation, sptr + "/output",
+            "output has " + std::to_string(components) + " components (expected " + std::to_string(want) + ")");
+      return false;
+    }
+    if (track.values.size() != keys * per_key * static_cast<size_t>(want)) {
+      Error(DiagCode::kGltfAnimation, sptr + "/output",
+            "output count " + std::to_string(track.values.size() / static_cast<size_t>(want)) +
+                " differs from input count " + std::to_string(keys) + (per_key == 3 ? " x 3 (CUBICSPLINE)" : ""));
+      return false;
+    }
+    track.components = want;
+    return true;
+  }
+
+  // Channel c of animation a as a track; `skip` when it targets no node (an extension's target).
+  // `targets` collects (node, path) pairs to warn about a second channel for one of them.
+  bool ReadTrack(const GltfAsset& asset, size_t a, size_t c, std::set<std::pair<int, std::string>>& targets,
+                 GltfTrack& track, bool& skip) {
+    const auto& anim = model.animations[a];
+    const auto& ch = anim.channels[c];
+    const std::string aptr = Ptr("animations", a);
+    const std::string cptr = aptr + "/channels/" + std::to_string(c);
+    skip = false;
+    if (ch.sampler < 0 || static_cast<size_t>(ch.sampler) >= anim.samplers.size()) {
+      Error(DiagCode::kGltfAnimation, cptr + "/sampler", "sampler " + std::to_string(ch.sampler) + " does not exist");
+      return false;
+    }
+    if (ch.target_node < 0) {  // targets something else (extension): ignored
+      skip = true;
+      return true;
+    }
+    if (static_cast<size_t>(ch.target_node) >= asset.nodes.size()) {
+      Error(DiagCode::kGltfAnimation, cptr + "/target/node", "target node " + std::to_string(ch.target_node) + " does not exist");
+      return false;
+    }
+    track.node = ch.target_node;
+    int want = 0;
+    if (!ReadTargetPath(ch.target_path, cptr, track, want)) return false;
+    if (asset.nodes[static_cast<size_t>(ch.target_node)].has_matrix) {
+      Error(DiagCode::kGltfAnimation, cptr + "/target/node", "animation targets a node with a matrix");
+      return false;
+    }
+    if (!targets.insert({ch.target_node, ch.target_path}).second) {
+      Warning(DiagCode::kGltfAnimation, cptr, "second channel for the same node and path; the last one wins");
+    }
+    const auto& sampler = anim.samplers[static_cast<size_t>(ch.sampler)];
+    const std::string sptr = aptr + "/samplers/" + std::to_string(ch.sampler);
+    return ReadInterpolation(sampler.interpolation, sptr, track) && ReadKeyTimes(sampler.input, sptr, track) &&
+           ReadKeyValues(sampler.output, sptr, want, track);
+  }
+
   bool ReadAnimations(GltfAsset& asset) {
     for (size_t a = 0; a < model.animations.size(); ++a) {
-      const auto& anim = model.animations[a];
-      const std::string aptr = Ptr("animations", a);
       GltfAnimation out;
-      out.name = anim.name;
+      out.name = model.animations[a].name;
       bool any = false;
       std::set<std::pair<int, std::string>> targets;
-      for (size_t c = 0; c < anim.channels.size(); ++c) {
-        const auto& ch = anim.channels[c];
-        const std::string cptr = aptr + "/channels/" + std::to_string(c);
-        if (ch.sampler < 0 || static_cast<size_t>(ch.sampler) >= anim.samplers.size()) {
-          Error(DiagCode::kGltfAnimation, cptr + "/sampler", "sampler " + std::to_string(ch.sampler) + " does not exist");
-          return false;
-        }
-        if (ch.target_node < 0) continue;  // targets something else (extension): ignored
-        if (static_cast<size_t>(ch.target_node) >= asset.nodes.size()) {
-          Error(DiagCode::kGltfAnimation, cptr + "/target/node",
-                "target node " + std::to_string(ch.target_node) + " does not exist");
-          return false;
-        }
+      for (size_t c = 0; c < model.animations[a].channels.size(); ++c) {
         GltfTrack track;
-        track.node = ch.target_node;
-        int want = 0;
-        if (ch.target_path == "translation") {
-          track.path = GltfPath::kTranslation;
-          want = 3;
-        } else if (ch.target_path == "rotation") {
-          track.path = GltfPath::kRotation;
-          want = 4;
-        } else if (ch.target_path == "scale") {
-          track.path = GltfPath::kScale;
-          want = 3;
-        } else if (ch.target_path == "weights") {
-          track.path = GltfPath::kWeights;
-          want = 1;
-        } else {
-          Error(DiagCode::kGltfAnimation, cptr + "/target/path", "unknown target path '" + ch.target_path + "'");
-          return false;
-        }
-        if (asset.nodes[static_cast<size_t>(ch.target_node)].has_matrix) {
-          Error(DiagCode::kGltfAnimation, cptr + "/target/node", "animation targets a node with a matrix");
-          return false;
-        }
-        if (!targets.insert({ch.target_node, ch.target_path}).second) {
-          Warning(DiagCode::kGltfAnimation, cptr, "second channel for the same node and path; the last one wins");
-        }
-        const auto& sampler = anim.samplers[static_cast<size_t>(ch.sampler)];
-        const std::string sptr = aptr + "/samplers/" + std::to_string(ch.sampler);
-        if (sampler.interpolation == "STEP") {
-          track.interpolation = GltfInterpolation::kStep;
-        } else if (sampler.interpolation == "CUBICSPLINE") {
-          track.interpolation = GltfInterpolation::kCubicSpline;
-        } else if (sampler.interpolation == "LINEAR" || sampler.interpolation.empty()) {
-          track.interpolation = GltfInterpolation::kLinear;
-        } else {
-          Error(DiagCode::kGltfAnimation, sptr + "/interpolation", "unknown interpolation '" + sampler.interpolation + "'");
-          return false;
-        }
-        int components = 0;
-        int ctype = 0;
-        if (!ReadAccessor(sampler.input, sptr + "/input", track.times, components, &ctype)) return false;
-        if (components != 1 || ctype != TINYGLTF_COMPONENT_TYPE_FLOAT) {
-          Error(DiagCode::kGltfAnimation, sptr + "/input", "animation input must be float scalars");
-          return false;
-        }
-        for (size_t k = 0; k < track.times.size(); ++k) {
-          if (track.times[k] < 0) {
-            Error(DiagCode::kGltfAnimation, sptr + "/input", "negative key time at key " + std::to_string(k));
-            return false;
-          }
-          if (k > 0 && track.times[k] < track.times[k - 1]) {
-            Error(DiagCode::kGltfAnimation, sptr + "/input",
-                  "key times decrease at key " + std::to_string(k) + " (" + std::to_string(track.times[k - 1]) +
-                      " > " + std::to_string(track.times[k]) + ")");
-            return false;
-          }
-          if (k > 0 && track.times[k] == track.times[k - 1]) {
-            Warning(DiagCode::kGltfAnimation, sptr + "/input", "repeated key time");
-          }
-        }
-        if (!ReadAccessor(sampler.output, sptr + "/output", track.values, components)) return false;
-        const size_t keys = track.times.size();
-        const size_t per_key = track.interpolation == GltfInterpolation::kCubicSpline ? 3 : 1;
-        if (track.interpolation == GltfInterpolation::kCubicSpline && keys < 2) {
-          Error(DiagCode::kGltfAnimation, sptr, "CUBICSPLINE needs at least 2 keys");
-          return false;
-        }
-        if (track.path == GltfPath::kWeights) {
-          if (components != 1 || track.values.size() % (keys * per_key) != 0) {
-            Error(DiagCode::kGltfAnimation, sptr + "/output", "weights output count is not a multiple of the key count");
-            return false;
-          }
-          track.components = static_cast<int32_t>(track.values.size() / (keys * per_key));
-        } else {
-          if (components != want) {
-            Error(DiagCode::kGltfAnimation, sptr + "/output",
-                  "output has " + std::to_string(components) + " components (expected " + std::to_string(want) + ")");
-            return false;
-          }
-          if (track.values.size() != keys * per_key * static_cast<size_t>(want)) {
-            Error(DiagCode::kGltfAnimation, sptr + "/output",
-                  "output count " + std::to_string(track.values.size() / static_cast<size_t>(want)) +
-                      " differs from input count " + std::to_string(keys) +
-                      (per_key == 3 ? " x 3 (CUBICSPLINE)" : ""));
-            return false;
-          }
-          track.components = want;
-        }
+        bool skip = false;
+        if (!ReadTrack(asset, a, c, targets, track, skip)) return false;
+        if (skip) continue;
         if (!any) {
           out.first_key_s = track.times.front();
           out.duration_s = track.times.back();
@@ -1194,6 +1364,54 @@ struct Reader {
     return true;
   }
 };
+
+// tinygltf's decoding of the checked input, external buffers read through the jail (inside
+// `base_dir` only, and only those the pre-pass allowed). False (with a diagnostic) on error.
+bool Decode(std::span<const uint8_t> bytes, const std::string& file, const std::string& base_dir,
+            const GltfReadOptions& options, bool is_glb, const PrePass& pre, tinygltf::Model& model, Diagnostics& diag) {
+  FsJail jail;
+  jail.pre = &pre;
+  jail.max_bytes = options.limits.max_bytes;
+  if (!base_dir.empty() && options.allow_external_files) {
+    std::error_code ec;
+    const auto canonical = std::filesystem::canonical(base_dir.empty() ? "." : base_dir, ec);
+    if (!ec) jail.root = canonical.string();
+  }
+  tinygltf::TinyGLTF loader;
+  tinygltf::FsCallbacks fs{};
+  fs.FileExists = &JailFileExists;
+  fs.ExpandFilePath = &JailExpand;
+  fs.ReadWholeFile = &JailRead;
+  fs.WriteWholeFile = &JailWrite;
+  fs.user_data = &jail;
+  loader.SetFsCallbacks(fs);
+  loader.SetImageLoader(&NoImageLoad, nullptr);
+  std::string err;
+  std::string warn;
+  bool ok = false;
+  try {
+    if (is_glb) {
+      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()),
+                                       jail.root);
+    } else {
+      ok = loader.LoadASCIIFromString(&model, &err, &warn, pre.json_text.data(),
+                                      static_cast<unsigned int>(pre.json_text.size()), jail.root);
+    }
+  } catch (const std::exception& e) {
+    err = std::string("decoder exception: ") + e.what();
+    ok = false;
+  } catch (...) {
+    err = "decoder exception";
+    ok = false;
+  }
+  if (!ok) {
+    while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
+    std::replace(err.begin(), err.end(), '\n', ';');
+    if (!jail.refused.empty()) err += " (" + jail.refused + ")";
+    diag.Error(DiagCode::kGltfJson, AtByte(file, pre.json_offset), "glTF decoding failed: " + err);
+  }
+  return ok;
+}
 
 }  // namespace
 
@@ -1219,51 +1437,8 @@ ParseResult<GltfAsset> ParseGltf(std::span<const uint8_t> bytes, std::string_vie
   }
   if (!CheckJson(file, is_glb, options.allow_external_files && !base_dir.empty(), options.limits, pre, diag)) return result;
 
-  FsJail jail;
-  jail.pre = &pre;
-  jail.max_bytes = options.limits.max_bytes;
-  if (!base_dir.empty() && options.allow_external_files) {
-    std::error_code ec;
-    const auto canonical = std::filesystem::canonical(base_dir.empty() ? "." : base_dir, ec);
-    if (!ec) jail.root = canonical.string();
-  }
   tinygltf::Model model;
-  {
-    tinygltf::TinyGLTF loader;
-    tinygltf::FsCallbacks fs{};
-    fs.FileExists = &JailFileExists;
-    fs.ExpandFilePath = &JailExpand;
-    fs.ReadWholeFile = &JailRead;
-    fs.WriteWholeFile = &JailWrite;
-    fs.user_data = &jail;
-    loader.SetFsCallbacks(fs);
-    loader.SetImageLoader(&NoImageLoad, nullptr);
-    std::string err;
-    std::string warn;
-    bool ok = false;
-    try {
-      if (is_glb) {
-        ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()),
-                                         jail.root);
-      } else {
-        ok = loader.LoadASCIIFromString(&model, &err, &warn, pre.json_text.data(),
-                                        static_cast<unsigned int>(pre.json_text.size()), jail.root);
-      }
-    } catch (const std::exception& e) {
-      err = std::string("decoder exception: ") + e.what();
-      ok = false;
-    } catch (...) {
-      err = "decoder exception";
-      ok = false;
-    }
-    if (!ok) {
-      while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
-      std::replace(err.begin(), err.end(), '\n', ';');
-      if (!jail.refused.empty()) err += " (" + jail.refused + ")";
-      diag.Error(DiagCode::kGltfJson, AtByte(file, pre.json_offset), "glTF decoding failed: " + err);
-      return result;
-    }
-  }
+  if (!Decode(bytes, file, base_dir, options, is_glb, pre, model, diag)) return result;
 
   GltfAsset asset;
   asset.file = file;

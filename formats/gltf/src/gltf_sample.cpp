@@ -3,10 +3,13 @@
 // canonical mapping into Skeleton + Clip + skinned meshes, and LoadGltfFile.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 
 #include "mocap/formats/gltf.h"
+#include "mocap/skin/skinner.h"
+#include "mocap/skin/skinning_jobs.h"
 
 namespace mocap::formats {
 namespace {
@@ -121,6 +124,9 @@ void SampleTrs(const GltfAsset& asset, int32_t animation, double t, std::vector<
   }
 }
 
+// world_from_node for every node. Not LocalToModelJob: glTF nodes come in any order (parents
+// need not precede children, hence the topological order) and a `matrix` node may shear, so
+// the locals are matrices, not TRS. SampleNodeWorld and SkinPrimitiveVertices both pose here.
 void WorldFromLocal(const GltfAsset& asset, const std::vector<Mat4>& local, Mat4* world) {
   for (int32_t n : asset.topological_order) {
     const int32_t p = asset.nodes[static_cast<size_t>(n)].parent;
@@ -170,53 +176,84 @@ std::vector<Mat4> SampleNodeWorld(const GltfAsset& asset, int32_t animation, std
 }
 
 std::optional<Quat> WorldRotation(const Mat4& world_from_node) {
-  Mat3 m = world_from_node.block<3, 3>(0, 0);
-  Vec3 s(m.col(0).norm(), m.col(1).norm(), m.col(2).norm());
-  if (s.minCoeff() < 1e-12) return std::nullopt;
-  if (m.determinant() < 0) s.x() = -s.x();
-  for (int c = 0; c < 3; ++c) m.col(c) /= s[c];
-  return Quat(m).normalized();
+  // No orthogonalization (an infinite tolerance), as three.js: a sheared world matrix gives the
+  // rotation of its normalized columns, which is what the oracles hold.
+  Transform trs;
+  if (DecomposeTrs(world_from_node, std::numeric_limits<double>::infinity(), trs) == TrsFit::kZeroScale) {
+    return std::nullopt;
+  }
+  return trs.rotation;
 }
+
+namespace {
+
+// The primitive `primitive_index` of the mesh of `node`; nullptr if there is none.
+const GltfPrimitive* PrimitiveOf(const GltfAsset& asset, const GltfNode& node, int32_t primitive_index) {
+  const GltfPrimitive* found = nullptr;
+  for (const auto& p : asset.primitives) {
+    if (p.mesh == node.mesh && p.primitive == primitive_index) found = &p;
+  }
+  return found;
+}
+
+// The requested vertices of `prim` as a mesh of their own (positions with the morph targets
+// applied), bound to `skin` with skin joints = node indices. False if a vertex is out of range.
+bool SelectVertices(const GltfPrimitive& prim, const GltfSkin& skin, const std::vector<double>& morph,
+                    std::span<const int32_t> vertices, skin::SkinnedMesh& out) {
+  const skin::Mesh& geometry = prim.geometry;
+  const skin::VariableInfluences& inf = prim.influences;
+  out.binding.joints = skin.joints;
+  out.binding.inverse_bind = skin.inverse_bind;
+  out.binding.influences.offsets.assign(1, 0);
+  for (int32_t v : vertices) {
+    if (v < 0 || static_cast<size_t>(v) >= geometry.vertex_count()) return false;
+    const size_t vi = static_cast<size_t>(v);
+    Vec3 p(geometry.positions[vi * 3], geometry.positions[vi * 3 + 1], geometry.positions[vi * 3 + 2]);
+    for (size_t m = 0; m < geometry.morph_position_deltas.size() && m < morph.size(); ++m) {
+      const auto& d = geometry.morph_position_deltas[m];
+      p += morph[m] * Vec3(d[vi * 3], d[vi * 3 + 1], d[vi * 3 + 2]);
+    }
+    for (int c = 0; c < 3; ++c) out.mesh.positions.push_back(static_cast<float>(p[c]));
+    for (uint32_t i = inf.offsets[vi]; i < inf.offsets[vi + 1]; ++i) {
+      out.binding.influences.joints.push_back(inf.joints[i]);
+      out.binding.influences.weights.push_back(inf.weights[i]);
+    }
+    out.binding.influences.offsets.push_back(static_cast<uint32_t>(out.binding.influences.joints.size()));
+  }
+  return true;
+}
+
+}  // namespace
 
 bool SkinPrimitiveVertices(const GltfAsset& asset, int32_t animation, double t, int32_t skin_node,
                            int32_t primitive_index, std::span<const int32_t> vertices, std::vector<Vec3>& out) {
   if (skin_node < 0 || static_cast<size_t>(skin_node) >= asset.nodes.size()) return false;
   const GltfNode& node = asset.nodes[static_cast<size_t>(skin_node)];
   if (node.skin < 0 || node.mesh < 0) return false;
-  const GltfPrimitive* prim = nullptr;
-  for (const auto& p : asset.primitives) {
-    if (p.mesh == node.mesh && p.primitive == primitive_index) prim = &p;
-  }
+  const GltfPrimitive* prim = PrimitiveOf(asset, node, primitive_index);
   if (!prim || prim->influence_sets == 0) return false;
   std::vector<Mat4> local;
   std::vector<std::vector<double>> weights;
   SampleNodeLocal(asset, animation, t, local, &weights);
   std::vector<Mat4> world(asset.nodes.size());
   WorldFromLocal(asset, local, world.data());
-  const GltfSkin& skin = asset.skins[static_cast<size_t>(node.skin)];
-  std::vector<Mat4> skinning(skin.joints.size());
-  for (size_t j = 0; j < skin.joints.size(); ++j) skinning[j] = world[static_cast<size_t>(skin.joints[j])] * skin.inverse_bind[j];
-  const auto& morph = weights[static_cast<size_t>(skin_node)];
-  const size_t vertex_count = prim->geometry.vertex_count();
-  out.clear();
-  for (int32_t v : vertices) {
-    if (v < 0 || static_cast<size_t>(v) >= vertex_count) return false;
-    const size_t vi = static_cast<size_t>(v);
-    Vec3 p(prim->geometry.positions[vi * 3], prim->geometry.positions[vi * 3 + 1], prim->geometry.positions[vi * 3 + 2]);
-    for (size_t m = 0; m < prim->geometry.morph_position_deltas.size() && m < morph.size(); ++m) {
-      const auto& d = prim->geometry.morph_position_deltas[m];
-      p += morph[m] * Vec3(d[vi * 3], d[vi * 3 + 1], d[vi * 3 + 2]);
-    }
-    const auto& inf = prim->influences;
-    double total = 0;
-    for (uint32_t i = inf.offsets[vi]; i < inf.offsets[vi + 1]; ++i) total += inf.weights[i];
-    Vec3 sum = Vec3::Zero();
-    for (uint32_t i = inf.offsets[vi]; i < inf.offsets[vi + 1]; ++i) {
-      const double w = total > 0 ? inf.weights[i] / total : 0.0;
-      sum += w * (skinning[inf.joints[i]] * p.homogeneous()).head<3>();
-    }
-    out.push_back(sum);
+  skin::SkinnedMesh selected;
+  if (!SelectVertices(*prim, asset.skins[static_cast<size_t>(node.skin)], weights[static_cast<size_t>(skin_node)],
+                      vertices, selected)) {
+    return false;
   }
+  // The skin library's linear blend in double; its limit of 8 influences per vertex (the
+  // largest kept, renormalized) is the two JOINTS_n/WEIGHTS_n sets writers produce.
+  skin::SkinnerOptions options;
+  options.max_influences = skin::kMaxInfluences;
+  options.double_precision = true;
+  skin::Skinner skinner;
+  skin::WeightReport report;
+  std::string error;
+  std::vector<float> positions(selected.mesh.positions.size());
+  if (!skinner.Init(selected, options, report, error) || !skinner.Run(world, positions, {})) return false;
+  out.clear();
+  for (size_t v = 0; v < vertices.size(); ++v) out.emplace_back(positions[v * 3], positions[v * 3 + 1], positions[v * 3 + 2]);
   return true;
 }
 
@@ -243,14 +280,12 @@ FrameRate DefaultGltfSampleRate(const GltfAsset& asset, int32_t animation) {
   return rate;
 }
 
-ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonicalOptions& options) {
-  ParseResult<GltfCanonical> result;
-  Diagnostics& diag = result.diagnostics;
-  GltfCanonical out;
-  const size_t n = asset.nodes.size();
-  // End-site candidates: flagged leaves that nothing animates or skins.
-  std::vector<uint8_t> is_site(n, 0);
-  for (size_t i = 0; i < n; ++i) {
+namespace {
+
+// End-site candidates: flagged leaves that nothing animates or skins.
+std::vector<uint8_t> EndSiteNodes(const GltfAsset& asset) {
+  std::vector<uint8_t> is_site(asset.nodes.size(), 0);
+  for (size_t i = 0; i < asset.nodes.size(); ++i) {
     const GltfNode& node = asset.nodes[i];
     is_site[i] = node.end_site_hint && node.children.empty() && node.mesh < 0 && node.parent >= 0;
   }
@@ -260,11 +295,18 @@ ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonic
   for (const auto& anim : asset.animations) {
     for (const auto& track : anim.tracks) is_site[static_cast<size_t>(track.node)] = 0;
   }
+  return is_site;
+}
+
+// Every node that is not an end site becomes a joint (depth-first order); empty or duplicate
+// names are replaced by "node_<index>" (a warning each). Then the end sites.
+void AddJointsAndEndSites(const GltfAsset& asset, const std::vector<uint8_t>& is_site, GltfCanonical& out,
+                          Diagnostics& diag) {
   std::vector<int32_t> order;
   for (int32_t node : DepthFirstOrder(asset)) {
     if (!is_site[static_cast<size_t>(node)]) order.push_back(node);
   }
-  out.joint_of_node.assign(n, -1);
+  out.joint_of_node.assign(asset.nodes.size(), -1);
   out.node_of_joint = order;
   std::set<std::string> used;
   for (const auto& node : asset.nodes) {
@@ -293,7 +335,7 @@ ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonic
     out.skeleton.AddJoint(name, parent, node.rest);
   }
   out.skeleton.unit = LengthUnit::kMeter;
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = 0; i < asset.nodes.size(); ++i) {
     if (!is_site[i]) continue;
     EndSite site;
     site.parent = out.joint_of_node[static_cast<size_t>(asset.nodes[i].parent)];
@@ -301,60 +343,60 @@ ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonic
     site.name = asset.nodes[i].name;
     out.skeleton.end_sites.push_back(site);
   }
+}
 
-  std::vector<int32_t> animations = options.animations;
-  if (animations.empty()) {
-    for (size_t a = 0; a < asset.animations.size(); ++a) animations.push_back(static_cast<int32_t>(a));
+// Animation `a` sampled uniformly onto the canonical skeleton; nullopt (with an error) when it
+// does not exist or is too large. `any_rest_scale`: some node has a rest scale, so every clip
+// keeps scales.
+std::optional<Clip> SampleClip(const GltfAsset& asset, int32_t a, const GltfCanonicalOptions& options,
+                               const GltfCanonical& model, bool any_rest_scale, Diagnostics& diag) {
+  if (a < 0 || static_cast<size_t>(a) >= asset.animations.size()) {
+    diag.Error(DiagCode::kInvalidArgument, SourceLocation{asset.file, 0, 0, 0, false, "/animations"},
+               "animation " + std::to_string(a) + " does not exist");
+    return std::nullopt;
   }
-  bool any_rest_scale = false;
-  for (const auto& node : asset.nodes) any_rest_scale = any_rest_scale || (node.rest.scale - Vec3::Ones()).norm() > 0;
-  const int32_t joints = out.skeleton.joint_count();
+  const int32_t joints = model.skeleton.joint_count();
+  const GltfAnimation& anim = asset.animations[static_cast<size_t>(a)];
+  const FrameRate rate = options.sample_rate ? *options.sample_rate : DefaultGltfSampleRate(asset, a);
+  const double fps = rate.fps();
+  // Frames up to the first grid time >= duration; a duration within 1e-2 frames of the grid
+  // (float32 key times of a rounded frame time) ends exactly on it.
+  const double span = anim.duration_s * fps;
+  const double nearest = std::round(span);
+  const int64_t frames = static_cast<int64_t>(std::abs(span - nearest) < 1e-2 ? nearest : std::ceil(span)) + 1;
+  if (frames < 1 || static_cast<uint64_t>(frames) * static_cast<uint64_t>(joints) > (1ull << 28)) {
+    diag.Error(DiagCode::kLimitExceeded, SourceLocation{asset.file, 0, 0, 0, false, "/animations/" + std::to_string(a)},
+               "sampled animation too large");
+    return std::nullopt;
+  }
+  Clip clip = Clip::AtRest(model.skeleton, frames, 1.0 / fps);
+  clip.rate = rate;
+  clip.name = anim.name.empty() ? "animation_" + std::to_string(a) : anim.name;
+  bool has_scale = any_rest_scale;
+  for (const auto& track : anim.tracks) {
+    const int32_t j = model.joint_of_node[static_cast<size_t>(track.node)];
+    if (track.path == GltfPath::kTranslation) clip.translation_animated[static_cast<size_t>(j)] = 1;
+    if (track.path == GltfPath::kScale) has_scale = true;
+  }
+  if (has_scale) clip.scales.assign(clip.rotations.size(), Vec3::Ones());
   std::vector<NodeTrs> trs;
-  for (int32_t a : animations) {
-    if (a < 0 || static_cast<size_t>(a) >= asset.animations.size()) {
-      diag.Error(DiagCode::kInvalidArgument, SourceLocation{asset.file, 0, 0, 0, false, "/animations"},
-                 "animation " + std::to_string(a) + " does not exist");
-      return result;
+  for (int64_t f = 0; f < frames; ++f) {
+    SampleTrs(asset, a, std::min(static_cast<double>(f) / fps, anim.duration_s), trs, nullptr);
+    for (int32_t j = 0; j < joints; ++j) {
+      const Transform& x = trs[static_cast<size_t>(model.node_of_joint[static_cast<size_t>(j)])].trs;
+      const size_t i = clip.index(f, j);
+      clip.rotations[i] = x.rotation;
+      clip.translations[i] = x.translation;
+      if (has_scale) clip.scales[i] = x.scale;
     }
-    const GltfAnimation& anim = asset.animations[static_cast<size_t>(a)];
-    const FrameRate rate = options.sample_rate ? *options.sample_rate : DefaultGltfSampleRate(asset, a);
-    const double fps = rate.fps();
-    // Frames up to the first grid time >= duration; a duration within 1e-2 frames of the grid
-    // (float32 key times of a rounded frame time) ends exactly on it.
-    const double span = anim.duration_s * fps;
-    const double nearest = std::round(span);
-    const int64_t frames =
-        static_cast<int64_t>(std::abs(span - nearest) < 1e-2 ? nearest : std::ceil(span)) + 1;
-    if (frames < 1 || static_cast<uint64_t>(frames) * static_cast<uint64_t>(joints) > (1ull << 28)) {
-      diag.Error(DiagCode::kLimitExceeded, SourceLocation{asset.file, 0, 0, 0, false, "/animations/" + std::to_string(a)},
-                 "sampled animation too large");
-      return result;
-    }
-    Clip clip = Clip::AtRest(out.skeleton, frames, 1.0 / fps);
-    clip.rate = rate;
-    clip.name = anim.name.empty() ? "animation_" + std::to_string(a) : anim.name;
-    bool has_scale = any_rest_scale;
-    for (const auto& track : anim.tracks) {
-      const int32_t j = out.joint_of_node[static_cast<size_t>(track.node)];
-      if (track.path == GltfPath::kTranslation) clip.translation_animated[static_cast<size_t>(j)] = 1;
-      if (track.path == GltfPath::kScale) has_scale = true;
-    }
-    if (has_scale) clip.scales.assign(clip.rotations.size(), Vec3::Ones());
-    for (int64_t f = 0; f < frames; ++f) {
-      SampleTrs(asset, a, std::min(static_cast<double>(f) / fps, anim.duration_s), trs, nullptr);
-      for (int32_t j = 0; j < joints; ++j) {
-        const Transform& x = trs[static_cast<size_t>(out.node_of_joint[static_cast<size_t>(j)])].trs;
-        const size_t i = clip.index(f, j);
-        clip.rotations[i] = x.rotation;
-        clip.translations[i] = x.translation;
-        if (has_scale) clip.scales[i] = x.scale;
-      }
-    }
-    clip.MakeHemisphereContinuous();
-    out.clips.push_back(std::move(clip));
   }
+  clip.MakeHemisphereContinuous();
+  return clip;
+}
 
-  for (size_t i = 0; i < n; ++i) {
+// Every primitive of every node with mesh + skin, bound to the canonical joints.
+void AddSkinnedPrimitives(const GltfAsset& asset, GltfCanonical& out) {
+  for (size_t i = 0; i < asset.nodes.size(); ++i) {
     const GltfNode& node = asset.nodes[i];
     if (node.mesh < 0 || node.skin < 0) continue;
     const GltfSkin& skin = asset.skins[static_cast<size_t>(node.skin)];
@@ -374,10 +416,30 @@ ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonic
       out.skinned.push_back(std::move(sp));
     }
   }
+}
+
+}  // namespace
+
+ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonicalOptions& options) {
+  ParseResult<GltfCanonical> result;
+  Diagnostics& diag = result.diagnostics;
+  GltfCanonical out;
+  AddJointsAndEndSites(asset, EndSiteNodes(asset), out, diag);
+  std::vector<int32_t> animations = options.animations;
+  if (animations.empty()) {
+    for (size_t a = 0; a < asset.animations.size(); ++a) animations.push_back(static_cast<int32_t>(a));
+  }
+  bool any_rest_scale = false;
+  for (const auto& node : asset.nodes) any_rest_scale = any_rest_scale || (node.rest.scale - Vec3::Ones()).norm() > 0;
+  for (int32_t a : animations) {
+    std::optional<Clip> clip = SampleClip(asset, a, options, out, any_rest_scale, diag);
+    if (!clip) return result;
+    out.clips.push_back(std::move(*clip));
+  }
+  AddSkinnedPrimitives(asset, out);
   if (!diag.HasErrors()) result.value = std::move(out);
   return result;
 }
-
 
 ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOptions& options) {
   ParseResult<LoadedMotion> result;

@@ -22,12 +22,6 @@ constexpr int kUInt = 5125;
 constexpr int kArrayBuffer = 34962;
 constexpr int kElementArrayBuffer = 34963;
 
-SourceLocation FileLoc(const std::string& file) {
-  SourceLocation where;
-  where.file = file;
-  return where;
-}
-
 bool Finite(const Vec3& v) { return v.allFinite(); }
 
 struct Builder {
@@ -111,72 +105,128 @@ struct Document {
   std::string bin;
 };
 
-bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::span<const skin::SkinnedMesh> meshes,
-                   const GltfWriteOptions& options, const std::string& file, Document& out, Diagnostics& diag) {
-  if (const std::string problem = skeleton.Validate(); !problem.empty()) {
-    diag.Error(DiagCode::kInvalidArgument, FileLoc(file), "invalid skeleton: " + problem);
-    return false;
-  }
-  const int32_t joints = skeleton.joint_count();
+// Builds the document of one skeleton: nodes first (joints, end sites), then one animation per
+// clip, then the skinned meshes (a node each). Every Add* returns false after an error.
+struct DocumentBuilder {
+  DocumentBuilder(const Skeleton& skeleton_in, const std::string& file_in, Diagnostics& diag_in)
+      : skeleton(skeleton_in), file(file_in), diag(diag_in) {}
+
+  const Skeleton& skeleton;
+  const std::string& file;
+  Diagnostics& diag;
   Builder b;
   json nodes = json::array();
-  std::vector<json> children(static_cast<size_t>(joints), json::array());
-  for (int32_t j = 0; j < joints; ++j) {
-    const Transform& rest = skeleton.rest_local[static_cast<size_t>(j)];
-    if (!Finite(rest.translation) || !rest.rotation.coeffs().allFinite() || !Finite(rest.scale)) {
-      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), "non-finite rest transform of joint '" + skeleton.names[static_cast<size_t>(j)] + "'");
-      return false;
-    }
-    json node = {{"name", skeleton.names[static_cast<size_t>(j)]}};
-    if (rest.translation != Vec3::Zero()) node["translation"] = {rest.translation.x(), rest.translation.y(), rest.translation.z()};
-    const Quat q = rest.rotation.normalized();
-    if (q.coeffs() != QuatIdentity().coeffs()) node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
-    if (rest.scale != Vec3::Ones()) node["scale"] = {rest.scale.x(), rest.scale.y(), rest.scale.z()};
-    nodes.push_back(std::move(node));
-    const int32_t p = skeleton.parents[static_cast<size_t>(j)];
-    if (p >= 0) children[static_cast<size_t>(p)].push_back(j);
-  }
-  // End sites as flagged leaf nodes (the reader turns them back into end sites).
-  for (size_t e = 0; e < skeleton.end_sites.size(); ++e) {
-    const EndSite& site = skeleton.end_sites[e];
-    if (site.parent < 0 || site.parent >= joints || !Finite(site.offset)) {
-      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), "invalid end site " + std::to_string(e));
-      return false;
-    }
-    std::string name = site.name.empty() ? skeleton.names[static_cast<size_t>(site.parent)] + "_end" : site.name;
-    json node = {{"name", name}, {"extras", {{"mocap_end_site", true}}}};
-    if (site.offset != Vec3::Zero()) node["translation"] = {site.offset.x(), site.offset.y(), site.offset.z()};
-    children[static_cast<size_t>(site.parent)].push_back(static_cast<int>(nodes.size()));
-    nodes.push_back(std::move(node));
-  }
-  for (int32_t j = 0; j < joints; ++j) {
-    if (!children[static_cast<size_t>(j)].empty()) nodes[static_cast<size_t>(j)]["children"] = children[static_cast<size_t>(j)];
-  }
   json scene_nodes = json::array();
-  for (int32_t j = 0; j < joints; ++j) {
-    if (skeleton.parents[static_cast<size_t>(j)] < 0) scene_nodes.push_back(j);
+  json animations = json::array();
+  json meshes = json::array();
+  json skins = json::array();
+
+  bool Fail(DiagCode code, const std::string& message) {
+    diag.Error(code, SourceLocation::File(file), message);
+    return false;
   }
 
-  // Animations.
-  json animations = json::array();
-  const char* interpolation = options.step ? "STEP" : "LINEAR";
-  for (size_t c = 0; c < clips.size(); ++c) {
-    const Clip& clip = clips[c];
-    if (const std::string problem = clip.Validate(skeleton); !problem.empty()) {
-      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), "clip " + std::to_string(c) + ": " + problem);
-      return false;
+  // One node per joint in skeleton order (rest TRS), then the end sites as flagged leaf nodes
+  // (the reader turns them back into end sites).
+  bool AddNodes() {
+    const int32_t joints = skeleton.joint_count();
+    std::vector<json> children(static_cast<size_t>(joints), json::array());
+    for (int32_t j = 0; j < joints; ++j) {
+      const Transform& rest = skeleton.rest_local[static_cast<size_t>(j)];
+      if (!Finite(rest.translation) || !rest.rotation.coeffs().allFinite() || !Finite(rest.scale)) {
+        return Fail(DiagCode::kInvalidArgument, "non-finite rest transform of joint '" + skeleton.names[static_cast<size_t>(j)] + "'");
+      }
+      json node = {{"name", skeleton.names[static_cast<size_t>(j)]}};
+      if (rest.translation != Vec3::Zero()) node["translation"] = {rest.translation.x(), rest.translation.y(), rest.translation.z()};
+      const Quat q = rest.rotation.normalized();
+      if (q.coeffs() != QuatIdentity().coeffs()) node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+      if (rest.scale != Vec3::Ones()) node["scale"] = {rest.scale.x(), rest.scale.y(), rest.scale.z()};
+      nodes.push_back(std::move(node));
+      const int32_t p = skeleton.parents[static_cast<size_t>(j)];
+      if (p >= 0) children[static_cast<size_t>(p)].push_back(j);
     }
-    if (clip.frame_count < 1) continue;
-    std::vector<float> times(static_cast<size_t>(clip.frame_count));
+    for (size_t e = 0; e < skeleton.end_sites.size(); ++e) {
+      const EndSite& site = skeleton.end_sites[e];
+      if (site.parent < 0 || site.parent >= joints || !Finite(site.offset)) {
+        return Fail(DiagCode::kInvalidArgument, "invalid end site " + std::to_string(e));
+      }
+      std::string name = site.name.empty() ? skeleton.names[static_cast<size_t>(site.parent)] + "_end" : site.name;
+      json node = {{"name", name}, {"extras", {{"mocap_end_site", true}}}};
+      if (site.offset != Vec3::Zero()) node["translation"] = {site.offset.x(), site.offset.y(), site.offset.z()};
+      children[static_cast<size_t>(site.parent)].push_back(static_cast<int>(nodes.size()));
+      nodes.push_back(std::move(node));
+    }
+    for (int32_t j = 0; j < joints; ++j) {
+      if (!children[static_cast<size_t>(j)].empty()) nodes[static_cast<size_t>(j)]["children"] = children[static_cast<size_t>(j)];
+    }
+    for (int32_t j = 0; j < joints; ++j) {
+      if (skeleton.parents[static_cast<size_t>(j)] < 0) scene_nodes.push_back(j);
+    }
+    return true;
+  }
+
+  // Key times f * frame_time_s in float32; false unless strictly increasing.
+  bool KeyTimes(const Clip& clip, std::vector<float>& times) {
+    times.resize(static_cast<size_t>(clip.frame_count));
     for (int64_t f = 0; f < clip.frame_count; ++f) {
       times[static_cast<size_t>(f)] = static_cast<float>(static_cast<double>(f) * clip.frame_time_s);
       if (f > 0 && !(times[static_cast<size_t>(f)] > times[static_cast<size_t>(f - 1)])) {
-        diag.Error(DiagCode::kLimitExceeded, FileLoc(file),
-                   "clip '" + clip.name + "': key times are not strictly increasing in float32 at frame " +
-                       std::to_string(f) + " (frame time " + std::to_string(clip.frame_time_s) + " s)");
-        return false;
+        return Fail(DiagCode::kLimitExceeded, "clip '" + clip.name + "': key times are not strictly increasing in float32 at frame " +
+                                                  std::to_string(f) + " (frame time " + std::to_string(clip.frame_time_s) + " s)");
       }
     }
+    return true;
+  }
+
+  // Joint j's channels of `clip`: rotation unless at rest throughout (unit quaternions in one
+  // hemisphere), translation where animated, scale where it leaves the rest scale.
+  template <class AddChannel>
+  void AddJointChannels(const Clip& clip, int32_t j, AddChannel& add_channel) {
+    const size_t frames = static_cast<size_t>(clip.frame_count);
+    const Transform& rest = skeleton.rest_local[static_cast<size_t>(j)];
+    bool rotated = false;
+    bool scaled = false;
+    for (size_t f = 0; f < frames; ++f) {
+      const size_t i = clip.index(static_cast<int64_t>(f), j);
+      rotated = rotated || RotationAngle(clip.rotations[i], rest.rotation) > 0 ||
+                clip.rotations[i].coeffs() != rest.rotation.coeffs();
+      if (clip.has_scales()) scaled = scaled || clip.scales[i] != rest.scale;
+    }
+    if (rotated) {
+      std::vector<float> values(frames * 4);
+      Quat previous = QuatIdentity();
+      for (size_t f = 0; f < frames; ++f) {
+        Quat q = clip.rotations[clip.index(static_cast<int64_t>(f), j)].normalized();
+        if (f > 0) q = SameHemisphere(q, previous);
+        previous = q;
+        for (int k = 0; k < 4; ++k) values[f * 4 + static_cast<size_t>(k)] = static_cast<float>(q.coeffs()[k]);
+      }
+      add_channel(j, "rotation", b.AddFloats(values, 4, "VEC4", 0, false));
+    }
+    if (clip.translation_animated[static_cast<size_t>(j)]) {
+      add_channel(j, "translation", b.AddFloats(Vec3Track(clip, clip.translations, j), 3, "VEC3", 0, false));
+    }
+    if (scaled) add_channel(j, "scale", b.AddFloats(Vec3Track(clip, clip.scales, j), 3, "VEC3", 0, false));
+  }
+
+  static std::vector<float> Vec3Track(const Clip& clip, const std::vector<Vec3>& track, int32_t j) {
+    const size_t frames = static_cast<size_t>(clip.frame_count);
+    std::vector<float> values(frames * 3);
+    for (size_t f = 0; f < frames; ++f) {
+      const Vec3& v = track[clip.index(static_cast<int64_t>(f), j)];
+      for (int k = 0; k < 3; ++k) values[f * 3 + static_cast<size_t>(k)] = static_cast<float>(v[k]);
+    }
+    return values;
+  }
+
+  // Clip c as one animation (none for a clip without frames).
+  bool AddAnimation(const Clip& clip, size_t c, const char* interpolation) {
+    if (const std::string problem = clip.Validate(skeleton); !problem.empty()) {
+      return Fail(DiagCode::kInvalidArgument, "clip " + std::to_string(c) + ": " + problem);
+    }
+    if (clip.frame_count < 1) return true;
+    std::vector<float> times;
+    if (!KeyTimes(clip, times)) return false;
     const int input = b.AddFloats(times, 1, "SCALAR", 0, true);
     json channels = json::array();
     json samplers = json::array();
@@ -184,47 +234,10 @@ bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::s
       samplers.push_back({{"input", input}, {"interpolation", interpolation}, {"output", output}});
       channels.push_back({{"sampler", static_cast<int>(samplers.size()) - 1}, {"target", {{"node", j}, {"path", path}}}});
     };
-    const size_t frames = static_cast<size_t>(clip.frame_count);
-    for (int32_t j = 0; j < joints; ++j) {
-      const Transform& rest = skeleton.rest_local[static_cast<size_t>(j)];
-      bool rotated = false;
-      bool scaled = false;
-      for (size_t f = 0; f < frames; ++f) {
-        const size_t i = clip.index(static_cast<int64_t>(f), j);
-        rotated = rotated || RotationAngle(clip.rotations[i], rest.rotation) > 0 ||
-                  clip.rotations[i].coeffs() != rest.rotation.coeffs();
-        if (clip.has_scales()) scaled = scaled || clip.scales[i] != rest.scale;
-      }
-      if (rotated) {
-        std::vector<float> values(frames * 4);
-        Quat previous = QuatIdentity();
-        for (size_t f = 0; f < frames; ++f) {
-          Quat q = clip.rotations[clip.index(static_cast<int64_t>(f), j)].normalized();
-          if (f > 0) q = SameHemisphere(q, previous);
-          previous = q;
-          for (int k = 0; k < 4; ++k) values[f * 4 + static_cast<size_t>(k)] = static_cast<float>(q.coeffs()[k]);
-        }
-        add_channel(j, "rotation", b.AddFloats(values, 4, "VEC4", 0, false));
-      }
-      if (clip.translation_animated[static_cast<size_t>(j)]) {
-        std::vector<float> values(frames * 3);
-        for (size_t f = 0; f < frames; ++f) {
-          const Vec3& t = clip.translations[clip.index(static_cast<int64_t>(f), j)];
-          for (int k = 0; k < 3; ++k) values[f * 3 + static_cast<size_t>(k)] = static_cast<float>(t[k]);
-        }
-        add_channel(j, "translation", b.AddFloats(values, 3, "VEC3", 0, false));
-      }
-      if (scaled) {
-        std::vector<float> values(frames * 3);
-        for (size_t f = 0; f < frames; ++f) {
-          const Vec3& s = clip.scales[clip.index(static_cast<int64_t>(f), j)];
-          for (int k = 0; k < 3; ++k) values[f * 3 + static_cast<size_t>(k)] = static_cast<float>(s[k]);
-        }
-        add_channel(j, "scale", b.AddFloats(values, 3, "VEC3", 0, false));
-      }
-    }
+    for (int32_t j = 0; j < skeleton.joint_count(); ++j) AddJointChannels(clip, j, add_channel);
     if (channels.empty()) {
       // A motionless clip still needs one channel: the first root's rotation at rest.
+      const size_t frames = static_cast<size_t>(clip.frame_count);
       std::vector<float> values(frames * 4);
       const Quat q = skeleton.rest_local[0].rotation.normalized();
       for (size_t f = 0; f < frames; ++f) {
@@ -235,45 +248,38 @@ bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::s
     json anim = {{"channels", channels}, {"samplers", samplers}};
     if (!clip.name.empty()) anim = {{"name", clip.name}, {"channels", channels}, {"samplers", samplers}};
     animations.push_back(std::move(anim));
+    return true;
   }
 
-  // Skinned meshes.
-  json gmeshes = json::array();
-  json skins = json::array();
-  const std::vector<Mat4> rest_model = RestModelTransforms(skeleton);
-  for (size_t m = 0; m < meshes.size(); ++m) {
-    const skin::SkinnedMesh& sm = meshes[m];
-    const std::string mname = "mesh " + std::to_string(m);
+  // Influences per vertex to write (4, or 8 as two sets); false if the mesh cannot be written.
+  bool CheckMesh(const skin::SkinnedMesh& sm, const std::string& mname, int& k) {
     if (const std::string problem = sm.mesh.Validate(); !problem.empty()) {
-      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), mname + ": " + problem);
-      return false;
+      return Fail(DiagCode::kInvalidArgument, mname + ": " + problem);
     }
     const size_t vcount = sm.mesh.vertex_count();
     const auto& binding = sm.binding;
     if (vcount == 0 || binding.joints.empty() || binding.influences.vertex_count() != vcount) {
-      diag.Error(DiagCode::kInvalidArgument, FileLoc(file), mname + ": needs vertices, joints and one influence row per vertex");
-      return false;
+      return Fail(DiagCode::kInvalidArgument, mname + ": needs vertices, joints and one influence row per vertex");
     }
     for (int32_t j : binding.joints) {
-      if (j < 0 || j >= joints) {
-        diag.Error(DiagCode::kInvalidArgument, FileLoc(file), mname + ": skin joint " + std::to_string(j) + " out of range");
-        return false;
+      if (j < 0 || j >= skeleton.joint_count()) {
+        return Fail(DiagCode::kInvalidArgument, mname + ": skin joint " + std::to_string(j) + " out of range");
       }
     }
     size_t max_influences = 1;
     for (size_t v = 0; v < vcount; ++v) {
       max_influences = std::max<size_t>(max_influences, binding.influences.offsets[v + 1] - binding.influences.offsets[v]);
     }
-    const int k = max_influences > 4 ? 8 : 4;
+    k = max_influences > 4 ? 8 : 4;
     if (max_influences > 8) {
-      diag.Warning(DiagCode::kLossy, FileLoc(file), mname + ": more than 8 influences per vertex; the smallest are dropped");
+      diag.Warning(DiagCode::kLossy, SourceLocation::File(file), mname + ": more than 8 influences per vertex; the smallest are dropped");
     }
-    skin::WeightReport report;
-    skin::FixedInfluences fixed = skin::ToFixed(binding.influences, k, binding.joints.size(), report);
-    if (!report.ok()) {
-      diag.Error(DiagCode::kSkinWeights, FileLoc(file), mname + ": " + report.Summary());
-      return false;
-    }
+    return true;
+  }
+
+  // POSITION and (when every normal survives bind_from_mesh) NORMAL, in bind space.
+  void AddGeometry(const skin::SkinnedMesh& sm, const std::string& mname, json& attributes) {
+    const size_t vcount = sm.mesh.vertex_count();
     const Eigen::Matrix4d& bind = sm.bind_from_mesh;
     const Eigen::Matrix3d normal_matrix = bind.block<3, 3>(0, 0).inverse().transpose();
     std::vector<float> positions(vcount * 3);
@@ -294,12 +300,14 @@ bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::s
       }
     }
     if (!sm.mesh.normals.empty() && !normals_ok) {
-      diag.Warning(DiagCode::kLossy, FileLoc(file), mname + ": zero-length normals; normals not written");
+      diag.Warning(DiagCode::kLossy, SourceLocation::File(file), mname + ": zero-length normals; normals not written");
     }
-    json attributes;
     attributes["POSITION"] = b.AddFloats(positions, 3, "VEC3", kArrayBuffer, true);
     if (normals_ok) attributes["NORMAL"] = b.AddFloats(normals, 3, "VEC3", kArrayBuffer, false);
-    if (!sm.mesh.uvs.empty()) attributes["TEXCOORD_0"] = b.AddFloats(sm.mesh.uvs, 2, "VEC2", kArrayBuffer, false);
+  }
+
+  // JOINTS_n/WEIGHTS_n (n < k / 4), weights renormalized in float32 across all k.
+  void AddWeightSets(const skin::FixedInfluences& fixed, size_t vcount, int k, json& attributes) {
     for (int set = 0; set < k / 4; ++set) {
       std::vector<uint16_t> jv(vcount * 4);
       std::vector<float> wv(vcount * 4);
@@ -331,37 +339,34 @@ bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::s
         std::memcpy(b.bin.data() + o1 + v * 16, w + 4, 16);
       }
     }
-    json primitive = {{"attributes", attributes}, {"mode", 4}};
+  }
+
+  // Triangle indices (16-bit when the vertices allow) and morph targets moved to bind space.
+  void AddIndicesAndTargets(const skin::SkinnedMesh& sm, json& primitive) {
     if (!sm.mesh.triangles.empty()) {
-      if (vcount <= 65535) {
+      if (sm.mesh.vertex_count() <= 65535) {
         std::vector<uint16_t> idx(sm.mesh.triangles.begin(), sm.mesh.triangles.end());
         primitive["indices"] = b.AddIntegers(idx, kUShort, "SCALAR", idx.size(), kElementArrayBuffer);
       } else {
         primitive["indices"] = b.AddIntegers(sm.mesh.triangles, kUInt, "SCALAR", sm.mesh.triangles.size(), kElementArrayBuffer);
       }
     }
-    if (!sm.mesh.morph_position_deltas.empty()) {
-      json targets = json::array();
-      for (const auto& deltas : sm.mesh.morph_position_deltas) {
-        std::vector<float> d(deltas.begin(), deltas.end());
-        const Eigen::Matrix3d linear = bind.block<3, 3>(0, 0);
-        for (size_t v = 0; v < vcount; ++v) {
-          const Vec3 x = linear * Vec3(deltas[v * 3], deltas[v * 3 + 1], deltas[v * 3 + 2]);
-          for (int c = 0; c < 3; ++c) d[v * 3 + static_cast<size_t>(c)] = static_cast<float>(x[c]);
-        }
-        targets.push_back({{"POSITION", b.AddFloats(d, 3, "VEC3", kArrayBuffer, true)}});
+    if (sm.mesh.morph_position_deltas.empty()) return;
+    json targets = json::array();
+    for (const auto& deltas : sm.mesh.morph_position_deltas) {
+      std::vector<float> d(deltas.begin(), deltas.end());
+      const Eigen::Matrix3d linear = sm.bind_from_mesh.block<3, 3>(0, 0);
+      for (size_t v = 0; v < sm.mesh.vertex_count(); ++v) {
+        const Vec3 x = linear * Vec3(deltas[v * 3], deltas[v * 3 + 1], deltas[v * 3 + 2]);
+        for (int c = 0; c < 3; ++c) d[v * 3 + static_cast<size_t>(c)] = static_cast<float>(x[c]);
       }
-      primitive["targets"] = targets;
+      targets.push_back({{"POSITION", b.AddFloats(d, 3, "VEC3", kArrayBuffer, true)}});
     }
-    json gmesh = {{"name", sm.mesh.name.empty() ? mname : sm.mesh.name}, {"primitives", json::array({primitive})}};
-    if (!sm.mesh.morph_position_deltas.empty()) {
-      json weights = json::array();
-      for (size_t t = 0; t < sm.mesh.morph_position_deltas.size(); ++t) {
-        weights.push_back(t < sm.mesh.morph_default_weights.size() ? sm.mesh.morph_default_weights[t] : 0.0f);
-      }
-      gmesh["weights"] = weights;
-    }
-    gmeshes.push_back(std::move(gmesh));
+    primitive["targets"] = targets;
+  }
+
+  // The skin: inverse bind matrices from the binding, or from the rest pose when it has none.
+  void AddSkin(const skin::SkinBinding& binding, const std::vector<Mat4>& rest_model) {
     std::vector<float> ibm(binding.joints.size() * 16);
     for (size_t j = 0; j < binding.joints.size(); ++j) {
       Mat4 inv = binding.inverse_bind.size() == binding.joints.size()
@@ -375,37 +380,86 @@ bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::s
     json skin_joints = json::array();
     for (int32_t j : binding.joints) skin_joints.push_back(j);
     skins.push_back({{"inverseBindMatrices", b.AddFloats(ibm, 16, "MAT4", 0, false)}, {"joints", skin_joints}});
-    scene_nodes.push_back(static_cast<int>(nodes.size()));
-    nodes.push_back({{"name", sm.mesh.name.empty() ? mname : sm.mesh.name},
-                     {"mesh", static_cast<int>(gmeshes.size()) - 1},
-                     {"skin", static_cast<int>(skins.size()) - 1}});
   }
 
-  json& doc = out.doc;
-  json extras = {{"mocapkit", {{"options", options.options_text}}}};
-  if (!options.source_file.empty()) {
-    extras["mocapkit"]["source"] = std::filesystem::path(options.source_file).filename().string();
-    Diagnostics ignored;
-    if (const auto bytes = ReadFileBytes(options.source_file, 2ull << 30, ignored)) {
-      extras["mocapkit"]["source_sha256"] = Sha256Hex(*bytes);
+  // Skinned mesh m: its mesh, its skin and a scene node with both.
+  bool AddSkinnedMesh(const skin::SkinnedMesh& sm, size_t m, const std::vector<Mat4>& rest_model) {
+    const std::string mname = "mesh " + std::to_string(m);
+    int k = 4;
+    if (!CheckMesh(sm, mname, k)) return false;
+    skin::WeightReport report;
+    const skin::FixedInfluences fixed = skin::ToFixed(sm.binding.influences, k, sm.binding.joints.size(), report);
+    if (!report.ok()) return Fail(DiagCode::kSkinWeights, mname + ": " + report.Summary());
+    json attributes;
+    AddGeometry(sm, mname, attributes);
+    if (!sm.mesh.uvs.empty()) attributes["TEXCOORD_0"] = b.AddFloats(sm.mesh.uvs, 2, "VEC2", kArrayBuffer, false);
+    AddWeightSets(fixed, sm.mesh.vertex_count(), k, attributes);
+    json primitive = {{"attributes", attributes}, {"mode", 4}};
+    AddIndicesAndTargets(sm, primitive);
+    json gmesh = {{"name", sm.mesh.name.empty() ? mname : sm.mesh.name}, {"primitives", json::array({primitive})}};
+    if (!sm.mesh.morph_position_deltas.empty()) {
+      json weights = json::array();
+      for (size_t t = 0; t < sm.mesh.morph_position_deltas.size(); ++t) {
+        weights.push_back(t < sm.mesh.morph_default_weights.size() ? sm.mesh.morph_default_weights[t] : 0.0f);
+      }
+      gmesh["weights"] = weights;
     }
+    meshes.push_back(std::move(gmesh));
+    AddSkin(sm.binding, rest_model);
+    scene_nodes.push_back(static_cast<int>(nodes.size()));
+    nodes.push_back({{"name", sm.mesh.name.empty() ? mname : sm.mesh.name},
+                     {"mesh", static_cast<int>(meshes.size()) - 1},
+                     {"skin", static_cast<int>(skins.size()) - 1}});
+    return true;
   }
-  doc["asset"] = {{"version", "2.0"}, {"generator", options.generator}, {"extras", extras}};
-  doc["scene"] = 0;
-  doc["scenes"] = json::array({json{{"nodes", scene_nodes}}});
-  doc["nodes"] = nodes;
-  if (!gmeshes.empty()) {
-    doc["meshes"] = gmeshes;
-    doc["skins"] = skins;
+
+  // The whole document, with provenance in asset.extras.
+  void Finish(const GltfWriteOptions& options, Document& out) {
+    json& doc = out.doc;
+    json extras = {{"mocapkit", {{"options", options.options_text}}}};
+    if (!options.source_file.empty()) {
+      extras["mocapkit"]["source"] = std::filesystem::path(options.source_file).filename().string();
+      Diagnostics ignored;
+      if (const auto bytes = ReadFileBytes(options.source_file, 2ull << 30, ignored)) {
+        extras["mocapkit"]["source_sha256"] = Sha256Hex(*bytes);
+      }
+    }
+    doc["asset"] = {{"version", "2.0"}, {"generator", options.generator}, {"extras", extras}};
+    doc["scene"] = 0;
+    doc["scenes"] = json::array({json{{"nodes", scene_nodes}}});
+    doc["nodes"] = nodes;
+    if (!meshes.empty()) {
+      doc["meshes"] = meshes;
+      doc["skins"] = skins;
+    }
+    if (!animations.empty()) doc["animations"] = animations;
+    while (b.bin.size() % 4 != 0) b.bin.push_back('\0');
+    if (!b.bin.empty()) {
+      doc["accessors"] = b.accessors;
+      doc["bufferViews"] = b.views;
+      doc["buffers"] = json::array({json{{"byteLength", static_cast<uint64_t>(b.bin.size())}}});
+    }
+    out.bin = std::move(b.bin);
   }
-  if (!animations.empty()) doc["animations"] = animations;
-  while (b.bin.size() % 4 != 0) b.bin.push_back('\0');
-  if (!b.bin.empty()) {
-    doc["accessors"] = b.accessors;
-    doc["bufferViews"] = b.views;
-    doc["buffers"] = json::array({json{{"byteLength", static_cast<uint64_t>(b.bin.size())}}});
+};
+
+bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::span<const skin::SkinnedMesh> meshes,
+                   const GltfWriteOptions& options, const std::string& file, Document& out, Diagnostics& diag) {
+  if (const std::string problem = skeleton.Validate(); !problem.empty()) {
+    diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(file), "invalid skeleton: " + problem);
+    return false;
   }
-  out.bin = std::move(b.bin);
+  DocumentBuilder builder(skeleton, file, diag);
+  if (!builder.AddNodes()) return false;
+  const char* interpolation = options.step ? "STEP" : "LINEAR";
+  for (size_t c = 0; c < clips.size(); ++c) {
+    if (!builder.AddAnimation(clips[c], c, interpolation)) return false;
+  }
+  const std::vector<Mat4> rest_model = RestModelTransforms(skeleton);
+  for (size_t m = 0; m < meshes.size(); ++m) {
+    if (!builder.AddSkinnedMesh(meshes[m], m, rest_model)) return false;
+  }
+  builder.Finish(options, out);
   return true;
 }
 
@@ -449,7 +503,7 @@ Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::sp
   Document document;
   if (!BuildDocument(skeleton, clips, skinned_meshes, options, path, document, diag)) return diag;
   if (document.bin.size() > 0xFFFFFFF0ull) {
-    diag.Error(DiagCode::kLimitExceeded, FileLoc(path), "binary data larger than 4 GiB");
+    diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "binary data larger than 4 GiB");
     return diag;
   }
   if (options.binary) {

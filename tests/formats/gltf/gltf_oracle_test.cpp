@@ -9,6 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "gltf_oracle_util.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_data.h"
@@ -19,22 +20,7 @@ namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-// three.js vs an independent float64 evaluation agree to 4.3e-5 (oracle README); SimpleSkin's
-// non-unit rotation keys (three.js does not normalize them) need 1e-3.
-constexpr double kOraclePosTol = 1e-4;
-constexpr double kSimpleSkinTol = 1e-3;
-// Rotation: geodesic angle; the oracle's rotation agreement is 1e-4 degrees, SimpleSkin 0.017.
-constexpr double kOracleAngleTolRad = 1e-4;
-constexpr double kSimpleSkinAngleTolRad = 1e-3;
-
-std::vector<fs::path> OracleFiles() {
-  std::vector<fs::path> out;
-  for (const auto& p : test::FilesWithExtension(test::SharedOracles() / "gltf", ".json")) out.push_back(p);
-  return out;
-}
-
-Vec3 ToVec3(const json& a) { return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); }
+using test::ToVec3;
 
 GltfAsset Load(const fs::path& path) {
   auto result = ReadGltfFile(path.string(), GltfReadOptions{});
@@ -46,8 +32,8 @@ struct OracleCase {
   json oracle;
   GltfAsset asset;
   int32_t animation = -1;
-  double tol = kOraclePosTol;
-  double angle_tol = kOracleAngleTolRad;
+  double tol = test::kOraclePosTol;
+  double angle_tol = test::kOracleAngleTolRad;
   std::vector<double> times;
 };
 
@@ -57,24 +43,34 @@ OracleCase LoadCase(const fs::path& oracle_path) {
   const std::string data = c.oracle["data"].get<std::string>();
   c.asset = Load(test::SharedData() / data);
   c.animation = c.oracle["animation"].is_null() ? -1 : c.oracle["animation_index"].get<int32_t>();
-  if (data.find("SimpleSkin") != std::string::npos) {
-    c.tol = kSimpleSkinTol;
-    c.angle_tol = kSimpleSkinAngleTolRad;
+  if (test::IsSimpleSkin(data)) {
+    c.tol = test::kSimpleSkinTol;
+    c.angle_tol = test::kSimpleSkinAngleTolRad;
   }
   c.times = c.oracle["times"].get<std::vector<double>>();
   return c;
 }
 
+// Calls check(path, case) for every oracle, under its trace; stops at the first fatal failure
+// (as an ASSERT in a loop of the test would).
+template <class Check>
+void ForEachOracleCase(Check check) {
+  for (const fs::path& path : test::GltfOracleFiles()) {
+    SCOPED_TRACE(path.string());
+    OracleCase c = LoadCase(path);
+    check(path, c);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+}
+
 TEST(GltfOracle, FindsEverySharedOracle) {
   MOCAP_REQUIRE_SHARED();
-  EXPECT_GE(OracleFiles().size(), 20u);
+  EXPECT_GE(test::GltfOracleFiles().size(), 20u);
 }
 
 TEST(GltfOracle, NodeWorldTransformsMatchThreeJs) {
   MOCAP_REQUIRE_SHARED();
-  for (const fs::path& path : OracleFiles()) {
-    SCOPED_TRACE(path.string());
-    OracleCase c = LoadCase(path);
+  ASSERT_NO_FATAL_FAILURE(ForEachOracleCase([&](const fs::path& path, OracleCase& c) {
     const size_t n = c.asset.nodes.size();
     ASSERT_EQ(n, c.oracle["nodes"].size());
     if (c.animation >= 0) {
@@ -102,15 +98,13 @@ TEST(GltfOracle, NodeWorldTransformsMatchThreeJs) {
               << rot.Summary() << "\n";
     EXPECT_LE(pos.max, c.tol) << pos.Summary();
     EXPECT_LE(rot.max, c.angle_tol) << rot.Summary();
-  }
+  }));
 }
 
 TEST(GltfOracle, SkinnedVerticesMatchThreeJs) {
   MOCAP_REQUIRE_SHARED();
   size_t checked = 0;
-  for (const fs::path& path : OracleFiles()) {
-    SCOPED_TRACE(path.string());
-    OracleCase c = LoadCase(path);
+  ASSERT_NO_FATAL_FAILURE(ForEachOracleCase([&](const fs::path& path, OracleCase& c) {
     for (const json& entry : c.oracle["skinned"]) {
       const auto vertices = entry["vertices"].get<std::vector<int32_t>>();
       test::ErrorStats err;
@@ -127,7 +121,7 @@ TEST(GltfOracle, SkinnedVerticesMatchThreeJs) {
       EXPECT_LE(err.max, c.tol) << err.Summary();
       ++checked;
     }
-  }
+  }));
   EXPECT_GT(checked, 5u);
 }
 
@@ -135,10 +129,8 @@ TEST(GltfOracle, SkinnedVerticesMatchThreeJs) {
 // LBS computed here from the imported SkinnedMesh, not through the library's skinning helper.
 TEST(GltfOracle, CanonicalSkinnedMeshesReproduceOracleWithReferenceLbs) {
   MOCAP_REQUIRE_SHARED();
-  for (const fs::path& path : OracleFiles()) {
-    SCOPED_TRACE(path.string());
-    OracleCase c = LoadCase(path);
-    if (c.oracle["skinned"].empty()) continue;
+  ASSERT_NO_FATAL_FAILURE(ForEachOracleCase([&](const fs::path&, OracleCase& c) {
+    if (c.oracle["skinned"].empty()) return;
     auto canonical = ToCanonical(c.asset, GltfCanonicalOptions{});
     ASSERT_TRUE(canonical.ok()) << canonical.diagnostics.FormatAll();
     const GltfCanonical& model = *canonical.value;
@@ -185,17 +177,15 @@ TEST(GltfOracle, CanonicalSkinnedMeshesReproduceOracleWithReferenceLbs) {
       }
       EXPECT_LE(err.max, c.tol) << err.Summary();
     }
-  }
+  }));
 }
 
 // The uniformly sampled Clip of the canonical model gives the oracle's positions at grid times.
 TEST(GltfOracle, CanonicalClipMatchesOracleOnSampleGrid) {
   MOCAP_REQUIRE_SHARED();
   size_t checked = 0;
-  for (const fs::path& path : OracleFiles()) {
-    SCOPED_TRACE(path.string());
-    OracleCase c = LoadCase(path);
-    if (c.animation < 0) continue;
+  ASSERT_NO_FATAL_FAILURE(ForEachOracleCase([&](const fs::path&, OracleCase& c) {
+    if (c.animation < 0) return;
     GltfCanonicalOptions options;
     options.animations = {c.animation};
     options.sample_rate = FrameRate::Rational(1000, 1);  // a grid that hits every oracle time in ms
@@ -219,7 +209,7 @@ TEST(GltfOracle, CanonicalClipMatchesOracleOnSampleGrid) {
       ++checked;
     }
     EXPECT_LE(err.max, c.tol) << err.Summary();
-  }
+  }));
   EXPECT_GT(checked, 10u);
 }
 

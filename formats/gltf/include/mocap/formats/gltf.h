@@ -137,13 +137,16 @@ void SampleNodeLocal(const GltfAsset& asset, int32_t animation, double t, std::v
 // Rotations may be taken from these with WorldRotation (handles scale).
 std::vector<Mat4> SampleNodeWorld(const GltfAsset& asset, int32_t animation, std::span<const double> times);
 
-// Rotation part of a world matrix (polar decomposition of the 3x3 block); nullopt if singular.
+// Rotation part of a world matrix as three.js's Matrix4.decompose takes it: the 3x3 block's
+// columns normalized (x negated when it reflects), not orthogonalized (DecomposeTrs with an
+// infinite tolerance); nullopt when a column is shorter than 1e-12.
 std::optional<Quat> WorldRotation(const Mat4& world_from_node);
 
 // World positions of the requested vertices of one primitive skinned by `skin_node` (a node
-// with mesh + skin) at time t, per the spec: sum_j w_j * world(joint_j) * ibm_j * (v + morph).
-// Weights are renormalized per vertex when their sum is not 0. Returns false if the node has no
-// skin or the primitive is not its mesh's.
+// with mesh + skin) at time t, per the spec: sum_j w_j * world(joint_j) * ibm_j * (v + morph),
+// by skin::Skinner's linear blend in double: the 8 largest weights of a vertex, renormalized
+// when their sum is not 0; positions rounded to float32 (the mesh's precision). Returns false
+// if the node has no skin, the primitive is not its mesh's or a vertex is out of range.
 bool SkinPrimitiveVertices(const GltfAsset& asset, int32_t animation, double t, int32_t skin_node,
                            int32_t primitive_index, std::span<const int32_t> vertices, std::vector<Vec3>& out);
 
@@ -160,9 +163,9 @@ struct GltfSkinnedPrimitive {
 };
 
 struct GltfCanonical {
-  Skeleton skeleton;                          // ALL nodes, parents before children
+  Skeleton skeleton;                          // every node but the end sites, depth-first
   std::vector<Clip> clips;                    // requested animation(s), uniformly sampled
-  std::vector<int32_t> joint_of_node;         // node index -> joint index
+  std::vector<int32_t> joint_of_node;         // node index -> joint index (-1: an end site)
   std::vector<int32_t> node_of_joint;         // joint index -> node index
   std::vector<GltfSkinnedPrimitive> skinned;  // every primitive of every node with mesh + skin
 };
@@ -171,7 +174,7 @@ struct GltfCanonicalOptions {
   // Animations to sample: empty = every animation; else indices.
   std::vector<int32_t> animations;
   // Uniform sampling rate. Unset: the key rate when every key of the animation lies on one
-  // frame grid of 1..1000 fps (or a film/video rate) within 1e-4 frames, else 30 fps.
+  // frame grid of 1..1000 fps (or a film/video rate) within 1e-3 frames, else 30 fps.
   std::optional<FrameRate> sample_rate;
 };
 
@@ -198,14 +201,16 @@ struct GltfWriteOptions {
 };
 
 // Writes skeleton + clips (+ skinned meshes bound to `skeleton`) to `path`.
-//  - nodes = joints in skeleton order; end sites are not written (glTF has no such concept,
-//    a kLossy note says so); rest TRS on the nodes.
-//  - per clip one animation: rotation tracks as unit quaternions kept in one hemisphere,
-//    translation only where animated, scale only where not 1; key times f * frame_time_s in
-//    float32, first key exactly 0, strictly increasing (else an error).
-//  - skinned meshes: one mesh + skin node each, JOINTS_0/WEIGHTS_0 (+ _1 beyond 4 influences),
-//    weights renormalized in float32, inverseBindMatrices from the binding (or from the rest
-//    pose when the binding has none).
+//  - nodes = joints in skeleton order with their rest TRS, then the end sites as leaf nodes
+//    flagged extras.mocap_end_site (ToCanonical turns them back into end sites), then one
+//    node per skinned mesh.
+//  - per clip one animation: rotation tracks (unit quaternions kept in one hemisphere) where
+//    a joint leaves its rest rotation, translation only where animated, scale only where it
+//    leaves the rest scale (a motionless clip keeps one rotation track); key times
+//    f * frame_time_s in float32, first key exactly 0, strictly increasing (else an error).
+//  - skinned meshes: one mesh + skin node each, JOINTS_0/WEIGHTS_0 (+ _1 beyond 4 influences;
+//    beyond 8 the smallest are dropped, a kLossy warning), weights renormalized in float32,
+//    inverseBindMatrices from the binding (or from the rest pose when the binding has none).
 //  - min/max on POSITION and animation inputs, 4-byte alignment, GLB chunks padded.
 Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::span<const Clip> clips,
                       std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options);
