@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // ASF reader: text -> AsfDocument. No convention is interpreted here (see asf_canonical.cpp).
 #include <cmath>
+#include <iterator>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -10,22 +11,18 @@
 
 namespace mocap::formats {
 
+namespace {
+constexpr const char* kAsfDofNames[] = {"tx", "ty", "tz", "rx", "ry", "rz", "l"};  // in AsfDof order
+}  // namespace
+
 const char* AsfDofName(AsfDof dof) {
-  switch (dof) {
-    case AsfDof::kTx: return "tx";
-    case AsfDof::kTy: return "ty";
-    case AsfDof::kTz: return "tz";
-    case AsfDof::kRx: return "rx";
-    case AsfDof::kRy: return "ry";
-    case AsfDof::kRz: return "rz";
-    case AsfDof::kL: return "l";
-  }
-  return "?";
+  const size_t i = static_cast<size_t>(dof);
+  return i < std::size(kAsfDofNames) ? kAsfDofNames[i] : "?";
 }
 
 std::optional<AsfDof> ParseAsfDof(std::string_view name) {
-  for (AsfDof d : {AsfDof::kTx, AsfDof::kTy, AsfDof::kTz, AsfDof::kRx, AsfDof::kRy, AsfDof::kRz, AsfDof::kL}) {
-    if (internal::EqualsNoCase(name, AsfDofName(d))) return d;
+  for (size_t i = 0; i < std::size(kAsfDofNames); ++i) {
+    if (internal::EqualsNoCase(name, kAsfDofNames[i])) return static_cast<AsfDof>(i);
   }
   return std::nullopt;
 }

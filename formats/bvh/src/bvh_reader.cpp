@@ -256,6 +256,8 @@ class Parser {
   bool OpenEndSite(const Token& end, std::vector<Block>& stack);
   bool OpenJoint(const Token& keyword, bool root, std::vector<Block>& stack);
   bool ReadJointName(const Token& keyword, bool root, Token& first, std::string& name);
+  // The next token into `t`; at the end of the file an error "end of file <place><owner>".
+  bool NextInside(Token& t, const char* place, const std::string& owner);
   bool ReadOffset(std::array<double, 3>& offset, const std::string& owner);
   bool ReadChannels(const Token& keyword, BvhDocument::Joint& joint);
   bool ExpectLabel(std::string_view first_word, std::string_view second_word, const char* label);
@@ -355,14 +357,20 @@ Parser::Token Parser::Next() {
   return t;
 }
 
+bool Parser::NextInside(Token& t, const char* place, const std::string& owner) {
+  t = Next();
+  if (failed_) return false;
+  if (t.eof) {
+    Error(DiagCode::kBvhUnexpectedEof, t.begin, std::string("end of file ") + place + owner);
+    return false;
+  }
+  return true;
+}
+
 bool Parser::ReadOffset(std::array<double, 3>& offset, const std::string& owner) {
   for (int k = 0; k < 3; ++k) {
-    const Token t = Next();
-    if (failed_) return false;
-    if (t.eof) {
-      Error(DiagCode::kBvhUnexpectedEof, t.begin, "end of file in the OFFSET of " + owner);
-      return false;
-    }
+    Token t;
+    if (!NextInside(t, "in the OFFSET of ", owner)) return false;
     double v = 0;
     if (!ParseDoubleToken(t.text, v)) {
       Error(DiagCode::kBvhBadNumber, t.begin,
@@ -391,12 +399,8 @@ bool Parser::ReadOffset(std::array<double, 3>& offset, const std::string& owner)
 
 bool Parser::ReadChannels(const Token& keyword, BvhDocument::Joint& joint) {
   const std::string owner = "joint " + Quoted(joint.name);
-  const Token count_token = Next();
-  if (failed_) return false;
-  if (count_token.eof) {
-    Error(DiagCode::kBvhUnexpectedEof, count_token.begin, "end of file after CHANNELS of " + owner);
-    return false;
-  }
+  Token count_token;
+  if (!NextInside(count_token, "after CHANNELS of ", owner)) return false;
   uint64_t count = 0;
   const IntStatus status = ParseStrictInt(count_token.text, count);
   if (status == IntStatus::kBad) {
@@ -415,12 +419,8 @@ bool Parser::ReadChannels(const Token& keyword, BvhDocument::Joint& joint) {
   uint8_t seen = 0;
   joint.channels.reserve(count);
   for (uint64_t k = 0; k < count; ++k) {
-    const Token t = Next();
-    if (failed_) return false;
-    if (t.eof) {
-      Error(DiagCode::kBvhUnexpectedEof, t.begin, "end of file in the CHANNELS of " + owner);
-      return false;
-    }
+    Token t;
+    if (!NextInside(t, "in the CHANNELS of ", owner)) return false;
     const std::optional<BvhChannel> channel = BvhChannelFromName(t.text);
     if (!channel) {
       if (Classify(t.text) != Keyword::kOther) {

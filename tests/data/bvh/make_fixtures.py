@@ -90,6 +90,17 @@ def fk(joints, end_sites, row):
     return pos, ends
 
 
+def root_with_joint(root, root_offset, root_channels, joint, joint_offset, joint_channels, site_offset=None):
+    """A tab-indented ROOT block holding one JOINT, with an End Site when site_offset is given."""
+    lines = ['ROOT ' + root, '{', '\tOFFSET ' + root_offset,
+             '\tCHANNELS %d %s' % (len(root_channels.split()), root_channels),
+             '\tJOINT ' + joint, '\t{', '\t\tOFFSET ' + joint_offset,
+             '\t\tCHANNELS %d %s' % (len(joint_channels.split()), joint_channels)]
+    if site_offset is not None:
+        lines += ['\t\tEnd Site', '\t\t{', '\t\t\tOFFSET ' + site_offset, '\t\t}']
+    return '\n'.join(lines + ['\t}', '}']) + '\n'
+
+
 def write(name, text, newline='\n'):
     with open(name, 'w', newline='') as f:
         f.write(text.replace('\n', newline))
@@ -133,85 +144,40 @@ text = '\n'.join(rotation_orders) + '\n'
 write('rotation_orders.bvh', text)
 write_expected('rotation_orders.bvh', text)
 
-six = '''HIERARCHY
-ROOT Hips
-{
-\tOFFSET 5 90 -400
-\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation
-\tJOINT Spine
-\t{
-\t\tOFFSET 0 10 0
-\t\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation
-\t\tEnd Site
-\t\t{
-\t\t\tOFFSET 0 7 0
-\t\t}
-\t}
-}
-MOTION
+six_channels = 'Xposition Yposition Zposition Zrotation Yrotation Xrotation'
+six = ('HIERARCHY\n' + root_with_joint('Hips', '5 90 -400', six_channels, 'Spine', '0 10 0', six_channels, '0 7 0') +
+       '''MOTION
 Frames: 2
 Frame Time: 0.0083333
 1 80 2 0 0 0 0 10 0 0 0 90
 1 80 2 0 90 0 0.5 9.5 0 45 0 0
-'''
+''')
 write('six_channel_nonroot.bvh', six)
 write_expected('six_channel_nonroot.bvh', six)
 
-rot_first = '''HIERARCHY
-ROOT Pelvis
-{
-\tOFFSET 0 0 0
-\tCHANNELS 6 Yrotation Xrotation Zrotation Zposition Xposition Yposition
-\tJOINT Leg
-\t{
-\t\tOFFSET 0 -5 0
-\t\tCHANNELS 3 Yrotation Zrotation Xrotation
-\t\tEnd Site
-\t\t{
-\t\t\tOFFSET 0 -4 1
-\t\t}
-\t}
-}
-MOTION
+rot_first = ('HIERARCHY\n' +
+             root_with_joint('Pelvis', '0 0 0', 'Yrotation Xrotation Zrotation Zposition Xposition Yposition',
+                             'Leg', '0 -5 0', 'Yrotation Zrotation Xrotation', '0 -4 1') +
+             '''MOTION
 Frames: 2
 Frame Time: 0.041708
 10 20 30 3 1 2 5 6 7
 -90 0 45 -3 -1 -2 180 -90 0
-'''
+''')
 write('rotation_before_position.bvh', rot_first)
 write_expected('rotation_before_position.bvh', rot_first)
 
-roots = '''HIERARCHY
-ROOT Actor1
-{
-\tOFFSET 0 0 0
-\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
-\tJOINT Arm1
-\t{
-\t\tOFFSET 1 0 0
-\t\tCHANNELS 3 Zrotation Xrotation Yrotation
-\t\tEnd Site
-\t\t{
-\t\t\tOFFSET 2 0 0
-\t\t}
-\t}
-}
-ROOT Actor2
-{
-\tOFFSET 10 0 0
-\tCHANNELS 3 Xposition Yposition Zposition
-\tJOINT Arm2
-\t{
-\t\tOFFSET 0 1 0
-\t\tCHANNELS 3 Zrotation Xrotation Yrotation
-\t}
-}
-MOTION
+roots = ('HIERARCHY\n' +
+         root_with_joint('Actor1', '0 0 0', 'Xposition Yposition Zposition Zrotation Xrotation Yrotation',
+                         'Arm1', '1 0 0', 'Zrotation Xrotation Yrotation', '2 0 0') +
+         root_with_joint('Actor2', '10 0 0', 'Xposition Yposition Zposition',
+                         'Arm2', '0 1 0', 'Zrotation Xrotation Yrotation') +
+         '''MOTION
 Frames: 2
 Frame Time: 0.0333333
 0 0 0 90 0 0 0 0 45 10 1 0 0 0 90
 1 0 0 0 90 0 0 90 0 20 2 0 30 0 0
-'''
+''')
 write('several_roots.bvh', roots)
 write_expected('several_roots.bvh', roots)
 write('several_roots_crlf.bvh', roots, '\r\n')
@@ -240,27 +206,14 @@ frame time: 0.1
 write('missing_end_site_lower_case.bvh', missing)
 write_expected('missing_end_site_lower_case.bvh', missing)
 
-partial = '''HIERARCHY
-ROOT Root
-{
-\tOFFSET 1 2 3
-\tCHANNELS 2 Yposition Yrotation
-\tJOINT Bend
-\t{
-\t\tOFFSET 0 4 0
-\t\tCHANNELS 2 Xrotation Zrotation
-\t\tEnd Site
-\t\t{
-\t\t\tOFFSET 0 1 0
-\t\t}
-\t}
-}
-MOTION
+partial = ('HIERARCHY\n' +
+           root_with_joint('Root', '1 2 3', 'Yposition Yrotation', 'Bend', '0 4 0', 'Xrotation Zrotation', '0 1 0') +
+           '''MOTION
 Frames: 2
 Frame Time: 0.05
 7 90 30 60
 8 -45 0 0
-'''
+''')
 write('partial_channels.bvh', partial)
 write_expected('partial_channels.bvh', partial)
 
