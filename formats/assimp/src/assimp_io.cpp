@@ -213,9 +213,9 @@ void SampleChannel(const aiNodeAnim& ch, int32_t j, const Transform& rest, doubl
 }
 
 // Animation a sampled uniformly at `rate`; nullopt (with an error) when too long.
-std::optional<Clip> SampleAnimation(const aiAnimation& anim, unsigned a, const FrameRate& rate, const Skeleton& skeleton,
-                                    const std::map<std::string, int32_t>& by_name, const std::string& path,
-                                    const Limits& limits, Diagnostics& diag) {
+std::optional<Clip> SampleAnimation(const aiAnimation& anim, unsigned a, const FrameRate& rate,
+                                    const Skeleton& skeleton, const std::map<std::string, int32_t>& by_name,
+                                    const std::string& path, const Limits& limits, Diagnostics& diag) {
   const double fps = rate.fps();
   const double tps = anim.mTicksPerSecond > 0 ? anim.mTicksPerSecond : 25.0;
   const double duration_s = DurationSeconds(anim, tps);
@@ -309,7 +309,8 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
   if (!AddJoints(*scene, path, options.limits, out.skeleton, by_name, diag)) return result;
   const FrameRate rate = options.sample_rate ? *options.sample_rate : FrameRate::Rational(30, 1);
   for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
-    std::optional<Clip> clip = SampleAnimation(*scene->mAnimations[a], a, rate, out.skeleton, by_name, path, options.limits, diag);
+    std::optional<Clip> clip =
+        SampleAnimation(*scene->mAnimations[a], a, rate, out.skeleton, by_name, path, options.limits, diag);
     if (!clip) return result;
     out.animation_names.push_back(clip->name);
     out.clips.push_back(std::move(*clip));
