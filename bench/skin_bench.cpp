@@ -78,22 +78,22 @@ void SetCounters(benchmark::State& state, const BenchMesh& mesh, bool normals) {
                                                  benchmark::Counter::OneK::kIs1000);
 }
 
-void BM_Lbs(benchmark::State& state) {
-  BenchMesh& m = Mesh(state.range(3));
-  const bool normals = state.range(1) != 0;
-  LinearSkinningJob job;
-  job.skinning_matrices = m.palette.matrices;
-  job.influences_per_vertex = 4;
-  job.joint_indices = m.joints;
-  job.joint_weights = m.weights;
-  job.in_positions = m.positions;
-  job.out_positions = m.out_p;
+// The mesh's streams and influences with the benchmark's threads, normals and backend.
+SkinningStreams Streams(benchmark::State& state, BenchMesh& m, bool normals) {
+  SkinningStreams streams;
+  streams.in_positions = m.positions;
+  streams.out_positions = m.out_p;
   if (normals) {
-    job.in_normals = m.normals;
-    job.out_normals = m.out_n;
+    streams.in_normals = m.normals;
+    streams.out_normals = m.out_n;
   }
-  job.thread_count = static_cast<int>(state.range(0));
-  job.backend = static_cast<SkinningBackend>(state.range(2));
+  streams.thread_count = static_cast<int>(state.range(0));
+  streams.backend = static_cast<SkinningBackend>(state.range(2));
+  return streams;
+}
+
+template <class Job>
+void RunJob(benchmark::State& state, const Job& job, BenchMesh& m, bool normals) {
   for (auto _ : state) {
     job.Run();
     benchmark::DoNotOptimize(m.out_p.data());
@@ -102,28 +102,17 @@ void BM_Lbs(benchmark::State& state) {
   SetCounters(state, m, normals);
 }
 
+void BM_Lbs(benchmark::State& state) {
+  BenchMesh& m = Mesh(state.range(3));
+  const bool normals = state.range(1) != 0;
+  RunJob(state, LinearSkinningJob{Streams(state, m, normals), {4, m.joints, m.weights}, m.palette.matrices}, m, normals);
+}
+
 void BM_Dqs(benchmark::State& state) {
   BenchMesh& m = Mesh(state.range(3));
   const bool normals = state.range(1) != 0;
-  DualQuatSkinningJob job;
-  job.dual_quats = m.palette.dual_quats;
-  job.influences_per_vertex = 4;
-  job.joint_indices = m.joints;
-  job.joint_weights = m.weights;
-  job.in_positions = m.positions;
-  job.out_positions = m.out_p;
-  if (normals) {
-    job.in_normals = m.normals;
-    job.out_normals = m.out_n;
-  }
-  job.thread_count = static_cast<int>(state.range(0));
-  job.backend = static_cast<SkinningBackend>(state.range(2));
-  for (auto _ : state) {
-    job.Run();
-    benchmark::DoNotOptimize(m.out_p.data());
-    benchmark::ClobberMemory();
-  }
-  SetCounters(state, m, normals);
+  RunJob(state, DualQuatSkinningJob{Streams(state, m, normals), {4, m.joints, m.weights}, m.palette.dual_quats, {}},
+         m, normals);
 }
 
 // Args: threads, normals, backend (0 = auto: the AVX2 kernels where the CPU has them, 1 = scalar),

@@ -51,39 +51,44 @@ const Case kCases[] = {
     {"gltf/RiggedFigure/RiggedFigure.glb", "gltf_rigged_figure"},
 };
 
-TEST(Characterize, PresetsCoverEverySharedHumanoid) {
-  MOCAP_REQUIRE_SHARED();
+// Runs `check` on the skeleton of every case (a failed load fails the case).
+template <class Check>
+void ForEachCase(Check check) {
   for (const Case& c : kCases) {
     SCOPED_TRACE(c.file);
     auto s = LoadSkeleton(c.file);
     ASSERT_TRUE(s);
-    const Characterization ch = Characterize(*s);
-    std::cout << c.file << ": " << Describe(*s, ch);
+    check(c, *s);
+  }
+}
+
+TEST(Characterize, PresetsCoverEverySharedHumanoid) {
+  MOCAP_REQUIRE_SHARED();
+  ForEachCase([](const Case& c, const Skeleton& s) {
+    const Characterization ch = Characterize(s);
+    std::cout << c.file << ": " << Describe(s, ch);
     EXPECT_EQ(ch.preset, c.preset);
     for (Role r : kCoreRoles) EXPECT_TRUE(ch.Has(r)) << RoleName(r);
     for (Role r : kCoreRoles) EXPECT_EQ(ch.how[static_cast<size_t>(r)], MatchSource::kPreset) << RoleName(r);
-  }
+  });
 }
 
 TEST(Characterize, AutoMatchingAgreesWithPresetsOnCoreRoles) {
   MOCAP_REQUIRE_SHARED();
-  for (const Case& c : kCases) {
-    SCOPED_TRACE(c.file);
-    auto s = LoadSkeleton(c.file);
-    ASSERT_TRUE(s);
-    const Characterization preset = Characterize(*s);
+  ForEachCase([](const Case& c, const Skeleton& s) {
+    const Characterization preset = Characterize(s);
     CharacterizeOptions no_presets;
     no_presets.use_presets = false;
-    const Characterization autom = Characterize(*s, {}, no_presets);
+    const Characterization autom = Characterize(s, {}, no_presets);
     EXPECT_TRUE(autom.preset.empty());
-    std::cout << c.file << " (auto): " << Describe(*s, autom);
+    std::cout << c.file << " (auto): " << Describe(s, autom);
     for (Role r : kCoreRoles) {
       EXPECT_EQ(autom[r], preset[r]) << RoleName(r);
       if (autom.Has(r)) {
         EXPECT_EQ(autom.how[static_cast<size_t>(r)], MatchSource::kAuto);
       }
     }
-  }
+  });
 }
 
 }  // namespace

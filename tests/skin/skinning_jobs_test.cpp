@@ -24,54 +24,31 @@ using test::MakeCylinder;
 constexpr double kKernelTol = 2e-5;
 
 // Job builders (the jobs are aggregates; these keep call sites short).
+SkinningStreams Streams(std::span<const float> in, std::span<float> out, std::span<const float> in_n = {},
+                        std::span<float> out_n = {}, int threads = 1, size_t grain = 4096) {
+  SkinningStreams streams;
+  streams.in_positions = in;
+  streams.out_positions = out;
+  streams.in_normals = in_n;
+  streams.out_normals = out_n;
+  streams.thread_count = threads;
+  streams.grain = grain;
+  return streams;
+}
 bool RunLbs(std::span<const Eigen::Matrix4f> m, int k, std::span<const uint16_t> j, std::span<const float> w,
             std::span<const float> in, std::span<float> out, std::span<const float> in_n = {},
             std::span<float> out_n = {}, int threads = 1, size_t grain = 4096) {
-  LinearSkinningJob job;
-  job.skinning_matrices = m;
-  job.influences_per_vertex = k;
-  job.joint_indices = j;
-  job.joint_weights = w;
-  job.in_positions = in;
-  job.out_positions = out;
-  job.in_normals = in_n;
-  job.out_normals = out_n;
-  job.thread_count = threads;
-  job.grain = grain;
-  return job.Run();
+  return LinearSkinningJob{Streams(in, out, in_n, out_n, threads, grain), {k, j, w}, m}.Run();
 }
 bool RunDqs(std::span<const DualQuatf> d, std::span<const Eigen::Matrix4f> s, int k, std::span<const uint16_t> j,
             std::span<const float> w, std::span<const float> in, std::span<float> out,
             std::span<const float> in_n = {}, std::span<float> out_n = {}, int threads = 1, size_t grain = 4096) {
-  DualQuatSkinningJob job;
-  job.dual_quats = d;
-  job.scale_shear = s;
-  job.influences_per_vertex = k;
-  job.joint_indices = j;
-  job.joint_weights = w;
-  job.in_positions = in;
-  job.out_positions = out;
-  job.in_normals = in_n;
-  job.out_normals = out_n;
-  job.thread_count = threads;
-  job.grain = grain;
-  return job.Run();
+  return DualQuatSkinningJob{Streams(in, out, in_n, out_n, threads, grain), {k, j, w}, d, s}.Run();
 }
 BlendSkinningJob MakeBlend(const SkinningPalette& p, std::span<const float> amount, float uniform, int k,
                            std::span<const uint16_t> j, std::span<const float> w, std::span<const float> in,
                            std::span<float> out) {
-  BlendSkinningJob job;
-  job.skinning_matrices = p.matrices;
-  job.dual_quats = p.dual_quats;
-  job.scale_shear = p.scale_shear;
-  job.dqs_amount = amount;
-  job.uniform_dqs_amount = uniform;
-  job.influences_per_vertex = k;
-  job.joint_indices = j;
-  job.joint_weights = w;
-  job.in_positions = in;
-  job.out_positions = out;
-  return job;
+  return BlendSkinningJob{Streams(in, out), {k, j, w}, p.matrices, p.dual_quats, p.scale_shear, amount, uniform};
 }
 
 Mat4 Translation(const Vec3& t) {
