@@ -7,11 +7,14 @@
 #include <set>
 #include <string>
 
+#include "bvh_internal.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/transform.h"
 
 namespace mocap::formats {
 namespace {
+
+using internal::WithFile;
 
 // q * (rotation about `axis` by angle_rad), with the zero terms of the Hamilton product dropped.
 void MultiplyByAxisRotation(double q[4], int axis, double angle_rad) {
@@ -29,11 +32,6 @@ std::string Shortest(double v) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
-}
-
-SourceLocation WithFile(SourceLocation where, std::string_view file) {
-  if (where.file.empty()) where.file = std::string(file);
-  return where;
 }
 
 // Listed channel order for a rotation applied in `order` (kXYZ = Rz*Ry*Rx -> Z Y X).

@@ -2,6 +2,7 @@
 // BVH file entry points behind LoadMotion / SaveMotion, and the value-exact BVH -> BVH conversion.
 #include <charconv>
 
+#include "bvh_internal.h"
 #include "mocap/formats/bvh.h"
 
 namespace mocap::formats {
@@ -29,7 +30,7 @@ BvhDocument FromCanonicalFor(const std::string& path, const Motion& motion, cons
   BvhDocument doc = FromCanonical(motion, options, conversion);
   for (const Diagnostic& d : conversion.items()) {
     Diagnostic copy = d;
-    if (copy.where.file.empty()) copy.where.file = path;
+    copy.where = internal::WithFile(copy.where, path);
     diagnostics.Report(std::move(copy));
   }
   return doc;
