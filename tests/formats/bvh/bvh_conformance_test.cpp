@@ -88,6 +88,20 @@ double CompareWithReference(const Motion& motion, const json& oracle, double tol
 
 std::vector<fs::path> SharedBvhFiles() { return test::FilesWithExtension(test::SharedData() / "bvh", ".bvh"); }
 
+struct LabeledBvh {
+  std::string label;  // the file name
+  Loaded loaded;
+};
+
+// Every shared BVH file that loads (LoadBvh reports those that do not).
+std::vector<LabeledBvh> LoadSharedBvhs() {
+  std::vector<LabeledBvh> out;
+  for (const fs::path& path : SharedBvhFiles()) {
+    if (std::optional<Loaded> loaded = LoadBvh(path)) out.push_back({path.filename().string(), std::move(*loaded)});
+  }
+  return out;
+}
+
 TEST(BvhConformance, EverySharedFileMatchesBlenderOracle) {
   MOCAP_REQUIRE_SHARED();
   const auto files = SharedBvhFiles();
@@ -201,10 +215,9 @@ double MaxFkDifference(const Motion& a, const Motion& b, int64_t step = 1) {
 
 TEST(BvhReexpress, EveryOrderAndAutoKeepsFkAndContinuity) {
   MOCAP_REQUIRE_SHARED();
-  for (const fs::path& path : SharedBvhFiles()) {
-    const std::string label = path.filename().string();
-    std::optional<Loaded> loaded = LoadBvh(path);
-    if (!loaded) continue;
+  for (const LabeledBvh& shared : LoadSharedBvhs()) {
+    const std::string& label = shared.label;
+    const Loaded* loaded = &shared.loaded;
     const Motion& input = loaded->motion;
     const double extent = std::max(1.0, MotionExtent(input.skeleton, input.clip).largest_abs_coordinate);
     const int64_t step = input.clip.frame_count > 500 ? 7 : 1;
@@ -251,10 +264,9 @@ TEST(BvhReexpress, EveryOrderAndAutoKeepsFkAndContinuity) {
 
 TEST(BvhReexpress, LayoutFromSourceKeepsChannelsAndFk) {
   MOCAP_REQUIRE_SHARED();
-  for (const fs::path& path : SharedBvhFiles()) {
-    const std::string label = path.filename().string();
-    std::optional<Loaded> loaded = LoadBvh(path);
-    if (!loaded) continue;
+  for (const LabeledBvh& shared : LoadSharedBvhs()) {
+    const std::string& label = shared.label;
+    const Loaded* loaded = &shared.loaded;
     BvhFromCanonicalOptions options;
     options.layout = &loaded->doc;
     Diagnostics diagnostics;
