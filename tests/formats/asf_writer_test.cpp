@@ -48,18 +48,17 @@ std::vector<Pair> AllPairs() {
   return out;
 }
 
-// The pair's AMC loaded with its ASF.
-ParseResult<LoadedMotion> LoadPair(const Pair& p) {
+// Loads the pair's AMC with its ASF into `loaded` and saves it to `path` with its source's
+// layout (SaveOptions::source), the result in `saved`; both must succeed.
+void LoadAndSave(const Pair& p, const std::string& path, ParseResult<LoadedMotion>& loaded, Diagnostics& saved) {
   LoadOptions lo;
   lo.skeleton_path = p.asf;
-  return LoadMotion(p.amc, lo);
-}
-
-// Saves a loaded motion with its source's layout (SaveOptions::source).
-Diagnostics SaveWithSource(const std::string& path, const LoadedMotion& loaded) {
+  loaded = LoadMotion(p.amc, lo);
+  ASSERT_TRUE(loaded.ok()) << loaded.diagnostics.FormatAll();
   SaveOptions so;
-  so.source = &loaded.source;
-  return SaveMotion(path, loaded.motion, so);
+  so.source = &loaded.value->source;
+  saved = SaveMotion(path, loaded.value->motion, so);
+  ASSERT_FALSE(saved.HasErrors()) << saved.FormatAll();
 }
 
 void ExpectSameAsf(const AsfDocument& a, const AsfDocument& b) {
@@ -172,11 +171,10 @@ TEST(AsfAmcIo, RoundTripThroughCanonicalKeepsTheFiles) {
   const fs::path dir = test::TempDir("asf_round_trip");
   for (const Pair& p : AllPairs()) {
     SCOPED_TRACE(p.amc);
-    auto loaded = LoadPair(p);
-    ASSERT_TRUE(loaded.ok()) << loaded.diagnostics.FormatAll();
     const std::string out_amc = (dir / "out.amc").string();
-    const Diagnostics saved = SaveWithSource(out_amc, *loaded.value);
-    ASSERT_FALSE(saved.HasErrors()) << saved.FormatAll();
+    ParseResult<LoadedMotion> loaded;
+    Diagnostics saved;
+    ASSERT_NO_FATAL_FAILURE(LoadAndSave(p, out_amc, loaded, saved));
     EXPECT_EQ(saved.warning_count(), 0u) << saved.FormatAll();
     ASSERT_TRUE(fs::exists(dir / "out.asf"));
     // Same bones, order, dof lists, limits, units.
@@ -221,11 +219,10 @@ TEST(AsfAmcIo, AmcToBvhMatchesAmcFk) {
   const fs::path dir = test::TempDir("amc_to_bvh");
   for (const Pair& p : AllPairs()) {
     SCOPED_TRACE(p.amc);
-    auto amc = LoadPair(p);
-    ASSERT_TRUE(amc.ok()) << amc.diagnostics.FormatAll();
     const std::string bvh_path = (dir / "out.bvh").string();
-    const Diagnostics saved = SaveWithSource(bvh_path, *amc.value);
-    ASSERT_FALSE(saved.HasErrors()) << saved.FormatAll();
+    ParseResult<LoadedMotion> amc;
+    Diagnostics saved;
+    ASSERT_NO_FATAL_FAILURE(LoadAndSave(p, bvh_path, amc, saved));
     auto bvh = LoadMotion(bvh_path, {});
     ASSERT_TRUE(bvh.ok()) << bvh.diagnostics.FormatAll();
     const double err = MaxFkDistance(amc.value->motion, bvh.value->motion);
