@@ -18,12 +18,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-SourceLocation JsonLoc(const std::string& file, const std::string& pointer) {
-  SourceLocation w;
-  w.file = file;
-  w.json_pointer = pointer;
-  return w;
-}
 // "~" and "/" are escaped in JSON pointers (RFC 6901).
 std::string PointerToken(const std::string& s) {
   std::string out;
@@ -54,7 +48,7 @@ std::optional<std::string> WeightsPath(const MakeHumanPaths& paths, const Json& 
   std::string name = "default_weights.mhw";
   if (sj.contains("weights_file") && sj["weights_file"].is_string()) name = sj["weights_file"].get<std::string>();
   if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos || name == "..") {
-    d.Error(DiagCode::kInvalidArgument, JsonLoc(paths.skeleton, "/weights_file"), "weights_file must be a plain file name");
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::Json(paths.skeleton, "/weights_file"), "weights_file must be a plain file name");
     return std::nullopt;
   }
   return (std::filesystem::path(paths.skeleton).parent_path() / name).string();
@@ -67,13 +61,13 @@ bool JointPositions(const Json& sj, const std::string& skel_path, const skin::Me
   for (const auto& [name, list] : sj["joints"].items()) {
     const std::string ptr = "/joints/" + PointerToken(name);
     if (!list.is_array() || list.empty()) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr), "joint '" + name + "' needs a non-empty vertex list");
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr), "joint '" + name + "' needs a non-empty vertex list");
       return false;
     }
     Vec3 sum = Vec3::Zero();
     for (size_t i = 0; i < list.size(); ++i) {
       if (!list[i].is_number_integer() || list[i].get<int64_t>() < 0 || list[i].get<int64_t>() >= static_cast<int64_t>(nv)) {
-        d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr + "/" + std::to_string(i)),
+        d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr + "/" + std::to_string(i)),
                 "joint '" + name + "': vertex index out of range (" + std::to_string(nv) + " vertices)");
         return false;
       }
@@ -96,7 +90,7 @@ bool ReadBones(const Json& sj, const std::string& skel_path, const std::map<std:
   for (const auto& [name, b] : sj["bones"].items()) {
     const std::string ptr = "/bones/" + PointerToken(name);
     if (!b.is_object() || !b.contains("head") || !b["head"].is_string() || !b.contains("tail") || !b["tail"].is_string()) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr), "bone '" + name + "' needs head and tail joints");
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr), "bone '" + name + "' needs head and tail joints");
       return false;
     }
     MhBone bone;
@@ -106,13 +100,13 @@ bool ReadBones(const Json& sj, const std::string& skel_path, const std::map<std:
       const std::string jn = b[end].get<std::string>();
       auto it = joint_pos.find(jn);
       if (it == joint_pos.end()) {
-        d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr + "/" + end), "unknown joint '" + jn + "'");
+        d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr + "/" + end), "unknown joint '" + jn + "'");
         return false;
       }
       (std::string(end) == "head" ? bone.head : bone.tail) = it->second;
     }
     if (bone_index.count(name)) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, ptr), "duplicate bone '" + name + "'");
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr), "duplicate bone '" + name + "'");
       return false;
     }
     bone_index[name] = bones.size();
@@ -133,7 +127,7 @@ bool BuildSkeleton(const std::vector<MhBone>& bones, const std::map<std::string,
     }
     auto it = bone_index.find(bones[i].parent);
     if (it == bone_index.end()) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, "/bones/" + PointerToken(bones[i].name) + "/parent"),
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, "/bones/" + PointerToken(bones[i].name) + "/parent"),
               "unknown parent bone '" + bones[i].parent + "'");
       return false;
     }
@@ -156,11 +150,11 @@ bool BuildSkeleton(const std::vector<MhBone>& bones, const std::map<std::string,
     for (auto c = children[b].rbegin(); c != children[b].rend(); ++c) stack.emplace_back(*c, joint_of_bone[b]);
   }
   if (static_cast<size_t>(sk.joint_count()) != bones.size()) {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, "/bones"), "bone hierarchy has a cycle");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, "/bones"), "bone hierarchy has a cycle");
     return false;
   }
   if (const std::string e = sk.Validate(); !e.empty()) {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(skel_path, "/bones"), e);
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, "/bones"), e);
     return false;
   }
   return true;
@@ -210,7 +204,7 @@ bool ReadWeights(const Json& wj, const std::string& weights_path, const std::vec
   const Skeleton& sk = body.skeleton;
   const size_t nv = new_index.size();
   if (!wj.contains("weights") || !wj["weights"].is_object()) {
-    d.Error(DiagCode::kSkinWeights, JsonLoc(weights_path, "/weights"), "weights file needs a 'weights' object");
+    d.Error(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, "/weights"), "weights file needs a 'weights' object");
     return false;
   }
   per_vertex.assign(body.source_vertex.size(), {});
@@ -219,23 +213,23 @@ bool ReadWeights(const Json& wj, const std::string& weights_path, const std::vec
     const std::string ptr = "/weights/" + PointerToken(bone);
     const auto j = sk.FindJoint(bone);
     if (!j) {
-      d.Warning(DiagCode::kSkinWeights, JsonLoc(weights_path, ptr), "weights for unknown bone '" + bone + "' ignored");
+      d.Warning(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, ptr), "weights for unknown bone '" + bone + "' ignored");
       continue;
     }
     bone_weighted[static_cast<size_t>(*j)] = 1;
     if (!list.is_array()) {
-      d.Error(DiagCode::kSkinWeights, JsonLoc(weights_path, ptr), "bone weights must be an array");
+      d.Error(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, ptr), "bone weights must be an array");
       return false;
     }
     for (size_t i = 0; i < list.size(); ++i) {
       const Json& e = list[i];
       if (!e.is_array() || e.size() != 2 || !e[0].is_number_integer() || !e[1].is_number()) {
-        d.Error(DiagCode::kSkinWeights, JsonLoc(weights_path, ptr + "/" + std::to_string(i)), "expected [vertex, weight]");
+        d.Error(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, ptr + "/" + std::to_string(i)), "expected [vertex, weight]");
         return false;
       }
       const int64_t v = e[0].get<int64_t>();
       if (v < 0 || v >= static_cast<int64_t>(nv)) {
-        d.Error(DiagCode::kSkinWeights, JsonLoc(weights_path, ptr + "/" + std::to_string(i) + "/0"),
+        d.Error(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, ptr + "/" + std::to_string(i) + "/0"),
                 "vertex " + std::to_string(v) + " out of range (" + std::to_string(nv) + " vertices)");
         return false;
       }
@@ -272,7 +266,7 @@ void Bind(const VertexWeights& per_vertex, const std::string& weights_path, Make
   const int k = static_cast<int>(std::clamp<uint32_t>(body.max_influences, 1, 8));
   skin::ToFixed(b.influences, k, b.joints.size(), body.weight_report);
   if (body.weight_report.vertices_without_weights > 0) {
-    d.Warning(DiagCode::kSkinWeights, JsonLoc(weights_path, "/weights"),
+    d.Warning(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, "/weights"),
               std::to_string(body.weight_report.vertices_without_weights) + " kept vertices have no weights");
   }
 }
@@ -299,7 +293,7 @@ ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const Make
   if (!weights_json) return r;
 
   if (!sj.contains("bones") || !sj["bones"].is_object() || !sj.contains("joints") || !sj["joints"].is_object()) {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(paths.skeleton, ""), "skeleton needs 'bones' and 'joints' objects");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(paths.skeleton, ""), "skeleton needs 'bones' and 'joints' objects");
     return r;
   }
   std::map<std::string, Vec3> joint_pos;

@@ -23,13 +23,6 @@ namespace {
 
 constexpr const char* kVatFormatName = "mocapkit-vat";
 
-SourceLocation JsonLoc(const std::string& path, const std::string& pointer) {
-  SourceLocation w;
-  w.file = path;
-  w.json_pointer = pointer;
-  return w;
-}
-
 struct Layout {
   uint32_t width = 0, rows_per_frame = 0, height = 0;
 };
@@ -202,14 +195,14 @@ bool ReadSidecarLayout(const nlohmann::json& j, const std::string& sidecar, cons
                        Diagnostics& d) {
   const auto get_uint = [&](const char* key, uint32_t& out) {
     if (!j.contains(key) || !j[key].is_number_unsigned() || j[key].get<uint64_t>() > std::numeric_limits<int32_t>::max()) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, std::string("/") + key), std::string("missing or bad '") + key + "'");
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, std::string("/") + key), std::string("missing or bad '") + key + "'");
       return false;
     }
     out = static_cast<uint32_t>(j[key].get<uint64_t>());
     return true;
   };
   if (!j.contains("format") || j["format"] != kVatFormatName) {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/format"), "not a mocapkit VAT sidecar");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, "/format"), "not a mocapkit VAT sidecar");
     return false;
   }
   if (!get_uint("vertex_count", info.vertex_count) || !get_uint("frame_count", info.frame_count) ||
@@ -218,17 +211,17 @@ bool ReadSidecarLayout(const nlohmann::json& j, const std::string& sidecar, cons
     return false;
   }
   if (info.vertex_count > options.max_vertices || info.frame_count > options.max_frames) {
-    d.Error(DiagCode::kLimitExceeded, JsonLoc(sidecar, "/vertex_count"), "VAT exceeds the limits");
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::Json(sidecar, "/vertex_count"), "VAT exceeds the limits");
     return false;
   }
   const Layout expect = MakeLayout(info.vertex_count, info.frame_count, info.width);
   if (info.width == 0 || expect.width != info.width || expect.rows_per_frame != info.rows_per_frame ||
       expect.height != info.height) {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/width"), "width, height and rows_per_frame are inconsistent");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, "/width"), "width, height and rows_per_frame are inconsistent");
     return false;
   }
   if (static_cast<uint64_t>(info.width) * info.height * 12 > options.max_bytes) {
-    d.Error(DiagCode::kLimitExceeded, JsonLoc(sidecar, "/height"), "texture would exceed the memory limit");
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::Json(sidecar, "/height"), "texture would exceed the memory limit");
     return false;
   }
   return true;
@@ -247,7 +240,7 @@ bool ReadSidecar(const std::string& path, const CacheReadOptions& options, nlohm
   if (!ReadSidecarLayout(j, sidecar, options, info, d)) return false;
   const std::string content = j.value("content", "");
   if (content != "absolute" && content != "offset_from_rest") {
-    d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/content"), "content must be absolute or offset_from_rest");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, "/content"), "content must be absolute or offset_from_rest");
     return false;
   }
   info.offsets_from_rest = content == "offset_from_rest";
@@ -264,7 +257,7 @@ bool ReadSidecar(const std::string& path, const CacheReadOptions& options, nlohm
     info.normals_file = j["normals_texture"].get<std::string>();
     info.has_normals = true;
     if (info.normals_file.find('/') != std::string::npos || info.normals_file.find('\\') != std::string::npos) {
-      d.Error(DiagCode::kCacheFormat, JsonLoc(sidecar, "/normals_texture"), "normals texture must be a plain file name");
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, "/normals_texture"), "normals texture must be a plain file name");
       return false;
     }
   }

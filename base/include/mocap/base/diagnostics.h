@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace mocap {
@@ -24,6 +25,12 @@ struct SourceLocation {
   static SourceLocation File(std::string_view file_name) {
     SourceLocation where;
     where.file = std::string(file_name);
+    return where;
+  }
+  // A member of a JSON file, by its JSON pointer (RFC 6901, already escaped).
+  static SourceLocation Json(std::string_view file_name, std::string pointer) {
+    SourceLocation where = File(file_name);
+    where.json_pointer = std::move(pointer);
     return where;
   }
 };
