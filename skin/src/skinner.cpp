@@ -2,6 +2,7 @@
 #include "mocap/skin/skinner.h"
 
 #include "mocap/skin/skinning_jobs.h"
+#include "skinning_double.h"
 
 namespace mocap::skin {
 
@@ -78,35 +79,16 @@ bool Skinner::RunDouble(std::span<const Mat4> model_from_joint, std::span<float>
     if (j < 0 || static_cast<size_t>(j) >= model_from_joint.size()) return false;
     palette_d_[k] = model_from_joint[static_cast<size_t>(j)] * b.inverse_bind[k] * mesh_->bind_from_mesh;
   }
-  const size_t k = static_cast<size_t>(weights_.influences_per_vertex);
-  const bool rigid = options_.method == SkinningMethod::kRigid;
   const bool normals = !out_normals.empty() && !normals_.empty();
-  for (size_t v = 0; v < nv; ++v) {
-    Mat4 m = Mat4::Zero();
-    if (rigid) {
-      m = palette_d_[rigid_joints_[v]];
-    } else {
-      for (size_t i = 0; i < k; ++i) {
-        const float w = weights_.weights[v * k + i];
-        if (w != 0.f) m += static_cast<double>(w) * palette_d_[weights_.joints[v * k + i]];
-      }
-    }
-    const Vec3 p(positions_[3 * v], positions_[3 * v + 1], positions_[3 * v + 2]);
-    const Vec3 q = m.topLeftCorner<3, 3>() * p + m.topRightCorner<3, 1>();
-    for (int c = 0; c < 3; ++c) out_positions[3 * v + static_cast<size_t>(c)] = static_cast<float>(q[c]);
-    if (normals) {
-      const Mat3 a = m.topLeftCorner<3, 3>();
-      Mat3 cof;
-      cof.col(0) = a.col(1).cross(a.col(2));
-      cof.col(1) = a.col(2).cross(a.col(0));
-      cof.col(2) = a.col(0).cross(a.col(1));
-      Vec3 n = cof * Vec3(normals_[3 * v], normals_[3 * v + 1], normals_[3 * v + 2]);
-      const double len = n.norm();
-      n = len > 0 ? Vec3(n / len) : Vec3::Zero();
-      for (int c = 0; c < 3; ++c) out_normals[3 * v + static_cast<size_t>(c)] = static_cast<float>(n[c]);
-    }
+  SkinningStreams streams;
+  streams.in_positions = positions_;
+  streams.out_positions = out_positions;
+  if (normals) {
+    streams.in_normals = normals_;
+    streams.out_normals = out_normals;
   }
-  return true;
+  const SkinningInfluences influences{weights_.influences_per_vertex, weights_.joints, weights_.weights};
+  return internal::SkinLinearDouble(palette_d_, influences, rigid_joints_, streams);
 }
 
 bool Skinner::Run(std::span<const Mat4> model_from_joint, std::span<float> out_positions, std::span<float> out_normals) {

@@ -3,89 +3,21 @@
 // what the AVX2 kernels in skinning_simd.cpp hand back). The scalar inner loops work on
 // Eigen::Vector4f columns: blending a matrix is 4 multiply-adds per influence, a dual
 // quaternion 2. Each kernel is a template over the influence count, so the loop over
-// influences is fully unrolled.
+// influences is fully unrolled; the LBS ones also over the scalar type: float for the jobs,
+// double for Skinner's double_precision path (skinning_double.h).
 #include "mocap/skin/skinning_jobs.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "parallel.h"
+#include "skinning_scalar.h"
 #include "skinning_simd.h"
 
 namespace mocap::skin {
 namespace {
 
-using V4 = Eigen::Vector4f;
-using CMap = Eigen::Map<const V4, Eigen::Aligned16>;
-
-inline CMap Col(const Eigen::Matrix4f& m, int c) { return CMap(m.data() + 4 * c); }
-
-inline V4 Load3(const float* p) { return V4(p[0], p[1], p[2], 0.f); }
-inline void Store3(float* p, const V4& v) {
-  p[0] = v[0];
-  p[1] = v[1];
-  p[2] = v[2];
-}
-inline V4 NormalizedOrZero(const V4& n) {
-  const float len2 = n.squaredNorm();
-  return len2 > 0.f ? V4(n * (1.f / std::sqrt(len2))) : V4::Zero();
-}
-
-// Sizes shared by all jobs.
-bool StreamsOk(size_t vertices, std::span<const float> in_p, std::span<float> out_p, std::span<const float> in_n,
-               std::span<float> out_n) {
-  if (in_p.size() != vertices * 3 || out_p.size() != in_p.size()) return false;
-  if (in_n.empty() != out_n.empty()) return false;
-  if (!in_n.empty() && (in_n.size() != in_p.size() || out_n.size() != in_p.size())) return false;
-  return true;
-}
-
-bool InfluencesOk(int k, std::span<const uint16_t> joints, std::span<const float> weights, size_t vertices,
-                  size_t joint_count) {
-  if (k < 1 || k > kMaxInfluences) return false;
-  if (joints.size() != vertices * static_cast<size_t>(k) || weights.size() != joints.size()) return false;
-  return joints.empty() || internal::MaxIndex(joints) < joint_count;
-}
-
-size_t VertexCount(std::span<const float> in_p) { return in_p.size() / 3; }
-
-// ---- LBS ----------------------------------------------------------------------------------
-struct Blended {
-  V4 c0, c1, c2, c3;
-};
-
-template <int K>
-inline Blended BlendMatrices(const Eigen::Matrix4f* mats, const uint16_t* ji, const float* jw) {
-  const Eigen::Matrix4f& m0 = mats[ji[0]];
-  const float w0 = jw[0];
-  Blended b{Col(m0, 0) * w0, Col(m0, 1) * w0, Col(m0, 2) * w0, Col(m0, 3) * w0};
-  for (int i = 1; i < K; ++i) {
-    const Eigen::Matrix4f& m = mats[ji[i]];
-    const float w = jw[i];
-    b.c0 += Col(m, 0) * w;
-    b.c1 += Col(m, 1) * w;
-    b.c2 += Col(m, 2) * w;
-    b.c3 += Col(m, 3) * w;
-  }
-  return b;
-}
-
-inline V4 TransformPoint(const Blended& b, const float* p) { return b.c0 * p[0] + b.c1 * p[1] + b.c2 * p[2] + b.c3; }
-inline void Cross3(const V4& a, const V4& b, float* out) {
-  out[0] = a[1] * b[2] - a[2] * b[1];
-  out[1] = a[2] * b[0] - a[0] * b[2];
-  out[2] = a[0] * b[1] - a[1] * b[0];
-}
-// Cofactor matrix columns: c1 x c2, c2 x c0, c0 x c1 (= det * inverse transpose).
-inline V4 CofactorTimes(const V4& c0, const V4& c1, const V4& c2, const float* n) {
-  float x[3], y[3], z[3];
-  Cross3(c1, c2, x);
-  Cross3(c2, c0, y);
-  Cross3(c0, c1, z);
-  return V4(x[0] * n[0] + y[0] * n[1] + z[0] * n[2], x[1] * n[0] + y[1] * n[1] + z[1] * n[2],
-            x[2] * n[0] + y[2] * n[1] + z[2] * n[2], 0.f);
-}
-inline V4 TransformNormal(const Blended& b, const float* n) { return NormalizedOrZero(CofactorTimes(b.c0, b.c1, b.c2, n)); }
+using namespace internal;  // the scalar kernel pieces (skinning_scalar.h)
 
 template <int K>
 void LbsRange(const LinearSkinningJob& job, size_t begin, size_t end) {
@@ -227,7 +159,7 @@ void BlendRange(const BlendSkinningJob& job, size_t begin, size_t end) {
     Store3(op + 3 * v, lp * (1.f - a) + Load3(dq_p) * a);
     if (normals) {
       const V4 ln = TransformNormal(m, n);
-      Store3(job.out_normals.data() + 3 * v, NormalizedOrZero(ln * (1.f - a) + Load3(dq_n) * a));
+      Store3(job.out_normals.data() + 3 * v, NormalizedOrZero(V4(ln * (1.f - a) + Load3(dq_n) * a)));
     }
   }
 }

@@ -29,7 +29,8 @@ struct SkinnerOptions {
   float blend_dqs_amount = 0.5f;  // kBlend: 0 = LBS, 1 = DQS (uniform; per-vertex via dqs_amount)
   std::vector<float> dqs_amount;  // kBlend: optional per-vertex amounts (#V)
   int thread_count = 1;
-  // kLinear/kRigid only: blend and transform in double (a scalar loop, not the float job).
+  // kLinear/kRigid only: blend and transform in double (the scalar kernels instantiated for
+  // double, single-threaded, not the float jobs; zero weights are skipped).
   // For reference-grade output on large coordinates (float32 keeps ~7 digits: a 100-unit
   // model rounds at ~1e-5 per operation).
   bool double_precision = false;
