@@ -4,6 +4,9 @@
 # scripts/bench_best.py (fastest of N repetitions).
 find_package(benchmark REQUIRED)
 file(GLOB MOCAP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+if(NOT TARGET mocap::assimp)
+  list(FILTER MOCAP_BENCH_SOURCES EXCLUDE REGEX "/bvh_bench\\.cpp$")  # Assimp's importer is its peer
+endif()
 foreach(_source ${MOCAP_BENCH_SOURCES})
   get_filename_component(_name ${_source} NAME_WE)
   string(REGEX REPLACE "_bench$" "" _name ${_name})

@@ -94,8 +94,7 @@ bool KeepsEveryKey(const Clip& source, const FrameRate& rate) {
 
 // Applies --time/--time-scale/--fps to a loaded clip; reports what it changed.
 void ApplyTiming(const ConvertArgs& args, const TimingChoice& timing, Clip& clip, mocap::Diagnostics& diagnostics) {
-  mocap::SourceLocation where;
-  where.file = args.in;
+  const mocap::SourceLocation where = mocap::SourceLocation::File(args.in);
   if (timing.crop) {
     CropTime(clip, timing.t0, timing.t1);
     clip.start_time_s = 0.0;
@@ -153,7 +152,11 @@ int ConvertBvhDocument(const ConvertArgs& args, const formats::LoadOptions& load
 
 int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, const OrderChoice& order,
                   const TimingChoice& timing) {
-  mocap::ParseResult<formats::LoadedMotion> loaded = formats::LoadMotion(args.in, load);
+  const formats::FileFormat out_format = formats::FormatFromPath(args.out);
+  formats::LoadOptions load_options = load;
+  // glTF output records the source's SHA-256 (asset.extras), hashed from the bytes read once.
+  load_options.hash_source = out_format == formats::FileFormat::kGltf || out_format == formats::FileFormat::kGlb;
+  mocap::ParseResult<formats::LoadedMotion> loaded = formats::LoadMotion(args.in, load_options);
   mocap::Diagnostics diagnostics = loaded.diagnostics;
   if (!loaded.ok()) {
     PrintDiagnostics(diagnostics);
@@ -175,11 +178,8 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   }
   const Clip before = motion.clip;
   ApplyTiming(args, timing, motion.clip, diagnostics);
-  const formats::FileFormat out_format = formats::FormatFromPath(args.out);
   if ((order.order || order.automatic) && !IsEulerFormat(out_format)) {
-    mocap::SourceLocation where;
-    where.file = args.out;
-    diagnostics.Note(mocap::DiagCode::kInvalidArgument, where,
+    diagnostics.Note(mocap::DiagCode::kInvalidArgument, mocap::SourceLocation::File(args.out),
                      std::string("--rotation-order has no effect: ") + formats::FormatName(out_format) +
                          " stores quaternions");
   }
@@ -291,8 +291,8 @@ int RunConvert(const ConvertArgs& args) {
 }
 
 void SetupConvert(CLI::App& app, int& exit_code) {
-  auto args = std::make_shared<ConvertArgs>();
-  CLI::App* cmd = app.add_subcommand("convert", "Convert between motion formats (chosen by the file extensions)");
+  auto [cmd, args] = AddSubcommand<ConvertArgs>(app, "convert",
+      "Convert between motion formats (chosen by the file extensions)", exit_code, RunConvert);
   cmd->add_option("IN", args->in, "Input motion file")->required();
   cmd->add_option("OUT", args->out, "Output motion file")->required();
   cmd->add_option("--rotation-order", args->rotation_order,
@@ -310,7 +310,6 @@ void SetupConvert(CLI::App& app, int& exit_code) {
   cmd->add_option("--time-scale", args->time_scale, "Multiply all times by S (S > 1 plays slower)");
   cmd->add_option("--report", args->report, "Write a JSON loss report: what was approximated or dropped");
   args->input.Register(*cmd, /*with_fps=*/false);
-  cmd->callback([args, &exit_code] { exit_code = RunConvert(*args); });
 }
 
 MOCAP_REGISTER_COMMAND(20, SetupConvert);

@@ -19,10 +19,15 @@
 
 #include "cli_common.h"
 #include "command.h"
+#include "mocap/base/sha256.h"
+#ifdef MOCAP_HAVE_ASSIMP
 #include "mocap/formats/assimp_io.h"
+#endif
 #include "mocap/formats/gltf.h"
 #include "mocap/formats/makehuman.h"
+#ifdef MOCAP_HAVE_OPENEXR
 #include "mocap/formats/vat.h"
+#endif
 #include "mocap/formats/vertex_cache.h"
 #include "mocap/retarget/motion_driver.h"
 #include "mocap/skeleton/local_to_model_job.h"
@@ -161,6 +166,9 @@ int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
   }
   if (ext == ".glb" || ext == ".gltf") return LoadGltfRig(args.mesh, args, rig, nullptr);
   if (ext == ".fbx" || ext == ".dae") {
+#ifndef MOCAP_HAVE_ASSIMP
+    return Fail("--mesh: this build has no Assimp interchange for .fbx/.dae (MOCAP_WITH_ASSIMP=OFF)", kExitUsage);
+#else
     formats::AssimpImportOptions ao;
     ao.limits = args.input.limits;
     ao.strict = args.input.strict;
@@ -175,6 +183,7 @@ int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
     rig.description = "Assimp " + ext.substr(1) + ", " + std::to_string(rig.meshes.size()) + " skinned mesh(es), " +
                       std::to_string(vertices) + " vertices";
     return kExitOk;
+#endif
   }
   return Fail("--mesh: unsupported mesh '" + args.mesh + "' (MakeHuman folder or .mhskel, .obj, .glb, .gltf, .fbx, .dae)",
               kExitUsage);
@@ -246,6 +255,9 @@ int CheckSkinArgs(const SkinArgs& args, const std::string& out_ext) {
   if (out_ext != ".pc2" && out_ext != ".mdd" && out_ext != ".obj" && out_ext != ".exr" && out_ext != ".glb" &&
       out_ext != ".gltf") {
     return UsageError("skin", "-o: output must end in .pc2, .mdd, .obj, .exr, .glb or .gltf");
+#ifndef MOCAP_HAVE_OPENEXR
+  if (out_ext == ".exr") return UsageError("skin", "-o: this build has no OpenEXR (MOCAP_WITH_OPENEXR=OFF)");
+#endif
   }
   return kExitOk;
 }
@@ -387,6 +399,7 @@ bool WriteSkinnedFrame(SkinOutput& out, std::span<const float> positions, std::s
 void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutput& out) {
   if (out.ext == ".pc2") out.pc2.Close(out.d);
   if (out.ext == ".mdd") out.mdd.Close(out.d);
+#ifdef MOCAP_HAVE_OPENEXR
   if (out.ext == ".exr") {
     formats::VatOptions vo;
     vo.half = args.vat_half;
@@ -396,10 +409,16 @@ void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutp
     vo.fps = fps;
     out.d.Append(formats::WriteVat(args.out, out.vat_cache, out.rest_positions, vo));
   }
+#endif
   if (out.glb) {
     formats::GltfWriteOptions go;
     go.binary = out.ext == ".glb";
     go.source_file = args.motion;
+    // The provenance hash of the motion; its reader does not keep the bytes, so they are read
+    // again here (and an error doing so is reported, not dropped).
+    if (const auto bytes = mocap::ReadFileBytes(args.motion, args.input.limits.max_bytes, out.d)) {
+      go.source_sha256 = mocap::Sha256Hex(*bytes);
+    }
     go.options_text = "mocap skin --method " + args.method;
     const std::vector<Clip> clips = {out.clip};
     out.d.Append(formats::WriteGltf(args.out, rig.skeleton, clips, rig.meshes, go));

@@ -25,8 +25,7 @@ int RunValidate(const ValidateArgs& args) {
   mocap::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(args.file, *options);
   mocap::Diagnostics& diagnostics = result.diagnostics;
   if (result.value) {
-    mocap::SourceLocation where;
-    where.file = args.file;
+    const mocap::SourceLocation where = mocap::SourceLocation::File(args.file);
     const Motion& motion = result.value->motion;
     if (const std::string problem = motion.skeleton.Validate(); !problem.empty()) {
       diagnostics.Error(mocap::DiagCode::kInvalidModel, where, "skeleton: " + problem);
@@ -35,9 +34,7 @@ int RunValidate(const ValidateArgs& args) {
       diagnostics.Error(mocap::DiagCode::kInvalidModel, where, "clip: " + problem);
     }
   } else if (!diagnostics.HasErrors()) {
-    mocap::SourceLocation where;
-    where.file = args.file;
-    diagnostics.Error(mocap::DiagCode::kInvalidModel, where, "reader returned no motion");
+    diagnostics.Error(mocap::DiagCode::kInvalidModel, mocap::SourceLocation::File(args.file), "reader returned no motion");
   }
   if (args.input.strict) diagnostics.PromoteWarnings();
   PrintDiagnostics(diagnostics);

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "cli_run.h"
+#include "mocap/base/sha256.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/euler.h"
 #include "test_math.h"
@@ -48,6 +49,20 @@ void ExpectValueExact(const formats::BvhDocument& source, const formats::BvhDocu
     if (!SameBits(source.motion[static_cast<size_t>(first) * cc + i], copy.motion[i])) ++mismatches;
   }
   EXPECT_EQ(mismatches, 0u) << what;
+}
+
+// glTF output names its source and the SHA-256 of the bytes the reader read, for every input
+// format that reads its own bytes.
+TEST(CliConvert, GltfOutputRecordsTheSourceHash) {
+  const TempDirGuard dir("convert_provenance");
+  const auto src = CliData("two_joints_hand_computed.bvh");
+  const auto out = dir.path / "out.gltf";
+  const CliRun run = RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(out));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json doc = nlohmann::json::parse(test::ReadText(out));
+  const nlohmann::json& extras = doc["asset"]["extras"]["mocapkit"];
+  EXPECT_EQ(extras["source"], "two_joints_hand_computed.bvh");
+  EXPECT_EQ(extras["source_sha256"], Sha256Hex(test::ReadText(src)));
 }
 
 TEST(CliConvert, BvhToBvhIsValueExact) {

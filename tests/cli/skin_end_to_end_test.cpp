@@ -8,10 +8,14 @@
 #include <string>
 #include <unordered_map>
 
+#ifdef MOCAP_HAVE_ASSIMP
 #include "mocap/formats/assimp_io.h"
+#endif
 #include "mocap/formats/makehuman.h"
 #include "mocap/formats/motion_io.h"
+#ifdef MOCAP_HAVE_OPENEXR
 #include "mocap/formats/vat.h"
+#endif
 #include "mocap/formats/vertex_cache.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skin/skinner.h"
@@ -63,21 +67,25 @@ void ExpectAllFormatsEqual(const std::string& motion, const std::filesystem::pat
   ASSERT_EQ(Skin(motion, (dir / "a.pc2").string(), m), 0);
   ASSERT_EQ(Skin(motion, (dir / "a.mdd").string(), m), 0);
   ASSERT_EQ(Skin(motion, (dir / "a_####.obj").string(), m), 0);
+#ifdef MOCAP_HAVE_OPENEXR
   ASSERT_EQ(Skin(motion, (dir / "a.exr").string(), m + " --vat-normals"), 0);
+#endif
   auto pc2 = formats::ReadPc2((dir / "a.pc2").string(), {});
   auto mdd = formats::ReadMdd((dir / "a.mdd").string(), {});
   auto obj = formats::ReadObjSequence((dir / "a_####.obj").string(), 0, 0, {});
-  auto exr = formats::ReadVat((dir / "a.exr").string(), {});
   ASSERT_TRUE(pc2.ok()) << pc2.diagnostics.FormatAll();
   ASSERT_TRUE(mdd.ok()) << mdd.diagnostics.FormatAll();
   ASSERT_TRUE(obj.ok()) << obj.diagnostics.FormatAll();
-  ASSERT_TRUE(exr.ok()) << exr.diagnostics.FormatAll();
   ASSERT_GT(pc2.value->frame_count(), 1u);
   EXPECT_EQ(pc2.value->vertex_count, mdd.value->vertex_count);
   EXPECT_EQ(pc2.value->positions, mdd.value->positions);  // all float32: bit-identical
   EXPECT_EQ(pc2.value->positions, obj.value->positions);
+#ifdef MOCAP_HAVE_OPENEXR
+  auto exr = formats::ReadVat((dir / "a.exr").string(), {});
+  ASSERT_TRUE(exr.ok()) << exr.diagnostics.FormatAll();
   EXPECT_EQ(pc2.value->positions, exr.value->positions);
   EXPECT_EQ(obj.value->normals, exr.value->normals);
+#endif
   if (first_out) *first_out = std::move(*pc2.value);
 }
 
@@ -203,6 +211,7 @@ TEST(SkinEndToEnd, MakeHumanGlbIsValidAndReadsBackEqual) {
   ExpectGlbReadsBack((test::SharedData() / "bvh" / "makehuman" / "face-poseunits.bvh").string(), dir);
 }
 
+#ifdef MOCAP_HAVE_ASSIMP
 // FBX (ASCII) and Collada meshes through Assimp: the MakeHuman body written by Assimp's
 // exporters, skinned by `mocap skin --mesh body.dae|.fbx`, gives the same vertices as the
 // MakeHuman folder itself. Assimp's importers may reorder vertices, so vertices are matched by
@@ -283,6 +292,7 @@ TEST(SkinEndToEnd, FbxAndColladaMeshesSkinLikeTheSource) {
     EXPECT_LT(worst, 1e-4);  // text formats (measured: FBX 7e-6, Collada 1e-6 of a 17-unit body)
   }
 }
+#endif  // MOCAP_HAVE_ASSIMP
 
 TEST(SkinEndToEnd, ExitCodesForBadInvocations) {
   MOCAP_REQUIRE_SHARED();

@@ -8,6 +8,7 @@
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 
+#include "mocap/base/sha256.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/formats/motion_io.h"
 #include "mocap/skeleton/local_to_model_job.h"
@@ -372,22 +373,28 @@ TEST(GltfWriter, GltfToBvhKeepsFk) {
                                             check));
 }
 
+// The source's SHA-256 is taken by the reader from the bytes it read (LoadOptions::hash_source),
+// so the file is read once, and the writer records it with the source's name and the options.
 TEST(GltfWriter, ProvenanceInAssetExtras) {
-  const Rig rig = MakeRig();
   const fs::path dir = test::TempDir("gltf_writer_extras");
-  const fs::path source = dir / "source.txt";
-  {
-    std::ofstream(source) << "abc";
-  }
-  GltfWriteOptions options;
-  options.binary = false;
-  options.source_file = source.string();
-  options.options_text = "--fps 24";
-  ASSERT_FALSE(WriteGltf((dir / "p.gltf").string(), rig.skeleton, rig.clips, {}, options).HasErrors());
+  const fs::path source = dir / "source.bvh";
+  fs::copy_file(test::OwnData() / "cli" / "two_joints_hand_computed.bvh", source);
+  const std::string bytes = test::ReadText(source);
+  LoadOptions load;
+  EXPECT_TRUE(LoadMotion(source.string(), load).value->source.sha256.empty());  // only when asked
+  load.hash_source = true;
+  auto loaded = LoadMotion(source.string(), load);
+  ASSERT_TRUE(loaded.ok()) << loaded.diagnostics.FormatAll();
+  EXPECT_EQ(loaded.value->source.sha256, Sha256Hex(bytes));
+  SaveOptions save;
+  save.source = &loaded.value->source;
+  save.source_path = source.string();
+  save.options_text = "--fps 24";
+  ASSERT_FALSE(SaveMotion((dir / "p.gltf").string(), loaded.value->motion, save).HasErrors());
   const json doc = json::parse(test::ReadText(dir / "p.gltf"));
   const json& extras = doc["asset"]["extras"]["mocapkit"];
-  EXPECT_EQ(extras["source"], "source.txt");
-  EXPECT_EQ(extras["source_sha256"], "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(extras["source"], "source.bvh");
+  EXPECT_EQ(extras["source_sha256"], Sha256Hex(bytes));
   EXPECT_EQ(extras["options"], "--fps 24");
   ExpectValidatorClean(dir / "p.gltf");
   fs::remove_all(dir);

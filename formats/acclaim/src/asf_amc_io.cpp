@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "asf_amc_text.h"
+#include "mocap/base/sha256.h"
 #include "mocap/formats/asf_amc.h"
 
 namespace mocap::formats {
@@ -119,6 +120,7 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   po.limits = options.limits;
   auto text = ReadFileBytes(path, options.limits.max_bytes, diag);
   if (!text) return result;
+  std::string sha256 = options.hash_source ? Sha256Hex(*text) : std::string();
 
   std::optional<Skeleton_> skel;
   if (!is_amc) {
@@ -152,6 +154,7 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   loaded.source.format = is_amc ? FileFormat::kAmc : FileFormat::kAsf;
   loaded.source.channels = BvhChannelsForCanonical(*asf.value);
   loaded.source.units = UnitsText(*asf.value);
+  loaded.source.sha256 = std::move(sha256);
   auto acclaim = std::make_shared<AcclaimSource>();
   acclaim->asf_text = std::move(skel->text);
   acclaim->euler_principal = amc && AmcAnglesArePrincipal(*asf.value, *amc);

@@ -2,6 +2,8 @@
 // Assimp interchange: aiScene <-> canonical model, and LoadAssimpFile/SaveAssimpFile.
 #include "mocap/formats/assimp_io.h"
 
+#include "mocap/base/sha256.h"
+
 #include <assimp/DefaultIOSystem.h>
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
@@ -525,6 +527,12 @@ ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOpti
   }
   loaded.source.format = FormatFromPath(path);
   loaded.source.animations = scene.value->animation_names;
+  if (options.hash_source) {
+    // Assimp reads the file through its own I/O, so the hash takes a read of its own.
+    if (const auto bytes = ReadFileBytes(path, options.limits.max_bytes, result.diagnostics)) {
+      loaded.source.sha256 = Sha256Hex(*bytes);
+    }
+  }
   if (!result.diagnostics.HasErrors()) result.value = std::move(loaded);
   return result;
 }

@@ -3,16 +3,20 @@
 #include <charconv>
 
 #include "bvh_internal.h"
+#include "mocap/base/sha256.h"
 #include "mocap/formats/bvh.h"
 
 namespace mocap::formats {
 namespace {
 
-// Reads and parses a .bvh file under the options' byte limit and strictness.
-ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOptions& options) {
+// Reads and parses a .bvh file under the options' byte limit and strictness; with
+// options.hash_source and `sha256`, also the SHA-256 of the bytes read.
+ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOptions& options,
+                                         std::string* sha256 = nullptr) {
   ParseResult<BvhDocument> result;
   std::optional<std::string> bytes = ReadFileBytes(path, options.limits.max_bytes, result.diagnostics);
   if (!bytes) return result;
+  if (sha256 && options.hash_source) *sha256 = Sha256Hex(*bytes);
   BvhParseOptions parse_options;
   parse_options.strict = options.strict;
   parse_options.limits = options.limits;
@@ -40,7 +44,8 @@ BvhDocument FromCanonicalFor(const std::string& path, const Motion& motion, cons
 
 ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions& options) {
   ParseResult<LoadedMotion> result;
-  ParseResult<BvhDocument> parsed = ReadBvhDocument(path, options);
+  std::string sha256;
+  ParseResult<BvhDocument> parsed = ReadBvhDocument(path, options, &sha256);
   result.diagnostics.Append(parsed.diagnostics);
   if (!parsed.value) return result;
   const BvhDocument& doc = *parsed.value;
@@ -52,6 +57,7 @@ ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions
   LoadedMotion loaded;
   loaded.motion = std::move(*canonical.value);
   loaded.source.format = FileFormat::kBvh;
+  loaded.source.sha256 = std::move(sha256);
   loaded.source.channels.reserve(doc.joints.size());
   for (const BvhDocument::Joint& joint : doc.joints) {
     std::vector<std::string> names;

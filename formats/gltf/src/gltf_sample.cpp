@@ -3,10 +3,12 @@
 // canonical mapping into Skeleton + Clip + skinned meshes, and LoadGltfFile.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
 
+#include "mocap/base/sha256.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/skin/skinner.h"
 #include "mocap/skin/skinning_jobs.h"
@@ -446,7 +448,11 @@ ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOption
   GltfReadOptions read_options;
   read_options.strict = options.strict;
   read_options.limits = options.limits;
-  auto asset = ReadGltfFile(path, read_options);
+  const auto bytes = ReadFileBytes(path, read_options.limits.max_bytes, result.diagnostics);
+  if (!bytes) return result;
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  auto asset = ParseGltf(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(bytes->data()), bytes->size()),
+                         path, dir.empty() ? std::string(".") : dir, read_options);
   result.diagnostics.Append(asset.diagnostics);
   if (!asset.value) return result;
   const auto animation = FindGltfAnimation(*asset.value, options.animation);

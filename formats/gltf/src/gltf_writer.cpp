@@ -8,7 +8,6 @@
 
 #include "mocap/formats/gltf.h"
 
-#include "mocap/base/sha256.h"
 #include "mocap/skeleton/local_to_model_job.h"
 
 namespace mocap::formats {
@@ -419,10 +418,7 @@ struct DocumentBuilder {
     json extras = {{"mocapkit", {{"options", options.options_text}}}};
     if (!options.source_file.empty()) {
       extras["mocapkit"]["source"] = std::filesystem::path(options.source_file).filename().string();
-      Diagnostics ignored;
-      if (const auto bytes = ReadFileBytes(options.source_file, 2ull << 30, ignored)) {
-        extras["mocapkit"]["source_sha256"] = Sha256Hex(*bytes);
-      }
+      if (!options.source_sha256.empty()) extras["mocapkit"]["source_sha256"] = options.source_sha256;
     }
     doc["asset"] = {{"version", "2.0"}, {"generator", options.generator}, {"extras", extras}};
     doc["scene"] = 0;
@@ -525,6 +521,7 @@ Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const Sa
   GltfWriteOptions write_options;
   write_options.binary = FormatFromPath(path) == FileFormat::kGlb;
   write_options.source_file = options.source_path;
+  if (options.source) write_options.source_sha256 = options.source->sha256;
   write_options.options_text = options.options_text;
   Diagnostics diagnostics = WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write_options);
   if (options.strict) diagnostics.PromoteWarningsIfLossy();

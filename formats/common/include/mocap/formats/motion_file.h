@@ -26,13 +26,18 @@ const char* FormatName(FileFormat format);
 // The file name's extension in lower case, with its dot (".bvh"); empty when there is none.
 std::string LowerExtension(const std::string& path);
 
+// Every field is a concept any format may have; a format ignores what it has not got.
 struct LoadOptions {
   bool strict = false;                 // warnings become errors
   Limits limits;
-  std::string skeleton_path;           // ASF for an AMC (empty: auto-pair in the AMC's folder)
-  std::optional<FrameRate> fps;        // AMC timing (default 120, CMU)
-  std::string animation;               // glTF/Assimp: index or name (empty: first)
-  std::optional<FrameRate> sample_rate;  // glTF: sampling rate for keyed animations (default 30 or key rate)
+  std::string skeleton_path;           // a companion skeleton file: the ASF of an AMC (empty: auto-pair in
+                                       // the AMC's folder)
+  std::optional<FrameRate> fps;        // the rate of a file without timing (AMC; default 120, CMU)
+  std::string animation;               // which animation (take) of a file with several: index or name
+                                       // (empty: the first)
+  std::optional<FrameRate> sample_rate;  // the sampling rate of keyed animations (glTF, Assimp; default
+                                         // 30 or the key rate)
+  bool hash_source = false;            // fill SourceInfo::sha256 from the bytes read (provenance)
 };
 
 // Base of the format-specific part of SourceInfo.
@@ -48,6 +53,8 @@ struct SourceInfo {
   int64_t declared_frames = -1;                    // "Frames:" etc., -1 if none
   std::string units;                               // declared units, human-readable; empty if unknown
   std::vector<std::string> animations;             // names of all animations (takes) in the file
+  std::string sha256;                              // of the source file's bytes as read, when
+                                                   // LoadOptions::hash_source; else empty
   // What only a writer of the same format can use (the ASF text, say): each format derives its
   // own type from FormatSource and the others ignore it.
   std::shared_ptr<const FormatSource> format_source;

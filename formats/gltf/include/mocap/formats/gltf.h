@@ -196,7 +196,8 @@ struct GltfWriteOptions {
   bool step = false;                  // STEP instead of LINEAR interpolation
   std::string generator = "mocapkit";
   // Provenance written to asset.extras: {"source": ..., "source_sha256": ..., "options": ...}.
-  std::string source_file;            // path of the source (its SHA-256 is computed if readable)
+  std::string source_file;            // path of the source (its file name is written)
+  std::string source_sha256;          // SHA-256 of the source's bytes (written when not empty)
   std::string options_text;           // free text (e.g. the command line options)
 };
 
