@@ -63,6 +63,16 @@ TEST(CliConvert, GltfOutputRecordsTheSourceHash) {
   const nlohmann::json& extras = doc["asset"]["extras"]["mocapkit"];
   EXPECT_EQ(extras["source"], "two_joints_hand_computed.bvh");
   EXPECT_EQ(extras["source_sha256"], Sha256Hex(test::ReadText(src)));
+  // And from a glTF source (its JSON file; the buffers it names are not part of the hash).
+  const auto again = dir.path / "again.glb";
+  const CliRun rerun = RunMocap("convert " + ShellQuote(out) + " " + ShellQuote(again));
+  ASSERT_EQ(rerun.code, 0) << rerun.err;
+  const std::string glb = test::ReadText(again);
+  ASSERT_GT(glb.size(), 20u);
+  const uint32_t json_length = static_cast<uint8_t>(glb[12]) | static_cast<uint8_t>(glb[13]) << 8 |
+                               static_cast<uint8_t>(glb[14]) << 16 | static_cast<uint32_t>(static_cast<uint8_t>(glb[15])) << 24;
+  const nlohmann::json glb_doc = nlohmann::json::parse(glb.substr(20, json_length));
+  EXPECT_EQ(glb_doc["asset"]["extras"]["mocapkit"]["source_sha256"], Sha256Hex(test::ReadText(out)));
 }
 
 TEST(CliConvert, BvhToBvhIsValueExact) {

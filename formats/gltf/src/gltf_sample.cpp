@@ -457,10 +457,7 @@ ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOption
   if (!asset.value) return result;
   const auto animation = FindGltfAnimation(*asset.value, options.animation);
   if (!animation) {
-    SourceLocation where;
-    where.file = path;
-    where.json_pointer = "/animations";
-    result.diagnostics.Error(DiagCode::kInvalidArgument, where,
+    result.diagnostics.Error(DiagCode::kInvalidArgument, SourceLocation::Json(path, "/animations"),
                              "animation '" + options.animation + "' not found (" +
                                  std::to_string(asset.value->animations.size()) + " animations)");
     return result;
@@ -480,6 +477,7 @@ ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOption
     loaded.motion.clip.name = "rest";
   }
   loaded.source.format = FormatFromPath(path);
+  if (options.hash_source) loaded.source.sha256 = Sha256Hex(*bytes);
   loaded.source.units = "m (glTF)";
   for (size_t a = 0; a < asset.value->animations.size(); ++a) {
     const auto& name = asset.value->animations[a].name;
