@@ -93,10 +93,7 @@ int64_t ComparableFrames(const Clip& ca, const Clip& cb, bool same_timing) {
 
 // The errors of one joint pair on one frame, folded into its JointDiff.
 struct PairErrors {
-  double position = 0;
-  double world_deg = 0;
-  double local_deg = 0;
-  double virtual_vertex = 0;
+  double position = 0, world_deg = 0, local_deg = 0, virtual_vertex = 0;  // units, degrees, degrees, units
 };
 
 PairErrors MeasurePair(const Mat4& ma, const Mat4& mb, const Quat& local_a, const Quat& local_b, double shell) {

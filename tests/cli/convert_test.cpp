@@ -51,13 +51,18 @@ void ExpectValueExact(const formats::BvhDocument& source, const formats::BvhDocu
   EXPECT_EQ(mismatches, 0u) << what;
 }
 
+// `mocap convert IN OUT OPTIONS`.
+CliRun Convert(const std::filesystem::path& in, const std::filesystem::path& out, const std::string& options = "") {
+  return RunMocap("convert " + ShellQuote(in) + " " + ShellQuote(out) + options);
+}
+
 // glTF output names its source and the SHA-256 of the bytes the reader read, for every input
 // format that reads its own bytes.
 TEST(CliConvert, GltfOutputRecordsTheSourceHash) {
   const TempDirGuard dir("convert_provenance");
   const auto src = CliData("two_joints_hand_computed.bvh");
   const auto out = dir.path / "out.gltf";
-  const CliRun run = RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(out));
+  const CliRun run = Convert(src, out);
   ASSERT_EQ(run.code, 0) << run.err;
   const nlohmann::json doc = nlohmann::json::parse(test::ReadText(out));
   const nlohmann::json& extras = doc["asset"]["extras"]["mocapkit"];
@@ -65,7 +70,7 @@ TEST(CliConvert, GltfOutputRecordsTheSourceHash) {
   EXPECT_EQ(extras["source_sha256"], Sha256Hex(test::ReadText(src)));
   // And from a glTF source (its JSON file; the buffers it names are not part of the hash).
   const auto again = dir.path / "again.glb";
-  const CliRun rerun = RunMocap("convert " + ShellQuote(out) + " " + ShellQuote(again));
+  const CliRun rerun = Convert(out, again);
   ASSERT_EQ(rerun.code, 0) << rerun.err;
   const std::string glb = test::ReadText(again);
   ASSERT_GT(glb.size(), 20u);
@@ -79,7 +84,7 @@ TEST(CliConvert, BvhToBvhIsValueExact) {
   const TempDirGuard dir("convert_exact");
   const auto src = CliData("two_joints_hand_computed.bvh");
   const auto out = dir.path / "copy.bvh";
-  const CliRun run = RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(out));
+  const CliRun run = Convert(src, out);
   ASSERT_EQ(run.code, 0) << run.err;
   const formats::BvhDocument a = ParseFile(src), b = ParseFile(out);
   ExpectValueExact(a, b, 0, a.frame_count, "two_joints");
@@ -89,12 +94,12 @@ TEST(CliConvert, FramesRangeIsInclusiveAndValueExact) {
   const TempDirGuard dir("convert_frames");
   const auto src = CliData("two_joints_hand_computed.bvh");
   const auto out = dir.path / "rows_1_2.bvh";
-  const CliRun run = RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(out) + " --frames 1:2");
+  const CliRun run = Convert(src, out, " --frames 1:2");
   ASSERT_EQ(run.code, 0) << run.err;
   ExpectValueExact(ParseFile(src), ParseFile(out), 1, 2, "--frames 1:2");
 
   const auto tail = dir.path / "tail.bvh";
-  ASSERT_EQ(RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(tail) + " --frames 3:").code, 0);
+  ASSERT_EQ(Convert(src, tail, " --frames 3:").code, 0);
   ExpectValueExact(ParseFile(src), ParseFile(tail), 3, 1, "--frames 3:");
 }
 
@@ -102,7 +107,7 @@ TEST(CliConvert, FramesRangeWorksThroughTheCanonicalPath) {
   const TempDirGuard dir("convert_frames_reorder");
   const auto src = CliData("two_joints_hand_computed.bvh");
   const auto out = dir.path / "rows.bvh";
-  ASSERT_EQ(RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(out) + " --frames 1:3 --rotation-order XYZ").code,
+  ASSERT_EQ(Convert(src, out, " --frames 1:3 --rotation-order XYZ").code,
             0);
   const nlohmann::json a = ParseJson(RunMocap("fk " + ShellQuote(src) + " --frames 1:3").out);
   const nlohmann::json b = ParseJson(RunMocap("fk " + ShellQuote(out) + " --frames all").out);
@@ -131,7 +136,7 @@ TEST(CliConvert, RotationOrderRewritesChannelsAndKeepsFk) {
   for (const char* order : {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "auto"}) {
     SCOPED_TRACE(order);
     const auto out = dir.path / (std::string("walk_") + order + ".bvh");
-    const CliRun run = RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(out) + " --rotation-order " + order);
+    const CliRun run = Convert(src, out, std::string(" --rotation-order ") + order);
     ASSERT_EQ(run.code, 0) << run.err;
     const formats::BvhDocument doc = ParseFile(out);
     if (std::string(order) != "auto") {
@@ -169,7 +174,7 @@ TEST(CliConvert, StrictFailsOnFrameCountMismatch) {
   const TempDirGuard dir("convert_strict");
   const auto src = CliData("frames_header_too_small.bvh");
   const auto out = dir.path / "out.bvh";
-  const CliRun lenient = RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(out));
+  const CliRun lenient = Convert(src, out);
   EXPECT_EQ(lenient.code, 0) << lenient.err;
   EXPECT_NE(lenient.err.find("warning[BVH006]"), std::string::npos) << lenient.err;
   // Every row present wins: the output declares and holds 3 frames.
@@ -197,7 +202,7 @@ TEST(CliConvert, StrictRefusesLossyConversion) {
   const auto src = SharedData() / "gltf" / "RiggedSimple" / "RiggedSimple.glb";
   const TempDirGuard dir("convert_lossy");
   const auto out = dir.path / "out.bvh";
-  const CliRun lenient = RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(out));
+  const CliRun lenient = Convert(src, out);
   ASSERT_EQ(lenient.code, 0) << lenient.err;
   EXPECT_NE(lenient.err.find("warning[GEN004]"), std::string::npos) << lenient.err;
   std::filesystem::remove(out);
@@ -216,9 +221,9 @@ TEST(CliConvert, EverySharedBvhRoundTripsValueExactAndIdempotent) {
     SCOPED_TRACE(src.string());
     const auto once = dir.path / "once.bvh";
     const auto twice = dir.path / "twice.bvh";
-    const CliRun run = RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(once));
+    const CliRun run = Convert(src, once);
     ASSERT_EQ(run.code, 0) << run.err;
-    ASSERT_EQ(RunMocap("convert " + ShellQuote(once) + " " + ShellQuote(twice)).code, 0);
+    ASSERT_EQ(Convert(once, twice).code, 0);
     const formats::BvhDocument source = ParseFile(src);
     ExpectValueExact(source, ParseFile(once), 0, source.frame_count, src.filename().string());
     EXPECT_EQ(ReadText(once), ReadText(twice)) << "writing is not idempotent";
