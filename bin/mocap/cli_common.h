@@ -36,6 +36,20 @@ struct InputOptions {
   std::optional<formats::LoadOptions> ToLoadOptions() const;
 };
 
+// Arguments of a command that reads one motion file and may answer in JSON (info, validate).
+struct FileReportArgs {
+  std::string file;
+  bool json = false;
+  InputOptions input;
+
+  // Registers FILE (required), --json and the input options on `command`.
+  void Register(CLI::App& command, const std::string& file_help, const std::string& json_help) {
+    command.add_option("FILE", file, file_help)->required();
+    command.add_flag("--json", json, json_help);
+    input.Register(command);
+  }
+};
+
 // Writes every diagnostic in compiler format ("file:line:col: warning[BVH106]: ...") to stderr.
 void PrintDiagnostics(const mocap::Diagnostics& diagnostics);
 

@@ -13,11 +13,7 @@
 namespace mocap::cli {
 namespace {
 
-struct InfoArgs {
-  std::string file;
-  bool json = false;
-  InputOptions input;
-};
+using InfoArgs = FileReportArgs;
 
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
@@ -148,9 +144,7 @@ int RunInfo(const InfoArgs& args) {
 void SetupInfo(CLI::App& app, int& exit_code) {
   auto [cmd, args] = AddSubcommand<InfoArgs>(app, "info",
       "Print joints, hierarchy, channels, frames, rate, duration and units", exit_code, RunInfo);
-  cmd->add_option("FILE", args->file, "Motion file (.bvh, .amc, .asf, .gltf, .glb, ...)")->required();
-  cmd->add_flag("--json", args->json, "Print JSON instead of text");
-  args->input.Register(*cmd);
+  args->Register(*cmd, "Motion file (.bvh, .amc, .asf, .gltf, .glb, ...)", "Print JSON instead of text");
 }
 
 MOCAP_REGISTER_COMMAND(10, SetupInfo);

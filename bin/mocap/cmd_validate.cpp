@@ -13,11 +13,7 @@
 namespace mocap::cli {
 namespace {
 
-struct ValidateArgs {
-  std::string file;
-  bool json = false;
-  InputOptions input;
-};
+using ValidateArgs = FileReportArgs;
 
 int RunValidate(const ValidateArgs& args) {
   const std::optional<formats::LoadOptions> options = args.input.ToLoadOptions();
@@ -72,9 +68,7 @@ int RunValidate(const ValidateArgs& args) {
 void SetupValidate(CLI::App& app, int& exit_code) {
   auto [cmd, args] = AddSubcommand<ValidateArgs>(app, "validate",
       "Check that a motion file parses and converts cleanly", exit_code, RunValidate);
-  cmd->add_option("FILE", args->file, "Motion file")->required();
-  cmd->add_flag("--json", args->json, "Print a JSON report on stdout");
-  args->input.Register(*cmd);
+  args->Register(*cmd, "Motion file", "Print a JSON report on stdout");
 }
 
 MOCAP_REGISTER_COMMAND(40, SetupValidate);

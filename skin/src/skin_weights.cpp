@@ -138,4 +138,19 @@ WeightReport ValidateWeights(const FixedInfluences& w, size_t joint_count, doubl
   return r;
 }
 
+VariableInfluences InfluencesFromLists(std::vector<std::vector<std::pair<uint16_t, float>>>& per_vertex) {
+  VariableInfluences inf;
+  inf.offsets.reserve(per_vertex.size() + 1);
+  inf.offsets.push_back(0);
+  for (auto& list : per_vertex) {
+    std::stable_sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+    for (const auto& [j, w] : list) {
+      inf.joints.push_back(j);
+      inf.weights.push_back(w);
+    }
+    inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
+  }
+  return inf;
+}
+
 }  // namespace mocap::skin

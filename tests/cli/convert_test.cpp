@@ -56,14 +56,21 @@ CliRun Convert(const std::filesystem::path& in, const std::filesystem::path& out
   return RunMocap("convert " + ShellQuote(in) + " " + ShellQuote(out) + options);
 }
 
+// Converts the two-joint fixture into `dir` / `name` with `options`; the run must succeed.
+void ConvertFixture(const TempDirGuard& dir, const std::string& name, const std::string& options,
+                    std::filesystem::path& out) {
+  out = dir.path / name;
+  const CliRun run = Convert(CliData("two_joints_hand_computed.bvh"), out, options);
+  ASSERT_EQ(run.code, 0) << run.err;
+}
+
 // glTF output names its source and the SHA-256 of the bytes the reader read, for every input
 // format that reads its own bytes.
 TEST(CliConvert, GltfOutputRecordsTheSourceHash) {
   const TempDirGuard dir("convert_provenance");
   const auto src = CliData("two_joints_hand_computed.bvh");
-  const auto out = dir.path / "out.gltf";
-  const CliRun run = Convert(src, out);
-  ASSERT_EQ(run.code, 0) << run.err;
+  std::filesystem::path out;
+  ASSERT_NO_FATAL_FAILURE(ConvertFixture(dir, "out.gltf", "", out));
   const nlohmann::json doc = nlohmann::json::parse(test::ReadText(out));
   const nlohmann::json& extras = doc["asset"]["extras"]["mocapkit"];
   EXPECT_EQ(extras["source"], "two_joints_hand_computed.bvh");
@@ -83,9 +90,8 @@ TEST(CliConvert, GltfOutputRecordsTheSourceHash) {
 TEST(CliConvert, BvhToBvhIsValueExact) {
   const TempDirGuard dir("convert_exact");
   const auto src = CliData("two_joints_hand_computed.bvh");
-  const auto out = dir.path / "copy.bvh";
-  const CliRun run = Convert(src, out);
-  ASSERT_EQ(run.code, 0) << run.err;
+  std::filesystem::path out;
+  ASSERT_NO_FATAL_FAILURE(ConvertFixture(dir, "copy.bvh", "", out));
   const formats::BvhDocument a = ParseFile(src), b = ParseFile(out);
   ExpectValueExact(a, b, 0, a.frame_count, "two_joints");
 }
@@ -93,9 +99,8 @@ TEST(CliConvert, BvhToBvhIsValueExact) {
 TEST(CliConvert, FramesRangeIsInclusiveAndValueExact) {
   const TempDirGuard dir("convert_frames");
   const auto src = CliData("two_joints_hand_computed.bvh");
-  const auto out = dir.path / "rows_1_2.bvh";
-  const CliRun run = Convert(src, out, " --frames 1:2");
-  ASSERT_EQ(run.code, 0) << run.err;
+  std::filesystem::path out;
+  ASSERT_NO_FATAL_FAILURE(ConvertFixture(dir, "rows_1_2.bvh", " --frames 1:2", out));
   ExpectValueExact(ParseFile(src), ParseFile(out), 1, 2, "--frames 1:2");
 
   const auto tail = dir.path / "tail.bvh";

@@ -285,16 +285,7 @@ std::optional<skin::SkinnedMesh> SkinnedMeshOf(const aiMesh& mesh, const std::ma
       if (vw.mVertexId < v && vw.mWeight > 0) per_vertex[vw.mVertexId].emplace_back(static_cast<uint16_t>(b), vw.mWeight);
     }
   }
-  auto& inf = sm.binding.influences;
-  inf.offsets = {0};
-  for (auto& list : per_vertex) {
-    std::stable_sort(list.begin(), list.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
-    for (const auto& [j, w] : list) {
-      inf.joints.push_back(j);
-      inf.weights.push_back(w);
-    }
-    inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
-  }
+  sm.binding.influences = skin::InfluencesFromLists(per_vertex);
   return sm;
 }
 
@@ -500,11 +491,7 @@ Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_
 
 ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOptions& options) {
   ParseResult<LoadedMotion> result;
-  AssimpImportOptions io;
-  io.limits = options.limits;
-  io.sample_rate = options.sample_rate;
-  io.strict = options.strict;
-  auto scene = ImportWithAssimp(path, io);
+  auto scene = ImportWithAssimp(path, AssimpImportOptions{options.sample_rate, options.limits, options.strict});
   result.diagnostics.Append(scene.diagnostics);
   if (!scene.value) return result;
   LoadedMotion loaded;

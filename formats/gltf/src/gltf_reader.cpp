@@ -1068,16 +1068,7 @@ struct Reader {
       out.influence_sets = set + 1;
     }
     if (out.influence_sets == 0) return true;
-    auto& inf = out.influences;
-    inf.offsets.assign(1, 0);
-    for (auto& list : per_vertex) {
-      std::stable_sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-      for (const auto& [j, w] : list) {
-        inf.joints.push_back(j);
-        inf.weights.push_back(w);
-      }
-      inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
-    }
+    out.influences = skin::InfluencesFromLists(per_vertex);
     return true;
   }
 

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mocap::skin {
@@ -19,6 +20,11 @@ struct VariableInfluences {
 
   size_t vertex_count() const { return offsets.empty() ? 0 : offsets.size() - 1; }
 };
+
+// Influences from per-vertex (joint, weight) lists, each ordered by decreasing weight (a stable
+// sort: equal weights keep the order they were listed in, which is the order readers find them).
+// Sorts the lists in place.
+VariableInfluences InfluencesFromLists(std::vector<std::vector<std::pair<uint16_t, float>>>& per_vertex);
 
 struct FixedInfluences {
   int influences_per_vertex = 4;  // k, 1..8
