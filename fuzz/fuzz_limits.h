@@ -3,7 +3,7 @@
 // than a few hundred MB (libFuzzer's default RSS limit is 2 GB), large enough for the seeds.
 #pragma once
 
-#include "mocap/formats/motion_io.h"
+#include "mocap/base/limits.h"
 
 namespace mocap::fuzz {
 
