@@ -9,6 +9,7 @@
 #include "mocap/formats/bvh.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace mocap;
   using namespace mocap::formats;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   BvhParseOptions options;

@@ -7,6 +7,7 @@
 #include "mocap/formats/vertex_cache.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace mocap;
   using namespace mocap::formats;
   if (size == 0) return 0;
   const std::string_view bytes(reinterpret_cast<const char*>(data) + 1, size - 1);

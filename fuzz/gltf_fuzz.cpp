@@ -9,6 +9,7 @@
 #include "mocap/formats/gltf.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace mocap;
   using namespace mocap::formats;
   GltfReadOptions options;
   options.limits = mocap::fuzz::FuzzLimits();
