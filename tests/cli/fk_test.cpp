@@ -77,7 +77,7 @@ TEST(CliFk, FrameSelections) {
   EXPECT_EQ(frames_of("3,1"), nlohmann::json({3, 1}));
   EXPECT_EQ(frames_of("1:2"), nlohmann::json({1, 2}));  // inclusive range
   EXPECT_EQ(frames_of("2:"), nlohmann::json({2, 3}));
-  EXPECT_EQ(frames_of(":0"), nlohmann::json({0}));
+  EXPECT_EQ(frames_of(":0"), nlohmann::json::array({0}));  // array(): clang reads json({0}) as null
 
   const CliRun run = RunMocap("fk " + in + " --frames 3,1");
   const nlohmann::json j = ParseJson(run.out);
