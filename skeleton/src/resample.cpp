@@ -39,16 +39,6 @@ SourcePosition Locate(const Clip& clip, double t_s) {
   return p;
 }
 
-// The key of joint j at frame f as a transform (scale 1 without scale tracks).
-Transform KeyAt(const Clip& clip, int64_t f, int32_t j) {
-  const size_t i = clip.index(f, j);
-  Transform key;
-  key.rotation = clip.rotations[i];
-  key.translation = clip.translations[i];
-  if (clip.has_scales()) key.scale = clip.scales[i];
-  return key;
-}
-
 // Stores `key` as the key of joint j at frame k (its scale only where `clip` has scale tracks).
 void SetKey(Clip& clip, int64_t k, int32_t j, const Transform& key) {
   const size_t o = clip.index(k, j);
@@ -183,7 +173,7 @@ std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, 
   for (int64_t k = 0; k < frames; ++k) {
     int64_t src = 0;
     if (!CoincidentKey(clip, rate, k, src)) return flags;  // not an integer decimation
-    for (int32_t j = 0; j < clip.joint_count; ++j) SetKey(coarse, k, j, KeyAt(clip, src, j));
+    for (int32_t j = 0; j < clip.joint_count; ++j) SetKey(coarse, k, j, clip.Local(src, j));
   }
   // A track counts as band-limited when any of the interpolants (the requested one first)
   // reproduces it: the up-sampling may have used another one than this down-sampling.
@@ -320,7 +310,7 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
       MakeKernel(clip, x, sigma, kernel);
       for (int32_t j = 0; j < clip.joint_count; ++j) {
         if (coincident && band_limited[static_cast<size_t>(j)]) {
-          SetKey(out, k, j, KeyAt(clip, src, j));
+          SetKey(out, k, j, clip.Local(src, j));
           continue;
         }
         const size_t o = out.index(k, j);
@@ -329,7 +319,7 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
       continue;
     }
     if (coincident) {
-      for (int32_t j = 0; j < clip.joint_count; ++j) SetKey(out, k, j, KeyAt(clip, src, j));
+      for (int32_t j = 0; j < clip.joint_count; ++j) SetKey(out, k, j, clip.Local(src, j));
       continue;
     }
     SampleLocalPose(clip, t, options, pose);
