@@ -12,19 +12,11 @@
 
 namespace mocap::formats::gltf_internal {
 
-// A JSON pointer location in `file`.
-inline SourceLocation At(const std::string& file, std::string pointer) {
-  SourceLocation where;
-  where.file = file;
-  where.json_pointer = std::move(pointer);
-  return where;
-}
+// A byte offset in `file` (GLB framing), with the JSON pointer of the element when known.
 inline SourceLocation AtByte(const std::string& file, uint64_t offset, std::string pointer = {}) {
-  SourceLocation where;
-  where.file = file;
+  SourceLocation where = SourceLocation::Json(file, std::move(pointer));
   where.byte_offset = offset;
   where.has_byte_offset = true;
-  where.json_pointer = std::move(pointer);
   return where;
 }
 

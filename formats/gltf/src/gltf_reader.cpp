@@ -14,12 +14,12 @@
 #include <unordered_set>
 
 #include "gltf_internal.h"
+#include "mocap/base/sha256.h"
 #include "mocap/formats/gltf.h"
 
 namespace mocap::formats {
 namespace {
 
-using gltf_internal::At;
 using gltf_internal::AtByte;
 using json = nlohmann::json;
 
@@ -157,17 +157,17 @@ bool IsNonNegativeInteger(const json& v, uint64_t limit) {
 bool CheckVersionAndExtensions(const json& doc, const std::string& file, Diagnostics& diag) {
   const auto asset = doc.find("asset");
   if (asset == doc.end() || !asset->is_object() || !asset->contains("version") || !(*asset)["version"].is_string()) {
-    diag.Error(DiagCode::kGltfJson, At(file, "/asset"), "missing asset.version");
+    diag.Error(DiagCode::kGltfJson, SourceLocation::Json(file, "/asset"), "missing asset.version");
     return false;
   }
   const std::string version = (*asset)["version"].get<std::string>();
   if (version.rfind("2.", 0) != 0) {
-    diag.Error(DiagCode::kGltfUnsupported, At(file, "/asset/version"), "glTF version '" + version + "' (expected 2.x)");
+    diag.Error(DiagCode::kGltfUnsupported, SourceLocation::Json(file, "/asset/version"), "glTF version '" + version + "' (expected 2.x)");
     return false;
   }
   if (asset->contains("minVersion") && (*asset)["minVersion"].is_string() &&
       (*asset)["minVersion"].get<std::string>() != "2.0") {
-    diag.Error(DiagCode::kGltfUnsupported, At(file, "/asset/minVersion"),
+    diag.Error(DiagCode::kGltfUnsupported, SourceLocation::Json(file, "/asset/minVersion"),
                "asset.minVersion '" + (*asset)["minVersion"].get<std::string>() + "' is not supported");
     return false;
   }
@@ -177,7 +177,7 @@ bool CheckVersionAndExtensions(const json& doc, const std::string& file, Diagnos
     for (size_t i = 0; i < req->size(); ++i) {
       const json& e = (*req)[i];
       if (!e.is_string() || !kSupported.count(e.get<std::string>())) {
-        diag.Error(DiagCode::kGltfUnsupported, At(file, Ptr("extensionsRequired", i)),
+        diag.Error(DiagCode::kGltfUnsupported, SourceLocation::Json(file, Ptr("extensionsRequired", i)),
                    "required extension " + (e.is_string() ? "'" + e.get<std::string>() + "'" : e.dump()) +
                        " is not supported");
         return false;
@@ -194,7 +194,7 @@ bool CheckMatrixNodes(const json& doc, const std::string& file, Diagnostics& dia
     for (size_t i = 0; i < nodes->size(); ++i) {
       const json& n = (*nodes)[i];
       if (n.is_object() && n.contains("matrix") && (n.contains("translation") || n.contains("rotation") || n.contains("scale"))) {
-        diag.Error(DiagCode::kGltfNodeGraph, At(file, Ptr("nodes", i)), "node has both matrix and translation/rotation/scale");
+        diag.Error(DiagCode::kGltfNodeGraph, SourceLocation::Json(file, Ptr("nodes", i)), "node has both matrix and translation/rotation/scale");
         ok = false;
       }
     }
@@ -231,7 +231,7 @@ struct UriCheck {
     const auto bl = item.find("byteLength");
     if (bl == item.end() || !IsNonNegativeInteger(*bl, limits.max_bytes) ||
         (bl->is_number_unsigned() && bl->get<uint64_t>() == 0)) {
-      diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/byteLength"),
+      diag.Error(DiagCode::kGltfLimit, SourceLocation::Json(file, ptr + "/byteLength"),
                  "buffer byteLength must be an integer in 1.." + std::to_string(limits.max_bytes));
       return false;
     }
@@ -240,22 +240,22 @@ struct UriCheck {
 
   bool UriOk(const json& uri, const std::string& ptr, bool is_buffer) {
     if (!uri.is_string()) {
-      diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"), "uri is not a string");
+      diag.Error(DiagCode::kGltfUri, SourceLocation::Json(file, ptr + "/uri"), "uri is not a string");
       return false;
     }
     const std::string text = uri.get<std::string>();
     if (text.rfind("data:", 0) == 0) {
-      if (is_glb && is_buffer) diag.Warning(DiagCode::kGltfUri, At(file, ptr + "/uri"), "data: URI inside a GLB");
+      if (is_glb && is_buffer) diag.Warning(DiagCode::kGltfUri, SourceLocation::Json(file, ptr + "/uri"), "data: URI inside a GLB");
       return true;
     }
     const std::string problem = gltf_internal::UriProblem(text);
     if (!problem.empty()) {
-      diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"), "refused URI '" + text.substr(0, 200) + "': " + problem);
+      diag.Error(DiagCode::kGltfUri, SourceLocation::Json(file, ptr + "/uri"), "refused URI '" + text.substr(0, 200) + "': " + problem);
       return false;
     }
     if (!is_buffer) return true;
     if (!allow_external) {
-      diag.Error(DiagCode::kGltfUri, At(file, ptr + "/uri"),
+      diag.Error(DiagCode::kGltfUri, SourceLocation::Json(file, ptr + "/uri"),
                  "external buffer '" + text.substr(0, 200) + "' refused: external files are disabled");
       return false;
     }
@@ -280,7 +280,7 @@ bool CheckJson(const std::string& file, bool is_glb, bool allow_external, const 
     return false;
   }
   if (!doc.is_object()) {
-    diag.Error(DiagCode::kGltfJson, At(file, ""), "top-level JSON value is not an object");
+    diag.Error(DiagCode::kGltfJson, SourceLocation::Json(file, ""), "top-level JSON value is not an object");
     return false;
   }
   if (!CheckVersionAndExtensions(doc, file, diag)) return false;
@@ -348,9 +348,9 @@ struct Reader {
   Diagnostics& diag;
   uint64_t decoded_values = 0;
 
-  void Error(DiagCode code, const std::string& ptr, std::string message) { diag.Error(code, At(file, ptr), std::move(message)); }
+  void Error(DiagCode code, const std::string& ptr, std::string message) { diag.Error(code, SourceLocation::Json(file, ptr), std::move(message)); }
   void Warning(DiagCode code, const std::string& ptr, std::string message) {
-    diag.Warning(code, At(file, ptr), std::move(message));
+    diag.Warning(code, SourceLocation::Json(file, ptr), std::move(message));
   }
 
   static int ComponentCount(int type) {
@@ -480,7 +480,7 @@ struct Reader {
     const uint64_t count = acc.count;
     const auto components = static_cast<uint64_t>(layout.components);
     if (count > options.limits.max_values / components || decoded_values + count * components > options.limits.max_values) {
-      diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/count"),
+      diag.Error(DiagCode::kGltfLimit, SourceLocation::Json(file, ptr + "/count"),
                  "accessor count " + std::to_string(count) + " exceeds the decoded-value limit");
       return false;
     }
@@ -762,7 +762,7 @@ struct Reader {
       for (int32_t c : asset.nodes[static_cast<size_t>(n)].children) {
         depth[static_cast<size_t>(c)] = depth[static_cast<size_t>(n)] + 1;
         if (static_cast<uint32_t>(depth[static_cast<size_t>(c)]) >= options.limits.max_depth) {
-          diag.Error(DiagCode::kGltfLimit, At(file, Ptr("nodes", static_cast<size_t>(c))),
+          diag.Error(DiagCode::kGltfLimit, SourceLocation::Json(file, Ptr("nodes", static_cast<size_t>(c))),
                      "node hierarchy deeper than " + std::to_string(options.limits.max_depth));
           return false;
         }
@@ -783,7 +783,7 @@ struct Reader {
   bool ReadNodes(GltfAsset& asset) {
     const size_t count = model.nodes.size();
     if (count > options.limits.max_joints) {
-      diag.Error(DiagCode::kGltfLimit, At(file, "/nodes"),
+      diag.Error(DiagCode::kGltfLimit, SourceLocation::Json(file, "/nodes"),
                  std::to_string(count) + " nodes exceed the limit of " + std::to_string(options.limits.max_joints));
       return false;
     }
@@ -853,7 +853,7 @@ struct Reader {
       return false;
     }
     if (s.joints.size() > 65536) {
-      diag.Error(DiagCode::kGltfLimit, At(file, ptr + "/joints"), "skin has more than 65536 joints");
+      diag.Error(DiagCode::kGltfLimit, SourceLocation::Json(file, ptr + "/joints"), "skin has more than 65536 joints");
       return false;
     }
     std::set<int> unique;
@@ -1445,10 +1445,11 @@ ParseResult<GltfAsset> ParseGltf(std::span<const uint8_t> bytes, std::string_vie
   return result;
 }
 
-ParseResult<GltfAsset> ReadGltfFile(const std::string& path, const GltfReadOptions& options) {
+ParseResult<GltfAsset> ReadGltfFile(const std::string& path, const GltfReadOptions& options, std::string* sha256) {
   ParseResult<GltfAsset> result;
   const auto bytes = ReadFileBytes(path, options.limits.max_bytes, result.diagnostics);
   if (!bytes) return result;
+  if (sha256) *sha256 = Sha256Hex(*bytes);
   std::string dir = std::filesystem::path(path).parent_path().string();
   if (dir.empty()) dir = ".";
   auto parsed = ParseGltf(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(bytes->data()), bytes->size()),

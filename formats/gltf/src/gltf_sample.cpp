@@ -3,12 +3,10 @@
 // canonical mapping into Skeleton + Clip + skinned meshes, and LoadGltfFile.
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
 
-#include "mocap/base/sha256.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/skin/skinner.h"
 #include "mocap/skin/skinning_jobs.h"
@@ -448,11 +446,8 @@ ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOption
   GltfReadOptions read_options;
   read_options.strict = options.strict;
   read_options.limits = options.limits;
-  const auto bytes = ReadFileBytes(path, read_options.limits.max_bytes, result.diagnostics);
-  if (!bytes) return result;
-  std::string dir = std::filesystem::path(path).parent_path().string();
-  auto asset = ParseGltf(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(bytes->data()), bytes->size()),
-                         path, dir.empty() ? std::string(".") : dir, read_options);
+  std::string sha256;
+  auto asset = ReadGltfFile(path, read_options, options.hash_source ? &sha256 : nullptr);
   result.diagnostics.Append(asset.diagnostics);
   if (!asset.value) return result;
   const auto animation = FindGltfAnimation(*asset.value, options.animation);
@@ -477,7 +472,7 @@ ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOption
     loaded.motion.clip.name = "rest";
   }
   loaded.source.format = FormatFromPath(path);
-  if (options.hash_source) loaded.source.sha256 = Sha256Hex(*bytes);
+  loaded.source.sha256 = std::move(sha256);
   loaded.source.units = "m (glTF)";
   for (size_t a = 0; a < asset.value->animations.size(); ++a) {
     const auto& name = asset.value->animations[a].name;

@@ -112,8 +112,10 @@ struct GltfReadOptions {
   bool allow_external_files = true; // false: only data: URIs and the GLB chunk (untrusted mode)
 };
 
-// Reads a .gltf or .glb file. External buffers resolve inside the file's folder only.
-ParseResult<GltfAsset> ReadGltfFile(const std::string& path, const GltfReadOptions& options);
+// Reads a .gltf or .glb file. External buffers resolve inside the file's folder only. With
+// `sha256`, also the SHA-256 of the file's bytes (provenance; not of the buffers it names).
+ParseResult<GltfAsset> ReadGltfFile(const std::string& path, const GltfReadOptions& options,
+                                    std::string* sha256 = nullptr);
 
 // Parses in-memory bytes (.glb when they start with "glTF", else JSON). `base_dir` is the
 // folder for external buffers; empty = no external files at all.
