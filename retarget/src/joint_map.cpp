@@ -476,12 +476,8 @@ std::optional<UserMap> ParseUserMap(std::string_view json_text, const std::strin
   MapError error;
   std::optional<UserMap> map = ParseUserMap(json_text, error);
   if (!map) {
-    SourceLocation where = SourceLocation::File(file_name);
-    where.json_pointer = error.json_pointer;
-    if (error.json_pointer.empty()) {
-      where.byte_offset = error.byte_offset;
-      where.has_byte_offset = true;
-    }
+    const SourceLocation where = error.json_pointer.empty() ? SourceLocation::Byte(file_name, error.byte_offset)
+                                                            : SourceLocation::Json(file_name, error.json_pointer);
     diagnostics.Error(DiagCode::kRetargetMapping, where, error.message);
   }
   return map;

@@ -70,12 +70,9 @@ std::optional<size_t> IndexOfName(const std::vector<Item>& items, std::string_vi
 
 // A location on a line for diagnostics.
 inline SourceLocation AcclaimWhere(std::string_view file, uint32_t line, uint32_t column, uint64_t line_offset) {
-  SourceLocation where;
-  where.file = std::string(file);
+  SourceLocation where = SourceLocation::Byte(file, line_offset + (column > 0 ? column - 1 : 0));
   where.line = line;
   where.column = column == 0 ? 1 : column;
-  where.byte_offset = line_offset + (column > 0 ? column - 1 : 0);
-  where.has_byte_offset = true;
   return where;
 }
 

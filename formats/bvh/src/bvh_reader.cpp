@@ -96,12 +96,9 @@ class LineLocator {
       }
     }
     cached_offset_ = offset;
-    SourceLocation where;
-    where.file = std::string(file_);
+    SourceLocation where = SourceLocation::Byte(file_, offset);
     where.line = line_;
     where.column = static_cast<uint32_t>(offset - line_start_ + 1);
-    where.byte_offset = offset;
-    where.has_byte_offset = true;
     return where;
   }
 
@@ -229,9 +226,7 @@ class Parser {
     }
     if (reports_ == kMaxReports) {
       ++reports_;
-      SourceLocation where;
-      where.file = std::string(file_);
-      diag_.Note(DiagCode::kLimitExceeded, where, "further warnings and notes suppressed");
+      diag_.Note(DiagCode::kLimitExceeded, SourceLocation::File(file_), "further warnings and notes suppressed");
     }
     return false;
   }

@@ -14,9 +14,8 @@ namespace mocap::formats::gltf_internal {
 
 // A byte offset in `file` (GLB framing), with the JSON pointer of the element when known.
 inline SourceLocation AtByte(const std::string& file, uint64_t offset, std::string pointer = {}) {
-  SourceLocation where = SourceLocation::Json(file, std::move(pointer));
-  where.byte_offset = offset;
-  where.has_byte_offset = true;
+  SourceLocation where = SourceLocation::Byte(file, offset);
+  where.json_pointer = std::move(pointer);
   return where;
 }
 

@@ -323,10 +323,8 @@ void AddJointsAndEndSites(const GltfAsset& asset, const std::vector<uint8_t>& is
       std::string fresh = "node_" + std::to_string(node_index);
       while (used.count(fresh)) fresh += "_";
       used.insert(fresh);
-      SourceLocation where;
-      where.file = asset.file;
-      where.json_pointer = "/nodes/" + std::to_string(node_index) + "/name";
-      diag.Warning(DiagCode::kGltfNodeGraph, where,
+      diag.Warning(DiagCode::kGltfNodeGraph,
+                   SourceLocation::Json(asset.file, "/nodes/" + std::to_string(node_index) + "/name"),
                    std::string(name.empty() ? "unnamed node" : "duplicate node name '" + name + "'") + " renamed '" +
                        fresh + "'");
       name = fresh;

@@ -40,13 +40,6 @@ float GetFloat(std::string_view bytes, size_t offset, bool big_endian) {
   return std::bit_cast<float>(Get32(bytes, offset, big_endian));
 }
 
-SourceLocation At(std::string_view file, uint64_t offset) {
-  SourceLocation w;
-  w.file = std::string(file);
-  w.byte_offset = offset;
-  w.has_byte_offset = true;
-  return w;
-}
 bool WriteAll(std::FILE* f, const std::string& bytes) {
   return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
 }
@@ -78,7 +71,7 @@ bool DecodePositions(std::string_view bytes, size_t offset, size_t count, bool b
   for (size_t i = 0; i < count; ++i) {
     const float x = GetFloat(bytes, offset + 4 * i, big_endian);
     if (!std::isfinite(x)) {
-      d.Error(DiagCode::kCacheFormat, At(file, offset + 4 * i), "non-finite vertex coordinate");
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, offset + 4 * i), "non-finite vertex coordinate");
       return false;
     }
     out[i] = x;
@@ -90,20 +83,20 @@ bool DecodePositions(std::string_view bytes, size_t offset, size_t count, bool b
 bool CheckSize(std::string_view bytes, std::string_view file, uint64_t header, uint64_t frames, uint64_t points,
                const CacheReadOptions& options, uint64_t& expected, Diagnostics& d) {
   if (points > options.max_vertices || frames > options.max_frames) {
-    d.Error(DiagCode::kLimitExceeded, At(file, 0),
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::Byte(file, 0),
             std::to_string(frames) + " frames x " + std::to_string(points) + " points exceed the limits");
     return false;
   }
   // points <= 1e8 and frames <= 1e7: the product fits in 64 bits.
   expected = header + frames * points * 12;
   if (bytes.size() < expected) {
-    d.Error(DiagCode::kCacheFormat, At(file, bytes.size()),
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, bytes.size()),
             "truncated: header announces " + std::to_string(frames) + " frames x " + std::to_string(points) +
                 " points (" + std::to_string(expected) + " bytes), file has " + std::to_string(bytes.size()));
     return false;
   }
   if (bytes.size() > expected) {
-    d.Warning(DiagCode::kCacheFormat, At(file, expected),
+    d.Warning(DiagCode::kCacheFormat, SourceLocation::Byte(file, expected),
               std::to_string(bytes.size() - expected) + " trailing bytes after the last frame ignored");
   }
   return true;
@@ -219,17 +212,17 @@ ParseResult<VertexCache> ParsePc2(std::string_view bytes, std::string_view file,
   ParseResult<VertexCache> r;
   auto& d = r.diagnostics;
   if (bytes.size() < kPc2HeaderBytes) {
-    d.Error(DiagCode::kCacheFormat, At(file, bytes.size()),
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, bytes.size()),
             "truncated PC2 header: " + std::to_string(bytes.size()) + " of 32 bytes");
     return r;
   }
   if (std::memcmp(bytes.data(), kPc2Magic, sizeof kPc2Magic) != 0) {
-    d.Error(DiagCode::kCacheFormat, At(file, 0), "not a PC2 file (missing \"POINTCACHE2\" signature)");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, 0), "not a PC2 file (missing \"POINTCACHE2\" signature)");
     return r;
   }
   const int32_t version = static_cast<int32_t>(Get32(bytes, 12, false));
   if (version != 1) {
-    d.Error(DiagCode::kCacheFormat, At(file, 12), "unsupported PC2 version " + std::to_string(version));
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, 12), "unsupported PC2 version " + std::to_string(version));
     return r;
   }
   const int32_t points = static_cast<int32_t>(Get32(bytes, 16, false));
@@ -237,15 +230,15 @@ ParseResult<VertexCache> ParsePc2(std::string_view bytes, std::string_view file,
   const float rate = GetFloat(bytes, 24, false);
   const int32_t samples = static_cast<int32_t>(Get32(bytes, 28, false));
   if (points < 0) {
-    d.Error(DiagCode::kCacheFormat, At(file, 16), "negative point count " + std::to_string(points));
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, 16), "negative point count " + std::to_string(points));
     return r;
   }
   if (!std::isfinite(start) || !std::isfinite(rate)) {
-    d.Error(DiagCode::kCacheFormat, At(file, std::isfinite(start) ? 24 : 20), "non-finite start frame or sample rate");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, std::isfinite(start) ? 24 : 20), "non-finite start frame or sample rate");
     return r;
   }
   if (samples < 0) {
-    d.Error(DiagCode::kCacheFormat, At(file, 28), "negative sample count " + std::to_string(samples));
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, 28), "negative sample count " + std::to_string(samples));
     return r;
   }
   uint64_t expected = 0;
@@ -325,21 +318,21 @@ ParseResult<VertexCache> ParseMdd(std::string_view bytes, std::string_view file,
   ParseResult<VertexCache> r;
   auto& d = r.diagnostics;
   if (bytes.size() < 8) {
-    d.Error(DiagCode::kCacheFormat, At(file, bytes.size()), "truncated MDD header: " + std::to_string(bytes.size()) + " of 8 bytes");
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, bytes.size()), "truncated MDD header: " + std::to_string(bytes.size()) + " of 8 bytes");
     return r;
   }
   const int32_t frames = static_cast<int32_t>(Get32(bytes, 0, true));
   const int32_t points = static_cast<int32_t>(Get32(bytes, 4, true));
   if (frames < 0) {
-    d.Error(DiagCode::kCacheFormat, At(file, 0), "negative frame count " + std::to_string(frames));
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, 0), "negative frame count " + std::to_string(frames));
     return r;
   }
   if (points < 0) {
-    d.Error(DiagCode::kCacheFormat, At(file, 4), "negative point count " + std::to_string(points));
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, 4), "negative point count " + std::to_string(points));
     return r;
   }
   if (static_cast<uint64_t>(frames) > options.max_frames) {
-    d.Error(DiagCode::kLimitExceeded, At(file, 0), std::to_string(frames) + " frames exceed the limit");
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::Byte(file, 0), std::to_string(frames) + " frames exceed the limit");
     return r;
   }
   const uint64_t header = 8 + 4ull * static_cast<uint64_t>(frames);
@@ -353,7 +346,7 @@ ParseResult<VertexCache> ParseMdd(std::string_view bytes, std::string_view file,
   for (size_t i = 0; i < c.times_s.size(); ++i) {
     const float t = GetFloat(bytes, 8 + 4 * i, true);
     if (!std::isfinite(t)) {
-      d.Error(DiagCode::kCacheFormat, At(file, 8 + 4 * i), "non-finite frame time");
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Byte(file, 8 + 4 * i), "non-finite frame time");
       return r;
     }
     c.times_s[i] = t;

@@ -14,11 +14,7 @@ namespace mocap::formats {
 namespace {
 
 SourceLocation LineLoc(std::string_view file, uint32_t line, uint32_t column = 1) {
-  SourceLocation w;
-  w.file = std::string(file);
-  w.line = line;
-  w.column = column;
-  return w;
+  return SourceLocation::Text(file, line, column);
 }
 bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 

@@ -27,6 +27,20 @@ struct SourceLocation {
     where.file = std::string(file_name);
     return where;
   }
+  // A position in a text file: 1-based line and column (in bytes).
+  static SourceLocation Text(std::string_view file_name, uint32_t line, uint32_t column) {
+    SourceLocation where = File(file_name);
+    where.line = line;
+    where.column = column;
+    return where;
+  }
+  // A byte offset in a file (binary input, or text when the offset is known too).
+  static SourceLocation Byte(std::string_view file_name, uint64_t offset) {
+    SourceLocation where = File(file_name);
+    where.byte_offset = offset;
+    where.has_byte_offset = true;
+    return where;
+  }
   // A member of a JSON file, by its JSON pointer (RFC 6901, already escaped).
   static SourceLocation Json(std::string_view file_name, std::string pointer) {
     SourceLocation where = File(file_name);
