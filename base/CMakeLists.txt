@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: MIT
-# The bottom layer: diagnostics (every code range), source locations, limits, file bytes, SHA-256.
+# The bottom layer: diagnostics (every code range), source locations, limits, file bytes, SHA-256,
+# number text.
 mocap_add_library(base
-  SOURCES src/diagnostics.cpp src/file_io.cpp src/sha256.cpp)
+  SOURCES src/diagnostics.cpp src/file_io.cpp src/sha256.cpp src/number_text.cpp)

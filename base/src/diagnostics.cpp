@@ -104,7 +104,8 @@ void Diagnostics::PromoteWarnings() {
 
 void Diagnostics::PromoteWarningsIfLossy() {
   for (const Diagnostic& d : items_) {
-    if (d.code == DiagCode::kLossy && d.severity == Severity::kWarning) {
+    // An assumed unit is refused like a loss: the output's size may be wrong.
+    if ((d.code == DiagCode::kLossy || d.code == DiagCode::kUnits) && d.severity == Severity::kWarning) {
       PromoteWarnings();
       return;
     }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "mocap/base/number_text.h"
 #include "mocap/skeleton/frame_rate.h"
 
 namespace mocap::cli {
@@ -22,6 +23,14 @@ void InputOptions::Register(CLI::App& command, bool with_fps) {
     command.add_option("--fps", fps_text, "Frame rate of inputs without timing (AMC), e.g. 120 or 30000/1001");
   }
   command.add_option("--animation", animation, "glTF animation to read: index or name (default: the first)");
+  command.add_option("--units", units,
+                     "Unit of the input: m, cm, mm, in, ft, a number (metres per unit, e.g. 0.0254) or auto (from "
+                     "a humanoid's height); overrides what the file declares");
+  command.add_option("--up", up, "Up axis of the input: x, y, z, -x, -y or -z (default: declared, else y)");
+  command.add_option("--forward", forward,
+                     "Forward axis of the input (the way the character faces; default: declared, else z for y "
+                     "up and -y for z up)");
+  command.add_option("--handedness", handedness, "Handedness of the input's axes: right (default) or left");
 }
 
 std::optional<formats::LoadOptions> InputOptions::ToLoadOptions() const {
@@ -62,7 +71,8 @@ int ExitCodeFor(const mocap::Diagnostics& diagnostics) {
   for (const mocap::Diagnostic& d : diagnostics.items()) {
     if (d.severity != mocap::Severity::kError) continue;
     if (d.code == mocap::DiagCode::kIo) return kExitIo;
-    if (d.code != mocap::DiagCode::kLossy) all_lossy = false;
+    // An unknown unit refused under --strict is a refused conversion too.
+    if (d.code != mocap::DiagCode::kLossy && d.code != mocap::DiagCode::kUnits) all_lossy = false;
   }
   return all_lossy ? kExitFailure : kExitBadInput;
 }
@@ -172,15 +182,11 @@ std::vector<int64_t> DefaultFkFrames(int64_t frame_count) {
 
 std::string UnitsOf(const formats::LoadedMotion& loaded) {
   if (!loaded.source.units.empty()) return loaded.source.units;
-  if (loaded.motion.skeleton.unit != LengthUnit::kUnknown) return LengthUnitName(loaded.motion.skeleton.unit);
+  if (loaded.motion.skeleton.coords.unit_known()) return UnitName(loaded.motion.skeleton.coords.meters_per_unit);
   return {};
 }
 
-std::string FormatDouble(double value) {
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof buf, value);
-  return std::string(buf, res.ptr);
-}
+std::string FormatDouble(double value) { return ShortestText(value); }
 
 std::string JsonText(const nlohmann::ordered_json& value, int indent) {
   return value.dump(indent, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
@@ -196,12 +202,15 @@ std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, con
     std::fprintf(stderr, "mocap: warning: --fps is ignored for BVH input, which has its own frame time\n");
   }
   mocap::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(path, *options);
+  if (result.ok()) {
+    exit_code = ApplyInputCoordinates(input, path, result.value->motion, result.diagnostics);
+    if (input.strict) result.diagnostics.PromoteWarnings();
+  }
   PrintDiagnostics(result.diagnostics);
-  if (!result.ok()) {
-    exit_code = result.diagnostics.HasErrors() ? ExitCodeFor(result.diagnostics) : kExitBadInput;
+  if (!result.ok() || result.diagnostics.HasErrors() || exit_code != kExitOk) {
+    if (exit_code == kExitOk) exit_code = result.diagnostics.HasErrors() ? ExitCodeFor(result.diagnostics) : kExitBadInput;
     return std::nullopt;
   }
-  exit_code = kExitOk;
   return std::move(*result.value);
 }
 

@@ -18,6 +18,7 @@
 #include "command.h"
 #include "mocap/base/diagnostics.h"
 #include "mocap/formats/motion_io.h"
+#include "mocap/skeleton/coordinate_system.h"
 
 namespace mocap::cli {
 
@@ -28,9 +29,13 @@ struct InputOptions {
   std::string skeleton_path;  // --skeleton: the ASF for an AMC
   std::string fps_text;       // --fps: timing for inputs without one (AMC)
   std::string animation;      // --animation: glTF animation index or name
+  std::string units;          // --units m|cm|mm|in|ft|NUMBER|auto: the input's unit
+  std::string up, forward;    // --up, --forward x|y|z|-x|-y|-z: the input's axes
+  std::string handedness;     // --handedness right|left
 
   // Registers --strict, --max-joints, --max-depth, --max-frames, --max-bytes, --skeleton,
-  // --fps and --animation on `command`. `with_fps` = false leaves --fps to the caller.
+  // --fps, --animation, --units, --up, --forward and --handedness on `command`. `with_fps` =
+  // false leaves --fps to the caller.
   void Register(CLI::App& command, bool with_fps = true);
   // Builds LoadOptions; prints a message and returns nullopt when --fps does not parse.
   std::optional<formats::LoadOptions> ToLoadOptions() const;
@@ -90,8 +95,38 @@ std::string JsonText(const nlohmann::ordered_json& value, int indent = -1);
 const char* SeverityName(mocap::Severity severity);
 nlohmann::ordered_json DiagnosticJson(const mocap::Diagnostic& d);
 
-// Loads a motion with the common options; prints diagnostics. Returns nullopt and sets
-// `exit_code` on failure.
+// Applies --units/--up/--forward/--handedness to a loaded motion: the input's unit and axes when
+// its file declares none, or overriding a declaration (a warning says so); `--units auto` infers
+// the unit from a humanoid's rest height (a warning gives the height). Warnings go to
+// `diagnostics`; returns kExitOk, or prints the problem and returns kExitUsage (an option that
+// does not parse) or kExitBadInput (auto cannot tell).
+int ApplyInputCoordinates(const InputOptions& input, const std::string& path, Motion& motion,
+                          mocap::Diagnostics& diagnostics);
+
+// The coordinates a command writes or reports in: --out-units, --out-up, --out-forward and
+// --out-handedness over `base` (the input's own coordinates, usually).
+struct OutputCoordinateOptions {
+  std::string units, up, forward, handedness;
+
+  // `what`: the help text's subject ("the output", "reported positions").
+  void Register(CLI::App& command, const std::string& what, bool with_axes = true);
+  bool given() const { return !units.empty() || !up.empty() || !forward.empty() || !handedness.empty(); }
+  // `base` with the options applied (origin kOption). False with `error` when an option does
+  // not parse, or when --out-units is given for a motion whose unit is unknown.
+  bool Resolve(const CoordinateSystem& base, CoordinateSystem& out, std::string& error) const;
+};
+
+// "cm (declared)", "unknown (values as written)" and "+y up, +z forward, right-handed
+// (assumed)": a motion's unit and axes with their origin, for people.
+std::string DescribeUnit(const CoordinateSystem& coords);
+std::string DescribeAxes(const CoordinateSystem& coords);
+// The same as JSON: {"meters_per_unit": 0.01 | null, "unit": "cm" | null, "origin": ...} and
+// {"up": "+y", "forward": "+z", "handedness": "right", "origin": ...}.
+nlohmann::ordered_json UnitJson(const CoordinateSystem& coords);
+nlohmann::ordered_json AxesJson(const CoordinateSystem& coords);
+
+// Loads a motion with the common options (including the coordinate options); prints
+// diagnostics. Returns nullopt and sets `exit_code` on failure.
 std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code);
 
 // Progress bar on stderr, drawn only when stderr is a terminal and the work is long enough

@@ -32,6 +32,13 @@ struct ConvertArgs {
   double time_scale = 1.0;
   std::string report;         // --report FILE.json
   InputOptions input;
+  OutputCoordinateOptions output;  // --out-units, --out-up, ... (formats that carry any unit)
+};
+
+// The unit and axes before and after, for the loss report.
+struct CoordinateReport {
+  CoordinateSystem input, output;
+  CoordinateChange change;
 };
 
 // What the timing options ask for, parsed once.
@@ -46,7 +53,8 @@ struct TimingChoice {
 
 // The loss report written by --report: what was approximated or dropped, machine-readable.
 void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const mocap::Diagnostics& diagnostics,
-                 const std::optional<Clip>& before, const std::optional<Clip>& after, int exit_code) {
+                 const std::optional<Clip>& before, const std::optional<Clip>& after, int exit_code,
+                 const std::optional<CoordinateReport>& coordinates = std::nullopt) {
   if (args.report.empty()) return;
   nlohmann::ordered_json out;
   out["input"] = args.in;
@@ -76,6 +84,18 @@ void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const moca
     t["time_scale"] = timing.time_scale;
     if (timing.crop) t["time_range"] = {timing.t0, timing.t1};
     out["timing"] = std::move(t);
+  }
+  if (coordinates) {
+    nlohmann::ordered_json c;
+    c["input"] = {{"unit", UnitJson(coordinates->input)}, {"axes", AxesJson(coordinates->input)}};
+    c["output"] = {{"unit", UnitJson(coordinates->output)}, {"axes", AxesJson(coordinates->output)}};
+    c["scale"] = coordinates->change.scale;
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (int r = 0; r < 3; ++r) {
+      rows.push_back({coordinates->change.axes(r, 0), coordinates->change.axes(r, 1), coordinates->change.axes(r, 2)});
+    }
+    c["axis_change"] = std::move(rows);  // output = scale * axis_change * input
+    out["coordinates"] = std::move(c);
   }
   out["diagnostics"] = std::move(items);
   mocap::Diagnostics io;
@@ -127,6 +147,57 @@ bool IsEulerFormat(formats::FileFormat format) {
          format == formats::FileFormat::kAsf;
 }
 
+// "z" for +z, "-z" for -z: how --up and --forward take an axis.
+std::string AxisArgument(Axis axis) {
+  const std::string name = AxisName(axis);
+  return name[0] == '+' ? name.substr(1) : name;
+}
+
+// glTF and Collada outputs are metres, +Y up (their writers convert); BVH and ASF/AMC carry
+// any unit and axes: the input's, or --out-units/--out-up/... Converts `motion` to them and
+// says what the output format cannot declare. False with a usage error in `error`.
+bool ApplyOutputCoordinates(const ConvertArgs& args, formats::FileFormat out_format, Motion& motion,
+                            CoordinateReport& report, mocap::Diagnostics& diagnostics, std::string& error) {
+  report.input = motion.skeleton.coords;
+  if (!IsEulerFormat(out_format)) {
+    report.output = CoordinateSystem::Gltf();
+    report.change = ChangeBetween(report.input, report.output);
+    if (args.output.given()) {
+      error = std::string("--out-units/--out-up/--out-forward/--out-handedness do not apply to ") +
+              formats::FormatName(out_format) + " output, which is always metres with +y up";
+      return false;
+    }
+    return true;  // the writer converts (and warns about an unknown unit)
+  }
+  if (!args.output.Resolve(report.input, report.output, error)) return false;
+  report.change = ChangeCoordinates(motion, report.output);
+  const SourceLocation where = SourceLocation::File(args.out);
+  const CoordinateSystem& out = report.output;
+  if (report.change.scale != 1.0) {
+    diagnostics.Note(DiagCode::kUnits, where,
+                     "lengths converted from " + UnitName(report.input.meters_per_unit) + " to " +
+                         UnitName(out.meters_per_unit) + " (x" + FormatDouble(report.change.scale) + ")");
+  }
+  if (!(report.input.axes == out.axes)) {
+    diagnostics.Note(DiagCode::kUnits, where,
+                     "axes converted from " + AxisSystemName(report.input.axes) + " to " + AxisSystemName(out.axes));
+  }
+  // What a reader of the output will not be told.
+  const bool bvh = out_format == formats::FileFormat::kBvh;
+  std::string untold;
+  if (bvh && out.unit_known()) untold = "--units " + UnitName(out.meters_per_unit);
+  if (!(out.axes == kGltfAxes)) {
+    untold += std::string(untold.empty() ? "" : " ") + "--up " + AxisArgument(out.axes.up) + " --forward " +
+              AxisArgument(out.axes.forward) + (out.axes.handedness == Handedness::kLeft ? " --handedness left" : "");
+  }
+  if (!untold.empty()) {
+    diagnostics.Note(DiagCode::kUnits, where,
+                     std::string(bvh ? "BVH declares no unit or axes" : "ASF/AMC declares no axes") +
+                         ": read this output back with " + untold);
+  }
+  return true;
+}
+
 // Under --strict a lossy conversion fails (see Diagnostics::PromoteWarningsIfLossy).
 void ApplyStrictLoss(mocap::Diagnostics& diagnostics, bool strict) {
   if (strict) diagnostics.PromoteWarningsIfLossy();
@@ -165,6 +236,15 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
     return code;
   }
   Motion& motion = loaded.value->motion;
+  if (const int code = ApplyInputCoordinates(args.input, args.in, motion, diagnostics); code != kExitOk) {
+    PrintDiagnostics(diagnostics);
+    return code;
+  }
+  CoordinateReport coordinates;
+  if (std::string error; !ApplyOutputCoordinates(args, out_format, motion, coordinates, diagnostics, error)) {
+    PrintDiagnostics(diagnostics);
+    return UsageError("convert", error);
+  }
   if (!args.frames.empty()) {
     int64_t first = 0, last = 0;
     std::string error;
@@ -204,7 +284,7 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
     std::error_code ec;
     std::filesystem::remove(args.out, ec);
   }
-  WriteReport(args, timing, diagnostics, before, motion.clip, code);
+  WriteReport(args, timing, diagnostics, before, motion.clip, code, coordinates);
   return code;
 }
 
@@ -283,8 +363,10 @@ int RunConvert(const ConvertArgs& args) {
   }
   const std::optional<formats::LoadOptions> load = effective.input.ToLoadOptions();
   if (!load) return kExitUsage;
+  const bool coordinate_options = args.output.given() || !args.input.units.empty() || !args.input.up.empty() ||
+                                  !args.input.forward.empty() || !args.input.handedness.empty();
   if (in_format == formats::FileFormat::kBvh && out_format == formats::FileFormat::kBvh && !timing.changes_timing() &&
-      args.report.empty()) {
+      args.report.empty() && !coordinate_options) {
     return ConvertBvhDocument(args, *load, order);
   }
   return ConvertMotion(effective, *load, order, timing);
@@ -310,6 +392,7 @@ void SetupConvert(CLI::App& app, int& exit_code) {
   cmd->add_option("--time-scale", args->time_scale, "Multiply all times by S (S > 1 plays slower)");
   cmd->add_option("--report", args->report, "Write a JSON loss report: what was approximated or dropped");
   args->input.Register(*cmd, /*with_fps=*/false);
+  args->output.Register(*cmd, "the output (BVH, ASF/AMC; glTF and Collada are always metres, +y up)");
 }
 
 MOCAP_REGISTER_COMMAND(20, SetupConvert);

@@ -94,6 +94,13 @@ nlohmann::ordered_json InfoJson(const std::string& path, const formats::LoadedMo
   j["duration_s"] = clip.duration_s();
   const std::string units = UnitsOf(loaded);
   j["units"] = units.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(units);
+  const CoordinateSystem& coords = skeleton.coords;
+  j["meters_per_unit"] = coords.unit_known() ? nlohmann::ordered_json(coords.meters_per_unit) : nlohmann::ordered_json(nullptr);
+  j["unit"] = UnitJson(coords);
+  j["axes"] = AxesJson(coords);
+  j["rest_height"] = RestHeight(loaded.motion);
+  j["rest_height_m"] = coords.unit_known() ? nlohmann::ordered_json(RestHeight(loaded.motion) * coords.meters_per_unit)
+                                           : nlohmann::ordered_json(nullptr);
   if (!loaded.source.animations.empty()) j["animations"] = loaded.source.animations;
   if (!clip.name.empty()) j["clip_name"] = clip.name;
   return j;
@@ -122,8 +129,19 @@ std::string InfoText(const std::string& path, const formats::LoadedMotion& loade
   line("frame time:", FrameTimeText(loaded) + " s");
   line("rate:", clip.rate.ToString() + " fps");
   line("duration:", FormatDouble(clip.duration_s()) + " s");
-  const std::string units = UnitsOf(loaded);
-  line("units:", units.empty() ? "not declared (values as written)" : units);
+  const CoordinateSystem& coords = skeleton.coords;
+  const std::string declared = loaded.source.units;
+  line("unit:", DescribeUnit(coords) + (declared.empty() ? "" : "; file: " + declared));
+  line("axes:", DescribeAxes(coords));
+  const double height = RestHeight(loaded.motion);
+  char height_text[96];
+  std::snprintf(height_text, sizeof height_text, "%.6g units (rest pose, along the up axis)", height);
+  std::string height_line = height_text;
+  if (coords.unit_known()) {
+    std::snprintf(height_text, sizeof height_text, " = %.4g m", height * coords.meters_per_unit);
+    height_line += height_text;
+  }
+  line("height:", height_line);
   if (!loaded.source.animations.empty()) line("animations:", Join(loaded.source.animations));
   out += "hierarchy:\n";
   for (int32_t j = 0; j < skeleton.joint_count(); ++j) {

@@ -57,6 +57,7 @@ struct SkinArgs {
   bool vat_normals = false;
   uint32_t vat_width = 4096;
   InputOptions input;
+  OutputCoordinateOptions output;  // unit and axes of the written vertices (default: the mesh's)
 };
 
 // A skeleton and the meshes bound to it, in output vertex order.
@@ -276,6 +277,26 @@ int LoadMotionAndRig(const SkinArgs& args, Rig& rig, std::optional<Motion>& moti
   return LoadRig(args, *motion, rig);
 }
 
+// The motion in the rig's unit and axes, so that root translations move the mesh the right
+// distance; a motion or rig whose unit is unknown is taken to be in the other's (a note).
+void AlignMotionToRig(const std::string& motion_path, const Rig& rig, Motion& motion) {
+  const CoordinateSystem& from = motion.skeleton.coords;
+  CoordinateSystem to = rig.skeleton.coords;
+  if (!to.unit_known()) {
+    to.meters_per_unit = from.meters_per_unit;
+    to.unit_origin = from.unit_origin;
+  }
+  const CoordinateChange change = ChangeCoordinates(motion, to);
+  if (!from.unit_known() && to.unit_known()) {
+    std::fprintf(stderr, "mocap skin: note: %s declares no unit: taken as the mesh's %s (give --units otherwise)\n",
+                 motion_path.c_str(), UnitName(to.meters_per_unit).c_str());
+  } else if (change.scale != 1.0 || !(from.axes == to.axes)) {
+    std::fprintf(stderr, "mocap skin: note: motion converted to the mesh's coordinates: %s -> %s, %s\n",
+                 UnitName(from.meters_per_unit).c_str(), UnitName(to.meters_per_unit).c_str(),
+                 AxisSystemName(to.axes).c_str());
+  }
+}
+
 // Prints the errors of `diagnostics` as "mocap skin: error: ..." and returns `code`.
 int Fail(const mocap::Diagnostics& diagnostics, int code) {
   for (const mocap::Diagnostic& d : diagnostics.items()) {
@@ -437,6 +458,16 @@ void RigPose(const Rig& rig, const retarget::MotionDriver& driver, double t, std
   for (size_t j = 0; j < model.size(); ++j) model[j] = world[static_cast<size_t>(rig.node_of_joint[j])];
 }
 
+// Vertex streams (xyz triples) in other coordinates: positions scaled and turned, normals turned.
+void ChangeStreams(const CoordinateChange& change, std::vector<float>& positions, std::vector<float>& normals) {
+  skin::Mesh streams;
+  streams.positions.swap(positions);
+  streams.normals.swap(normals);
+  skin::ChangeCoordinates(streams, change);
+  positions.swap(streams.positions);
+  normals.swap(streams.normals);
+}
+
 // Skins every mesh at `model` into the combined vertex streams.
 bool SkinAll(std::vector<skin::Skinner>& skinners, const Rig& rig, const std::vector<Mat4>& model, bool want_normals,
              std::vector<float>& positions, std::vector<float>& normals, size_t& failed_mesh) {
@@ -460,6 +491,15 @@ int RunSkin(const SkinArgs& args) {
   Rig rig;
   std::optional<Motion> motion;
   if (int rc = LoadMotionAndRig(args, rig, motion); rc != kExitOk) return rc;
+  if (!args.mesh.empty()) AlignMotionToRig(args.motion, rig, *motion);
+  // Vertices are skinned in the rig's coordinates and written in --out-units/--out-up.
+  CoordinateSystem written;
+  std::string coordinate_error;
+  if (!args.output.Resolve(rig.skeleton.coords, written, coordinate_error)) return UsageError("skin", coordinate_error);
+  if (args.output.given() && (out_ext == ".glb" || out_ext == ".gltf")) {
+    return UsageError("skin", "--out-units/--out-up do not apply to glTF output, which is always metres with +y up");
+  }
+  const CoordinateChange output_change = ChangeBetween(rig.skeleton.coords, written);
   // The motion's source -> rig mapping is the retarget library's; skin only sees rig poses.
   retarget::MotionDriver driver;
   retarget::DriveReport drive_report;
@@ -484,6 +524,12 @@ int RunSkin(const SkinArgs& args) {
   out.ext = out_ext;
   out.vertex_count = static_cast<uint32_t>(total_vertices);
   if (int rc = OpenSkinOutput(args, method, rig, *motion, times, fps, uniform, with_normals, out); rc != kExitOk) return rc;
+  if (!output_change.is_identity()) {
+    // The rest mesh (VAT offsets) and the OBJ faces (a mirror reverses their winding) follow.
+    std::vector<float> no_normals;
+    ChangeStreams(output_change, out.rest_positions, no_normals);
+    skin::ChangeCoordinates(out.topology, output_change);
+  }
 
   std::vector<Mat4> model;
   std::vector<float> positions(static_cast<size_t>(out.vertex_count) * 3), normals;
@@ -498,6 +544,7 @@ int RunSkin(const SkinArgs& args) {
       if (!SkinAll(skinners, rig, model, out.want_normals, positions, normals, failed_mesh)) {
         return Fail("skinning failed on mesh " + std::to_string(failed_mesh), kExitBadInput);
       }
+      if (!output_change.is_identity()) ChangeStreams(output_change, positions, normals);
       if (!WriteSkinnedFrame(out, positions, normals)) {
         PrintDiagnostics(out.d);
         return ExitCodeFor(out.d);
@@ -543,6 +590,7 @@ void SetupSkin(CLI::App& app, int& exit_code) {
   cmd->add_flag("--vat-normals", args->vat_normals, "EXR: also write <stem>_normals.exr");
   cmd->add_option("--vat-width", args->vat_width, "EXR: maximum texture width (vertices wrap; default 4096)");
   args->input.Register(*cmd, /*with_fps=*/false);
+  args->output.Register(*cmd, "the written vertices (default: the mesh's; glTF output is always metres, +y up)");
   cmd->callback([args, &exit_code] { exit_code = RunSkin(*args); });
 }
 

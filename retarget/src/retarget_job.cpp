@@ -278,7 +278,7 @@ double Retargeter::RootScaleFactor(const RootScale& root_scale, RetargetResult& 
       res.diagnostics.Warning(DiagCode::kRetargetMapping, {}, "legs not mapped on both skeletons: root scale 1");
       return 1;
     case RootScale::Mode::kNone: {
-      const double ms = MetersPerUnit(source_.unit), mt = MetersPerUnit(target_.unit);
+      const double ms = source_.coords.meters_per_unit, mt = target_.coords.meters_per_unit;
       return ms > 0 && mt > 0 ? ms / mt : 1;
     }
     case RootScale::Mode::kFactor: return root_scale.factor;

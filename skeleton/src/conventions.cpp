@@ -9,32 +9,6 @@
 
 namespace mocap {
 
-double MetersPerUnit(LengthUnit unit) {
-  switch (unit) {
-    case LengthUnit::kMillimeter: return 0.001;
-    case LengthUnit::kCentimeter: return 0.01;
-    case LengthUnit::kDecimeter: return 0.1;
-    case LengthUnit::kMeter: return 1.0;
-    case LengthUnit::kInch: return 0.0254;
-    case LengthUnit::kFoot: return 0.3048;
-    case LengthUnit::kUnknown: break;
-  }
-  return 0.0;
-}
-
-const char* LengthUnitName(LengthUnit unit) {
-  switch (unit) {
-    case LengthUnit::kMillimeter: return "mm";
-    case LengthUnit::kCentimeter: return "cm";
-    case LengthUnit::kDecimeter: return "dm";
-    case LengthUnit::kMeter: return "m";
-    case LengthUnit::kInch: return "in";
-    case LengthUnit::kFoot: return "ft";
-    case LengthUnit::kUnknown: break;
-  }
-  return "unknown";
-}
-
 Mat4 Transform::ToMatrix() const {
   Mat4 m = Mat4::Identity();
   m.topLeftCorner<3, 3>() = rotation.toRotationMatrix() * scale.asDiagonal();

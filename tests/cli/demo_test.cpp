@@ -22,7 +22,7 @@ TEST(DemoWalk, IsAValidTwentyOneJointHumanoid) {
   EXPECT_EQ(motion->clip.frame_count, 61);  // 2 s at 30 fps, both ends included
   EXPECT_EQ(motion->clip.rate.ToString(), "30");
   EXPECT_DOUBLE_EQ(motion->clip.duration_s(), 2.0);
-  EXPECT_EQ(motion->skeleton.unit, LengthUnit::kCentimeter);
+  EXPECT_DOUBLE_EQ(motion->skeleton.coords.meters_per_unit, 0.01);
 }
 
 TEST(DemoWalk, WalksForwardWithFeetNearTheGround) {

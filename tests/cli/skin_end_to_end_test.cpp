@@ -171,8 +171,9 @@ void ExpectGlbReadsBack(const std::string& motion, const std::filesystem::path& 
       << log;
   EXPECT_NE(log.find("\"numErrors\":0"), std::string::npos) << log;
   EXPECT_NE(log.find("\"numWarnings\":0"), std::string::npos) << log;
+  // The .glb is metres; the body's decimetres come back with --out-units dm.
   ASSERT_EQ(test::RunCommand(test::CliPath() + " skin " + Q(dir / "skinned.glb") + " -o " + Q(dir / "back.pc2") +
-                                 " --times " + kTimes + " 2>&1",
+                                 " --out-units dm --times " + kTimes + " 2>&1",
                              &log),
             0)
       << log;
@@ -244,8 +245,11 @@ TEST(SkinEndToEnd, FbxAndColladaMeshesSkinLikeTheSource) {
                                              std::span<const skin::SkinnedMesh>(&body.skinned, 1));
     ASSERT_FALSE(d.HasErrors()) << d.FormatAll();
     std::string log;
-    ASSERT_EQ(test::RunCommand(test::CliPath() + " skin " + Q(bvh) + " --mesh " + Q(mesh_path) + " --method lbs -o " +
-                                   Q(dir / (std::string("via_") + id + ".pc2")) + " --times " + kTimes + " 2>&1",
+    // The exporters write metres (Collada) or centimetres (FBX); the BVH's values are the body's
+    // decimetres, and the cache comes back in them.
+    ASSERT_EQ(test::RunCommand(test::CliPath() + " skin " + Q(bvh) + " --units dm --mesh " + Q(mesh_path) +
+                                   " --method lbs --out-units dm -o " + Q(dir / (std::string("via_") + id + ".pc2")) +
+                                   " --times " + kTimes + " 2>&1",
                                &log),
               0)
         << log;
@@ -253,7 +257,10 @@ TEST(SkinEndToEnd, FbxAndColladaMeshesSkinLikeTheSource) {
     auto imported = formats::ImportWithAssimp(mesh_path.string(), ao);
     ASSERT_TRUE(imported.ok()) << imported.diagnostics.FormatAll();
     std::vector<float> imported_rest;
-    for (const auto& sm : imported.value->skinned_meshes) {
+    const CoordinateChange to_body = ChangeBetween(imported.value->skeleton.coords, body.skeleton.coords);
+    EXPECT_NEAR(to_body.scale, std::string(ext) == ".fbx" ? 0.1 : 10.0, 1e-12);
+    for (skin::SkinnedMesh sm : imported.value->skinned_meshes) {
+      skin::ChangeCoordinates(sm, to_body);
       imported_rest.insert(imported_rest.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
     }
     auto via = formats::ReadPc2((dir / (std::string("via_") + id + ".pc2")).string(), {});

@@ -5,6 +5,7 @@
 #include "mocap/formats/motion_io.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skeleton/motion_diff.h"
+#include "mocap/skeleton/coordinate_system.h"
 #include "test_data.h"
 
 namespace mocap {
@@ -28,8 +29,12 @@ TEST(GltfFromAsfAmc, EverySharedPairKeepsFk) {
     ASSERT_FALSE(saved.HasErrors()) << saved.FormatAll();
     formats::LoadOptions back_options;
     back_options.sample_rate = source.value->motion.clip.rate;  // keys are at the AMC's rate
-    const auto back = formats::LoadMotion(out, back_options);
+    auto back = formats::LoadMotion(out, back_options);
     ASSERT_TRUE(back.ok()) << back.diagnostics.FormatAll();
+    // glTF is metres: the ASF's :units length, converted exactly, and back.
+    EXPECT_NEAR(source.value->motion.skeleton.coords.meters_per_unit * RestHeight(source.value->motion),
+                RestHeight(back.value->motion), 1e-6) << pair.amc;
+    ChangeCoordinates(back.value->motion, source.value->motion.skeleton.coords);
     const DiffReport r = DiffMotions(source.value->motion, back.value->motion);
     const Extent extent = MotionExtent(source.value->motion.skeleton, source.value->motion.clip);
     EXPECT_TRUE(r.unmatched_a.empty()) << pair.amc;

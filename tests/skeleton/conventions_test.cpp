@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Each rule of conventions.h, checked.
 #include "mocap/skeleton/conventions.h"
+#include "mocap/skeleton/coordinate_system.h"
 
 #include <gtest/gtest.h>
 
@@ -66,16 +67,18 @@ TEST(Conventions, EulerNamedByApplicationOrder) {
 
 TEST(Conventions, AnglesInRadiansAndUnitsExplicit) {
   EXPECT_DOUBLE_EQ(90.0 * kDegToRad, kPi / 2);
-  EXPECT_DOUBLE_EQ(MetersPerUnit(LengthUnit::kCentimeter), 0.01);
-  EXPECT_DOUBLE_EQ(MetersPerUnit(LengthUnit::kInch), 0.0254);
-  EXPECT_EQ(MetersPerUnit(LengthUnit::kUnknown), 0.0);  // no silent guess
+  EXPECT_DOUBLE_EQ(*ParseUnit("cm"), 0.01);
+  EXPECT_DOUBLE_EQ(*ParseUnit("in"), 0.0254);
+  EXPECT_FALSE(CoordinateSystem{}.unit_known());  // no silent guess
+  EXPECT_EQ(CoordinateSystem{}.unit_origin, Origin::kUnknown);
 }
 
 TEST(Conventions, CanonicalAxesAreYUpZForwardRightHanded) {
-  EXPECT_EQ(kUpAxis, Vec3::UnitY());
-  EXPECT_EQ(kForwardAxis, Vec3::UnitZ());
-  // Right-handed: x = y cross z.
-  EXPECT_EQ(kUpAxis.cross(kForwardAxis), Vec3::UnitX());
+  EXPECT_EQ(AxisVector(kGltfAxes.up), Vec3::UnitY());
+  EXPECT_EQ(AxisVector(kGltfAxes.forward), Vec3::UnitZ());
+  EXPECT_EQ(kGltfAxes.handedness, Handedness::kRight);
+  // A motion whose file says nothing is taken to have these axes, and no unit.
+  EXPECT_EQ(CoordinateSystem{}.axes, kGltfAxes);
 }
 
 TEST(Conventions, HemisphereAndGeodesicAngle) {

@@ -115,7 +115,9 @@ std::optional<Motion> GenerateDemoWalk(const DemoWalkOptions& options, Diagnosti
 
   Motion motion;
   Skeleton& skeleton = motion.skeleton;
-  skeleton.unit = LengthUnit::kCentimeter;
+  skeleton.coords.meters_per_unit = 0.01;  // centimetres, +Y up, facing +Z
+  skeleton.coords.unit_origin = Origin::kDeclared;
+  skeleton.coords.axes_origin = Origin::kDeclared;
   for (const JointSpec& spec : kJoints) {
     Transform rest;
     rest.translation = Vec3(spec.x, spec.y, spec.z);

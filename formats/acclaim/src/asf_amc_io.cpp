@@ -13,6 +13,7 @@
 // motion came from an ASF (SourceInfo::asf_text) with the same joints, that ASF is reproduced
 // (axes, dofs, limits, units) and the AMC holds its dofs; otherwise FromCanonical builds one.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -36,7 +37,17 @@ std::string UnitsText(const AsfDocument& asf) {
   if (asf.units.mass) add("mass " + FormatDouble(*asf.units.mass));
   add(std::string("angle ") + (asf.units.angle_unit() == AngleUnit::kDegrees ? "deg" : "rad"));
   for (const auto& [k, v] : asf.units.other) add(k + " " + v);
-  return out + " (ASF :units; lengths kept as written)";
+  return out + " (ASF :units; length L: 1 unit = 1/L inch, the CMU convention)";
+}
+
+// The source ASF's layout (bone directions and lengths) fits the motion only while the motion
+// is still in that ASF's unit and axes (ASF declares none: glTF's are assumed).
+bool LayoutCoordinatesMatch(const AsfDocument& asf, const CoordinateSystem& coords) {
+  if (!(coords.axes == kGltfAxes)) return false;
+  const bool declared = asf.units.length && *asf.units.length > 0;
+  if (!declared) return !coords.unit_known();
+  const double mpu = AsfLengthToMetersPerUnit(*asf.units.length);
+  return coords.unit_known() && std::abs(mpu - coords.meters_per_unit) <= 1e-12 * mpu;
 }
 
 struct Skeleton_ {
@@ -171,7 +182,7 @@ Diagnostics SaveAsfAmcFile(const std::string& path, const Motion& motion, const 
   std::optional<AsfDocument> layout;
   if (acclaim && !acclaim->asf_text.empty()) {
     auto parsed = ParseAsf(acclaim->asf_text, "source skeleton", AsfAmcParseOptions{});
-    if (parsed.ok()) layout = std::move(parsed.value);
+    if (parsed.ok() && LayoutCoordinatesMatch(*parsed.value, motion.skeleton.coords)) layout = std::move(parsed.value);
   }
   std::vector<std::vector<std::string>> forced;
   AsfFromCanonicalOptions fo;

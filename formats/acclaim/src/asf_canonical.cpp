@@ -235,6 +235,12 @@ ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, 
   Motion motion;
   Skeleton& skel = motion.skeleton;
   const BoneFrames bones = BuildSkeleton(asf, asf_k, skel, diag);
+  // `:units length L`: lengths in units of 1/L inch (the CMU convention; see coordinate_system.h).
+  // ASF declares no axes.
+  if (asf.units.length && *asf.units.length > 0 && std::isfinite(*asf.units.length)) {
+    skel.coords.meters_per_unit = AsfLengthToMetersPerUnit(*asf.units.length);
+    skel.coords.unit_origin = Origin::kDeclared;
+  }
   ValueLayout layout;
   if (amc) {
     layout = LocateValues(asf, *amc);

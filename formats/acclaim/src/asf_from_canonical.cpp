@@ -345,10 +345,13 @@ void SetGenericHeader(const Motion& motion, AsfDocument& asf) {
   asf.name = safe_name;
   asf.has_units = true;
   asf.units.mass = 1.0;
-  asf.units.length = 1.0;
   asf.units.angle = AngleUnit::kDegrees;
-  asf.documentation.push_back(std::string("  written by mocapkit from a canonical motion; lengths in source units (") +
-                              LengthUnitName(motion.skeleton.unit) + ")");
+  // `length L` declares 1/L inch per unit (the CMU convention); an unknown unit is not declared.
+  const CoordinateSystem& coords = motion.skeleton.coords;
+  if (coords.unit_known()) asf.units.length = MetersPerUnitToAsfLength(coords.meters_per_unit);
+  asf.documentation.push_back("  written by mocapkit from a canonical motion; lengths in " +
+                              (coords.unit_known() ? UnitName(coords.meters_per_unit) : std::string("an unknown unit")) +
+                              ", " + AxisSystemName(coords.axes));
 }
 
 // Hierarchy lines and canonical order (bones were created parents first).

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Assimp interchange: aiScene <-> canonical model, and LoadAssimpFile/SaveAssimpFile.
 #include "mocap/formats/assimp_io.h"
+#include "mocap/formats/writer_coordinates.h"
 
 #include "mocap/base/sha256.h"
 
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -148,6 +150,60 @@ const aiScene* ReadScene(Assimp::Importer& importer, const std::string& path, co
     return nullptr;
   }
   return scene;
+}
+
+// A number of the scene's metadata (FBX GlobalSettings), whatever its stored type.
+std::optional<double> MetadataNumber(const aiScene& scene, const char* key) {
+  const aiMetadata* meta = scene.mMetaData;
+  if (!meta) return std::nullopt;
+  for (unsigned i = 0; i < meta->mNumProperties; ++i) {
+    if (std::strcmp(meta->mKeys[i].C_Str(), key) != 0 || !meta->mValues[i].mData) continue;
+    const void* v = meta->mValues[i].mData;
+    switch (meta->mValues[i].mType) {
+      case AI_INT32: return static_cast<double>(*static_cast<const int32_t*>(v));
+      case AI_UINT64: return static_cast<double>(*static_cast<const uint64_t*>(v));
+      case AI_FLOAT: return static_cast<double>(*static_cast<const float*>(v));
+      case AI_DOUBLE: return *static_cast<const double*>(v);
+      default: return std::nullopt;
+    }
+  }
+  return std::nullopt;
+}
+
+// FBX axis `index` (0 x, 1 y, 2 z) with `sign` (+1/-1).
+std::optional<Axis> FbxAxis(std::optional<double> index, std::optional<double> sign) {
+  if (!index || *index < 0 || *index > 2) return std::nullopt;
+  const bool negative = sign && *sign < 0;
+  return static_cast<Axis>(static_cast<int>(*index) * 2 + (negative ? 1 : 0));
+}
+
+// What the file declares about its unit and axes. Collada: Assimp applies <unit meter> and
+// <up_axis> to the root node, so the scene is metres, +Y up. FBX: GlobalSettings (Assimp
+// keeps the file's values and reports them as metadata): UnitScaleFactor is centimetres per
+// unit; UpAxis, FrontAxis and CoordAxis with their signs give up, forward and (from
+// coord x up = front) the handedness. Other formats declare nothing Assimp reports.
+CoordinateSystem SceneCoordinates(const aiScene& scene, const std::string& path) {
+  CoordinateSystem c;
+  const FileFormat format = FormatFromPath(path);
+  if (format == FileFormat::kCollada) return CoordinateSystem::Gltf();
+  if (format != FileFormat::kFbx) return c;
+  if (const auto cm = MetadataNumber(scene, "UnitScaleFactor"); cm && *cm > 0 && std::isfinite(*cm)) {
+    c.meters_per_unit = *cm * 0.01;
+    c.unit_origin = Origin::kDeclared;
+  }
+  const auto up = FbxAxis(MetadataNumber(scene, "UpAxis"), MetadataNumber(scene, "UpAxisSign"));
+  const auto front = FbxAxis(MetadataNumber(scene, "FrontAxis"), MetadataNumber(scene, "FrontAxisSign"));
+  const auto coord = FbxAxis(MetadataNumber(scene, "CoordAxis"), MetadataNumber(scene, "CoordAxisSign"));
+  if (up && front && coord) {
+    AxisSystem axes{*up, *front, Handedness::kRight};
+    const Vec3 handed = AxisVector(*coord).cross(AxisVector(*up));
+    if (axes.valid() && handed.cwiseAbs() == AxisVector(*front).cwiseAbs()) {
+      axes.handedness = handed == AxisVector(*front) ? Handedness::kRight : Handedness::kLeft;
+      c.axes = axes;
+      c.axes_origin = Origin::kDeclared;
+    }
+  }
+  return c;
 }
 
 // Joints: every node, depth-first over the node tree (iterative). `by_name`: node name (as
@@ -300,6 +356,7 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
   AssimpScene out;
   std::map<std::string, int32_t> by_name;
   if (!AddJoints(*scene, path, options.limits, out.skeleton, by_name, diag)) return result;
+  out.skeleton.coords = SceneCoordinates(*scene, path);
   const FrameRate rate = options.sample_rate ? *options.sample_rate : FrameRate::Rational(30, 1);
   for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
     std::optional<Clip> clip =
@@ -312,7 +369,6 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
     if (!scene->mMeshes[m]->HasBones()) continue;
     if (auto sm = SkinnedMeshOf(*scene->mMeshes[m], by_name, path, diag)) out.skinned_meshes.push_back(std::move(*sm));
   }
-  out.skeleton.unit = LengthUnit::kUnknown;
   if (options.strict) diag.PromoteWarnings();
   if (!diag.HasErrors()) result.value = std::move(out);
   return result;
@@ -453,9 +509,20 @@ aiAnimation* AnimationOf(const Clip& clip, size_t c, const Skeleton& skeleton) {
 
 }  // namespace
 
-Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_id, const Skeleton& skeleton,
-                             std::span<const Clip> clips, std::span<const skin::SkinnedMesh> skinned_meshes) {
+Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_id, const Skeleton& skeleton_in,
+                             std::span<const Clip> clips_in, std::span<const skin::SkinnedMesh> skinned_meshes_in) {
   Diagnostics diag;
+  // Written in what Assimp's exporters declare for an untransformed root: Collada <unit
+  // meter="1"> and Y_UP; FBX UnitScaleFactor 1 (centimetres), Y up, Z front, X coord. Other
+  // coordinates are converted first.
+  CoordinateSystem declared = CoordinateSystem::Gltf();
+  if (format_id == "fbx" || format_id == "fbxa") declared.meters_per_unit = 0.01;
+  const std::optional<RigInCoordinates> converted =
+      ToWriterCoordinates(skeleton_in, clips_in, skinned_meshes_in, declared, format_id.c_str(), path, diag);
+  const Skeleton& skeleton = converted ? converted->skeleton : skeleton_in;
+  const std::span<const Clip> clips = converted ? std::span<const Clip>(converted->clips) : clips_in;
+  const std::span<const skin::SkinnedMesh> skinned_meshes =
+      converted ? std::span<const skin::SkinnedMesh>(converted->meshes) : skinned_meshes_in;
   if (const std::string problem = skeleton.Validate(); !problem.empty() || skeleton.joint_count() == 0) {
     diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "invalid skeleton: " + (problem.empty() ? "no joints" : problem));
     return diag;
@@ -524,7 +591,7 @@ ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOpti
   return result;
 }
 
-Diagnostics SaveAssimpFile(const std::string& path, const Motion& motion, const SaveOptions&) {
+Diagnostics SaveAssimpFile(const std::string& path, const Motion& motion, const SaveOptions& options) {
   const FileFormat format = FormatFromPath(path);
   const char* id = format == FileFormat::kFbx ? "fbx" : format == FileFormat::kCollada ? "collada" : nullptr;
   if (!id) {
@@ -532,7 +599,9 @@ Diagnostics SaveAssimpFile(const std::string& path, const Motion& motion, const 
     d.Error(DiagCode::kUnsupported, SourceLocation::File(path), "writing this format through Assimp is not supported (use .fbx or .dae)");
     return d;
   }
-  return ExportWithAssimp(path, id, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {});
+  Diagnostics diagnostics = ExportWithAssimp(path, id, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {});
+  if (options.strict) diagnostics.PromoteWarningsIfLossy();
+  return diagnostics;
 }
 
 }  // namespace mocap::formats

@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include "mocap/base/number_text.h"
 #include "bvh_internal.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/transform.h"
@@ -28,11 +29,7 @@ void MultiplyByAxisRotation(double q[4], int axis, double angle_rad) {
   }
 }
 
-std::string Shortest(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string Shortest(double v) { return ShortestText(v); }
 
 // Listed channel order for a rotation applied in `order` (kXYZ = Rz*Ry*Rx -> Z Y X).
 std::vector<BvhChannel> RotationChannels(EulerOrder order) {

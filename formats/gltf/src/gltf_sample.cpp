@@ -332,7 +332,7 @@ void AddJointsAndEndSites(const GltfAsset& asset, const std::vector<uint8_t>& is
     const int32_t parent = node.parent < 0 ? -1 : out.joint_of_node[static_cast<size_t>(node.parent)];
     out.skeleton.AddJoint(name, parent, node.rest);
   }
-  out.skeleton.unit = LengthUnit::kMeter;
+  out.skeleton.coords = CoordinateSystem::Gltf();
   for (size_t i = 0; i < asset.nodes.size(); ++i) {
     if (!is_site[i]) continue;
     EndSite site;

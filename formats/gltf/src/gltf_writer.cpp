@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mocap/formats/gltf.h"
+#include "mocap/formats/writer_coordinates.h"
 
 #include "mocap/skeleton/local_to_model_job.h"
 
@@ -439,8 +440,17 @@ struct DocumentBuilder {
   }
 };
 
-bool BuildDocument(const Skeleton& skeleton, std::span<const Clip> clips, std::span<const skin::SkinnedMesh> meshes,
-                   const GltfWriteOptions& options, const std::string& file, Document& out, Diagnostics& diag) {
+bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
+                   std::span<const skin::SkinnedMesh> meshes_in, const GltfWriteOptions& options,
+                   const std::string& file, Document& out, Diagnostics& diag) {
+  // glTF is metres, +Y up, +Z forward: other coordinates are converted here, so every command
+  // that writes glTF gets it right.
+  const std::optional<RigInCoordinates> converted =
+      ToWriterCoordinates(skeleton_in, clips_in, meshes_in, CoordinateSystem::Gltf(), "glTF", file, diag);
+  const Skeleton& skeleton = converted ? converted->skeleton : skeleton_in;
+  const std::span<const Clip> clips = converted ? std::span<const Clip>(converted->clips) : clips_in;
+  const std::span<const skin::SkinnedMesh> meshes =
+      converted ? std::span<const skin::SkinnedMesh>(converted->meshes) : meshes_in;
   if (const std::string problem = skeleton.Validate(); !problem.empty()) {
     diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(file), "invalid skeleton: " + problem);
     return false;

@@ -133,7 +133,11 @@ bool BuildSkeleton(const std::vector<MhBone>& bones, const std::map<std::string,
     }
     children[it->second].push_back(i);
   }
-  sk.unit = LengthUnit::kDecimeter;
+  // MakeHuman: 1 unit = 1 decimetre, +Y up, the figure facing +Z.
+  sk.coords.meters_per_unit = 0.1;
+  sk.coords.unit_origin = Origin::kDeclared;
+  sk.coords.axes = kGltfAxes;
+  sk.coords.axes_origin = Origin::kDeclared;
   std::vector<int32_t> joint_of_bone(bones.size(), -1);
   std::vector<std::pair<size_t, int32_t>> stack;  // (bone, parent joint)
   for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, -1);

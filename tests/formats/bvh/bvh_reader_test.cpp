@@ -548,7 +548,9 @@ TEST(BvhCanonical, PositionChannelsReplaceOffsetAndComposeInListedOrder) {
   EXPECT_TRUE(test::QuatNear(clip.rotations[clip.index(1, 1)], Quat(expected), 1e-15));
   EXPECT_EQ(m.value->skeleton.end_sites.size(), 1u);
   EXPECT_EQ(m.value->skeleton.end_sites[0].offset, Vec3(0, 3, 0));
-  EXPECT_EQ(m.value->skeleton.unit, LengthUnit::kUnknown);
+  EXPECT_FALSE(m.value->skeleton.coords.unit_known());
+  EXPECT_EQ(m.value->skeleton.coords.unit_origin, Origin::kUnknown);
+  EXPECT_EQ(m.value->skeleton.coords.axes_origin, Origin::kUnknown);
 }
 
 TEST(BvhCanonical, QuaternionTracksStayInOneHemisphere) {

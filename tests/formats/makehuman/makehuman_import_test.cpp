@@ -22,7 +22,8 @@ TEST(MakeHumanImport, LoadsDefaultSkeletonAndWeights) {
   EXPECT_EQ(body.skeleton.joint_count(), 163);
   EXPECT_EQ(body.skeleton.Validate(), "");
   EXPECT_EQ(body.skeleton.names[0], "root");
-  EXPECT_EQ(body.skeleton.unit, LengthUnit::kDecimeter);
+  EXPECT_DOUBLE_EQ(body.skeleton.coords.meters_per_unit, 0.1);
+  EXPECT_EQ(body.skeleton.coords.unit_origin, Origin::kDeclared);
   EXPECT_EQ(body.obj_vertex_count, 19158u);
   // The body group alone: fewer vertices than the OBJ, all of them weighted.
   EXPECT_LT(body.skinned.mesh.vertex_count(), body.obj_vertex_count);

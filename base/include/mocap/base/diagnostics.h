@@ -62,6 +62,7 @@ enum class DiagCode : uint16_t {
   kLossy = 4,              // GEN004 conversion approximated or dropped something
   kInvalidArgument = 5,    // GEN005 a caller option is invalid
   kInvalidModel = 6,       // GEN006 the canonical skeleton/clip fails Skeleton/Clip::Validate
+  kUnits = 7,              // GEN007 a unit or axis system was assumed, inferred, overridden or changed
   // BVH
   kBvhUnexpectedToken = 101,
   kBvhUnexpectedEof = 102,
@@ -164,8 +165,9 @@ class Diagnostics {
   void Append(const Diagnostics& other);
   // Turns every warning into an error (--strict).
   void PromoteWarnings();
-  // When any warning is a kLossy one, turns every warning into an error (--strict on a
-  // conversion: a lossy result fails, a lossless one with unrelated warnings does not).
+  // When any warning is a kLossy one (or kUnits: an assumed unit), turns every warning into an
+  // error (--strict on a conversion: a lossy result fails, a lossless one with unrelated
+  // warnings does not).
   void PromoteWarningsIfLossy();
 
   bool HasErrors() const { return error_count_ > 0; }

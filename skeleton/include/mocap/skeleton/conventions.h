@@ -3,11 +3,13 @@
 // checked by tests/skeleton/conventions_test.cpp.
 //
 //  - Units: the canonical model keeps lengths in the SOURCE file's units (BVH/ASF values as
-//    written, glTF metres) and records them in `LengthUnit`; conversion to metres is explicit
-//    (`MetersPerUnit`). Angles are radians everywhere outside document types (fields ending
-//    `_deg` exist only in documents). Times are double seconds.
-//  - Axes: right-handed; the canonical up axis is +Y and forward +Z (glTF). Documents keep their
-//    own axes; `AxisSystem` says what they are.
+//    written, glTF metres) and records them in Skeleton::coords (metres per unit, 0 when the
+//    file does not say, and where that came from); conversion is explicit
+//    (coordinate_system.h: ChangeCoordinates). Angles are radians everywhere outside document
+//    types (fields ending `_deg` exist only in documents). Times are double seconds.
+//  - Axes: a motion keeps its source's axes too; Skeleton::coords.axes says what they are (up,
+//    forward, handedness; glTF's +Y up, +Z forward, right-handed when the file does not say).
+//    Writers of fixed-axis formats (glTF) convert exactly; coordinate_system.h has the rules.
 //  - Matrices: column vectors (v' = M v), Eigen column-major storage. Transforms are named
 //    `a_from_b`: world_from_joint = world_from_parent * parent_from_joint.
 //  - Quaternions: Hamilton, unit length, stored x, y, z, w (Eigen::Quaterniond::coeffs()
@@ -34,10 +36,6 @@ inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kDegToRad = kPi / 180.0;
 inline constexpr double kRadToDeg = 180.0 / kPi;
 
-// Canonical axis system of the model: +Y up, +Z forward, right-handed.
-inline const Vec3 kUpAxis = Vec3::UnitY();
-inline const Vec3 kForwardAxis = Vec3::UnitZ();
-
 // Named quaternion factories: the only sanctioned way to build a Quat from four numbers.
 inline Quat QuatFromXYZW(double x, double y, double z, double w) {
   Quat q;
@@ -46,12 +44,5 @@ inline Quat QuatFromXYZW(double x, double y, double z, double w) {
 }
 inline Quat QuatFromWXYZ(double w, double x, double y, double z) { return QuatFromXYZW(x, y, z, w); }
 inline Quat QuatIdentity() { return QuatFromXYZW(0, 0, 0, 1); }
-
-// Length units a document may declare. `kUnknown` means the file does not say.
-enum class LengthUnit : unsigned char { kUnknown, kMillimeter, kCentimeter, kDecimeter, kMeter, kInch, kFoot };
-
-// Metres per unit; 0 for kUnknown (there is no silent guess).
-double MetersPerUnit(LengthUnit unit);
-const char* LengthUnitName(LengthUnit unit);
 
 }  // namespace mocap

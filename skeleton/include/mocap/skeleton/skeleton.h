@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "mocap/skeleton/conventions.h"
+#include "mocap/skeleton/coordinate_system.h"
 #include "mocap/skeleton/transform.h"
 
 namespace mocap {
@@ -33,7 +34,7 @@ struct Skeleton {
   std::vector<int32_t> parents;
   std::vector<Transform> rest_local;
   std::vector<EndSite> end_sites;
-  LengthUnit unit = LengthUnit::kUnknown;
+  CoordinateSystem coords;  // units and axes of every length and direction above
 
   int32_t joint_count() const { return static_cast<int32_t>(names.size()); }
   // Appends a joint; returns its index. Does not validate.

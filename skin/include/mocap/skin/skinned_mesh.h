@@ -29,4 +29,11 @@ struct SkinnedMesh {
   Eigen::Matrix4d bind_from_mesh = Eigen::Matrix4d::Identity();
 };
 
+// Re-expresses a mesh and its binding in other coordinates (see mocap/skeleton/
+// coordinate_system.h): positions and morph offsets scaled and turned, normals turned, inverse
+// bind and bind_from_mesh conjugated; a mirroring change also reverses each triangle's winding
+// so that faces keep facing out.
+void ChangeCoordinates(Mesh& mesh, const CoordinateChange& change);
+void ChangeCoordinates(SkinnedMesh& mesh, const CoordinateChange& change);
+
 }  // namespace mocap::skin

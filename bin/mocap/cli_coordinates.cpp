@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: MIT
+// The unit and axis options of every command (see README "Units and axes").
+#include <cstdio>
+#include <string>
+
+#include "cli_common.h"
+#include "mocap/retarget/unit_inference.h"
+#include "mocap/skeleton/coordinate_system.h"
+
+namespace mocap::cli {
+namespace {
+
+bool ParseHandedness(const std::string& text, Handedness& out) {
+  if (text == "right" || text == "r") {
+    out = Handedness::kRight;
+  } else if (text == "left" || text == "l") {
+    out = Handedness::kLeft;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Applies --up/--forward/--handedness texts over `axes`; false with `error` when one does not
+// parse or up and forward share an axis. `prefix` is the options' prefix ("--" or "--out-").
+bool ParseAxes(const std::string& up, const std::string& forward, const std::string& handedness,
+               const std::string& prefix, AxisSystem& axes, std::string& error) {
+  if (!up.empty()) {
+    const std::optional<Axis> a = ParseAxis(up);
+    if (!a) {
+      error = prefix + "up '" + up + "' is not x, y, z, -x, -y or -z";
+      return false;
+    }
+    axes.up = *a;
+    // A new up axis without a forward one takes the usual forward for it.
+    if (forward.empty()) axes.forward = DefaultForward(*a);
+  }
+  if (!forward.empty()) {
+    const std::optional<Axis> a = ParseAxis(forward);
+    if (!a) {
+      error = prefix + "forward '" + forward + "' is not x, y, z, -x, -y or -z";
+      return false;
+    }
+    axes.forward = *a;
+  }
+  if (!handedness.empty() && !ParseHandedness(handedness, axes.handedness)) {
+    error = prefix + "handedness '" + handedness + "' is not right or left";
+    return false;
+  }
+  if (!axes.valid()) {
+    error = prefix + "up " + AxisName(axes.up) + " and " + prefix + "forward " + AxisName(axes.forward) +
+            " lie on the same axis";
+    return false;
+  }
+  return true;
+}
+
+// --units auto on `motion`: the inferred unit, or an error.
+int InferUnit(const std::string& path, Motion& motion, mocap::Diagnostics& diagnostics) {
+  std::string why_not;
+  const std::optional<retarget::UnitGuess> guess = retarget::InferHumanoidUnit(motion, why_not);
+  const SourceLocation where = SourceLocation::File(path);
+  if (!guess) {
+    diagnostics.Error(DiagCode::kUnits, where, "--units auto: " + why_not);
+    return kExitBadInput;
+  }
+  CoordinateSystem& c = motion.skeleton.coords;
+  std::string message = "--units auto: the humanoid's rest height is " + FormatDouble(guess->height_units) +
+                        " units, " + FormatDouble(guess->height_m) + " m if the unit is " + guess->unit_name;
+  if (c.unit_known() && c.unit_origin == Origin::kDeclared) {
+    message += " (the file declares " + UnitName(c.meters_per_unit) + ")";
+  }
+  if (!guess->axis_hint.empty()) message += "; " + guess->axis_hint;
+  c.meters_per_unit = guess->meters_per_unit;
+  c.unit_origin = Origin::kInferred;
+  diagnostics.Warning(DiagCode::kUnits, where, message);
+  return kExitOk;
+}
+
+}  // namespace
+
+int ApplyInputCoordinates(const InputOptions& input, const std::string& path, Motion& motion,
+                          mocap::Diagnostics& diagnostics) {
+  CoordinateSystem& c = motion.skeleton.coords;
+  const SourceLocation where = SourceLocation::File(path);
+  if (!input.up.empty() || !input.forward.empty() || !input.handedness.empty()) {
+    AxisSystem axes = c.axes;
+    std::string error;
+    if (!ParseAxes(input.up, input.forward, input.handedness, "--", axes, error)) {
+      std::fprintf(stderr, "mocap: error: %s\n", error.c_str());
+      return kExitUsage;
+    }
+    if (c.axes_origin == Origin::kDeclared && !(axes == c.axes)) {
+      diagnostics.Note(DiagCode::kUnits, where,
+                       "axes " + AxisSystemName(axes) + " (option) override the declared " + AxisSystemName(c.axes));
+    }
+    c.axes = axes;
+    c.axes_origin = Origin::kOption;
+  }
+  if (input.units.empty()) return kExitOk;
+  if (input.units == "auto") return InferUnit(path, motion, diagnostics);
+  const std::optional<double> mpu = ParseUnit(input.units);
+  if (!mpu) {
+    std::fprintf(stderr, "mocap: error: --units '%s' is not m, cm, mm, in, ft, a positive number (metres per unit) or auto\n",
+                 input.units.c_str());
+    return kExitUsage;
+  }
+  if (c.unit_known() && c.unit_origin == Origin::kDeclared && std::abs(*mpu - c.meters_per_unit) > 1e-12 * *mpu) {
+    diagnostics.Note(DiagCode::kUnits, where,
+                     "unit " + UnitName(*mpu) + " (option) overrides the declared " + UnitName(c.meters_per_unit));
+  }
+  c.meters_per_unit = *mpu;
+  c.unit_origin = Origin::kOption;
+  return kExitOk;
+}
+
+void OutputCoordinateOptions::Register(CLI::App& command, const std::string& what, bool with_axes) {
+  command.add_option("--out-units", units, "Unit of " + what + ": m, cm, mm, in, ft or a number (metres per unit; "
+                                                               "default: the input's)");
+  if (!with_axes) return;
+  command.add_option("--out-up", up, "Up axis of " + what + ": x, y, z, -x, -y or -z (default: the input's)");
+  command.add_option("--out-forward", forward, "Forward axis of " + what + " (default: the input's, or the usual one "
+                                                                           "for --out-up)");
+  command.add_option("--out-handedness", handedness, "Handedness of " + what + ": right or left (default: the input's)");
+}
+
+bool OutputCoordinateOptions::Resolve(const CoordinateSystem& base, CoordinateSystem& out, std::string& error) const {
+  out = base;
+  if (!up.empty() || !forward.empty() || !handedness.empty()) {
+    if (!ParseAxes(up, forward, handedness, "--out-", out.axes, error)) return false;
+    out.axes_origin = Origin::kOption;
+  }
+  if (units.empty()) return true;
+  const std::optional<double> mpu = ParseUnit(units);
+  if (!mpu) {
+    error = "--out-units '" + units + "' is not m, cm, mm, in, ft or a positive number (metres per unit)";
+    return false;
+  }
+  if (!base.unit_known()) {
+    error = "--out-units " + units + ": the input's unit is unknown (its file declares none); give it with --units";
+    return false;
+  }
+  out.meters_per_unit = *mpu;
+  out.unit_origin = Origin::kOption;
+  return true;
+}
+
+std::string DescribeUnit(const CoordinateSystem& coords) {
+  if (!coords.unit_known()) return "unknown (values as written; give --units)";
+  return UnitName(coords.meters_per_unit) + " (" + OriginName(coords.unit_origin) + ")";
+}
+
+std::string DescribeAxes(const CoordinateSystem& coords) {
+  return AxisSystemName(coords.axes) +
+         (coords.axes_origin == Origin::kUnknown ? " (assumed: not declared)"
+                                                 : " (" + std::string(OriginName(coords.axes_origin)) + ")");
+}
+
+nlohmann::ordered_json UnitJson(const CoordinateSystem& coords) {
+  nlohmann::ordered_json j;
+  j["meters_per_unit"] = coords.unit_known() ? nlohmann::ordered_json(coords.meters_per_unit) : nlohmann::ordered_json(nullptr);
+  j["unit"] = coords.unit_known() ? nlohmann::ordered_json(UnitName(coords.meters_per_unit)) : nlohmann::ordered_json(nullptr);
+  j["origin"] = OriginName(coords.unit_origin);
+  return j;
+}
+
+nlohmann::ordered_json AxesJson(const CoordinateSystem& coords) {
+  nlohmann::ordered_json j;
+  j["up"] = AxisName(coords.axes.up);
+  j["forward"] = AxisName(coords.axes.forward);
+  j["handedness"] = coords.axes.handedness == Handedness::kRight ? "right" : "left";
+  j["origin"] = OriginName(coords.axes_origin);  // unknown: glTF's axes, assumed
+  return j;
+}
+
+}  // namespace mocap::cli

@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: MIT
+// For writers of formats with fixed coordinates (glTF: metres, +Y up, +Z forward; Collada as
+// written through Assimp): the rig re-expressed in them, exactly (mocap/skeleton/
+// coordinate_system.h), with notes saying what was scaled and turned. A motion whose unit is
+// unknown keeps its values, taken as the format's unit, with a kUnits warning naming the
+// assumption (--strict refuses it through PromoteWarningsIfLossy).
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mocap/base/diagnostics.h"
+#include "mocap/skeleton/clip.h"
+#include "mocap/skin/skinned_mesh.h"
+
+namespace mocap::formats {
+
+struct RigInCoordinates {
+  Skeleton skeleton;
+  std::vector<Clip> clips;
+  std::vector<skin::SkinnedMesh> meshes;
+};
+
+// nullopt when nothing changes (use the inputs as they are); `format` names the output in
+// messages ("glTF").
+std::optional<RigInCoordinates> ToWriterCoordinates(const Skeleton& skeleton, std::span<const Clip> clips,
+                                                    std::span<const skin::SkinnedMesh> meshes,
+                                                    const CoordinateSystem& to, const char* format,
+                                                    const std::string& file, Diagnostics& diagnostics);
+
+}  // namespace mocap::formats
