@@ -65,8 +65,8 @@ int InferUnit(const std::string& path, Motion& motion, mocap::Diagnostics& diagn
     return kExitBadInput;
   }
   CoordinateSystem& c = motion.skeleton.coords;
-  std::string message = "--units auto: the humanoid's rest height is " + FormatDouble(guess->height_units) +
-                        " units, " + FormatDouble(guess->height_m) + " m if the unit is " + guess->unit_name;
+  std::string message = "--units auto: the humanoid is " + FormatDouble(guess->height_units) +
+                        " units tall standing, " + FormatDouble(guess->height_m) + " m if the unit is " + guess->unit_name;
   if (c.unit_known() && c.unit_origin == Origin::kDeclared) {
     message += " (the file declares " + UnitName(c.meters_per_unit) + ")";
   }
@@ -75,6 +75,24 @@ int InferUnit(const std::string& path, Motion& motion, mocap::Diagnostics& diagn
   c.unit_origin = Origin::kInferred;
   diagnostics.Warning(DiagCode::kUnits, where, message);
   return kExitOk;
+}
+
+// A declared unit that makes a standing humanoid shorter than 0.9 m or taller than 2.6 m is
+// probably wrong (the endorphin ASF's `length 0.01` gives 4.6 m under the CMU convention).
+void WarnImplausibleDeclaredUnit(const std::string& path, const Motion& motion, mocap::Diagnostics& diagnostics) {
+  const CoordinateSystem& c = motion.skeleton.coords;
+  if (!c.unit_known() || c.unit_origin != Origin::kDeclared) return;
+  std::string why_not;
+  const std::optional<retarget::UnitGuess> guess = retarget::InferHumanoidUnit(motion, why_not);
+  if (!guess) return;
+  const double declared_m = guess->height_units * c.meters_per_unit;
+  if (declared_m >= 0.9 && declared_m <= 2.6) return;
+  std::string suggestion = UnitName(guess->meters_per_unit);  // "cm", or "0.0564444444 m"
+  if (suggestion.size() > 2 && suggestion.compare(suggestion.size() - 2, 2, " m") == 0) suggestion.resize(suggestion.size() - 2);
+  diagnostics.Warning(DiagCode::kUnits, SourceLocation::File(path),
+                      "the declared unit (" + UnitName(c.meters_per_unit) + ") makes this humanoid " +
+                          FormatDouble(declared_m) + " m tall; if that is wrong, give the unit (--units " + suggestion +
+                          " or --units auto)");
 }
 
 }  // namespace
@@ -97,7 +115,10 @@ int ApplyInputCoordinates(const InputOptions& input, const std::string& path, Mo
     c.axes = axes;
     c.axes_origin = Origin::kOption;
   }
-  if (input.units.empty()) return kExitOk;
+  if (input.units.empty()) {
+    WarnImplausibleDeclaredUnit(path, motion, diagnostics);
+    return kExitOk;
+  }
   if (input.units == "auto") return InferUnit(path, motion, diagnostics);
   const std::optional<double> mpu = ParseUnit(input.units);
   if (!mpu) {

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 // `--units auto`: the length unit of a humanoid skeleton, inferred from its rest height.
 //
-// A skeleton is humanoid when Characterize() finds hips, a head or neck, both legs (upper,
-// lower, foot) and both upper arms. Its height is the rest pose's extent along its up axis
-// (joint origins and end sites: ankles or toes to the head joint or its tip, about 0.85-1.0 of
-// the person's stature). Each candidate unit (m, dm, cm, mm, in, ft and the CMU ASF unit,
+// A skeleton is humanoid when Characterize() finds hips, a head or neck, and on each side a leg
+// ending in a foot and an arm. Its height is the extent along its up axis of the hips and all
+// below them (joint origins and end sites: ankles or toes to the head joint or its tip, about
+// 0.85-1.0 of the person's stature), in the rest pose or the first frame, whichever is taller
+// (rest poses are not always standing). Each candidate unit (m, dm, cm, mm, in, ft and the CMU ASF unit,
 // 1/0.45 inch) turns it into metres; the candidate closest to 1.6 m (in ratio) wins, and it
 // must give 0.9 to 2.6 m: anything else is refused, as are non-humanoid skeletons.
 #pragma once
