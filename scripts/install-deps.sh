@@ -51,13 +51,17 @@ else
   echo "install-deps: all Debian packages present" >&2
 fi
 
-# glTF-Validator (npm package gltf-validator) into the project's tools folder, for tests.
+# glTF-Validator and three.js (npm packages gltf-validator, three) into the project's tools
+# folder: independent readers of the glTF files the tests write.
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 tools="$here/build-tools"
-if [ ! -f "$tools/node_modules/gltf-validator/package.json" ]; then
-  mkdir -p "$tools"
-  (cd "$tools" && [ -f package.json ] || echo '{"name":"mocapkit-tools","private":true}' > "$tools/package.json")
-  if ! (cd "$tools" && npm install --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10 >&2); then
-    echo "install-deps: warning: could not install gltf-validator from npm; validator tests will fail" >&2
+for spec in gltf-validator@2.0.0-dev.3.10 three@0.160.0; do
+  name="${spec%@*}"
+  if [ ! -f "$tools/node_modules/$name/package.json" ]; then
+    mkdir -p "$tools"
+    (cd "$tools" && [ -f package.json ] || echo '{"name":"mocapkit-tools","private":true}' > "$tools/package.json")
+    if ! (cd "$tools" && npm install --no-audit --no-fund --silent "$spec" >&2); then
+      echo "install-deps: warning: could not install $spec from npm; the tests that use it will fail" >&2
+    fi
   fi
-fi
+done

@@ -33,6 +33,7 @@ struct ConvertArgs {
   std::string report;         // --report FILE.json
   InputOptions input;
   OutputCoordinateOptions output;  // --out-units, --out-up, ... (formats that carry any unit)
+  bool keep_units_node = false;    // glTF: a root node converts instead of the values
 };
 
 // The unit and axes before and after, for the loss report.
@@ -159,6 +160,10 @@ std::string AxisArgument(Axis axis) {
 bool ApplyOutputCoordinates(const ConvertArgs& args, formats::FileFormat out_format, Motion& motion,
                             CoordinateReport& report, mocap::Diagnostics& diagnostics, std::string& error) {
   report.input = motion.skeleton.coords;
+  if (args.keep_units_node && out_format != formats::FileFormat::kGltf && out_format != formats::FileFormat::kGlb) {
+    error = "--keep-units-node applies to glTF output only";
+    return false;
+  }
   if (!IsEulerFormat(out_format)) {
     report.output = CoordinateSystem::Gltf();
     report.change = ChangeBetween(report.input, report.output);
@@ -269,6 +274,7 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   save.rotation_order_auto = order.automatic;
   save.source = &loaded.value->source;
   save.source_path = args.in;
+  save.keep_units_node = args.keep_units_node;
   save.options_text = "mocap convert --rotation-order " + args.rotation_order +
                       (args.frames.empty() ? "" : " --frames " + args.frames) +
                       (args.time_range.empty() ? "" : " --time " + args.time_range) +
@@ -393,6 +399,9 @@ void SetupConvert(CLI::App& app, int& exit_code) {
   cmd->add_option("--report", args->report, "Write a JSON loss report: what was approximated or dropped");
   args->input.Register(*cmd, /*with_fps=*/false);
   args->output.Register(*cmd, "the output (BVH, ASF/AMC; glTF and Collada are always metres, +y up)");
+  cmd->add_flag("--keep-units-node", args->keep_units_node,
+                "glTF: keep the values in the input's unit and axes under a root node 'mocap_units' that "
+                "converts them (default: every value converted)");
 }
 
 MOCAP_REGISTER_COMMAND(20, SetupConvert);

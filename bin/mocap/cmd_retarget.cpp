@@ -144,8 +144,19 @@ int RunRetarget(const RetargetArgs& args) {
   if (!source) return exit_code;
   InputOptions target_input = args.input;
   target_input.skeleton_path.clear();
+  // --units/--up/... describe MOTION; the target keeps what its own file declares.
+  target_input.units.clear();
+  target_input.up.clear();
+  target_input.forward.clear();
+  target_input.handedness.clear();
   std::optional<Skeleton> target = LoadTargetSkeleton(args.to, target_input, exit_code);
   if (!target) return exit_code;
+  // Bone directions are compared in one world: the source turned into the target's axes. Units
+  // stay: --root-scale none scales by their ratio, auto by the leg lengths.
+  CoordinateSystem source_in_target_axes = source->motion.skeleton.coords;
+  source_in_target_axes.axes = target->coords.axes;
+  source_in_target_axes.axes_origin = target->coords.axes_origin;
+  ChangeCoordinates(source->motion, source_in_target_axes);
 
   retarget::JointMapOptions map_options;
   map_options.user = user ? &*user : nullptr;

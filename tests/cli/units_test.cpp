@@ -172,6 +172,20 @@ TEST(Units, CmuTrialIsHumanSizedInGlbFromAsfAndFromBvh) {
     EXPECT_GE(h, 1.4);
     EXPECT_LE(h, 1.9);
   }
+  // three.js reads the same heights (float32 storage).
+  for (const auto& [glb, ours] : {std::pair{from_amc, h_amc}, std::pair{from_bvh, h_bvh}}) {
+    std::string out;
+    ASSERT_EQ(RunCommand("node " + ShellQuote(fs::path(MOCAP_SOURCE_DIR) / "scripts" / "gltf_skeleton_height.mjs") + " " +
+                             ShellQuote(glb),
+                         &out),
+              0)
+        << out;
+    const nlohmann::json three = ParseJson(out);
+    ASSERT_FALSE(three.is_discarded()) << out;
+    std::printf("[units] three.js: %s -> %.6f m over %d nodes\n", glb.filename().c_str(), three["height"].get<double>(),
+                three["nodes"].get<int>());
+    EXPECT_NEAR(three["height"].get<double>(), ours, 1e-5);
+  }
 }
 
 TEST(Units, UnknownUnitToGltfWarnsAndStrictRefuses) {

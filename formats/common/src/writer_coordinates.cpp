@@ -5,18 +5,23 @@
 
 namespace mocap::formats {
 
+bool WarnUnknownUnit(const CoordinateSystem& from, const CoordinateSystem& to, const char* format,
+                     const std::string& file, Diagnostics& diagnostics) {
+  if (from.unit_known()) return false;
+  diagnostics.Warning(DiagCode::kUnits, SourceLocation::File(file),
+                      "the motion's unit is unknown (its file declares none): its values are written to " +
+                          std::string(format) + " as " + UnitName(to.meters_per_unit) +
+                          "; give the input's unit (--units cm, --units auto, ...)");
+  return true;
+}
+
 std::optional<RigInCoordinates> ToWriterCoordinates(const Skeleton& skeleton, std::span<const Clip> clips,
                                                     std::span<const skin::SkinnedMesh> meshes,
                                                     const CoordinateSystem& to, const char* format,
                                                     const std::string& file, Diagnostics& diagnostics) {
   const CoordinateSystem& from = skeleton.coords;
   const SourceLocation where = SourceLocation::File(file);
-  if (!from.unit_known()) {
-    diagnostics.Warning(DiagCode::kUnits, where,
-                        "the motion's unit is unknown (its file declares none): its values are written to " +
-                            std::string(format) + " as " + UnitName(to.meters_per_unit) +
-                            "; give the input's unit (--units cm, --units auto, ...)");
-  }
+  WarnUnknownUnit(from, to, format, file, diagnostics);
   const CoordinateChange change = ChangeBetween(from, to);
   if (change.is_identity()) return std::nullopt;
   if (change.scale != 1.0) {

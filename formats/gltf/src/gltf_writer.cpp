@@ -8,6 +8,7 @@
 
 #include "mocap/formats/gltf.h"
 #include "mocap/formats/writer_coordinates.h"
+#include "mocap/base/number_text.h"
 
 #include "mocap/skeleton/local_to_model_job.h"
 
@@ -163,6 +164,26 @@ struct DocumentBuilder {
       if (skeleton.parents[static_cast<size_t>(j)] < 0) scene_nodes.push_back(j);
     }
     return true;
+  }
+
+  // A root node above the skeleton's roots applying `change` (rotation and uniform scale; a
+  // mirror as a rotation with a negative scale, which glTF allows).
+  void AddUnitsNode(const CoordinateChange& change, const CoordinateSystem& coords) {
+    const bool mirror = change.mirrors();
+    const Quat q = Quat(Mat3(mirror ? Mat3(-change.axes) : change.axes)).normalized();
+    const double s = mirror ? -change.scale : change.scale;
+    json node = {{"name", "mocap_units"},
+                 {"children", scene_nodes},
+                 {"extras",
+                  {{"mocap_units_node",
+                    {{"meters_per_unit", coords.unit_known() ? json(coords.meters_per_unit) : json(nullptr)},
+                     {"up", AxisName(coords.axes.up)},
+                     {"forward", AxisName(coords.axes.forward)},
+                     {"handedness", coords.axes.handedness == Handedness::kRight ? "right" : "left"}}}}}};
+    if (q.coeffs() != QuatIdentity().coeffs()) node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+    if (s != 1.0) node["scale"] = {s, s, s};
+    scene_nodes = json::array({static_cast<int>(nodes.size())});
+    nodes.push_back(std::move(node));
   }
 
   // Key times f * frame_time_s in float32; false unless strictly increasing.
@@ -440,13 +461,30 @@ struct DocumentBuilder {
   }
 };
 
+// --keep-units-node: the change the node applies (nullopt when there is none to apply).
+std::optional<CoordinateChange> UnitsNodeChange(const CoordinateSystem& from, const std::string& file, Diagnostics& diag) {
+  WarnUnknownUnit(from, CoordinateSystem::Gltf(), "glTF", file, diag);
+  const CoordinateChange change = ChangeBetween(from, CoordinateSystem::Gltf());
+  if (change.is_identity()) return std::nullopt;
+  diag.Note(DiagCode::kUnits, SourceLocation::File(file),
+            "values kept in " + (from.unit_known() ? UnitName(from.meters_per_unit) : std::string("their unit")) + ", " +
+                AxisSystemName(from.axes) + " under the root node 'mocap_units' (scale " + ShortestText(change.scale) +
+                ") that turns them into glTF's metres, +y up");
+  return change;
+}
+
 bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
                    std::span<const skin::SkinnedMesh> meshes_in, const GltfWriteOptions& options,
                    const std::string& file, Document& out, Diagnostics& diag) {
   // glTF is metres, +Y up, +Z forward: other coordinates are converted here, so every command
-  // that writes glTF gets it right.
-  const std::optional<RigInCoordinates> converted =
-      ToWriterCoordinates(skeleton_in, clips_in, meshes_in, CoordinateSystem::Gltf(), "glTF", file, diag);
+  // that writes glTF gets it right; or kept under a units node.
+  std::optional<RigInCoordinates> converted;
+  std::optional<CoordinateChange> units_node;
+  if (options.keep_units_node) {
+    units_node = UnitsNodeChange(skeleton_in.coords, file, diag);
+  } else {
+    converted = ToWriterCoordinates(skeleton_in, clips_in, meshes_in, CoordinateSystem::Gltf(), "glTF", file, diag);
+  }
   const Skeleton& skeleton = converted ? converted->skeleton : skeleton_in;
   const std::span<const Clip> clips = converted ? std::span<const Clip>(converted->clips) : clips_in;
   const std::span<const skin::SkinnedMesh> meshes =
@@ -457,6 +495,7 @@ bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
   }
   DocumentBuilder builder(skeleton, file, diag);
   if (!builder.AddNodes()) return false;
+  if (units_node) builder.AddUnitsNode(*units_node, skeleton.coords);
   const char* interpolation = options.step ? "STEP" : "LINEAR";
   for (size_t c = 0; c < clips.size(); ++c) {
     if (!builder.AddAnimation(clips[c], c, interpolation)) return false;
@@ -533,6 +572,7 @@ Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const Sa
   write_options.source_file = options.source_path;
   if (options.source) write_options.source_sha256 = options.source->sha256;
   write_options.options_text = options.options_text;
+  write_options.keep_units_node = options.keep_units_node;
   Diagnostics diagnostics = WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write_options);
   if (options.strict) diagnostics.PromoteWarningsIfLossy();
   return diagnostics;

@@ -75,6 +75,7 @@ struct SaveOptions {
   const SourceInfo* source = nullptr;         // optional: lets writers keep source layout/text
   std::string source_path;                    // provenance (glTF asset.extras): the input file
   std::string options_text;                   // provenance: the options that produced the output
+  bool keep_units_node = false;               // glTF: a root node converts the units and axes (see gltf.h)
 };
 
 }  // namespace mocap::formats

@@ -23,6 +23,11 @@ struct RigInCoordinates {
   std::vector<skin::SkinnedMesh> meshes;
 };
 
+// The kUnits warning for a motion of unknown unit written to a format of unit `to`; false
+// (no warning) when the unit is known.
+bool WarnUnknownUnit(const CoordinateSystem& from, const CoordinateSystem& to, const char* format,
+                     const std::string& file, Diagnostics& diagnostics);
+
 // nullopt when nothing changes (use the inputs as they are); `format` names the output in
 // messages ("glTF").
 std::optional<RigInCoordinates> ToWriterCoordinates(const Skeleton& skeleton, std::span<const Clip> clips,

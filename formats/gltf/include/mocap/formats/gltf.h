@@ -201,6 +201,10 @@ struct GltfWriteOptions {
   std::string source_file;            // path of the source (its file name is written)
   std::string source_sha256;          // SHA-256 of the source's bytes (written when not empty)
   std::string options_text;           // free text (e.g. the command line options)
+  // Keep the skeleton in its own unit and axes under a root node "mocap_units" whose rotation
+  // and scale turn them into glTF's (extras.mocap_units_node records them), instead of
+  // converting every value.
+  bool keep_units_node = false;
 };
 
 // Writes skeleton + clips (+ skinned meshes bound to `skeleton`) to `path`.
