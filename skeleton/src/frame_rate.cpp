@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/skeleton/frame_rate.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <numeric>
@@ -70,6 +71,51 @@ FrameRate DetectFrameRate(double frame_time_s, std::string_view text) {
   for (int64_t fps = 1; fps <= 1000; ++fps) consider(fps, 1);
   if (best_num == 0) return FrameRate::FromFps(1.0 / frame_time_s);
   return FrameRate::Rational(best_num, best_den);
+}
+
+namespace {
+
+// Whether every time lies within `tolerance` of start + k * step (k = the nearest grid index).
+bool OnGrid(const std::vector<double>& times, double start, double step, double tolerance) {
+  for (double t : times) {
+    const double k = std::round((t - start) / step);
+    if (std::abs(t - (start + k * step)) > tolerance) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::optional<KeyGrid> DetectKeyGrid(std::vector<double> times, double relative_precision) {
+  std::sort(times.begin(), times.end());
+  if (times.size() < 2 || !std::isfinite(times.front()) || !std::isfinite(times.back())) return std::nullopt;
+  const double largest = std::max(std::abs(times.front()), std::abs(times.back()));
+  const double tolerance = 4 * relative_precision * largest;
+  const double start = times.front();
+  // First guess: the smallest gap between distinct grid times (gaps within the tolerance are
+  // one time stored twice). It is only precise near small times, so the step is refined key by
+  // key over the growing span (start, t], whose stored error stays within 2uT.
+  double step = INFINITY;
+  for (size_t i = 1; i < times.size(); ++i) {
+    if (times[i] - times[i - 1] > tolerance) step = std::min(step, times[i] - times[i - 1]);
+  }
+  if (!std::isfinite(step) || step <= 2 * tolerance) return std::nullopt;
+  for (double t : times) {
+    const double k = std::round((t - start) / step);
+    if (k >= 1) step = (t - start) / k;
+  }
+  if (!(step > 2 * tolerance) || !OnGrid(times, start, step, tolerance)) return std::nullopt;
+  KeyGrid grid;
+  grid.start_s = start;
+  grid.step_s = step;
+  grid.tolerance_s = tolerance;
+  double offset = start - std::round(start / step) * step;
+  if (std::abs(offset) <= tolerance) offset = 0;
+  grid.origin_s = offset < 0 ? offset + step : offset;
+  const FrameRate candidate = DetectFrameRate(step);
+  const bool exact = candidate.is_rational() && OnGrid(times, start, candidate.frame_time_s(), tolerance);
+  grid.rate = exact ? candidate : FrameRate::FromFps(1.0 / step);
+  return grid;
 }
 
 std::optional<FrameRate> ParseFrameRate(std::string_view text) {

@@ -40,9 +40,10 @@ aiMatrix4x4 ToAi(const Mat4& m) {
 
 Quat FromAi(const aiQuaternion& q) { return QuatFromWXYZ(q.w, q.x, q.y, q.z).normalized(); }
 
-// Linear (slerp) interpolation of keys at tick t, clamped.
+// Linear (slerp) interpolation of keys at tick t, clamped. A t within `snap` ticks of a key takes
+// that key (float key times that a double grid time misses by a rounding).
 template <class Key, class Value, class Lerp>
-Value SampleKeys(const Key* keys, unsigned count, double t, Value fallback, Lerp lerp) {
+Value SampleKeys(const Key* keys, unsigned count, double t, Value fallback, Lerp lerp, double snap = 0) {
   if (count == 0) return fallback;
   if (t <= keys[0].mTime || count == 1) return lerp(keys[0].mValue, keys[0].mValue, 0.0);
   if (t >= keys[count - 1].mTime) return lerp(keys[count - 1].mValue, keys[count - 1].mValue, 0.0);
@@ -56,6 +57,8 @@ Value SampleKeys(const Key* keys, unsigned count, double t, Value fallback, Lerp
       hi = mid;
     }
   }
+  if (t - keys[k].mTime <= snap) return lerp(keys[k].mValue, keys[k].mValue, 0.0);
+  if (keys[k + 1].mTime - t <= snap) return lerp(keys[k + 1].mValue, keys[k + 1].mValue, 0.0);
   const double dt = keys[k + 1].mTime - keys[k].mTime;
   const double u = dt > 0 ? (t - keys[k].mTime) / dt : 0.0;
   return lerp(keys[k].mValue, keys[k + 1].mValue, u);
@@ -124,6 +127,10 @@ const aiScene* ReadScene(Assimp::Importer& importer, const std::string& path, co
     return nullptr;
   }
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  // Collada node names from `name`, not `id`: ids must be XML NCNames, so Assimp's exporter
+  // encodes characters like ':' ("mixamorig:Hips" gets id "mixamorigwHips") and only the name
+  // keeps the joint's name.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_USE_COLLADA_NAMES, true);
   auto* jail = new FolderJail(path);  // owned by the importer from here on
   importer.SetIOHandler(jail);
   const auto report_refused = [&] {
@@ -197,38 +204,72 @@ double DurationSeconds(const aiAnimation& anim, double ticks_per_second) {
   return std::max(0.0, duration_ticks / ticks_per_second);
 }
 
-// Channel `ch` sampled into joint j of `clip` (frame f at f / fps, clamped to the duration).
-void SampleChannel(const aiNodeAnim& ch, int32_t j, const Transform& rest, double fps, double duration_s, double tps,
-                   Clip& clip) {
+// The uniform grid an animation is sampled on: its own key grid when every key of every
+// channel lies on one (DetectKeyGrid), else `fallback` from 0 s.
+struct SampleGrid {
+  double start_s = 0, frame_time_s = 0, snap_s = 0;
+  FrameRate rate;
+};
+
+SampleGrid GridOf(const aiAnimation& anim, double tps, const std::optional<FrameRate>& forced) {
+  SampleGrid out;
+  out.rate = forced ? *forced : FrameRate::Rational(30, 1);
+  out.frame_time_s = out.rate.frame_time_s();
+  if (forced) return out;
+  std::vector<double> times;
+  for (unsigned c = 0; c < anim.mNumChannels; ++c) {
+    const aiNodeAnim* ch = anim.mChannels[c];
+    for (unsigned k = 0; k < ch->mNumPositionKeys; ++k) times.push_back(ch->mPositionKeys[k].mTime / tps);
+    for (unsigned k = 0; k < ch->mNumRotationKeys; ++k) times.push_back(ch->mRotationKeys[k].mTime / tps);
+    for (unsigned k = 0; k < ch->mNumScalingKeys; ++k) times.push_back(ch->mScalingKeys[k].mTime / tps);
+  }
+  // Importers keep key times as float32 (Collada text parsed to ai_real) and may scale them to
+  // ticks in float32 once more: two roundings of 2^-24 each.
+  const std::optional<KeyGrid> grid = DetectKeyGrid(std::move(times), 0x1p-23);
+  if (!grid || grid->rate.fps() > 1000) return out;
+  out.rate = grid->rate;
+  out.frame_time_s = grid->step_s;
+  out.snap_s = grid->tolerance_s;
+  out.start_s = grid->origin_s;
+  return out;
+}
+
+// Channel `ch` sampled into joint j of `clip` (frame f at the grid time, clamped to the duration).
+void SampleChannel(const aiNodeAnim& ch, int32_t j, const Transform& rest, const SampleGrid& grid, double duration_s,
+                   double tps, Clip& clip) {
   if (ch.mNumPositionKeys) clip.translation_animated[static_cast<size_t>(j)] = 1;
   auto lerp3 = [](const aiVector3D& p, const aiVector3D& q, double u) {
     return Vec3(p.x + (q.x - p.x) * u, p.y + (q.y - p.y) * u, p.z + (q.z - p.z) * u);
   };
   auto slerp = [](const aiQuaternion& p, const aiQuaternion& q, double u) { return FromAi(p).slerp(u, FromAi(q)); };
   for (int64_t f = 0; f < clip.frame_count; ++f) {
-    const double ticks = std::min(static_cast<double>(f) / fps, duration_s) * tps;
+    const double ticks = std::min(grid.start_s + static_cast<double>(f) * grid.frame_time_s, duration_s) * tps;
+    const double snap = grid.snap_s * tps;
     const size_t i = clip.index(f, j);
-    clip.translations[i] = SampleKeys(ch.mPositionKeys, ch.mNumPositionKeys, ticks, rest.translation, lerp3);
-    clip.rotations[i] = SampleKeys(ch.mRotationKeys, ch.mNumRotationKeys, ticks, rest.rotation, slerp);
-    if (clip.has_scales()) clip.scales[i] = SampleKeys(ch.mScalingKeys, ch.mNumScalingKeys, ticks, rest.scale, lerp3);
+    clip.translations[i] = SampleKeys(ch.mPositionKeys, ch.mNumPositionKeys, ticks, rest.translation, lerp3, snap);
+    clip.rotations[i] = SampleKeys(ch.mRotationKeys, ch.mNumRotationKeys, ticks, rest.rotation, slerp, snap);
+    if (clip.has_scales()) {
+      clip.scales[i] = SampleKeys(ch.mScalingKeys, ch.mNumScalingKeys, ticks, rest.scale, lerp3, snap);
+    }
   }
 }
 
-// Animation a sampled uniformly at `rate`; nullopt (with an error) when too long.
-std::optional<Clip> SampleAnimation(const aiAnimation& anim, unsigned a, const FrameRate& rate,
+// Animation a sampled uniformly (GridOf); nullopt (with an error) when too long.
+std::optional<Clip> SampleAnimation(const aiAnimation& anim, unsigned a, const std::optional<FrameRate>& rate,
                                     const Skeleton& skeleton, const std::map<std::string, int32_t>& by_name,
                                     const std::string& path, const Limits& limits, Diagnostics& diag) {
-  const double fps = rate.fps();
   const double tps = anim.mTicksPerSecond > 0 ? anim.mTicksPerSecond : 25.0;
+  const SampleGrid grid = GridOf(anim, tps, rate);
   const double duration_s = DurationSeconds(anim, tps);
-  const double span = duration_s * fps;
+  const double span = (duration_s - grid.start_s) / grid.frame_time_s;
   const int64_t frames = static_cast<int64_t>(std::abs(span - std::round(span)) < 1e-2 ? std::round(span) : std::ceil(span)) + 1;
   if (!std::isfinite(span) || static_cast<uint64_t>(frames) * static_cast<uint64_t>(skeleton.joint_count()) > limits.max_values) {
     diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "animation too long to sample");
     return std::nullopt;
   }
-  Clip clip = Clip::AtRest(skeleton, frames, 1.0 / fps);
-  clip.rate = rate;
+  Clip clip = Clip::AtRest(skeleton, frames, grid.frame_time_s);
+  clip.rate = grid.rate;
+  clip.start_time_s = grid.start_s;
   clip.name = anim.mName.length ? anim.mName.C_Str() : "animation_" + std::to_string(a);
   bool scaled = false;
   for (const auto& rest : skeleton.rest_local) scaled = scaled || rest.scale != Vec3::Ones();
@@ -246,7 +287,7 @@ std::optional<Clip> SampleAnimation(const aiAnimation& anim, unsigned a, const F
       diag.Warning(DiagCode::kAssimpImport, SourceLocation::File(path), std::string("channel for unknown node '") + ch->mNodeName.C_Str() + "' ignored");
       continue;
     }
-    SampleChannel(*ch, it->second, skeleton.rest_local[static_cast<size_t>(it->second)], fps, duration_s, tps, clip);
+    SampleChannel(*ch, it->second, skeleton.rest_local[static_cast<size_t>(it->second)], grid, duration_s, tps, clip);
   }
   clip.MakeHemisphereContinuous();
   return clip;
@@ -300,10 +341,9 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
   AssimpScene out;
   std::map<std::string, int32_t> by_name;
   if (!AddJoints(*scene, path, options.limits, out.skeleton, by_name, diag)) return result;
-  const FrameRate rate = options.sample_rate ? *options.sample_rate : FrameRate::Rational(30, 1);
   for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
-    std::optional<Clip> clip =
-        SampleAnimation(*scene->mAnimations[a], a, rate, out.skeleton, by_name, path, options.limits, diag);
+    std::optional<Clip> clip = SampleAnimation(*scene->mAnimations[a], a, options.sample_rate, out.skeleton, by_name,
+                                               path, options.limits, diag);
     if (!clip) return result;
     out.animation_names.push_back(clip->name);
     out.clips.push_back(std::move(*clip));
@@ -340,8 +380,15 @@ aiNode* BuildNodeTree(const Skeleton& skeleton, std::span<const skin::SkinnedMes
       children[static_cast<size_t>(p)].push_back(nodes[static_cast<size_t>(j)]);
     }
   }
+  // Node names stay unique (importers that go by name, Assimp's Collada reader among them, need
+  // that): an end site named like a joint (an ASF bone's end carries the bone's name) gets "_end".
+  std::set<std::string> used(skeleton.names.begin(), skeleton.names.end());
+  used.insert("mocap_root");
   for (const EndSite& site : skeleton.end_sites) {
-    auto* leaf = new aiNode(site.name.empty() ? skeleton.names[static_cast<size_t>(site.parent)] + "_end" : site.name);
+    std::string name = site.name.empty() ? skeleton.names[static_cast<size_t>(site.parent)] + "_end" : site.name;
+    while (used.count(name)) name += "_end";
+    used.insert(name);
+    auto* leaf = new aiNode(name);
     Transform t;
     t.translation = site.offset;
     leaf->mTransformation = ToAi(t.ToMatrix());

@@ -93,8 +93,25 @@ std::vector<double> RestWeights(const GltfAsset& asset, const GltfNode& node) {
   return {};
 }
 
+// t, or the key of `times` nearest to t when it lies within `snap_s` (float32 key times that
+// a double grid time misses by a rounding).
+double SnapToKey(const std::vector<double>& times, double t, double snap_s) {
+  if (snap_s <= 0 || times.empty()) return t;
+  const auto after = std::lower_bound(times.begin(), times.end(), t);
+  double best = t;
+  double best_distance = snap_s;
+  if (after != times.end() && *after - t <= best_distance) {
+    best = *after;
+    best_distance = *after - t;
+  }
+  if (after != times.begin() && t - *(after - 1) <= best_distance) best = *(after - 1);
+  return best;
+}
+
+// Rest TRS of every node with animation `animation` applied at t (each track at its key when
+// t lies within `snap_s` of one).
 void SampleTrs(const GltfAsset& asset, int32_t animation, double t, std::vector<NodeTrs>& trs,
-               std::vector<std::vector<double>>* weights) {
+               std::vector<std::vector<double>>* weights, double snap_s = 0) {
   const size_t n = asset.nodes.size();
   trs.resize(n);
   for (size_t i = 0; i < n; ++i) {
@@ -111,7 +128,7 @@ void SampleTrs(const GltfAsset& asset, int32_t animation, double t, std::vector<
   std::vector<double> value;
   for (const GltfTrack& track : asset.animations[static_cast<size_t>(animation)].tracks) {
     value.resize(static_cast<size_t>(track.components));
-    EvaluateTrack(track, t, value.data());
+    EvaluateTrack(track, SnapToKey(track.times, t, snap_s), value.data());
     Transform& x = trs[static_cast<size_t>(track.node)].trs;
     switch (track.path) {
       case GltfPath::kTranslation: x.translation = Vec3(value[0], value[1], value[2]); break;
@@ -257,27 +274,24 @@ bool SkinPrimitiveVertices(const GltfAsset& asset, int32_t animation, double t, 
   return true;
 }
 
-FrameRate DefaultGltfSampleRate(const GltfAsset& asset, int32_t animation) {
-  const FrameRate fallback = FrameRate::Rational(30, 1);
+GltfSampleGrid DefaultGltfSampleGrid(const GltfAsset& asset, int32_t animation) {
+  GltfSampleGrid fallback;
+  fallback.rate = FrameRate::Rational(30, 1);
+  fallback.frame_time_s = fallback.rate.frame_time_s();
   if (animation < 0 || static_cast<size_t>(animation) >= asset.animations.size()) return fallback;
-  double min_dt = INFINITY;
+  std::vector<double> times;
   for (const auto& track : asset.animations[static_cast<size_t>(animation)].tracks) {
-    for (size_t k = 1; k < track.times.size(); ++k) {
-      const double dt = track.times[k] - track.times[k - 1];
-      if (dt > 1e-6) min_dt = std::min(min_dt, dt);
-    }
+    times.insert(times.end(), track.times.begin(), track.times.end());
   }
-  if (!std::isfinite(min_dt)) return fallback;
-  const FrameRate rate = DetectFrameRate(min_dt);
-  if (!rate.is_rational() || rate.fps() > 1000) return fallback;
-  const double fps = rate.fps();
-  for (const auto& track : asset.animations[static_cast<size_t>(animation)].tracks) {
-    for (double t : track.times) {
-      const double frames = t * fps;
-      if (std::abs(frames - std::round(frames)) > 1e-3) return fallback;  // float32 key times
-    }
-  }
-  return rate;
+  // Sampler inputs are float32 (glTF 2.0, animation.sampler.input): half an ulp is 2^-24 relative.
+  const std::optional<KeyGrid> grid = DetectKeyGrid(std::move(times), 0x1p-24);
+  if (!grid || grid->rate.fps() > 1000) return fallback;
+  GltfSampleGrid out;
+  out.frame_time_s = grid->step_s;
+  out.rate = grid->rate;
+  out.key_tolerance_s = grid->tolerance_s;
+  out.start_s = grid->origin_s;
+  return out;
 }
 
 namespace {
@@ -355,20 +369,21 @@ std::optional<Clip> SampleClip(const GltfAsset& asset, int32_t a, const GltfCano
   }
   const int32_t joints = model.skeleton.joint_count();
   const GltfAnimation& anim = asset.animations[static_cast<size_t>(a)];
-  const FrameRate rate = options.sample_rate ? *options.sample_rate : DefaultGltfSampleRate(asset, a);
-  const double fps = rate.fps();
+  GltfSampleGrid grid = DefaultGltfSampleGrid(asset, a);
+  if (options.sample_rate) grid = GltfSampleGrid{0.0, options.sample_rate->frame_time_s(), *options.sample_rate};
   // Frames up to the first grid time >= duration; a duration within 1e-2 frames of the grid
-  // (float32 key times of a rounded frame time) ends exactly on it.
-  const double span = anim.duration_s * fps;
+  // ends exactly on it.
+  const double span = (anim.duration_s - grid.start_s) / grid.frame_time_s;
   const double nearest = std::round(span);
   const int64_t frames = static_cast<int64_t>(std::abs(span - nearest) < 1e-2 ? nearest : std::ceil(span)) + 1;
-  if (frames < 1 || static_cast<uint64_t>(frames) * static_cast<uint64_t>(joints) > (1ull << 28)) {
+  if (!std::isfinite(span) || frames < 1 || static_cast<uint64_t>(frames) * static_cast<uint64_t>(joints) > (1ull << 28)) {
     diag.Error(DiagCode::kLimitExceeded, SourceLocation{asset.file, 0, 0, 0, false, "/animations/" + std::to_string(a)},
                "sampled animation too large");
     return std::nullopt;
   }
-  Clip clip = Clip::AtRest(model.skeleton, frames, 1.0 / fps);
-  clip.rate = rate;
+  Clip clip = Clip::AtRest(model.skeleton, frames, grid.frame_time_s);
+  clip.rate = grid.rate;
+  clip.start_time_s = grid.start_s;
   clip.name = anim.name.empty() ? "animation_" + std::to_string(a) : anim.name;
   bool has_scale = any_rest_scale;
   for (const auto& track : anim.tracks) {
@@ -379,7 +394,8 @@ std::optional<Clip> SampleClip(const GltfAsset& asset, int32_t a, const GltfCano
   if (has_scale) clip.scales.assign(clip.rotations.size(), Vec3::Ones());
   std::vector<NodeTrs> trs;
   for (int64_t f = 0; f < frames; ++f) {
-    SampleTrs(asset, a, std::min(static_cast<double>(f) / fps, anim.duration_s), trs, nullptr);
+    const double t = grid.start_s + static_cast<double>(f) * grid.frame_time_s;
+    SampleTrs(asset, a, std::min(t, anim.duration_s), trs, nullptr, grid.key_tolerance_s);
     for (int32_t j = 0; j < joints; ++j) {
       const Transform& x = trs[static_cast<size_t>(model.node_of_joint[static_cast<size_t>(j)])].trs;
       const size_t i = clip.index(f, j);

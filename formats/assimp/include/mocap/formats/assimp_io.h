@@ -37,7 +37,9 @@ struct AssimpScene {
 };
 
 struct AssimpImportOptions {
-  std::optional<FrameRate> sample_rate;  // default: 30 fps
+  // Default: each animation's own key grid when all its keys lie on one within float32
+  // precision (as the glTF reader, DefaultGltfSampleGrid), else 30 fps.
+  std::optional<FrameRate> sample_rate;
   Limits limits;
   bool strict = false;  // warnings become errors (then no scene)
 };

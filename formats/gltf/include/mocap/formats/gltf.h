@@ -175,8 +175,8 @@ struct GltfCanonical {
 struct GltfCanonicalOptions {
   // Animations to sample: empty = every animation; else indices.
   std::vector<int32_t> animations;
-  // Uniform sampling rate. Unset: the key rate when every key of the animation lies on one
-  // frame grid of 1..1000 fps (or a film/video rate) within 1e-3 frames, else 30 fps.
+  // Uniform sampling rate. Unset: the animation's own key grid (DefaultGltfSampleGrid), else
+  // 30 fps.
   std::optional<FrameRate> sample_rate;
 };
 
@@ -184,11 +184,25 @@ struct GltfCanonicalOptions {
 // Skeleton::end_sites (WriteGltf writes end sites that way), every other node is a joint.
 // Joint names: node names; empty or duplicate names become "node_<index>" (a warning each).
 // rest_local = node TRS (a matrix that is not TRS-decomposable is a warning: its shear is lost).
-// Clip frame f is at f / rate; the last frame is the first grid time >= duration (clamped).
+// Clip frame f is at start + f * frame time (the grid below, or f / sample_rate); the last frame
+// is the first grid time >= duration (clamped).
 ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonicalOptions& options);
 
-// Sampling rate ToCanonical uses for `animation` when no rate is given.
-FrameRate DefaultGltfSampleRate(const GltfAsset& asset, int32_t animation);
+// The uniform grid ToCanonical samples `animation` on when no rate is given. When every key
+// time of every track lies on one grid k * step from a common start, within float32 precision
+// (DetectKeyGrid in frame_rate.h, with the tolerance it derives), that grid: frame_time_s = the
+// step estimated in double (e.g. 0.0083333 for keys written at k x BVH's 0.0083333, which is not
+// 1/120), rate = the rational rate when its grid reproduces every key too (k / 120, k x
+// 1001/24000), else 1 / step. A grid finer than 1000 fps, off-grid keys or fewer than two
+// distinct key times: 30 fps from 0 (key_tolerance_s = 0). Grid frames within key_tolerance_s
+// of a key take that key's value exactly.
+struct GltfSampleGrid {
+  double start_s = 0;  // earliest grid time >= 0
+  double frame_time_s = 0;
+  FrameRate rate;
+  double key_tolerance_s = 0;
+};
+GltfSampleGrid DefaultGltfSampleGrid(const GltfAsset& asset, int32_t animation);
 
 // ---------------------------------------------------------------------------------------------
 // Writing
