@@ -3,6 +3,12 @@
 //                [--rotation-tolerance DEG] [--shell D] [--json]
 // Numeric conformance between two motions in any supported formats; exit 0 within tolerance,
 // 1 outside (see README "mocap diff").
+//
+// Default tolerances, from what float32 storage costs (measured over every shared BVH and
+// ASF/AMC file converted to .glb, .gltf and .dae, both directions; README "mocap diff"): world
+// positions within 1e-6 x A's rest extent (worst seen 1.76e-7, .dae) and rotations within 1e-4
+// degrees (worst seen 3.05e-5, .dae). A one-degree change of one channel is 10^4 times the
+// rotation tolerance.
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -17,12 +23,19 @@
 namespace mocap::cli {
 namespace {
 
+constexpr double kRelativePositionTolerance = 1e-6;  // x A's rest-pose bounding-box diagonal
+constexpr double kRotationToleranceDeg = 1e-4;
+
+// Every length the report prints (errors, extent, shell, tolerance) passes here: A's units as
+// they are. The one place a unit conversion of the output would go.
+double ReportedLength(double length_in_a_units) { return length_in_a_units; }
+
 struct DiffArgs {
   std::string a, b;
   std::string skeleton_b;
   std::string map_file;
-  double tolerance = -1;           // < 0: 1e-6 x extent
-  double rotation_tolerance = 1e-4;
+  double tolerance = -1;           // < 0: kRelativePositionTolerance x extent
+  double rotation_tolerance = kRotationToleranceDeg;
   double vv_tolerance = -1;        // < 0: not checked
   double shell = 0;
   bool json = false;
@@ -55,6 +68,71 @@ bool ReadMap(const std::string& path, DiffOptions& options, std::string& error) 
   return true;
 }
 
+void PrintJson(const DiffArgs& args, const DiffReport& r, double tolerance, bool pass) {
+  using ojson = nlohmann::ordered_json;
+  ojson out;
+  out["a"] = args.a;
+  out["b"] = args.b;
+  out["pass"] = pass;
+  out["frames_compared"] = r.frames_compared;
+  out["interpolated_a"] = r.interpolated_a;
+  out["interpolated_b"] = r.interpolated_b;
+  out["resampled"] = r.resampled;
+  out["time_range"] = ojson::array({r.overlap_start_s, r.overlap_end_s});
+  out["extent"] = ReportedLength(r.extent);
+  out["shell_distance"] = ReportedLength(r.shell_distance);
+  out["tolerance"] = {{"position", ReportedLength(tolerance)},
+                      {"rotation_deg", args.rotation_tolerance},
+                      {"virtual_vertex", args.vv_tolerance >= 0 ? ojson(ReportedLength(args.vv_tolerance)) : ojson(nullptr)}};
+  out["max"] = {{"position", ReportedLength(r.max_position)},
+                {"world_rotation_deg", r.max_world_rotation_deg},
+                {"local_rotation_deg", r.max_local_rotation_deg},
+                {"virtual_vertex", ReportedLength(r.max_virtual_vertex)}};
+  out["worst_joint"] = r.worst_joint;
+  ojson joints = ojson::array();
+  for (const JointDiff& d : r.joints) {
+    joints.push_back({{"a", d.name_a},
+                      {"b", d.name_b},
+                      {"max_position", ReportedLength(d.max_position)},
+                      {"mean_position", ReportedLength(d.mean_position)},
+                      {"max_world_rotation_deg", d.max_world_rotation_deg},
+                      {"max_local_rotation_deg", d.max_local_rotation_deg},
+                      {"max_virtual_vertex", ReportedLength(d.max_virtual_vertex)},
+                      {"worst_time_s", d.worst_time_s},
+                      {"worst_frame", d.worst_frame}});
+  }
+  out["joints"] = std::move(joints);
+  out["unmatched_a"] = r.unmatched_a;
+  out["unmatched_b"] = r.unmatched_b;
+  std::fputs(JsonText(out, 2).c_str(), stdout);
+}
+
+void PrintText(const DiffArgs& args, const DiffReport& r, double tolerance, bool pass) {
+  std::printf("%-28s %12s %12s %12s %12s %12s %10s\n", "joint", "max_pos", "mean_pos", "world_deg", "local_deg",
+              "virt_vertex", "worst_t_s");
+  const JointDiff* worst = nullptr;
+  for (const JointDiff& d : r.joints) {
+    const std::string name = d.name_a == d.name_b ? d.name_a : d.name_a + "->" + d.name_b;
+    std::printf("%-28s %12.6g %12.6g %12.6g %12.6g %12.6g %10.6g\n", name.c_str(), ReportedLength(d.max_position),
+                ReportedLength(d.mean_position), d.max_world_rotation_deg, d.max_local_rotation_deg,
+                ReportedLength(d.max_virtual_vertex), d.worst_time_s);
+    if (d.name_a == r.worst_joint) worst = &d;
+  }
+  std::printf("times compared: %lld (both frame times in %.6g..%.6g s; A interpolated at %lld, B at %lld); "
+              "joints matched: %zu (unmatched: %zu in A, %zu in B)\n",
+              static_cast<long long>(r.frames_compared), r.overlap_start_s, r.overlap_end_s,
+              static_cast<long long>(r.interpolated_a), static_cast<long long>(r.interpolated_b), r.joints.size(),
+              r.unmatched_a.size(), r.unmatched_b.size());
+  std::string where;
+  if (worst) where = " at " + FormatDouble(worst->worst_time_s) + " s (A frame " + std::to_string(worst->worst_frame) + ")";
+  std::printf("max position %.6g (tolerance %.6g), max rotation %.6g deg world / %.6g deg local (tolerance %.6g), "
+              "virtual vertex %.6g at shell %.6g; worst joint: %s%s\n",
+              ReportedLength(r.max_position), ReportedLength(tolerance), r.max_world_rotation_deg,
+              r.max_local_rotation_deg, args.rotation_tolerance, ReportedLength(r.max_virtual_vertex),
+              ReportedLength(r.shell_distance), r.worst_joint.empty() ? "-" : r.worst_joint.c_str(), where.c_str());
+  std::printf("%s\n", pass ? "PASS" : "FAIL");
+}
+
 int RunDiff(const DiffArgs& args) {
   DiffOptions options;
   options.shell_distance = args.shell;
@@ -74,58 +152,15 @@ int RunDiff(const DiffArgs& args) {
   if (!b) return exit_code;
 
   const DiffReport r = DiffMotions(a->motion, b->motion, options);
-  const double tolerance = args.tolerance >= 0 ? args.tolerance : 1e-6 * r.extent;
+  const double tolerance = args.tolerance >= 0 ? args.tolerance : kRelativePositionTolerance * r.extent;
   bool pass = !r.joints.empty() && r.frames_compared > 0;
   pass = pass && r.max_position <= tolerance && r.max_world_rotation_deg <= args.rotation_tolerance &&
          r.max_local_rotation_deg <= args.rotation_tolerance;
   if (args.vv_tolerance >= 0) pass = pass && r.max_virtual_vertex <= args.vv_tolerance;
-
   if (args.json) {
-    nlohmann::ordered_json out;
-    out["a"] = args.a;
-    out["b"] = args.b;
-    out["pass"] = pass;
-    out["frames_compared"] = r.frames_compared;
-    out["resampled"] = r.resampled;
-    out["extent"] = r.extent;
-    out["shell_distance"] = r.shell_distance;
-    out["tolerance"] = {{"position", tolerance}, {"rotation_deg", args.rotation_tolerance},
-                        {"virtual_vertex", args.vv_tolerance >= 0 ? nlohmann::ordered_json(args.vv_tolerance) : nlohmann::ordered_json(nullptr)}};
-    out["max"] = {{"position", r.max_position},
-                  {"world_rotation_deg", r.max_world_rotation_deg},
-                  {"local_rotation_deg", r.max_local_rotation_deg},
-                  {"virtual_vertex", r.max_virtual_vertex}};
-    out["worst_joint"] = r.worst_joint;
-    nlohmann::ordered_json joints = nlohmann::ordered_json::array();
-    for (const JointDiff& d : r.joints) {
-      joints.push_back({{"a", d.name_a},
-                        {"b", d.name_b},
-                        {"max_position", d.max_position},
-                        {"mean_position", d.mean_position},
-                        {"max_world_rotation_deg", d.max_world_rotation_deg},
-                        {"max_local_rotation_deg", d.max_local_rotation_deg},
-                        {"max_virtual_vertex", d.max_virtual_vertex},
-                        {"worst_frame", d.worst_frame}});
-    }
-    out["joints"] = std::move(joints);
-    out["unmatched_a"] = r.unmatched_a;
-    out["unmatched_b"] = r.unmatched_b;
-    std::fputs(JsonText(out, 2).c_str(), stdout);
+    PrintJson(args, r, tolerance, pass);
   } else {
-    std::printf("%-28s %12s %12s %12s %12s %12s\n", "joint", "max_pos", "mean_pos", "world_deg", "local_deg", "virt_vertex");
-    for (const JointDiff& d : r.joints) {
-      const std::string name = d.name_a == d.name_b ? d.name_a : d.name_a + "->" + d.name_b;
-      std::printf("%-28s %12.6g %12.6g %12.6g %12.6g %12.6g\n", name.c_str(), d.max_position, d.mean_position,
-                  d.max_world_rotation_deg, d.max_local_rotation_deg, d.max_virtual_vertex);
-    }
-    std::printf("frames compared: %lld%s; joints matched: %zu (unmatched: %zu in A, %zu in B)\n",
-                static_cast<long long>(r.frames_compared), r.resampled ? " (B sampled at A's times)" : "", r.joints.size(),
-                r.unmatched_a.size(), r.unmatched_b.size());
-    std::printf("max position %.6g (tolerance %.6g), max rotation %.6g deg world / %.6g deg local (tolerance %.6g), "
-                "virtual vertex %.6g at shell %.6g; worst joint: %s\n",
-                r.max_position, tolerance, r.max_world_rotation_deg, r.max_local_rotation_deg, args.rotation_tolerance,
-                r.max_virtual_vertex, r.shell_distance, r.worst_joint.empty() ? "-" : r.worst_joint.c_str());
-    std::printf("%s\n", pass ? "PASS" : "FAIL");
+    PrintText(args, r, tolerance, pass);
   }
   if (r.joints.empty()) std::fprintf(stderr, "mocap diff: error: no joint of A matches a joint of B (use --map)\n");
   return pass ? kExitOk : kExitFailure;
@@ -139,8 +174,12 @@ void Setup(CLI::App& app, int& exit_code) {
   args->input.Register(*cmd);
   cmd->add_option("--skeleton-b", args->skeleton_b, "ASF skeleton for B when B is an AMC");
   cmd->add_option("--map", args->map_file, "JSON joint map {\"nameInA\": \"nameInB\", ...} (or {\"joint_map\": {...}})");
-  cmd->add_option("--tolerance", args->tolerance, "Max joint position error in A's units (default 1e-6 x A's rest extent)");
-  cmd->add_option("--rotation-tolerance", args->rotation_tolerance, "Max rotation error in degrees, world and local (default 1e-4)");
+  cmd->add_option("--tolerance", args->tolerance,
+                  "Max joint position error in A's units (default 1e-6 x A's rest-pose diagonal: float32 storage, "
+                  "as in .glb/.gltf/.dae, costs up to 1.8e-7 of it on the shared files)");
+  cmd->add_option("--rotation-tolerance", args->rotation_tolerance,
+                  "Max rotation error in degrees, world and local (default 1e-4: float32 storage costs up to "
+                  "3.1e-5 on the shared files; one degree on one channel fails)");
   cmd->add_option("--vv-tolerance", args->vv_tolerance, "Max virtual-vertex error (default: not checked)");
   cmd->add_option("--shell", args->shell, "Virtual-vertex shell distance (default 2% of A's rest extent)");
   cmd->add_flag("--json", args->json, "Machine-readable report on stdout");

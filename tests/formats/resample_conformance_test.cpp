@@ -28,6 +28,9 @@ TEST(ResampleConformance, Cmu0101DownToThirtyAndBackStaysWithinFilterBound) {
   // at the forearms: not motion, and no sampling of it is meaningful. Rows 1.. are the take.
   source.clip.KeepFrames(1, source.clip.frame_count);
   source.clip.start_time_s = 0;
+  // On the 120 fps time line the resampler uses (the file says 0.0083333 s, which parts from
+  // 1/120 by 1.1% of a frame at the end): DiffMotions then pairs every frame with its twin.
+  source.clip.frame_time_s = source.clip.rate.frame_time_s();
   Motion round = source;
   round.clip = ResampleClip(ResampleClip(source.clip, FrameRate::Rational(30, 1)), FrameRate::Rational(120, 1));
   const DiffReport filtered = DiffMotions(source, round);
