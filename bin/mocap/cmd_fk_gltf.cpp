@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The glTF branch of `mocap fk`: node world transforms at arbitrary times (--times), evaluated
-// with the glTF sampler semantics (no resampling), in the schema of shared/oracles/gltf.
-#include <charconv>
+// The glTF branch of `mocap fk --schema oracle`: node world transforms at arbitrary times
+// (--times), evaluated with the glTF sampler semantics (no resampling), in the schema of
+// shared/oracles/gltf.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -15,28 +15,11 @@
 namespace mocap::cli {
 
 int RunFkGltf(const std::string& file, const InputOptions& input, const std::string& times_text);
+std::optional<std::vector<double>> ParseTimes(const std::string& text);  // cmd_fk.cpp
 
 namespace {
 
 using ojson = nlohmann::ordered_json;
-
-// "t1,t2,..." in seconds; nullopt on bad syntax or non-finite values.
-std::optional<std::vector<double>> ParseTimes(const std::string& text) {
-  std::vector<double> out;
-  size_t begin = 0;
-  while (begin <= text.size()) {
-    size_t end = text.find(',', begin);
-    if (end == std::string::npos) end = text.size();
-    double value = 0;
-    const char* first = text.data() + begin;
-    const char* last = text.data() + end;
-    const auto [ptr, ec] = std::from_chars(first, last, value);
-    if (ec != std::errc() || ptr != last || !std::isfinite(value)) return std::nullopt;
-    out.push_back(value);
-    begin = end + 1;
-  }
-  return out;
-}
 
 ojson Triple(double x, double y, double z) { return ojson::array({x, y, z}); }
 

@@ -57,7 +57,7 @@ TEST(CliConformance, FkMatchesBlenderOracleForEverySharedBvh) {
     const nlohmann::json oracle = ParseJson(ReadText(oracle_path));
     ASSERT_FALSE(oracle.is_discarded());
 
-    const CliRun run = RunMocap("fk " + ShellQuote(file) + " --frames " + JoinFrames(oracle["frames"]));
+    const CliRun run = RunMocap("fk " + ShellQuote(file) + " --schema oracle --frames " + JoinFrames(oracle["frames"]));
     ASSERT_EQ(run.code, 0) << run.err;
     const nlohmann::json fk = ParseJson(run.out);
     ASSERT_FALSE(fk.is_discarded());
@@ -88,7 +88,7 @@ TEST(CliConformance, FkMatchesBlenderOracleForEverySharedBvh) {
     EXPECT_LE(stats.max, tolerance) << stats.Summary();
 
     // Without --frames, fk picks the oracle's frames by itself.
-    const nlohmann::json defaults = ParseJson(RunMocap("fk " + ShellQuote(file) + " --no-end-sites").out);
+    const nlohmann::json defaults = ParseJson(RunMocap("fk " + ShellQuote(file) + " --schema oracle --no-end-sites").out);
     ASSERT_FALSE(defaults.is_discarded());
     EXPECT_EQ(defaults["frames"], oracle["frames"]);
   }

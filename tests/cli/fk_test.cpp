@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cli_run.h"
@@ -49,9 +50,9 @@ TEST(CliFk, MatchesHandComputedPositions) {
   }
 }
 
-TEST(CliFk, OutputFollowsOracleSchema) {
+TEST(CliFk, OracleSchemaOnRequest) {
   const std::string path = CliData("two_joints_hand_computed.bvh").string();
-  const CliRun run = RunMocap("fk " + ShellQuote(path));
+  const CliRun run = RunMocap("fk " + ShellQuote(path) + " --schema oracle");
   ASSERT_EQ(run.code, 0) << run.err;
   const nlohmann::json j = ParseJson(run.out);
   ASSERT_FALSE(j.is_discarded());
@@ -112,14 +113,83 @@ TEST(CliFk, DeclaredCountIsFrameCountAndEveryRowIsReachable) {
   // Frames: 2 with 3 rows present: frame_count is the declared value (oracle schema), the
   // default frames stay below it, and --frames can still ask for the extra row.
   const std::string in = ShellQuote(CliData("frames_header_too_small.bvh"));
-  const nlohmann::json j = ParseJson(RunMocap("fk " + in).out);
+  const nlohmann::json j = ParseJson(RunMocap("fk " + in + " --schema oracle").out);
   ASSERT_FALSE(j.is_discarded());
   EXPECT_EQ(j["frame_count"], 2);
   EXPECT_EQ(j["loaded_frame_count"], 3);
   EXPECT_EQ(j["frames"], nlohmann::json({0, 1}));
+  // The common schema counts the rows read and gives the declared count beside it.
+  const nlohmann::json common = ParseJson(RunMocap("fk " + in).out);
+  ASSERT_FALSE(common.is_discarded());
+  EXPECT_EQ(common["frame_count"], 3);
+  EXPECT_EQ(common["declared_frame_count"], 2);
+  EXPECT_EQ(common["frames"], nlohmann::json({0, 1}));
   const nlohmann::json extra = ParseJson(RunMocap("fk " + in + " --frames 2").out);
   ASSERT_FALSE(extra.is_discarded());
   EXPECT_EQ(extra["positions"][0][0], nlohmann::json({2.0, 0.0, 0.0}));
+}
+
+// The common schema has the same keys for every format, and glTF takes --frames (frames of the
+// sampled clip, which lie on the file's own key grid).
+TEST(CliFk, OneSchemaForEveryFormat) {
+  const TempDirGuard dir("fk_schema");
+  const std::string bvh = CliData("two_joints_hand_computed.bvh").string();
+  const nlohmann::json reference = ParseJson(RunMocap("fk " + ShellQuote(bvh) + " --frames all").out);
+  ASSERT_FALSE(reference.is_discarded());
+  for (const char* ext : {".glb", ".gltf", ".amc", ".bvh"}) {
+    SCOPED_TRACE(ext);
+    const auto out = dir.path / (std::string("copy") + ext);
+    ASSERT_EQ(RunMocap("convert " + ShellQuote(bvh) + " " + ShellQuote(out)).code, 0);
+    std::string extra = std::string(ext) == ".amc" ? " --skeleton " + ShellQuote(dir.path / "copy.asf") + " --fps 30" : "";
+    const CliRun run = RunMocap("fk " + ShellQuote(out) + " --frames 1,3" + extra);
+    ASSERT_EQ(run.code, 0) << run.err;
+    const nlohmann::json j = ParseJson(run.out);
+    ASSERT_FALSE(j.is_discarded());
+    std::vector<std::string> keys, expected;
+    for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+    for (auto it = reference.begin(); it != reference.end(); ++it) expected.push_back(it.key());
+    EXPECT_EQ(keys, expected);
+    EXPECT_EQ(j["frames"], nlohmann::json({1, 3}));
+    ASSERT_EQ(j["times"].size(), 2u);
+    // 3 x 0.0333333 (BVH), float32 key times (glTF), or 3 / 30 (the AMC read at --fps 30).
+    EXPECT_NEAR(j["times"][1].get<double>(), 3 * 0.0333333, 2e-7);
+    // Arm of rows 1 and 3 (the hand-computed table above), float32 storage at worst.
+    for (int i = 0; i < 2; ++i) {
+      const nlohmann::json& names = j["joints"];
+      const auto arm = std::find(names.begin(), names.end(), "Arm") - names.begin();
+      ASSERT_LT(arm, static_cast<std::ptrdiff_t>(names.size())) << names;
+      const nlohmann::json& p = j["positions"][i][arm];
+      const Expected& e = kExpected[i == 0 ? 1 : 3];
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k].get<double>(), e.arm[k], 1e-5) << "sample " << i;
+      ASSERT_EQ(j["rotations"][i][arm].size(), 4u);
+    }
+  }
+}
+
+// --times works for every format: poses between frames are interpolated (slerp, linear).
+TEST(CliFk, TimesInterpolateBetweenFrames) {
+  const TempDirGuard dir("fk_times");
+  const std::string bvh = CliData("two_joints_hand_computed.bvh").string();
+  const auto glb = dir.path / "copy.glb";
+  ASSERT_EQ(RunMocap("convert " + ShellQuote(bvh) + " " + ShellQuote(glb)).code, 0);
+  // Halfway between row 1 (Root at (1,2,3), Rz(90)) and row 2 (Root at 0, Arm Rz(90)): Root at
+  // (0.5, 1, 1.5) turned Rz(45), Arm turned Rz(45) more; the Arm origin is Root + Rz(45) (0,10,0).
+  const double h = 10 * std::sqrt(0.5);
+  const double arm[3] = {0.5 - h, 1 + h, 1.5};
+  for (const std::string& file : {bvh, glb.string()}) {
+    SCOPED_TRACE(file);
+    const CliRun run = RunMocap("fk " + ShellQuote(file) + " --times 0.04999995,0.0333333");
+    ASSERT_EQ(run.code, 0) << run.err;
+    const nlohmann::json j = ParseJson(run.out);
+    ASSERT_FALSE(j.is_discarded());
+    EXPECT_TRUE(j["frames"].is_null());
+    const double tol = file == bvh ? 1e-9 : 1e-5;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["positions"][0][1][k].get<double>(), arm[k], tol);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["positions"][1][1][k].get<double>(), kExpected[1].arm[k], tol);
+  }
+  EXPECT_EQ(RunMocap("fk " + ShellQuote(bvh) + " --times 0.1 --frames 1").code, 2);
+  EXPECT_EQ(RunMocap("fk " + ShellQuote(bvh) + " --times 0.1,x").code, 2);
+  EXPECT_EQ(RunMocap("fk " + ShellQuote(bvh) + " --schema three").code, 2);
 }
 
 TEST(CliFk, DoublesRoundTrip) {

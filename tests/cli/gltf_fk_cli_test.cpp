@@ -17,7 +17,8 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-// `mocap fk FILE --animation N --times ...` prints the oracle schema with the same values.
+// `mocap fk FILE --schema oracle --animation N --times ...` prints the oracle schema with the
+// same values.
 TEST(GltfOracle, CliFkMatchesOracle) {
   MOCAP_REQUIRE_SHARED();
   for (const fs::path& path : test::GltfOracleFiles()) {
@@ -25,7 +26,7 @@ TEST(GltfOracle, CliFkMatchesOracle) {
     const json oracle = json::parse(test::ReadText(path));
     std::string times;
     for (const json& t : oracle["times"]) times += (times.empty() ? "" : ",") + t.dump();
-    std::string command = "'" + test::CliPath() + "' fk '" + (test::SharedData() / oracle["data"].get<std::string>()).string() + "'";
+    std::string command = "'" + test::CliPath() + "' fk --schema oracle '" + (test::SharedData() / oracle["data"].get<std::string>()).string() + "'";
     if (!oracle["animation"].is_null()) command += " --animation " + std::to_string(oracle["animation_index"].get<int>());
     command += " --times " + times + " 2>/dev/null";
     std::string out;
