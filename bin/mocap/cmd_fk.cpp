@@ -189,6 +189,34 @@ std::optional<FkSamples> ChooseSamples(const FkArgs& args, const formats::Loaded
   return s;
 }
 
+// The keys of the common schema before the per-sample arrays: source, timing, samples, joints.
+ojson CommonHeader(const FkArgs& args, const formats::LoadedMotion& loaded, const FkSamples& samples) {
+  const Skeleton& skeleton = loaded.motion.skeleton;
+  const Clip& clip = loaded.motion.clip;
+  ojson out;
+  out["schema"] = "mocap-fk-1";
+  out["data"] = args.file;
+  out["format"] = formats::FormatName(loaded.source.format);
+  const std::string units = UnitsOf(loaded);
+  out["units"] = units.empty() ? ojson("as written in the file") : ojson(units);
+  out["frame_count"] = clip.frame_count;
+  out["declared_frame_count"] = loaded.source.declared_frames >= 0 ? ojson(loaded.source.declared_frames) : ojson(nullptr);
+  out["frame_time"] = clip.frame_time_s;
+  out["rate"] = clip.rate.ToString();
+  out["start_time"] = clip.start_time_s;
+  out["frames"] = samples.frames.empty() && !args.times.empty() ? ojson(nullptr) : ojson(samples.frames);
+  out["times"] = samples.times;
+  ojson joints = ojson::array(), parents = ojson::array();
+  for (int32_t j = 0; j < skeleton.joint_count(); ++j) {
+    joints.push_back(skeleton.names[static_cast<size_t>(j)]);
+    const int32_t p = skeleton.parents[static_cast<size_t>(j)];
+    parents.push_back(p < 0 ? ojson(nullptr) : ojson(skeleton.names[static_cast<size_t>(p)]));
+  }
+  out["joints"] = std::move(joints);
+  out["parents"] = std::move(parents);
+  return out;
+}
+
 // One schema for every format, through the canonical motion (glTF: its sampled clip).
 int RunFkMocap(const FkArgs& args) {
   int exit_code = kExitOk;
@@ -200,28 +228,7 @@ int RunFkMocap(const FkArgs& args) {
   const std::optional<FkSamples> samples = ChooseSamples(args, *loaded, error);
   if (!samples) return UsageError("fk", error);
 
-  ojson out;
-  out["schema"] = "mocap-fk-1";
-  out["data"] = args.file;
-  out["format"] = formats::FormatName(loaded->source.format);
-  const std::string units = UnitsOf(*loaded);
-  out["units"] = units.empty() ? ojson("as written in the file") : ojson(units);
-  out["frame_count"] = clip.frame_count;
-  out["declared_frame_count"] = loaded->source.declared_frames >= 0 ? ojson(loaded->source.declared_frames) : ojson(nullptr);
-  out["frame_time"] = clip.frame_time_s;
-  out["rate"] = clip.rate.ToString();
-  out["start_time"] = clip.start_time_s;
-  out["frames"] = samples->frames.empty() && !args.times.empty() ? ojson(nullptr) : ojson(samples->frames);
-  out["times"] = samples->times;
-  ojson joints = ojson::array(), parents = ojson::array();
-  for (int32_t j = 0; j < skeleton.joint_count(); ++j) {
-    joints.push_back(skeleton.names[static_cast<size_t>(j)]);
-    const int32_t p = skeleton.parents[static_cast<size_t>(j)];
-    parents.push_back(p < 0 ? ojson(nullptr) : ojson(skeleton.names[static_cast<size_t>(p)]));
-  }
-  out["joints"] = std::move(joints);
-  out["parents"] = std::move(parents);
-
+  ojson out = CommonHeader(args, *loaded, *samples);
   ojson positions = ojson::array(), rotations = ojson::array();
   std::vector<ojson> site_positions(skeleton.end_sites.size(), ojson::array());
   std::vector<Transform> local(static_cast<size_t>(skeleton.joint_count()));
