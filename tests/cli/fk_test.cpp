@@ -136,11 +136,15 @@ TEST(CliFk, OneSchemaForEveryFormat) {
   const std::string bvh = CliData("two_joints_hand_computed.bvh").string();
   const nlohmann::json reference = ParseJson(RunMocap("fk " + ShellQuote(bvh) + " --frames all").out);
   ASSERT_FALSE(reference.is_discarded());
-  for (const char* ext : {".glb", ".gltf", ".amc", ".bvh"}) {
+  std::vector<std::string> extensions = {".glb", ".gltf", ".amc", ".bvh"};
+#ifdef MOCAP_HAVE_ASSIMP
+  extensions.push_back(".dae");
+#endif
+  for (const std::string& ext : extensions) {
     SCOPED_TRACE(ext);
-    const auto out = dir.path / (std::string("copy") + ext);
+    const auto out = dir.path / ("copy" + ext);
     ASSERT_EQ(RunMocap("convert " + ShellQuote(bvh) + " " + ShellQuote(out)).code, 0);
-    std::string extra = std::string(ext) == ".amc" ? " --skeleton " + ShellQuote(dir.path / "copy.asf") + " --fps 30" : "";
+    const std::string extra = ext == ".amc" ? " --skeleton " + ShellQuote(dir.path / "copy.asf") + " --fps 30" : "";
     const CliRun run = RunMocap("fk " + ShellQuote(out) + " --frames 1,3" + extra);
     ASSERT_EQ(run.code, 0) << run.err;
     const nlohmann::json j = ParseJson(run.out);
