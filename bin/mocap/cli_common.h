@@ -32,6 +32,9 @@ struct InputOptions {
   std::string units;          // --units m|cm|mm|in|ft|NUMBER|auto: the input's unit
   std::string up, forward;    // --up, --forward x|y|z|-x|-y|-z: the input's axes
   std::string handedness;     // --handedness right|left
+  // The unit and axis options describe only inputs whose file declares none (diff: one
+  // --units for a BVH beside a glTF); otherwise they override declarations.
+  bool coordinates_if_undeclared = false;
 
   // Registers --strict, --max-joints, --max-depth, --max-frames, --max-bytes, --skeleton,
   // --fps, --animation, --units, --up, --forward and --handedness on `command`. `with_fps` =

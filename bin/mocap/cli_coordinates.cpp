@@ -101,7 +101,9 @@ int ApplyInputCoordinates(const InputOptions& input, const std::string& path, Mo
                           mocap::Diagnostics& diagnostics) {
   CoordinateSystem& c = motion.skeleton.coords;
   const SourceLocation where = SourceLocation::File(path);
-  if (!input.up.empty() || !input.forward.empty() || !input.handedness.empty()) {
+  const bool axes_declared = c.axes_origin == Origin::kDeclared, unit_declared = c.unit_origin == Origin::kDeclared;
+  if ((!input.up.empty() || !input.forward.empty() || !input.handedness.empty()) &&
+      !(input.coordinates_if_undeclared && axes_declared)) {
     AxisSystem axes = c.axes;
     std::string error;
     if (!ParseAxes(input.up, input.forward, input.handedness, "--", axes, error)) {
@@ -115,7 +117,7 @@ int ApplyInputCoordinates(const InputOptions& input, const std::string& path, Mo
     c.axes = axes;
     c.axes_origin = Origin::kOption;
   }
-  if (input.units.empty()) {
+  if (input.units.empty() || (input.coordinates_if_undeclared && unit_declared)) {
     WarnImplausibleDeclaredUnit(path, motion, diagnostics);
     return kExitOk;
   }

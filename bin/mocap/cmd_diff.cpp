@@ -26,9 +26,14 @@ namespace {
 constexpr double kRelativePositionTolerance = 1e-6;  // x A's rest-pose bounding-box diagonal
 constexpr double kRotationToleranceDeg = 1e-4;
 
-// Every length the report prints (errors, extent, shell, tolerance) passes here: A's units as
-// they are. The one place a unit conversion of the output would go.
-double ReportedLength(double length_in_a_units) { return length_in_a_units; }
+// Both motions are compared in one coordinate system: metres with A's axes when both units are
+// known, else A's units (a side of unknown unit is taken to be in the other's). Every length the
+// report prints (errors, extent, shell, tolerance) is then scaled once more to --out-units.
+struct Comparison {
+  CoordinateSystem common;
+  double report_scale = 1.0;  // reported length = report_scale x length in `common`
+  std::string unit_name;      // of the reported lengths ("m", "cm", or "units of A")
+};
 
 struct DiffArgs {
   std::string a, b;
@@ -40,6 +45,7 @@ struct DiffArgs {
   double shell = 0;
   bool json = false;
   InputOptions input;
+  OutputCoordinateOptions output;  // --out-units of the reported lengths
 };
 
 bool ReadMap(const std::string& path, DiffOptions& options, std::string& error) {
@@ -68,7 +74,8 @@ bool ReadMap(const std::string& path, DiffOptions& options, std::string& error) 
   return true;
 }
 
-void PrintJson(const DiffArgs& args, const DiffReport& r, double tolerance, bool pass) {
+void PrintJson(const DiffArgs& args, const DiffReport& r, double tolerance, bool pass, const Comparison& c) {
+  const auto ReportedLength = [&](double length) { return c.report_scale * length; };
   using ojson = nlohmann::ordered_json;
   ojson out;
   out["a"] = args.a;
@@ -79,6 +86,7 @@ void PrintJson(const DiffArgs& args, const DiffReport& r, double tolerance, bool
   out["interpolated_b"] = r.interpolated_b;
   out["resampled"] = r.resampled;
   out["time_range"] = ojson::array({r.overlap_start_s, r.overlap_end_s});
+  out["unit"] = c.unit_name;  // of every length below
   out["extent"] = ReportedLength(r.extent);
   out["shell_distance"] = ReportedLength(r.shell_distance);
   out["tolerance"] = {{"position", ReportedLength(tolerance)},
@@ -107,7 +115,8 @@ void PrintJson(const DiffArgs& args, const DiffReport& r, double tolerance, bool
   std::fputs(JsonText(out, 2).c_str(), stdout);
 }
 
-void PrintText(const DiffArgs& args, const DiffReport& r, double tolerance, bool pass) {
+void PrintText(const DiffArgs& args, const DiffReport& r, double tolerance, bool pass, const Comparison& c) {
+  const auto ReportedLength = [&](double length) { return c.report_scale * length; };
   std::printf("%-28s %12s %12s %12s %12s %12s %10s\n", "joint", "max_pos", "mean_pos", "world_deg", "local_deg",
               "virt_vertex", "worst_t_s");
   const JointDiff* worst = nullptr;
@@ -130,7 +139,39 @@ void PrintText(const DiffArgs& args, const DiffReport& r, double tolerance, bool
               ReportedLength(r.max_position), ReportedLength(tolerance), r.max_world_rotation_deg,
               r.max_local_rotation_deg, args.rotation_tolerance, ReportedLength(r.max_virtual_vertex),
               ReportedLength(r.shell_distance), r.worst_joint.empty() ? "-" : r.worst_joint.c_str(), where.c_str());
+  std::printf("lengths in %s\n", c.unit_name.c_str());
   std::printf("%s\n", pass ? "PASS" : "FAIL");
+}
+
+// Converts both motions into the comparison's coordinates (see Comparison); notes on stderr
+// what was assumed. False with a usage error for --out-units without known units.
+bool ToCommonCoordinates(const DiffArgs& args, Motion& a, Motion& b, Comparison& out, std::string& error) {
+  const CoordinateSystem ca = a.skeleton.coords, cb = b.skeleton.coords;
+  out.common = ca;
+  if (ca.unit_known() && cb.unit_known()) {
+    out.common.meters_per_unit = 1.0;
+    out.common.unit_origin = Origin::kOption;
+  } else if (!ca.unit_known() && cb.unit_known()) {
+    out.common.meters_per_unit = cb.meters_per_unit;  // A's values taken as B's unit
+    std::fprintf(stderr, "mocap diff: note: A declares no unit: its values are taken as B's %s (give --units)\n",
+                 UnitName(cb.meters_per_unit).c_str());
+  } else if (ca.unit_known() && !cb.unit_known()) {
+    std::fprintf(stderr, "mocap diff: note: B declares no unit: its values are taken as A's %s (give --units)\n",
+                 UnitName(ca.meters_per_unit).c_str());
+  }
+  // A side of unknown unit keeps its values: it takes the common unit as its own.
+  if (!ca.unit_known()) a.skeleton.coords.meters_per_unit = out.common.meters_per_unit;
+  if (!cb.unit_known()) b.skeleton.coords.meters_per_unit = out.common.meters_per_unit;
+  ChangeCoordinates(a, out.common);
+  ChangeCoordinates(b, out.common);
+  out.unit_name = out.common.unit_known() ? UnitName(out.common.meters_per_unit) : "units of A";
+  if (!args.output.units.empty()) {
+    CoordinateSystem reported;
+    if (!args.output.Resolve(out.common, reported, error)) return false;
+    out.report_scale = out.common.meters_per_unit / reported.meters_per_unit;
+    out.unit_name = UnitName(reported.meters_per_unit);
+  }
+  return true;
 }
 
 int RunDiff(const DiffArgs& args) {
@@ -144,23 +185,31 @@ int RunDiff(const DiffArgs& args) {
     }
   }
   int exit_code = kExitOk;
-  const auto a = LoadForCommand(args.a, args.input, exit_code);
+  InputOptions input_a = args.input;
+  input_a.coordinates_if_undeclared = true;
+  auto a = LoadForCommand(args.a, input_a, exit_code);
   if (!a) return exit_code;
-  InputOptions input_b = args.input;
+  InputOptions input_b = input_a;
   input_b.skeleton_path = args.skeleton_b;
-  const auto b = LoadForCommand(args.b, input_b, exit_code);
+  auto b = LoadForCommand(args.b, input_b, exit_code);
   if (!b) return exit_code;
+  Comparison comparison;
+  if (std::string error; !ToCommonCoordinates(args, a->motion, b->motion, comparison, error)) {
+    return UsageError("diff", error);
+  }
 
   const DiffReport r = DiffMotions(a->motion, b->motion, options);
-  const double tolerance = args.tolerance >= 0 ? args.tolerance : kRelativePositionTolerance * r.extent;
+  // --tolerance is in the reported unit; the default is relative to A's extent.
+  const double tolerance =
+      args.tolerance >= 0 ? args.tolerance / comparison.report_scale : kRelativePositionTolerance * r.extent;
   bool pass = !r.joints.empty() && r.frames_compared > 0;
   pass = pass && r.max_position <= tolerance && r.max_world_rotation_deg <= args.rotation_tolerance &&
          r.max_local_rotation_deg <= args.rotation_tolerance;
   if (args.vv_tolerance >= 0) pass = pass && r.max_virtual_vertex <= args.vv_tolerance;
   if (args.json) {
-    PrintJson(args, r, tolerance, pass);
+    PrintJson(args, r, tolerance, pass, comparison);
   } else {
-    PrintText(args, r, tolerance, pass);
+    PrintText(args, r, tolerance, pass, comparison);
   }
   if (r.joints.empty()) std::fprintf(stderr, "mocap diff: error: no joint of A matches a joint of B (use --map)\n");
   return pass ? kExitOk : kExitFailure;
@@ -175,7 +224,8 @@ void Setup(CLI::App& app, int& exit_code) {
   cmd->add_option("--skeleton-b", args->skeleton_b, "ASF skeleton for B when B is an AMC");
   cmd->add_option("--map", args->map_file, "JSON joint map {\"nameInA\": \"nameInB\", ...} (or {\"joint_map\": {...}})");
   cmd->add_option("--tolerance", args->tolerance,
-                  "Max joint position error in A's units (default 1e-6 x A's rest-pose diagonal: float32 storage, "
+                  "Max joint position error in the reported unit (m when both units are known, else A's; default "
+                  "1e-6 x A's rest-pose diagonal: float32 storage, "
                   "as in .glb/.gltf/.dae, costs up to 1.8e-7 of it on the shared files)");
   cmd->add_option("--rotation-tolerance", args->rotation_tolerance,
                   "Max rotation error in degrees, world and local (default 1e-4: float32 storage costs up to "
@@ -183,6 +233,8 @@ void Setup(CLI::App& app, int& exit_code) {
   cmd->add_option("--vv-tolerance", args->vv_tolerance, "Max virtual-vertex error (default: not checked)");
   cmd->add_option("--shell", args->shell, "Virtual-vertex shell distance (default 2% of A's rest extent)");
   cmd->add_flag("--json", args->json, "Machine-readable report on stdout");
+  args->output.Register(*cmd, "the reported lengths (default: m when both units are known, else A's)",
+                        /*with_axes=*/false);
 }
 
 MOCAP_REGISTER_COMMAND(50, Setup);

@@ -47,18 +47,12 @@ struct FkArgs {
   std::string schema = "mocap";
   bool end_sites = true;
   InputOptions input;
+  OutputCoordinateOptions output;  // --out-units/--out-up/...: the coordinates of the mocap schema
 };
 
 using ojson = nlohmann::ordered_json;
 
-// Every world position fk prints passes here: the file's own units as they are. The one place a
-// conversion to an output unit would go.
-Vec3 OutputPosition(const Vec3& p) { return p; }
-
-ojson Point(const Vec3& p) {
-  const Vec3 q = OutputPosition(p);
-  return ojson::array({q.x(), q.y(), q.z()});
-}
+ojson Point(const Vec3& p) { return ojson::array({p.x(), p.y(), p.z()}); }
 
 bool WriteJson(const ojson& out) {
   const std::string text = JsonText(out);
@@ -77,6 +71,9 @@ int RunFk(const FkArgs& args) {
     return UsageError("fk", "--schema: expected mocap or oracle, got '" + args.schema + "'");
   }
   if (!args.frames.empty() && !args.times.empty()) return UsageError("fk", "give --frames or --times, not both");
+  if (args.schema == "oracle" && args.output.given()) {
+    return UsageError("fk", "--schema oracle reports the file's own units and axes: no --out-units/--out-up");
+  }
   return args.schema == "oracle" ? RunFkOracle(args) : RunFkMocap(args);
 }
 
@@ -199,6 +196,10 @@ ojson CommonHeader(const FkArgs& args, const formats::LoadedMotion& loaded, cons
   out["format"] = formats::FormatName(loaded.source.format);
   const std::string units = UnitsOf(loaded);
   out["units"] = units.empty() ? ojson("as written in the file") : ojson(units);
+  // The coordinates of every position and rotation below (--out-units/--out-up, else the file's).
+  out["meters_per_unit"] = skeleton.coords.unit_known() ? ojson(skeleton.coords.meters_per_unit) : ojson(nullptr);
+  out["unit"] = UnitJson(skeleton.coords);
+  out["axes"] = AxesJson(skeleton.coords);
   out["frame_count"] = clip.frame_count;
   out["declared_frame_count"] = loaded.source.declared_frames >= 0 ? ojson(loaded.source.declared_frames) : ojson(nullptr);
   out["frame_time"] = clip.frame_time_s;
@@ -220,8 +221,13 @@ ojson CommonHeader(const FkArgs& args, const formats::LoadedMotion& loaded, cons
 // One schema for every format, through the canonical motion (glTF: its sampled clip).
 int RunFkMocap(const FkArgs& args) {
   int exit_code = kExitOk;
-  const std::optional<formats::LoadedMotion> loaded = LoadForCommand(args.file, args.input, exit_code);
+  std::optional<formats::LoadedMotion> loaded = LoadForCommand(args.file, args.input, exit_code);
   if (!loaded) return exit_code;
+  CoordinateSystem reported;
+  if (std::string error; !args.output.Resolve(loaded->motion.skeleton.coords, reported, error)) {
+    return UsageError("fk", error);
+  }
+  ChangeCoordinates(loaded->motion, reported);
   const Skeleton& skeleton = loaded->motion.skeleton;
   const Clip& clip = loaded->motion.clip;
   std::string error;
@@ -294,6 +300,7 @@ void SetupFk(CLI::App& app, int& exit_code) {
   cmd->add_flag("--end-sites,!--no-end-sites", args->end_sites,
                 "Include end-site positions (default; --no-end-sites leaves them out)");
   args->input.Register(*cmd);
+  args->output.Register(*cmd, "the reported positions and rotations (mocap schema; default: the file's)");
 }
 
 MOCAP_REGISTER_COMMAND(30, SetupFk);
