@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <tuple>
 #include <fstream>
 #include <vector>
 #include <iostream>
@@ -11,6 +12,7 @@
 #include "mocap/formats/assimp_io.h"
 #include "mocap/formats/motion_io.h"
 #include "mocap/formats/gltf.h"
+#include "mocap/skeleton/coordinate_system.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_data.h"
 #include "test_math.h"
@@ -112,6 +114,60 @@ TEST(AssimpIo, FbxAndColladaRoundTripKeepFk) {
   ASSERT_TRUE(loaded.ok()) << loaded.value.has_value() << " errors " << loaded.diagnostics.error_count() << " "
                            << loaded.diagnostics.FormatAll();
   EXPECT_LE(MaxFkError(rig.skeleton, rig.clip, loaded.value->motion.skeleton, loaded.value->motion.clip), kAssimpRel * extent.diagonal);
+  fs::remove_all(dir);
+}
+
+// A rig in centimetres with Z up written through Assimp: FBX declares (in GlobalSettings, read
+// back from Assimp's metadata) centimetres, Y up, Z front; Collada metres and Y_UP; the values
+// come back converted exactly. A Collada <unit> other than 1 is applied by Assimp.
+TEST(AssimpIo, UnitsAndAxesAreDeclaredAndReadBack) {
+  Rig rig = MakeRig();
+  rig.skeleton.coords.meters_per_unit = 0.01;
+  rig.skeleton.coords.unit_origin = Origin::kOption;
+  rig.skeleton.coords.axes = AxisSystem{Axis::kPosZ, Axis::kNegY, Handedness::kRight};
+  rig.skeleton.coords.axes_origin = Origin::kOption;
+  const fs::path dir = test::TempDir("assimp_units");
+  const Mat3 c = AxisChange(rig.skeleton.coords.axes, kGltfAxes);
+  for (const auto& [id, ext, mpu] : {std::tuple{"fbxa", ".fbx", 0.01}, std::tuple{"collada", ".dae", 1.0}}) {
+    SCOPED_TRACE(id);
+    const fs::path path = dir / (std::string("rig") + ext);
+    const Diagnostics d = ExportWithAssimp(path.string(), id, rig.skeleton, std::span<const Clip>(&rig.clip, 1), {});
+    ASSERT_FALSE(d.HasErrors()) << d.FormatAll();
+    EXPECT_NE(d.FormatAll().find("axes converted from +z up, -y forward"), std::string::npos) << d.FormatAll();
+    AssimpImportOptions options;
+    auto back = ImportWithAssimp(path.string(), options);
+    ASSERT_TRUE(back.ok()) << back.diagnostics.FormatAll();
+    const CoordinateSystem& coords = back.value->skeleton.coords;
+    EXPECT_DOUBLE_EQ(coords.meters_per_unit, mpu);
+    EXPECT_EQ(coords.unit_origin, Origin::kDeclared);
+    EXPECT_EQ(coords.axes, kGltfAxes);
+    EXPECT_EQ(coords.axes_origin, Origin::kDeclared);
+    std::vector<Vec3> ja, sa, jb, sb;
+    double worst = 0;
+    for (int64_t f = 0; f < rig.clip.frame_count; ++f) {
+      FramePositions(rig.skeleton, rig.clip, f, ja, sa);
+      FramePositions(back.value->skeleton, back.value->clips[0], f, jb, sb);
+      for (int32_t j = 0; j < rig.skeleton.joint_count(); ++j) {
+        const auto k = back.value->skeleton.FindJoint(rig.skeleton.names[static_cast<size_t>(j)]);
+        ASSERT_TRUE(k.has_value());
+        const Vec3 expected = (0.01 / mpu) * (c * ja[static_cast<size_t>(j)]);
+        worst = std::max(worst, (jb[static_cast<size_t>(*k)] - expected).norm() / (0.01 / mpu));
+      }
+    }
+    EXPECT_LE(worst, 1e-4) << "in the rig's centimetres";
+  }
+  // A Collada file declaring centimetres: Assimp scales the root, the scene reads as metres.
+  std::string text = test::ReadText(dir / "rig.dae");
+  const std::string metre = "<unit name=\"meter\" meter=\"1\" />";
+  ASSERT_NE(text.find(metre), std::string::npos) << text.substr(0, 600);
+  text.replace(text.find(metre), metre.size(), "<unit name=\"centimeter\" meter=\"0.01\" />");
+  std::ofstream(dir / "cm.dae") << text;
+  auto metres = ImportWithAssimp((dir / "rig.dae").string(), {});
+  auto centimetres = ImportWithAssimp((dir / "cm.dae").string(), {});
+  ASSERT_TRUE(metres.ok() && centimetres.ok());
+  Motion m{metres.value->skeleton, metres.value->clips[0]}, cm{centimetres.value->skeleton, centimetres.value->clips[0]};
+  EXPECT_NEAR(RestHeight(cm), 0.01 * RestHeight(m), 1e-9);
+  EXPECT_GT(RestHeight(m), 0.005);  // the rig is 1 cm tall along its +z up
   fs::remove_all(dir);
 }
 
