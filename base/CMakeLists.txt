@@ -1,4 +1,4 @@
 # SPDX-License-Identifier: MIT
-# The bottom layer: diagnostics (every code range), source locations, limits, file bytes, SHA-256.
+# The bottom layer: diagnostics (every code range), source locations, limits, file bytes, all-or-nothing outputs, SHA-256.
 mocap_add_library(base
-  SOURCES src/diagnostics.cpp src/file_io.cpp src/sha256.cpp)
+  SOURCES src/atomic_output.cpp src/diagnostics.cpp src/file_io.cpp src/sha256.cpp)

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/base/file_io.h"
 
+#include "mocap/base/atomic_output.h"
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -50,18 +52,10 @@ std::optional<std::string> ReadFileBytes(const std::string& path, uint64_t max_b
 }
 
 bool WriteFileBytes(const std::string& path, std::string_view bytes, Diagnostics& diagnostics) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) {
-    diagnostics.Error(DiagCode::kIo, SourceLocation::File(path), std::string("cannot create: ") + std::strerror(errno));
-    return false;
-  }
-  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) {
-    diagnostics.Error(DiagCode::kIo, SourceLocation::File(path), "write failed");
-    return false;
-  }
-  return true;
+  OutputGroup group;
+  OutputFile* file = group.transaction().Open(path, diagnostics);
+  // Finished at once: a long OBJ sequence must not hold one descriptor per frame.
+  return file && file->Write(bytes, diagnostics) && file->Finish(diagnostics) && group.Commit(diagnostics);
 }
 
 }  // namespace mocap

@@ -13,7 +13,8 @@ namespace mocap {
 
 // Reads a whole file into memory; a diagnostic (kIo/kLimitExceeded) on failure.
 std::optional<std::string> ReadFileBytes(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
-// Writes `bytes` to `path`; a kIo diagnostic on failure.
+// Writes `bytes` to `path` as one output of the current OutputTransaction (atomic_output.h), or
+// atomically on its own when none is current; a kIo diagnostic on failure.
 bool WriteFileBytes(const std::string& path, std::string_view bytes, Diagnostics& diagnostics);
 
 }  // namespace mocap
