@@ -79,7 +79,9 @@ void ReadFaultFromEnvironment() {
   if (kind == "short-resume") fault = testing::WriteFault::kShortResume;
   if (kind == "enospc") fault = testing::WriteFault::kEnospc;
   if (kind == "eio") fault = testing::WriteFault::kEio;
-  testing::SetWriteFault(n, fault);
+  // Set here, not through SetWriteFault, which would wait on the once_flag being run.
+  g_fault_at = n;
+  g_fault = fault;
 }
 
 // write(2) or pwrite(2) (offset >= 0) with the armed fault applied.

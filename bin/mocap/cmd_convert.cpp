@@ -7,12 +7,13 @@
 // over exactly. Everything else goes through the canonical model.
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "cli_common.h"
 #include "command.h"
+#include "mocap/base/atomic_output.h"
+#include "mocap/base/file_io.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/resample.h"
 
@@ -79,7 +80,16 @@ void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const moca
   }
   out["diagnostics"] = std::move(items);
   mocap::Diagnostics io;
-  if (!mocap::WriteFileBytes(args.report, JsonText(out, 2) + "\n", io)) PrintDiagnostics(io);
+  const std::string text = JsonText(out, 2) + "\n";
+  if (exit_code == kExitOk) {
+    // Joins the command's outputs: the report appears with the converted file.
+    if (!mocap::WriteFileBytes(args.report, text, io)) PrintDiagnostics(io);
+    return;
+  }
+  // A failed command commits nothing of its own; the report of the failure is written by itself.
+  mocap::OutputTransaction alone;
+  mocap::CurrentOutputScope scope(alone);
+  if (!mocap::WriteFileBytes(args.report, text, io) || !alone.Commit(io)) PrintDiagnostics(io);
 }
 
 // True when every source key lands on an output frame (upsampling by a whole factor).
@@ -198,12 +208,9 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   diagnostics.Append(formats::SaveMotion(args.out, motion, save));
   ApplyStrictLoss(diagnostics, load.strict);
   PrintDiagnostics(diagnostics);
+  // A failed conversion (a refused lossy one included) leaves no new output for a pipeline to
+  // pick up: the command's outputs are committed only on success (main.cpp).
   const int code = ExitCodeFor(diagnostics);
-  if (code == kExitFailure) {
-    // A refused lossy conversion leaves no output behind for a pipeline to pick up.
-    std::error_code ec;
-    std::filesystem::remove(args.out, ec);
-  }
   WriteReport(args, timing, diagnostics, before, motion.clip, code);
   return code;
 }

@@ -6,7 +6,9 @@
 #include <new>
 #include <string>
 
+#include "cli_common.h"
 #include "command.h"
+#include "mocap/base/atomic_output.h"
 #include "mocap/skin/skinning_jobs.h"
 
 namespace mocap::cli {
@@ -28,6 +30,12 @@ int main(int argc, char** argv) {
   auto& registry = CommandRegistry();
   std::sort(registry.begin(), registry.end(), [](const CommandEntry& a, const CommandEntry& b) { return a.order < b.order; });
   for (const CommandEntry& entry : registry) entry.setup(app, exit_code);
+  // Every file a command writes joins this transaction and reaches its final name only when
+  // the whole command succeeded; on any failure, exception or SIGINT/SIGTERM the temporaries
+  // are removed and earlier outputs stay as they were.
+  mocap::OutputTransaction outputs;
+  mocap::CurrentOutputScope current_outputs(outputs);
+  mocap::InstallOutputSignalHandlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -41,6 +49,12 @@ int main(int argc, char** argv) {
     // Library code reports through diagnostics; this only guards third-party throws.
     std::fprintf(stderr, "mocap: error: %s\n", e.what());
     return kExitBadInput;
+  }
+  if (exit_code != kExitOk) return exit_code;  // `outputs` removes what was staged
+  mocap::Diagnostics commit;
+  if (!outputs.Commit(commit)) {
+    PrintDiagnostics(commit);
+    return ExitCodeFor(commit);
   }
   return exit_code;
 }

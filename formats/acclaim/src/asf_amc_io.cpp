@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "asf_amc_text.h"
+#include "mocap/base/atomic_output.h"
+#include "mocap/base/file_io.h"
 #include "mocap/base/sha256.h"
 #include "mocap/formats/asf_amc.h"
 
@@ -209,11 +211,12 @@ Diagnostics SaveAsfAmcFile(const std::string& path, const Motion& motion, const 
   if (options.strict) diag.PromoteWarnings();
   if (diag.HasErrors()) return diag;
   std::string asf_path = path;
+  OutputGroup outputs;  // the .amc and its .asf appear together
   if (is_amc) {
     asf_path = options.skeleton_out_path.empty() ? fs::path(path).replace_extension(".asf").string() : options.skeleton_out_path;
     if (!WriteFileBytes(path, WriteAmc(docs.amc), diag)) return diag;
   }
-  WriteFileBytes(asf_path, WriteAsf(docs.asf), diag);
+  if (WriteFileBytes(asf_path, WriteAsf(docs.asf), diag)) outputs.Commit(diag);
   return diag;
 }
 

@@ -2,6 +2,7 @@
 // Assimp interchange: aiScene <-> canonical model, and LoadAssimpFile/SaveAssimpFile.
 #include "mocap/formats/assimp_io.h"
 
+#include "mocap/base/atomic_output.h"
 #include "mocap/base/sha256.h"
 
 #include <assimp/DefaultIOSystem.h>
@@ -475,17 +476,23 @@ Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_
     scene->mAnimations = new aiAnimation*[clips.size()];
     for (size_t c = 0; c < clips.size(); ++c) scene->mAnimations[c] = AnimationOf(clips[c], c, skeleton);
   }
+  // Assimp writes by name: it gets the temporary, which becomes `path` when committed.
+  OutputGroup outputs;
+  const std::optional<std::string> temporary = outputs.transaction().StagePath(path, diag);
+  if (!temporary) return diag;
   Assimp::Exporter exporter;
   aiReturn status = aiReturn_FAILURE;
   try {
-    status = exporter.Export(scene.get(), format_id, path);
+    status = exporter.Export(scene.get(), format_id, *temporary);
   } catch (const std::exception& e) {
     diag.Error(DiagCode::kAssimpExport, SourceLocation::File(path), std::string("assimp: ") + e.what());
     return diag;
   }
   if (status != aiReturn_SUCCESS) {
     diag.Error(DiagCode::kAssimpExport, SourceLocation::File(path), std::string("assimp export '") + format_id + "': " + exporter.GetErrorString());
+    return diag;
   }
+  outputs.Commit(diag);
   return diag;
 }
 

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mocap/base/atomic_output.h"
+#include "mocap/base/file_io.h"
 #include "mocap/formats/gltf.h"
 
 #include "mocap/skeleton/local_to_model_job.h"
@@ -502,8 +504,10 @@ Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::sp
     diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "binary data larger than 4 GiB");
     return diag;
   }
+  // .gltf and its .bin appear together (the .bin first, so a .gltf never names a missing one).
+  OutputGroup outputs;
   if (options.binary) {
-    WriteFileBytes(path, GlbBytes(document.doc, document.bin), diag);
+    if (WriteFileBytes(path, GlbBytes(document.doc, document.bin), diag)) outputs.Commit(diag);
     return diag;
   }
   if (!document.bin.empty()) {
@@ -512,7 +516,7 @@ Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::sp
     document.doc["buffers"][0]["uri"] = UriEncode(bin_path.filename().string());
     if (!WriteFileBytes(bin_path.string(), document.bin, diag)) return diag;
   }
-  WriteFileBytes(path, document.doc.dump(1), diag);
+  if (WriteFileBytes(path, document.doc.dump(1), diag)) outputs.Commit(diag);
   return diag;
 }
 

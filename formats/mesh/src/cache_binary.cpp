@@ -7,6 +7,7 @@
 #include <limits>
 #include <utility>
 
+#include "mocap/base/atomic_output.h"
 #include "mocap/base/file_io.h"
 #include "mocap/formats/vertex_cache.h"
 
@@ -38,10 +39,6 @@ uint32_t Get32(std::string_view bytes, size_t offset, bool big_endian) {
 }
 float GetFloat(std::string_view bytes, size_t offset, bool big_endian) {
   return std::bit_cast<float>(Get32(bytes, offset, big_endian));
-}
-
-bool WriteAll(std::FILE* f, const std::string& bytes) {
-  return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
 }
 
 // Encodes one frame; false (diagnostic) on wrong size or non-finite values.
@@ -117,14 +114,14 @@ ParseResult<VertexCache> ReadCacheFile(CacheParser parse, const std::string& pat
 
 namespace internal {
 
+// The cache is one output of the command's transaction (or of its own): it reaches its final
+// name only when committed, so a killed or failed run never leaves a truncated cache there.
 struct CacheFile {
-  std::FILE* stream = nullptr;
+  OutputGroup group{/*make_current=*/false};
+  OutputFile* output = nullptr;
 };
 
-void CacheFileCloser::operator()(CacheFile* file) const {
-  if (file->stream) std::fclose(file->stream);
-  delete file;
-}
+void CacheFileCloser::operator()(CacheFile* file) const { delete file; }
 
 }  // namespace internal
 
@@ -134,14 +131,10 @@ bool StreamingCacheWriter::Create(const std::string& path, uint32_t vertex_count
   path_ = path;
   vertex_count_ = vertex_count;
   frames_ = 0;
-  std::FILE* stream = std::fopen(path.c_str(), "wb");
-  if (!stream) {
-    d.Error(DiagCode::kIo, SourceLocation::File(path), "cannot create file");
-    return false;
-  }
-  file_.reset(new internal::CacheFile{stream});
-  if (!WriteAll(stream, header)) {
-    d.Error(DiagCode::kIo, SourceLocation::File(path), "write failed");
+  file_.reset(new internal::CacheFile);
+  file_->output = file_->group.transaction().Open(path, d);
+  if (!file_->output || !file_->output->Write(header, d)) {
+    file_.reset();
     return false;
   }
   return true;
@@ -156,21 +149,22 @@ bool StreamingCacheWriter::CheckOpen(const char* format, Diagnostics& d) const {
 bool StreamingCacheWriter::AppendFrame(std::span<const float> positions, bool big_endian, Diagnostics& d) {
   std::string buf;
   if (!EncodeFrame(positions, vertex_count_, big_endian, path_, buf, d)) return false;
-  if (!WriteAll(file_->stream, buf)) {
-    d.Error(DiagCode::kIo, SourceLocation::File(path_), "write failed");
-    return false;
-  }
+  if (!file_->output->Write(buf, d)) return false;
   ++frames_;
   return true;
 }
 
 bool StreamingCacheWriter::CloseFile(long patch_offset, const std::string& patch, Diagnostics& d) {
-  std::FILE* stream = std::exchange(file_->stream, nullptr);
+  const std::unique_ptr<internal::CacheFile, internal::CacheFileCloser> file = std::move(file_);
+  OutputFile& output = *file->output;
+  return (patch.empty() || output.WriteAt(static_cast<uint64_t>(patch_offset), patch, d)) && output.Finish(d) &&
+         file->group.Commit(d);
+}
+
+void StreamingCacheWriter::AbandonFile() {
+  if (!file_) return;
+  file_->group.transaction().Drop(file_->output);
   file_.reset();
-  bool ok = patch.empty() || (std::fseek(stream, patch_offset, SEEK_SET) == 0 && WriteAll(stream, patch));
-  ok = std::fclose(stream) == 0 && ok;
-  if (!ok) d.Error(DiagCode::kIo, SourceLocation::File(path_), "write failed");
-  return ok;
 }
 
 // ---- PC2 ----------------------------------------------------------------------------------
@@ -305,13 +299,14 @@ bool MddWriter::WriteFrame(std::span<const float> positions, Diagnostics& d) {
 
 bool MddWriter::Close(Diagnostics& d) {
   if (!is_open()) return false;
-  bool ok = CloseFile(0, {}, d);
   if (frames_ != frames_expected_) {
+    // A header announcing frames that are not there would mislead every reader: not written.
+    AbandonFile();
     d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path_),
             "wrote " + std::to_string(frames_) + " of " + std::to_string(frames_expected_) + " announced frames");
-    ok = false;
+    return false;
   }
-  return ok;
+  return CloseFile(0, {}, d);
 }
 
 ParseResult<VertexCache> ParseMdd(std::string_view bytes, std::string_view file, const CacheReadOptions& options) {

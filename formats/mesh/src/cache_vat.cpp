@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "mocap/base/atomic_output.h"
 #include "mocap/base/file_io.h"
 #include "mocap/formats/vat.h"
 
@@ -157,11 +158,18 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
   }
   if (values.empty()) lo = hi = {0, 0, 0};
   const std::string normals_name = options.write_normals ? SiblingName(path, "_normals", ".exr") : "";
+  // OpenEXR writes by name: it gets temporaries, which appear with the sidecar (written last,
+  // the manifest of the set) when committed.
+  OutputGroup outputs;
   try {
-    WriteTexture(path, values, nv, static_cast<uint32_t>(frames), l, options.half);
+    const std::optional<std::string> texture = outputs.transaction().StagePath(path, d);
+    if (!texture) return d;
+    WriteTexture(*texture, values, nv, static_cast<uint32_t>(frames), l, options.half);
     if (options.write_normals) {
       const std::string np = (std::filesystem::path(path).parent_path() / normals_name).string();
-      WriteTexture(np, cache.normals, nv, static_cast<uint32_t>(frames), l, options.half);
+      const std::optional<std::string> normals = outputs.transaction().StagePath(np, d);
+      if (!normals) return d;
+      WriteTexture(*normals, cache.normals, nv, static_cast<uint32_t>(frames), l, options.half);
     }
   } catch (const std::exception& e) {
     d.Error(DiagCode::kIo, SourceLocation::File(path), std::string("OpenEXR: ") + e.what());
@@ -184,7 +192,7 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
   j["positions_texture"] = std::filesystem::path(path).filename().string();
   j["normals_texture"] = options.write_normals ? nlohmann::json(normals_name) : nlohmann::json(nullptr);
   j["times_s"] = cache.times_s;
-  WriteFileBytes(VatSidecarPath(path), j.dump(2) + "\n", d);
+  if (WriteFileBytes(VatSidecarPath(path), j.dump(2) + "\n", d)) outputs.Commit(d);
   return d;
 }
 

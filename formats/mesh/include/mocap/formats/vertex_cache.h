@@ -7,6 +7,8 @@
 //      float32 sample_rate (frames between samples), int32 samples
 //    then samples x points x float32[3]. Written streaming (the sample count is patched in the
 //    header on Close).
+//  Both streaming writers write to a temporary that replaces the final file only when
+//  committed (see StreamingCacheWriter::Create): a killed run leaves the previous cache.
 //  - MDD (LightWave), big-endian: int32 frames, int32 points, float32 times_s[frames], then
 //    frames x points x float32[3]. Written streaming (the frame times are given up front).
 //  - OBJ sequence: one Wavefront OBJ per frame with identical vertex order and faces. Frame
@@ -69,7 +71,9 @@ class StreamingCacheWriter {
  protected:
   StreamingCacheWriter() = default;
   ~StreamingCacheWriter() = default;
-  // Creates `path` and writes `header`; resets the frame count. False with a diagnostic.
+  // Starts `path` as an output of the current OutputTransaction (mocap/base/atomic_output.h),
+  // or of its own that CloseFile commits, and writes `header`; resets the frame count. The
+  // cache reaches its final name only on that commit. False with a diagnostic.
   bool Create(const std::string& path, uint32_t vertex_count, const std::string& header, Diagnostics& diagnostics);
   // False with a diagnostic naming the format when no file is open.
   bool CheckOpen(const char* format, Diagnostics& diagnostics) const;
@@ -78,6 +82,8 @@ class StreamingCacheWriter {
   // Overwrites `patch` at byte `patch_offset` when not empty, then closes. False (with a
   // diagnostic) on I/O failure.
   bool CloseFile(long patch_offset, const std::string& patch, Diagnostics& diagnostics);
+  // Closes and removes the unfinished output; a previous file at the path stays as it was.
+  void AbandonFile();
   bool is_open() const { return file_ != nullptr; }
 
   std::unique_ptr<internal::CacheFile, internal::CacheFileCloser> file_;
