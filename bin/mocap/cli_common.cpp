@@ -3,10 +3,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 
+#include "mocap/base/atomic_output.h"
 #include "mocap/skeleton/frame_rate.h"
 
 namespace mocap::cli {
@@ -70,6 +72,47 @@ int ExitCodeFor(const mocap::Diagnostics& diagnostics) {
 int UsageError(const std::string& command, const std::string& message) {
   std::fprintf(stderr, "mocap %s: error: %s\n", command.c_str(), message.c_str());
   return kExitUsage;
+}
+
+void OutputBudget::Register(CLI::App& command) {
+  command.add_option("--max-output-bytes", max_bytes,
+                     "Refuse (exit 3) to write outputs larger than N bytes (default: the free space of the "
+                     "destination's file system, at most 64 GiB)");
+}
+
+uint64_t OutputBudget::Limit(const std::string& out) const {
+  if (max_bytes) return *max_bytes;
+  constexpr uint64_t kCeiling = 64ull << 30;
+  return std::min(kCeiling, mocap::FreeBytesFor(out).value_or(kCeiling));
+}
+
+int OutputBudget::Check(const std::string& command, const std::string& out, uint64_t estimate,
+                        const std::string& what) const {
+  const uint64_t limit = Limit(out);
+  if (mocap::OutputTransaction* outputs = mocap::OutputTransaction::Current()) outputs->set_max_bytes(limit);
+  if (estimate <= limit) return kExitOk;
+  std::fprintf(stderr, "mocap %s: error: %s: the output would take %llu bytes (%s), over the output budget of %llu bytes (%s)\n",
+               command.c_str(), out.c_str(), static_cast<unsigned long long>(estimate), what.c_str(),
+               static_cast<unsigned long long>(limit),
+               max_bytes ? "--max-output-bytes" : "the destination's free space, at most 64 GiB; see --max-output-bytes");
+  return kExitBadInput;
+}
+
+uint64_t EstimateMotionBytes(const Motion& motion) {
+  const auto joints = static_cast<uint64_t>(motion.skeleton.joint_count());
+  const auto frames = static_cast<uint64_t>(std::max<int64_t>(motion.clip.frame_count, 1));
+  uint64_t names = 0;
+  for (const std::string& name : motion.skeleton.names) names += name.size();
+  return 65536 + joints * 512 + names * 4 + frames * (32 + names + joints * 20 * 26);
+}
+
+int CheckMotionOutput(const std::string& command, const std::string& out) {
+  const formats::FileFormat format = formats::FormatFromPath(out);
+  if (format == formats::FileFormat::kUnknown || format == formats::FileFormat::kAssimpOther) {
+    return UsageError(command, "cannot write '" + out + "': use .bvh, .amc, .asf, .gltf, .glb or .dae");
+  }
+  if (const char* why = formats::WhyNotWritten(format)) return UsageError(command, "cannot write '" + out + "': " + why);
+  return kExitOk;
 }
 
 namespace {

@@ -36,6 +36,25 @@ struct InputOptions {
   std::optional<formats::LoadOptions> ToLoadOptions() const;
 };
 
+// --max-output-bytes of the commands that write large outputs (convert, skin).
+struct OutputBudget {
+  std::optional<uint64_t> max_bytes;  // unset: the destination's free space, at most 64 GiB
+
+  void Register(CLI::App& command);
+  // The budget for outputs at `out`: --max-output-bytes, else the free space of its file system
+  // (statvfs), at most 64 GiB.
+  uint64_t Limit(const std::string& out) const;
+  // Refuses (message, kExitBadInput) when `estimate` bytes exceed the limit; else kExitOk. Also
+  // makes the limit the current output transaction's, which refuses any write beyond it.
+  // `what` says how the estimate was made ("120 frames x 13380 vertices x 12 bytes").
+  int Check(const std::string& command, const std::string& out, uint64_t estimate, const std::string& what) const;
+};
+
+// An upper estimate of a motion file's size, for the output budget: every joint of every frame
+// as up to 20 values of at most 26 characters (a Collada key is a 4x4 matrix and a time), plus
+// the hierarchy.
+uint64_t EstimateMotionBytes(const Motion& motion);
+
 // Arguments of a command that reads one motion file and may answer in JSON (info, validate).
 struct FileReportArgs {
   std::string file;
@@ -59,6 +78,10 @@ int ExitCodeFor(const mocap::Diagnostics& diagnostics);
 
 // Prints `message` as "mocap <command>: error: <message>" and returns kExitUsage.
 int UsageError(const std::string& command, const std::string& message);
+
+// kExitOk when OUT's extension is a motion format this build writes; else a usage error
+// (exit 2) saying why: an unknown extension, or a format refused (formats::WhyNotWritten).
+int CheckMotionOutput(const std::string& command, const std::string& out);
 
 // Frame selections. Inclusive ranges "A:B" (0-based, either side may be empty: "10:" = 10 to
 // the last frame), lists "i,j,k", "all". Out-of-range indices are an error.

@@ -245,9 +245,7 @@ int RunConvert(const ConvertArgs& args) {
   }
   const formats::FileFormat in_format = formats::FormatFromPath(args.in);
   const formats::FileFormat out_format = formats::FormatFromPath(args.out);
-  if (out_format == formats::FileFormat::kUnknown || out_format == formats::FileFormat::kAssimpOther) {
-    return UsageError("convert", "cannot write '" + args.out + "': use .bvh, .amc, .gltf, .glb, .fbx or .dae");
-  }
+  if (int rc = CheckMotionOutput("convert", args.out); rc != kExitOk) return rc;
   TimingChoice timing;
   if (args.interp == "slerp") {
     timing.resample.rotation = RotationInterp::kSlerp;

@@ -28,6 +28,7 @@ int RunDemo(const DemoArgs& args) {
   if (demo::DemoWalkFrameCount(options) < 0) {
     return UsageError("demo", "--seconds must be finite and >= 0, and the walk at most 1e6 frames");
   }
+  if (int rc = CheckMotionOutput("demo", args.out); rc != kExitOk) return rc;
   mocap::Diagnostics diagnostics;
   std::optional<Motion> motion = demo::GenerateDemoWalk(options, diagnostics);
   if (!motion) {

@@ -68,11 +68,7 @@ int ParseRetargetOptions(const RetargetArgs& args, retarget::RetargetOptions& op
   } else if (args.feet != "none") {
     return UsageError("retarget", "--feet '" + args.feet + "' is not lock or none");
   }
-  const formats::FileFormat out_format = formats::FormatFromPath(args.out);
-  if (out_format == formats::FileFormat::kUnknown || out_format == formats::FileFormat::kAssimpOther) {
-    return UsageError("retarget", "cannot write '" + args.out + "': use .bvh, .amc, .gltf, .glb, .fbx or .dae");
-  }
-  return kExitOk;
+  return CheckMotionOutput("retarget", args.out);
 }
 
 // Reads and parses --map (when given) into `user`: kExitOk, else the exit code (diagnostics printed).

@@ -533,10 +533,11 @@ ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOpti
 
 Diagnostics SaveAssimpFile(const std::string& path, const Motion& motion, const SaveOptions&) {
   const FileFormat format = FormatFromPath(path);
-  const char* id = format == FileFormat::kFbx ? "fbx" : format == FileFormat::kCollada ? "collada" : nullptr;
+  const char* id = format == FileFormat::kCollada ? "collada" : nullptr;
   if (!id) {
     Diagnostics d;
-    d.Error(DiagCode::kUnsupported, SourceLocation::File(path), "writing this format through Assimp is not supported (use .fbx or .dae)");
+    const char* why = WhyNotWritten(format);
+    d.Error(DiagCode::kUnsupported, SourceLocation::File(path), why ? why : "writing this format through Assimp is not supported (use .dae)");
     return d;
   }
   return ExportWithAssimp(path, id, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {});

@@ -26,6 +26,12 @@ FileFormat FormatFromPath(const std::string& path) {
   return FileFormat::kUnknown;
 }
 
+const char* WhyNotWritten(FileFormat format) {
+  if (format != FileFormat::kFbx) return nullptr;
+  return "FBX output is refused: Assimp 5.2.5's FBX exporter writes files that Blender, Assimp's own importer and "
+         "mocap's reader refuse (write .glb, .gltf or .dae instead)";
+}
+
 const char* FormatName(FileFormat format) {
   switch (format) {
     case FileFormat::kBvh: return "bvh";

@@ -23,6 +23,10 @@ namespace mocap::formats {
 enum class FileFormat : uint8_t { kUnknown, kBvh, kAsf, kAmc, kGltf, kGlb, kFbx, kCollada, kAssimpOther };
 FileFormat FormatFromPath(const std::string& path);
 const char* FormatName(FileFormat format);
+// Why `format` is read but never written, or null when it is written. Today: FBX, because
+// Assimp 5.2.5's FBX exporter writes files that Blender, Assimp's own importer and this suite's
+// reader refuse (a corrupt output with exit 0 is worse than a refusal).
+const char* WhyNotWritten(FileFormat format);
 // The file name's extension in lower case, with its dot (".bvh"); empty when there is none.
 std::string LowerExtension(const std::string& path);
 
