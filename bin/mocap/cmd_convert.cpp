@@ -32,6 +32,7 @@ struct ConvertArgs {
   bool no_filter = false;
   double time_scale = 1.0;
   std::string report;         // --report FILE.json
+  OutputBudget budget;        // --max-output-bytes
   InputOptions input;
 };
 
@@ -193,6 +194,14 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
                      std::string("--rotation-order has no effect: ") + formats::FormatName(out_format) +
                          " stores quaternions");
   }
+  const uint64_t estimate = EstimateMotionBytes(motion);
+  if (int rc = args.budget.Check("convert", args.out, estimate,
+                                 "upper estimate for " + std::to_string(motion.clip.frame_count) + " frames x " +
+                                     std::to_string(motion.skeleton.joint_count()) + " joints");
+      rc != kExitOk) {
+    WriteReport(args, timing, diagnostics, before, motion.clip, rc);
+    return rc;
+  }
   formats::SaveOptions save;
   save.strict = load.strict;
   save.rotation_order = order.order;
@@ -290,6 +299,9 @@ int RunConvert(const ConvertArgs& args) {
   if (!load) return kExitUsage;
   if (in_format == formats::FileFormat::kBvh && out_format == formats::FileFormat::kBvh && !timing.changes_timing() &&
       args.report.empty()) {
+    // The document is written from memory: the budget, checked before any byte is written,
+    // applies to its exact size.
+    (void)args.budget.Check("convert", args.out, 0, "");
     return ConvertBvhDocument(args, *load, order);
   }
   return ConvertMotion(effective, *load, order, timing);
@@ -314,6 +326,7 @@ void SetupConvert(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-filter", args->no_filter, "Do not low-pass filter before downsampling");
   cmd->add_option("--time-scale", args->time_scale, "Multiply all times by S (S > 1 plays slower)");
   cmd->add_option("--report", args->report, "Write a JSON loss report: what was approximated or dropped");
+  args->budget.Register(*cmd);
   args->input.Register(*cmd, /*with_fps=*/false);
 }
 

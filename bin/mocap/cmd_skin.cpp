@@ -56,6 +56,7 @@ struct SkinArgs {
   bool vat_offsets = false;
   bool vat_normals = false;
   uint32_t vat_width = 4096;
+  OutputBudget budget;  // --max-output-bytes
   InputOptions input;
 };
 
@@ -334,6 +335,44 @@ struct SkinOutput {
   mocap::Diagnostics d;
 };
 
+// The bytes the output will take: exact for .pc2 and .mdd (header + frames x vertices x 12),
+// an upper estimate for the others (the longest text of every value for OBJ, uncompressed
+// texels for EXR). `what` says how it was computed.
+uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const Rig& rig, uint64_t frames, uint64_t nv,
+                           bool with_normals, std::string& what) {
+  what = std::to_string(frames) + " frames x " + std::to_string(nv) + " vertices";
+  if (ext == ".pc2") {
+    what += " x 12 bytes + 32";
+    return 32 + frames * nv * 12;
+  }
+  if (ext == ".mdd") {
+    what += " x 12 bytes + 8 + 4 per frame";
+    return 8 + frames * 4 + frames * nv * 12;
+  }
+  uint64_t triangles = 0, uvs = 0;
+  for (const auto& sm : rig.meshes) {
+    triangles += sm.mesh.triangles.size() / 3;
+    uvs += sm.mesh.uvs.size() / 2;
+  }
+  if (ext == ".obj") {
+    // "v" + 3 floats of at most 15 characters; "vn" alike; "vt" 2 floats; a face 3 x v/vt/vn.
+    what += ", upper estimate of the OBJ text";
+    return frames * (64 + nv * 50 + (with_normals ? nv * 51 : 0) + uvs * 34 + triangles * 102);
+  }
+  if (ext == ".exr") {
+    const uint64_t width = std::max<uint64_t>(1, std::min<uint64_t>(nv, args.vat_width));
+    const uint64_t texels = width * ((nv + width - 1) / width) * frames;
+    const uint64_t textures = args.vat_normals ? 2 : 1;
+    what += ", uncompressed texels";
+    return textures * (4096 + texels * 3 * (args.vat_half ? 2 : 4) + texels / width) + 4096 + frames * 26;
+  }
+  // glTF: positions, normals, uvs, joints and weights per vertex, the indices, and per frame
+  // every joint's rotation, translation and scale.
+  const auto joints = static_cast<uint64_t>(rig.skeleton.joint_count());
+  what += " and " + std::to_string(joints) + " joints, upper estimate";
+  return 65536 + joints * 1024 + nv * 80 + uvs * 8 + triangles * 12 + frames * (4 + joints * 40);
+}
+
 // Opens the vertex writers (or prepares the glTF clip); kExitOk or the exit code of a failure.
 int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig& rig, const Motion& motion,
                    const std::vector<double>& times, double fps, bool uniform, bool with_normals, SkinOutput& out) {
@@ -480,6 +519,9 @@ int RunSkin(const SkinArgs& args) {
   bool with_normals = true;
   if (int rc = MakeSkinners(args, method, rig, skinners, total_vertices, with_normals); rc != kExitOk) return rc;
   if (total_vertices > 0xffffffffull) return Fail("too many vertices", kExitBadInput);
+  std::string budget_what;
+  const uint64_t estimate = EstimateSkinBytes(args, out_ext, rig, times.size(), total_vertices, with_normals, budget_what);
+  if (int rc = args.budget.Check("skin", args.out, estimate, budget_what); rc != kExitOk) return rc;
   SkinOutput out;
   out.ext = out_ext;
   out.vertex_count = static_cast<uint32_t>(total_vertices);
@@ -542,6 +584,7 @@ void SetupSkin(CLI::App& app, int& exit_code) {
   cmd->add_flag("--vat-offsets", args->vat_offsets, "EXR: store offsets from the rest mesh");
   cmd->add_flag("--vat-normals", args->vat_normals, "EXR: also write <stem>_normals.exr");
   cmd->add_option("--vat-width", args->vat_width, "EXR: maximum texture width (vertices wrap; default 4096)");
+  args->budget.Register(*cmd);
   args->input.Register(*cmd, /*with_fps=*/false);
   cmd->callback([args, &exit_code] { exit_code = RunSkin(*args); });
 }
