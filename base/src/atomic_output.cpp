@@ -51,7 +51,16 @@ void UnregisterTemporary(std::atomic<char*>*& slot) {
   slot = nullptr;
 }
 
+// While a transaction renames its files, a signal waits for the set to be complete (the
+// handler records it and Commit acts on it), so that SIGINT/SIGTERM never leave half a set.
+std::atomic<bool> g_committing{false};
+std::atomic<int> g_deferred_signal{0};
+
 extern "C" void RemoveTemporariesAndExit(int signal_number) {
+  if (g_committing.load()) {
+    g_deferred_signal.store(signal_number);
+    return;
+  }
   for (SlotBlock* block = &g_first_block; block; block = block->next.load()) {
     for (std::atomic<char*>& slot : block->slots) {
       if (char* path = slot.exchange(nullptr)) ::unlink(path);
@@ -312,6 +321,7 @@ bool OutputTransaction::Commit(Diagnostics& d) {
   }
   std::set<std::string> directories;
   bool ok = true;
+  g_committing = true;
   for (const auto& file : files_) {
     if (file->direct_) continue;
     if (::rename(file->temp_path_.c_str(), file->target_.c_str()) != 0) {
@@ -321,6 +331,11 @@ bool OutputTransaction::Commit(Diagnostics& d) {
     }
     UnregisterTemporary(file->signal_slot_);
     directories.insert(ParentDirectory(file->target_));
+  }
+  g_committing = false;
+  if (const int signal_number = g_deferred_signal.exchange(0)) {
+    Abort();
+    RemoveTemporariesAndExit(signal_number);
   }
   for (const std::string& dir : directories) {
     const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

@@ -144,7 +144,8 @@ class OutputGroup {
 };
 
 // Installs SIGINT and SIGTERM handlers that unlink every registered temporary (async-signal-
-// safe: unlink of paths formatted beforehand) and exit with status 128 + signal.
+// safe: unlink of paths formatted beforehand) and exit with status 128 + signal. A signal that
+// arrives while Commit renames a set takes effect once the whole set is in place.
 void InstallOutputSignalHandlers();
 
 // Bytes available to an unprivileged user on the file system that holds `path`'s directory
