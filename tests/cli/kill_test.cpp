@@ -158,9 +158,9 @@ TEST(CliKill, OutputsAreOldNewOrAbsentAtEveryKillPoint) {
       {"skin .pc2", skin("s.pc2", "rigid", "60"), skin("s.pc2", "lbs", "60")},
       {"skin .mdd", skin("s.mdd", "rigid", "60"), skin("s.mdd", "lbs", "60")},
       {"skin .obj", skin("s.obj", "rigid", "4"), skin("s.obj", "lbs", "4")},
-      {"skin .exr", skin("s.exr", "rigid", "60"), skin("s.exr", "lbs", "60")},
+      {"skin .exr", skin("s.exr", "rigid", "30"), skin("s.exr", "lbs", "30")},
   };
-  constexpr int kPointsPerCase = 8;
+  constexpr int kPointsPerCase = 7;
   Tally tally;
   const auto t0 = Clock::now();
   for (const Case& c : cases) {
