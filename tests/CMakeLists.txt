@@ -54,4 +54,4 @@ mocap_add_module_tests(formats formats ${_all_formats})
 mocap_add_module_tests(cli cli ${_all_formats} mocap::mesh mocap::makehuman mocap::skin)
 add_dependencies(mocap_cli_tests mocap)
 # The symbol test (no_shell_test.cpp) lists the binary's symbols with the toolchain's nm.
-target_compile_definitions(mocap_cli_tests PRIVATE MOCAP_NM_PATH="${CMAKE_NM}")
+target_compile_definitions(mocap_cli_tests PRIVATE MOCAP_NM_PATH="${CMAKE_NM}" MOCAP_BUILD_DIR="${CMAKE_BINARY_DIR}")

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // No file name can reach a shell: the mocap binary links none of system, popen, wordexp, the
-// exec family or posix_spawn (its symbols listed with nm: the dynamic imports, and the symbol
-// table when the binary has one).
+// exec family or posix_spawn. Listed with nm: the binary's dynamic imports and symbol table,
+// and the undefined symbols of its own objects (bin/mocap's and the project's static
+// libraries). The objects matter under a sanitizer: its runtime, linked into the binary,
+// defines interceptors of these very names, so the binary's table cannot tell a call.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -45,6 +47,23 @@ std::set<std::string> SymbolNames(const std::string& nm_output) {
   return names;
 }
 
+// The undefined symbols of the objects the binary is linked from.
+std::set<std::string> ObjectImports(const std::string& nm) {
+  std::set<std::string> names;
+  const fs::path build = MOCAP_BUILD_DIR;
+  for (const auto& e : fs::recursive_directory_iterator(build)) {
+    const std::string p = e.path().string();
+    const std::string rel = fs::relative(e.path(), build).string();
+    const bool own_library = e.path().extension() == ".a" && rel.rfind("tests", 0) != 0 && rel.rfind("fuzz", 0) != 0;
+    const bool cli_object = e.path().extension() == ".o" && rel.rfind("bin/CMakeFiles/mocap.dir/", 0) == 0;
+    if (!e.is_regular_file() || (!own_library && !cli_object)) continue;
+    std::string out;
+    EXPECT_EQ(RunCommand(ShellQuote(nm) + " -u " + ShellQuote(p), &out), 0) << p;
+    names.merge(SymbolNames(out));
+  }
+  return names;
+}
+
 TEST(CliNoShell, BinaryLinksNoShellOrProcessSpawning) {
   const std::string nm = FindNm();
   ASSERT_FALSE(nm.empty()) << "no nm found (CMAKE_NM " << MOCAP_NM_PATH << ", PATH)";
@@ -54,6 +73,9 @@ TEST(CliNoShell, BinaryLinksNoShellOrProcessSpawning) {
   (void)RunCommand(ShellQuote(nm) + " " + ShellQuote(CliPath()) + " 2>/dev/null", &table);
   std::set<std::string> names = SymbolNames(dynamic);
   names.merge(SymbolNames(table));
+  const bool sanitized = names.count("__asan_init") || names.count("__ubsan_handle_builtin_unreachable");
+  if (sanitized) names.clear();  // the runtime's interceptors define the banned names; the objects tell
+  names.merge(ObjectImports(nm));
   // The listing is real: symbols the output helper is known to use are in it.
   ASSERT_TRUE(names.count("rename") && names.count("fsync")) << nm << " listed " << names.size() << " symbols";
   for (const char* banned : {"system", "popen", "wordexp", "execl", "execle", "execlp", "execv", "execve", "execvp",
