@@ -135,7 +135,7 @@ TEST(CliOutputFaults, DirectoryVanishingMidRunFailsTheCommit) {
   ASSERT_GE(child, 0);
   if (child == 0) {
     const std::string command = ShellQuote(CliPath()) + " skin " + ShellQuote(motion) + " --mesh " + ShellQuote(mesh) +
-                                " -o " + ShellQuote(dir / "v.pc2") + " --fps 400 2>" + ShellQuote(err_file);
+                                " -o " + ShellQuote(dir / "v.pc2") + " --fps 200 2>" + ShellQuote(err_file);
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
