@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-# The bottom layer: diagnostics (every code range), source locations, limits, file bytes, SHA-256,
-# number text.
+# The bottom layer: diagnostics (every code range), source locations, limits, file bytes,
+# all-or-nothing outputs, SHA-256, number text.
 mocap_add_library(base
-  SOURCES src/diagnostics.cpp src/file_io.cpp src/sha256.cpp src/number_text.cpp)
+  SOURCES src/atomic_output.cpp src/diagnostics.cpp src/file_io.cpp src/sha256.cpp src/number_text.cpp)

@@ -7,12 +7,13 @@
 // over exactly. Everything else goes through the canonical model.
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "cli_common.h"
 #include "command.h"
+#include "mocap/base/atomic_output.h"
+#include "mocap/base/file_io.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/resample.h"
 
@@ -31,6 +32,7 @@ struct ConvertArgs {
   bool no_filter = false;
   double time_scale = 1.0;
   std::string report;         // --report FILE.json
+  OutputBudget budget;        // --max-output-bytes
   InputOptions input;
   OutputCoordinateOptions output;  // --out-units, --out-up, ... (formats that carry any unit)
   bool keep_units_node = false;    // glTF: a root node converts instead of the values
@@ -100,7 +102,16 @@ void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const moca
   }
   out["diagnostics"] = std::move(items);
   mocap::Diagnostics io;
-  if (!mocap::WriteFileBytes(args.report, JsonText(out, 2) + "\n", io)) PrintDiagnostics(io);
+  const std::string text = JsonText(out, 2) + "\n";
+  if (exit_code == kExitOk) {
+    // Joins the command's outputs: the report appears with the converted file.
+    if (!mocap::WriteFileBytes(args.report, text, io)) PrintDiagnostics(io);
+    return;
+  }
+  // A failed command commits nothing of its own; the report of the failure is written by itself.
+  mocap::OutputTransaction alone;
+  mocap::CurrentOutputScope scope(alone);
+  if (!mocap::WriteFileBytes(args.report, text, io) || !alone.Commit(io)) PrintDiagnostics(io);
 }
 
 // True when every source key lands on an output frame (upsampling by a whole factor).
@@ -268,6 +279,14 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
                      std::string("--rotation-order has no effect: ") + formats::FormatName(out_format) +
                          " stores quaternions");
   }
+  const uint64_t estimate = EstimateMotionBytes(motion);
+  if (int rc = args.budget.Check("convert", args.out, estimate,
+                                 "upper estimate for " + std::to_string(motion.clip.frame_count) + " frames x " +
+                                     std::to_string(motion.skeleton.joint_count()) + " joints");
+      rc != kExitOk) {
+    WriteReport(args, timing, diagnostics, before, motion.clip, rc);
+    return rc;
+  }
   formats::SaveOptions save;
   save.strict = load.strict;
   save.rotation_order = order.order;
@@ -284,12 +303,9 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   diagnostics.Append(formats::SaveMotion(args.out, motion, save));
   ApplyStrictLoss(diagnostics, load.strict);
   PrintDiagnostics(diagnostics);
+  // A failed conversion (a refused lossy one included) leaves no new output for a pipeline to
+  // pick up: the command's outputs are committed only on success (main.cpp).
   const int code = ExitCodeFor(diagnostics);
-  if (code == kExitFailure) {
-    // A refused lossy conversion leaves no output behind for a pipeline to pick up.
-    std::error_code ec;
-    std::filesystem::remove(args.out, ec);
-  }
   WriteReport(args, timing, diagnostics, before, motion.clip, code, coordinates);
   return code;
 }
@@ -324,9 +340,7 @@ int RunConvert(const ConvertArgs& args) {
   }
   const formats::FileFormat in_format = formats::FormatFromPath(args.in);
   const formats::FileFormat out_format = formats::FormatFromPath(args.out);
-  if (out_format == formats::FileFormat::kUnknown || out_format == formats::FileFormat::kAssimpOther) {
-    return UsageError("convert", "cannot write '" + args.out + "': use .bvh, .amc, .gltf, .glb, .fbx or .dae");
-  }
+  if (int rc = CheckMotionOutput("convert", args.out); rc != kExitOk) return rc;
   TimingChoice timing;
   if (args.interp == "slerp") {
     timing.resample.rotation = RotationInterp::kSlerp;
@@ -373,6 +387,9 @@ int RunConvert(const ConvertArgs& args) {
                                   !args.input.forward.empty() || !args.input.handedness.empty();
   if (in_format == formats::FileFormat::kBvh && out_format == formats::FileFormat::kBvh && !timing.changes_timing() &&
       args.report.empty() && !coordinate_options) {
+    // The document is written from memory: the budget, checked before any byte is written,
+    // applies to its exact size.
+    (void)args.budget.Check("convert", args.out, 0, "");
     return ConvertBvhDocument(args, *load, order);
   }
   return ConvertMotion(effective, *load, order, timing);
@@ -397,6 +414,7 @@ void SetupConvert(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-filter", args->no_filter, "Do not low-pass filter before downsampling");
   cmd->add_option("--time-scale", args->time_scale, "Multiply all times by S (S > 1 plays slower)");
   cmd->add_option("--report", args->report, "Write a JSON loss report: what was approximated or dropped");
+  args->budget.Register(*cmd);
   args->input.Register(*cmd, /*with_fps=*/false);
   args->output.Register(*cmd, "the output (BVH, ASF/AMC; glTF and Collada are always metres, +y up)");
   cmd->add_flag("--keep-units-node", args->keep_units_node,

@@ -3,6 +3,7 @@
 #include "mocap/formats/assimp_io.h"
 #include "mocap/formats/writer_coordinates.h"
 
+#include "mocap/base/atomic_output.h"
 #include "mocap/base/sha256.h"
 
 #include <assimp/DefaultIOSystem.h>
@@ -589,17 +590,23 @@ Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_
     scene->mAnimations = new aiAnimation*[clips.size()];
     for (size_t c = 0; c < clips.size(); ++c) scene->mAnimations[c] = AnimationOf(clips[c], c, skeleton);
   }
+  // Assimp writes by name: it gets the temporary, which becomes `path` when committed.
+  OutputGroup outputs;
+  const std::optional<std::string> temporary = outputs.transaction().StagePath(path, diag);
+  if (!temporary) return diag;
   Assimp::Exporter exporter;
   aiReturn status = aiReturn_FAILURE;
   try {
-    status = exporter.Export(scene.get(), format_id, path);
+    status = exporter.Export(scene.get(), format_id, *temporary);
   } catch (const std::exception& e) {
     diag.Error(DiagCode::kAssimpExport, SourceLocation::File(path), std::string("assimp: ") + e.what());
     return diag;
   }
   if (status != aiReturn_SUCCESS) {
     diag.Error(DiagCode::kAssimpExport, SourceLocation::File(path), std::string("assimp export '") + format_id + "': " + exporter.GetErrorString());
+    return diag;
   }
+  outputs.Commit(diag);
   return diag;
 }
 
@@ -640,10 +647,11 @@ ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOpti
 
 Diagnostics SaveAssimpFile(const std::string& path, const Motion& motion, const SaveOptions& options) {
   const FileFormat format = FormatFromPath(path);
-  const char* id = format == FileFormat::kFbx ? "fbx" : format == FileFormat::kCollada ? "collada" : nullptr;
+  const char* id = format == FileFormat::kCollada ? "collada" : nullptr;
   if (!id) {
     Diagnostics d;
-    d.Error(DiagCode::kUnsupported, SourceLocation::File(path), "writing this format through Assimp is not supported (use .fbx or .dae)");
+    const char* why = WhyNotWritten(format);
+    d.Error(DiagCode::kUnsupported, SourceLocation::File(path), why ? why : "writing this format through Assimp is not supported (use .dae)");
     return d;
   }
   Diagnostics diagnostics = ExportWithAssimp(path, id, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {});
