@@ -162,6 +162,31 @@ TEST(AsfAmcOracle, Cmu0101AgreesWithCgspeedBvh) {
   }
   std::printf("[cgspeed] 01_01 amc vs bvh (3 segments zeroed): %s\n", stats.Summary().c_str());
   EXPECT_LE(stats.max, kCgspeedTol) << stats.Summary();
+  // The same in metres, after both are written to .glb: the ASF declares its unit, the BVH is
+  // given it (--units); the tolerance scales with the unit (plus float32 storage).
+  const double mpu = a.skeleton.coords.meters_per_unit;
+  EXPECT_NEAR(mpu, 0.0254 / 0.45, 1e-15);
+  Motion b_in_cmu = b;
+  b_in_cmu.skeleton.coords.meters_per_unit = mpu;
+  b_in_cmu.skeleton.coords.unit_origin = Origin::kOption;
+  const auto dir = test::TempDir("cgspeed_glb");
+  ASSERT_FALSE(SaveMotion((dir / "a.glb").string(), a, {}).HasErrors());
+  ASSERT_FALSE(SaveMotion((dir / "b.glb").string(), b_in_cmu, {}).HasErrors());
+  auto ag = LoadMotion((dir / "a.glb").string(), {});
+  auto bg = LoadMotion((dir / "b.glb").string(), {});
+  ASSERT_TRUE(ag.ok() && bg.ok());
+  ASSERT_EQ(bg.value->motion.clip.frame_count, ag.value->motion.clip.frame_count + 1);
+  test::ErrorStats metres;
+  for (int64_t k = 0; k < ag.value->motion.clip.frame_count; k += 10) {
+    FramePositions(ag.value->motion.skeleton, ag.value->motion.clip, k, aj, as);
+    FramePositions(bg.value->motion.skeleton, bg.value->motion.clip, k + 1, bj, bs);
+    for (const auto& [ja, jb] : pairs) {
+      metres.Add((aj[static_cast<size_t>(ja)] - bj[static_cast<size_t>(jb)]).norm(), a.skeleton.names[static_cast<size_t>(ja)]);
+    }
+  }
+  std::printf("[cgspeed] 01_01 amc vs bvh, both in .glb (metres): %s\n", metres.Summary().c_str());
+  EXPECT_LE(metres.max, kCgspeedTol * mpu + 1e-6) << metres.Summary();
+  std::filesystem::remove_all(dir);
   // Control: with the real segment lengths the two differ by units (the check is not vacuous).
   auto full_asf = ParseAsf(asf_text, "01.asf", {});
   auto full = ToCanonical(*full_asf.value, &*amc.value, FrameRate::Rational(120, 1));
