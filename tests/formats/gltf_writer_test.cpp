@@ -402,3 +402,60 @@ TEST(GltfWriter, ProvenanceInAssetExtras) {
 
 }  // namespace
 }  // namespace mocap::formats
+
+namespace mocap::formats {
+namespace {
+
+// Units and axes: a Z-up centimetre motion (and its left-handed mirror) written to glTF is
+// metres, +Y up, with every world position mapped exactly; with keep_units_node the values stay
+// as they were under a root node that the reader folds back into the skeleton's coordinates.
+TEST(GltfWriter, ConvertsUnitsAndAxesOrKeepsThemUnderAUnitsNode) {
+  MOCAP_REQUIRE_SHARED();
+  auto loaded = LoadMotion((test::SharedData() / "bvh" / "pybvh" / "bvh_test2.bvh").string(), {});
+  ASSERT_TRUE(loaded.ok());
+  const fs::path dir = test::TempDir("gltf_units");
+  for (Handedness hand : {Handedness::kRight, Handedness::kLeft}) {
+    SCOPED_TRACE(hand == Handedness::kRight ? "right-handed" : "left-handed");
+    Motion source = loaded.value->motion;
+    source.skeleton.coords.meters_per_unit = 0.01;
+    source.skeleton.coords.unit_origin = Origin::kOption;
+    source.skeleton.coords.axes = AxisSystem{Axis::kPosZ, Axis::kNegY, hand};
+    source.skeleton.coords.axes_origin = Origin::kOption;
+    const CoordinateChange change = ChangeBetween(source.skeleton.coords, CoordinateSystem::Gltf());
+    for (bool keep : {false, true}) {
+      SCOPED_TRACE(keep ? "units node" : "converted");
+      const fs::path path = dir / (keep ? "kept.glb" : "converted.glb");
+      SaveOptions save;
+      save.keep_units_node = keep;
+      ASSERT_FALSE(SaveMotion(path.string(), source, save).HasErrors());
+      ExpectValidatorClean(path);
+      auto back = LoadMotion(path.string(), {});
+      ASSERT_TRUE(back.ok()) << back.diagnostics.FormatAll();
+      const Motion& m = back.value->motion;
+      ASSERT_EQ(m.skeleton.joint_count(), source.skeleton.joint_count());  // no extra joint either way
+      if (keep) {
+        EXPECT_EQ(m.skeleton.coords.axes, source.skeleton.coords.axes);
+        EXPECT_DOUBLE_EQ(m.skeleton.coords.meters_per_unit, 0.01);
+      } else {
+        EXPECT_EQ(m.skeleton.coords.axes, kGltfAxes);
+        EXPECT_EQ(m.skeleton.coords.meters_per_unit, 1.0);
+      }
+      // World positions: the source's mapped by the change (converted) or the same (kept).
+      double worst = 0;
+      std::vector<Vec3> ja, sa, jb, sb;
+      for (int64_t f = 0; f < source.clip.frame_count; f += 7) {
+        FramePositions(source.skeleton, source.clip, f, ja, sa);
+        FramePositions(m.skeleton, m.clip, f, jb, sb);
+        for (size_t j = 0; j < ja.size(); ++j) {
+          const Vec3 expected = keep ? ja[j] : change.Point(ja[j]);
+          worst = std::max(worst, (jb[j] - expected).norm() / (keep ? 1.0 : change.scale));
+        }
+      }
+      EXPECT_LT(worst, 1e-3) << "cm";  // float32 of a 180 cm figure
+    }
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mocap::formats

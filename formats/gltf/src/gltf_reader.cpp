@@ -692,6 +692,30 @@ struct Reader {
     return true;
   }
 
+  // extras.mocap_units_node {"meters_per_unit": number|null, "up", "forward", "handedness"}; a
+  // malformed one is ignored (the node is then an ordinary joint).
+  static std::optional<CoordinateSystem> UnitsHint(const tinygltf::Value& extras) {
+    if (!extras.IsObject() || !extras.Has("mocap_units_node")) return std::nullopt;
+    const tinygltf::Value& u = extras.Get("mocap_units_node");
+    if (!u.IsObject() || !u.Get("up").IsString() || !u.Get("forward").IsString() || !u.Get("handedness").IsString()) {
+      return std::nullopt;
+    }
+    const std::optional<Axis> up = ParseAxis(u.Get("up").Get<std::string>());
+    const std::optional<Axis> forward = ParseAxis(u.Get("forward").Get<std::string>());
+    const std::string hand = u.Get("handedness").Get<std::string>();
+    if (!up || !forward || (hand != "right" && hand != "left")) return std::nullopt;
+    CoordinateSystem c;
+    c.axes = AxisSystem{*up, *forward, hand == "right" ? Handedness::kRight : Handedness::kLeft};
+    if (!c.axes.valid()) return std::nullopt;
+    c.axes_origin = Origin::kDeclared;
+    const tinygltf::Value& m = u.Get("meters_per_unit");
+    if (m.IsNumber() && m.GetNumberAsDouble() > 0 && std::isfinite(m.GetNumberAsDouble())) {
+      c.meters_per_unit = m.GetNumberAsDouble();
+      c.unit_origin = Origin::kDeclared;
+    }
+    return c;
+  }
+
   // Node i's own fields (no links yet); false after an error.
   bool ReadNode(size_t i, GltfNode& node) {
     const auto& n = model.nodes[i];
@@ -699,6 +723,7 @@ struct Reader {
     node.weights = n.weights;
     node.end_site_hint = n.extras.IsObject() && n.extras.Has("mocap_end_site") &&
                          n.extras.Get("mocap_end_site").IsBool() && n.extras.Get("mocap_end_site").Get<bool>();
+    node.units_hint = UnitsHint(n.extras);
     bool ok = ReadNodeTransform(i, node);
     if (n.mesh >= 0 && static_cast<size_t>(n.mesh) >= model.meshes.size()) {
       Error(DiagCode::kGltfNodeGraph, Ptr("nodes", i) + "/mesh", "mesh " + std::to_string(n.mesh) + " does not exist");

@@ -312,13 +312,36 @@ std::vector<uint8_t> EndSiteNodes(const GltfAsset& asset) {
   return is_site;
 }
 
-// Every node that is not an end site becomes a joint (depth-first order); empty or duplicate
-// names are replaced by "node_<index>" (a warning each). Then the end sites.
+// The units node WriteGltf's keep_units_node puts above the skeleton, or -1: a root with
+// extras.mocap_units_node that no mesh, skin or animation uses, whose rotation and uniform scale
+// are exactly the change its extras describe (anything else stays an ordinary joint).
+int32_t UnitsNode(const GltfAsset& asset) {
+  for (size_t i = 0; i < asset.nodes.size(); ++i) {
+    const GltfNode& node = asset.nodes[i];
+    if (!node.units_hint || node.parent >= 0 || node.mesh >= 0 || node.skin >= 0) continue;
+    bool used = false;
+    for (const auto& skin : asset.skins) used = used || std::count(skin.joints.begin(), skin.joints.end(), static_cast<int32_t>(i));
+    for (const auto& anim : asset.animations) {
+      for (const auto& track : anim.tracks) used = used || track.node == static_cast<int32_t>(i);
+    }
+    const CoordinateChange change = ChangeBetween(*node.units_hint, CoordinateSystem::Gltf());
+    const Mat3 expected = change.scale * change.axes;
+    const Mat3 actual = node.matrix.topLeftCorner<3, 3>();
+    if (!used && node.matrix.topRightCorner<3, 1>().isZero() && (actual - expected).cwiseAbs().maxCoeff() <= 1e-9 * change.scale) {
+      return static_cast<int32_t>(i);
+    }
+  }
+  return -1;
+}
+
+// Every node that is not an end site (nor the units node) becomes a joint (depth-first order);
+// empty or duplicate names are replaced by "node_<index>" (a warning each). Then the end sites.
 void AddJointsAndEndSites(const GltfAsset& asset, const std::vector<uint8_t>& is_site, GltfCanonical& out,
                           Diagnostics& diag) {
+  const int32_t units_node = UnitsNode(asset);
   std::vector<int32_t> order;
   for (int32_t node : DepthFirstOrder(asset)) {
-    if (!is_site[static_cast<size_t>(node)]) order.push_back(node);
+    if (!is_site[static_cast<size_t>(node)] && node != units_node) order.push_back(node);
   }
   out.joint_of_node.assign(asset.nodes.size(), -1);
   out.node_of_joint = order;
@@ -346,7 +369,8 @@ void AddJointsAndEndSites(const GltfAsset& asset, const std::vector<uint8_t>& is
     const int32_t parent = node.parent < 0 ? -1 : out.joint_of_node[static_cast<size_t>(node.parent)];
     out.skeleton.AddJoint(name, parent, node.rest);
   }
-  out.skeleton.coords = CoordinateSystem::Gltf();
+  // Below a units node the values are in its unit and axes.
+  out.skeleton.coords = units_node >= 0 ? *asset.nodes[static_cast<size_t>(units_node)].units_hint : CoordinateSystem::Gltf();
   for (size_t i = 0; i < asset.nodes.size(); ++i) {
     if (!is_site[i]) continue;
     EndSite site;
@@ -444,7 +468,10 @@ ParseResult<GltfCanonical> ToCanonical(const GltfAsset& asset, const GltfCanonic
     for (size_t a = 0; a < asset.animations.size(); ++a) animations.push_back(static_cast<int32_t>(a));
   }
   bool any_rest_scale = false;
-  for (const auto& node : asset.nodes) any_rest_scale = any_rest_scale || (node.rest.scale - Vec3::Ones()).norm() > 0;
+  for (size_t n = 0; n < asset.nodes.size(); ++n) {
+    if (out.joint_of_node[n] < 0) continue;  // end sites and the units node carry no joint scale
+    any_rest_scale = any_rest_scale || (asset.nodes[n].rest.scale - Vec3::Ones()).norm() > 0;
+  }
   for (int32_t a : animations) {
     std::optional<Clip> clip = SampleClip(asset, a, options, out, any_rest_scale, diag);
     if (!clip) return result;

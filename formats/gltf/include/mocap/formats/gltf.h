@@ -52,6 +52,9 @@ struct GltfNode {
   std::vector<double> weights;     // morph weights written on the node (may be empty)
   bool in_default_scene = false;   // reachable from the default scene (scene 0 if none given)
   bool end_site_hint = false;      // extras.mocap_end_site == true (written by WriteGltf)
+  // extras.mocap_units_node (WriteGltf with keep_units_node): the unit and axes of the nodes
+  // below it, which this node's rotation and scale turn into glTF's.
+  std::optional<CoordinateSystem> units_hint;
 };
 
 enum class GltfPath : uint8_t { kTranslation, kRotation, kScale, kWeights };
