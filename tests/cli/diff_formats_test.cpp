@@ -154,59 +154,88 @@ std::vector<std::string> OutputExtensions() {
   return out;
 }
 
-TEST(CliDiffFormats, EveryConversionPassesBothWaysAndOneDegreeFails) {
+// Frames in the source (BVH motion rows, AMC frame blocks) and, for a BVH, the frame time as
+// written, read from the text so that no extra process runs per source.
+struct SourceFacts {
+  int frames = 0;
+  double frame_time = 0;
+};
+
+SourceFacts Inspect(const Source& src) {
+  SourceFacts facts;
+  bool motion = false;
+  for (const std::string& line : Lines(ReadText(src.motion))) {
+    const std::vector<std::string> t = Tokens(line);
+    if (t.empty()) continue;
+    if (src.asf.empty()) {
+      if (motion) ++facts.frames;
+      if (t.size() > 2 && t[0] == "Frame" && t[1] == "Time:") {
+        facts.frame_time = std::stod(t[2]);
+        motion = true;
+      }
+    } else if (t.size() == 1 && std::isdigit(static_cast<unsigned char>(t[0][0]))) {
+      ++facts.frames;
+    }
+  }
+  return facts;
+}
+
+// One output format per test, so that ctest runs them in parallel.
+class CliDiffFormats : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CliDiffFormats, EveryConversionPassesBothWaysAndOneDegreeFails) {
   MOCAP_REQUIRE_SHARED();
-  const TempDirGuard dir("diff_formats");
+  const std::string ext = GetParam();
+  const TempDirGuard dir("diff_formats_" + ext.substr(1));
   const auto start = std::chrono::steady_clock::now();
   int checked = 0;
   for (const Source& src : Sources()) {
     const std::string stem = src.motion.parent_path().filename().string() + "_" + src.motion.stem().string();
     SCOPED_TRACE(src.motion.string());
     const std::string skeleton = src.asf.empty() ? "" : " --skeleton " + ShellQuote(src.asf);
-    const CliRun info = RunMocap("info " + ShellQuote(src.motion) + " --json" + skeleton);
-    ASSERT_EQ(info.code, 0) << info.err;
-    const nlohmann::json source_info = ParseJson(info.out);
-    // An AMC has no timing: one written from a BVH gets the BVH's exact one (1 / frame time,
-    // every digit; "Frame Time: 0.0083333" is not 120 fps). An AMC source and its copies keep
-    // the default 120.
-    char rate_text[40];
-    std::snprintf(rate_text, sizeof rate_text, "%.17g", 1.0 / source_info["frame_time"].get<double>());
-    const int frames = std::min(kFrames, source_info["frame_count"].get<int>());
+    const SourceFacts facts = Inspect(src);
+    ASSERT_GT(facts.frames, 0);
+    const int frames = std::min(kFrames, facts.frames);
     const fs::path edited = dir.path / (stem + "_edited" + src.motion.extension().string());
     const std::string joint = src.asf.empty() ? EditBvh(src.motion, edited, frames)
                                               : EditAmc(src.asf, src.motion, edited, frames);
-    for (const std::string& ext : OutputExtensions()) {
-      SCOPED_TRACE(ext);
-      const fs::path out = dir.path / (stem + ext);
-      const fs::path out_asf = ext == ".amc" ? fs::path(out).replace_extension(".asf") : fs::path();
-      const std::string rate = src.asf.empty() && ext == ".amc" ? rate_text : "";
-      const CliRun convert = RunMocap("convert " + ShellQuote(src.motion) + " " + ShellQuote(out) + skeleton +
-                                      " --frames 0:" + std::to_string(frames - 1));
-      ASSERT_EQ(convert.code, 0) << convert.err;
-      const CliRun forward = RunMocap(DiffArgs(src.motion, src.asf, out, out_asf, rate));
-      const CliRun backward = RunMocap(DiffArgs(out, out_asf, src.motion, src.asf, rate));
-      EXPECT_EQ(forward.code, 0) << forward.out.substr(0, 600) << forward.err;
-      EXPECT_EQ(backward.code, 0) << backward.out.substr(0, 600) << backward.err;
-      const nlohmann::json f = ParseJson(forward.out), b = ParseJson(backward.out);
-      ASSERT_FALSE(f.is_discarded() || b.is_discarded());
-      EXPECT_EQ(f["frames_compared"], b["frames_compared"]);
-      EXPECT_EQ(f["max"]["position"], b["max"]["position"]);
-      EXPECT_NEAR(f["max"]["world_rotation_deg"].get<double>(), b["max"]["world_rotation_deg"].get<double>(), 1e-9);
-      EXPECT_GE(f["frames_compared"].get<int>(), frames);
+    // An AMC has no timing: one written from a BVH gets the BVH's exact one (1 / frame time,
+    // every digit; "Frame Time: 0.0083333" is not 120 fps). An AMC source and its copies keep
+    // the default 120.
+    char rate[40] = "";
+    if (src.asf.empty() && ext == ".amc") std::snprintf(rate, sizeof rate, "%.17g", 1.0 / facts.frame_time);
+    const fs::path out = dir.path / (stem + ext);
+    const fs::path out_asf = ext == ".amc" ? fs::path(out).replace_extension(".asf") : fs::path();
+    const CliRun convert = RunMocap("convert " + ShellQuote(src.motion) + " " + ShellQuote(out) + skeleton +
+                                    " --frames 0:" + std::to_string(frames - 1));
+    ASSERT_EQ(convert.code, 0) << convert.err;
+    const CliRun forward = RunMocap(DiffArgs(src.motion, src.asf, out, out_asf, rate));
+    const CliRun backward = RunMocap(DiffArgs(out, out_asf, src.motion, src.asf, rate));
+    EXPECT_EQ(forward.code, 0) << forward.out.substr(0, 600) << forward.err;
+    EXPECT_EQ(backward.code, 0) << backward.out.substr(0, 600) << backward.err;
+    const nlohmann::json f = ParseJson(forward.out), b = ParseJson(backward.out);
+    ASSERT_FALSE(f.is_discarded() || b.is_discarded());
+    EXPECT_EQ(f["frames_compared"], b["frames_compared"]);
+    EXPECT_EQ(f["max"]["position"], b["max"]["position"]);
+    EXPECT_NEAR(f["max"]["world_rotation_deg"].get<double>(), b["max"]["world_rotation_deg"].get<double>(), 1e-9);
+    EXPECT_GE(f["frames_compared"].get<int>(), frames);
 
-      const CliRun changed = RunMocap(DiffArgs(edited, src.asf, out, out_asf, rate));
-      EXPECT_EQ(changed.code, 1) << changed.out.substr(0, 600) << changed.err;
-      const nlohmann::json c = ParseJson(changed.out);
-      ASSERT_FALSE(c.is_discarded()) << changed.err;
-      EXPECT_EQ(c["worst_joint"], joint);
-      EXPECT_NEAR(c["max"]["local_rotation_deg"].get<double>(), 1.0, 1e-3);
-      ++checked;
-    }
+    const CliRun changed = RunMocap(DiffArgs(edited, src.asf, out, out_asf, rate));
+    EXPECT_EQ(changed.code, 1) << changed.out.substr(0, 600) << changed.err;
+    const nlohmann::json c = ParseJson(changed.out);
+    ASSERT_FALSE(c.is_discarded()) << changed.err;
+    EXPECT_EQ(c["worst_joint"], joint);
+    EXPECT_NEAR(c["max"]["local_rotation_deg"].get<double>(), 1.0, 1e-3);
+    ++checked;
   }
-  EXPECT_GE(checked, 18 * 4);
+  EXPECT_EQ(checked, static_cast<int>(Sources().size()));
+  EXPECT_GE(checked, 20);  // 16 BVH and 4 ASF/AMC in the shared data
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("[ info ] %d conversions checked in %.1f s\n", checked, seconds);
+  std::printf("[ info ] %s: %d sources checked in %.1f s\n", ext.c_str(), checked, seconds);
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryOutput, CliDiffFormats, ::testing::ValuesIn(OutputExtensions()),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param.substr(1); });
 
 }  // namespace
 }  // namespace mocap::test
