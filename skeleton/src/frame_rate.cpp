@@ -87,8 +87,11 @@ bool OnGrid(const std::vector<double>& times, double start, double step, double 
 }  // namespace
 
 std::optional<KeyGrid> DetectKeyGrid(std::vector<double> times, double relative_precision) {
+  // Before sorting: a NaN would break the ordering std::sort relies on.
+  if (times.size() < 2 || !std::all_of(times.begin(), times.end(), [](double t) { return std::isfinite(t); })) {
+    return std::nullopt;
+  }
   std::sort(times.begin(), times.end());
-  if (times.size() < 2 || !std::isfinite(times.front()) || !std::isfinite(times.back())) return std::nullopt;
   const double largest = std::max(std::abs(times.front()), std::abs(times.back()));
   const double tolerance = 4 * relative_precision * largest;
   const double start = times.front();

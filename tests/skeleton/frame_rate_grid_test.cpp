@@ -56,6 +56,8 @@ TEST(DetectKeyGrid, NoGridNoAnswer) {
   EXPECT_FALSE(DetectKeyGrid({0.0, 0.1, 0.2, 0.3137, 0.4}, 0x1p-24).has_value());
   EXPECT_FALSE(DetectKeyGrid({0.5}, 0x1p-24).has_value());
   EXPECT_FALSE(DetectKeyGrid({0.5, 0.5}, 0x1p-24).has_value());
+  EXPECT_FALSE(DetectKeyGrid({0.0, NAN, 0.1, 0.2}, 0x1p-24).has_value());
+  EXPECT_FALSE(DetectKeyGrid({0.0, 0.1, INFINITY}, 0x1p-24).has_value());
   // One key (at 16.7 s, where an ulp is 2^-19) off by 10 ulps: beyond float32 rounding.
   std::vector<double> times = Float32Times(2752, 0.0083333);
   times[2000] += 10 * 0x1p-24 * 32;
