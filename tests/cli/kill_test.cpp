@@ -150,7 +150,7 @@ TEST(CliKill, OutputsAreOldNewOrAbsentAtEveryKillPoint) {
   const auto skin = [&](const std::string& name, const std::string& method, const std::string& fps) {
     return std::vector<std::string>{"skin", motion, "--mesh", mesh, "-o", out(name), "--method", method, "--fps", fps};
   };
-  const std::vector<Case> cases = {
+  std::vector<Case> cases = {
       {"convert .glb", convert("w.glb", "0:99"), convert("w.glb", "0:")},
       {"convert .gltf", convert("w.gltf", "0:99"), convert("w.gltf", "0:")},
       {"convert .bvh", convert("w.bvh", "0:99"), convert("w.bvh", "0:")},
@@ -158,9 +158,12 @@ TEST(CliKill, OutputsAreOldNewOrAbsentAtEveryKillPoint) {
       {"skin .pc2", skin("s.pc2", "rigid", "60"), skin("s.pc2", "lbs", "60")},
       {"skin .mdd", skin("s.mdd", "rigid", "60"), skin("s.mdd", "lbs", "60")},
       {"skin .obj", skin("s.obj", "rigid", "4"), skin("s.obj", "lbs", "4")},
-      {"skin .exr", skin("s.exr", "rigid", "30"), skin("s.exr", "lbs", "30")},
   };
-  constexpr int kPointsPerCase = 7;
+#ifdef MOCAP_HAVE_OPENEXR
+  cases.push_back({"skin .exr", skin("s.exr", "rigid", "30"), skin("s.exr", "lbs", "30")});
+#endif
+  // 56 kill points in all: 7 per case with OpenEXR, 8 without.
+  const int kPointsPerCase = static_cast<int>((56 + cases.size() - 1) / cases.size());
   Tally tally;
   const auto t0 = Clock::now();
   for (const Case& c : cases) {

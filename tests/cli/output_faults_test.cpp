@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 #include <thread>
 
 #include "cli_run.h"
@@ -90,7 +91,11 @@ TEST(CliOutputFaults, ShortWritesInEverySkinWriterLeaveNothing) {
   Fixture f;
   const std::string motion = (SharedData() / "bvh" / "makehuman" / "face-poseunits.bvh").string();
   const std::string mesh = (SharedData() / "body_models" / "makehuman").string();
-  for (const std::string name : {"s.pc2", "s.mdd", "s_##.obj", "s.exr"}) {
+  std::vector<std::string> names = {"s.pc2", "s.mdd", "s_##.obj"};
+#ifdef MOCAP_HAVE_OPENEXR
+  names.push_back("s.exr");  // a build without OpenEXR refuses .exr before writing anything
+#endif
+  for (const std::string& name : names) {
     SCOPED_TRACE(name);
     // The 3rd write: inside the stream of frames (PC2/MDD), the 3rd frame file (OBJ), the
     // sidecar after the textures Open EXR wrote (EXR).
