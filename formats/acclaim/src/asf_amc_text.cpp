@@ -3,6 +3,8 @@
 
 #include <fast_float/fast_float.h>
 
+#include "mocap/base/number_text.h"
+
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -115,9 +117,7 @@ void AppendDouble(std::string& out, double value) {
     return;
   }
   if (value == 0.0) value = 0.0;  // no "-0"
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, result.ptr);
+  AppendShortest(out, value);
 }
 
 std::string FormatDouble(double value) {
