@@ -15,6 +15,7 @@
 #include <mutex>
 #include <set>
 
+#include "commit_journal.h"
 #include "mocap/base/atomic_output_testing.h"
 
 namespace mocap {
@@ -251,6 +252,8 @@ std::unique_ptr<OutputFile> OutputTransaction::Start(const std::string& path, bo
     file->Fail(S_ISDIR(st.st_mode) ? "is a directory" : "cannot replace a read-only file", S_ISDIR(st.st_mode) ? EISDIR : EACCES, d);
     return nullptr;
   }
+  // A set another process was killed in the middle of moving into place is completed first.
+  detail::RecoverInterruptedCommits(ParentDirectory(file->target_), d);
   file->temp_path_ = TemporaryName(file->target_);
   // Registered before it exists, so that no moment has a temporary the handler does not know.
   file->signal_slot_ = RegisterTemporary(file->temp_path_);
@@ -321,6 +324,24 @@ bool OutputTransaction::Commit(Diagnostics& d) {
   }
   std::set<std::string> directories;
   bool ok = true;
+  // Two or more renames are journaled (commit_journal.h), so that a kill between them is
+  // completed by the next writer into that directory instead of leaving half a set.
+  std::vector<detail::RenamePair> pairs;
+  for (const auto& file : files_) {
+    if (file->direct_) continue;
+    std::error_code ec;
+    pairs.push_back({std::filesystem::absolute(file->temp_path_, ec).string(), std::filesystem::absolute(file->target_, ec).string()});
+  }
+  std::optional<std::string> journal;
+  if (pairs.size() >= 2) {
+    journal = detail::WriteCommitJournal(ParentDirectory(pairs.front().target), pairs, d);
+    if (!journal) {
+      Abort();
+      return false;
+    }
+  }
+  const int crash_after = journal ? detail::CommitCrashAfter() : 0;
+  int renamed = 0;
   g_committing = true;
   for (const auto& file : files_) {
     if (file->direct_) continue;
@@ -331,6 +352,7 @@ bool OutputTransaction::Commit(Diagnostics& d) {
     }
     UnregisterTemporary(file->signal_slot_);
     directories.insert(ParentDirectory(file->target_));
+    if (++renamed == crash_after) ::_exit(137);
   }
   g_committing = false;
   if (const int signal_number = g_deferred_signal.exchange(0)) {
@@ -344,6 +366,13 @@ bool OutputTransaction::Commit(Diagnostics& d) {
     if (error != 0) {
       d.Error(DiagCode::kIo, SourceLocation::File(dir), "cannot flush the directory to disk (fsync): " + ErrnoText(error));
       ok = false;
+    }
+  }
+  if (journal) {
+    ::unlink(journal->c_str());
+    if (const int fd = ::open(ParentDirectory(pairs.front().target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); fd >= 0) {
+      (void)SyncFd(fd);
+      ::close(fd);
     }
   }
   Abort();

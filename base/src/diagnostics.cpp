@@ -9,7 +9,8 @@ std::string CodeTag(DiagCode code) {
   const unsigned n = static_cast<unsigned>(code);
   const char* prefix = "GEN";
   unsigned base = 0;
-  if (n >= 800) prefix = "RTG", base = 800;
+  if (n >= 900) prefix = "MH", base = 900;
+  else if (n >= 800) prefix = "RTG", base = 800;
   else if (n >= 700) prefix = "SKIN", base = 700;
   else if (n >= 600) prefix = "CACHE", base = 600;
   else if (n >= 500) prefix = "ASSIMP", base = 500;
@@ -20,6 +21,18 @@ std::string CodeTag(DiagCode code) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%s%03u", prefix, n - base);
   return buf;
+}
+
+std::string JsonPointerAppend(std::string_view pointer, std::string_view token) {
+  std::string out(pointer);
+  out.reserve(out.size() + token.size() + 1);
+  out += '/';
+  for (char c : token) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
 }
 
 std::string Diagnostic::Format() const {

@@ -12,6 +12,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -242,6 +243,84 @@ TEST(AtomicOutput, SigtermRemovesTheTemporariesAndExits143) {
   EXPECT_TRUE(Names(dir).empty());
   ::close(ready[0]);
   ::close(ready[1]);
+}
+
+// Fixture files written around the helper: its first write into a directory also recovers the
+// directory (once per process), which these tests want to happen later.
+void PutRaw(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+
+// A pid that no process has: a child that has exited and been reaped.
+pid_t DeadPid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return child;
+}
+
+bool HasNote(const Diagnostics& d) {
+  return std::any_of(d.items().begin(), d.items().end(), [](const Diagnostic& i) { return i.severity == Severity::kNote; });
+}
+
+TEST(AtomicOutput, AKillBetweenTheRenamesOfASetIsCompletedByTheNextWriter) {
+  const fs::path dir = test::TempDir("atomic_journal");
+  for (const char* name : {"a.gltf", "a.bin", "a.txt"}) PutRaw(dir / name, "old");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::setenv("MOCAP_TEST_COMMIT_CRASH", "1", 1);  // _exit(137) after the first rename
+    OutputTransaction tx;
+    Diagnostics d;
+    for (const char* name : {"a.bin", "a.txt", "a.gltf"}) {
+      OutputFile* f = tx.Open((dir / name).string(), d);
+      if (!f || !f->Write(std::string("new ") + name, d)) ::_exit(1);
+    }
+    (void)tx.Commit(d);
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 137);
+  // Half a set on disk: the first file is new, the others old, their temporaries and the journal wait.
+  EXPECT_EQ(Read(dir / "a.bin"), "new a.bin");
+  EXPECT_EQ(Read(dir / "a.txt"), "old");
+  EXPECT_EQ(Read(dir / "a.gltf"), "old");
+  const std::vector<std::string> left = Names(dir);
+  EXPECT_EQ(std::count_if(left.begin(), left.end(), [](const std::string& n) { return n.rfind(".mocap-commit.", 0) == 0; }), 1);
+  EXPECT_EQ(left.size(), 6u);  // 3 outputs, 2 temporaries, the journal
+  // The next writer into the directory finishes the set before its own output.
+  OutputTransaction next;
+  Diagnostics d;
+  OutputFile* f = next.Open((dir / "other.txt").string(), d);
+  ASSERT_NE(f, nullptr);
+  EXPECT_TRUE(HasNote(d)) << d.FormatAll();
+  ASSERT_TRUE(f->Write("x", d) && next.Commit(d)) << d.FormatAll();
+  EXPECT_EQ(Read(dir / "a.txt"), "new a.txt");
+  EXPECT_EQ(Read(dir / "a.gltf"), "new a.gltf");
+  EXPECT_EQ(Names(dir), (std::vector<std::string>{"a.bin", "a.gltf", "a.txt", "other.txt"}));
+}
+
+TEST(AtomicOutput, ATornJournalAndTemporariesOfDeadWritersAreRemovedNotMovedIntoPlace) {
+  const fs::path dir = test::TempDir("atomic_torn");
+  PutRaw(dir / "x.txt", "old");
+  const std::string dead = std::to_string(DeadPid());
+  const fs::path temp = dir / (".x.txt.mocap-tmp." + dead + ".1");
+  const fs::path stray = dir / (".y.pc2.mocap-tmp." + dead + ".2");
+  const fs::path alive = dir / (".z.pc2.mocap-tmp.1.3");  // pid 1 runs: its temporary stays
+  PutRaw(temp, "new");
+  PutRaw(stray, "partial");
+  PutRaw(alive, "in progress");
+  // Killed while writing its journal: the end marker is missing, so no rename had started.
+  const std::string journal = std::string("mocap-commit-1") + '\0' + temp.string() + '\0' + (dir / "x.txt").string() + '\0';
+  PutRaw(dir / (".mocap-commit." + dead + ".1"), journal);
+  OutputTransaction next;
+  Diagnostics d;
+  ASSERT_NE(next.Open((dir / "w.txt").string(), d), nullptr);
+  next.Abort();
+  EXPECT_TRUE(HasNote(d)) << d.FormatAll();
+  EXPECT_EQ(Read(dir / "x.txt"), "old");
+  EXPECT_EQ(Names(dir), (std::vector<std::string>{".z.pc2.mocap-tmp.1.3", "x.txt"}));
 }
 
 TEST(AtomicOutput, FreeBytesOfTheDestinationFileSystem) {

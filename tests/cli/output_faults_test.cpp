@@ -219,3 +219,39 @@ TEST(CliOutputFaults, StrictRefusalKeepsThePreviousOutput) {
 
 }  // namespace
 }  // namespace mocap::test
+
+namespace mocap::test {
+namespace {
+
+// A set killed between its renames (MOCAP_TEST_COMMIT_CRASH=1: _exit(137) after the first, as a
+// SIGKILL there would) is completed by the next command writing into the folder: the .gltf and
+// the .bin it names end up from the same run.
+TEST(CliOutputFaults, ASetKilledBetweenItsRenamesIsCompletedByTheNextCommand) {
+  Fixture f;
+  const fs::path gltf = f.out / "m.gltf";
+  ASSERT_EQ(RunMocap("convert " + ShellQuote(f.walk) + " " + ShellQuote(gltf) + " --frames 0:9").code, 0);
+  const auto old_set = Snapshot(f.out);
+  CliRun killed;
+  killed.code = RunCommand("MOCAP_TEST_COMMIT_CRASH=1 " + ShellQuote(CliPath()) + " convert " + ShellQuote(f.walk) + " " +
+                               ShellQuote(gltf) + " </dev/null 2>/dev/null",
+                           &killed.out);
+  EXPECT_EQ(killed.code, 137) << killed.err;
+  const auto half = Snapshot(f.out);
+  EXPECT_NE(half.at("m.bin"), old_set.at("m.bin"));  // the .bin is renamed first, the .gltf not yet
+  EXPECT_EQ(half.at("m.gltf"), old_set.at("m.gltf"));
+  EXPECT_EQ(half.size(), 4u);  // m.gltf, m.bin, the .gltf's temporary, the journal
+  const CliRun next = RunMocap("convert " + ShellQuote(f.walk) + " " + ShellQuote(f.out / "other.bvh"));
+  EXPECT_EQ(next.code, 0) << next.err;
+  EXPECT_NE(next.err.find("completed a set of outputs"), std::string::npos) << next.err;
+  const auto whole = Snapshot(f.out);
+  EXPECT_EQ(whole.size(), 3u);  // m.gltf, m.bin, other.bvh
+  EXPECT_EQ(whole.at("m.bin"), half.at("m.bin"));
+  EXPECT_NE(whole.at("m.gltf"), old_set.at("m.gltf"));
+  // The completed pair is one run's: it reads back as the whole clip, not the 10 frames before.
+  const CliRun info = RunMocap("info " + ShellQuote(gltf));
+  EXPECT_EQ(info.code, 0) << info.err;
+  EXPECT_EQ(RunMocap("diff " + ShellQuote(f.walk) + " " + ShellQuote(gltf)).code, 0);
+}
+
+}  // namespace
+}  // namespace mocap::test

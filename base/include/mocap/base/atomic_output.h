@@ -6,8 +6,11 @@
 // the directories. Before Commit (a failure, a destroyed transaction, SIGINT/SIGTERM with the
 // handler installed) the temporaries are removed and existing outputs stay untouched.
 //
-// Temporaries are named ".<final name>.mocap-tmp.<pid>.<n>" next to the final file; after a
-// SIGKILL or a power loss such files may remain and can be deleted.
+// Temporaries are named ".<final name>.mocap-tmp.<pid>.<n>" next to the final file. A set of
+// two or more files is renamed under a commit journal (".mocap-commit.<pid>.<n>", see
+// src/commit_journal.h). After a SIGKILL or a power loss, the next transaction writing into
+// that directory cleans up: it completes a set whose renames had started (the journal says
+// which) and removes the temporaries of writers that are gone.
 //
 // Destinations that are not regular files (/dev/null, /dev/full, pipes) are written directly:
 // nothing can be renamed over them. An existing output without any write permission bit is

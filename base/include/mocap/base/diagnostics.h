@@ -49,11 +49,15 @@ struct SourceLocation {
   }
 };
 
+// `pointer` + "/" + `token` with the token escaped as RFC 6901 asks ("~" -> "~0", "/" -> "~1"), so
+// that a member named "a/b" is located at ".../a~1b", not at two levels.
+std::string JsonPointerAppend(std::string_view pointer, std::string_view token);
+
 enum class Severity : uint8_t { kNote, kWarning, kError };
 
 // Stable codes: the numbers appear in messages ("BVH005") and tests; never renumber.
 // Each format owns a prefix and a range: GEN 1-99, BVH 100-199, ASF 200-299, AMC 300-399,
-// GLTF 400-499, ASSIMP 500-599, CACHE 600-699, SKIN 700-799, RETARGET 800-899.
+// GLTF 400-499, ASSIMP 500-599, CACHE 600-699, SKIN 700-799, RETARGET 800-899, MH 900-999.
 enum class DiagCode : uint16_t {
   // generic
   kIo = 1,                 // GEN001 file cannot be read or written
@@ -136,6 +140,8 @@ enum class DiagCode : uint16_t {
   kSkinBinding = 702,
   // retarget
   kRetargetMapping = 801,
+  // MakeHuman body files (.mhskel; the .mhw weights report kSkinWeights, base.obj kCacheFormat)
+  kMakeHumanSkeleton = 901,     // a bone, joint or hierarchy problem in a .mhskel
 };
 
 // "BVH005"-style tag for a code.
