@@ -43,7 +43,7 @@ mocap_add_module_tests(bvh formats/bvh mocap::bvh)
 mocap_add_module_tests(acclaim formats/acclaim mocap::acclaim)
 mocap_add_module_tests(gltf formats/gltf mocap::gltf)
 mocap_add_module_tests(mesh formats/mesh mocap::mesh)
-mocap_add_module_tests(makehuman formats/makehuman mocap::makehuman)
+mocap_add_module_tests(makehuman formats/makehuman mocap::makehuman mocap::mesh)
 # Conversions between formats, through the dispatcher.
 set(_all_formats mocap::formats mocap::bvh mocap::acclaim mocap::gltf mocap::demo)
 if(TARGET mocap::assimp)

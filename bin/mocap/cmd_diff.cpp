@@ -10,7 +10,6 @@
 // degrees (worst seen 3.05e-5, .dae). A one-degree change of one channel is 10^4 times the
 // rotation tolerance.
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 
@@ -18,6 +17,8 @@
 
 #include "cli_common.h"
 #include "command.h"
+#include "mocap/base/file_io.h"
+#include "mocap/retarget/joint_map.h"
 #include "mocap/skeleton/motion_diff.h"
 
 namespace mocap::cli {
@@ -48,30 +49,16 @@ struct DiffArgs {
   OutputCoordinateOptions output;  // --out-units of the reported lengths
 };
 
-bool ReadMap(const std::string& path, DiffOptions& options, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = "cannot open map file '" + path + "'";
-    return false;
-  }
-  const nlohmann::json doc = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded() || !doc.is_object()) {
-    error = "map file '" + path + "' is not a JSON object";
-    return false;
-  }
-  const nlohmann::json& map = doc.contains("joint_map") ? doc["joint_map"] : doc;
-  if (!map.is_object()) {
-    error = "map file '" + path + "': /joint_map must be an object of name pairs";
-    return false;
-  }
-  for (auto it = map.begin(); it != map.end(); ++it) {
-    if (!it.value().is_string()) {
-      error = "map file '" + path + "': /" + it.key() + " must be a string (the joint name in B)";
-      return false;
-    }
-    options.joint_map.emplace_back(it.key(), it.value().get<std::string>());
-  }
-  return true;
+// Reads --map into `options.joint_map`: kExitOk, else the exit code (diagnostics printed).
+int ReadMap(const std::string& path, DiffOptions& options) {
+  mocap::Diagnostics diagnostics;
+  const std::optional<std::string> text = mocap::ReadFileBytes(path, 64ull << 20, diagnostics);
+  std::optional<std::vector<std::pair<std::string, std::string>>> pairs;
+  if (text) pairs = retarget::ParseNamePairs(*text, path, diagnostics);
+  PrintDiagnostics(diagnostics);  // errors, or the warning that roles are not used
+  if (!pairs) return text ? kExitBadInput : ExitCodeFor(diagnostics);
+  options.joint_map = std::move(*pairs);
+  return kExitOk;
 }
 
 void PrintJson(const DiffArgs& args, const DiffReport& r, double tolerance, bool pass, const Comparison& c) {
@@ -178,11 +165,7 @@ int RunDiff(const DiffArgs& args) {
   DiffOptions options;
   options.shell_distance = args.shell;
   if (!args.map_file.empty()) {
-    std::string error;
-    if (!ReadMap(args.map_file, options, error)) {
-      std::fprintf(stderr, "mocap diff: error: %s\n", error.c_str());
-      return kExitIo;
-    }
+    if (const int code = ReadMap(args.map_file, options); code != kExitOk) return code;
   }
   int exit_code = kExitOk;
   InputOptions input_a = args.input;
@@ -222,7 +205,7 @@ void Setup(CLI::App& app, int& exit_code) {
   cmd->add_option("B", args->b, "Motion to compare")->required();
   args->input.Register(*cmd);
   cmd->add_option("--skeleton-b", args->skeleton_b, "ASF skeleton for B when B is an AMC");
-  cmd->add_option("--map", args->map_file, "JSON joint map {\"nameInA\": \"nameInB\", ...} (or {\"joint_map\": {...}})");
+  cmd->add_option("--map", args->map_file, "JSON joint pairs {\"nameInA\": \"nameInB\", ...}, {\"joint_map\": {...}} or a retarget map's \"joints\"");
   cmd->add_option("--tolerance", args->tolerance,
                   "Max joint position error in the reported unit (m when both units are known, else A's; default "
                   "1e-6 x A's rest-pose diagonal: float32 storage, "

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/retarget/joint_map.h"
 
-#include <nlohmann/json.hpp>
+#include "mocap/base/json_document.h"
 
 #include <algorithm>
 #include <cctype>
@@ -409,78 +409,138 @@ Characterization Characterize(const Skeleton& skeleton, const RoleOverrides& ove
   return c;
 }
 
-std::optional<UserMap> ParseUserMap(std::string_view json_text, MapError& error) {
-  using nlohmann::json;
-  error = MapError{};
-  json doc = json::parse(json_text.begin(), json_text.end(), nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) {
-    // Locate the syntax error with a throwing parse confined to this function.
-    try {
-      const json unused = json::parse(json_text.begin(), json_text.end());
-      (void)unused;
-    } catch (const json::parse_error& e) {
-      error.byte_offset = e.byte;
-      error.message = std::string("json syntax error: ") + e.what();
-      return std::nullopt;
-    } catch (...) {
+namespace {
+
+// The members of one section ("source", "target", "joints", "joint_map"): name -> string | null.
+bool ReadNameSection(const JsonDocument& section, const std::string& pointer, MapError& error,
+                     std::vector<std::pair<std::string, std::optional<std::string>>>& out) {
+  if (!section.is_object()) {
+    error.json_pointer = pointer;
+    error.message = "'" + pointer.substr(1) + "' must be an object";
+    return false;
+  }
+  for (auto e = section.begin(); e != section.end(); ++e) {
+    std::optional<std::string> value;
+    if (e->is_string()) {
+      value = e->get<std::string>();
+    } else if (!e->is_null()) {
+      error.json_pointer = JsonPointerAppend(pointer, e.key());
+      error.message = "expected a joint name (string) or null";
+      return false;
     }
-    error.message = "json syntax error";
-    return std::nullopt;
+    out.emplace_back(e.key(), std::move(value));
   }
-  if (!doc.is_object()) {
-    error.json_pointer = "";
-    error.message = "map file must be a json object";
-    return std::nullopt;
+  return true;
+}
+
+std::optional<JsonDocument> ParseMapDocument(std::string_view json_text, MapError& error) {
+  Diagnostics local;
+  std::optional<JsonDocument> doc = ParseJsonObject(json_text, "", DiagCode::kRetargetMapping, local);
+  if (!doc) {
+    const Diagnostic& e = local.items().front();
+    error.json_pointer = e.where.json_pointer;
+    error.byte_offset = e.where.byte_offset;
+    error.syntax = e.where.has_byte_offset;
+    error.line = e.where.line;
+    error.column = e.where.column;
+    error.message = e.message;
   }
+  return doc;
+}
+
+}  // namespace
+
+std::optional<UserMap> ParseUserMap(std::string_view json_text, MapError& error) {
+  error = MapError{};
+  const std::optional<JsonDocument> doc = ParseMapDocument(json_text, error);
+  if (!doc) return std::nullopt;
   UserMap map;
-  for (auto it = doc.begin(); it != doc.end(); ++it) {
+  for (auto it = doc->begin(); it != doc->end(); ++it) {
     const std::string& key = it.key();
-    const std::string ptr = "/" + key;
+    const std::string ptr = JsonPointerAppend("", key);
     if (key != "source" && key != "target" && key != "joints") {
       error.json_pointer = ptr;
       error.message = "unknown member '" + key + "' (expected source, target, joints)";
       return std::nullopt;
     }
-    if (!it->is_object()) {
-      error.json_pointer = ptr;
-      error.message = "'" + key + "' must be an object";
-      return std::nullopt;
+    std::vector<std::pair<std::string, std::optional<std::string>>> entries;
+    if (!ReadNameSection(*it, ptr, error, entries)) return std::nullopt;
+    if (key == "joints") {
+      map.joints = std::move(entries);
+      continue;
     }
-    for (auto e = it->begin(); e != it->end(); ++e) {
-      const std::string eptr = ptr + "/" + e.key();
-      std::optional<std::string> value;
-      if (e->is_string()) {
-        value = e->get<std::string>();
-      } else if (!e->is_null()) {
-        error.json_pointer = eptr;
-        error.message = "expected a joint name (string) or null";
-        return std::nullopt;
-      }
-      if (key == "joints") {
-        map.joints.emplace_back(e.key(), value);
-        continue;
-      }
-      const std::optional<Role> role = RoleFromName(e.key());
+    for (auto& [name, value] : entries) {
+      const std::optional<Role> role = RoleFromName(name);
       if (!role) {
-        error.json_pointer = eptr;
-        error.message = "unknown role '" + e.key() + "'";
+        error.json_pointer = JsonPointerAppend(ptr, name);
+        error.message = "unknown role '" + name + "'";
         return std::nullopt;
       }
-      (key == "source" ? map.source_roles : map.target_roles).emplace_back(*role, value);
+      (key == "source" ? map.source_roles : map.target_roles).emplace_back(*role, std::move(value));
     }
   }
   return map;
 }
 
+namespace {
+
+void ReportMapError(const MapError& error, const std::string& file_name, Diagnostics& diagnostics) {
+  SourceLocation where = SourceLocation::Json(file_name, error.json_pointer);
+  if (error.syntax) {
+    where = SourceLocation::Text(file_name, error.line, error.column);
+    where.byte_offset = error.byte_offset;
+    where.has_byte_offset = true;
+  }
+  diagnostics.Error(DiagCode::kRetargetMapping, where, error.message);
+}
+
+}  // namespace
+
 std::optional<UserMap> ParseUserMap(std::string_view json_text, const std::string& file_name, Diagnostics& diagnostics) {
   MapError error;
   std::optional<UserMap> map = ParseUserMap(json_text, error);
-  if (!map) {
-    const SourceLocation where = error.json_pointer.empty() ? SourceLocation::Byte(file_name, error.byte_offset)
-                                                            : SourceLocation::Json(file_name, error.json_pointer);
-    diagnostics.Error(DiagCode::kRetargetMapping, where, error.message);
-  }
+  if (!map) ReportMapError(error, file_name, diagnostics);
   return map;
+}
+
+std::optional<std::vector<std::pair<std::string, std::string>>> ParseNamePairs(std::string_view json_text,
+                                                                              const std::string& file_name,
+                                                                              Diagnostics& diagnostics) {
+  MapError error;
+  const std::optional<JsonDocument> doc = ParseMapDocument(json_text, error);
+  std::vector<std::pair<std::string, std::optional<std::string>>> entries;
+  std::string pointer;
+  if (doc) {
+    // A retarget map: its "joints"; a pair list under "joint_map"; else the object itself.
+    const bool user_map = doc->contains("joints") || doc->contains("source") || doc->contains("target");
+    const char* section = user_map ? "joints" : doc->contains("joint_map") ? "joint_map" : nullptr;
+    if (user_map && !ParseUserMap(json_text, error)) {
+      ReportMapError(error, file_name, diagnostics);
+      return std::nullopt;
+    }
+    if (user_map && (doc->contains("source") || doc->contains("target"))) {
+      diagnostics.Warning(DiagCode::kRetargetMapping, SourceLocation::Json(file_name, doc->contains("source") ? "/source" : "/target"),
+                          "roles are not used here: only the \"joints\" pairs match joints by name");
+    }
+    pointer = section ? JsonPointerAppend("", section) : "";
+    static const JsonDocument kNone = JsonDocument::object();
+    const JsonDocument& pairs = section ? (doc->contains(section) ? (*doc)[section] : kNone) : *doc;
+    if (ReadNameSection(pairs, pointer, error, entries)) {
+      std::vector<std::pair<std::string, std::string>> out;
+      for (auto& [a, b] : entries) {
+        if (!b) {
+          error.json_pointer = JsonPointerAppend(pointer, a);
+          error.message = "a joint pair needs the name in B (a string), not null";
+          ReportMapError(error, file_name, diagnostics);
+          return std::nullopt;
+        }
+        out.emplace_back(a, std::move(*b));
+      }
+      return out;
+    }
+  }
+  ReportMapError(error, file_name, diagnostics);
+  return std::nullopt;
 }
 
 JointMap BuildJointMap(const Skeleton& source, const Skeleton& target, const JointMapOptions& options) {

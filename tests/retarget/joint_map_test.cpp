@@ -125,6 +125,69 @@ TEST(ParseUserMap, ReportsJsonPointerOfBadEntries) {
   EXPECT_GT(e.byte_offset, 0u);
 }
 
+TEST(ParseUserMap, EscapesPointersAndLocatesSyntaxErrorsAtTheirByte) {
+  MapError e;
+  EXPECT_FALSE(ParseUserMap(R"({"joints": {"rig/a~b": 7}})", e));
+  EXPECT_EQ(e.json_pointer, "/joints/rig~1a~0b");
+  EXPECT_FALSE(e.syntax);
+  const std::string text = R"({"joints": {"a": "b" "c": "d"}})";
+  EXPECT_FALSE(ParseUserMap(text, e));
+  EXPECT_TRUE(e.syntax);
+  EXPECT_EQ(e.byte_offset, text.find("\"c\"") + 2);  // the end of the string that should follow a comma
+  EXPECT_FALSE(ParseUserMap("", e));
+  EXPECT_TRUE(e.syntax);
+  EXPECT_EQ(e.byte_offset, 0u);
+  EXPECT_FALSE(ParseUserMap("[1]", e));
+  EXPECT_FALSE(e.syntax);
+  EXPECT_EQ(e.json_pointer, "");
+}
+
+TEST(ParseNamePairs, ReadsPlainPairsJointMapAndRetargetMaps) {
+  Diagnostics d;
+  auto plain = ParseNamePairs(R"({"Hips": "hip", "Spine": "abdomen"})", "m.json", d);
+  ASSERT_TRUE(plain) << d.FormatAll();
+  ASSERT_EQ(plain->size(), 2u);
+  EXPECT_EQ((*plain)[1], (std::pair<std::string, std::string>("Spine", "abdomen")));  // file order
+  auto nested = ParseNamePairs(R"({"joint_map": {"Hips": "hip"}})", "m.json", d);
+  ASSERT_TRUE(nested);
+  ASSERT_EQ(nested->size(), 1u);
+  EXPECT_EQ(nested->front().second, "hip");
+  EXPECT_TRUE(d.empty());
+  auto user = ParseNamePairs(R"({"source": {"hips": "Hips"}, "joints": {"Neck1": "neck"}})", "m.json", d);
+  ASSERT_TRUE(user);
+  ASSERT_EQ(user->size(), 1u);
+  EXPECT_EQ(user->front().first, "Neck1");
+  ASSERT_EQ(d.warning_count(), 1u);  // the roles are not used
+  EXPECT_EQ(d.items()[0].where.json_pointer, "/source");
+}
+
+TEST(ParseNamePairs, RefusesNullsNonStringsAndBadRetargetMapsWithLocations) {
+  const struct {
+    const char* text;
+    const char* pointer;
+  } cases[] = {
+      {R"({"Hips": 3})", "/Hips"},
+      {R"({"joint_map": {"Hips": null}})", "/joint_map/Hips"},
+      {R"({"joints": {"a/b": null}})", "/joints/a~1b"},
+      {R"({"joints": {"a": "b"}, "bones": {}})", "/bones"},
+      {R"({"joint_map": []})", "/joint_map"},
+  };
+  for (const auto& c : cases) {
+    Diagnostics d;
+    EXPECT_FALSE(ParseNamePairs(c.text, "m.json", d)) << c.text;
+    ASSERT_EQ(d.error_count(), 1u) << c.text;
+    EXPECT_EQ(d.items().back().code, DiagCode::kRetargetMapping);
+    EXPECT_EQ(d.items().back().where.json_pointer, c.pointer) << c.text;
+  }
+  Diagnostics d;
+  EXPECT_FALSE(ParseNamePairs(R"({"Hips": "a",})", "m.json", d));
+  ASSERT_TRUE(d.HasErrors());
+  EXPECT_TRUE(d.items().back().where.has_byte_offset);
+  EXPECT_EQ(d.items().back().where.byte_offset, 13u);  // the closing brace after the trailing comma
+  EXPECT_EQ(d.items().back().where.line, 1u);
+  EXPECT_EQ(d.items().back().where.column, 14u);
+}
+
 TEST(BuildJointMap, UserMapOverridesPresetsAndNames) {
   MOCAP_REQUIRE_SHARED();
   auto cmu = test::LoadShared("bvh/cmu_cgspeed/01_01.bvh");

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: MIT
 // MakeHuman base mesh + .mhskel + .mhw -> Skeleton + SkinnedMesh.
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 
 #include "mocap/formats/makehuman.h"
 #include "mocap/base/file_io.h"
+#include "mocap/base/json_document.h"
 #include "mocap/formats/vertex_cache.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skin/mesh_normals.h"
@@ -16,29 +16,7 @@
 namespace mocap::formats {
 namespace {
 
-using Json = nlohmann::ordered_json;
-
-// "~" and "/" are escaped in JSON pointers (RFC 6901).
-std::string PointerToken(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
-}
-
-std::optional<Json> ReadJson(const std::string& path, uint64_t max_bytes, Diagnostics& d) {
-  auto text = ReadFileBytes(path, max_bytes, d);
-  if (!text) return std::nullopt;
-  Json j = Json::parse(*text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) {
-    d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), "not a JSON object");
-    return std::nullopt;
-  }
-  return j;
-}
+using Json = JsonDocument;
 
 bool IsHelperGroup(const std::string& g) { return g.rfind("helper-", 0) == 0 || g.rfind("joint-", 0) == 0; }
 
@@ -59,15 +37,15 @@ bool JointPositions(const Json& sj, const std::string& skel_path, const skin::Me
                     Diagnostics& d) {
   const size_t nv = src.vertex_count();
   for (const auto& [name, list] : sj["joints"].items()) {
-    const std::string ptr = "/joints/" + PointerToken(name);
+    const std::string ptr = JsonPointerAppend("/joints", name);
     if (!list.is_array() || list.empty()) {
-      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr), "joint '" + name + "' needs a non-empty vertex list");
+      d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, ptr), "joint '" + name + "' needs a non-empty vertex list");
       return false;
     }
     Vec3 sum = Vec3::Zero();
     for (size_t i = 0; i < list.size(); ++i) {
       if (!list[i].is_number_integer() || list[i].get<int64_t>() < 0 || list[i].get<int64_t>() >= static_cast<int64_t>(nv)) {
-        d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr + "/" + std::to_string(i)),
+        d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, ptr + "/" + std::to_string(i)),
                 "joint '" + name + "': vertex index out of range (" + std::to_string(nv) + " vertices)");
         return false;
       }
@@ -88,9 +66,9 @@ struct MhBone {
 bool ReadBones(const Json& sj, const std::string& skel_path, const std::map<std::string, Vec3>& joint_pos,
                std::vector<MhBone>& bones, std::map<std::string, size_t>& bone_index, Diagnostics& d) {
   for (const auto& [name, b] : sj["bones"].items()) {
-    const std::string ptr = "/bones/" + PointerToken(name);
+    const std::string ptr = JsonPointerAppend("/bones", name);
     if (!b.is_object() || !b.contains("head") || !b["head"].is_string() || !b.contains("tail") || !b["tail"].is_string()) {
-      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr), "bone '" + name + "' needs head and tail joints");
+      d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, ptr), "bone '" + name + "' needs head and tail joints");
       return false;
     }
     MhBone bone;
@@ -100,13 +78,13 @@ bool ReadBones(const Json& sj, const std::string& skel_path, const std::map<std:
       const std::string jn = b[end].get<std::string>();
       auto it = joint_pos.find(jn);
       if (it == joint_pos.end()) {
-        d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr + "/" + end), "unknown joint '" + jn + "'");
+        d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, ptr + "/" + end), "unknown joint '" + jn + "'");
         return false;
       }
       (std::string(end) == "head" ? bone.head : bone.tail) = it->second;
     }
     if (bone_index.count(name)) {
-      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, ptr), "duplicate bone '" + name + "'");
+      d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, ptr), "duplicate bone '" + name + "'");
       return false;
     }
     bone_index[name] = bones.size();
@@ -127,7 +105,7 @@ bool BuildSkeleton(const std::vector<MhBone>& bones, const std::map<std::string,
     }
     auto it = bone_index.find(bones[i].parent);
     if (it == bone_index.end()) {
-      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, "/bones/" + PointerToken(bones[i].name) + "/parent"),
+      d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, JsonPointerAppend("/bones", bones[i].name) + "/parent"),
               "unknown parent bone '" + bones[i].parent + "'");
       return false;
     }
@@ -154,11 +132,14 @@ bool BuildSkeleton(const std::vector<MhBone>& bones, const std::map<std::string,
     for (auto c = children[b].rbegin(); c != children[b].rend(); ++c) stack.emplace_back(*c, joint_of_bone[b]);
   }
   if (static_cast<size_t>(sk.joint_count()) != bones.size()) {
-    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, "/bones"), "bone hierarchy has a cycle");
+    // Bones not reached from a root descend from a cycle: name the first of them, at its parent.
+    const size_t b = static_cast<size_t>(std::find(joint_of_bone.begin(), joint_of_bone.end(), -1) - joint_of_bone.begin());
+    d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, JsonPointerAppend("/bones", bones[b].name) + "/parent"),
+            "bone hierarchy has a cycle through bone '" + bones[b].name + "' (parent '" + bones[b].parent + "')");
     return false;
   }
   if (const std::string e = sk.Validate(); !e.empty()) {
-    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(skel_path, "/bones"), e);
+    d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, "/bones"), e);
     return false;
   }
   return true;
@@ -212,9 +193,12 @@ bool ReadWeights(const Json& wj, const std::string& weights_path, const std::vec
     return false;
   }
   per_vertex.assign(body.source_vertex.size(), {});
+  // A vertex listed only with weight 0 cannot be normalized: it is refused at its first entry.
+  std::vector<uint8_t> has_weight(body.source_vertex.size(), 0);
+  std::vector<std::string> first_entry(body.source_vertex.size());
   std::vector<uint8_t> bone_weighted(static_cast<size_t>(sk.joint_count()), 0);
   for (const auto& [bone, list] : wj["weights"].items()) {
-    const std::string ptr = "/weights/" + PointerToken(bone);
+    const std::string ptr = JsonPointerAppend("/weights", bone);
     const auto j = sk.FindJoint(bone);
     if (!j) {
       d.Warning(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, ptr), "weights for unknown bone '" + bone + "' ignored");
@@ -237,9 +221,24 @@ bool ReadWeights(const Json& wj, const std::string& weights_path, const std::vec
                 "vertex " + std::to_string(v) + " out of range (" + std::to_string(nv) + " vertices)");
         return false;
       }
+      const double w = e[1].get<double>();
+      if (!std::isfinite(w) || w < 0 || w > std::numeric_limits<float>::max()) {
+        d.Error(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, ptr + "/" + std::to_string(i) + "/1"),
+                "weight must be a finite number >= 0");
+        return false;
+      }
       const int64_t nvx = new_index[static_cast<size_t>(v)];
       if (nvx < 0) continue;  // helper vertex not kept
-      per_vertex[static_cast<size_t>(nvx)].emplace_back(static_cast<uint16_t>(*j), e[1].get<float>());
+      per_vertex[static_cast<size_t>(nvx)].emplace_back(static_cast<uint16_t>(*j), static_cast<float>(w));
+      if (w > 0) has_weight[static_cast<size_t>(nvx)] = 1;
+      if (first_entry[static_cast<size_t>(nvx)].empty()) first_entry[static_cast<size_t>(nvx)] = ptr + "/" + std::to_string(i);
+    }
+  }
+  for (size_t v = 0; v < per_vertex.size(); ++v) {
+    if (!per_vertex[v].empty() && !has_weight[v]) {
+      d.Error(DiagCode::kSkinWeights, SourceLocation::Json(weights_path, first_entry[v]),
+              "the weights of vertex " + std::to_string(body.source_vertex[v]) + " sum to zero");
+      return false;
     }
   }
   for (int32_t j = 0; j < sk.joint_count(); ++j) {
@@ -282,36 +281,56 @@ MakeHumanPaths MakeHumanFolderPaths(const std::string& folder) {
   return {(dir / "base.obj").string(), (dir / "default.mhskel").string(), ""};
 }
 
+ParseResult<MakeHumanBody> ParseMakeHuman(const MakeHumanTexts& texts, const MakeHumanOptions& options) {
+  ParseResult<MakeHumanBody> r;
+  auto& d = r.diagnostics;
+  auto obj = ParseObj(texts.obj, texts.obj_name);
+  d.Append(obj.diagnostics);
+  if (!obj.ok()) return r;
+  const auto skel_json = ParseJsonObject(texts.skeleton, texts.skeleton_name, DiagCode::kMakeHumanSkeleton, d);
+  if (!skel_json) return r;
+  const Json& sj = *skel_json;
+  const auto weights_json = ParseJsonObject(texts.weights, texts.weights_name, DiagCode::kSkinWeights, d);
+  if (!weights_json) return r;
+  const std::string& skel_path = texts.skeleton_name;
+  for (const char* member : {"bones", "joints"}) {
+    if (!sj.contains(member) || !sj[member].is_object()) {
+      d.Error(DiagCode::kMakeHumanSkeleton, SourceLocation::Json(skel_path, std::string("/") + member),
+              std::string("skeleton needs a '") + member + "' object");
+      return r;
+    }
+  }
+  std::map<std::string, Vec3> joint_pos;
+  if (!JointPositions(sj, skel_path, obj.value->mesh, joint_pos, d)) return r;
+  std::vector<MhBone> bones;
+  std::map<std::string, size_t> bone_index;
+  if (!ReadBones(sj, skel_path, joint_pos, bones, bone_index, d)) return r;
+  MakeHumanBody body;
+  if (!BuildSkeleton(bones, bone_index, skel_path, body.skeleton, d)) return r;
+  const std::vector<int64_t> new_index = KeepMesh(*obj.value, options, body);
+  VertexWeights per_vertex;
+  if (!ReadWeights(*weights_json, texts.weights_name, new_index, body, per_vertex, d)) return r;
+  Bind(per_vertex, texts.weights_name, body, d);
+  r.value = std::move(body);
+  return r;
+}
+
 ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const MakeHumanOptions& options) {
   ParseResult<MakeHumanBody> r;
   auto& d = r.diagnostics;
-  auto obj = ReadObj(paths.obj, options.max_bytes);
-  d.Append(obj.diagnostics);
-  if (!obj.ok()) return r;
-  const auto skel_json = ReadJson(paths.skeleton, options.max_bytes, d);
-  if (!skel_json) return r;
-  const Json& sj = *skel_json;
-  const std::optional<std::string> weights_path = WeightsPath(paths, sj, d);
+  const auto obj = ReadFileBytes(paths.obj, options.max_bytes, d);
+  if (!obj) return r;
+  const auto skeleton = ReadFileBytes(paths.skeleton, options.max_bytes, d);
+  if (!skeleton) return r;
+  const auto sj = ParseJsonObject(*skeleton, paths.skeleton, DiagCode::kMakeHumanSkeleton, d);
+  if (!sj) return r;
+  const std::optional<std::string> weights_path = WeightsPath(paths, *sj, d);
   if (!weights_path) return r;
-  const auto weights_json = ReadJson(*weights_path, options.max_bytes, d);
-  if (!weights_json) return r;
-
-  if (!sj.contains("bones") || !sj["bones"].is_object() || !sj.contains("joints") || !sj["joints"].is_object()) {
-    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(paths.skeleton, ""), "skeleton needs 'bones' and 'joints' objects");
-    return r;
-  }
-  std::map<std::string, Vec3> joint_pos;
-  if (!JointPositions(sj, paths.skeleton, obj.value->mesh, joint_pos, d)) return r;
-  std::vector<MhBone> bones;
-  std::map<std::string, size_t> bone_index;
-  if (!ReadBones(sj, paths.skeleton, joint_pos, bones, bone_index, d)) return r;
-  MakeHumanBody body;
-  if (!BuildSkeleton(bones, bone_index, paths.skeleton, body.skeleton, d)) return r;
-  const std::vector<int64_t> new_index = KeepMesh(*obj.value, options, body);
-  VertexWeights per_vertex;
-  if (!ReadWeights(*weights_json, *weights_path, new_index, body, per_vertex, d)) return r;
-  Bind(per_vertex, *weights_path, body, d);
-  r.value = std::move(body);
+  const auto weights = ReadFileBytes(*weights_path, options.max_bytes, d);
+  if (!weights) return r;
+  ParseResult<MakeHumanBody> parsed = ParseMakeHuman({*obj, *skeleton, *weights, paths.obj, paths.skeleton, *weights_path}, options);
+  d.Append(parsed.diagnostics);
+  r.value = std::move(parsed.value);
   return r;
 }
 

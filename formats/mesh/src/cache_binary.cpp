@@ -77,11 +77,21 @@ bool DecodePositions(std::string_view bytes, size_t offset, size_t count, bool b
 }
 
 // Checks header counts against the actual size; `expected` = header + data bytes.
+// Where a header keeps its two counts, for locating a count over the limits.
+struct CountFields {
+  uint64_t frames_offset, points_offset;
+};
+
 bool CheckSize(std::string_view bytes, std::string_view file, uint64_t header, uint64_t frames, uint64_t points,
-               const CacheReadOptions& options, uint64_t& expected, Diagnostics& d) {
-  if (points > options.max_vertices || frames > options.max_frames) {
-    d.Error(DiagCode::kLimitExceeded, SourceLocation::Byte(file, 0),
-            std::to_string(frames) + " frames x " + std::to_string(points) + " points exceed the limits");
+               CountFields fields, const CacheReadOptions& options, uint64_t& expected, Diagnostics& d) {
+  if (points > options.max_vertices) {
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::Byte(file, fields.points_offset),
+            "header declares " + std::to_string(points) + " points (limit " + std::to_string(options.max_vertices) + ")");
+    return false;
+  }
+  if (frames > options.max_frames) {
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::Byte(file, fields.frames_offset),
+            "header declares " + std::to_string(frames) + " frames (limit " + std::to_string(options.max_frames) + ")");
     return false;
   }
   // points <= 1e8 and frames <= 1e7: the product fits in 64 bits.
@@ -236,7 +246,7 @@ ParseResult<VertexCache> ParsePc2(std::string_view bytes, std::string_view file,
     return r;
   }
   uint64_t expected = 0;
-  if (!CheckSize(bytes, file, kPc2HeaderBytes, static_cast<uint64_t>(samples), static_cast<uint64_t>(points), options,
+  if (!CheckSize(bytes, file, kPc2HeaderBytes, static_cast<uint64_t>(samples), static_cast<uint64_t>(points), {28, 16}, options,
                  expected, d)) {
     return r;
   }
@@ -332,7 +342,7 @@ ParseResult<VertexCache> ParseMdd(std::string_view bytes, std::string_view file,
   }
   const uint64_t header = 8 + 4ull * static_cast<uint64_t>(frames);
   uint64_t expected = 0;
-  if (!CheckSize(bytes, file, header, static_cast<uint64_t>(frames), static_cast<uint64_t>(points), options, expected, d)) {
+  if (!CheckSize(bytes, file, header, static_cast<uint64_t>(frames), static_cast<uint64_t>(points), {0, 4}, options, expected, d)) {
     return r;
   }
   VertexCache c;

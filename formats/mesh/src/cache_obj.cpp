@@ -116,6 +116,12 @@ bool ObjParser::Face(const std::vector<std::string_view>& tok, std::string_view 
     d_.Error(DiagCode::kCacheFormat, LineLoc(file_, line_no), "face with fewer than 3 vertices");
     return false;
   }
+  if (tok.size() - 1 > kMaxObjFaceCorners) {
+    d_.Error(DiagCode::kLimitExceeded, LineLoc(file_, line_no, ColumnOf(tok[kMaxObjFaceCorners + 1], line)),
+             "face with " + std::to_string(tok.size() - 1) + " corners (at most " + std::to_string(kMaxObjFaceCorners) +
+                 " are read; triangulate the mesh first)");
+    return false;
+  }
   fv_.clear();
   fn_.clear();
   ft_.clear();

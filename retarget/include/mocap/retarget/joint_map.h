@@ -60,7 +60,9 @@ struct UserMap {
 
 struct MapError {
   std::string json_pointer;  // e.g. "/source/left_hand"; "" for a syntax error
-  uint64_t byte_offset = 0;  // for syntax errors
+  uint64_t byte_offset = 0;  // for syntax errors (0-based)
+  uint32_t line = 0, column = 0;  // for syntax errors too (1-based, the column in bytes)
+  bool syntax = false;       // a syntax error: located by byte_offset, not by json_pointer
   std::string message;
 };
 
@@ -69,6 +71,13 @@ std::optional<UserMap> ParseUserMap(std::string_view json_text, MapError& error)
 // The same, reporting the error in `diagnostics` (kRetargetMapping) located in `file_name`: at
 // the JSON pointer of the bad entry, or at the byte offset of a syntax error.
 std::optional<UserMap> ParseUserMap(std::string_view json_text, const std::string& file_name, Diagnostics& diagnostics);
+
+// Name pairs (name in A -> name in B) for matching the joints of two motions by name (mocap diff
+// --map): a user map's "joints" (its roles are not used: a warning says so), an object under
+// "joint_map", or a plain object of pairs. Errors are located as ParseUserMap's.
+std::optional<std::vector<std::pair<std::string, std::string>>> ParseNamePairs(std::string_view json_text,
+                                                                              const std::string& file_name,
+                                                                              Diagnostics& diagnostics);
 
 struct CharacterizeOptions {
   bool use_presets = true;

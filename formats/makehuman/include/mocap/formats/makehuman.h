@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mocap/base/diagnostics.h"
@@ -50,10 +51,24 @@ struct MakeHumanPaths {
   std::string obj, skeleton, weights;
 };
 
+// The three files as bytes, with the names their diagnostics are located in.
+struct MakeHumanTexts {
+  std::string_view obj, skeleton, weights;
+  std::string obj_name = "base.obj", skeleton_name = "default.mhskel", weights_name = "default_weights.mhw";
+};
+
 // Paths inside a folder: base.obj, default.mhskel, and the weights file the skeleton names
 // (default_weights.mhw when it names none).
 MakeHumanPaths MakeHumanFolderPaths(const std::string& folder);
 
+// Reads the three files (the weights file from `paths.weights`, else the one the skeleton names
+// beside it) and parses them with ParseMakeHuman.
 ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const MakeHumanOptions& options);
+// The same from bytes. Errors are located: base.obj by line:col, the JSON files by the JSON
+// pointer of the offending member (a syntax error by its byte offset). Refused: a joint vertex
+// or weight vertex out of range, a bone whose head/tail joint or parent is missing, a bone
+// hierarchy with a cycle, a weight that is not a finite number >= 0, a kept vertex whose
+// weights sum to zero. Weights of a bone the skeleton lacks are dropped with a warning.
+ParseResult<MakeHumanBody> ParseMakeHuman(const MakeHumanTexts& texts, const MakeHumanOptions& options);
 
 }  // namespace mocap::formats

@@ -137,6 +137,9 @@ struct ObjMesh {
   size_t polygon_count = 0;              // faces as written (before triangulation)
   bool normals_per_vertex = true;        // false: the file's vn indices differ per corner (dropped)
 };
+// A face with more corners than this is refused (kLimitExceeded at its first corner past the
+// limit): a fan over 10^6 corners is an attack or a broken exporter, not a polygon.
+inline constexpr size_t kMaxObjFaceCorners = 65536;
 ParseResult<ObjMesh> ParseObj(std::string_view text, std::string_view file_name);
 ParseResult<ObjMesh> ReadObj(const std::string& path, uint64_t max_bytes = 1ull << 30);
 
