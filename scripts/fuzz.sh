@@ -2,20 +2,25 @@
 # SPDX-License-Identifier: MIT
 # Builds the libFuzzer targets (fuzz/) with clang under AddressSanitizer + UBSan in build-fuzz
 # and runs each for SECONDS (default 30) from seeds: the project's test inputs, the shared
-# samples when present, and small generated caches. Exits non-zero when a target finds a
-# crash, a leak, undefined behaviour or a timeout; reproducers go to build-fuzz/artifacts/.
-#   scripts/fuzz.sh [SECONDS]
+# samples when present, and small generated caches, maps and MakeHuman triples. Exits non-zero
+# when a target finds a crash, a leak, undefined behaviour, a round-trip mismatch or a timeout;
+# reproducers go to build-fuzz/artifacts/. Each run appends one line per target to
+# build-fuzz/summary.txt: executions, executions per second, edges covered of the edges
+# instrumented in the target (its format library and the libraries under it), crashes.
+#   scripts/fuzz.sh [SECONDS] [TARGET ...]     (targets: all when none is named)
 # With MOCAP_FUZZ_RUNS=N each target instead runs N inputs from random seed 1: the same inputs
 # every time for the same build and seeds (what CI uses, so a red run is reproducible).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 seconds="${1:-30}"
+shift || true
 shared="${MOCAP_SHARED_DIR:-../shared}"
 
 # MOCAP_FUZZ_BUILD=DIR reuses a build folder already configured with MOCAP_BUILD_FUZZERS=ON
 # (CI's sanitizer build): its fuzz targets are built there and nothing is configured again.
 build="${MOCAP_FUZZ_BUILD:-build-fuzz}"
-targets=(bvh asf_amc gltf cache)
+all_targets=(bvh asf_amc gltf cache makehuman joint_map bvh_round_trip asf_amc_round_trip gltf_round_trip)
+if [ "$#" -gt 0 ]; then targets=("$@"); else targets=("${all_targets[@]}"); fi
 scripts/install-deps.sh --fuzz
 if [ -z "${MOCAP_FUZZ_BUILD:-}" ]; then
   cmake -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -26,7 +31,7 @@ cmake --build "$build" --target "${targets[@]/#/mocap_fuzz_}"
 
 corpus="$build/corpus"
 rm -rf "$corpus"
-mkdir -p "$corpus"/{bvh,asf_amc,gltf,cache} "$build/artifacts"
+mkdir -p "${all_targets[@]/#/$corpus/}" "$build/artifacts"
 small() { find "$@" -type f -size -256k 2>/dev/null || true; }
 for f in $(small tests/data/bvh tests/data/cli "$shared/data/bvh" | grep -i '\.bvh$'); do
   cp "$f" "$corpus/bvh/$(basename "$f")"
@@ -57,6 +62,19 @@ for name, sel, body in (("a.pc2", 0, pc2), ("a.mdd", 1, mdd), ("a.obj", 2, obj))
         f.write(bytes([sel]) + body)
 PY
 
+# MakeHuman triples (base.obj NUL .mhskel NUL .mhw): the small hostile folders of the tests.
+for dir in tests/data/hostile/mh_*/; do
+  { cat "$dir/base.obj"; printf '\0'; cat "$dir/default.mhskel"; printf '\0'; cat "$dir/default_weights.mhw"; } \
+    > "$corpus/makehuman/$(basename "$dir").triple"
+done
+# Joint maps: a retarget map, a diff pair list and a nested one.
+printf '%s' '{"source": {"hips": "Hips", "left_hand": null}, "target": {"hips": "mixamorig:Hips"}, "joints": {"Neck1": "Neck", "a/b~c": null}}' \
+  > "$corpus/joint_map/retarget.json"
+printf '%s' '{"Hips": "hip", "Spine": "abdomen"}' > "$corpus/joint_map/pairs.json"
+printf '%s' '{"joint_map": {"LeftUpLeg": "lfemur"}}' > "$corpus/joint_map/nested.json"
+# Round trips start from the readers' seeds.
+for t in bvh asf_amc gltf; do cp "$corpus/$t"/* "$corpus/${t}_round_trip/" 2>/dev/null || true; done
+
 if [ -n "${MOCAP_FUZZ_RUNS:-}" ]; then
   budget=(-runs="$MOCAP_FUZZ_RUNS" -seed=1)
   what="$MOCAP_FUZZ_RUNS runs from seed 1"
@@ -65,13 +83,28 @@ else
   what="${seconds} s"
 fi
 status=0
+summary="$build/summary.txt"
 for t in "${targets[@]}"; do
   echo "=== fuzz: mocap_fuzz_$t for $what ($(ls "$corpus/$t" | wc -l) seeds)"
+  log="$build/fuzz-$t.log"
   if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" "${budget[@]}" -max_len=262144 -timeout=10 \
-    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/artifacts/$t-" 2>&1 | tail -n 25; then
+    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/artifacts/$t-" > "$log" 2>&1; then
+    tail -n 40 "$log"
     echo "=== fuzz: mocap_fuzz_$t FAILED (reproducer in $build/artifacts/)" >&2
     status=1
+    crashes=1
+  else
+    tail -n 12 "$log"
+    crashes=0
   fi
+  # libFuzzer's own figures: the instrumented edges (counters) and the last coverage line.
+  edges=$(grep -o 'Loaded 1 modules *([0-9]*' "$log" | grep -o '[0-9]*$' | head -n 1)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 | grep -o '[0-9]*')
+  execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | grep -o '[0-9]*$')
+  rate=$(grep -o 'stat::average_exec_per_sec: [0-9]*' "$log" | grep -o '[0-9]*$')
+  line="$(date -u +%Y-%m-%dT%H:%MZ) $t: $what, ${execs:-?} executions, ${rate:-?}/s, ${cov:-?} of ${edges:-?} edges, crashes $crashes"
+  echo "=== fuzz: $line"
+  echo "$line" >> "$summary"
 done
 exit "$status"
