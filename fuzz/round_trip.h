@@ -27,9 +27,13 @@ struct RoundTripTolerance {
   std::abort();
 }
 
+// The rotation angle between two unit quaternions, accurate for tiny angles too (acos of the dot
+// product is not: one ulp below 1 already reads as 3e-8 rad).
 inline double AngleBetween(const Quat& a, const Quat& b) {
-  const double dot = std::abs(a.normalized().dot(b.normalized()));
-  return 2.0 * std::acos(std::min(1.0, dot));
+  const Eigen::Vector4d p = a.normalized().coeffs();
+  Eigen::Vector4d q = b.normalized().coeffs();
+  if (p.dot(q) < 0) q = -q;
+  return 4.0 * std::atan2((p - q).norm(), (p + q).norm());
 }
 
 inline double RelativeError(const Vec3& a, const Vec3& b) {

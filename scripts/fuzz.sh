@@ -101,9 +101,18 @@ for t in "${targets[@]}"; do
   # libFuzzer's own figures: the instrumented edges (counters) and the last coverage line.
   edges=$(grep -o 'Loaded 1 modules *([0-9]*' "$log" | grep -o '[0-9]*$' | head -n 1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 | grep -o '[0-9]*')
-  execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | grep -o '[0-9]*$')
-  rate=$(grep -o 'stat::average_exec_per_sec: [0-9]*' "$log" | grep -o '[0-9]*$')
-  line="$(date -u +%Y-%m-%dT%H:%MZ) $t: $what, ${execs:-?} executions, ${rate:-?}/s, ${cov:-?} of ${edges:-?} edges, crashes $crashes"
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$')
+  rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$')
+  # Edge coverage of the target's own sources: the corpus it grew, run once with libFuzzer's
+  # per-function coverage, summed over the functions defined in its library's folder.
+  case "$t" in
+    bvh*) src=formats/bvh ;; asf_amc*) src=formats/acclaim ;; gltf*) src=formats/gltf ;;
+    cache) src=formats/mesh ;; makehuman) src=formats/makehuman ;; joint_map) src=retarget/src/joint_map.cpp ;; *) src="$t" ;;
+  esac
+  own=$(ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" -runs=0 -print_coverage=1 2>&1 |
+    grep -E '^(UN)?COVERED_FUNC' | grep -F "/$src" |
+    sed -E 's/.* edges: ([0-9]+)\/([0-9]+) .*/\1 \2/' | awk '{a += $1; b += $2} END {if (b) printf "%d of %d (%.1f%%)", a, b, 100 * a / b}')
+  line="$(date -u +%Y-%m-%dT%H:%MZ) $t: $what, ${execs:-?} executions, ${rate:-?}/s, ${cov:-?} of ${edges:-?} edges instrumented, $src edges ${own:-?}, crashes $crashes"
   echo "=== fuzz: $line"
   echo "$line" >> "$summary"
 done
