@@ -19,7 +19,7 @@ shared="${MOCAP_SHARED_DIR:-../shared}"
 # MOCAP_FUZZ_BUILD=DIR reuses a build folder already configured with MOCAP_BUILD_FUZZERS=ON
 # (CI's sanitizer build): its fuzz targets are built there and nothing is configured again.
 build="${MOCAP_FUZZ_BUILD:-build-fuzz}"
-all_targets=(bvh asf_amc gltf cache makehuman joint_map bvh_round_trip asf_amc_round_trip gltf_round_trip)
+all_targets=(bvh asf_amc gltf cache makehuman joint_map vat_sidecar bvh_round_trip asf_amc_round_trip gltf_round_trip)
 if [ "$#" -gt 0 ]; then targets=("$@"); else targets=("${all_targets[@]}"); fi
 scripts/install-deps.sh --fuzz
 if [ -z "${MOCAP_FUZZ_BUILD:-}" ]; then
@@ -72,6 +72,11 @@ printf '%s' '{"source": {"hips": "Hips", "left_hand": null}, "target": {"hips": 
   > "$corpus/joint_map/retarget.json"
 printf '%s' '{"Hips": "hip", "Spine": "abdomen"}' > "$corpus/joint_map/pairs.json"
 printf '%s' '{"joint_map": {"LeftUpLeg": "lfemur"}}' > "$corpus/joint_map/nested.json"
+# A VAT sidecar as WriteVat writes it (3 vertices, 2 frames), and one with offsets and normals.
+printf '%s' '{"format": "mocapkit-vat", "version": 1, "vertex_count": 3, "frame_count": 2, "fps": 30, "width": 3, "height": 2, "rows_per_frame": 1, "content": "absolute", "pixel_type": "float", "bounds_min": [0, 0, 0], "bounds_max": [1, 1, 1], "positions_texture": "a.exr", "normals_texture": null, "times_s": [0, 0.0333]}' \
+  > "$corpus/vat_sidecar/absolute.json"
+printf '%s' '{"format": "mocapkit-vat", "version": 1, "vertex_count": 5000, "frame_count": 3, "fps": 24, "width": 4096, "height": 6, "rows_per_frame": 2, "content": "offset_from_rest", "pixel_type": "half", "normals_texture": "a_normals.exr"}' \
+  > "$corpus/vat_sidecar/offsets.json"
 # Round trips start from the readers' seeds.
 for t in bvh asf_amc gltf; do cp "$corpus/$t"/* "$corpus/${t}_round_trip/" 2>/dev/null || true; done
 
@@ -107,7 +112,7 @@ for t in "${targets[@]}"; do
   # per-function coverage, summed over the functions defined in its library's folder.
   case "$t" in
     bvh*) src=formats/bvh ;; asf_amc*) src=formats/acclaim ;; gltf*) src=formats/gltf ;;
-    cache) src=formats/mesh ;; makehuman) src=formats/makehuman ;; joint_map) src=retarget/src/joint_map.cpp ;; *) src="$t" ;;
+    cache) src=formats/mesh ;; vat_sidecar) src=formats/mesh/src/cache_vat.cpp ;; makehuman) src=formats/makehuman ;; joint_map) src=retarget/src/joint_map.cpp ;; *) src="$t" ;;
   esac
   own=$(ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" -runs=0 -print_coverage=1 2>&1 |
     grep -E '^(UN)?COVERED_FUNC' | grep -F "/$src" |

@@ -8,7 +8,7 @@
 #include <ImfOutputFile.h>
 #include <half.h>
 
-#include <nlohmann/json.hpp>
+#include "mocap/base/json_document.h"
 
 #include <algorithm>
 #include <cmath>
@@ -199,7 +199,7 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
 namespace {
 
 // The sidecar's format name, sizes and layout, checked against the limits.
-bool ReadSidecarLayout(const nlohmann::json& j, const std::string& sidecar, const CacheReadOptions& options, VatInfo& info,
+bool ReadSidecarLayout(const JsonDocument& j, const std::string& sidecar, const CacheReadOptions& options, VatInfo& info,
                        Diagnostics& d) {
   const auto get_uint = [&](const char* key, uint32_t& out) {
     if (!j.contains(key) || !j[key].is_number_unsigned() || j[key].get<uint64_t>() > std::numeric_limits<int32_t>::max()) {
@@ -235,42 +235,85 @@ bool ReadSidecarLayout(const nlohmann::json& j, const std::string& sidecar, cons
   return true;
 }
 
-// The sidecar of the texture at `path` into `info` (and `j`, for the frame times).
-bool ReadSidecar(const std::string& path, const CacheReadOptions& options, nlohmann::json& j, VatInfo& info, Diagnostics& d) {
-  const std::string sidecar = VatSidecarPath(path);
-  auto text = ReadFileBytes(sidecar, 1ull << 28, d);
-  if (!text) return false;
-  j = nlohmann::json::parse(*text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) {
-    d.Error(DiagCode::kCacheFormat, SourceLocation::File(sidecar), "sidecar is not a JSON object");
+// An optional member of `j` of the wanted JSON type: false (with an error at its pointer) when
+// present with another type.
+bool Optional(const JsonDocument& j, const char* key, JsonDocument::value_t type, const std::string& sidecar, Diagnostics& d) {
+  if (!j.contains(key)) return true;
+  const JsonDocument::value_t have = j[key].type();
+  const bool number = type == JsonDocument::value_t::number_float &&
+                      (have == JsonDocument::value_t::number_integer || have == JsonDocument::value_t::number_unsigned);
+  if (have == type || number || have == JsonDocument::value_t::null) return true;
+  d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, JsonPointerAppend("", key)), std::string("'") + key + "' has the wrong type");
+  return false;
+}
+
+// `count` finite numbers under `key` (absent, null or []: none), else an error at the bad element.
+bool ReadNumbers(const JsonDocument& j, const char* key, size_t count, const std::string& sidecar, std::vector<double>& out,
+                 Diagnostics& d) {
+  if (!j.contains(key) || j[key].is_null() || (j[key].is_array() && j[key].empty())) return true;
+  const std::string pointer = JsonPointerAppend("", key);
+  if (!j[key].is_array() || j[key].size() != count) {
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, pointer), std::string("'") + key + "' must be an array of " + std::to_string(count) + " numbers");
     return false;
   }
-  if (!ReadSidecarLayout(j, sidecar, options, info, d)) return false;
-  const std::string content = j.value("content", "");
+  for (size_t i = 0; i < count; ++i) {
+    const JsonDocument& x = j[key][i];
+    if (!x.is_number() || !std::isfinite(x.get<double>())) {
+      d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, pointer + "/" + std::to_string(i)), "not a finite number");
+      return false;
+    }
+    out.push_back(x.get<double>());
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ParseVatSidecar(std::string_view text, const std::string& sidecar, const CacheReadOptions& options, VatInfo& info,
+                     Diagnostics& d) {
+  const std::optional<JsonDocument> parsed = ParseJsonObject(text, sidecar, DiagCode::kCacheFormat, d);
+  if (!parsed) return false;
+  const JsonDocument& j = *parsed;
+  using Type = JsonDocument::value_t;
+  if (!ReadSidecarLayout(j, sidecar, options, info, d) || !Optional(j, "content", Type::string, sidecar, d) ||
+      !Optional(j, "pixel_type", Type::string, sidecar, d) || !Optional(j, "fps", Type::number_float, sidecar, d) ||
+      !Optional(j, "normals_texture", Type::string, sidecar, d)) {
+    return false;
+  }
+  const std::string content = j.contains("content") && j["content"].is_string() ? j["content"].get<std::string>() : "";
   if (content != "absolute" && content != "offset_from_rest") {
     d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, "/content"), "content must be absolute or offset_from_rest");
     return false;
   }
   info.offsets_from_rest = content == "offset_from_rest";
-  info.half = j.value("pixel_type", "") == "half";
+  const std::string pixel = j.contains("pixel_type") && j["pixel_type"].is_string() ? j["pixel_type"].get<std::string>() : "float";
+  if (pixel != "half" && pixel != "float") {
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, "/pixel_type"), "pixel_type must be half or float");
+    return false;
+  }
+  info.half = pixel == "half";
   info.fps = j.contains("fps") && j["fps"].is_number() ? j["fps"].get<double>() : 0.0;
-  if (j.contains("bounds_min") && j["bounds_min"].is_array()) {
-    for (const auto& x : j["bounds_min"]) info.bounds_min.push_back(x.is_number() ? x.get<double>() : 0.0);
+  if (!std::isfinite(info.fps) || info.fps < 0) {
+    d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, "/fps"), "fps must be a finite number >= 0");
+    return false;
   }
-  if (j.contains("bounds_max") && j["bounds_max"].is_array()) {
-    for (const auto& x : j["bounds_max"]) info.bounds_max.push_back(x.is_number() ? x.get<double>() : 0.0);
+  if (!ReadNumbers(j, "bounds_min", 3, sidecar, info.bounds_min, d) || !ReadNumbers(j, "bounds_max", 3, sidecar, info.bounds_max, d) ||
+      !ReadNumbers(j, "times_s", info.frame_count, sidecar, info.times_s, d)) {
+    return false;
   }
-  info.positions_file = std::filesystem::path(path).filename().string();
   if (j.contains("normals_texture") && j["normals_texture"].is_string()) {
     info.normals_file = j["normals_texture"].get<std::string>();
     info.has_normals = true;
-    if (info.normals_file.find('/') != std::string::npos || info.normals_file.find('\\') != std::string::npos) {
+    if (info.normals_file.empty() || info.normals_file.find('/') != std::string::npos ||
+        info.normals_file.find('\\') != std::string::npos || info.normals_file == "." || info.normals_file == "..") {
       d.Error(DiagCode::kCacheFormat, SourceLocation::Json(sidecar, "/normals_texture"), "normals texture must be a plain file name");
       return false;
     }
   }
   return true;
 }
+
+namespace {
 
 // The positions texture and, when the sidecar names one, the normals texture.
 bool ReadTextures(const std::string& path, const VatInfo& info, VertexCache& c, Diagnostics& d) {
@@ -300,9 +343,11 @@ ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float>
                                  const CacheReadOptions& options) {
   ParseResult<VertexCache> r;
   auto& d = r.diagnostics;
-  nlohmann::json j;
   VatInfo info;
-  if (!ReadSidecar(path, options, j, info, d)) return r;
+  const std::string sidecar = VatSidecarPath(path);
+  const std::optional<std::string> text = ReadFileBytes(sidecar, 1ull << 28, d);
+  if (!text || !ParseVatSidecar(*text, sidecar, options, info, d)) return r;
+  info.positions_file = std::filesystem::path(path).filename().string();
   if (info.offsets_from_rest && rest.size() != static_cast<size_t>(info.vertex_count) * 3) {
     d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "texture holds offsets from rest: rest positions required");
     return r;
@@ -317,8 +362,8 @@ ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float>
     }
     if (info.offsets_from_rest) c.positions[i] += rest[i % rest.size()];
   }
-  if (j.contains("times_s") && j["times_s"].is_array() && j["times_s"].size() == info.frame_count) {
-    for (const auto& t : j["times_s"]) c.times_s.push_back(t.is_number() ? t.get<double>() : 0.0);
+  if (!info.times_s.empty()) {
+    c.times_s = info.times_s;
   } else {
     for (uint32_t f = 0; f < info.frame_count; ++f) c.times_s.push_back(info.fps > 0 ? f / info.fps : f);
   }

@@ -88,6 +88,49 @@ TEST(VatCache, RejectsInconsistentSidecar) {
   EXPECT_EQ(r.diagnostics.items()[0].code, DiagCode::kCacheFormat);
 }
 
+// Members of the wrong type were read with nlohmann's value(), which throws: every member is now
+// type-checked and refused at its pointer; times and bounds that are not finite numbers too.
+TEST(VatCache, SidecarMembersOfTheWrongTypeAreRefusedAtTheirPointer) {
+  const std::string good = R"({"format": "mocapkit-vat", "vertex_count": 3, "frame_count": 2, "width": 3, "height": 2,
+      "rows_per_frame": 1, "content": "absolute", "pixel_type": "half", "fps": 24, "times_s": [0, 0.5],
+      "bounds_min": [0, 0, 0], "bounds_max": [1, 2, 3], "normals_texture": null})";
+  VatInfo info;
+  Diagnostics ok;
+  ASSERT_TRUE(ParseVatSidecar(good, "a.json", CacheReadOptions{}, info, ok)) << ok.FormatAll();
+  EXPECT_TRUE(info.half);
+  EXPECT_EQ(info.times_s, (std::vector<double>{0, 0.5}));
+  EXPECT_EQ(info.bounds_max, (std::vector<double>{1, 2, 3}));
+  const struct {
+    const char* from;
+    const char* to;
+    const char* pointer;
+  } cases[] = {
+      {R"("content": "absolute")", R"("content": 3)", "/content"},
+      {R"("pixel_type": "half")", R"("pixel_type": ["half"])", "/pixel_type"},
+      {R"("pixel_type": "half")", R"("pixel_type": "double")", "/pixel_type"},
+      {R"("fps": 24)", R"("fps": "24")", "/fps"},
+      {R"("fps": 24)", R"("fps": -1)", "/fps"},
+      {R"("times_s": [0, 0.5])", R"("times_s": [0, "x"])", "/times_s/1"},
+      {R"("times_s": [0, 0.5])", R"("times_s": [0, 0.5, 1])", "/times_s"},
+      {R"("bounds_max": [1, 2, 3])", R"("bounds_max": {"x": 1})", "/bounds_max"},
+      {R"("normals_texture": null)", R"("normals_texture": "../n.exr")", "/normals_texture"},
+      {R"("normals_texture": null)", R"("normals_texture": 7)", "/normals_texture"},
+  };
+  for (const auto& c : cases) {
+    std::string text = good;
+    text.replace(text.find(c.from), std::string(c.from).size(), c.to);
+    Diagnostics d;
+    VatInfo bad;
+    EXPECT_FALSE(ParseVatSidecar(text, "a.json", CacheReadOptions{}, bad, d)) << c.to;
+    ASSERT_TRUE(d.HasErrors()) << c.to;
+    EXPECT_EQ(d.items()[0].where.json_pointer, c.pointer) << c.to << ": " << d.FormatAll();
+  }
+  Diagnostics syntax;
+  EXPECT_FALSE(ParseVatSidecar("{\"format\": ", "a.json", CacheReadOptions{}, info, syntax));
+  ASSERT_TRUE(syntax.HasErrors());
+  EXPECT_TRUE(syntax.items()[0].where.has_byte_offset);
+}
+
 }  // namespace
 }  // namespace mocap::formats
 

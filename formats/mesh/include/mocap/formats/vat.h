@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mocap/base/diagnostics.h"
@@ -32,6 +33,7 @@ struct VatInfo {
   bool half = false, offsets_from_rest = false, has_normals = false;
   double fps = 0;
   std::vector<double> bounds_min, bounds_max;  // 3 each: of the stored values over all frames
+  std::vector<double> times_s;                 // per frame when the sidecar lists them, else empty (f / fps)
   std::string positions_file, normals_file;    // file names relative to the sidecar
 };
 
@@ -43,6 +45,10 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
 // offsets; `rest` is then required) and normals when present.
 ParseResult<VertexCache> ReadVat(const std::string& path, std::span<const float> rest, VatInfo* info = nullptr,
                                  const CacheReadOptions& options = {});
+// The sidecar's text into `info` (all but positions_file): every member checked for its type and
+// range, errors located at its JSON pointer in `sidecar_name` (a syntax error at its byte).
+bool ParseVatSidecar(std::string_view text, const std::string& sidecar_name, const CacheReadOptions& options, VatInfo& info,
+                     Diagnostics& diagnostics);
 // Sidecar path for a VAT texture path ("anim.exr" -> "anim.json").
 std::string VatSidecarPath(const std::string& exr_path);
 
