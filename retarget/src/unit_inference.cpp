@@ -46,17 +46,9 @@ Vec3 BodyExtents(const Skeleton& s, int32_t hips, const std::vector<Mat4>& model
     in_body[static_cast<size_t>(j)] = j == hips || (p >= 0 && in_body[static_cast<size_t>(p)]);
   }
   Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
-  auto add = [&](const Vec3& p) {
+  for (const Vec3& p : PosePoints(s, model, in_body)) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
-  };
-  for (int32_t j = 0; j < s.joint_count(); ++j) {
-    if (in_body[static_cast<size_t>(j)]) add(model[static_cast<size_t>(j)].topRightCorner<3, 1>());
-  }
-  for (const EndSite& e : s.end_sites) {
-    if (!in_body[static_cast<size_t>(e.parent)]) continue;
-    const Mat4& m = model[static_cast<size_t>(e.parent)];
-    add(m.topLeftCorner<3, 3>() * e.offset + m.topRightCorner<3, 1>());
   }
   return lo.allFinite() ? Vec3(hi - lo) : Vec3::Zero();
 }

@@ -194,14 +194,9 @@ double RestHeight(const Motion& motion) {
   const std::vector<Mat4> rest = RestModelTransforms(s);
   const Vec3 up = AxisVector(s.coords.axes.up);
   double lo = INFINITY, hi = -INFINITY;
-  auto add = [&](const Vec3& p) {
+  for (const Vec3& p : PosePoints(s, rest)) {
     lo = std::min(lo, up.dot(p));
     hi = std::max(hi, up.dot(p));
-  };
-  for (const Mat4& m : rest) add(m.topRightCorner<3, 1>());
-  for (const EndSite& e : s.end_sites) {
-    const Mat4& m = rest[static_cast<size_t>(e.parent)];
-    add(m.topLeftCorner<3, 3>() * e.offset + m.topRightCorner<3, 1>());
   }
   return hi >= lo ? hi - lo : 0.0;
 }

@@ -31,6 +31,20 @@ std::vector<Mat4> RestModelTransforms(const Skeleton& skeleton) {
   return model;
 }
 
+std::vector<Vec3> PosePoints(const Skeleton& skeleton, std::span<const Mat4> model, std::span<const uint8_t> joints) {
+  std::vector<Vec3> points;
+  points.reserve(model.size() + skeleton.end_sites.size());
+  const auto flagged = [&](size_t j) { return j < model.size() && (joints.empty() || (j < joints.size() && joints[j])); };
+  for (size_t j = 0; j < model.size(); ++j) {
+    if (flagged(j)) points.push_back(model[j].topRightCorner<3, 1>());
+  }
+  for (const EndSite& e : skeleton.end_sites) {
+    const size_t j = static_cast<size_t>(e.parent);
+    if (flagged(j)) points.push_back(model[j].topLeftCorner<3, 3>() * e.offset + model[j].topRightCorner<3, 1>());
+  }
+  return points;
+}
+
 std::vector<Mat4> AnimatedModelTransforms(const Skeleton& skeleton, const Clip& clip, int64_t first, int64_t last) {
   const size_t joints = static_cast<size_t>(skeleton.joint_count());
   first = std::clamp<int64_t>(first, 0, clip.frame_count);

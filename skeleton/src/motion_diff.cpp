@@ -14,14 +14,9 @@ namespace {
 double RestDiagonal(const Skeleton& s) {
   const std::vector<Mat4> rest = RestModelTransforms(s);
   Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
-  auto add = [&](const Vec3& p) {
+  for (const Vec3& p : PosePoints(s, rest)) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
-  };
-  for (const Mat4& m : rest) add(m.topRightCorner<3, 1>());
-  for (const EndSite& e : s.end_sites) {
-    const Mat4& m = rest[static_cast<size_t>(e.parent)];
-    add(m.topLeftCorner<3, 3>() * e.offset + m.topRightCorner<3, 1>());
   }
   return lo.allFinite() ? (hi - lo).norm() : 0.0;
 }

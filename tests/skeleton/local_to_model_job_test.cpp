@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mocap/skeleton/conventions.h"
 #include "mocap/skeleton/euler.h"
 #include "test_math.h"
 
@@ -89,6 +90,28 @@ TEST(Clip, KeepFramesAndHemisphere) {
   EXPECT_EQ(clip.frame_count, 3);
   EXPECT_DOUBLE_EQ(clip.start_time_s, 0.5);
   EXPECT_EQ(clip.Validate(s), "");
+}
+
+TEST(PosePoints, JointOriginsAndEndSiteTipsOfTheFlaggedJoints) {
+  Skeleton s;
+  Transform root;
+  root.translation = Vec3(1, 0, 0);
+  Transform arm;
+  arm.translation = Vec3(0, 2, 0);
+  arm.rotation = Quat(Eigen::AngleAxisd(kPi / 2, Vec3::UnitZ()));
+  s.AddJoint("root", -1, root);
+  s.AddJoint("arm", 0, arm);
+  s.end_sites.push_back({1, Vec3(3, 0, 0), ""});
+  const std::vector<Mat4> rest = RestModelTransforms(s);
+  const std::vector<Vec3> all = PosePoints(s, rest);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_LT((all[0] - Vec3(1, 0, 0)).norm(), 1e-15);
+  EXPECT_LT((all[1] - Vec3(1, 2, 0)).norm(), 1e-15);
+  EXPECT_LT((all[2] - Vec3(1, 5, 0)).norm(), 1e-14);  // the end site's +x turned to +y by the arm
+  const std::vector<uint8_t> root_only = {1, 0};
+  const std::vector<Vec3> some = PosePoints(s, rest, root_only);
+  ASSERT_EQ(some.size(), 1u);  // the arm and its end site are not flagged
+  EXPECT_LT((some[0] - Vec3(1, 0, 0)).norm(), 1e-15);
 }
 
 }  // namespace

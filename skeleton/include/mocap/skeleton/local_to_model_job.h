@@ -24,6 +24,11 @@ struct LocalToModelJob {
 // Rest pose model transforms A_j for every joint.
 std::vector<Mat4> RestModelTransforms(const Skeleton& skeleton);
 
+// The points a pose's extent is measured over: every joint origin and every end-site tip, in
+// model space, for the joints `model` places (one matrix per joint). With `joints` non-empty
+// (one flag per joint), only the flagged joints and the end sites of flagged joints.
+std::vector<Vec3> PosePoints(const Skeleton& skeleton, std::span<const Mat4> model, std::span<const uint8_t> joints = {});
+
 // Animated model transforms F_j for frames [first, last) of `clip`, frame-major
 // (out[(f - first) * J + j]).
 std::vector<Mat4> AnimatedModelTransforms(const Skeleton& skeleton, const Clip& clip, int64_t first, int64_t last);
