@@ -8,6 +8,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "base64.h"
 #include "mocap/formats/gltf.h"
 
 namespace mocap::formats {
@@ -15,20 +16,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string Base64(const std::string& bytes) {
-  static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t v = uint32_t(uint8_t(bytes[i])) << 16;
-    if (i + 1 < bytes.size()) v |= uint32_t(uint8_t(bytes[i + 1])) << 8;
-    if (i + 2 < bytes.size()) v |= uint8_t(bytes[i + 2]);
-    out.push_back(kTable[(v >> 18) & 63]);
-    out.push_back(kTable[(v >> 12) & 63]);
-    out.push_back(i + 1 < bytes.size() ? kTable[(v >> 6) & 63] : '=');
-    out.push_back(i + 2 < bytes.size() ? kTable[v & 63] : '=');
-  }
-  return out;
-}
+using test::Base64;
 
 // One node with a LINEAR translation track: key k at float32(time(k)) with value (k, 0, 0), so a
 // reproduced key is recognizable by its x.
