@@ -142,6 +142,22 @@ struct OutputCoordinateOptions {
   bool Resolve(const CoordinateSystem& base, CoordinateSystem& out, std::string& error) const;
 };
 
+// The unit and axes of a motion before and after the output coordinates were applied.
+struct CoordinateReport {
+  CoordinateSystem input, output;
+  CoordinateChange change;
+};
+
+// True for the formats that carry any unit and axes as written (BVH, ASF, AMC).
+bool IsEulerFormat(formats::FileFormat format);
+// glTF and Collada outputs are metres, +y up (their writers convert; the options are refused);
+// BVH and ASF/AMC carry any unit and axes: the input's, or `options`' (--out-units, ...).
+// Converts `motion` to them, notes the change and what the output format cannot declare (a
+// BVH has no unit, neither has axes) at `out_path`. False with a usage error in `error`.
+bool ApplyOutputCoordinateOptions(const OutputCoordinateOptions& options, formats::FileFormat out_format,
+                                  const std::string& out_path, Motion& motion, CoordinateReport& report,
+                                  mocap::Diagnostics& diagnostics, std::string& error);
+
 // "cm (declared)", "unknown (values as written)" and "+y up, +z forward, right-handed
 // (assumed)": a motion's unit and axes with their origin, for people.
 std::string DescribeUnit(const CoordinateSystem& coords);

@@ -95,6 +95,12 @@ void WarnImplausibleDeclaredUnit(const std::string& path, const Motion& motion, 
                           " or --units auto)");
 }
 
+// "z" for +z, "-z" for -z: how --up and --forward take an axis.
+std::string AxisArgument(Axis axis) {
+  const std::string name = AxisName(axis);
+  return name[0] == '+' ? name.substr(1) : name;
+}
+
 }  // namespace
 
 int ApplyInputCoordinates(const InputOptions& input, const std::string& path, Motion& motion,
@@ -194,6 +200,58 @@ nlohmann::ordered_json AxesJson(const CoordinateSystem& coords) {
   j["handedness"] = coords.axes.handedness == Handedness::kRight ? "right" : "left";
   j["origin"] = OriginName(coords.axes_origin);  // unknown: glTF's axes, assumed
   return j;
+}
+
+bool IsEulerFormat(formats::FileFormat format) {
+  return format == formats::FileFormat::kBvh || format == formats::FileFormat::kAmc ||
+         format == formats::FileFormat::kAsf;
+}
+
+
+// glTF and Collada outputs are metres, +Y up (their writers convert); BVH and ASF/AMC carry
+// any unit and axes: the input's, or --out-units/--out-up/... Converts `motion` to them and
+// says what the output format cannot declare. False with a usage error in `error`.
+bool ApplyOutputCoordinateOptions(const OutputCoordinateOptions& options, formats::FileFormat out_format,
+                                  const std::string& out_path, Motion& motion, CoordinateReport& report,
+                                  mocap::Diagnostics& diagnostics, std::string& error) {
+  report.input = motion.skeleton.coords;
+  if (!IsEulerFormat(out_format)) {
+    report.output = CoordinateSystem::Gltf();
+    report.change = ChangeBetween(report.input, report.output);
+    if (options.given()) {
+      error = std::string("--out-units/--out-up/--out-forward/--out-handedness do not apply to ") +
+              formats::FormatName(out_format) + " output, which is always metres with +y up";
+      return false;
+    }
+    return true;  // the writer converts (and warns about an unknown unit)
+  }
+  if (!options.Resolve(report.input, report.output, error)) return false;
+  report.change = ChangeCoordinates(motion, report.output);
+  const SourceLocation where = SourceLocation::File(out_path);
+  const CoordinateSystem& out = report.output;
+  if (report.change.scale != 1.0) {
+    diagnostics.Note(DiagCode::kUnits, where,
+                     "lengths converted from " + UnitName(report.input.meters_per_unit) + " to " +
+                         UnitName(out.meters_per_unit) + " (x" + FormatDouble(report.change.scale) + ")");
+  }
+  if (!(report.input.axes == out.axes)) {
+    diagnostics.Note(DiagCode::kUnits, where,
+                     "axes converted from " + AxisSystemName(report.input.axes) + " to " + AxisSystemName(out.axes));
+  }
+  // What a reader of the output will not be told.
+  const bool bvh = out_format == formats::FileFormat::kBvh;
+  std::string untold;
+  if (bvh && out.unit_known()) untold = "--units " + UnitName(out.meters_per_unit);
+  if (!(out.axes == kGltfAxes)) {
+    untold += std::string(untold.empty() ? "" : " ") + "--up " + AxisArgument(out.axes.up) + " --forward " +
+              AxisArgument(out.axes.forward) + (out.axes.handedness == Handedness::kLeft ? " --handedness left" : "");
+  }
+  if (!untold.empty()) {
+    diagnostics.Note(DiagCode::kUnits, where,
+                     std::string(bvh ? "BVH declares no unit or axes" : "ASF/AMC declares no axes") +
+                         ": read this output back with " + untold);
+  }
+  return true;
 }
 
 }  // namespace mocap::cli

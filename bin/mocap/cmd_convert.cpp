@@ -38,12 +38,6 @@ struct ConvertArgs {
   bool keep_units_node = false;    // glTF: a root node converts instead of the values
 };
 
-// The unit and axes before and after, for the loss report.
-struct CoordinateReport {
-  CoordinateSystem input, output;
-  CoordinateChange change;
-};
-
 // What the timing options ask for, parsed once.
 struct TimingChoice {
   std::optional<FrameRate> rate;  // resample to this rate
@@ -154,64 +148,14 @@ struct OrderChoice {
   bool automatic = false;
 };
 
-bool IsEulerFormat(formats::FileFormat format) {
-  return format == formats::FileFormat::kBvh || format == formats::FileFormat::kAmc ||
-         format == formats::FileFormat::kAsf;
-}
-
-// "z" for +z, "-z" for -z: how --up and --forward take an axis.
-std::string AxisArgument(Axis axis) {
-  const std::string name = AxisName(axis);
-  return name[0] == '+' ? name.substr(1) : name;
-}
-
-// glTF and Collada outputs are metres, +Y up (their writers convert); BVH and ASF/AMC carry
-// any unit and axes: the input's, or --out-units/--out-up/... Converts `motion` to them and
-// says what the output format cannot declare. False with a usage error in `error`.
+// --keep-units-node needs a glTF output; the rest is the common output-coordinate rule.
 bool ApplyOutputCoordinates(const ConvertArgs& args, formats::FileFormat out_format, Motion& motion,
                             CoordinateReport& report, mocap::Diagnostics& diagnostics, std::string& error) {
-  report.input = motion.skeleton.coords;
   if (args.keep_units_node && out_format != formats::FileFormat::kGltf && out_format != formats::FileFormat::kGlb) {
     error = "--keep-units-node applies to glTF output only";
     return false;
   }
-  if (!IsEulerFormat(out_format)) {
-    report.output = CoordinateSystem::Gltf();
-    report.change = ChangeBetween(report.input, report.output);
-    if (args.output.given()) {
-      error = std::string("--out-units/--out-up/--out-forward/--out-handedness do not apply to ") +
-              formats::FormatName(out_format) + " output, which is always metres with +y up";
-      return false;
-    }
-    return true;  // the writer converts (and warns about an unknown unit)
-  }
-  if (!args.output.Resolve(report.input, report.output, error)) return false;
-  report.change = ChangeCoordinates(motion, report.output);
-  const SourceLocation where = SourceLocation::File(args.out);
-  const CoordinateSystem& out = report.output;
-  if (report.change.scale != 1.0) {
-    diagnostics.Note(DiagCode::kUnits, where,
-                     "lengths converted from " + UnitName(report.input.meters_per_unit) + " to " +
-                         UnitName(out.meters_per_unit) + " (x" + FormatDouble(report.change.scale) + ")");
-  }
-  if (!(report.input.axes == out.axes)) {
-    diagnostics.Note(DiagCode::kUnits, where,
-                     "axes converted from " + AxisSystemName(report.input.axes) + " to " + AxisSystemName(out.axes));
-  }
-  // What a reader of the output will not be told.
-  const bool bvh = out_format == formats::FileFormat::kBvh;
-  std::string untold;
-  if (bvh && out.unit_known()) untold = "--units " + UnitName(out.meters_per_unit);
-  if (!(out.axes == kGltfAxes)) {
-    untold += std::string(untold.empty() ? "" : " ") + "--up " + AxisArgument(out.axes.up) + " --forward " +
-              AxisArgument(out.axes.forward) + (out.axes.handedness == Handedness::kLeft ? " --handedness left" : "");
-  }
-  if (!untold.empty()) {
-    diagnostics.Note(DiagCode::kUnits, where,
-                     std::string(bvh ? "BVH declares no unit or axes" : "ASF/AMC declares no axes") +
-                         ": read this output back with " + untold);
-  }
-  return true;
+  return ApplyOutputCoordinateOptions(args.output, out_format, args.out, motion, report, diagnostics, error);
 }
 
 // Under --strict a lossy conversion fails (see Diagnostics::PromoteWarningsIfLossy).

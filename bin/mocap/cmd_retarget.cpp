@@ -26,6 +26,7 @@ struct RetargetArgs {
   std::string root_scale = "auto";
   std::string feet = "none";
   InputOptions input;
+  OutputCoordinateOptions output;  // --out-units, --out-up, ... of a BVH or ASF/AMC output
 };
 
 std::optional<Skeleton> LoadTargetSkeleton(const std::string& path, const InputOptions& input, int& exit_code) {
@@ -169,12 +170,19 @@ int RunRetarget(const RetargetArgs& args) {
   AppendAt(result.diagnostics, map_where, diagnostics);
 
   Motion out{*target, std::move(result.clip)};
+  // Measured in the target's own units and axes, before the output's are applied.
+  const retarget::DirectionStats directions =
+      retarget::BoneDirectionAgreement(source->motion.skeleton, source->motion.clip, out.skeleton, out.clip, map);
+  CoordinateReport coordinates;
+  if (std::string error;
+      !ApplyOutputCoordinateOptions(args.output, formats::FormatFromPath(args.out), args.out, out, coordinates, diagnostics, error)) {
+    PrintDiagnostics(diagnostics);
+    return UsageError("retarget", error);
+  }
   formats::SaveOptions save;
   save.strict = args.input.strict;
   diagnostics.Append(formats::SaveMotion(args.out, out, save));
 
-  const retarget::DirectionStats directions =
-      retarget::BoneDirectionAgreement(source->motion.skeleton, source->motion.clip, out.skeleton, out.clip, map);
   PrintRetargetSummary(args, map, result, directions);
   if (!args.report.empty()) {
     WriteRetargetReport(args, map, source->motion.skeleton, out.skeleton, result, directions, diagnostics);
@@ -196,6 +204,7 @@ void SetupRetarget(CLI::App& app, int& exit_code) {
   cmd->add_option("--feet", args->feet, "lock: pin feet during contacts with two-bone IK | none")->capture_default_str();
   cmd->add_option("--report", args->report, "Write the mapping and quality report as JSON");
   args->input.Register(*cmd);
+  args->output.Register(*cmd, "the output (BVH, ASF/AMC; glTF and Collada are always metres, +y up)");
   cmd->callback([args, &exit_code] { exit_code = RunRetarget(*args); });
 }
 

@@ -52,6 +52,36 @@ TEST(RetargetCli, RejectsBadOptionsAndMaps) {
   EXPECT_NE(out.find("RTG001"), std::string::npos) << out;
 }
 
+// MakeHuman's skeleton is in decimetres: --out-units m scales every length of the BVH written by
+// 0.1 and leaves every rotation; glTF outputs (always metres) refuse the option.
+TEST(RetargetCli, OutUnitsConvertTheWrittenMotion) {
+  MOCAP_REQUIRE_SHARED();
+  const fs::path dir = test::TempDir("retarget_units");
+  const fs::path src = test::SharedData() / "bvh/cmu_cgspeed/01_01.bvh";
+  const fs::path mhskel = test::SharedData() / "body_models/makehuman/default.mhskel";
+  std::string out;
+  const std::string common = "retarget " + Q(src) + " --to " + Q(mhskel) + " -o ";
+  ASSERT_EQ(Mocap(common + Q(dir / "dm.bvh"), &out), 0) << out;
+  ASSERT_EQ(Mocap(common + Q(dir / "m.bvh") + " --out-units m", &out), 0) << out;
+  EXPECT_NE(out.find("lengths converted from dm to m"), std::string::npos) << out;
+  auto dm = formats::LoadMotion((dir / "dm.bvh").string(), {});
+  auto m = formats::LoadMotion((dir / "m.bvh").string(), {});
+  ASSERT_TRUE(dm.value && m.value);
+  const Clip& a = dm.value->motion.clip;
+  const Clip& b = m.value->motion.clip;
+  ASSERT_EQ(a.frame_count, b.frame_count);
+  ASSERT_EQ(a.rotations.size(), b.rotations.size());
+  double worst_length = 0, worst_angle = 0;
+  for (size_t i = 0; i < a.translations.size(); ++i) {
+    worst_length = std::max(worst_length, (0.1 * a.translations[i] - b.translations[i]).norm());
+    worst_angle = std::max(worst_angle, a.rotations[i].angularDistance(b.rotations[i]));
+  }
+  EXPECT_LT(worst_length, 1e-9);
+  EXPECT_LT(worst_angle, 1e-9);
+  EXPECT_EQ(Mocap(common + Q(dir / "x.glb") + " --out-units cm", &out), 2) << out;
+  EXPECT_NE(out.find("always metres"), std::string::npos) << out;
+}
+
 TEST(RetargetCli, DrivesTheSkinnedMakeHumanBody) {
   MOCAP_REQUIRE_SHARED();
   const fs::path dir = test::TempDir("retarget_skin");
