@@ -4,4 +4,5 @@
 mocap_add_library(base
   SOURCES src/atomic_output.cpp src/diagnostics.cpp src/file_io.cpp src/sha256.cpp src/number_text.cpp
           src/json_document.cpp src/commit_journal.cpp
-  PUBLIC_DEPS nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS nlohmann_json::nlohmann_json
+  PRIVATE_DEPS FastFloat::fast_float)

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # OBJ meshes and per-frame vertex caches; the OpenEXR textures only with MOCAP_WITH_OPENEXR.
 set(_sources src/cache_binary.cpp src/cache_obj.cpp)
-set(_private FastFloat::fast_float)
+set(_private)
 if(MOCAP_WITH_OPENEXR)
   list(APPEND _sources src/cache_vat.cpp)
   list(APPEND _private mocap_dep_openexr nlohmann_json::nlohmann_json)

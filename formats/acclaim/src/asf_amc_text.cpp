@@ -1,13 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "asf_amc_text.h"
 
-#include <fast_float/fast_float.h>
-
-#include "mocap/base/number_text.h"
-
 #include <charconv>
 #include <cmath>
 #include <limits>
+
+#include "mocap/base/number_text.h"
 
 namespace mocap::formats::internal {
 
@@ -82,19 +80,7 @@ std::string ToLower(std::string_view s) {
   return out;
 }
 
-std::optional<double> ParseDouble(std::string_view token) {
-  if (token.empty()) return std::nullopt;
-  const char* first = token.data();
-  const char* last = token.data() + token.size();
-  if (*first == '+') {
-    ++first;
-    if (first == last || *first == '-' || *first == '+') return std::nullopt;
-  }
-  double value = 0.0;
-  const auto result = fast_float::from_chars(first, last, value);
-  if (result.ec != std::errc() || result.ptr != last) return std::nullopt;
-  return value;
-}
+std::optional<double> ParseDouble(std::string_view token) { return ParseDecimal(token); }
 
 std::optional<int64_t> ParseInt(std::string_view token) {
   if (token.empty()) return std::nullopt;

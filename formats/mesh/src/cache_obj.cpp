@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Wavefront OBJ mesh reader, OBJ-sequence writer and reader.
-#include <fast_float/fast_float.h>
 
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 
+#include "mocap/base/number_text.h"
 #include "mocap/base/file_io.h"
 #include "mocap/formats/vertex_cache.h"
 
@@ -31,8 +31,10 @@ void Tokens(std::string_view line, std::vector<std::string_view>& out) {
 }
 
 bool ParseFloat(std::string_view s, float& out) {
-  const auto res = fast_float::from_chars(s.data(), s.data() + s.size(), out);
-  return res.ec == std::errc() && res.ptr == s.data() + s.size() && std::isfinite(out);
+  const std::optional<float> value = ParseDecimalFloat(s);
+  if (!value || !std::isfinite(*value)) return false;
+  out = *value;
+  return true;
 }
 
 // Resolves an OBJ index (1-based, negative = relative to the current count) to 0-based.

@@ -109,3 +109,65 @@ TEST(MakeHumanImport, ReportsVerticesWithoutWeights) {
 
 }  // namespace
 }  // namespace mocap::formats
+
+namespace mocap::formats {
+namespace {
+
+TEST(MakeHumanTarget, EveryTargetOfTheSharedAssetsReadsAndMovesTheBody) {
+  MOCAP_REQUIRE_SHARED();
+  const auto dir = test::SharedData() / "body_models" / "makehuman";
+  auto base = LoadMakeHuman(MakeHumanFolderPaths(dir.string()), MakeHumanOptions{});
+  ASSERT_TRUE(base.ok()) << base.diagnostics.FormatAll();
+  const size_t nv = base.value->obj_vertex_count;
+  size_t files = 0;
+  for (const auto& path : test::FilesWithExtension(dir / "targets", ".target")) {
+    auto t = ReadMakeHumanTarget(path.string(), nv);
+    ASSERT_TRUE(t.ok()) << path << ": " << t.diagnostics.FormatAll();
+    ASSERT_FALSE(t.value->vertices.empty()) << path;
+    ASSERT_EQ(t.value->offsets.size(), 3 * t.value->vertices.size());
+    ++files;
+  }
+  EXPECT_EQ(files, 30u);
+  // Applying a target at weight 1 then -1 gives the base back (float rounding aside).
+  auto t = ReadMakeHumanTarget((dir / "targets" / "torso-vshape-incr.target").string(), nv);
+  ASSERT_TRUE(t.ok());
+  std::vector<float> positions(3 * nv, 1.0f);
+  ApplyMakeHumanTarget(*t.value, 1.0, positions);
+  double moved = 0;
+  for (float p : positions) moved = std::max(moved, std::abs(p - 1.0));
+  EXPECT_GT(moved, 0.01);
+  ApplyMakeHumanTarget(*t.value, -1.0, positions);
+  for (float p : positions) ASSERT_NEAR(p, 1.0f, 1e-6f);
+}
+
+TEST(MakeHumanTarget, BadLinesAreRefusedAtLineAndColumn) {
+  const struct {
+    const char* text;
+    uint32_t line, column;
+  } cases[] = {
+      {"# c\n0 0 0 0\n1 0.5 x 0\n", 3, 7},      // a bad number
+      {"0 0 0 0\n5 0 0 0\n", 2, 1},             // index past the 5 vertices
+      {"0 0 0 0\n\n 0 1 1 1\n", 3, 2},          // listed twice
+      {"0 0 0\n", 1, 1},                        // three fields
+      {"0 0 0 0 0\n", 1, 9},                    // five fields: at the fifth
+      {"-1 0 0 0\n", 1, 1},                     // a negative index
+      {"1 1e39 0 0\n", 1, 3},                   // beyond float32
+      {"1 nan 0 0\n", 1, 3},
+  };
+  for (const auto& c : cases) {
+    auto r = ParseMakeHumanTarget(c.text, "t.target", 5);
+    EXPECT_FALSE(r.ok()) << c.text;
+    ASSERT_TRUE(r.diagnostics.HasErrors()) << c.text;
+    const Diagnostic& e = r.diagnostics.items()[0];
+    EXPECT_EQ(CodeTag(e.code), "MH002") << c.text;
+    EXPECT_EQ(e.where.line, c.line) << c.text;
+    EXPECT_EQ(e.where.column, c.column) << c.text;
+  }
+  auto ok = ParseMakeHumanTarget("# only\r\n\r\n3 -.002 0 1e-3\r\n", "t.target", 5);
+  ASSERT_TRUE(ok.ok()) << ok.diagnostics.FormatAll();
+  EXPECT_EQ(ok.value->vertices, std::vector<uint32_t>{3});
+  EXPECT_FLOAT_EQ(ok.value->offsets[0], -0.002f);
+}
+
+}  // namespace
+}  // namespace mocap::formats

@@ -142,6 +142,7 @@ enum class DiagCode : uint16_t {
   kRetargetMapping = 801,
   // MakeHuman body files (.mhskel; the .mhw weights report kSkinWeights, base.obj kCacheFormat)
   kMakeHumanSkeleton = 901,     // a bone, joint or hierarchy problem in a .mhskel
+  kMakeHumanTarget = 902,       // a line of a .target (morph offsets) that cannot be used
 };
 
 // "BVH005"-style tag for a code.

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -70,5 +71,22 @@ ParseResult<MakeHumanBody> LoadMakeHuman(const MakeHumanPaths& paths, const Make
 // hierarchy with a cycle, a weight that is not a finite number >= 0, a kept vertex whose
 // weights sum to zero. Weights of a bone the skeleton lacks are dropped with a warning.
 ParseResult<MakeHumanBody> ParseMakeHuman(const MakeHumanTexts& texts, const MakeHumanOptions& options);
+
+// A MakeHuman target (.target): a morph of base.obj as lines "vertex dx dy dz" (the vertex's
+// 0-based index in base.obj, its offset in base.obj's units), '#' comments and blank lines.
+// Bodies are made by adding weighted targets to base.obj's positions.
+struct MakeHumanTarget {
+  std::vector<uint32_t> vertices;  // in file order, each once
+  std::vector<float> offsets;      // 3 per listed vertex
+};
+
+// Refused with MH002 at line:col: a line that is not an index and three numbers, an index at or
+// past `vertex_count` (base.obj's) or listed twice, an offset that is not finite in float32.
+ParseResult<MakeHumanTarget> ParseMakeHumanTarget(std::string_view text, std::string_view file_name, size_t vertex_count);
+ParseResult<MakeHumanTarget> ReadMakeHumanTarget(const std::string& path, size_t vertex_count,
+                                                 uint64_t max_bytes = 1ull << 28);
+// positions[3 v + c] += weight * offset for every listed vertex v; `positions` holds base.obj's
+// vertices (3 floats each; MakeHumanBody::source_vertex maps kept vertices to them).
+void ApplyMakeHumanTarget(const MakeHumanTarget& target, double weight, std::span<float> positions);
 
 }  // namespace mocap::formats
