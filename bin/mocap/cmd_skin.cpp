@@ -394,13 +394,37 @@ uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const R
   return 65536 + joints * 1024 + nv * 80 + uvs * 8 + triangles * 12 + frames * (4 + joints * 40);
 }
 
+// Opens the .pc2 writer. PC2 places sample k at frame start + k x step (readers count frames at
+// the scene's rate, here `fps`: the motion's, or --fps), so evenly spaced times are exact and
+// others can only be approximated by their first step: a warning, an error under --strict.
+int OpenPc2(const SkinArgs& args, const std::vector<double>& times, double fps, SkinOutput& out) {
+  const double step = times.size() > 1 ? times[1] - times[0] : 1.0 / fps;
+  bool even = step > 0;
+  for (size_t k = 2; even && k < times.size(); ++k) {
+    even = std::abs(times[k] - times[0] - static_cast<double>(k) * step) <= 1e-9 * std::max(1.0, std::abs(times[k]));
+  }
+  if (!even) {
+    const std::string what = "PC2 holds a start frame and a step only, and the --times are not evenly spaced: readers will "
+                             "place the frames of " + args.out + " at the first step (write .mdd, which keeps every time)";
+    if (args.input.strict) return Fail("--strict: " + what, kExitBadInput);
+    std::fprintf(stderr, "mocap skin: warning: %s\n", what.c_str());
+  }
+  if (!out.pc2.Open(args.out, out.vertex_count, static_cast<float>(times.front() * fps), static_cast<float>(step * fps), out.d)) {
+    PrintDiagnostics(out.d);
+    return ExitCodeFor(out.d);
+  }
+  return kExitOk;
+}
+
 // Opens the vertex writers (or prepares the glTF clip); kExitOk or the exit code of a failure.
 int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig& rig, const Motion& motion,
                    const std::vector<double>& times, double fps, bool uniform, bool with_normals, SkinOutput& out) {
   out.glb = out.ext == ".glb" || out.ext == ".gltf";
   const uint32_t nv = out.vertex_count;
   bool opened = true;
-  if (out.ext == ".pc2") opened = out.pc2.Open(args.out, nv, static_cast<float>(times.front() * fps), 1.f, out.d);
+  if (out.ext == ".pc2") {
+    if (const int rc = OpenPc2(args, times, fps, out); rc != kExitOk) return rc;
+  }
   if (out.ext == ".mdd") opened = out.mdd.Open(args.out, nv, times, out.d);
   if (out.ext == ".obj") {
     skin::Mesh& topology = out.topology;
