@@ -53,5 +53,13 @@ mocap_add_module_tests(formats formats ${_all_formats})
 # The command-line tool, run as a process.
 mocap_add_module_tests(cli cli ${_all_formats} mocap::mesh mocap::makehuman mocap::skin)
 add_dependencies(mocap_cli_tests mocap)
+# The read-back tests (readback_*_test.cpp, assimp_readback_test.cpp) read the CLI's outputs with
+# Assimp's own importers and OpenEXR's own API, not through our format libraries.
+if(TARGET mocap::assimp)
+  target_link_libraries(mocap_cli_tests PRIVATE mocap_dep_assimp)
+endif()
+if(MOCAP_WITH_OPENEXR)
+  target_link_libraries(mocap_cli_tests PRIVATE mocap_dep_openexr)
+endif()
 # The symbol test (no_shell_test.cpp) lists the binary's symbols with the toolchain's nm.
 target_compile_definitions(mocap_cli_tests PRIVATE MOCAP_NM_PATH="${CMAKE_NM}" MOCAP_BUILD_DIR="${CMAKE_BINARY_DIR}")
