@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The CLI's ASF/AMC outputs (demo, convert, retarget). No reader other than ours exists in
-// Debian, so ours reads them back for value equality with the motion that was written: every
+// The CLI's ASF/AMC outputs (demo, convert, retarget; an .asf alone). No reader but ours exists
+// in Debian, so ours reads them back for value equality with the motion that was written: every
 // joint by name, under its joint parent, at the same rest position, and at every frame the same
 // world position and rotation; the written timing and declared unit. (Rewritten shared AMC files
 // against the independent AMCParser oracle: readback_oracle_test.cpp.)
@@ -41,14 +41,16 @@ int32_t NamedAncestor(const Skeleton& s, int32_t j, Known known) {
 }
 
 // Every joint of `source` is a joint of `written` of the same name whose nearest named ancestor
-// is its parent's namesake (an ASF may add a root and offset bones); the same frame count and
-// frame time; rest positions (relative to the root joint), world positions and world rotations
-// at every frame equal after `scale` (source units to written units).
-void ExpectSamePoses(const Motion& source, const Motion& written, double scale) {
+// is its parent's namesake (an ASF may add a root and offset bones); rest positions (relative
+// to the root joint) and rotations equal after `scale` (source units to written units); with
+// `frames`, also the frame count and time and every frame's world positions and rotations.
+void ExpectSamePoses(const Motion& source, const Motion& written, double scale, bool frames = true) {
   ASSERT_GT(source.skeleton.joint_count(), 0);
   ASSERT_GT(written.skeleton.joint_count(), 0);
-  ASSERT_EQ(written.clip.frame_count, source.clip.frame_count);
-  EXPECT_NEAR(written.clip.frame_time_s, source.clip.frame_time_s, 1e-15);
+  if (frames) {
+    ASSERT_EQ(written.clip.frame_count, source.clip.frame_count);
+    EXPECT_NEAR(written.clip.frame_time_s, source.clip.frame_time_s, 1e-15);
+  }
   std::vector<int32_t> match(static_cast<size_t>(source.skeleton.joint_count()));
   const auto in_source = [&](const std::string& n) { return source.skeleton.FindJoint(n).has_value(); };
   for (int32_t j = 0; j < source.skeleton.joint_count(); ++j) {
@@ -84,8 +86,9 @@ void ExpectSamePoses(const Motion& source, const Motion& written, double scale) 
   compare(RestModelTransforms(source.skeleton), RestModelTransforms(written.skeleton), 0, 0, true, " at rest");
   const std::vector<Mat4> a = AnimatedModelTransforms(source.skeleton, source.clip, 0, source.clip.frame_count);
   const std::vector<Mat4> b = AnimatedModelTransforms(written.skeleton, written.clip, 0, written.clip.frame_count);
-  for (size_t f = 0; f < static_cast<size_t>(source.clip.frame_count); ++f)
+  for (size_t f = 0; frames && f < static_cast<size_t>(source.clip.frame_count); ++f) {
     compare(a, b, f, f, false, " frame " + std::to_string(f));
+  }
   std::printf("[readback] ASF/AMC vs source: max position error %.3g (extent %.3g) at %s, rotation %.3g rad\n", pos.max,
               scale * extent.diagonal, pos.max_at.c_str(), angle.max);
   EXPECT_LE(pos.max, kTextRel * scale * extent.diagonal) << pos.Summary();
@@ -116,6 +119,17 @@ TEST(AcclaimReadback, DemoAndConvertAmcHoldTheWalk) {
     ExpectSamePoses(walk, LoadAmc(dir.path / name, rate), scale);
   }
   EXPECT_DOUBLE_EQ(LoadAmc(dir.path / "m.amc", rate).skeleton.coords.meters_per_unit, 1.0);
+  // An .asf alone holds the skeleton (with a warning that the frames are not written).
+  for (const std::string& command : {std::string("demo "), "convert " + ShellQuote(bvh) + " "}) {
+    SCOPED_TRACE(command);
+    const fs::path asf = dir.path / "alone.asf";
+    const CliRun run = RunMocap(command + ShellQuote(asf));
+    ASSERT_EQ(run.code, 0) << run.err;
+    EXPECT_NE(run.err.find("holds only the skeleton"), std::string::npos) << run.err;
+    auto skeleton = formats::LoadMotion(asf.string(), {});
+    ASSERT_TRUE(skeleton.ok()) << skeleton.diagnostics.FormatAll();
+    ExpectSamePoses(walk, skeleton.value->motion, 1.0, false);
+  }
 }
 
 // The walk retargeted onto MakeHuman's skeleton as AMC equals the same retarget as BVH (which
