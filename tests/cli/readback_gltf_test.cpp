@@ -20,9 +20,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // float32 keys, node TRS and three.js's float32 matrices: positions agree within a few ulps of
-// the figure's extent along each chain, rotations likewise (measured: 5e-8 of the extent and
-// 4.1e-7 rad; skinned vertices 8e-8 of the extent); a wrong channel, order or unit is off by
-// far more.
+// the figure's extent along each chain, rotations likewise (measured: up to 1.6e-7 of the
+// extent and 7.4e-7 rad; skinned vertices 3e-7 of the extent); a wrong channel, order or unit
+// is off by far more.
 constexpr double kPositionRel = 1e-6;
 constexpr double kAngleRad = 5e-6;
 
@@ -183,6 +183,28 @@ TEST(ReadbackGltf, RetargetGlbAndGltf) {
   }
 }
 
+// three.js's skinned vertices of `reading` at its times against frames `first`, `first + step`,
+// ... of `pc2`, after `scale` (the glTF's metres to the cache's units).
+void ExpectSkinnedLike(const json& reading, const DecodedCache& pc2, size_t step, double scale, double tolerance) {
+  SCOPED_TRACE(reading["file"].get<std::string>());
+  ASSERT_EQ(reading["skinned"].size(), 1u);
+  const json& skinned = reading["skinned"][0];
+  ASSERT_EQ(skinned["vertex_count"], pc2.points);
+  ErrorStats err;
+  for (size_t s = 0; s < reading["times"].size(); ++s) {
+    const json& p = skinned["positions"][s];
+    const size_t frame = s * step;
+    ASSERT_LT(frame, pc2.samples);
+    for (size_t i = 0; i < 3 * size_t{pc2.points}; ++i) {
+      err.Add(std::abs(scale * p[i].get<double>() - pc2.positions[frame * 3 * pc2.points + i]),
+              "frame " + std::to_string(frame));
+    }
+  }
+  std::printf("[readback] %s: three.js skinning vs .pc2: max %.3g at %s\n",
+              fs::path(reading["file"].get<std::string>()).filename().c_str(), err.max, err.max_at.c_str());
+  EXPECT_LE(err.max, tolerance) << err.Summary();
+}
+
 // `mocap skin` with an OBJ body (automatic weights): the .glb/.gltf carry the skin; three.js
 // skins it at the motion's frames and must find the vertices of the .pc2 written directly.
 TEST(ReadbackGltf, SkinGlbAndGltfSkinLikeThePc2) {
@@ -208,26 +230,44 @@ TEST(ReadbackGltf, SkinGlbAndGltfSkinLikeThePc2) {
   ASSERT_EQ(readings.size(), 2u);
   const FkModel model = RunFk(ShellQuote(walk.bvh) + " --units cm --out-units m --times " + TimesArg(frame_times));
   for (const json& r : readings) {
-    SCOPED_TRACE(r["file"].get<std::string>());
     ExpectCleanReading(r);
     ExpectNodesMatchModel(r, model, 1.0, kPositionRel * model.extent, kAngleRad);
-    ASSERT_EQ(r["skinned"].size(), 1u);
-    const json& skinned = r["skinned"][0];
-    ASSERT_EQ(skinned["vertex_count"], pc2.points);
-    ErrorStats err;
-    for (size_t s = 0; s < frame_times.size(); ++s) {
-      const json& p = skinned["positions"][s];
-      const size_t frame = s * 6;
-      for (size_t i = 0; i < 3 * size_t{pc2.points}; ++i) {
-        // The cache is in the mesh's centimetres, the glTF in metres.
-        err.Add(std::abs(100 * p[i].get<double>() - pc2.positions[frame * 3 * pc2.points + i]),
-                "frame " + std::to_string(frame));
-      }
-    }
-    std::printf("[readback] %s: three.js skinning vs .pc2: max %.3g cm at %s\n",
-                fs::path(r["file"].get<std::string>()).filename().c_str(), err.max, err.max_at.c_str());
-    EXPECT_LE(err.max, kPositionRel * 100 * model.extent) << err.Summary();
+    // The cache is in the mesh's centimetres, the glTF in metres.
+    ExpectSkinnedLike(r, pc2, 6, 100.0, kPositionRel * 100 * model.extent);
   }
+}
+
+// A skinned glTF (the Khronos CesiumMan) converted, and skinned by its own animation: the joint
+// nodes against our reading of the source, three.js's skinning of the written skin against the
+// .pc2 of the same skin command.
+TEST(ReadbackGltf, FromASkinnedGltf) {
+  MOCAP_REQUIRE_SHARED();
+  const TempDirGuard dir("readback_gltf_cesium");
+  const fs::path src = SharedData() / "gltf" / "CesiumMan" / "CesiumMan.glb";
+  ASSERT_EQ(RunMocap("convert " + ShellQuote(src) + " " + ShellQuote(dir.path / "c.glb")).code, 0);
+  for (const char* out : {"s.pc2", "s.glb"}) {
+    const CliRun run = RunMocap("skin " + ShellQuote(src) + " -o " + ShellQuote(dir.path / out));
+    ASSERT_EQ(run.code, 0) << out << "\n" << run.err;
+  }
+  const Motion source = Load(src);
+  std::string error;
+  const DecodedCache pc2 = DecodePc2(ReadText(dir.path / "s.pc2"), error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(pc2.samples, source.clip.frame_count);
+  std::vector<double> frame_times;
+  for (int64_t f = 0; f < source.clip.frame_count; f += 8) {
+    frame_times.push_back(source.clip.start_time_s + static_cast<double>(f) * source.clip.frame_time_s);
+  }
+  const std::vector<double> times = SampleTimes(source.clip.frame_count, source.clip.frame_time_s);
+  const auto readings =
+      ReadGltfIndependently(dir.path, {{dir.path / "c.glb", times}, {dir.path / "s.glb", frame_times}});
+  ASSERT_EQ(readings.size(), 2u);
+  const FkModel model = RunFk(ShellQuote(src) + " --times " + TimesArg(times));
+  ExpectCleanReading(readings[0]);
+  ExpectNodesMatchModel(readings[0], model, 1.0, kPositionRel * model.extent, kAngleRad);
+  ExpectAnimationOf(readings[0], source);
+  ExpectCleanReading(readings[1]);
+  ExpectSkinnedLike(readings[1], pc2, 8, 1.0, kPositionRel * model.extent);
 }
 
 }  // namespace
