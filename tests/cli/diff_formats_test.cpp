@@ -235,7 +235,7 @@ TEST_P(CliDiffFormats, EveryConversionPassesBothWaysAndOneDegreeFails) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryOutput, CliDiffFormats, ::testing::ValuesIn(OutputExtensions()),
-                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param.substr(1); });
+                         [](const ::testing::TestParamInfo<std::string>& param_info) { return param_info.param.substr(1); });
 
 }  // namespace
 }  // namespace mocap::test

@@ -131,7 +131,9 @@ TEST(Units, AutoPicksTheUnitOfEverySharedHumanoid) {
     EXPECT_EQ(j["unit"]["origin"], "inferred") << file;
     // The warning gives the height it saw.
     EXPECT_NE(run.err.find("warning[GEN007]: --units auto: the humanoid is "), std::string::npos) << run.err;
-    if (file.find("makehuman") != std::string::npos) EXPECT_NE(run.err.find("pass --up z"), std::string::npos) << run.err;
+    if (file.find("makehuman") != std::string::npos) {
+      EXPECT_NE(run.err.find("pass --up z"), std::string::npos) << run.err;
+    }
   }
 }
 
