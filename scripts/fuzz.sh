@@ -19,7 +19,7 @@ shared="${MOCAP_SHARED_DIR:-../shared}"
 # MOCAP_FUZZ_BUILD=DIR reuses a build folder already configured with MOCAP_BUILD_FUZZERS=ON
 # (CI's sanitizer build): its fuzz targets are built there and nothing is configured again.
 build="${MOCAP_FUZZ_BUILD:-build-fuzz}"
-all_targets=(bvh asf_amc gltf cache makehuman joint_map vat_sidecar bvh_round_trip asf_amc_round_trip gltf_round_trip)
+all_targets=(bvh asf_amc gltf cache makehuman makehuman_target joint_map vat_sidecar bvh_round_trip asf_amc_round_trip gltf_round_trip)
 if [ "$#" -gt 0 ]; then targets=("$@"); else targets=("${all_targets[@]}"); fi
 scripts/install-deps.sh --fuzz
 if [ -z "${MOCAP_FUZZ_BUILD:-}" ]; then
@@ -67,6 +67,11 @@ for dir in tests/data/hostile/mh_*/; do
   { cat "$dir/base.obj"; printf '\0'; cat "$dir/default.mhskel"; printf '\0'; cat "$dir/default_weights.mhw"; } \
     > "$corpus/makehuman/$(basename "$dir").triple"
 done
+# Targets: the shared ones under 64 KiB and a small one written here.
+for f in $(find "$shared/data/body_models/makehuman/targets" -name '*.target' -size -64k 2>/dev/null | head -n 8); do
+  cp "$f" "$corpus/makehuman_target/$(basename "$f")"
+done
+printf '# a target\n0 0.1 -.2 3e-3\n19157 0 0 1\n' > "$corpus/makehuman_target/small.target"
 # Joint maps: a retarget map, a diff pair list and a nested one.
 printf '%s' '{"source": {"hips": "Hips", "left_hand": null}, "target": {"hips": "mixamorig:Hips"}, "joints": {"Neck1": "Neck", "a/b~c": null}}' \
   > "$corpus/joint_map/retarget.json"
@@ -112,7 +117,8 @@ for t in "${targets[@]}"; do
   # per-function coverage, summed over the functions defined in its library's folder.
   case "$t" in
     bvh*) src=formats/bvh ;; asf_amc*) src=formats/acclaim ;; gltf*) src=formats/gltf ;;
-    cache) src=formats/mesh ;; vat_sidecar) src=formats/mesh/src/cache_vat.cpp ;; makehuman) src=formats/makehuman ;; joint_map) src=retarget/src/joint_map.cpp ;; *) src="$t" ;;
+    cache) src=formats/mesh ;; vat_sidecar) src=formats/mesh/src/cache_vat.cpp ;; makehuman) src=formats/makehuman/src/makehuman_import.cpp ;;
+    makehuman_target) src=formats/makehuman/src/makehuman_target.cpp ;; joint_map) src=retarget/src/joint_map.cpp ;; *) src="$t" ;;
   esac
   own=$(ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" -runs=0 -print_coverage=1 2>&1 |
     grep -E '^(UN)?COVERED_FUNC' | grep -F "/$src" |
