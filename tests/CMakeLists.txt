@@ -51,7 +51,7 @@ if(TARGET mocap::assimp)
 endif()
 mocap_add_module_tests(formats formats ${_all_formats})
 # The command-line tool, run as a process.
-mocap_add_module_tests(cli cli ${_all_formats} mocap::mesh mocap::makehuman mocap::skin)
+mocap_add_module_tests(cli cli ${_all_formats} mocap::mesh mocap::makehuman mocap::skin mocap::body)
 add_dependencies(mocap_cli_tests mocap)
 # The read-back tests (readback_*_test.cpp, assimp_readback_test.cpp) read the CLI's outputs with
 # Assimp's own importers and OpenEXR's own API, not through our format libraries.
