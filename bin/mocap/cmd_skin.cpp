@@ -56,6 +56,7 @@ struct SkinArgs {
   bool vat_offsets = false;
   bool vat_normals = false;
   uint32_t vat_width = 4096;
+  bool no_rest_mesh = false;  // .pc2/.mdd/.exr: leave out <stem>_rest.obj
   OutputBudget budget;  // --max-output-bytes
   InputOptions input;
   OutputCoordinateOptions output;  // unit and axes of the written vertices (default: the mesh's)
@@ -356,24 +357,58 @@ struct SkinOutput {
   mocap::Diagnostics d;
 };
 
+// A cache holds positions only: .pc2, .mdd and .exr get the rest mesh they apply to.
+bool CacheNeedsRestMesh(const SkinArgs& args, const std::string& ext) {
+  return !args.no_rest_mesh && (ext == ".pc2" || ext == ".mdd" || ext == ".exr");
+}
+
+// "<stem>_rest.obj" beside the cache.
+std::string RestMeshPath(const std::string& out) {
+  std::filesystem::path p(out);
+  return (p.parent_path() / (p.stem().string() + "_rest.obj")).string();
+}
+
+// The rig's meshes as one, in the cache's vertex order and coordinates: positions, triangles,
+// and uvs and normals when every mesh has them.
+skin::Mesh CombinedRestMesh(const Rig& rig) {
+  skin::Mesh m;
+  m.name = "rest";
+  bool uvs = true, normals = true;
+  for (const auto& sm : rig.meshes) {
+    uvs = uvs && !sm.mesh.uvs.empty();
+    normals = normals && !sm.mesh.normals.empty();
+  }
+  for (const auto& sm : rig.meshes) {
+    const auto base = static_cast<uint32_t>(m.vertex_count());
+    m.positions.insert(m.positions.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
+    if (uvs) m.uvs.insert(m.uvs.end(), sm.mesh.uvs.begin(), sm.mesh.uvs.end());
+    if (normals) m.normals.insert(m.normals.end(), sm.mesh.normals.begin(), sm.mesh.normals.end());
+    for (uint32_t i : sm.mesh.triangles) m.triangles.push_back(base + i);
+  }
+  return m;
+}
+
 // The bytes the output will take: exact for .pc2 and .mdd (header + frames x vertices x 12),
 // an upper estimate for the others (the longest text of every value for OBJ, uncompressed
 // texels for EXR). `what` says how it was computed.
 uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const Rig& rig, uint64_t frames, uint64_t nv,
                            bool with_normals, std::string& what) {
   what = std::to_string(frames) + " frames x " + std::to_string(nv) + " vertices";
-  if (ext == ".pc2") {
-    what += " x 12 bytes + 32";
-    return 32 + frames * nv * 12;
-  }
-  if (ext == ".mdd") {
-    what += " x 12 bytes + 8 + 4 per frame";
-    return 8 + frames * 4 + frames * nv * 12;
-  }
   uint64_t triangles = 0, uvs = 0;
   for (const auto& sm : rig.meshes) {
     triangles += sm.mesh.triangles.size() / 3;
     uvs += sm.mesh.uvs.size() / 2;
+  }
+  // The rest mesh beside a cache: one OBJ frame, upper estimate as below.
+  const uint64_t rest = CacheNeedsRestMesh(args, ext) ? 64 + nv * 101 + uvs * 34 + triangles * 102 : 0;
+  if (rest > 0) what += " (and the rest mesh)";
+  if (ext == ".pc2") {
+    what += " x 12 bytes + 32";
+    return rest + 32 + frames * nv * 12;
+  }
+  if (ext == ".mdd") {
+    what += " x 12 bytes + 8 + 4 per frame";
+    return rest + 8 + frames * 4 + frames * nv * 12;
   }
   if (ext == ".obj") {
     // "v" + 3 floats of at most 15 characters; "vn" alike; "vt" 2 floats; a face 3 x v/vt/vn.
@@ -385,7 +420,7 @@ uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const R
     const uint64_t texels = width * ((nv + width - 1) / width) * frames;
     const uint64_t textures = args.vat_normals ? 2 : 1;
     what += ", uncompressed texels";
-    return textures * (4096 + texels * 3 * (args.vat_half ? 2 : 4) + texels / width) + 4096 + frames * 26;
+    return rest + textures * (4096 + texels * 3 * (args.vat_half ? 2 : 4) + texels / width) + 4096 + frames * 26;
   }
   // glTF: positions, normals, uvs, joints and weights per vertex, the indices, and per frame
   // every joint's rotation, translation and scale.
@@ -483,6 +518,7 @@ bool WriteSkinnedFrame(SkinOutput& out, std::span<const float> positions, std::s
 void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutput& out) {
   if (out.ext == ".pc2") out.pc2.Close(out.d);
   if (out.ext == ".mdd") out.mdd.Close(out.d);
+  if (CacheNeedsRestMesh(args, out.ext) && !out.d.HasErrors()) formats::WriteObj(RestMeshPath(args.out), CombinedRestMesh(rig), out.d);
 #ifdef MOCAP_HAVE_OPENEXR
   if (out.ext == ".exr") {
     formats::VatOptions vo;
@@ -624,6 +660,9 @@ int RunSkin(const SkinArgs& args) {
   if (out.d.HasErrors()) return ExitCodeFor(out.d);
   std::fprintf(stderr, "mocap skin: wrote %zu frames x %u vertices (%s) to %s\n", times.size(), out.vertex_count,
                skin::SkinningMethodName(method), args.out.c_str());
+  if (CacheNeedsRestMesh(args, out.ext)) {
+    std::fprintf(stderr, "mocap skin: wrote the rest mesh it applies to (same vertex order) to %s\n", RestMeshPath(args.out).c_str());
+  }
   return kExitOk;
 }
 
@@ -654,6 +693,8 @@ void SetupSkin(CLI::App& app, int& exit_code) {
   cmd->add_flag("--vat-half", args->vat_half, "EXR: half-float texels (default float, exact)");
   cmd->add_flag("--vat-offsets", args->vat_offsets, "EXR: store offsets from the rest mesh");
   cmd->add_flag("--vat-normals", args->vat_normals, "EXR: also write <stem>_normals.exr");
+  cmd->add_flag("--no-rest-mesh", args->no_rest_mesh,
+                ".pc2/.mdd/.exr: do not write the rest mesh <stem>_rest.obj the cache applies to");
   cmd->add_option("--vat-width", args->vat_width, "EXR: maximum texture width (vertices wrap; default 4096)");
   args->budget.Register(*cmd);
   args->input.Register(*cmd, /*with_fps=*/false);

@@ -86,7 +86,15 @@ struct Case {
 struct Tally {
   int kills = 0, partial_files = 0, mixed_sets = 0, temporaries_after_term = 0, temporaries_after_kill = 0;
   int old_state = 0, new_state = 0, empty_state = 0;
+  int completed_by_next_writer = 0;  // SIGKILLs between the renames of a set (a journal left)
 };
+
+bool HasJournal(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind(".mocap-commit.", 0) == 0) return true;
+  }
+  return false;
+}
 
 // Outputs of one uninterrupted run of `args` into a fresh `dir`, and its duration.
 Files Reference(const fs::path& dir, const std::vector<std::string>& args, double& seconds) {
@@ -110,6 +118,15 @@ void KillOnce(const Case& c, const fs::path& dir, const Files& old_files, const 
   const int status = Wait(pid);
   if (term && WIFEXITED(status)) {
     EXPECT_TRUE(WEXITSTATUS(status) == 128 + SIGTERM || WEXITSTATUS(status) == 0) << WEXITSTATUS(status);
+  }
+  // A SIGKILL between the renames of a set leaves its journal: the next command writing into the
+  // folder completes the set (here a one-frame conversion that is removed again).
+  if (HasJournal(dir)) {
+    ++tally.completed_by_next_writer;
+    const fs::path probe = dir / "probe.bvh";
+    EXPECT_EQ(Wait(Start({"convert", c.new_args[1], probe.string(), "--frames", "0:0"})), 0);
+    fs::remove(probe);
+    EXPECT_FALSE(HasJournal(dir));
   }
   int temporaries = 0;
   const Files now = FinalFiles(dir, &temporaries);
@@ -180,7 +197,8 @@ TEST(CliKill, OutputsAreOldNewOrAbsentAtEveryKillPoint) {
             << " s: " << tally.partial_files << " partial files, " << tally.mixed_sets << " mixed sets; states old "
             << tally.old_state << ", new " << tally.new_state << ", empty " << tally.empty_state
             << "; temporaries left after SIGTERM " << tally.temporaries_after_term << ", after SIGKILL "
-            << tally.temporaries_after_kill << "\n";
+            << tally.temporaries_after_kill << "; sets completed by the next writer " << tally.completed_by_next_writer
+            << "\n";
   EXPECT_GE(tally.kills, 50);
   EXPECT_EQ(tally.partial_files, 0);
   EXPECT_EQ(tally.mixed_sets, 0);

@@ -158,7 +158,8 @@ TEST(CliOutputFaults, DirectoryVanishingMidRunFailsTheCommit) {
   ASSERT_TRUE(WIFEXITED(status));
   const std::string err = ReadText(err_file);
   EXPECT_EQ(WEXITSTATUS(status), 4) << err;
-  EXPECT_NE(err.find((dir / "v.pc2").string()), std::string::npos) << err;
+  // The cache's commit or the rest mesh's temporary beside it fails, naming its path in `dir`.
+  EXPECT_NE(err.find((dir / "v").string()), std::string::npos) << err;
   EXPECT_NE(err.find(std::strerror(ENOENT)), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir));
 }
@@ -169,7 +170,17 @@ TEST(CliOutputFaults, OutputBudgetRefusesBeforeWriting) {
   const std::string motion = (SharedData() / "bvh" / "makehuman" / "face-poseunits.bvh").string();
   const std::string mesh = (SharedData() / "body_models" / "makehuman").string();
   const fs::path pc2 = f.out / "b.pc2";
-  const std::string skin = "skin " + ShellQuote(motion) + " --mesh " + ShellQuote(mesh) + " -o " + ShellQuote(pc2) + " --times 0,1";
+  const std::string base = "skin " + ShellQuote(motion) + " --mesh " + ShellQuote(mesh) + " -o " + ShellQuote(pc2) + " --times 0,1";
+  // With the rest mesh beside the cache, the estimate covers both files.
+  const CliRun with_rest = RunMocap(base + " --max-output-bytes 5000000");
+  ASSERT_EQ(with_rest.code, 0) << with_rest.err;
+  const uint64_t both = fs::file_size(pc2) + fs::file_size(f.out / "b_rest.obj");
+  EXPECT_GT(both, 1000000u);
+  EXPECT_EQ(RunMocap(base + " --max-output-bytes " + std::to_string(both / 2)).code, 3);
+  fs::remove(pc2);
+  fs::remove(f.out / "b_rest.obj");
+  // The cache alone has an exact size.
+  const std::string skin = base + " --no-rest-mesh";
   const CliRun ok = RunMocap(skin);
   ASSERT_EQ(ok.code, 0) << ok.err;
   const uint64_t size = fs::file_size(pc2);

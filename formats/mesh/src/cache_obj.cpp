@@ -232,55 +232,18 @@ ParseResult<ObjMesh> ReadObj(const std::string& path, uint64_t max_bytes) {
   return ParseObj(*bytes, path);
 }
 
-std::string ObjSequenceFramePath(const std::string& pattern, int64_t frame) {
-  std::string p = pattern;
-  size_t b = p.rfind('#');
-  size_t len = 0;
-  if (b == std::string::npos) {
-    const std::filesystem::path fp(pattern);
-    const std::string ext = fp.extension().string();
-    const size_t stem_end = p.size() - ext.size();
-    p = p.substr(0, stem_end) + "_####" + ext;
-    b = stem_end + 4;
-  }
-  while (b > 0 && p[b - 1] == '#') --b;
-  while (b + len < p.size() && p[b + len] == '#') ++len;
-  std::string digits = std::to_string(frame < 0 ? -frame : frame);
-  if (digits.size() < len) digits.insert(0, len - digits.size(), '0');
-  if (frame < 0) digits.insert(0, "-");
-  return p.substr(0, b) + digits + p.substr(b + len);
-}
+namespace {
 
-bool ObjSequenceWriter::Open(const std::string& pattern, const skin::Mesh& topology, const ObjSequenceOptions& options,
-                             Diagnostics& d) {
-  if (const std::string e = topology.Validate(); !e.empty()) {
-    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(pattern), "mesh: " + e);
-    return false;
-  }
-  pattern_ = pattern;
-  topology_ = &topology;
-  options_ = options;
-  frames_ = 0;
-  return true;
-}
-
-bool ObjSequenceWriter::WriteFrame(std::span<const float> positions, std::span<const float> normals, Diagnostics& d) {
-  const std::string path = ObjSequenceFramePath(pattern_, options_.first_frame + frames_);
-  if (!topology_) {
-    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "OBJ sequence writer is not open");
-    return false;
-  }
-  const skin::Mesh& t = *topology_;
+// The OBJ text of `t`'s triangles (and uvs) over `positions` (and `normals`, when not empty).
+std::string ObjText(const skin::Mesh& t, std::span<const float> positions, std::span<const float> normals,
+                    const std::string& header) {
   const size_t nv = t.vertex_count();
-  if (positions.size() != nv * 3 || (!normals.empty() && normals.size() != nv * 3)) {
-    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "frame size differs from the mesh's vertex count");
-    return false;
-  }
-  const bool with_n = options_.write_normals && !normals.empty();
+  const bool with_n = !normals.empty();
   const bool with_t = !t.uvs.empty();
   std::string out;
   out.reserve(nv * 40 + t.triangles.size() * 12);
-  out += "# mocapkit OBJ sequence frame " + std::to_string(options_.first_frame + frames_) + "\n";
+  out += header;
+  out += '\n';
   const auto put3 = [&out](const char* key, const float* x) {
     out += key;
     for (int c = 0; c < 3; ++c) {
@@ -316,6 +279,65 @@ bool ObjSequenceWriter::WriteFrame(std::span<const float> positions, std::span<c
     }
     out += '\n';
   }
+  return out;
+}
+
+}  // namespace
+
+std::string ObjSequenceFramePath(const std::string& pattern, int64_t frame) {
+  std::string p = pattern;
+  size_t b = p.rfind('#');
+  size_t len = 0;
+  if (b == std::string::npos) {
+    const std::filesystem::path fp(pattern);
+    const std::string ext = fp.extension().string();
+    const size_t stem_end = p.size() - ext.size();
+    p = p.substr(0, stem_end) + "_####" + ext;
+    b = stem_end + 4;
+  }
+  while (b > 0 && p[b - 1] == '#') --b;
+  while (b + len < p.size() && p[b + len] == '#') ++len;
+  std::string digits = std::to_string(frame < 0 ? -frame : frame);
+  if (digits.size() < len) digits.insert(0, len - digits.size(), '0');
+  if (frame < 0) digits.insert(0, "-");
+  return p.substr(0, b) + digits + p.substr(b + len);
+}
+
+bool WriteObj(const std::string& path, const skin::Mesh& mesh, Diagnostics& d) {
+  if (const std::string e = mesh.Validate(); !e.empty()) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "mesh: " + e);
+    return false;
+  }
+  return WriteFileBytes(path, ObjText(mesh, mesh.positions, mesh.normals, "# mocapkit mesh" + (mesh.name.empty() ? std::string() : " " + mesh.name)), d);
+}
+
+bool ObjSequenceWriter::Open(const std::string& pattern, const skin::Mesh& topology, const ObjSequenceOptions& options,
+                             Diagnostics& d) {
+  if (const std::string e = topology.Validate(); !e.empty()) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(pattern), "mesh: " + e);
+    return false;
+  }
+  pattern_ = pattern;
+  topology_ = &topology;
+  options_ = options;
+  frames_ = 0;
+  return true;
+}
+
+bool ObjSequenceWriter::WriteFrame(std::span<const float> positions, std::span<const float> normals, Diagnostics& d) {
+  const std::string path = ObjSequenceFramePath(pattern_, options_.first_frame + frames_);
+  if (!topology_) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "OBJ sequence writer is not open");
+    return false;
+  }
+  const skin::Mesh& t = *topology_;
+  const size_t nv = t.vertex_count();
+  if (positions.size() != nv * 3 || (!normals.empty() && normals.size() != nv * 3)) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "frame size differs from the mesh's vertex count");
+    return false;
+  }
+  const std::string out = ObjText(t, positions, options_.write_normals ? normals : std::span<const float>(),
+                                  "# mocapkit OBJ sequence frame " + std::to_string(options_.first_frame + frames_));
   if (!WriteFileBytes(path, out, d)) return false;
   ++frames_;
   return true;

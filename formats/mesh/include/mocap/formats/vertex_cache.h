@@ -143,6 +143,10 @@ inline constexpr size_t kMaxObjFaceCorners = 65536;
 ParseResult<ObjMesh> ParseObj(std::string_view text, std::string_view file_name);
 ParseResult<ObjMesh> ReadObj(const std::string& path, uint64_t max_bytes = 1ull << 30);
 
+// Writes `mesh` as one OBJ file: positions, uvs and normals when present, triangles, vertex
+// order kept (all-or-nothing, like every writer).
+bool WriteObj(const std::string& path, const skin::Mesh& mesh, Diagnostics& diagnostics);
+
 // Frame f's file name. `pattern`: a run of '#' is replaced by f zero-padded to the run's
 // length ("walk_####.obj", frame 7 -> "walk_0007.obj"); a pattern without '#' gets "_####"
 // inserted before its extension ("walk.obj" -> "walk_0007.obj"). Negative f: "-" then digits.
