@@ -9,7 +9,8 @@ std::string CodeTag(DiagCode code) {
   const unsigned n = static_cast<unsigned>(code);
   const char* prefix = "GEN";
   unsigned base = 0;
-  if (n >= 900) prefix = "MH", base = 900;
+  if (n >= 1000) prefix = "BODY", base = 1000;
+  else if (n >= 900) prefix = "MH", base = 900;
   else if (n >= 800) prefix = "RTG", base = 800;
   else if (n >= 700) prefix = "SKIN", base = 700;
   else if (n >= 600) prefix = "CACHE", base = 600;

@@ -33,6 +33,8 @@ TEST(Diagnostics, MergesIdenticalWarningsAndCountsErrors) {
   EXPECT_TRUE(d.HasErrors());
   EXPECT_EQ(CodeTag(DiagCode::kBvhChannelCount), "BVH005");
   EXPECT_EQ(CodeTag(DiagCode::kRetargetMapping), "RTG001");
+  EXPECT_EQ(CodeTag(DiagCode::kMakeHumanSkeleton), "MH001");
+  EXPECT_EQ(CodeTag(DiagCode::kBodyModelData), "BODY003");
 }
 
 TEST(Diagnostics, FormatsLikeACompiler) {

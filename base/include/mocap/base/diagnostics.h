@@ -57,7 +57,8 @@ enum class Severity : uint8_t { kNote, kWarning, kError };
 
 // Stable codes: the numbers appear in messages ("BVH005") and tests; never renumber.
 // Each format owns a prefix and a range: GEN 1-99, BVH 100-199, ASF 200-299, AMC 300-399,
-// GLTF 400-499, ASSIMP 500-599, CACHE 600-699, SKIN 700-799, RETARGET 800-899, MH 900-999.
+// GLTF 400-499, ASSIMP 500-599, CACHE 600-699, SKIN 700-799, RETARGET 800-899, MH 900-999,
+// BODY 1000-1099.
 enum class DiagCode : uint16_t {
   // generic
   kIo = 1,                 // GEN001 file cannot be read or written
@@ -142,6 +143,10 @@ enum class DiagCode : uint16_t {
   kRetargetMapping = 801,
   // MakeHuman body files (.mhskel; the .mhw weights report kSkinWeights, base.obj kCacheFormat)
   kMakeHumanSkeleton = 901,     // a bone, joint or hierarchy problem in a .mhskel
+  // body models (.scape files and in-memory SCAPE models)
+  kBodyModelFormat = 1001,      // the container: magic, header, JSON members, counts, array layout
+  kBodyModelVersion = 1002,     // a format version this build does not read
+  kBodyModelData = 1003,        // the model's contents: a non-finite value, an index out of range, sizes
 };
 
 // "BVH005"-style tag for a code.
