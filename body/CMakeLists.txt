@@ -1,5 +1,7 @@
 # SPDX-License-Identifier: MIT
-# Body models: deformation gradients now; SCAPE, registration and reshaping build on them.
+# Body models: deformation gradients and the SCAPE core (conventions, model, solve, evaluation,
+# .scape files); training, registration and reshaping build on them.
+file(GLOB MOCAP_BODY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 mocap_add_library(body
-  SOURCES src/deformation_gradient.cpp
+  SOURCES ${MOCAP_BODY_SOURCES}
   PUBLIC_DEPS mocap::skeleton mocap::skin)
