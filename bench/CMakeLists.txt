@@ -12,7 +12,7 @@ foreach(_source ${MOCAP_BENCH_SOURCES})
   string(REGEX REPLACE "_bench$" "" _name ${_name})
   add_executable(mocap_bench_${_name} ${_source})
   target_link_libraries(mocap_bench_${_name} PRIVATE mocap::formats mocap::bvh mocap::acclaim mocap::gltf
-                        mocap::mesh mocap::makehuman mocap::skin mocap::retarget mocap::skeleton
+                        mocap::mesh mocap::makehuman mocap::skin mocap::retarget mocap::body mocap::skeleton
                         benchmark::benchmark mocap_dep_tbb mocap_warnings)
   if(TARGET mocap::assimp)
     target_link_libraries(mocap_bench_${_name} PRIVATE mocap::assimp mocap_dep_assimp)
