@@ -19,7 +19,7 @@ shared="${MOCAP_SHARED_DIR:-../shared}"
 # MOCAP_FUZZ_BUILD=DIR reuses a build folder already configured with MOCAP_BUILD_FUZZERS=ON
 # (CI's sanitizer build): its fuzz targets are built there and nothing is configured again.
 build="${MOCAP_FUZZ_BUILD:-build-fuzz}"
-all_targets=(bvh asf_amc gltf cache makehuman joint_map bvh_round_trip asf_amc_round_trip gltf_round_trip)
+all_targets=(bvh asf_amc gltf cache makehuman joint_map scape bvh_round_trip asf_amc_round_trip gltf_round_trip)
 if [ "$#" -gt 0 ]; then targets=("$@"); else targets=("${all_targets[@]}"); fi
 scripts/install-deps.sh --fuzz
 if [ -z "${MOCAP_FUZZ_BUILD:-}" ]; then
@@ -72,6 +72,33 @@ printf '%s' '{"source": {"hips": "Hips", "left_hand": null}, "target": {"hips": 
   > "$corpus/joint_map/retarget.json"
 printf '%s' '{"Hips": "hip", "Spine": "abdomen"}' > "$corpus/joint_map/pairs.json"
 printf '%s' '{"joint_map": {"LeftUpLeg": "lfemur"}}' > "$corpus/joint_map/nested.json"
+# A .scape body model (layout in body/include/mocap/body/scape_file.h): one joint, one triangle,
+# one part, Q = I, S = I plus one shape component.
+python3 - "$corpus/scape" <<'PY'
+import json, struct, sys, os
+counts = {"vertices": 3, "triangles": 1, "parts": 1, "joints": 1, "shape_components": 1}
+q = [0.0] * 63
+for e in (0, 4, 8): q[7 * e + 6] = 1.0
+s = [1.0 if e in (0, 4, 8) else 0.0 for e in range(9)]
+arrays = [("template_positions", "<9d", [0, 0, 0, 1, 0, 0, 0, 1, 0]), ("triangles", "<3I", [0, 1, 2]),
+          ("triangle_parts", "<I", [0]), ("pose_regression", "<63d", q), ("shape_mean", "<9d", s),
+          ("shape_components", "<9d", [0.1] * 9), ("shape_variances", "<d", [1.0])]
+joint = {"name": "root", "parent": -1, "translation": [0, 0, 0], "rotation": [0, 0, 0, 1], "scale": [1, 1, 1]}
+coords = {"meters_per_unit": 0, "unit_origin": "unknown", "up": "+y", "forward": "+z", "handedness": "right",
+          "axes_origin": "unknown"}
+header = {"format": "mocap-scape", "version": 1, "counts": counts,
+          "skeleton": {"coordinates": coords, "joints": [joint], "end_sites": []},
+          "parts": [{"name": "body", "driving_joint": 0, "regression_joints": [0, -1]}], "arrays": {}}
+room = 1024  # header bytes, padded with spaces, so the offsets below do not move it
+at, blobs = 16 + room, b""
+for name, fmt, values in arrays:
+    blob = struct.pack(fmt, *values)
+    header["arrays"][name] = {"type": "f64" if "d" in fmt else "u32", "offset": at + len(blobs), "length": len(blob)}
+    blobs += blob
+text = json.dumps(header).encode().ljust(room)
+with open(os.path.join(sys.argv[1], "triangle.scape"), "wb") as f:
+    f.write(b"MOCSCAPE" + struct.pack("<Q", room) + text + blobs)
+PY
 # Round trips start from the readers' seeds.
 for t in bvh asf_amc gltf; do cp "$corpus/$t"/* "$corpus/${t}_round_trip/" 2>/dev/null || true; done
 
