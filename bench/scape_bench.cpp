@@ -48,30 +48,33 @@ ScapeModel MakeHumanModel() {
   return rigid.ok() ? std::move(*rigid.value) : ScapeModel{};
 }
 
-const ScapeFixture& Fixture() {
-  static const ScapeFixture fixture = [] {
-    ScapeFixture f;
-    f.model = MakeHumanModel();
-    if (f.model.triangles.empty()) return f;
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(-0.05, 0.05);
-    for (double& a : f.model.pose_regression) a += u(rng);
-    f.model.shape.components.resize(10 * f.model.shape.mean.size());
-    for (double& c : f.model.shape.components) c = u(rng);
-    f.model.shape.variances.assign(10, 1.0);
-    f.beta = {0.5, -1, 0.25, 2, 0, 0.1, -0.3, 0.7, 1.5, -2};
-    f.solver = ScapeSolver::Factor(f.model);
-    if (f.solver) f.body = ScapeBody::Bind(f.model, *f.solver, f.beta);
-    for (int p = 0; p < 16; ++p) {
-      std::vector<Quat> pose;
-      for (const Transform& t : f.model.skeleton.rest_local) {
-        const Vec3 axis = Vec3(u(rng), u(rng), u(rng)).normalized();
-        pose.push_back(t.rotation * Quat(Eigen::AngleAxisd(12 * std::abs(u(rng)), axis)));
-      }
-      f.poses.push_back(std::move(pose));
+// Built in place: the body refers to the solver, which must not move.
+void Load(ScapeFixture& f) {
+  f.model = MakeHumanModel();
+  if (f.model.triangles.empty()) return;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  for (double& a : f.model.pose_regression) a += u(rng);
+  f.model.shape.components.resize(10 * f.model.shape.mean.size());
+  for (double& c : f.model.shape.components) c = u(rng);
+  f.model.shape.variances.assign(10, 1.0);
+  f.beta = {0.5, -1, 0.25, 2, 0, 0.1, -0.3, 0.7, 1.5, -2};
+  f.solver = ScapeSolver::Factor(f.model);
+  if (f.solver) f.body = ScapeBody::Bind(f.model, *f.solver, f.beta);
+  for (int p = 0; p < 16; ++p) {
+    std::vector<Quat> pose;
+    for (const Transform& t : f.model.skeleton.rest_local) {
+      const Vec3 axis = Vec3(u(rng), u(rng), u(rng)).normalized();
+      pose.push_back(t.rotation * Quat(Eigen::AngleAxisd(12 * std::abs(u(rng)), axis)));
     }
-    return f;
-  }();
+    f.poses.push_back(std::move(pose));
+  }
+}
+
+const ScapeFixture& Fixture() {
+  static ScapeFixture fixture;
+  static const bool loaded = (Load(fixture), true);
+  (void)loaded;
   return fixture;
 }
 

@@ -30,34 +30,36 @@ struct MakeHumanScape {
   std::optional<ScapeBody> body;
 };
 
-// Loaded once for the suite (the factorization is the slow part).
+// Loaded once for the suite (the factorization is the slow part), in place: the body refers to
+// the solver, which must not move.
+void Load(MakeHumanScape& s) {
+  formats::MakeHumanOptions options;
+  options.compute_normals = false;
+  const auto folder = (mocap::test::SharedData() / "body_models" / "makehuman").string();
+  const ParseResult<formats::MakeHumanBody> mh = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(folder), options);
+  EXPECT_TRUE(mh.ok()) << mh.diagnostics.FormatAll();
+  if (!mh.ok()) return;
+  ParseResult<ScapeModel> model = RigidScapeModel(mh.value->skeleton, mh.value->skinned);
+  EXPECT_TRUE(model.ok()) << model.diagnostics.FormatAll();
+  if (!model.ok()) return;
+  s.model = std::move(*model.value);
+  const auto start = std::chrono::steady_clock::now();
+  std::string error;
+  s.solver = ScapeSolver::Factor(s.model, &error);
+  EXPECT_TRUE(s.solver) << error;
+  if (!s.solver) return;
+  std::printf("makehuman scape: %zu vertices, %zu triangles, %zu parts, %zu components, factor nnz %zu, %.0f ms\n",
+              s.model.vertex_count(), s.model.triangle_count(), s.model.parts.size(), s.solver->components().size(),
+              s.solver->factor_nonzeros(),
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  s.body = ScapeBody::Bind(s.model, *s.solver, {}, &error);
+  EXPECT_TRUE(s.body) << error;
+}
+
 const MakeHumanScape& Scape() {
-  static const MakeHumanScape scape = [] {
-    MakeHumanScape s;
-    formats::MakeHumanOptions options;
-    options.compute_normals = false;
-    const auto folder = (mocap::test::SharedData() / "body_models" / "makehuman").string();
-    const ParseResult<formats::MakeHumanBody> mh =
-        formats::LoadMakeHuman(formats::MakeHumanFolderPaths(folder), options);
-    EXPECT_TRUE(mh.ok()) << mh.diagnostics.FormatAll();
-    if (!mh.ok()) return s;
-    ParseResult<ScapeModel> model = RigidScapeModel(mh.value->skeleton, mh.value->skinned);
-    EXPECT_TRUE(model.ok()) << model.diagnostics.FormatAll();
-    if (!model.ok()) return s;
-    s.model = std::move(*model.value);
-    const auto start = std::chrono::steady_clock::now();
-    std::string error;
-    s.solver = ScapeSolver::Factor(s.model, &error);
-    EXPECT_TRUE(s.solver) << error;
-    if (!s.solver) return s;
-    std::printf("makehuman scape: %zu vertices, %zu triangles, %zu parts, %zu components, factor nnz %zu, %.0f ms\n",
-                s.model.vertex_count(), s.model.triangle_count(), s.model.parts.size(), s.solver->components().size(),
-                s.solver->factor_nonzeros(),
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-    s.body = ScapeBody::Bind(s.model, *s.solver, {}, &error);
-    EXPECT_TRUE(s.body) << error;
-    return s;
-  }();
+  static MakeHumanScape scape;
+  static const bool loaded = (Load(scape), true);
+  (void)loaded;
   return scape;
 }
 

@@ -41,7 +41,7 @@ class ScapeBody {
   // The body of shape `beta` (coefficients past its end are 0). Nullopt with the reason in
   // `error` when the solver was factored for other triangles, `model` is invalid or beta has more
   // coefficients than the model's shape basis. The body refers to `solver` (which must outlive
-  // it) and copies what it needs of `model`.
+  // it and stay where it is) and copies what it needs of `model`.
   static std::optional<ScapeBody> Bind(const ScapeModel& model, const ScapeSolver& solver, std::span<const double> beta,
                                        std::string* error = nullptr);
 
