@@ -145,7 +145,8 @@ for t in "${targets[@]}"; do
   case "$t" in
     bvh*) src=formats/bvh ;; asf_amc*) src=formats/acclaim ;; gltf*) src=formats/gltf ;;
     cache) src=formats/mesh ;; vat_sidecar) src=formats/mesh/src/cache_vat.cpp ;; makehuman) src=formats/makehuman/src/makehuman_import.cpp ;;
-    makehuman_target) src=formats/makehuman/src/makehuman_target.cpp ;; joint_map) src=retarget/src/joint_map.cpp ;; *) src="$t" ;;
+    makehuman_target) src=formats/makehuman/src/makehuman_target.cpp ;; joint_map) src=retarget/src/joint_map.cpp ;;
+    scape) src=body/src/scape_file_read.cpp ;; *) src="$t" ;;
   esac
   own=$(ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" -runs=0 -print_coverage=1 2>&1 |
     grep -E '^(UN)?COVERED_FUNC' | grep -F "/$src" |
