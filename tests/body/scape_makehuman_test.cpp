@@ -9,6 +9,7 @@
 
 #include "mocap/body/scape_body.h"
 #include "mocap/body/scape_conventions.h"
+#include "mocap/body/scape_training.h"
 #include "mocap/formats/makehuman.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "scape_test_mesh.h"
@@ -151,6 +152,45 @@ TEST(ScapeMakeHuman, BentElbowKeepsTrianglesAwayFromItRigid) {
   EXPECT_LE(strain_in_band[1], 0.07);
   EXPECT_LE(strain_in_band[2], 0.04);
   EXPECT_LE(strain_in_band[3], 0.005);
+}
+
+
+TEST(ScapeMakeHuman, MergedPartsAreTheTwentyDrivingJoints) {
+  MOCAP_REQUIRE_MAKEHUMAN_SCAPE();
+  ScapeModel m = Scape().model;
+  const Skeleton& sk = m.skeleton;
+  const std::vector<uint32_t> old_parts = m.triangle_parts;
+  const std::vector<ScapePart> old = m.parts;
+  ASSERT_EQ(MergeScapeParts(m, MakeHumanPartJoints(sk)), "");
+  std::printf("makehuman parts: %zu dominant-joint parts merged into %zu:", old.size(), m.parts.size());
+  for (const ScapePart& p : m.parts) std::printf(" %s", p.name.c_str());
+  std::printf("\n");
+  ASSERT_EQ(m.parts.size(), 20u);
+  EXPECT_EQ(m.Validate(), "");
+  // Every triangle moved to the nearest part-driving ancestor (or self) of its old joint.
+  for (size_t k = 0; k < m.triangle_count(); ++k) {
+    int32_t j = old[old_parts[k]].driving_joint;
+    const int32_t d = m.parts[m.triangle_parts[k]].driving_joint;
+    while (j >= 0 && j != d) j = sk.parents[static_cast<size_t>(j)];
+    ASSERT_EQ(j, d) << "triangle " << k;
+  }
+  auto joint = [&](const char* name) { return *sk.FindJoint(name); };
+  auto part = [&](const char* name) {
+    for (const ScapePart& p : m.parts) {
+      if (p.name == name) return p;
+    }
+    ADD_FAILURE() << "no part " << name;
+    return ScapePart{};
+  };
+  EXPECT_EQ(part("lowerarm01.L").regression_joints, (std::array<int32_t, 2>{joint("lowerarm01.L"), joint("wrist.L")}));
+  EXPECT_EQ(part("wrist.R").regression_joints, (std::array<int32_t, 2>{joint("wrist.R"), joint("lowerarm01.R")}));
+  EXPECT_EQ(part("foot.L").regression_joints, (std::array<int32_t, 2>{joint("foot.L"), joint("lowerleg01.L")}));
+  EXPECT_EQ(part("upperleg01.R").regression_joints, (std::array<int32_t, 2>{joint("upperleg01.R"), joint("lowerleg01.R")}));
+  const std::array<int32_t, 2> root = part("root").regression_joints;
+  EXPECT_NE(root[0], root[1]);
+  for (int32_t j : root) {
+    EXPECT_TRUE(j == joint("spine05") || j == joint("upperleg01.L") || j == joint("upperleg01.R")) << j;
+  }
 }
 
 }  // namespace
