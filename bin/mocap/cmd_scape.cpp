@@ -1,9 +1,16 @@
 // SPDX-License-Identifier: MIT
 // mocap scape synth --makehuman DIR --poses N --shapes M --seed S -o OUTDIR [--motion FILE ...]
+// mocap scape train --makehuman DIR --poses DIR --shapes DIR [--components K | --variance V] -o MODEL.scape
+// mocap scape eval MODEL [--shape COEFFS.json] [--pose MOTION [--frames ...]] -o OUT.(obj|pc2|mdd)
+// mocap scape fit MODEL --mesh BODY.obj [--json] [-o COEFFS.json]
 //   The SCAPE training set from MakeHuman's CC0 assets: OUTDIR/poses/pose_NNNN.obj (one body
 //   posed by DQS), OUTDIR/shapes/shape_NNNN.obj (base.obj plus convex mixes of targets/*.target,
 //   rest pose) and OUTDIR/manifest.json (each pose's joint rotations, each shape's mix).
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <span>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -15,6 +22,9 @@
 #include "command.h"
 #include "mocap/base/atomic_output.h"
 #include "mocap/base/file_io.h"
+#include "mocap/body/scape_body.h"
+#include "mocap/body/scape_file.h"
+#include "mocap/body/scape_training.h"
 #include "mocap/body/training_set.h"
 #include "mocap/formats/makehuman.h"
 #include "mocap/formats/vertex_cache.h"
@@ -45,11 +55,11 @@ struct SynthPose {
 
 // The frames of the motions, retargeted onto the body's skeleton (root rotation kept, root
 // translation left at rest: the body stays in place). Empty with an exit code on failure.
-int RetargetedFrames(const SynthArgs& args, const Skeleton& body, std::vector<std::vector<Quat>>& frames,
-                     std::vector<Json>& sources) {
-  for (const std::string& path : args.motions) {
+int RetargetedFrames(const char* command, const std::vector<std::string>& motions, const InputOptions& input,
+                     const Skeleton& body, std::vector<std::vector<Quat>>& frames, std::vector<Json>& sources) {
+  for (const std::string& path : motions) {
     int code = kExitOk;
-    auto loaded = LoadForCommand(path, args.input, code);
+    auto loaded = LoadForCommand(path, input, code);
     if (!loaded) return code;
     Motion& source = loaded->motion;
     CoordinateSystem in_body_axes = source.skeleton.coords;
@@ -58,7 +68,7 @@ int RetargetedFrames(const SynthArgs& args, const Skeleton& body, std::vector<st
     ChangeCoordinates(source, in_body_axes);
     const retarget::JointMap map = retarget::BuildJointMap(source.skeleton, body, {});
     if (map.pairs.empty()) {
-      std::fprintf(stderr, "mocap scape synth: error: %s: no joint maps onto the MakeHuman skeleton\n", path.c_str());
+      std::fprintf(stderr, "mocap %s: error: %s: no joint maps onto the body's skeleton\n", command, path.c_str());
       return kExitBadInput;
     }
     const retarget::RetargetResult r = retarget::Retargeter(source.skeleton, body, map).Run(source.clip, {});
@@ -208,7 +218,7 @@ int RunSynth(const SynthArgs& args) {
   }
   std::vector<std::vector<Quat>> frames;
   std::vector<Json> sources;
-  if (const int code = RetargetedFrames(args, body.value->skeleton, frames, sources); code != kExitOk) return code;
+  if (const int code = RetargetedFrames("scape synth", args.motions, args.input, body.value->skeleton, frames, sources); code != kExitOk) return code;
   body::TrainingRandom random(args.seed);
   const std::vector<SynthPose> poses = ChoosePoses(args, body.value->skeleton, frames, sources, random);
   std::error_code ec;
@@ -229,8 +239,437 @@ int RunSynth(const SynthArgs& args) {
   return kExitOk;
 }
 
+// ---- train, eval, fit -------------------------------------------------------------------------
+
+struct TrainArgs {
+  std::string makehuman, poses, shapes, out;
+  std::string test_poses, test_shapes;  // held out of training: only measured
+  int components = 0;
+  double variance = 0.99;
+  InputOptions input;
+};
+
+std::vector<double> ToDoubles(std::span<const float> values) { return {values.begin(), values.end()}; }
+
+// The OBJ files of `dir`, in name order.
+std::vector<fs::path> ObjFiles(const std::string& dir) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".obj") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// A mesh of the template's vertex count as doubles; an exit code on failure.
+int ReadTrainingObj(const fs::path& file, size_t vertex_count, uint64_t max_bytes, std::vector<double>& positions) {
+  auto mesh = formats::ReadObj(file.string(), max_bytes);
+  PrintDiagnostics(mesh.diagnostics);
+  if (!mesh.ok()) return ExitCodeFor(mesh.diagnostics);
+  if (mesh.value->mesh.vertex_count() != vertex_count) {
+    std::fprintf(stderr, "%s:1:1: error: %zu vertices, the template has %zu\n", file.string().c_str(),
+                 mesh.value->mesh.vertex_count(), vertex_count);
+    return kExitBadInput;
+  }
+  positions = ToDoubles(mesh.value->mesh.positions);
+  return kExitOk;
+}
+
+// The synth manifest beside a poses folder (DIR/../manifest.json), parsed; an exit code on failure.
+int ReadManifest(const std::string& poses_dir, uint64_t max_bytes, Json& manifest, std::string& path) {
+  path = (fs::path(poses_dir).lexically_normal().parent_path() / "manifest.json").string();
+  if (fs::path(poses_dir).filename().empty()) path = (fs::path(poses_dir).parent_path().parent_path() / "manifest.json").string();
+  Diagnostics d;
+  const auto bytes = ReadFileBytes(path, max_bytes, d);
+  PrintDiagnostics(d);
+  if (!bytes) return kExitIo;
+  manifest = Json::parse(*bytes, nullptr, false);
+  if (manifest.is_discarded() || !manifest.is_object() || !manifest.contains("poses") || !manifest["poses"].is_array() ||
+      !manifest.contains("joints") || !manifest["joints"].is_array()) {
+    std::fprintf(stderr, "%s:1:1: error: not a mocap scape synth manifest (JSON with /joints and /poses arrays)\n",
+                 path.c_str());
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+// Local rotations of manifest pose `entry` (at JSON pointer `where`) in the skeleton's joint order.
+int PoseRotations(const Json& entry, const std::string& file, const std::string& where, const Skeleton& sk,
+                  std::vector<Quat>& rotations) {
+  const Json* r = entry.contains("rotations") ? &entry["rotations"] : nullptr;
+  if (!r || !r->is_array() || r->size() != static_cast<size_t>(sk.joint_count())) {
+    std::fprintf(stderr, "%s: error: %s/rotations: expected %d rotations [w, x, y, z]\n", file.c_str(), where.c_str(),
+                 sk.joint_count());
+    return kExitBadInput;
+  }
+  rotations.clear();
+  for (size_t j = 0; j < r->size(); ++j) {
+    const Json& q = (*r)[j];
+    const bool ok = q.is_array() && q.size() == 4 && std::all_of(q.begin(), q.end(), [](const Json& v) { return v.is_number(); });
+    const Quat value = ok ? QuatFromWXYZ(q[0], q[1], q[2], q[3]) : QuatIdentity();
+    if (!ok || !(std::abs(value.norm() - 1) < 1e-3)) {
+      std::fprintf(stderr, "%s: error: %s/rotations/%zu: not a unit quaternion [w, x, y, z]\n", file.c_str(),
+                   where.c_str(), j);
+      return kExitBadInput;
+    }
+    rotations.push_back(value.normalized());
+  }
+  return kExitOk;
+}
+
+// The training poses: each OBJ of --poses with its rotations from the manifest (matched by file name).
+int LoadTrainingPoses(const TrainArgs& args, const std::string& dir, const body::ScapeModel& model,
+                      std::vector<body::ScapeTrainingMesh>& poses) {
+  Json manifest;
+  std::string path;
+  if (const int code = ReadManifest(dir, args.input.limits.max_bytes, manifest, path); code != kExitOk) return code;
+  const Skeleton& sk = model.skeleton;
+  for (size_t j = 0; j < manifest["joints"].size(); ++j) {
+    if (j >= sk.names.size() || manifest["joints"][j] != sk.names[j]) {
+      std::fprintf(stderr, "%s: error: /joints/%zu: does not match joint %zu of the MakeHuman skeleton\n", path.c_str(), j, j);
+      return kExitBadInput;
+    }
+  }
+  const Json& entries = manifest["poses"];
+  for (const fs::path& file : ObjFiles(dir)) {
+    size_t i = 0;
+    while (i < entries.size() && !(entries[i].contains("file") && entries[i]["file"].is_string() &&
+                                   fs::path(entries[i]["file"].get<std::string>()).filename() == file.filename()))
+      ++i;
+    if (i == entries.size()) {
+      std::fprintf(stderr, "%s: error: /poses: no entry for %s\n", path.c_str(), file.filename().string().c_str());
+      return kExitBadInput;
+    }
+    body::ScapeTrainingMesh mesh;
+    if (const int c = PoseRotations(entries[i], path, "/poses/" + std::to_string(i), sk, mesh.local_rotations); c) return c;
+    if (const int c = ReadTrainingObj(file, model.vertex_count(), args.input.limits.max_bytes, mesh.positions); c) return c;
+    poses.push_back(std::move(mesh));
+  }
+  if (poses.empty()) return UsageError("scape train", "no .obj files in " + dir);
+  return kExitOk;
+}
+
+// Mean and max vertex error of `model` over the training poses (translation-free, scape_training.h).
+body::VertexError PoseResidual(const body::ScapeModel& model, const std::vector<body::ScapeTrainingMesh>& poses) {
+  body::VertexError total;
+  std::string error;
+  auto solver = body::ScapeSolver::Factor(model, &error);
+  if (!solver) return total;
+  auto scape = body::ScapeBody::Bind(model, *solver, {}, &error);
+  body::ScapeSolver::Scratch scratch;
+  std::vector<double> y(model.template_positions.size());
+  for (const body::ScapeTrainingMesh& p : poses) {
+    scape->Evaluate({p.local_rotations, {}}, y, scratch);
+    const body::VertexError e = body::TranslationFreeVertexError(y, p.positions);
+    total.mean += e.mean / static_cast<double>(poses.size());
+    total.max = std::max(total.max, e.max);
+  }
+  return total;
+}
+
+// Mean and max error of fitting each body with the model's shape basis.
+body::VertexError ShapeResidual(const body::ScapeModel& model, const std::vector<std::vector<double>>& bodies) {
+  body::VertexError total;
+  auto solver = body::ScapeSolver::Factor(model);
+  if (!solver) return total;
+  std::vector<Quat> rest;
+  for (const Transform& t : model.skeleton.rest_local) rest.push_back(t.rotation);
+  std::vector<double> y;
+  for (const std::vector<double>& b : bodies) {
+    body::EvaluateScape(model, *solver, rest, body::FitShapeCoefficients(model, b), y);
+    const body::VertexError e = body::TranslationFreeVertexError(y, b);
+    total.mean += e.mean / static_cast<double>(bodies.size());
+    total.max = std::max(total.max, e.max);
+  }
+  return total;
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// The template with merged parts: base.obj's body, the skeleton, dominant-joint parts merged.
+int TemplateModel(const TrainArgs& args, body::ScapeModel& model) {
+  formats::MakeHumanOptions mo;
+  mo.max_bytes = args.input.limits.max_bytes;
+  mo.compute_normals = false;
+  auto mh = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(args.makehuman), mo);
+  PrintDiagnostics(mh.diagnostics);
+  if (!mh.ok()) return ExitCodeFor(mh.diagnostics);
+  auto rigid = body::RigidScapeModel(mh.value->skeleton, mh.value->skinned);
+  PrintDiagnostics(rigid.diagnostics);
+  if (!rigid.ok()) return ExitCodeFor(rigid.diagnostics);
+  model = std::move(*rigid.value);
+  if (const std::string e = body::MergeScapeParts(model, body::MakeHumanPartJoints(model.skeleton)); !e.empty()) {
+    std::fprintf(stderr, "mocap scape train: error: %s\n", e.c_str());
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+int LoadBodies(const TrainArgs& args, const std::string& dir, size_t vertex_count, std::vector<std::vector<double>>& bodies) {
+  for (const fs::path& f : ObjFiles(dir)) {
+    bodies.emplace_back();
+    if (const int c = ReadTrainingObj(f, vertex_count, args.input.limits.max_bytes, bodies.back()); c) return c;
+  }
+  if (bodies.empty()) return UsageError("scape train", "no .obj files in " + dir);
+  return kExitOk;
+}
+
+// Residuals on --test-poses / --test-shapes, held out of training (rigid: `rigid`, the model before training).
+int PrintHeldOut(const TrainArgs& args, const body::ScapeModel& rigid, const body::ScapeModel& model) {
+  if (!args.test_poses.empty()) {
+    std::vector<body::ScapeTrainingMesh> poses;
+    if (const int c = LoadTrainingPoses(args, args.test_poses, model, poses); c) return c;
+    const body::VertexError r = PoseResidual(rigid, poses), l = PoseResidual(model, poses);
+    std::printf("held-out poses (%zu): rigid parts mean %.4g max %.4g, learned mean %.4g max %.4g\n", poses.size(), r.mean,
+                r.max, l.mean, l.max);
+  }
+  if (!args.test_shapes.empty()) {
+    std::vector<std::vector<double>> bodies;
+    if (const int c = LoadBodies(args, args.test_shapes, model.vertex_count(), bodies); c) return c;
+    const body::VertexError e = ShapeResidual(model, bodies);
+    std::printf("held-out shapes (%zu): fit mean %.4g max %.4g\n", bodies.size(), e.mean, e.max);
+  }
+  return kExitOk;
+}
+
+int RunTrain(const TrainArgs& args) {
+  body::ScapeModel model;
+  if (const int code = TemplateModel(args, model); code != kExitOk) return code;
+  std::vector<body::ScapeTrainingMesh> poses;
+  if (const int code = LoadTrainingPoses(args, args.poses, model, poses); code != kExitOk) return code;
+  std::vector<std::vector<double>> bodies;
+  if (const int code = LoadBodies(args, args.shapes, model.vertex_count(), bodies); code != kExitOk) return code;
+  const body::ScapeModel rigid_model = model;
+  std::printf("template: %zu vertices, %zu triangles, %zu parts\n", model.vertex_count(), model.triangle_count(),
+              model.parts.size());
+  const body::VertexError rigid = PoseResidual(model, poses);
+  auto start = std::chrono::steady_clock::now();
+  if (const std::string e = body::LearnPoseModel(model, poses); !e.empty()) {
+    std::fprintf(stderr, "mocap scape train: error: %s\n", e.c_str());
+    return kExitBadInput;
+  }
+  const double pose_seconds = Seconds(start);
+  const body::VertexError learned = PoseResidual(model, poses);
+  std::printf("pose model: %zu poses in %.2f s; training residual: rigid parts mean %.4g max %.4g, learned mean %.4g max %.4g\n",
+              poses.size(), pose_seconds, rigid.mean, rigid.max, learned.mean, learned.max);
+  start = std::chrono::steady_clock::now();
+  body::ShapeTrainingReport report;
+  if (const std::string e = body::LearnShapeModel(model, bodies, args.components, args.variance, &report); !e.empty()) {
+    std::fprintf(stderr, "mocap scape train: error: %s\n", e.c_str());
+    return kExitBadInput;
+  }
+  std::printf("shape model: %zu bodies in %.2f s, %zu components; explained variance:", bodies.size(), Seconds(start),
+              model.shape.component_count());
+  for (size_t k = 0; k < report.explained_variance.size(); ++k) std::printf(" %zu:%.4f", k + 1, report.explained_variance[k]);
+  const body::VertexError fit = ShapeResidual(model, bodies);
+  std::printf("\nshape fit residual: mean %.4g max %.4g\n", fit.mean, fit.max);
+  if (const int c = PrintHeldOut(args, rigid_model, model); c) return c;
+  Diagnostics d;
+  body::WriteScapeModel(model, args.out, d);
+  PrintDiagnostics(d);
+  return ExitCodeFor(d);
+}
+
+struct EvalArgs {
+  std::string model, shape, pose, frames, out;
+  InputOptions input;
+};
+
+// The model and its factorization; an exit code on failure.
+int LoadModel(const std::string& path, const InputOptions& input, body::ScapeModel& model,
+              std::optional<body::ScapeSolver>& solver) {
+  auto loaded = body::LoadScapeModel(path, input.limits);
+  PrintDiagnostics(loaded.diagnostics);
+  if (!loaded.ok()) return ExitCodeFor(loaded.diagnostics);
+  model = std::move(*loaded.value);
+  std::string error;
+  solver = body::ScapeSolver::Factor(model, &error);
+  if (!solver) {
+    std::fprintf(stderr, "%s: error: %s\n", path.c_str(), error.c_str());
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+// COEFFS.json = {"shape": [b1, ...]}: at most the model's component count.
+int ReadShape(const std::string& path, const body::ScapeModel& model, uint64_t max_bytes, std::vector<double>& beta) {
+  Diagnostics d;
+  const auto bytes = ReadFileBytes(path, max_bytes, d);
+  PrintDiagnostics(d);
+  if (!bytes) return kExitIo;
+  const Json j = Json::parse(*bytes, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("shape") || !j["shape"].is_array()) {
+    std::fprintf(stderr, "%s:1:1: error: /shape: expected {\"shape\": [numbers]}\n", path.c_str());
+    return kExitBadInput;
+  }
+  const Json& s = j["shape"];
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (!s[i].is_number() || i >= model.shape.component_count()) {
+      std::fprintf(stderr, "%s: error: /shape/%zu: %s\n", path.c_str(), i,
+                   s[i].is_number() ? "the model has fewer shape components" : "not a number");
+      return kExitBadInput;
+    }
+    beta.push_back(s[i].get<double>());
+  }
+  return kExitOk;
+}
+
+// The poses to evaluate: the rest pose, or the selected frames of --pose retargeted onto the model.
+int EvalPoses(const EvalArgs& args, const body::ScapeModel& model, std::vector<std::vector<Quat>>& poses) {
+  if (args.pose.empty()) {
+    poses.emplace_back();
+    for (const Transform& t : model.skeleton.rest_local) poses.back().push_back(t.rotation);
+    return kExitOk;
+  }
+  std::vector<std::vector<Quat>> frames;
+  std::vector<Json> sources;
+  if (const int c = RetargetedFrames("scape eval", {args.pose}, args.input, model.skeleton, frames, sources); c) return c;
+  std::string error;
+  const auto selection = ParseFrameSelection(args.frames.empty() ? "all" : args.frames,
+                                             static_cast<int64_t>(frames.size()), error);
+  if (!selection) return UsageError("scape eval", "--frames: " + error);
+  for (int64_t f : selection->frames) poses.push_back(frames[static_cast<size_t>(f)]);
+  return kExitOk;
+}
+
+// Writes the frames (#V x 3 floats each) to .obj (one file per frame past the first: a sequence),
+// .pc2 or .mdd.
+bool WriteFrames(const EvalArgs& args, const body::ScapeModel& model, const std::vector<std::vector<float>>& frames,
+                 Diagnostics& d) {
+  skin::Mesh topology;
+  topology.name = fs::path(args.out).stem().string();
+  topology.positions = frames.front();
+  topology.triangles = model.triangles;
+  const std::string ext = fs::path(args.out).extension().string();
+  const auto nv = static_cast<uint32_t>(model.vertex_count());
+  if (ext == ".obj" && frames.size() == 1) return formats::WriteObj(args.out, topology, d);
+  if (ext == ".obj") {
+    formats::ObjSequenceWriter obj;
+    if (!obj.Open(args.out, topology, formats::ObjSequenceOptions{false, 0}, d)) return false;
+    for (const auto& f : frames) {
+      if (!obj.WriteFrame(f, {}, d)) return false;
+    }
+    return true;
+  }
+  formats::Pc2Writer pc2;
+  formats::MddWriter mdd;
+  std::vector<double> times;
+  for (size_t i = 0; i < frames.size(); ++i) times.push_back(static_cast<double>(i) / 30.0);
+  if (ext == ".pc2" ? !pc2.Open(args.out, nv, 0.0f, 1.0f, d) : !mdd.Open(args.out, nv, times, d)) return false;
+  for (const auto& f : frames) {
+    if (ext == ".pc2" ? !pc2.WriteFrame(f, d) : !mdd.WriteFrame(f, d)) return false;
+  }
+  return ext == ".pc2" ? pc2.Close(d) : mdd.Close(d);
+}
+
+int RunEval(const EvalArgs& args) {
+  const std::string ext = fs::path(args.out).extension().string();
+  if (ext != ".obj" && ext != ".pc2" && ext != ".mdd")
+    return UsageError("scape eval", "-o " + args.out + ": the output must be .obj, .pc2 or .mdd");
+  body::ScapeModel model;
+  std::optional<body::ScapeSolver> solver;
+  if (const int c = LoadModel(args.model, args.input, model, solver); c) return c;
+  std::vector<double> beta;
+  if (!args.shape.empty()) {
+    if (const int c = ReadShape(args.shape, model, args.input.limits.max_bytes, beta); c) return c;
+  }
+  std::vector<std::vector<Quat>> poses;
+  if (const int c = EvalPoses(args, model, poses); c) return c;
+  std::string error;
+  auto scape = body::ScapeBody::Bind(model, *solver, beta, &error);
+  if (!scape) {
+    std::fprintf(stderr, "mocap scape eval: error: %s\n", error.c_str());
+    return kExitBadInput;
+  }
+  std::vector<body::ScapePose> frames;
+  for (const auto& q : poses) frames.push_back({q, {}});
+  std::vector<double> y(model.template_positions.size() * poses.size());
+  scape->EvaluateFrames(frames, y, 0);
+  std::vector<std::vector<float>> out(poses.size());
+  for (size_t f = 0; f < poses.size(); ++f) {
+    const size_t n = model.template_positions.size();
+    out[f].assign(y.begin() + static_cast<std::ptrdiff_t>(f * n), y.begin() + static_cast<std::ptrdiff_t>((f + 1) * n));
+  }
+  Diagnostics d;
+  WriteFrames(args, model, out, d);
+  PrintDiagnostics(d);
+  if (d.HasErrors()) return ExitCodeFor(d);
+  std::printf("%zu frames of %zu vertices written to %s\n", out.size(), model.vertex_count(), args.out.c_str());
+  return kExitOk;
+}
+
+struct FitArgs {
+  std::string model, mesh, out;
+  bool json = false;
+  InputOptions input;
+};
+
+int RunFit(const FitArgs& args) {
+  body::ScapeModel model;
+  std::optional<body::ScapeSolver> solver;
+  if (const int c = LoadModel(args.model, args.input, model, solver); c) return c;
+  std::vector<double> target;
+  if (const int c = ReadTrainingObj(args.mesh, model.vertex_count(), args.input.limits.max_bytes, target); c) return c;
+  const std::vector<double> beta = body::FitShapeCoefficients(model, target);
+  std::vector<Quat> rest;
+  for (const Transform& t : model.skeleton.rest_local) rest.push_back(t.rotation);
+  std::vector<double> y;
+  body::EvaluateScape(model, *solver, rest, beta, y);
+  const body::VertexError e = body::TranslationFreeVertexError(y, target);
+  Json result{{"shape", beta}, {"mean_error", e.mean}, {"max_error", e.max}};
+  if (args.json) {
+    std::printf("%s\n", JsonText(result).c_str());
+  } else {
+    std::printf("shape:");
+    for (double b : beta) std::printf(" %s", FormatDouble(b).c_str());
+    std::printf("\nmean_error: %s\nmax_error: %s\n", FormatDouble(e.mean).c_str(), FormatDouble(e.max).c_str());
+  }
+  if (args.out.empty()) return kExitOk;
+  Diagnostics d;
+  WriteFileBytes(args.out, JsonText(Json{{"shape", beta}}) + "\n", d);
+  PrintDiagnostics(d);
+  return ExitCodeFor(d);
+}
+
+void SetupModelCommands(CLI::App* scape, int& exit_code) {
+  auto train = std::make_shared<TrainArgs>();
+  CLI::App* t = scape->add_subcommand("train", "Learn a SCAPE model (.scape) from a training set");
+  t->add_option("--makehuman", train->makehuman, "MakeHuman folder of the template (as given to synth)")->required();
+  t->add_option("--poses", train->poses, "Posed meshes of one body; rotations from ../manifest.json")->required();
+  t->add_option("--shapes", train->shapes, "Bodies in the rest pose")->required();
+  auto* k = t->add_option("--components", train->components, "Shape components to keep")->check(CLI::Range(1, 100000));
+  t->add_option("--variance", train->variance, "Explained variance to keep (default 0.99)")
+      ->check(CLI::Range(1e-9, 1.0))
+      ->excludes(k);
+  t->add_option("--test-poses", train->test_poses, "Posed meshes held out of training: residuals printed");
+  t->add_option("--test-shapes", train->test_shapes, "Bodies held out of training: fit residuals printed");
+  t->add_option("-o,--output", train->out, "The model (.scape)")->required();
+  train->input.Register(*t);
+  t->callback([train, &exit_code] { exit_code = RunTrain(*train); });
+  auto eval = std::make_shared<EvalArgs>();
+  CLI::App* e = scape->add_subcommand("eval", "Evaluate a SCAPE model: a shape in the rest pose or a motion");
+  e->add_option("MODEL", eval->model, "The model (.scape)")->required();
+  e->add_option("--shape", eval->shape, "COEFFS.json {\"shape\": [...]} (missing values 0)");
+  e->add_option("--pose", eval->pose, "A motion, retargeted onto the model's skeleton");
+  e->add_option("--frames", eval->frames, "Frames of --pose: A:B, i,j,k or all (default all)");
+  e->add_option("-o,--output", eval->out, "OUT.obj, .pc2 or .mdd")->required();
+  eval->input.Register(*e);
+  e->callback([eval, &exit_code] { exit_code = RunEval(*eval); });
+  auto fit = std::make_shared<FitArgs>();
+  CLI::App* f = scape->add_subcommand("fit", "Shape coefficients of a registered rest-pose mesh");
+  f->add_option("MODEL", fit->model, "The model (.scape)")->required();
+  f->add_option("--mesh", fit->mesh, "BODY.obj with the template's vertices")->required();
+  f->add_flag("--json", fit->json, "Print JSON");
+  f->add_option("-o,--output", fit->out, "COEFFS.json");
+  fit->input.Register(*f);
+  f->callback([fit, &exit_code] { exit_code = RunFit(*fit); });
+}
+
 void SetupScape(CLI::App& app, int& exit_code) {
-  CLI::App* scape = app.add_subcommand("scape", "SCAPE body models: training sets (more to come)");
+  CLI::App* scape = app.add_subcommand("scape", "SCAPE body models: training sets, training, evaluation, shape fitting");
   scape->require_subcommand(1);
   auto args = std::make_shared<SynthArgs>();
   CLI::App* synth = scape->add_subcommand("synth", "Write a SCAPE training set from MakeHuman's assets");
@@ -245,6 +684,7 @@ void SetupScape(CLI::App& app, int& exit_code) {
   synth->add_option("-o,--output", args->out, "Output folder")->required();
   args->input.Register(*synth);
   synth->callback([args, &exit_code] { exit_code = RunSynth(*args); });
+  SetupModelCommands(scape, exit_code);
 }
 
 }  // namespace
