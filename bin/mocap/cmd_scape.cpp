@@ -246,6 +246,7 @@ struct TrainArgs {
   std::string test_poses, test_shapes;  // held out of training: only measured
   int components = 0;
   double variance = 0.99;
+  body::ScapeTrainingOptions training;
   InputOptions input;
 };
 
@@ -447,7 +448,7 @@ int RunTrain(const TrainArgs& args) {
               model.parts.size());
   const body::VertexError rigid = PoseResidual(model, poses);
   auto start = std::chrono::steady_clock::now();
-  if (const std::string e = body::LearnPoseModel(model, poses); !e.empty()) {
+  if (const std::string e = body::LearnPoseModel(model, poses, args.training); !e.empty()) {
     std::fprintf(stderr, "mocap scape train: error: %s\n", e.c_str());
     return kExitBadInput;
   }
@@ -457,7 +458,7 @@ int RunTrain(const TrainArgs& args) {
               poses.size(), pose_seconds, rigid.mean, rigid.max, learned.mean, learned.max);
   start = std::chrono::steady_clock::now();
   body::ShapeTrainingReport report;
-  if (const std::string e = body::LearnShapeModel(model, bodies, args.components, args.variance, &report); !e.empty()) {
+  if (const std::string e = body::LearnShapeModel(model, bodies, args.components, args.variance, &report, args.training); !e.empty()) {
     std::fprintf(stderr, "mocap scape train: error: %s\n", e.c_str());
     return kExitBadInput;
   }
@@ -644,6 +645,8 @@ void SetupModelCommands(CLI::App* scape, int& exit_code) {
   t->add_option("--variance", train->variance, "Explained variance to keep (default 0.99)")
       ->check(CLI::Range(1e-9, 1.0))
       ->excludes(k);
+  t->add_option("--ridge", train->training.ridge, "Ridge of the pose regression, times the pose count (default 0.001)")
+      ->check(CLI::Range(0.0, 1e6));
   t->add_option("--test-poses", train->test_poses, "Posed meshes held out of training: residuals printed");
   t->add_option("--test-shapes", train->test_shapes, "Bodies held out of training: fit residuals printed");
   t->add_option("-o,--output", train->out, "The model (.scape)")->required();

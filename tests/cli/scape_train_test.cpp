@@ -30,12 +30,15 @@ struct Trained {
 const Trained& Model() {
   static Trained t;
   static const bool done = [] {
-    for (auto [name, seed, poses, shapes] : {std::tuple{"a", 3, 10, 6}, std::tuple{"b", 4, 4, 2}}) {
+    for (auto [name, seed, poses, shapes] : {std::tuple{"a", 3, 24, 6}, std::tuple{"b", 4, 4, 2}}) {
       const CliRun r = RunMocap("scape synth --makehuman " + ShellQuote(MakeHumanDir()) + " --poses " +
                                 std::to_string(poses) + " --shapes " + std::to_string(shapes) + " --seed " +
                                 std::to_string(seed) + " --motion " + Cmu0101() + " -o " + ShellQuote(t.dir.path / name));
       EXPECT_EQ(r.code, 0) << r.err;
     }
+    // Held out: the motion frames of set b (its even poses; the odd ones are random poses, which
+    // turn joints inside a part that no regression joint sees).
+    for (const char* odd : {"pose_0001.obj", "pose_0003.obj"}) fs::remove(t.dir.path / "b" / "poses" / odd);
     t.model = t.dir.path / "m.scape";
     const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
     t.train = RunMocap("scape train --makehuman " + ShellQuote(MakeHumanDir()) + " --poses " + ShellQuote(a / "poses") +
@@ -55,11 +58,13 @@ TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
   EXPECT_NE(t.train.out.find("20 parts"), std::string::npos) << t.train.out;
   EXPECT_NE(t.train.out.find("explained variance: 1:"), std::string::npos) << t.train.out;
   std::smatch m;
-  const std::regex held(R"(held-out poses \(4\): rigid parts mean ([0-9.e+-]+) max [0-9.e+-]+, learned mean ([0-9.e+-]+))");
+  const std::regex held(R"(held-out poses \(2\): rigid parts mean ([0-9.e+-]+) max [0-9.e+-]+, learned mean ([0-9.e+-]+))");
   ASSERT_TRUE(std::regex_search(t.train.out, m, held)) << t.train.out;
   const double rigid = std::stod(m[1]), learned = std::stod(m[2]);
   EXPECT_GT(rigid, 0.0);
-  EXPECT_LT(learned, rigid);  // with 10 training poses; the README gives a larger set's figures
+  // Measured: rigid mean 0.710 dm, learned 0.514 (24 training poses; with 40, held-out motion frames
+  // go from 0.735 to 0.362, the README's figures).
+  EXPECT_LT(learned, 0.75 * rigid);
   ASSERT_TRUE(fs::exists(t.model));
 }
 
@@ -75,7 +80,8 @@ TEST(ScapeTrain, FitRecoversATrainingBodyAndEvalWritesIt) {
   ASSERT_TRUE(j.is_object()) << fit.out;
   ASSERT_EQ(j["shape"].size(), 4u);
   std::printf("fit of a training body: mean %g max %g dm\n", j["mean_error"].get<double>(), j["max_error"].get<double>());
-  EXPECT_LT(j["mean_error"].get<double>(), 0.17);  // 1% of a 17 dm body
+  // A body of the training set (measured 0.00105 dm): under 0.1% of the 16.8 dm body.
+  EXPECT_LT(j["mean_error"].get<double>(), 0.017);
   const CliRun eval = RunMocap("scape eval " + ShellQuote(t.model) + " --shape " + ShellQuote(coeffs) + " -o " +
                                ShellQuote(t.dir.path / "rest.obj"));
   ASSERT_EQ(eval.code, 0) << eval.err;
