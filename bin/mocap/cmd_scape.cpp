@@ -279,8 +279,7 @@ int ReadTrainingObj(const fs::path& file, size_t vertex_count, uint64_t max_byte
 
 // The synth manifest beside a poses folder (DIR/../manifest.json), parsed; an exit code on failure.
 int ReadManifest(const std::string& poses_dir, uint64_t max_bytes, Json& manifest, std::string& path) {
-  path = (fs::path(poses_dir).lexically_normal().parent_path() / "manifest.json").string();
-  if (fs::path(poses_dir).filename().empty()) path = (fs::path(poses_dir).parent_path().parent_path() / "manifest.json").string();
+  path = ((fs::path(poses_dir) / "..").lexically_normal() / "manifest.json").string();
   Diagnostics d;
   const auto bytes = ReadFileBytes(path, max_bytes, d);
   PrintDiagnostics(d);
@@ -333,7 +332,9 @@ int LoadTrainingPoses(const TrainArgs& args, const std::string& dir, const body:
     }
   }
   const Json& entries = manifest["poses"];
-  for (const fs::path& file : ObjFiles(dir)) {
+  const std::vector<fs::path> files = ObjFiles(dir);
+  ProgressBar progress("reading poses", static_cast<int64_t>(files.size()), 20);
+  for (const fs::path& file : files) {
     size_t i = 0;
     while (i < entries.size() && !(entries[i].contains("file") && entries[i]["file"].is_string() &&
                                    fs::path(entries[i]["file"].get<std::string>()).filename() == file.filename()))
@@ -346,6 +347,7 @@ int LoadTrainingPoses(const TrainArgs& args, const std::string& dir, const body:
     if (const int c = PoseRotations(entries[i], path, "/poses/" + std::to_string(i), sk, mesh.local_rotations); c) return c;
     if (const int c = ReadTrainingObj(file, model.vertex_count(), args.input.limits.max_bytes, mesh.positions); c) return c;
     poses.push_back(std::move(mesh));
+    progress.Update(static_cast<int64_t>(poses.size()));
   }
   if (poses.empty()) return UsageError("scape train", "no .obj files in " + dir);
   return kExitOk;
@@ -410,9 +412,12 @@ int TemplateModel(const TrainArgs& args, body::ScapeModel& model) {
 }
 
 int LoadBodies(const TrainArgs& args, const std::string& dir, size_t vertex_count, std::vector<std::vector<double>>& bodies) {
-  for (const fs::path& f : ObjFiles(dir)) {
+  const std::vector<fs::path> files = ObjFiles(dir);
+  ProgressBar progress("reading bodies", static_cast<int64_t>(files.size()), 20);
+  for (const fs::path& f : files) {
     bodies.emplace_back();
     if (const int c = ReadTrainingObj(f, vertex_count, args.input.limits.max_bytes, bodies.back()); c) return c;
+    progress.Update(static_cast<int64_t>(bodies.size()));
   }
   if (bodies.empty()) return UsageError("scape train", "no .obj files in " + dir);
   return kExitOk;
