@@ -379,8 +379,9 @@ body::VertexError ShapeResidual(const body::ScapeModel& model, const std::vector
   std::vector<Quat> rest;
   for (const Transform& t : model.skeleton.rest_local) rest.push_back(t.rotation);
   std::vector<double> y;
+  const body::ScapeShapeFitter fitter(model);
   for (const std::vector<double>& b : bodies) {
-    body::EvaluateScape(model, *solver, rest, body::FitShapeCoefficients(model, b), y);
+    body::EvaluateScape(model, *solver, rest, fitter.Coefficients(b), y);
     const body::VertexError e = body::TranslationFreeVertexError(y, b);
     total.mean += e.mean / static_cast<double>(bodies.size());
     total.max = std::max(total.max, e.max);

@@ -242,11 +242,43 @@ size_t ChooseComponents(const std::vector<double>& cumulative, const std::vector
 
 }  // namespace
 
+struct ScapeShapeFitter::Impl {
+  const ScapeModel* model = nullptr;
+  std::unique_ptr<DeformationFit> fit;
+};
+
+ScapeShapeFitter::ScapeShapeFitter(const ScapeModel& model, const ScapeTrainingOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->model = &model;
+  impl_->fit = BuildShapeFit(model, options);
+}
+
+ScapeShapeFitter::~ScapeShapeFitter() = default;
+
+bool ScapeShapeFitter::ok() const { return impl_->fit != nullptr; }
+
+std::vector<double> ScapeShapeFitter::Deformations(std::span<const double> positions) const {
+  if (!impl_->fit || positions.size() != impl_->model->template_positions.size()) return {};
+  return Flatten(impl_->fit->Solve(MeshEdges(*impl_->model, positions)));
+}
+
+std::vector<double> ScapeShapeFitter::Coefficients(std::span<const double> positions) const {
+  const ScapeShapeBasis& basis = impl_->model->shape;
+  const std::vector<double> s = Deformations(positions);
+  const size_t d = s.size();
+  std::vector<double> beta(basis.component_count(), 0.0);
+  if (d != basis.mean.size()) return beta;
+  for (size_t c = 0; c < beta.size(); ++c) {
+    double dot = 0;
+    for (size_t i = 0; i < d; ++i) dot += basis.components[c * d + i] * (s[i] - basis.mean[i]);
+    beta[c] = dot;
+  }
+  return beta;
+}
+
 std::vector<double> ShapeDeformationsOf(const ScapeModel& model, std::span<const double> positions,
                                         const ScapeTrainingOptions& options) {
-  const std::unique_ptr<DeformationFit> fit = BuildShapeFit(model, options);
-  if (!fit || positions.size() != model.template_positions.size()) return {};
-  return Flatten(fit->Solve(MeshEdges(model, positions)));
+  return ScapeShapeFitter(model, options).Deformations(positions);
 }
 
 std::string LearnShapeModel(ScapeModel& model, std::span<const std::vector<double>> bodies, int components,
@@ -292,16 +324,7 @@ std::string LearnShapeModel(ScapeModel& model, std::span<const std::vector<doubl
 
 std::vector<double> FitShapeCoefficients(const ScapeModel& model, std::span<const double> positions,
                                          const ScapeTrainingOptions& options) {
-  const std::vector<double> s = ShapeDeformationsOf(model, positions, options);
-  const size_t d = s.size();
-  std::vector<double> beta(model.shape.component_count(), 0.0);
-  if (d != model.shape.mean.size()) return beta;
-  for (size_t c = 0; c < beta.size(); ++c) {
-    double dot = 0;
-    for (size_t i = 0; i < d; ++i) dot += model.shape.components[c * d + i] * (s[i] - model.shape.mean[i]);
-    beta[c] = dot;
-  }
-  return beta;
+  return ScapeShapeFitter(model, options).Coefficients(positions);
 }
 
 VertexError TranslationFreeVertexError(std::span<const double> predicted, std::span<const double> target) {

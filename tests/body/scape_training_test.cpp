@@ -174,9 +174,12 @@ TEST(ScapeShapeTraining, TwoScalingsGiveTwoComponentsAndFitHeldOutBodies) {
   EXPECT_EQ(m.shape.component_count(), 2u);  // S = diag(1 + a, 1 + b, 1 + a) is linear in (a, b)
   EXPECT_GT(report.explained_variance[1], 0.999);
   const ScapeSolver solver = *ScapeSolver::Factor(m);
+  const ScapeShapeFitter fitter(m);
+  ASSERT_TRUE(fitter.ok());
   for (auto [a, b] : {std::pair{0.2, -0.1}, std::pair{-0.25, 0.25}}) {
     const std::vector<double> target = ScaledLimb(m, a, b);
     const std::vector<double> beta = FitShapeCoefficients(m, target);
+    EXPECT_EQ(fitter.Coefficients(target), beta);  // one factorization for many meshes, the same answers
     std::vector<double> y;
     ASSERT_TRUE(EvaluateScape(m, solver, RestRotations(m.skeleton), beta, y));
     const VertexError e = TranslationFreeVertexError(y, target);

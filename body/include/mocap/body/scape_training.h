@@ -34,6 +34,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -89,6 +90,24 @@ std::string LearnShapeModel(ScapeModel& model, std::span<const std::vector<doubl
 // beta of a registered rest-pose mesh (projection of its S on the basis; see above).
 std::vector<double> FitShapeCoefficients(const ScapeModel& model, std::span<const double> positions,
                                          const ScapeTrainingOptions& options = {});
+
+// The same for many meshes: the S fit's matrix factored once. Refers to `model`, which must
+// outlive it.
+class ScapeShapeFitter {
+ public:
+  explicit ScapeShapeFitter(const ScapeModel& model, const ScapeTrainingOptions& options = {});
+  ~ScapeShapeFitter();
+  ScapeShapeFitter(const ScapeShapeFitter&) = delete;
+  ScapeShapeFitter& operator=(const ScapeShapeFitter&) = delete;
+
+  bool ok() const;  // false when the matrix could not be factored (then every answer is empty or zero)
+  std::vector<double> Deformations(std::span<const double> positions) const;  // 9P, as ShapeDeformationsOf
+  std::vector<double> Coefficients(std::span<const double> positions) const;  // beta
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Vertex errors of `predicted` against `target` (#V x 3 each) after the best common translation
 // (SCAPE places a body by its anchor part, the training meshes by their own skinning).
