@@ -55,8 +55,10 @@ struct SynthPose {
 
 // The frames of the motions, retargeted onto the body's skeleton (root rotation kept, root
 // translation left at rest: the body stays in place). Empty with an exit code on failure.
+// `frame_time`, when given, gets the (last) motion's seconds per frame.
 int RetargetedFrames(const char* command, const std::vector<std::string>& motions, const InputOptions& input,
-                     const Skeleton& body, std::vector<std::vector<Quat>>& frames, std::vector<Json>& sources) {
+                     const Skeleton& body, std::vector<std::vector<Quat>>& frames, std::vector<Json>& sources,
+                     double* frame_time = nullptr) {
   for (const std::string& path : motions) {
     int code = kExitOk;
     auto loaded = LoadForCommand(path, input, code);
@@ -72,6 +74,7 @@ int RetargetedFrames(const char* command, const std::vector<std::string>& motion
       return kExitBadInput;
     }
     const retarget::RetargetResult r = retarget::Retargeter(source.skeleton, body, map).Run(source.clip, {});
+    if (frame_time) *frame_time = source.clip.frame_time_s;
     for (int64_t f = 0; f < r.clip.frame_count; ++f) {
       std::vector<Quat> q(static_cast<size_t>(body.joint_count()));
       for (int32_t j = 0; j < body.joint_count(); ++j) q[static_cast<size_t>(j)] = r.clip.Local(f, j).rotation;
@@ -525,27 +528,36 @@ int ReadShape(const std::string& path, const body::ScapeModel& model, uint64_t m
 }
 
 // The poses to evaluate: the rest pose, or the selected frames of --pose retargeted onto the model.
-int EvalPoses(const EvalArgs& args, const body::ScapeModel& model, std::vector<std::vector<Quat>>& poses) {
+// `times`: each pose's time in the motion (seconds; the rest pose: 0); `first_frame`: the number of the first.
+int EvalPoses(const EvalArgs& args, const body::ScapeModel& model, std::vector<std::vector<Quat>>& poses,
+              std::vector<double>& times, int64_t& first_frame) {
   if (args.pose.empty()) {
+    times.push_back(0.0);
     poses.emplace_back();
     for (const Transform& t : model.skeleton.rest_local) poses.back().push_back(t.rotation);
     return kExitOk;
   }
   std::vector<std::vector<Quat>> frames;
   std::vector<Json> sources;
-  if (const int c = RetargetedFrames("scape eval", {args.pose}, args.input, model.skeleton, frames, sources); c) return c;
+  double frame_time = 0;
+  if (const int c = RetargetedFrames("scape eval", {args.pose}, args.input, model.skeleton, frames, sources, &frame_time))
+    return c;
   std::string error;
   const auto selection = ParseFrameSelection(args.frames.empty() ? "all" : args.frames,
                                              static_cast<int64_t>(frames.size()), error);
   if (!selection) return UsageError("scape eval", "--frames: " + error);
-  for (int64_t f : selection->frames) poses.push_back(frames[static_cast<size_t>(f)]);
+  first_frame = selection->frames.empty() ? 0 : selection->frames.front();
+  for (int64_t f : selection->frames) {
+    poses.push_back(frames[static_cast<size_t>(f)]);
+    times.push_back(static_cast<double>(f) * frame_time);
+  }
   return kExitOk;
 }
 
 // Writes the frames (#V x 3 floats each) to .obj (one file per frame past the first: a sequence),
-// .pc2 or .mdd.
+// .pc2 (its header: the first frame's number, one frame between samples) or .mdd (the frames' times).
 bool WriteFrames(const EvalArgs& args, const body::ScapeModel& model, const std::vector<std::vector<float>>& frames,
-                 Diagnostics& d) {
+                 std::span<const double> times, float first_frame, Diagnostics& d) {
   skin::Mesh topology;
   topology.name = fs::path(args.out).stem().string();
   topology.positions = frames.front();
@@ -563,9 +575,7 @@ bool WriteFrames(const EvalArgs& args, const body::ScapeModel& model, const std:
   }
   formats::Pc2Writer pc2;
   formats::MddWriter mdd;
-  std::vector<double> times;
-  for (size_t i = 0; i < frames.size(); ++i) times.push_back(static_cast<double>(i) / 30.0);
-  if (ext == ".pc2" ? !pc2.Open(args.out, nv, 0.0f, 1.0f, d) : !mdd.Open(args.out, nv, times, d)) return false;
+  if (ext == ".pc2" ? !pc2.Open(args.out, nv, first_frame, 1.0f, d) : !mdd.Open(args.out, nv, times, d)) return false;
   for (const auto& f : frames) {
     if (ext == ".pc2" ? !pc2.WriteFrame(f, d) : !mdd.WriteFrame(f, d)) return false;
   }
@@ -584,7 +594,9 @@ int RunEval(const EvalArgs& args) {
     if (const int c = ReadShape(args.shape, model, args.input.limits.max_bytes, beta); c) return c;
   }
   std::vector<std::vector<Quat>> poses;
-  if (const int c = EvalPoses(args, model, poses); c) return c;
+  std::vector<double> times;
+  int64_t first_frame = 0;
+  if (const int c = EvalPoses(args, model, poses, times, first_frame); c) return c;
   std::string error;
   auto scape = body::ScapeBody::Bind(model, *solver, beta, &error);
   if (!scape) {
@@ -601,7 +613,7 @@ int RunEval(const EvalArgs& args) {
     out[f].assign(y.begin() + static_cast<std::ptrdiff_t>(f * n), y.begin() + static_cast<std::ptrdiff_t>((f + 1) * n));
   }
   Diagnostics d;
-  WriteFrames(args, model, out, d);
+  WriteFrames(args, model, out, times, static_cast<float>(first_frame), d);
   PrintDiagnostics(d);
   if (d.HasErrors()) return ExitCodeFor(d);
   std::printf("%zu frames of %zu vertices written to %s\n", out.size(), model.vertex_count(), args.out.c_str());

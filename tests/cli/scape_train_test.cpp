@@ -106,14 +106,22 @@ TEST(ScapeTrain, EvalDrivesTheBodyWithAMotion) {
   MOCAP_REQUIRE_SHARED();
   const Trained& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
-  const fs::path out = t.dir.path / "walk.pc2";
-  const CliRun eval = RunMocap("scape eval " + ShellQuote(t.model) + " --pose " + Cmu0101() + " --frames 0:2 -o " +
+  const fs::path out = t.dir.path / "walk.pc2", mdd = t.dir.path / "walk.mdd";
+  const CliRun eval = RunMocap("scape eval " + ShellQuote(t.model) + " --pose " + Cmu0101() + " --frames 5:7 -o " +
                                ShellQuote(out));
   ASSERT_EQ(eval.code, 0) << eval.err;
   auto cache = formats::ReadPc2(out.string(), {});
   ASSERT_TRUE(cache.ok());
   EXPECT_EQ(cache.value->vertex_count, 13380u);
   EXPECT_EQ(cache.value->frame_count(), 3u);
+  EXPECT_EQ(cache.value->start_frame, 5.0f);
+  ASSERT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " --pose " + Cmu0101() + " --frames 5:7 -o " +
+                     ShellQuote(mdd)).code, 0);
+  auto timed = formats::ReadMdd(mdd.string(), {});
+  ASSERT_TRUE(timed.ok());
+  ASSERT_EQ(timed.value->times_s.size(), 3u);
+  EXPECT_NEAR(timed.value->times_s[1], 6 * 0.0083333, 1e-6);  // 01_01.bvh: Frame Time .0083333
+  EXPECT_EQ(timed.value->positions, cache.value->positions);  // the same frames in both caches
 }
 
 TEST(ScapeTrain, BadInputsAreRefusedWithTheirPlace) {
