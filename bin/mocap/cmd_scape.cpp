@@ -356,9 +356,13 @@ int LoadTrainingPoses(const TrainArgs& args, const std::string& dir, const body:
   return kExitOk;
 }
 
-// Mean and max vertex error of `model` over the training poses (translation-free, scape_training.h).
-body::VertexError PoseResidual(const body::ScapeModel& model, const std::vector<body::ScapeTrainingMesh>& poses) {
+// Mean and max vertex error of `trained`'s pose model over posed meshes of the template body
+// (translation-free, scape_training.h); S = I, since those meshes have the template's shape, not
+// the shape basis' mean.
+body::VertexError PoseResidual(const body::ScapeModel& trained, const std::vector<body::ScapeTrainingMesh>& poses) {
   body::VertexError total;
+  body::ScapeModel model = trained;
+  model.shape = body::IdentityShapeBasis(model.triangle_count());
   std::string error;
   auto solver = body::ScapeSolver::Factor(model, &error);
   if (!solver) return total;

@@ -3,10 +3,12 @@
 // the test takes seconds; the figures of a larger set are in the README).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 
 #include "cli_run.h"
 #include "mocap/formats/vertex_cache.h"
@@ -20,7 +22,22 @@ fs::path MakeHumanDir() { return SharedData() / "body_models" / "makehuman"; }
 void WriteText(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 std::string Cmu0101() { return ShellQuote(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh"); }
 
-// Two training sets (seed 3 for training, seed 4 held out) and a model trained on the first, once.
+// MakeHuman folders (links to the body's files) whose targets/ hold every fifth target (`held_out`)
+// or the other 24: shapes of the held-out set mix targets training never saw.
+fs::path SplitTargets(const fs::path& at, bool held_out) {
+  fs::create_directories(at / "targets");
+  for (const char* f : {"base.obj", "default.mhskel", "default_weights.mhw"}) fs::create_symlink(MakeHumanDir() / f, at / f);
+  std::vector<fs::path> targets;
+  for (const auto& e : fs::directory_iterator(MakeHumanDir() / "targets")) targets.push_back(e.path());
+  std::sort(targets.begin(), targets.end());
+  for (size_t i = 0; i < targets.size(); ++i) {
+    if ((i % 5 == 4) == held_out) fs::create_symlink(targets[i], at / "targets" / targets[i].filename());
+  }
+  return at;
+}
+
+// Two training sets (seed 3 for training over 24 targets, seed 4 held out over the other 6) and a
+// model trained on the first, once.
 struct Trained {
   TempDirGuard dir{"scape_train"};
   CliRun train;
@@ -30,8 +47,9 @@ struct Trained {
 const Trained& Model() {
   static Trained t;
   static const bool done = [] {
-    for (auto [name, seed, poses, shapes] : {std::tuple{"a", 3, 24, 6}, std::tuple{"b", 4, 4, 2}}) {
-      const CliRun r = RunMocap("scape synth --makehuman " + ShellQuote(MakeHumanDir()) + " --poses " +
+    for (auto [name, seed, poses, shapes] : {std::tuple{"a", 3, 24, 16}, std::tuple{"b", 4, 4, 3}}) {
+      const fs::path folder = SplitTargets(t.dir.path / (std::string("mh_") + name), seed == 4);
+      const CliRun r = RunMocap("scape synth --makehuman " + ShellQuote(folder) + " --poses " +
                                 std::to_string(poses) + " --shapes " + std::to_string(shapes) + " --seed " +
                                 std::to_string(seed) + " --motion " + Cmu0101() + " -o " + ShellQuote(t.dir.path / name));
       EXPECT_EQ(r.code, 0) << r.err;
@@ -43,7 +61,7 @@ const Trained& Model() {
     const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
     t.train = RunMocap("scape train --makehuman " + ShellQuote(MakeHumanDir()) + " --poses " + ShellQuote(a / "poses") +
                        " --shapes " + ShellQuote(a / "shapes") + " --test-poses " + ShellQuote(b / "poses") +
-                       " --test-shapes " + ShellQuote(b / "shapes") + " --components 4 -o " + ShellQuote(t.model));
+                       " --test-shapes " + ShellQuote(b / "shapes") + " --variance 0.999 -o " + ShellQuote(t.model));
     std::printf("%s", t.train.out.c_str());
     return true;
   }();
@@ -62,10 +80,26 @@ TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
   ASSERT_TRUE(std::regex_search(t.train.out, m, held)) << t.train.out;
   const double rigid = std::stod(m[1]), learned = std::stod(m[2]);
   EXPECT_GT(rigid, 0.0);
-  // Measured: rigid mean 0.710 dm, learned 0.514 (24 training poses; with 40, held-out motion frames
-  // go from 0.735 to 0.362, the README's figures).
-  EXPECT_LT(learned, 0.75 * rigid);
+  // Measured: rigid mean 0.710 dm, learned 0.179 (24 training poses; the README has larger sets).
+  EXPECT_LT(learned, 0.5 * rigid);  // issue 14: at most half
   ASSERT_TRUE(fs::exists(t.model));
+  const std::regex shapes(R"(held-out shapes \(3\): fit mean ([0-9.e+-]+))");
+  ASSERT_TRUE(std::regex_search(t.train.out, m, shapes)) << t.train.out;
+  EXPECT_LT(std::stod(m[1]), 0.168);  // 1% of the 16.8 dm body, from 16 bodies over 24 targets (measured 0.148)
+}
+
+TEST(ScapeTrain, HeldOutShapesMixTargetsTrainingNeverSaw) {
+  MOCAP_REQUIRE_SHARED();
+  const Trained& t = Model();
+  const nlohmann::json a = ParseJson(ReadText(t.dir.path / "a" / "manifest.json"));
+  const nlohmann::json b = ParseJson(ReadText(t.dir.path / "b" / "manifest.json"));
+  std::set<std::string> trained;
+  for (const auto& s : a["shapes"]) {
+    for (const auto& name : s["targets"]) trained.insert(name.get<std::string>());
+  }
+  for (const auto& s : b["shapes"]) {
+    for (const auto& name : s["targets"]) EXPECT_EQ(trained.count(name.get<std::string>()), 0u) << name;
+  }
 }
 
 TEST(ScapeTrain, FitRecoversATrainingBodyAndEvalWritesIt) {
@@ -78,7 +112,9 @@ TEST(ScapeTrain, FitRecoversATrainingBodyAndEvalWritesIt) {
   ASSERT_EQ(fit.code, 0) << fit.err;
   const nlohmann::json j = ParseJson(fit.out);
   ASSERT_TRUE(j.is_object()) << fit.out;
-  ASSERT_EQ(j["shape"].size(), 4u);
+  std::smatch k;
+  ASSERT_TRUE(std::regex_search(t.train.out, k, std::regex(R"(bodies in [0-9.]+ s, ([0-9]+) components)")));
+  EXPECT_EQ(j["shape"].size(), std::stoul(k[1]));
   std::printf("fit of a training body: mean %g max %g dm\n", j["mean_error"].get<double>(), j["max_error"].get<double>());
   // A body of the training set (measured 0.00105 dm): under 0.1% of the 16.8 dm body.
   EXPECT_LT(j["mean_error"].get<double>(), 0.017);
