@@ -4,6 +4,7 @@
 #   bvh        mocap::bvh            BVH document, reader, writer, canonical mapping
 #   acclaim    mocap::acclaim        ASF/AMC (Acclaim) documents, readers, writers
 #   gltf       mocap::gltf           glTF 2.0 / GLB through tinygltf
+#   fbx        mocap::fbx            binary and ASCII FBX writer of our own (zlib)
 #   assimp     mocap::assimp         FBX, Collada and the rest through Assimp (MOCAP_WITH_ASSIMP)
 #   mesh       mocap::mesh           OBJ meshes and vertex caches: PC2, MDD, OBJ sequences,
 #                                    OpenEXR vertex-animation textures (MOCAP_WITH_OPENEXR)
@@ -13,6 +14,7 @@ add_subdirectory(common)
 add_subdirectory(bvh)
 add_subdirectory(acclaim)
 add_subdirectory(gltf)
+add_subdirectory(fbx)
 if(MOCAP_WITH_ASSIMP)
   add_subdirectory(assimp)
 endif()

@@ -119,7 +119,7 @@ uint64_t EstimateMotionBytes(const Motion& motion) {
 int CheckMotionOutput(const std::string& command, const std::string& out) {
   const formats::FileFormat format = formats::FormatFromPath(out);
   if (format == formats::FileFormat::kUnknown || format == formats::FileFormat::kAssimpOther) {
-    return UsageError(command, "cannot write '" + out + "': use .bvh, .amc, .asf, .gltf, .glb or .dae");
+    return UsageError(command, "cannot write '" + out + "': use .bvh, .amc, .asf, .gltf, .glb, .fbx or .dae");
   }
   if (const char* why = formats::WhyNotWritten(format)) return UsageError(command, "cannot write '" + out + "': " + why);
   return kExitOk;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cli_common.h"
+#include "mocap/formats/fbx.h"
 #include "mocap/retarget/unit_inference.h"
 #include "mocap/skeleton/coordinate_system.h"
 
@@ -215,6 +216,15 @@ bool ApplyOutputCoordinateOptions(const OutputCoordinateOptions& options, format
                                   const std::string& out_path, Motion& motion, CoordinateReport& report,
                                   mocap::Diagnostics& diagnostics, std::string& error) {
   report.input = motion.skeleton.coords;
+  if (out_format == formats::FileFormat::kFbx) {
+    // FBX declares any unit and right-handed axes (GlobalSettings): the input's or the options',
+    // converted here; the writer takes an unknown unit as centimetres (and warns).
+    CoordinateSystem out;
+    if (!options.Resolve(report.input, out, error)) return false;
+    report.change = ChangeCoordinates(motion, out);
+    report.output = formats::FbxOutputCoordinates(out);
+    return true;
+  }
   if (!IsEulerFormat(out_format)) {
     report.output = CoordinateSystem::Gltf();
     report.change = ChangeBetween(report.input, report.output);

@@ -15,6 +15,7 @@
 #include "mocap/base/atomic_output.h"
 #include "mocap/base/file_io.h"
 #include "mocap/formats/bvh.h"
+#include "mocap/formats/fbx.h"
 #include "mocap/skeleton/resample.h"
 
 namespace mocap::cli {
@@ -36,6 +37,8 @@ struct ConvertArgs {
   InputOptions input;
   OutputCoordinateOptions output;  // --out-units, --out-up, ... (formats that carry any unit)
   bool keep_units_node = false;    // glTF: a root node converts instead of the values
+  std::optional<uint32_t> fbx_version;  // --fbx-version 7400|7500
+  bool fbx_ascii = false;               // --fbx-ascii
 };
 
 // What the timing options ask for, parsed once.
@@ -218,12 +221,13 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   }
   const Clip before = motion.clip;
   ApplyTiming(args, timing, motion.clip, diagnostics);
-  if ((order.order || order.automatic) && !IsEulerFormat(out_format)) {
+  if ((order.order || order.automatic) && !IsEulerFormat(out_format) && out_format != formats::FileFormat::kFbx) {
     diagnostics.Note(mocap::DiagCode::kInvalidArgument, mocap::SourceLocation::File(args.out),
                      std::string("--rotation-order has no effect: ") + formats::FormatName(out_format) +
                          " stores quaternions");
   }
-  const uint64_t estimate = EstimateMotionBytes(motion);
+  const uint64_t estimate = out_format == formats::FileFormat::kFbx ? formats::EstimateFbxBytes(motion, args.fbx_ascii)
+                                                                    : EstimateMotionBytes(motion);
   if (int rc = args.budget.Check("convert", args.out, estimate,
                                  "upper estimate for " + std::to_string(motion.clip.frame_count) + " frames x " +
                                      std::to_string(motion.skeleton.joint_count()) + " joints");
@@ -238,6 +242,8 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   save.source = &loaded.value->source;
   save.source_path = args.in;
   save.keep_units_node = args.keep_units_node;
+  save.fbx_version = args.fbx_version;
+  save.fbx_ascii = args.fbx_ascii;
   save.options_text = "mocap convert --rotation-order " + args.rotation_order +
                       (args.frames.empty() ? "" : " --frames " + args.frames) +
                       (args.time_range.empty() ? "" : " --time " + args.time_range) +
@@ -285,6 +291,12 @@ int RunConvert(const ConvertArgs& args) {
   const formats::FileFormat in_format = formats::FormatFromPath(args.in);
   const formats::FileFormat out_format = formats::FormatFromPath(args.out);
   if (int rc = CheckMotionOutput("convert", args.out); rc != kExitOk) return rc;
+  if ((args.fbx_version || args.fbx_ascii) && out_format != formats::FileFormat::kFbx) {
+    return UsageError("convert", "--fbx-version and --fbx-ascii apply to .fbx output only");
+  }
+  if (args.fbx_version && *args.fbx_version != 7400 && *args.fbx_version != 7500) {
+    return UsageError("convert", "--fbx-version " + std::to_string(*args.fbx_version) + " is not 7400 or 7500");
+  }
   TimingChoice timing;
   if (args.interp == "slerp") {
     timing.resample.rotation = RotationInterp::kSlerp;
@@ -360,7 +372,10 @@ void SetupConvert(CLI::App& app, int& exit_code) {
   cmd->add_option("--report", args->report, "Write a JSON loss report: what was approximated or dropped");
   args->budget.Register(*cmd);
   args->input.Register(*cmd, /*with_fps=*/false);
-  args->output.Register(*cmd, "the output (BVH, ASF/AMC; glTF and Collada are always metres, +y up)");
+  args->output.Register(*cmd, "the output (BVH, ASF/AMC, FBX; glTF and Collada are always metres, +y up)");
+  cmd->add_option("--fbx-version", args->fbx_version,
+                  "FBX output: 7400 (default; 7500 when the file passes 4 GiB) or 7500 (64-bit offsets)");
+  cmd->add_flag("--fbx-ascii", args->fbx_ascii, "FBX output: the ASCII form (for diffing; Blender reads binary only)");
   cmd->add_flag("--keep-units-node", args->keep_units_node,
                 "glTF: keep the values in the input's unit and axes under a root node 'mocap_units' that "
                 "converts them (default: every value converted)");

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # mocap::formats: LoadMotion / SaveMotion over the format libraries in this build.
-set(_formats mocap::bvh mocap::acclaim mocap::gltf)
+set(_formats mocap::bvh mocap::acclaim mocap::gltf mocap::fbx)
 if(TARGET mocap::assimp)
   list(APPEND _formats mocap::assimp)
 endif()

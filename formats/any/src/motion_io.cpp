@@ -5,6 +5,7 @@
 
 #include "mocap/formats/asf_amc.h"
 #include "mocap/formats/bvh.h"
+#include "mocap/formats/fbx.h"
 #include "mocap/formats/gltf.h"
 #ifdef MOCAP_HAVE_ASSIMP
 #include "mocap/formats/assimp_io.h"
@@ -59,7 +60,7 @@ Diagnostics SaveMotion(const std::string& path, const Motion& motion, const Save
     case FileFormat::kAmc: return SaveAsfAmcFile(path, motion, options);
     case FileFormat::kGltf:
     case FileFormat::kGlb: return SaveGltfFile(path, motion, options);
-    case FileFormat::kFbx:
+    case FileFormat::kFbx: return SaveFbxFile(path, motion, options);  // our writer (mocap/formats/fbx.h)
     case FileFormat::kCollada:
 #ifdef MOCAP_HAVE_ASSIMP
       return SaveAssimpFile(path, motion, options);

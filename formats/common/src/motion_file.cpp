@@ -26,10 +26,22 @@ FileFormat FormatFromPath(const std::string& path) {
   return FileFormat::kUnknown;
 }
 
-const char* WhyNotWritten(FileFormat format) {
-  if (format != FileFormat::kFbx) return nullptr;
-  return "FBX output is refused: Assimp 5.2.5's FBX exporter writes files that Blender, Assimp's own importer and "
-         "mocap's reader refuse (write .glb, .gltf or .dae instead)";
+const char* WhyNotWritten(FileFormat) { return nullptr; }
+
+std::optional<EulerOrder> RotationOrderOfChannels(const std::vector<std::string>& channels) {
+  std::vector<int> listed;
+  for (const std::string& name : channels) {
+    if (name.size() == 9 && name.compare(1, 8, "rotation") == 0 && name[0] >= 'X' && name[0] <= 'Z') {
+      const int axis = name[0] - 'X';
+      if (std::find(listed.begin(), listed.end(), axis) == listed.end()) listed.push_back(axis);
+    }
+  }
+  if (listed.empty()) return std::nullopt;
+  for (int a = 0; a < 3; ++a) {
+    if (std::find(listed.begin(), listed.end(), a) == listed.end()) listed.push_back(a);
+  }
+  // Listed first = applied last: R = R(listed[0]) * R(listed[1]) * R(listed[2]).
+  return EulerOrderFromAxes(listed[2], listed[1], listed[0]);
 }
 
 const char* FormatName(FileFormat format) {

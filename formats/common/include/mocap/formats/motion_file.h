@@ -23,9 +23,10 @@ namespace mocap::formats {
 enum class FileFormat : uint8_t { kUnknown, kBvh, kAsf, kAmc, kGltf, kGlb, kFbx, kCollada, kAssimpOther };
 FileFormat FormatFromPath(const std::string& path);
 const char* FormatName(FileFormat format);
-// Why `format` is read but never written, or null when it is written. Today: FBX, because
-// Assimp 5.2.5's FBX exporter writes files that Blender, Assimp's own importer and this suite's
-// reader refuse (a corrupt output with exit 0 is worse than a refusal).
+// Why `format` is read but never written, or null when it is written (a format that cannot be
+// written correctly is refused rather than written corrupt). Every format with a writer is
+// written today: FBX by mocap::fbx (mocap/formats/fbx.h), not by Assimp's exporter, whose
+// 5.2.5 binary FBX no reader accepts.
 const char* WhyNotWritten(FileFormat format);
 // The file name's extension in lower case, with its dot (".bvh"); empty when there is none.
 std::string LowerExtension(const std::string& path);
@@ -80,6 +81,15 @@ struct SaveOptions {
   std::string source_path;                    // provenance (glTF asset.extras): the input file
   std::string options_text;                   // provenance: the options that produced the output
   bool keep_units_node = false;               // glTF: a root node converts the units and axes (see gltf.h)
+  std::optional<uint32_t> fbx_version;        // FBX: 7400 or 7500 (unset: 7400 unless the file needs 7500)
+  bool fbx_ascii = false;                     // FBX: the ASCII form instead of binary
 };
+
+// The Euler order that a joint's channel names (SourceInfo::channels, BVH names such as
+// "Zrotation", as the BVH and ASF/AMC readers give them) compose in: the rotation channels in
+// listed order, R = R(first listed) * ... (so "Zrotation Xrotation Yrotation" is kYXZ); axes
+// that are not listed are appended as the BVH writer completes them. nullopt without rotation
+// channels.
+std::optional<EulerOrder> RotationOrderOfChannels(const std::vector<std::string>& channels);
 
 }  // namespace mocap::formats
