@@ -44,6 +44,14 @@ mocap_add_module_tests(acclaim formats/acclaim mocap::acclaim)
 mocap_add_module_tests(gltf formats/gltf mocap::gltf)
 mocap_add_module_tests(mesh formats/mesh mocap::mesh)
 mocap_add_module_tests(makehuman formats/makehuman mocap::makehuman mocap::mesh)
+# The FBX writer: its bytes by a strict decoder of the tests' own (and zlib), read back by Assimp's
+# importer directly and, when `blender` is on PATH, by Blender's.
+set(_fbx_test_deps mocap::fbx mocap::formats mocap::bvh mocap::acclaim mocap::demo mocap_dep_zlib)
+if(TARGET mocap::assimp)
+  list(APPEND _fbx_test_deps mocap::assimp mocap_dep_assimp)
+endif()
+mocap_add_module_tests(fbx formats/fbx ${_fbx_test_deps})
+target_include_directories(mocap_fbx_tests PRIVATE ${PROJECT_SOURCE_DIR}/formats/fbx/src)  # the encoder's own API
 # Conversions between formats, through the dispatcher.
 set(_all_formats mocap::formats mocap::bvh mocap::acclaim mocap::gltf mocap::demo)
 if(TARGET mocap::assimp)
