@@ -214,15 +214,46 @@ CoordinateSystem SceneCoordinates(const aiScene& scene, const std::string& path)
   return c;
 }
 
-// Joints: every node, depth-first over the node tree (iterative). `by_name`: node name (as
-// written) -> joint. False after an error.
+// What mocap's FBX writer records as user properties (Assimp keeps them as node metadata):
+// "mocap_end_site" on End Sites, "mocap_channels" with a joint's channel names.
+bool IsMarkedEndSite(const aiNode& node) {
+  bool flag = false;
+  return node.mNumChildren == 0 && node.mMetaData && node.mMetaData->Get("mocap_end_site", flag) && flag;
+}
+
+std::vector<std::string> RecordedChannels(const aiNode& node) {
+  aiString text;
+  std::vector<std::string> names;
+  if (!node.mMetaData || !node.mMetaData->Get("mocap_channels", text)) return names;
+  std::string word;
+  for (const char* c = text.C_Str(); ; ++c) {
+    if (*c == ' ' || *c == '\0') {
+      if (!word.empty()) names.push_back(word);
+      word.clear();
+      if (*c == '\0') break;
+    } else {
+      word.push_back(*c);
+    }
+  }
+  return names;
+}
+
+// Joints: every node, depth-first over the node tree (iterative), but leaves marked as End Sites
+// (of a joint), which become End Sites. `by_name`: node name (as written) -> joint; `channels`:
+// per joint, the recorded channel names. False after an error.
 bool AddJoints(const aiScene& scene, const std::string& path, const Limits& limits, Skeleton& skeleton,
-               std::map<std::string, int32_t>& by_name, Diagnostics& diag) {
+               std::map<std::string, int32_t>& by_name, std::vector<std::vector<std::string>>& channels,
+               Diagnostics& diag) {
   std::set<std::string> used;
   std::vector<std::pair<const aiNode*, int32_t>> stack = {{scene.mRootNode, -1}};
   while (!stack.empty()) {
     const auto [node, parent] = stack.back();
     stack.pop_back();
+    if (parent >= 0 && IsMarkedEndSite(*node)) {
+      const aiMatrix4x4& m = node->mTransformation;
+      skeleton.end_sites.push_back(EndSite{parent, Vec3(m.a4, m.b4, m.c4), node->mName.C_Str()});
+      continue;
+    }
     if (static_cast<uint32_t>(skeleton.joint_count()) >= limits.max_joints) {
       diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "more nodes than the joint limit");
       return false;
@@ -244,6 +275,7 @@ bool AddJoints(const aiScene& scene, const std::string& path, const Limits& limi
     }
     const int32_t j = skeleton.AddJoint(name, parent, rest);
     by_name.emplace(node->mName.C_Str(), j);
+    channels.push_back(RecordedChannels(*node));
     for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], j});
   }
   return true;
@@ -397,7 +429,7 @@ ParseResult<AssimpScene> ImportWithAssimp(const std::string& path, const AssimpI
   if (!scene) return result;
   AssimpScene out;
   std::map<std::string, int32_t> by_name;
-  if (!AddJoints(*scene, path, options.limits, out.skeleton, by_name, diag)) return result;
+  if (!AddJoints(*scene, path, options.limits, out.skeleton, by_name, out.channels, diag)) return result;
   out.skeleton.coords = SceneCoordinates(*scene, path);
   for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
     std::optional<Clip> clip = SampleAnimation(*scene->mAnimations[a], a, options.sample_rate, out.skeleton, by_name,
@@ -635,6 +667,10 @@ ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOpti
   }
   loaded.source.format = FormatFromPath(path);
   loaded.source.animations = scene.value->animation_names;
+  const auto& recorded = scene.value->channels;
+  if (std::any_of(recorded.begin(), recorded.end(), [](const auto& c) { return !c.empty(); })) {
+    loaded.source.channels = recorded;  // a file of mocap's FBX writer: the source's layout
+  }
   if (options.hash_source) {
     // Assimp reads the file through its own I/O, so the hash takes a read of its own.
     if (const auto bytes = ReadFileBytes(path, options.limits.max_bytes, result.diagnostics)) {

@@ -67,6 +67,7 @@ bool BuildNodes(const Skeleton& skeleton, std::span<const Clip> clips, std::span
   input.clips = clips;
   input.meshes = meshes;
   input.orders = orders;
+  input.channels = options.channels;
   input.version = version;
   input.binary = !options.ascii;
   input.creator = options.creator;
@@ -177,6 +178,29 @@ std::vector<EulerOrder> FbxRotationOrders(const Motion& motion, const SaveOption
   return orders;
 }
 
+std::vector<std::vector<std::string>> FbxChannelNames(const Motion& motion, const SaveOptions& options,
+                                                      const std::vector<EulerOrder>& orders) {
+  static constexpr const char* kPosition[3] = {"Xposition", "Yposition", "Zposition"};
+  static constexpr const char* kRotation[3] = {"Xrotation", "Yrotation", "Zrotation"};
+  const size_t joints = static_cast<size_t>(motion.skeleton.joint_count());
+  const bool have_source = options.source && options.source->channels.size() == joints;
+  std::vector<std::vector<std::string>> out(joints);
+  for (size_t j = 0; j < joints && j < orders.size(); ++j) {
+    const std::vector<std::string>* source = have_source ? &options.source->channels[j] : nullptr;
+    if (source && RotationOrderOfChannels(*source) == orders[j]) {
+      out[j] = *source;
+      continue;
+    }
+    bool position = motion.skeleton.parents[j] < 0 ||
+                    (j < motion.clip.translation_animated.size() && motion.clip.translation_animated[j]);
+    if (source) position = std::any_of(source->begin(), source->end(), [](const std::string& c) { return c.find("position") != std::string::npos; });
+    if (position) out[j].assign(std::begin(kPosition), std::end(kPosition));
+    const auto axes = EulerAxes(orders[j]);
+    for (int k = 2; k >= 0; --k) out[j].push_back(kRotation[axes[static_cast<size_t>(k)]]);
+  }
+  return out;
+}
+
 uint64_t EstimateFbxBytes(const Motion& motion, bool ascii) {
   const auto nodes = static_cast<uint64_t>(motion.skeleton.joint_count()) + motion.skeleton.end_sites.size();
   const auto frames = static_cast<uint64_t>(std::max<int64_t>(motion.clip.frame_count, 1));
@@ -193,6 +217,7 @@ Diagnostics SaveFbxFile(const std::string& path, const Motion& motion, const Sav
   write.version = options.fbx_version;
   write.ascii = options.fbx_ascii;
   write.rotation_orders = FbxRotationOrders(motion, options);
+  write.channels = FbxChannelNames(motion, options, write.rotation_orders);
   Diagnostics diagnostics = WriteFbx(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write);
   if (options.strict) diagnostics.PromoteWarningsIfLossy();
   return diagnostics;

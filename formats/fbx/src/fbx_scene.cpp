@@ -71,7 +71,8 @@ class SceneBuilder {
     return false;
   }
 
-  int64_t AddLimb(const std::string& name, const Transform& rest, EulerOrder order, int64_t parent, uint8_t animated);
+  int64_t AddLimb(const std::string& name, const Transform& rest, EulerOrder order, int64_t parent, uint8_t animated,
+                  const std::vector<std::string>* channels, bool end_site);
   void AddJoints();
   void AddEndSites();
   bool AddClip(const Clip& clip, size_t c);
@@ -102,8 +103,11 @@ class SceneBuilder {
 
 // A LimbNode: its NodeAttribute and Model, connected below `parent` (0 = the scene).
 // `animated`: bit 0 translation, bit 1 rotation, bit 2 scaling (their properties become "A+").
+// User properties (flag "U"; readers keep them as custom properties, Assimp as node metadata):
+// "mocap_channels", the joint's channel names, and "mocap_end_site" on End Sites, so that our
+// reader can give a BVH written from the file the source's layout back.
 int64_t SceneBuilder::AddLimb(const std::string& name, const Transform& rest, EulerOrder order, int64_t parent,
-                              uint8_t animated) {
+                              uint8_t animated, const std::vector<std::string>* channels, bool end_site) {
   const int64_t attribute = NewId();
   Object("NodeAttribute", attribute, name, "NodeAttribute", "LimbNode").Child("TypeFlags").String("Skeleton");
   const int64_t model = NewId();
@@ -119,6 +123,12 @@ int64_t SceneBuilder::AddLimb(const std::string& name, const Transform& rest, Eu
   AddVec3(AddP(props, "Lcl Translation", "Lcl Translation", "", (animated & 1) ? "A+" : "A"), rest.translation);
   AddVec3(AddP(props, "Lcl Rotation", "Lcl Rotation", "", (animated & 2) ? "A+" : "A"), euler);
   AddVec3(AddP(props, "Lcl Scaling", "Lcl Scaling", "", (animated & 4) ? "A+" : "A"), rest.scale);
+  if (channels && !channels->empty()) {
+    std::string text;
+    for (const std::string& c : *channels) text += (text.empty() ? "" : " ") + c;
+    AddP(props, "mocap_channels", "KString", "", "U").String(text);
+  }
+  if (end_site) AddP(props, "mocap_end_site", "bool", "", "U").Int32(1);
   node.Child("MultiLayer").Int32(0);
   node.Child("MultiTake").Int32(0);
   node.Child("Shading").Bool(true);
@@ -138,8 +148,10 @@ void SceneBuilder::AddJoints() {
       if (ScaleAnimated(clip, j, skeleton_.rest_local[ju].scale)) animated |= 4;
     }
     const int32_t parent = skeleton_.parents[ju];
+    const std::vector<std::string>* channels = ju < in_.channels.size() ? &in_.channels[ju] : nullptr;
     joint_models_.push_back(AddLimb(skeleton_.names[ju], skeleton_.rest_local[ju], in_.orders[ju],
-                                    parent < 0 ? 0 : joint_models_[static_cast<size_t>(parent)], animated));
+                                    parent < 0 ? 0 : joint_models_[static_cast<size_t>(parent)], animated, channels,
+                                    false));
   }
 }
 
@@ -150,7 +162,7 @@ void SceneBuilder::AddEndSites() {
     while (model_names_.count(name)) name += "_end";
     Transform t;
     t.translation = site.offset;
-    AddLimb(name, t, EulerOrder::kXYZ, joint_models_[static_cast<size_t>(site.parent)], 0);
+    AddLimb(name, t, EulerOrder::kXYZ, joint_models_[static_cast<size_t>(site.parent)], 0, nullptr, true);
   }
 }
 

@@ -19,6 +19,9 @@ struct SceneInput {
   std::span<const Clip> clips;
   std::span<const skin::SkinnedMesh> meshes;
   std::span<const EulerOrder> orders;          // one per joint
+  // Per joint, the channel names to record in the user property "mocap_channels" (BVH names, as
+  // SourceInfo::channels); empty (or an empty entry) writes none.
+  std::span<const std::vector<std::string>> channels;
   uint32_t version = 7400;                     // FBXVersion in the header extension
   bool binary = true;                          // FileId is written to binary files only
   std::string creator;

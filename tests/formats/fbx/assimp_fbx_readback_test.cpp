@@ -163,5 +163,68 @@ TEST(AssimpFbx, Version7500AsciiAndForcedOrdersReadBack) {
   }
 }
 
+// BVH -> FBX -> BVH, the FBX read by formats/assimp (LoadMotion): every joint keeps its rotation
+// channels in their order (the writer's "mocap_channels" property, checked against RotationOrder
+// by the readback above), End Sites stay End Sites, and every local value stays within what
+// float32 curves and Assimp's float32 arithmetic cost.
+void ExpectBvhRoundTrip(const fs::path& source, const fs::path& dir) {
+  auto first = formats::LoadMotion(source.string(), formats::LoadOptions{});
+  ASSERT_TRUE(first.ok()) << first.diagnostics.FormatAll();
+  const fs::path fbx = dir / "round.fbx", bvh = dir / "round.bvh";
+  formats::SaveOptions save;
+  save.source = &first.value->source;
+  ASSERT_FALSE(formats::SaveMotion(fbx.string(), first.value->motion, save).HasErrors());
+  auto middle = formats::LoadMotion(fbx.string(), formats::LoadOptions{});
+  ASSERT_TRUE(middle.ok()) << middle.diagnostics.FormatAll();
+  save.source = &middle.value->source;
+  ASSERT_FALSE(formats::SaveMotion(bvh.string(), middle.value->motion, save).HasErrors());
+  auto last = formats::LoadMotion(bvh.string(), formats::LoadOptions{});
+  ASSERT_TRUE(last.ok()) << last.diagnostics.FormatAll();
+  const Motion& a = first.value->motion;
+  const Motion& b = last.value->motion;
+  ASSERT_EQ(b.clip.frame_count, a.clip.frame_count);
+  // Key times are whole KTime ticks (1/46186158000 s): the frame time estimated back from them is
+  // within one tick over the clip's frames.
+  EXPECT_NEAR(b.clip.frame_time_s, a.clip.frame_time_s,
+              1.0 / (static_cast<double>(formats::kFbxTicksPerSecond) * static_cast<double>(a.clip.frame_count - 1)));
+  EXPECT_EQ(b.skeleton.end_sites.size(), a.skeleton.end_sites.size());
+  const double extent = MotionExtent(a.skeleton, a.clip).diagonal;
+  ErrorStats angle, offset;
+  for (int32_t j = 0; j < a.skeleton.joint_count(); ++j) {
+    const std::string& name = a.skeleton.names[static_cast<size_t>(j)];
+    const std::optional<int32_t> k = b.skeleton.FindJoint(name);
+    ASSERT_TRUE(k) << name;
+    const auto rotations = [](const std::vector<std::string>& channels) {
+      std::vector<std::string> out;
+      for (const std::string& c : channels) {
+        if (c.find("rotation") != std::string::npos) out.push_back(c);
+      }
+      return out;
+    };
+    EXPECT_EQ(rotations(last.value->source.channels[static_cast<size_t>(*k)]),
+              rotations(first.value->source.channels[static_cast<size_t>(j)])) << name;
+    for (int64_t f = 0; f < a.clip.frame_count; ++f) {
+      const Transform ta = a.clip.Local(f, j), tb = b.clip.Local(f, *k);
+      angle.Add(RotationAngle(ta.rotation, tb.rotation) * 180 / kPi, name + " frame " + std::to_string(f));
+      offset.Add((ta.translation - tb.translation).norm() / extent, name + " frame " + std::to_string(f));
+    }
+  }
+  std::printf("[fbx-round-trip] %s: local rotation %.3g deg, translation %.3g of the extent (max)\n",
+              source.filename().c_str(), angle.max, offset.max);
+  // float32 degrees hold +-180 to 1.5e-5 deg (one ulp); three of them and Assimp's float32
+  // quaternions stay below 1e-4 deg. Positions: float32 is 6e-8 relative.
+  EXPECT_LE(angle.max, 1e-4) << angle.Summary();
+  EXPECT_LE(offset.max, 1e-6) << offset.Summary();
+}
+
+TEST(AssimpFbx, BvhRoundTripKeepsOrdersAndValues) {
+  const ScratchDir dir("fbx_round_trip");
+  ExpectBvhRoundTrip(OwnData() / "bvh" / "rotation_orders.bvh", dir.path);
+  ExpectBvhRoundTrip(OwnData() / "bvh" / "six_channel_nonroot.bvh", dir.path);
+  if (fs::exists(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh")) {
+    ExpectBvhRoundTrip(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh", dir.path);
+  }
+}
+
 }  // namespace
 }  // namespace mocap::test

@@ -4,7 +4,8 @@
 // (+ skinned meshes) to FBX / Collada / glTF. No Assimp type appears here.
 //
 // Import conventions (the one place Assimp's scene becomes ours):
-//  - every aiNode is a joint (depth-first, parents first), named by its node name; empty or
+//  - every aiNode is a joint (depth-first, parents first) except leaves that mocap's FBX writer
+//    marks as End Sites (user property "mocap_end_site"), named by its node name; empty or
 //    duplicate names become "node_<k>" with a warning; rest_local = the node transformation
 //    decomposed into TRS (shear is lost, with a warning);
 //  - animations are sampled uniformly (ticks converted with mTicksPerSecond, 25 when the file
@@ -34,6 +35,9 @@ struct AssimpScene {
   std::vector<Clip> clips;                    // one per animation, in file order
   std::vector<std::string> animation_names;
   std::vector<skin::SkinnedMesh> skinned_meshes;  // binding.joints are skeleton joint indices
+  // Per joint, the channel names mocap's FBX writer records (user property "mocap_channels");
+  // empty for other files' nodes.
+  std::vector<std::vector<std::string>> channels;
 };
 
 struct AssimpImportOptions {

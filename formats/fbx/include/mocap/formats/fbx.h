@@ -15,7 +15,10 @@
 //  - per joint a Model of type LimbNode with a NodeAttribute LimbNode: Lcl Translation, Lcl
 //    Rotation (degrees, in the joint's Euler order), Lcl Scaling of the rest pose, RotationOrder
 //    (FBX's enum, FbxRotationOrder below) and RotationActive (readers ignore RotationOrder
-//    without it); a root's parent is the scene. End sites become leaf LimbNodes.
+//    without it); a root's parent is the scene. End sites become leaf LimbNodes. User
+//    properties (flag "U") record what FBX has no field for: "mocap_channels" (the joint's
+//    channel names, BVH style, consistent with RotationOrder) and "mocap_end_site" (true on End
+//    Sites); our Assimp-based reader reads them back (assimp_io.h).
 //  - per clip an AnimationStack with one AnimationLayer; per joint AnimationCurveNodes "R"
 //    (always), "T" (when its translation is animated) and "S" (when its scale leaves the rest
 //    scale), each with d|X, d|Y, d|Z AnimationCurves: KeyTime in KTime (46186158000 ticks per
@@ -50,6 +53,9 @@ struct FbxWriteOptions {
   std::optional<uint32_t> version;
   bool ascii = false;                       // the ASCII form (for diffing; Blender reads binary only)
   std::vector<EulerOrder> rotation_orders;  // per joint; empty: kXYZ for every joint
+  // Per joint, channel names (BVH names) recorded in the user property "mocap_channels", which
+  // formats/assimp's reader returns as SourceInfo::channels; empty: none.
+  std::vector<std::vector<std::string>> channels;
   std::string creator = "mocapkit";
 };
 
@@ -75,6 +81,13 @@ Diagnostics WriteFbx(const std::string& path, const Skeleton& skeleton, std::spa
 std::string WriteFbxBytes(const Skeleton& skeleton, std::span<const Clip> clips,
                           std::span<const skin::SkinnedMesh> skinned_meshes, const FbxWriteOptions& options,
                           Diagnostics& diagnostics);
+
+// The channel names recorded per joint (FbxWriteOptions::channels) for `orders`: the source's own
+// (SourceInfo::channels) where they denote that order, else position channels where the source
+// had them (or the joint is a root or its translation is animated) and the three rotation
+// channels listed as the order composes (kXYZ: "Zrotation Yrotation Xrotation").
+std::vector<std::vector<std::string>> FbxChannelNames(const Motion& motion, const SaveOptions& options,
+                                                      const std::vector<EulerOrder>& orders);
 
 // The per-joint Euler orders SaveOptions asks for: one order for all, the gimbal-safest per joint
 // (auto), or each joint's source channels (SourceInfo::channels as BVH names, see
