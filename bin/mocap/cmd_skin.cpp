@@ -2,7 +2,7 @@
 // mocap skin MOTION [--mesh MESH] -o OUT [--method rigid|lbs|dqs|blend] [--fps F | --times t,...]
 // Drives a mesh's skeleton with a motion (joints matched by name, by the retarget library's
 // MotionDriver) and writes the skinned vertices per frame: .pc2, .mdd, .obj (a sequence, see
-// --help), .exr (vertex animation texture + JSON sidecar) or .glb/.gltf (skin + animation).
+// --help), .exr (vertex animation texture + JSON sidecar) or .glb/.gltf/.fbx (skin + animation).
 // MESH: a MakeHuman folder (base.obj + default.mhskel + default_weights.mhw) or its .mhskel, an
 // OBJ (automatic weights on the motion's skeleton at rest), a skinned glTF, or an FBX/Collada
 // file with a skinned mesh (through Assimp; vertices as Assimp delivers them after joining
@@ -23,6 +23,7 @@
 #ifdef MOCAP_HAVE_ASSIMP
 #include "mocap/formats/assimp_io.h"
 #endif
+#include "mocap/formats/fbx.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/formats/makehuman.h"
 #ifdef MOCAP_HAVE_OPENEXR
@@ -255,8 +256,8 @@ int CheckSkinArgs(const SkinArgs& args, const std::string& out_ext) {
   if (args.precision != "float" && args.precision != "double") return UsageError("skin", "--precision must be float or double");
   if (!args.fps_text.empty() && !args.times_text.empty()) return UsageError("skin", "--fps and --times exclude each other");
   if (out_ext != ".pc2" && out_ext != ".mdd" && out_ext != ".obj" && out_ext != ".exr" && out_ext != ".glb" &&
-      out_ext != ".gltf") {
-    return UsageError("skin", "-o: output must end in .pc2, .mdd, .obj, .exr, .glb or .gltf");
+      out_ext != ".gltf" && out_ext != ".fbx") {
+    return UsageError("skin", "-o: output must end in .pc2, .mdd, .obj, .exr, .glb, .gltf or .fbx");
 #ifndef MOCAP_HAVE_OPENEXR
   if (out_ext == ".exr") return UsageError("skin", "-o: this build has no OpenEXR (MOCAP_WITH_OPENEXR=OFF)");
 #endif
@@ -340,10 +341,10 @@ int MakeSkinners(const SkinArgs& args, skin::SkinningMethod method, const Rig& r
 }
 
 // Where the frames go: skinned vertices into a .pc2/.mdd/.obj sequence/.exr, or, for
-// .glb/.gltf, the joint poses into a clip written with the skin.
+// .glb/.gltf/.fbx, the joint poses into a clip written with the skin.
 struct SkinOutput {
   std::string ext;
-  bool glb = false;
+  bool glb = false;  // a rig output: the skin and the clip (.glb, .gltf or .fbx), not vertices
   uint32_t vertex_count = 0;
   bool want_normals = false;
   formats::Pc2Writer pc2;
@@ -387,9 +388,18 @@ uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const R
     what += ", uncompressed texels";
     return textures * (4096 + texels * 3 * (args.vat_half ? 2 : 4) + texels / width) + 4096 + frames * 26;
   }
+  const auto joints = static_cast<uint64_t>(rig.skeleton.joint_count());
+  if (ext == ".fbx") {
+    // Binary FBX before compression: double positions and normals, double UVs, per influence an
+    // int32 index and a double weight, int32 corners; per joint its objects, clusters and curve
+    // headers, and per frame nine float keys with int64 times.
+    uint64_t influences = 0;
+    for (const auto& sm : rig.meshes) influences += sm.binding.influences.joints.size();
+    what += " and " + std::to_string(joints) + " joints, upper estimate";
+    return 65536 + joints * 12288 + nv * 48 + influences * 12 + uvs * 16 + triangles * 12 + frames * joints * 9 * 12;
+  }
   // glTF: positions, normals, uvs, joints and weights per vertex, the indices, and per frame
   // every joint's rotation, translation and scale.
-  const auto joints = static_cast<uint64_t>(rig.skeleton.joint_count());
   what += " and " + std::to_string(joints) + " joints, upper estimate";
   return 65536 + joints * 1024 + nv * 80 + uvs * 8 + triangles * 12 + frames * (4 + joints * 40);
 }
@@ -419,7 +429,7 @@ int OpenPc2(const SkinArgs& args, const std::vector<double>& times, double fps, 
 // Opens the vertex writers (or prepares the glTF clip); kExitOk or the exit code of a failure.
 int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig& rig, const Motion& motion,
                    const std::vector<double>& times, double fps, bool uniform, bool with_normals, SkinOutput& out) {
-  out.glb = out.ext == ".glb" || out.ext == ".gltf";
+  out.glb = out.ext == ".glb" || out.ext == ".gltf" || out.ext == ".fbx";
   const uint32_t nv = out.vertex_count;
   bool opened = true;
   if (out.ext == ".pc2") {
@@ -448,11 +458,11 @@ int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig&
     return ExitCodeFor(out.d);
   }
   if (out.glb) {
-    if (!uniform) return UsageError("skin", "--times cannot be written to glTF; use --fps");
-    // glTF defines skinning as linear blend: a .glb carries the skin and the animation, and
+    if (!uniform) return UsageError("skin", "--times cannot be written to glTF or FBX; use --fps");
+    // glTF and FBX skins are linear blend: the file carries the skin and the animation, and
     // every viewer skins it with LBS whatever --method says.
     if (method != skin::SkinningMethod::kLinear) {
-      const std::string what = std::string("glTF skins are linear blend skinning: viewers will not apply --method ") +
+      const std::string what = std::string("glTF and FBX skins are linear blend skinning: viewers will not apply --method ") +
                                args.method + " to " + args.out;
       if (args.input.strict) return Fail("--strict: " + what, kExitBadInput);
       std::fprintf(stderr, "mocap skin: warning: %s\n", what.c_str());
@@ -479,7 +489,7 @@ bool WriteSkinnedFrame(SkinOutput& out, std::span<const float> positions, std::s
   return true;
 }
 
-// Closes the streams or writes the whole-file outputs (.exr, .glb/.gltf).
+// Closes the streams or writes the whole-file outputs (.exr, .glb/.gltf, .fbx).
 void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutput& out) {
   if (out.ext == ".pc2") out.pc2.Close(out.d);
   if (out.ext == ".mdd") out.mdd.Close(out.d);
@@ -494,7 +504,18 @@ void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutp
     out.d.Append(formats::WriteVat(args.out, out.vat_cache, out.rest_positions, vo));
   }
 #endif
-  if (out.glb) {
+  if (out.ext == ".fbx") {
+    // The weights this command skinned with (the --influences largest, renormalized), so that an
+    // FBX reader's linear blend gives the vertices `skin` writes to its caches.
+    std::vector<skin::SkinnedMesh> meshes = rig.meshes;
+    for (skin::SkinnedMesh& sm : meshes) {
+      skin::WeightReport report;
+      auto& influences = sm.binding.influences;
+      influences = skin::ToVariable(skin::ToFixed(influences, args.influences, sm.binding.joints.size(), report));
+    }
+    const std::vector<Clip> clips = {out.clip};
+    out.d.Append(formats::WriteFbx(args.out, rig.skeleton, clips, meshes, formats::FbxWriteOptions{}));
+  } else if (out.glb) {
     formats::GltfWriteOptions go;
     go.binary = out.ext == ".glb";
     go.source_file = args.motion;
@@ -561,6 +582,9 @@ int RunSkin(const SkinArgs& args) {
   if (!args.output.Resolve(rig.skeleton.coords, written, coordinate_error)) return UsageError("skin", coordinate_error);
   if (args.output.given() && (out_ext == ".glb" || out_ext == ".gltf")) {
     return UsageError("skin", "--out-units/--out-up do not apply to glTF output, which is always metres with +y up");
+  }
+  if (args.output.given() && out_ext == ".fbx") {
+    return UsageError("skin", "--out-units/--out-up do not apply to FBX output, which keeps the mesh's unit and axes");
   }
   const CoordinateChange output_change = ChangeBetween(rig.skeleton.coords, written);
   // The motion's source -> rig mapping is the retarget library's; skin only sees rig poses.
@@ -636,7 +660,7 @@ void SetupSkin(CLI::App& app, int& exit_code) {
                   "(automatic weights on the motion's skeleton), a skinned .glb/.gltf, or a skinned .fbx/.dae (through "
                   "Assimp); omit when MOTION is a skinned glTF");
   cmd->add_option("-o,--output", args->out,
-                  "Output: .pc2, .mdd, .exr (VAT + .json sidecar), .glb/.gltf, or .obj = OBJ sequence (a run of # "
+                  "Output: .pc2, .mdd, .exr (VAT + .json sidecar), .glb/.gltf/.fbx (skin + animation), or .obj = OBJ sequence (a run of # "
                   "in the name is the zero-padded frame number, else _#### is inserted before .obj)")
       ->required();
   cmd->add_option("--method", args->method, "rigid | lbs | dqs | blend (default lbs)");

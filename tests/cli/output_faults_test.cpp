@@ -2,8 +2,7 @@
 // Faults injected under every CLI writer: a full disk (/dev/full, and short writes through the
 // helper's test hook MOCAP_TEST_WRITE_FAULT), a read-only file, a directory that vanishes
 // mid-run, an output budget. Each gives its exit code with the path and the errno text and
-// leaves nothing behind: no temporaries, the previous outputs byte-identical. Also: .fbx output
-// is refused with exit 2.
+// leaves nothing behind: no temporaries, the previous outputs byte-identical, .fbx included.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -190,15 +189,22 @@ TEST(CliOutputFaults, OutputBudgetRefusesBeforeWriting) {
   EXPECT_EQ(Snapshot(f.out), before);
 }
 
-TEST(CliOutputFaults, FbxOutputIsRefusedWithTheReason) {
+// .fbx is written by mocap's own writer (issue 20), all or nothing like every other output.
+TEST(CliOutputFaults, FbxOutputIsAllOrNothing) {
   Fixture f;
-  for (const std::string& args : {"convert " + ShellQuote(f.walk) + " " + ShellQuote(f.out / "w.fbx"),
-                                 "demo " + ShellQuote(f.out / "w.FBX")}) {
-    const CliRun run = RunMocap(args);
-    EXPECT_EQ(run.code, 2) << run.err;
-    EXPECT_NE(run.err.find("Assimp 5.2.5"), std::string::npos) << run.err;
+  const fs::path out = f.out / "w.fbx";
+  ASSERT_EQ(RunMocap("convert " + ShellQuote(f.walk) + " " + ShellQuote(out) + " --frames 0:9").code, 0);
+  const auto before = Snapshot(f.out);
+  for (const std::string fault : {"1:short", "1:eio", "1:enospc"}) {
+    SCOPED_TRACE(fault);
+    const CliRun run = RunWithFault(fault, "convert " + ShellQuote(f.walk) + " " + ShellQuote(out));
+    EXPECT_EQ(run.code, 4) << run.err;
+    EXPECT_NE(run.err.find(out.string()), std::string::npos) << run.err;
+    EXPECT_EQ(Snapshot(f.out), before);
   }
-  EXPECT_TRUE(Snapshot(f.out).empty());
+  // demo and convert write it (any case of the extension); the refusal of issue 13 is gone.
+  EXPECT_EQ(RunMocap("demo " + ShellQuote(f.out / "d.FBX")).code, 0);
+  EXPECT_EQ(ReadText(f.out / "d.FBX").substr(0, 18), "Kaydara FBX Binary");
 }
 
 TEST(CliOutputFaults, StrictRefusalKeepsThePreviousOutput) {
