@@ -5,13 +5,13 @@
 find_package(benchmark REQUIRED)
 file(GLOB MOCAP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 if(NOT TARGET mocap::assimp)
-  list(FILTER MOCAP_BENCH_SOURCES EXCLUDE REGEX "/bvh_bench\\.cpp$")  # Assimp's importer is its peer
+  list(FILTER MOCAP_BENCH_SOURCES EXCLUDE REGEX "/(bvh|fbx)_bench\\.cpp$")  # Assimp is their peer
 endif()
 foreach(_source ${MOCAP_BENCH_SOURCES})
   get_filename_component(_name ${_source} NAME_WE)
   string(REGEX REPLACE "_bench$" "" _name ${_name})
   add_executable(mocap_bench_${_name} ${_source})
-  target_link_libraries(mocap_bench_${_name} PRIVATE mocap::formats mocap::bvh mocap::acclaim mocap::gltf
+  target_link_libraries(mocap_bench_${_name} PRIVATE mocap::formats mocap::fbx mocap::bvh mocap::acclaim mocap::gltf
                         mocap::mesh mocap::makehuman mocap::skin mocap::retarget mocap::skeleton
                         benchmark::benchmark mocap_dep_tbb mocap_warnings)
   if(TARGET mocap::assimp)
