@@ -462,8 +462,9 @@ int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig&
     // glTF and FBX skins are linear blend: the file carries the skin and the animation, and
     // every viewer skins it with LBS whatever --method says.
     if (method != skin::SkinningMethod::kLinear) {
-      const std::string what = std::string("glTF and FBX skins are linear blend skinning: viewers will not apply --method ") +
-                               args.method + " to " + args.out;
+      const std::string what = std::string(out.ext == ".fbx" ? "FBX" : "glTF") +
+                               " skins are linear blend skinning: viewers will not apply --method " + args.method + " to " +
+                               args.out;
       if (args.input.strict) return Fail("--strict: " + what, kExitBadInput);
       std::fprintf(stderr, "mocap skin: warning: %s\n", what.c_str());
     }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `mocap diff` across formats: every shared BVH and ASF/AMC file converted to .glb, .gltf, .bvh,
-// .asf/.amc (and .dae with Assimp) passes `diff SRC OUT` and `diff OUT SRC` at the default
+// .asf/.amc (and .dae and .fbx with Assimp) passes `diff SRC OUT` and `diff OUT SRC` at the default
 // tolerances with the same figures either way round, and a copy of the source with one rotation
 // channel of one frame changed by one degree fails against OUT and names that joint.
 #include <gtest/gtest.h>
@@ -150,6 +150,7 @@ std::vector<std::string> OutputExtensions() {
   std::vector<std::string> out = {".glb", ".gltf", ".bvh", ".amc"};
 #ifdef MOCAP_HAVE_ASSIMP
   out.push_back(".dae");
+  out.push_back(".fbx");  // mocap's writer; read back through Assimp
 #endif
   return out;
 }
