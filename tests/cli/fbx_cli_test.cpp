@@ -122,9 +122,10 @@ TEST(CliFbx, RotationOrdersAreWrittenPerJoint) {
         const std::string channel = c;
         if (channel.find("rotation") != std::string::npos) rotations += channel.substr(0, 1);
       }
-      if (order == "keep") EXPECT_EQ(rotations, name.substr(6)) << name;  // "ListedZXY": Z X Y
-      if (order == "ZYX") EXPECT_EQ(rotations, "XYZ") << name;            // kZYX = Rx Ry Rz, listed X Y Z
-      if (order == "auto") EXPECT_EQ(rotations.size(), 3u) << name;
+      // keep: "ListedZXY" lists Z X Y; ZYX (R = Rx Ry Rz) lists X Y Z; auto: some full order.
+      const std::string expected = order == "keep" ? name.substr(6) : order == "ZYX" ? "XYZ" : rotations;
+      EXPECT_EQ(rotations, expected) << name;
+      EXPECT_EQ(rotations.size(), 3u) << name;
     }
   }
 }

@@ -95,7 +95,9 @@ Errors WriteAndCompare(const formats::LoadedMotion& loaded, const fs::path& out,
     return {};
   }
   // A one-frame clip is the rest pose: Assimp keeps no animation of zero length.
-  if (loaded.motion.clip.frame_count > 1) EXPECT_GT(file.ticks_per_second(), 0) << out;
+  if (loaded.motion.clip.frame_count > 1) {
+    EXPECT_GT(file.ticks_per_second(), 0) << out;
+  }
   return CompareWithFk(file, loaded.motion, SpreadFrames(loaded.motion.clip.frame_count));
 }
 
