@@ -3,11 +3,11 @@
 // scene: the nearest working peer, Assimp's own FBX export writing unreadable files). Input:
 // shared/data/bvh/cmu_cgspeed/01_01.bvh (31 joints, 2751 frames at 120 fps). Everything in
 // memory (Assimp's ExportToBlob, our WriteFbxBytes), so no file system time is measured.
+#include <assimp/scene.h>
 #include <benchmark/benchmark.h>
 
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
-#include <assimp/scene.h>
 #include <cstdio>
 #include <cstdlib>
 #include <string>

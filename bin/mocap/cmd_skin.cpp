@@ -463,8 +463,8 @@ int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig&
     // every viewer skins it with LBS whatever --method says.
     if (method != skin::SkinningMethod::kLinear) {
       const std::string what = std::string(out.ext == ".fbx" ? "FBX" : "glTF") +
-                               " skins are linear blend skinning: viewers will not apply --method " + args.method + " to " +
-                               args.out;
+                               " skins are linear blend skinning: viewers will not apply --method " + args.method +
+                               " to " + args.out;
       if (args.input.strict) return Fail("--strict: " + what, kExitBadInput);
       std::fprintf(stderr, "mocap skin: warning: %s\n", what.c_str());
     }
@@ -661,8 +661,9 @@ void SetupSkin(CLI::App& app, int& exit_code) {
                   "(automatic weights on the motion's skeleton), a skinned .glb/.gltf, or a skinned .fbx/.dae (through "
                   "Assimp); omit when MOTION is a skinned glTF");
   cmd->add_option("-o,--output", args->out,
-                  "Output: .pc2, .mdd, .exr (VAT + .json sidecar), .glb/.gltf/.fbx (skin + animation), or .obj = OBJ sequence (a run of # "
-                  "in the name is the zero-padded frame number, else _#### is inserted before .obj)")
+                  "Output: .pc2, .mdd, .exr (VAT + .json sidecar), .glb/.gltf/.fbx (skin + animation), or .obj = "
+                  "OBJ sequence (a run of # in the name is the zero-padded frame number, else _#### is inserted "
+                  "before .obj)")
       ->required();
   cmd->add_option("--method", args->method, "rigid | lbs | dqs | blend (default lbs)");
   cmd->add_option("--blend-amount", args->blend_amount, "blend: 0 = LBS .. 1 = DQS (default 0.5)");

@@ -66,10 +66,12 @@ TEST(CliFbx, VersionAndAsciiOptions) {
   ASSERT_EQ(RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(out) + " --fbx-ascii").code, 0);
   EXPECT_EQ(ReadText(out).rfind("; FBX 7.4.0 project file", 0), 0u);
   // Refusals: a version that is not written, FBX options for another format.
-  const CliRun bad = RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(w.dir.path / "x.fbx") + " --fbx-version 7300");
+  const CliRun bad =
+      RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(w.dir.path / "x.fbx") + " --fbx-version 7300");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("7300"), std::string::npos) << bad.err;
-  const CliRun other = RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(w.dir.path / "x.glb") + " --fbx-ascii");
+  const CliRun other =
+      RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(w.dir.path / "x.glb") + " --fbx-ascii");
   EXPECT_EQ(other.code, 2);
   EXPECT_NE(other.err.find(".fbx output only"), std::string::npos) << other.err;
   EXPECT_FALSE(fs::exists(w.dir.path / "x.fbx"));
@@ -80,7 +82,8 @@ TEST(CliFbx, OutputBudgetCoversFbx) {
   Walk w;
   const fs::path out = w.dir.path / "w.fbx";
   for (const std::string variant : {"", " --fbx-ascii"}) {
-    const CliRun refused = RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(out) + variant + " --max-output-bytes 1000");
+    const CliRun refused =
+        RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(out) + variant + " --max-output-bytes 1000");
     EXPECT_EQ(refused.code, 3) << refused.err;
     EXPECT_NE(refused.err.find("--max-output-bytes"), std::string::npos) << refused.err;
     EXPECT_FALSE(fs::exists(out));
@@ -91,7 +94,8 @@ TEST(CliFbx, OutputBudgetCoversFbx) {
 TEST(CliFbx, OutputUnitAndAxesAreDeclared) {
   Walk w;
   const fs::path out = w.dir.path / "w.fbx";
-  const CliRun run = RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(out) + " --units cm --out-units m --out-up z");
+  const CliRun run =
+      RunMocap("convert " + ShellQuote(w.bvh) + " " + ShellQuote(out) + " --units cm --out-units m --out-up z");
   ASSERT_EQ(run.code, 0) << run.err;
   const auto info = ParseJson(RunMocap("info " + ShellQuote(out) + " --json").out);
   ASSERT_FALSE(info.is_discarded());
@@ -136,16 +140,21 @@ TEST(CliFbx, RotationOrdersAreWrittenPerJoint) {
 TEST(CliFbx, SkinnedBodyMatchesOurLinearBlendSkinning) {
   MOCAP_REQUIRE_SHARED();
   Walk w;
-  const std::string mesh = (SharedData() / "body_models" / "makehuman").string();
-  const fs::path motion = SharedData() / "bvh" / "makehuman" / "face-poseunits.bvh";
+  const fs::path mesh = SharedData() / "body_models" / "makehuman";
+  // The CMU walk on the MakeHuman skeleton (skin matches joints by name).
+  const fs::path motion = w.dir.path / "walk_mh.bvh";
+  const CliRun retarget = RunMocap("retarget " + ShellQuote(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh") +
+                                   " --to " + ShellQuote(mesh / "default.mhskel") + " -o " + ShellQuote(motion));
+  ASSERT_EQ(retarget.code, 0) << retarget.err;
   const fs::path fbx = w.dir.path / "body.fbx", pc2 = w.dir.path / "body.pc2";
   for (const fs::path& out : {fbx, pc2}) {
-    const CliRun run = RunMocap("skin " + ShellQuote(motion) + " --mesh " + ShellQuote(mesh) + " -o " + ShellQuote(out));
+    const CliRun run =
+        RunMocap("skin " + ShellQuote(motion) + " --mesh " + ShellQuote(mesh) + " --fps 30 -o " + ShellQuote(out));
     ASSERT_EQ(run.code, 0) << run.err;
   }
   const auto info = ParseJson(RunMocap("info " + ShellQuote(fbx) + " --json").out);
   ASSERT_FALSE(info.is_discarded());
-  EXPECT_EQ(info["frame_count"], 60);
+  EXPECT_EQ(info["frame_count"], 688);  // 2751 frames at 120 fps, 30 fps from frame 0
   std::string error;
   const DecodedCache cache = DecodePc2(ReadText(pc2), error);
   ASSERT_TRUE(error.empty()) << error;
@@ -153,7 +162,7 @@ TEST(CliFbx, SkinnedBodyMatchesOurLinearBlendSkinning) {
   const double frame_time = info["frame_time"].get<double>();
   std::vector<int> vertices;
   for (uint32_t v = 0; v < cache.points; v += 7) vertices.push_back(static_cast<int>(v));
-  const std::vector<int64_t> frames = {0, 37};
+  const std::vector<int64_t> frames = {0, 401};
   nlohmann::json request = nlohmann::json::array(
       {{{"file", fbx.string()}, {"times", {frames[0] * frame_time, frames[1] * frame_time}}, {"vertices", vertices}}});
   const std::vector<nlohmann::json> readings = ReadFbxWithBlender(request, w.dir.path);
@@ -175,8 +184,8 @@ TEST(CliFbx, SkinnedBodyMatchesOurLinearBlendSkinning) {
       worst = std::max(worst, (Vec3(p[0], p[1], p[2]) - ours).norm());
     }
   }
-  std::printf("[fbx-blender] MakeHuman body (%zu of %u vertices, 2 frames): max %.3g m of extent %.3g m\n", vertices.size(),
-              cache.points, worst, box.diagonal().norm());
+  std::printf("[fbx-blender] MakeHuman body, CMU walk (%zu of %u vertices, 2 frames): max %.3g m of extent %.3g m\n",
+              vertices.size(), cache.points, worst, box.diagonal().norm());
   EXPECT_LE(worst, 1e-4 * box.diagonal().norm());
 }
 

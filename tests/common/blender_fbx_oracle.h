@@ -19,11 +19,11 @@ namespace mocap::test {
 
 inline bool HaveBlender() { return RunCommand("command -v blender >/dev/null 2>&1") == 0; }
 
-#define MOCAP_REQUIRE_BLENDER()                                                                          \
-  do {                                                                                                   \
-    if (!::mocap::test::HaveBlender()) {                                                                 \
-      GTEST_SKIP() << "needs `blender` on PATH (Debian's blender package): the optional FBX oracle";     \
-    }                                                                                                    \
+#define MOCAP_REQUIRE_BLENDER()                                                                      \
+  do {                                                                                               \
+    if (!::mocap::test::HaveBlender()) {                                                             \
+      GTEST_SKIP() << "needs `blender` on PATH (Debian's blender package): the optional FBX oracle"; \
+    }                                                                                                \
   } while (0)
 
 // The readings of `request` (a JSON array of {"file", "times", "vertices"?}); failures are test
@@ -33,15 +33,16 @@ inline std::vector<nlohmann::json> ReadFbxWithBlender(const nlohmann::json& requ
   std::ofstream(request_file) << request.dump();
   std::string out;
   const std::filesystem::path script = std::filesystem::path(MOCAP_SOURCE_DIR) / "scripts" / "blender_fbx_readback.py";
-  const int rc = RunCommand("blender -b --factory-startup --python-exit-code 3 --python '" + script.string() + "' -- '" +
-                                request_file.string() + "' 2>&1",
+  const int rc = RunCommand("blender -b --factory-startup --python-exit-code 3 --python '" + script.string() +
+                                "' -- '" + request_file.string() + "' 2>&1",
                             &out);
   EXPECT_EQ(rc, 0) << out.substr(0, 4000);
   std::vector<nlohmann::json> readings;
   std::istringstream lines(out);
   const std::string marker = "MOCAP_FBX_READBACK ";
   for (std::string line; std::getline(lines, line);) {
-    if (line.rfind(marker, 0) == 0) readings.push_back(nlohmann::json::parse(line.substr(marker.size()), nullptr, false));
+    if (line.rfind(marker, 0) == 0)
+      readings.push_back(nlohmann::json::parse(line.substr(marker.size()), nullptr, false));
   }
   EXPECT_EQ(readings.size(), request.size()) << out.substr(0, 4000);
   return readings;

@@ -37,11 +37,15 @@ bool IsArray(char type) { return type == 'f' || type == 'd' || type == 'l' || ty
 
 uint64_t ScalarBytes(char type) {
   switch (type) {
-    case 'Y': return 2;
-    case 'C': return 1;
+    case 'Y':
+      return 2;
+    case 'C':
+      return 1;
     case 'I':
-    case 'F': return 4;
-    default: return 8;  // D L
+    case 'F':
+      return 4;
+    default:
+      return 8;  // D L
   }
 }
 
@@ -87,7 +91,8 @@ bool Measure(Node& node, uint32_t version, std::string& error) {
     if (!IsArray(p.type)) continue;
     Compress(p);
     if (p.bytes.size() > UINT32_MAX) {
-      error = "array '" + node.name + "' of " + std::to_string(p.count) + " elements is larger than FBX's 4 GiB array limit";
+      error = "array '" + node.name + "' of " + std::to_string(p.count) +
+              " elements is larger than FBX's 4 GiB array limit";
       return false;
     }
   }
@@ -159,12 +164,18 @@ void WriteProperty(const Property& p, Writer& w) {
     return;
   }
   switch (p.type) {
-    case 'Y': return w.Le<int16_t>(static_cast<int16_t>(p.integer));
-    case 'C': return w.Le<uint8_t>(p.integer ? 1 : 0);
-    case 'I': return w.Le<int32_t>(static_cast<int32_t>(p.integer));
-    case 'L': return w.Le<int64_t>(p.integer);
-    case 'F': return w.Le<float>(static_cast<float>(p.real));
-    case 'D': return w.Le<double>(p.real);
+    case 'Y':
+      return w.Le<int16_t>(static_cast<int16_t>(p.integer));
+    case 'C':
+      return w.Le<uint8_t>(p.integer ? 1 : 0);
+    case 'I':
+      return w.Le<int32_t>(static_cast<int32_t>(p.integer));
+    case 'L':
+      return w.Le<int64_t>(p.integer);
+    case 'F':
+      return w.Le<float>(static_cast<float>(p.real));
+    case 'D':
+      return w.Le<double>(p.real);
     default:  // S R
       w.Le<uint32_t>(static_cast<uint32_t>(p.bytes.size()));
       w.Bytes(p.bytes);
@@ -232,7 +243,8 @@ uint64_t LastRecordEnd(const std::vector<Node>& top, uint64_t base_offset) {
   return end;
 }
 
-bool EncodeBinary(std::vector<Node>& top, uint32_t version, const Sink& sink, std::string& error, uint64_t base_offset) {
+bool EncodeBinary(std::vector<Node>& top, uint32_t version, const Sink& sink, std::string& error,
+                  uint64_t base_offset) {
   uint64_t size = 0;
   if (!BinarySize(top, version, size, error, base_offset)) return false;
   Writer w(sink);
@@ -290,23 +302,43 @@ void AppendArrayValues(const Property& p, const std::string& indent, std::string
   for (uint32_t i = 0; i < p.count; ++i) {
     if (i > 0) out += (i % 16 == 0) ? ",\n" + indent + "   " : ",";
     switch (p.type) {
-      case 'f': AppendFloat(out, Element<float>(p.bytes, i)); break;
-      case 'd': AppendShortest(out, Element<double>(p.bytes, i)); break;
-      case 'l': out += std::to_string(Element<int64_t>(p.bytes, i)); break;
-      case 'i': out += std::to_string(Element<int32_t>(p.bytes, i)); break;
-      default: out += std::to_string(static_cast<int>(Element<uint8_t>(p.bytes, i))); break;
+      case 'f':
+        AppendFloat(out, Element<float>(p.bytes, i));
+        break;
+      case 'd':
+        AppendShortest(out, Element<double>(p.bytes, i));
+        break;
+      case 'l':
+        out += std::to_string(Element<int64_t>(p.bytes, i));
+        break;
+      case 'i':
+        out += std::to_string(Element<int32_t>(p.bytes, i));
+        break;
+      default:
+        out += std::to_string(static_cast<int>(Element<uint8_t>(p.bytes, i)));
+        break;
     }
   }
 }
 
 void AppendScalar(const Property& p, std::string& out) {
   switch (p.type) {
-    case 'C': out += p.integer ? "T" : "F"; break;
-    case 'F': AppendFloat(out, static_cast<float>(p.real)); break;
-    case 'D': AppendShortest(out, p.real); break;
+    case 'C':
+      out += p.integer ? "T" : "F";
+      break;
+    case 'F':
+      AppendFloat(out, static_cast<float>(p.real));
+      break;
+    case 'D':
+      AppendShortest(out, p.real);
+      break;
     case 'S':
-    case 'R': out += AsciiString(p.bytes); break;
-    default: out += std::to_string(p.integer); break;  // Y I L
+    case 'R':
+      out += AsciiString(p.bytes);
+      break;
+    default:
+      out += std::to_string(p.integer);
+      break;  // Y I L
   }
 }
 

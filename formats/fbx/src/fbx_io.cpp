@@ -12,12 +12,18 @@ namespace mocap::formats {
 
 int32_t FbxRotationOrder(EulerOrder order) {
   switch (order) {
-    case EulerOrder::kXYZ: return 0;
-    case EulerOrder::kXZY: return 1;
-    case EulerOrder::kYZX: return 2;
-    case EulerOrder::kYXZ: return 3;
-    case EulerOrder::kZXY: return 4;
-    case EulerOrder::kZYX: return 5;
+    case EulerOrder::kXYZ:
+      return 0;
+    case EulerOrder::kXZY:
+      return 1;
+    case EulerOrder::kYZX:
+      return 2;
+    case EulerOrder::kYXZ:
+      return 3;
+    case EulerOrder::kZXY:
+      return 4;
+    case EulerOrder::kZYX:
+      return 5;
   }
   return 0;
 }
@@ -29,10 +35,9 @@ int32_t FbxTimeMode(const FrameRate& rate) {
   };
   // FBX's EMode values for the rates it names (eFrames120 = 1 ... eFrames119_88 = 18); 30000/1001
   // is the full-frame NTSC mode (9), not the drop-frame one.
-  static constexpr Mode kModes[] = {{120, 1, 1},        {100, 1, 2},        {60, 1, 3},    {50, 1, 4},
-                                    {48, 1, 5},         {30, 1, 6},         {30000, 1001, 9}, {25, 1, 10},
-                                    {24, 1, 11},        {24000, 1001, 13},  {96, 1, 15},   {72, 1, 16},
-                                    {60000, 1001, 17},  {120000, 1001, 18}};
+  static constexpr Mode kModes[] = {
+      {120, 1, 1}, {100, 1, 2}, {60, 1, 3},        {50, 1, 4},  {48, 1, 5},  {30, 1, 6},        {30000, 1001, 9},
+      {25, 1, 10}, {24, 1, 11}, {24000, 1001, 13}, {96, 1, 15}, {72, 1, 16}, {60000, 1001, 17}, {120000, 1001, 18}};
   if (!rate.is_rational()) return 14;
   for (const Mode& m : kModes) {
     if (rate.num * m.den == m.num * rate.den) return m.mode;
@@ -53,8 +58,8 @@ namespace {
 
 // The scene's nodes for `skeleton` (already in the output's coordinates).
 bool BuildNodes(const Skeleton& skeleton, std::span<const Clip> clips, std::span<const skin::SkinnedMesh> meshes,
-                const FbxWriteOptions& options, uint32_t version, const std::string& file,
-                std::vector<fbx::Node>& top, Diagnostics& diag) {
+                const FbxWriteOptions& options, uint32_t version, const std::string& file, std::vector<fbx::Node>& top,
+                Diagnostics& diag) {
   if (const std::string problem = skeleton.Validate(); !problem.empty() || skeleton.joint_count() == 0) {
     diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(file),
                "invalid skeleton: " + (problem.empty() ? std::string("no joints") : problem));
@@ -93,7 +98,8 @@ bool ChooseVersion(std::vector<fbx::Node>& top, const FbxWriteOptions& options, 
     return false;
   }
   if (version >= 7500 || fbx::LastRecordEnd(top) <= UINT32_MAX) return true;
-  const std::string what = "the FBX file takes " + std::to_string(size) + " bytes, past the 4 GiB that FBX 7400's 32-bit record offsets address";
+  const std::string what = "the FBX file takes " + std::to_string(size) +
+                           " bytes, past the 4 GiB that FBX 7400's 32-bit record offsets address";
   if (options.version) {
     diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(file), what + "; write it as 7500 (--fbx-version 7500)");
     return false;
@@ -108,8 +114,8 @@ bool ChooseVersion(std::vector<fbx::Node>& top, const FbxWriteOptions& options, 
 bool Encode(const Skeleton& skeleton_in, std::span<const Clip> clips_in, std::span<const skin::SkinnedMesh> meshes_in,
             const FbxWriteOptions& options, const std::string& file, const fbx::Sink& sink, Diagnostics& diag) {
   if (options.version && *options.version != 7400 && *options.version != 7500) {
-    diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(file), "FBX version " + std::to_string(*options.version) +
-                                                                           " is not written (7400 or 7500)");
+    diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(file),
+               "FBX version " + std::to_string(*options.version) + " is not written (7400 or 7500)");
     return false;
   }
   const CoordinateSystem to = FbxOutputCoordinates(skeleton_in.coords);
@@ -193,7 +199,9 @@ std::vector<std::vector<std::string>> FbxChannelNames(const Motion& motion, cons
     }
     bool position = motion.skeleton.parents[j] < 0 ||
                     (j < motion.clip.translation_animated.size() && motion.clip.translation_animated[j]);
-    if (source) position = std::any_of(source->begin(), source->end(), [](const std::string& c) { return c.find("position") != std::string::npos; });
+    if (source)
+      position = std::any_of(source->begin(), source->end(),
+                             [](const std::string& c) { return c.find("position") != std::string::npos; });
     if (position) out[j].assign(std::begin(kPosition), std::end(kPosition));
     const auto axes = EulerAxes(orders[j]);
     for (int k = 2; k >= 0; --k) out[j].push_back(kRotation[axes[static_cast<size_t>(k)]]);

@@ -25,7 +25,7 @@ struct Property {
   // S R: the bytes. Arrays: the elements, little-endian; after CompressArrays, the zlib stream
   // when `compressed`.
   std::string bytes;
-  uint32_t count = 0;   // arrays: element count
+  uint32_t count = 0;  // arrays: element count
   bool compressed = false;
 };
 
@@ -77,7 +77,8 @@ bool EncodeBinary(std::vector<Node>& top, uint32_t version, const Sink& sink, st
                   uint64_t base_offset = 27);
 // The size EncodeBinary would write for `version` (compresses the arrays as it would); false
 // with `error` when an array is too large for any version.
-bool BinarySize(std::vector<Node>& top, uint32_t version, uint64_t& size, std::string& error, uint64_t base_offset = 27);
+bool BinarySize(std::vector<Node>& top, uint32_t version, uint64_t& size, std::string& error,
+                uint64_t base_offset = 27);
 // The largest record end offset of a file laid out from `base_offset` (what must fit in 32 bits
 // for version 7400). BinarySize must have run.
 uint64_t LastRecordEnd(const std::vector<Node>& top, uint64_t base_offset = 27);

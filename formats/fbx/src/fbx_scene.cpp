@@ -76,8 +76,8 @@ class SceneBuilder {
   void AddJoints();
   void AddEndSites();
   bool AddClip(const Clip& clip, size_t c);
-  void AddCurveNode(const char* name, const std::vector<Vec3>& values, const std::vector<int64_t>& times,
-                    int64_t model, const char* property, int64_t layer);
+  void AddCurveNode(const char* name, const std::vector<Vec3>& values, const std::vector<int64_t>& times, int64_t model,
+                    const char* property, int64_t layer);
   int64_t AddCurve(const std::vector<float>& values, const std::vector<int64_t>& times, double default_value);
   bool AddMesh(const skin::SkinnedMesh& sm, size_t m, const std::vector<Mat4>& rest_model);
   void AddGeometry(const skin::SkinnedMesh& sm, int64_t id, const std::string& name);
@@ -217,8 +217,8 @@ bool SceneBuilder::AddClip(const Clip& clip, size_t c) {
   }
   if (clip.frame_count < 1) return true;
   const int64_t stack = NewId();
-  Node& stack_node = Object("AnimationStack", stack, clip.name.empty() ? "Take " + std::to_string(c) : clip.name,
-                            "AnimStack", "");
+  Node& stack_node =
+      Object("AnimationStack", stack, clip.name.empty() ? "Take " + std::to_string(c) : clip.name, "AnimStack", "");
   stack_node.always_null_record = true;
   Node& props = stack_node.Child("Properties70");
   for (const char* name : {"LocalStart", "ReferenceStart"}) AddP(props, name, "KTime", "Time", "").Int64(0);
@@ -248,7 +248,6 @@ bool SceneBuilder::AddClip(const Clip& clip, size_t c) {
   return true;
 }
 
-
 // Vertices in bind space, triangles as polygons (the last index of each stored as ~index), and
 // normals and UVs per vertex.
 void SceneBuilder::AddGeometry(const skin::SkinnedMesh& sm, int64_t id, const std::string& name) {
@@ -258,10 +257,13 @@ void SceneBuilder::AddGeometry(const skin::SkinnedMesh& sm, int64_t id, const st
   const Eigen::Matrix3d normal_matrix = bind.block<3, 3>(0, 0).inverse().transpose();
   std::vector<double> positions(vcount * 3), normals(mesh.normals.empty() ? 0 : vcount * 3);
   for (size_t v = 0; v < vcount; ++v) {
-    const Vec3 p = (bind * Vec3(mesh.positions[v * 3], mesh.positions[v * 3 + 1], mesh.positions[v * 3 + 2]).homogeneous()).head<3>();
+    const Vec3 p =
+        (bind * Vec3(mesh.positions[v * 3], mesh.positions[v * 3 + 1], mesh.positions[v * 3 + 2]).homogeneous())
+            .head<3>();
     for (int c = 0; c < 3; ++c) positions[v * 3 + static_cast<size_t>(c)] = p[c];
     if (normals.empty()) continue;
-    const Vec3 n = (normal_matrix * Vec3(mesh.normals[v * 3], mesh.normals[v * 3 + 1], mesh.normals[v * 3 + 2])).normalized();
+    const Vec3 n =
+        (normal_matrix * Vec3(mesh.normals[v * 3], mesh.normals[v * 3 + 1], mesh.normals[v * 3 + 2])).normalized();
     for (int c = 0; c < 3; ++c) normals[v * 3 + static_cast<size_t>(c)] = n.allFinite() ? n[c] : 0.0;
   }
   std::vector<int32_t> polygons(mesh.triangles.begin(), mesh.triangles.end());
@@ -327,7 +329,7 @@ void SceneBuilder::AddSkin(const skin::SkinnedMesh& sm, int64_t geometry, int64_
       cluster.Child("Weights").Float64s(weights[k]);
     }
     cluster.Child("Transform").Float64s(Matrix16(bind[k].inverse()));  // mesh (at the origin) -> joint at bind
-    cluster.Child("TransformLink").Float64s(Matrix16(bind[k]));         // the joint's bind matrix
+    cluster.Child("TransformLink").Float64s(Matrix16(bind[k]));        // the joint's bind matrix
     Connect(cluster_id, skin_id);
     Connect(joint_models_[joint], cluster_id);
   }
@@ -342,7 +344,8 @@ void SceneBuilder::AddSkin(const skin::SkinnedMesh& sm, int64_t geometry, int64_
     entry.Child("Matrix").Float64s(Matrix16(matrix));
   };
   pose_node(mesh_model, Mat4::Identity());
-  for (size_t k = 0; k < binding.joints.size(); ++k) pose_node(joint_models_[static_cast<size_t>(binding.joints[k])], bind[k]);
+  for (size_t k = 0; k < binding.joints.size(); ++k)
+    pose_node(joint_models_[static_cast<size_t>(binding.joints[k])], bind[k]);
 }
 
 bool SceneBuilder::AddMesh(const skin::SkinnedMesh& sm, size_t m, const std::vector<Mat4>& rest_model) {
@@ -354,17 +357,20 @@ bool SceneBuilder::AddMesh(const skin::SkinnedMesh& sm, size_t m, const std::vec
   if (binding.influences.vertex_count() != sm.mesh.vertex_count() || binding.joints.empty()) {
     return Fail(name + ": needs skin joints and one influence row per vertex");
   }
-  if (sm.mesh.vertex_count() > static_cast<size_t>(INT32_MAX)) return Fail(name + ": more vertices than FBX's 32-bit indices address");
+  if (sm.mesh.vertex_count() > static_cast<size_t>(INT32_MAX))
+    return Fail(name + ": more vertices than FBX's 32-bit indices address");
   std::vector<Mat4> bind(binding.joints.size());
   for (size_t k = 0; k < binding.joints.size(); ++k) {
     const int32_t j = binding.joints[k];
-    if (j < 0 || j >= skeleton_.joint_count()) return Fail(name + ": skin joint " + std::to_string(j) + " out of range");
+    if (j < 0 || j >= skeleton_.joint_count())
+      return Fail(name + ": skin joint " + std::to_string(j) + " out of range");
     bind[k] = binding.inverse_bind.size() == binding.joints.size() ? Mat4(binding.inverse_bind[k].inverse())
                                                                    : rest_model[static_cast<size_t>(j)];
   }
   if (!sm.mesh.morph_position_deltas.empty()) {
-    diag_.Warning(DiagCode::kLossy, SourceLocation::File(in_.file),
-                  name + ": " + std::to_string(sm.mesh.morph_position_deltas.size()) + " morph targets not written to FBX");
+    diag_.Warning(
+        DiagCode::kLossy, SourceLocation::File(in_.file),
+        name + ": " + std::to_string(sm.mesh.morph_position_deltas.size()) + " morph targets not written to FBX");
   }
   const int64_t model = NewId();
   Node& node = Object("Model", model, name, "Model", "Mesh");
@@ -390,8 +396,9 @@ Node SceneBuilder::HeaderExtension() const {
   header.Child("FBXVersion").Int32(static_cast<int32_t>(in_.version));
   header.Child("EncryptionType").Int32(0);
   Node& stamp = header.Child("CreationTimeStamp");  // fixed: the output depends on the input only
-  const std::pair<const char*, int32_t> fields[] = {{"Version", 1000}, {"Year", 1970}, {"Month", 1}, {"Day", 1},
-                                                    {"Hour", 10},      {"Minute", 0},  {"Second", 0}, {"Millisecond", 0}};
+  const std::pair<const char*, int32_t> fields[] = {{"Version", 1000}, {"Year", 1970},    {"Month", 1},
+                                                    {"Day", 1},        {"Hour", 10},      {"Minute", 0},
+                                                    {"Second", 0},     {"Millisecond", 0}};
   for (const auto& [name, value] : fields) stamp.Child(name).Int32(value);
   header.Child("Creator").String(in_.creator);
   Node& info = header.Child("SceneInfo").String(NameClass("GlobalInfo", "SceneInfo")).String("UserData");
@@ -399,7 +406,8 @@ Node SceneBuilder::HeaderExtension() const {
   info.Child("Version").Int32(100);
   Node& meta = info.Child("MetaData");
   meta.Child("Version").Int32(100);
-  for (const char* name : {"Title", "Subject", "Author", "Keywords", "Revision", "Comment"}) meta.Child(name).String("");
+  for (const char* name : {"Title", "Subject", "Author", "Keywords", "Revision", "Comment"})
+    meta.Child(name).String("");
   Node& props = info.Child("Properties70");
   AddP(props, "Original", "Compound", "", "");
   AddP(props, "Original|ApplicationVendor", "KString", "", "").String("mocapkit");
@@ -429,10 +437,9 @@ Node SceneBuilder::GlobalSettings() const {
   Node settings("GlobalSettings");
   settings.Child("Version").Int32(1000);
   Node& p = settings.Child("Properties70");
-  const std::pair<const char*, int32_t> axes[] = {{"UpAxis", up},       {"UpAxisSign", up_sign}, {"FrontAxis", front},
-                                                  {"FrontAxisSign", front_sign}, {"CoordAxis", coord},
-                                                  {"CoordAxisSign", coord_sign}, {"OriginalUpAxis", up},
-                                                  {"OriginalUpAxisSign", up_sign}};
+  const std::pair<const char*, int32_t> axes[] = {
+      {"UpAxis", up},       {"UpAxisSign", up_sign},       {"FrontAxis", front},   {"FrontAxisSign", front_sign},
+      {"CoordAxis", coord}, {"CoordAxisSign", coord_sign}, {"OriginalUpAxis", up}, {"OriginalUpAxisSign", up_sign}};
   for (const auto& [name, value] : axes) AddP(p, name, "int", "Integer", "").Int32(value);
   const double centimetres_per_unit = coords.meters_per_unit * 100.0;
   AddP(p, "UnitScaleFactor", "double", "Number", "").Float64(centimetres_per_unit);
@@ -486,7 +493,8 @@ Node SceneBuilder::Takes() const {
 }
 
 bool SceneBuilder::Build(std::vector<Node>& top) {
-  if (in_.orders.size() != static_cast<size_t>(skeleton_.joint_count())) return Fail("one rotation order per joint expected");
+  if (in_.orders.size() != static_cast<size_t>(skeleton_.joint_count()))
+    return Fail("one rotation order per joint expected");
   AddJoints();
   AddEndSites();
   const std::vector<Mat4> rest_model = RestModelTransforms(skeleton_);
@@ -497,7 +505,8 @@ bool SceneBuilder::Build(std::vector<Node>& top) {
     if (!AddClip(in_.clips[c], c)) return false;
   }
   top.push_back(HeaderExtension());
-  if (in_.binary) top.emplace_back("FileId").Raw(std::string_view(reinterpret_cast<const char*>(kFileId), sizeof kFileId));
+  if (in_.binary)
+    top.emplace_back("FileId").Raw(std::string_view(reinterpret_cast<const char*>(kFileId), sizeof kFileId));
   top.emplace_back("CreationTime").String(kCreationTime);
   top.emplace_back("Creator").String(in_.creator);
   top.push_back(GlobalSettings());

@@ -15,17 +15,17 @@
 namespace mocap::formats::fbx {
 
 struct SceneInput {
-  const Skeleton* skeleton = nullptr;          // in the coordinates it is written in (valid)
+  const Skeleton* skeleton = nullptr;  // in the coordinates it is written in (valid)
   std::span<const Clip> clips;
   std::span<const skin::SkinnedMesh> meshes;
-  std::span<const EulerOrder> orders;          // one per joint
+  std::span<const EulerOrder> orders;  // one per joint
   // Per joint, the channel names to record in the user property "mocap_channels" (BVH names, as
   // SourceInfo::channels); empty (or an empty entry) writes none.
   std::span<const std::vector<std::string>> channels;
-  uint32_t version = 7400;                     // FBXVersion in the header extension
-  bool binary = true;                          // FileId is written to binary files only
+  uint32_t version = 7400;  // FBXVersion in the header extension
+  bool binary = true;       // FileId is written to binary files only
   std::string creator;
-  std::string file;                            // for diagnostics
+  std::string file;  // for diagnostics
 };
 
 // The top-level nodes (FBXHeaderExtension ... Takes); false after an error in `diagnostics`.

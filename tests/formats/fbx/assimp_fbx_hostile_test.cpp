@@ -45,7 +45,8 @@ double WorstJoint(const AssimpFbxScene& file, const Skeleton& s, const Clip& cli
       ADD_FAILURE() << "no node " << s.names[static_cast<size_t>(j)];
       return INFINITY;
     }
-    worst = std::max(worst, (world.at(node).topRightCorner<3, 1>() - ours[static_cast<size_t>(j)].topRightCorner<3, 1>()).norm());
+    worst = std::max(
+        worst, (world.at(node).topRightCorner<3, 1>() - ours[static_cast<size_t>(j)].topRightCorner<3, 1>()).norm());
   }
   return worst;
 }
@@ -97,7 +98,8 @@ TEST(AssimpFbxHostile, HundredThousandFrameClip) {
     const double t = static_cast<double>(f) / 120;
     clip.translations[clip.index(f, 0)] = Vec3(100 * std::sin(0.01 * t), 90, 0.5 * t);
     for (int32_t j = 0; j < 3; ++j) {
-      clip.rotations[clip.index(f, j)] = Quat(Eigen::AngleAxisd(std::sin(t + j) * 1.5, Vec3(1, 0.2 * j, 0.1).normalized()));
+      clip.rotations[clip.index(f, j)] =
+          Quat(Eigen::AngleAxisd(std::sin(t + j) * 1.5, Vec3(1, 0.2 * j, 0.1).normalized()));
     }
   }
   const ScratchDir dir("fbx_hostile_frames");
@@ -156,7 +158,8 @@ TEST(AssimpFbxHostile, MillionVertexSkinnedMesh) {
     const Mat4 m = world.at(file.Node(bone.mName.C_Str())) * FromAi(bone.mOffsetMatrix);
     for (unsigned i = 0; i < bone.mNumWeights; ++i) {
       const aiVector3D& p = mesh.mVertices[bone.mWeights[i].mVertexId];
-      skinned[bone.mWeights[i].mVertexId] += bone.mWeights[i].mWeight * (m * Vec3(p.x, p.y, p.z).homogeneous()).head<3>();
+      skinned[bone.mWeights[i].mVertexId] +=
+          bone.mWeights[i].mWeight * (m * Vec3(p.x, p.y, p.z).homogeneous()).head<3>();
     }
   }
   const std::vector<Mat4> posed = AnimatedModelTransforms(s, clip, 1, 2);
@@ -164,7 +167,8 @@ TEST(AssimpFbxHostile, MillionVertexSkinnedMesh) {
   for (uint32_t v = 0; v < kVertices; v += 1) {
     const Vec3 p(sm.mesh.positions[v * 3], sm.mesh.positions[v * 3 + 1], sm.mesh.positions[v * 3 + 2]);
     Vec3 ours = Vec3::Zero();
-    for (const auto& [joint, w] : lists[v]) ours += w * (posed[joint] * sm.binding.inverse_bind[joint] * p.homogeneous()).head<3>();
+    for (const auto& [joint, w] : lists[v])
+      ours += w * (posed[joint] * sm.binding.inverse_bind[joint] * p.homogeneous()).head<3>();
     worst = std::max(worst, (ours - skinned[v]).norm());
   }
   std::printf("[fbx-hostile] skinned by Assimp's bones vs our LBS: max %.3g units (mesh 100 units tall)\n", worst);

@@ -36,7 +36,9 @@ Quat RotationOf(const Mat4& m) {
 std::vector<int64_t> SpreadFrames(int64_t n, int64_t count = 12) {
   std::vector<int64_t> frames;
   for (int64_t i = 0; i < count && n > 0; ++i) {
-    const int64_t f = n <= count ? i : std::llround(static_cast<double>(i) * static_cast<double>(n - 1) / static_cast<double>(count - 1));
+    const int64_t f =
+        n <= count ? i
+                   : std::llround(static_cast<double>(i) * static_cast<double>(n - 1) / static_cast<double>(count - 1));
     if (f < n && (frames.empty() || frames.back() != f)) frames.push_back(f);
   }
   return frames;
@@ -84,7 +86,8 @@ Errors CompareWithFk(const AssimpFbxScene& file, const Motion& motion, const std
 }
 
 // Writes `motion` to `out` through SaveMotion (as `convert` does) and compares Assimp's reading.
-Errors WriteAndCompare(const formats::LoadedMotion& loaded, const fs::path& out, const formats::SaveOptions& base = {}) {
+Errors WriteAndCompare(const formats::LoadedMotion& loaded, const fs::path& out,
+                       const formats::SaveOptions& base = {}) {
   formats::SaveOptions save = base;
   save.source = &loaded.source;
   const Diagnostics written = formats::SaveMotion(out.string(), loaded.motion, save);
@@ -114,8 +117,8 @@ std::vector<fs::path> SourceMotions(bool shared) {
     for (const fs::path& p : FilesWithExtension(SharedData() / "bvh", ".bvh")) out.push_back(p);
     for (const fs::path& p : FilesWithExtension(SharedData() / "asf_amc", ".amc")) out.push_back(p);
   } else {
-    for (const char* name : {"rotation_orders.bvh", "several_roots.bvh", "six_channel_nonroot.bvh", "partial_channels.bvh",
-                             "rotation_before_position.bvh"}) {
+    for (const char* name : {"rotation_orders.bvh", "several_roots.bvh", "six_channel_nonroot.bvh",
+                             "partial_channels.bvh", "rotation_before_position.bvh"}) {
       out.push_back(OwnData() / "bvh" / name);
     }
   }
@@ -161,7 +164,8 @@ TEST(AssimpFbx, Version7500AsciiAndForcedOrdersReadBack) {
   for (EulerOrder order : kAllEulerOrders) {
     formats::SaveOptions forced;
     forced.rotation_order = order;
-    ExpectMatches(WriteAndCompare(walk, dir.path / "walk_order.fbx", forced), std::string("walk, every joint ") + EulerOrderName(order));
+    ExpectMatches(WriteAndCompare(walk, dir.path / "walk_order.fbx", forced),
+                  std::string("walk, every joint ") + EulerOrderName(order));
   }
 }
 
@@ -204,7 +208,8 @@ void ExpectBvhRoundTrip(const fs::path& source, const fs::path& dir) {
       return out;
     };
     EXPECT_EQ(rotations(last.value->source.channels[static_cast<size_t>(*k)]),
-              rotations(first.value->source.channels[static_cast<size_t>(j)])) << name;
+              rotations(first.value->source.channels[static_cast<size_t>(j)]))
+        << name;
     for (int64_t f = 0; f < a.clip.frame_count; ++f) {
       const Transform ta = a.clip.Local(f, j), tb = b.clip.Local(f, *k);
       angle.Add(RotationAngle(ta.rotation, tb.rotation) * 180 / kPi, name + " frame " + std::to_string(f));

@@ -4,12 +4,13 @@
 // the same parents, at the clip's frame rate, with world joint positions at five frames equal to
 // our FK within 1e-4 of the extent, after Blender's own conversion to metres and +Z up (from the
 // file's UnitScaleFactor and axes). scripts/blender_fbx_readback.py does the reading.
+#include "blender_fbx_oracle.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "blender_fbx_oracle.h"
 #include "fbx_scratch_dir.h"
 #include "mocap/demo/demo_motion.h"
 #include "mocap/formats/fbx.h"
@@ -42,7 +43,8 @@ void CheckReading(const Case& c, const nlohmann::json& reading) {
   const Skeleton& s = c.motion.skeleton;
   EXPECT_NEAR(reading["fps"].get<double>(), c.motion.clip.rate.fps(), 1e-6) << c.what;
   std::map<std::string, std::string> parent_of;
-  for (const auto& b : reading["bones"]) parent_of[b["name"]] = b["parent"].is_null() ? "" : b["parent"].get<std::string>();
+  for (const auto& b : reading["bones"])
+    parent_of[b["name"]] = b["parent"].is_null() ? "" : b["parent"].get<std::string>();
   EXPECT_EQ(parent_of.size(), s.names.size() + s.end_sites.size()) << c.what << ": one bone per joint and End Site";
   const CoordinateChange to_blender = ChangeBetween(formats::FbxOutputCoordinates(s.coords), BlenderWorld());
   double worst = 0, extent = 0;
@@ -69,7 +71,8 @@ void CheckReading(const Case& c, const nlohmann::json& reading) {
     }
   }
   std::printf("[fbx-blender] %-32s %zu bones, %.4g fps, max joint error %.3g m of extent %.3g m (%.2g) at %s\n",
-              c.what.c_str(), parent_of.size(), reading["fps"].get<double>(), worst, extent, worst / extent, worst_at.c_str());
+              c.what.c_str(), parent_of.size(), reading["fps"].get<double>(), worst, extent, worst / extent,
+              worst_at.c_str());
   EXPECT_LE(worst, 1e-4 * extent) << c.what << " at " << worst_at;
 }
 
@@ -88,7 +91,8 @@ TEST(BlenderFbx, ImportsArmaturesWithOurFkAndFrameRate) {
     ASSERT_TRUE(loaded.ok()) << loaded.diagnostics.FormatAll();
     Case& c = cases.emplace_back(Case{what, std::move(loaded.value->motion), std::move(loaded.value->source), {}, {}});
     if (axes) c.motion.skeleton.coords.axes = *axes;
-    c.fbx = dir.path / (std::to_string(cases.size()) + "_" + path.stem().string() + ".fbx");  // 01_01.bvh and .amc differ
+    c.fbx =
+        dir.path / (std::to_string(cases.size()) + "_" + path.stem().string() + ".fbx");  // 01_01.bvh and .amc differ
     c.frames = FiveFrames(c.motion.clip.frame_count);
   };
   add("rotation_orders.bvh", OwnData() / "bvh" / "rotation_orders.bvh", std::nullopt);
@@ -106,7 +110,8 @@ TEST(BlenderFbx, ImportsArmaturesWithOurFkAndFrameRate) {
     const Diagnostics d = formats::SaveMotion(c.fbx.string(), c.motion, save);
     ASSERT_FALSE(d.HasErrors()) << d.FormatAll();
     std::vector<double> times;
-    for (int64_t f : c.frames) times.push_back(c.motion.clip.start_time_s + static_cast<double>(f) * c.motion.clip.frame_time_s);
+    for (int64_t f : c.frames)
+      times.push_back(c.motion.clip.start_time_s + static_cast<double>(f) * c.motion.clip.frame_time_s);
     request.push_back({{"file", c.fbx.string()}, {"times", times}});
   }
   const std::vector<nlohmann::json> readings = ReadFbxWithBlender(request, dir.path);

@@ -4,12 +4,11 @@
 // time, composed from the channels' keys (linear between keys, clamped at the ends).
 #pragma once
 
+#include <assimp/config.h>
+#include <assimp/scene.h>
 #include <gtest/gtest.h>
 
 #include <assimp/Importer.hpp>
-#include <assimp/config.h>
-#include <assimp/scene.h>
-
 #include <filesystem>
 #include <map>
 #include <string>
@@ -80,7 +79,9 @@ class AssimpFbxScene {
       aiVector3D rest_t, rest_s;
       aiQuaternion rest_r;
       node->mTransformation.Decompose(rest_s, rest_r, rest_t);
-      const auto lerp = [](const aiVector3D& a, const aiVector3D& b, double u) { return a + static_cast<float>(u) * (b - a); };
+      const auto lerp = [](const aiVector3D& a, const aiVector3D& b, double u) {
+        return a + static_cast<float>(u) * (b - a);
+      };
       const auto slerp = [](const aiQuaternion& a, const aiQuaternion& b, double u) {
         aiQuaternion q;
         aiQuaternion::Interpolate(q, a, b, static_cast<float>(u));

@@ -20,9 +20,9 @@ struct FbxValue {
   char type = 0;
   int64_t integer = 0;
   double real = 0;
-  std::string bytes;                // S, R
-  std::vector<double> numbers;      // arrays, as doubles
-  std::vector<int64_t> integers;    // integer arrays
+  std::string bytes;              // S, R
+  std::vector<double> numbers;    // arrays, as doubles
+  std::vector<int64_t> integers;  // integer arrays
 };
 
 struct FbxRecord {
@@ -91,7 +91,8 @@ class FbxDecoder {
   uint64_t Uint(int bytes) {
     if (!Need(static_cast<uint64_t>(bytes))) return 0;
     uint64_t v = 0;
-    for (int i = 0; i < bytes; ++i) v |= static_cast<uint64_t>(static_cast<uint8_t>(b_[pos_ + static_cast<uint64_t>(i)])) << (8 * i);
+    for (int i = 0; i < bytes; ++i)
+      v |= static_cast<uint64_t>(static_cast<uint8_t>(b_[pos_ + static_cast<uint64_t>(i)])) << (8 * i);
     pos_ += static_cast<uint64_t>(bytes);
     return v;
   }
@@ -148,12 +149,24 @@ class FbxDecoder {
     FbxValue v;
     v.type = static_cast<char>(Uint(1));
     switch (v.type) {
-      case 'Y': v.integer = Raw<int16_t>(); break;
-      case 'C': v.integer = Raw<uint8_t>(); break;
-      case 'I': v.integer = Raw<int32_t>(); break;
-      case 'L': v.integer = Raw<int64_t>(); break;
-      case 'F': v.real = Raw<float>(); break;
-      case 'D': v.real = Raw<double>(); break;
+      case 'Y':
+        v.integer = Raw<int16_t>();
+        break;
+      case 'C':
+        v.integer = Raw<uint8_t>();
+        break;
+      case 'I':
+        v.integer = Raw<int32_t>();
+        break;
+      case 'L':
+        v.integer = Raw<int64_t>();
+        break;
+      case 'F':
+        v.real = Raw<float>();
+        break;
+      case 'D':
+        v.real = Raw<double>();
+        break;
       case 'S':
       case 'R': {
         const uint64_t n = Uint(4);
@@ -161,8 +174,15 @@ class FbxDecoder {
         pos_ += n;
         break;
       }
-      case 'f': case 'd': case 'l': case 'i': case 'b': Array(v); break;
-      default: Error(std::string("unknown property type '") + v.type + "'", pos_ - 1);
+      case 'f':
+      case 'd':
+      case 'l':
+      case 'i':
+      case 'b':
+        Array(v);
+        break;
+      default:
+        Error(std::string("unknown property type '") + v.type + "'", pos_ - 1);
     }
     return v;
   }
@@ -176,7 +196,8 @@ class FbxDecoder {
       std::string out(count * element, '\0');
       uLongf size = static_cast<uLongf>(out.size());
       if (uncompress(reinterpret_cast<Bytef*>(out.data()), &size, reinterpret_cast<const Bytef*>(data.data()),
-                     static_cast<uLong>(data.size())) != Z_OK || size != out.size()) {
+                     static_cast<uLong>(data.size())) != Z_OK ||
+          size != out.size()) {
         Error("array does not inflate to its count", pos_);
         return;
       }
@@ -189,11 +210,30 @@ class FbxDecoder {
       const char* p = data.data() + i * element;
       double x = 0;
       int64_t n = 0;
-      if (v.type == 'f') { float f; std::memcpy(&f, p, 4); x = f; n = static_cast<int64_t>(f); }
-      if (v.type == 'd') { std::memcpy(&x, p, 8); n = static_cast<int64_t>(x); }
-      if (v.type == 'i') { int32_t k; std::memcpy(&k, p, 4); n = k; x = static_cast<double>(k); }
-      if (v.type == 'l') { std::memcpy(&n, p, 8); x = static_cast<double>(n); }
-      if (v.type == 'b') { n = static_cast<uint8_t>(*p); x = static_cast<double>(n); }
+      if (v.type == 'f') {
+        float f;
+        std::memcpy(&f, p, 4);
+        x = f;
+        n = static_cast<int64_t>(f);
+      }
+      if (v.type == 'd') {
+        std::memcpy(&x, p, 8);
+        n = static_cast<int64_t>(x);
+      }
+      if (v.type == 'i') {
+        int32_t k;
+        std::memcpy(&k, p, 4);
+        n = k;
+        x = static_cast<double>(k);
+      }
+      if (v.type == 'l') {
+        std::memcpy(&n, p, 8);
+        x = static_cast<double>(n);
+      }
+      if (v.type == 'b') {
+        n = static_cast<uint8_t>(*p);
+        x = static_cast<double>(n);
+      }
       v.numbers.push_back(x);
       v.integers.push_back(n);
     }

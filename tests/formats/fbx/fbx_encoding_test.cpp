@@ -69,7 +69,8 @@ TEST(FbxBinary, BothVersionsDecodeStrictly) {
     const FbxRecord* header = Top(file, "FBXHeaderExtension");
     ASSERT_TRUE(header && header->Find("FBXVersion"));
     EXPECT_EQ(header->Find("FBXVersion")->values[0].integer, version);
-    for (const char* name : {"GlobalSettings", "Documents", "References", "Definitions", "Objects", "Connections", "Takes"}) {
+    for (const char* name :
+         {"GlobalSettings", "Documents", "References", "Definitions", "Objects", "Connections", "Takes"}) {
       EXPECT_TRUE(Top(file, name)) << name;
     }
     // One LimbNode per joint and End Site, each named "Name\0\1Model".
@@ -201,9 +202,7 @@ TEST(FbxTimeMode, NamedRatesAndCustom) {
 // elementary rotations (eEulerXYZ = 0: R = Rz Ry Rx, X applied first; then XZY, YZX, YXZ, ZXY,
 // ZYX, as FBX and Blender's reader enumerate them), not through mocap's EulerOrder code.
 Mat3 FbxEulerMatrix(int fbx_order, const Vec3& degrees) {
-  const auto r = [&](int axis) {
-    return Mat3(Eigen::AngleAxisd(degrees[axis] * kPi / 180.0, Vec3::Unit(axis)));
-  };
+  const auto r = [&](int axis) { return Mat3(Eigen::AngleAxisd(degrees[axis] * kPi / 180.0, Vec3::Unit(axis))); };
   static constexpr int kApplied[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}, {1, 0, 2}, {2, 0, 1}, {2, 1, 0}};
   const int* a = kApplied[fbx_order];
   return r(a[2]) * r(a[1]) * r(a[0]);
@@ -269,7 +268,7 @@ TEST(FbxAscii, WritesTheSameNodesAsText) {
   EXPECT_NE(text.find("\"Model::Hips\", \"LimbNode\""), std::string::npos);
   EXPECT_NE(text.find("KeyTime: *61 {"), std::string::npos);
   EXPECT_EQ(text.find(std::string("\0\1", 2)), std::string::npos);  // no binary name separators
-  EXPECT_EQ(text.find("FileId"), std::string::npos);                 // binary only
+  EXPECT_EQ(text.find("FileId"), std::string::npos);                // binary only
 }
 
 // The output budget's estimate bounds what is written, binary and ASCII.
@@ -281,7 +280,8 @@ TEST(FbxWriter, EstimateBoundsTheOutput) {
     Diagnostics d;
     const std::string bytes = Bytes(walk, options, d);
     EXPECT_LE(bytes.size(), formats::EstimateFbxBytes(walk, ascii)) << ascii;
-    EXPECT_GT(bytes.size() * 20, formats::EstimateFbxBytes(walk, ascii)) << "an estimate far too high refuses good outputs";
+    EXPECT_GT(bytes.size() * 20, formats::EstimateFbxBytes(walk, ascii))
+        << "an estimate far too high refuses good outputs";
   }
 }
 
