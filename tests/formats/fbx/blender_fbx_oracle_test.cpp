@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Blender 3.4's FBX importer as an optional oracle (skipped with a message when `blender` is not
-// on PATH): each written .fbx opens as an armature with one bone per joint and End Site under
+// on PATH): every shared BVH and ASF/AMC motion (and an own fixture with all six rotation
+// orders), written as .fbx, opens as an armature with one bone per joint and End Site under
 // the same parents, at the clip's frame rate, with world joint positions at five frames equal to
 // our FK within 1e-4 of the extent, after Blender's own conversion to metres and +Z up (from the
 // file's UnitScaleFactor and axes). scripts/blender_fbx_readback.py does the reading.
@@ -70,7 +71,7 @@ void CheckReading(const Case& c, const nlohmann::json& reading) {
       EXPECT_EQ(parent_of[s.names[j]], p < 0 ? "" : s.names[static_cast<size_t>(p)]) << c.what << ": " << s.names[j];
     }
   }
-  std::printf("[fbx-blender] %-32s %zu bones, %.4g fps, max joint error %.3g m of extent %.3g m (%.2g) at %s\n",
+  std::printf("[fbx-blender] %-44s %zu bones, %.4g fps, max joint error %.3g m of extent %.3g m (%.2g) at %s\n",
               c.what.c_str(), parent_of.size(), reading["fps"].get<double>(), worst, extent, worst / extent,
               worst_at.c_str());
   EXPECT_LE(worst, 1e-4 * extent) << c.what << " at " << worst_at;
@@ -96,10 +97,13 @@ TEST(BlenderFbx, ImportsArmaturesWithOurFkAndFrameRate) {
     c.frames = FiveFrames(c.motion.clip.frame_count);
   };
   add("rotation_orders.bvh", OwnData() / "bvh" / "rotation_orders.bvh", std::nullopt);
+  // Every shared motion, and one of them declared +z up (Blender turns it into its own +z up).
+  for (const char* folder : {"bvh", "asf_amc"}) {
+    for (const fs::path& p : FilesWithExtension(SharedData() / folder, folder == std::string("bvh") ? ".bvh" : ".amc")) {
+      add(p.parent_path().filename().string() + "/" + p.filename().string(), p, std::nullopt);
+    }
+  }
   if (fs::exists(SharedData())) {
-    add("cmu 01_01.bvh (120 fps)", SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh", std::nullopt);
-    add("cmu 01_01.amc (ASF units)", SharedData() / "asf_amc" / "cmu" / "01_01.amc", std::nullopt);
-    add("mixamo test_freebvh.bvh", SharedData() / "bvh" / "mixamo" / "test_freebvh.bvh", std::nullopt);
     add("makehuman walk1.bvh as +z up", SharedData() / "bvh" / "makehuman" / "walk1.bvh",
         AxisSystem{Axis::kPosZ, Axis::kNegY, Handedness::kRight});
   }
