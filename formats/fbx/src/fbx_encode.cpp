@@ -11,6 +11,7 @@
 // top-level list ends with a null record too, then the footer.
 #include <zlib.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cstring>
@@ -22,13 +23,13 @@ namespace mocap::formats::fbx {
 namespace {
 
 constexpr std::string_view kMagic{"Kaydara FBX Binary  \x00\x1a\x00", 23};
-// The footer's fixed bytes as files written by Autodesk's SDK carry them (Blender's exporter
-// writes the same, with the same fixed creation time and file id, which the SDK checks against).
+// The footer's fixed bytes, as Blender's exporter writes them (its notes find them unchanged in
+// every file they studied); it pairs them with a fixed creation time and file id (fbx_scene.cpp).
 constexpr std::array<uint8_t, 16> kFooterId = {0xfa, 0xbc, 0xab, 0x09, 0xd0, 0xc8, 0xd4, 0x66,
                                                0xb1, 0x76, 0xfb, 0x83, 0x1c, 0xf7, 0x26, 0x7e};
 constexpr std::array<uint8_t, 16> kFooterMagic = {0xf8, 0x5a, 0x8c, 0x6a, 0xde, 0xf5, 0xd9, 0x7e,
                                                   0xec, 0xe9, 0x0c, 0xe3, 0x75, 0x8f, 0x29, 0x0b};
-constexpr size_t kCompressAbove = 128;  // bytes; smaller arrays stay raw (as Autodesk's converter)
+constexpr size_t kCompressAbove = 128;  // bytes; smaller arrays stay raw (Blender's exporter's rule)
 
 bool Wide(uint32_t version) { return version >= 7500; }
 uint64_t FieldBytes(uint32_t version) { return Wide(version) ? 8 : 4; }
@@ -434,6 +435,7 @@ Node& Node::Int32s(std::span<const int32_t> v) { return AddArray(*this, 'i', v);
 
 std::string NameClass(std::string_view name, std::string_view cls) {
   std::string out(name);
+  std::replace(out.begin(), out.end(), '\0', '_');  // a NUL would end the name part early
   out.append("\x00\x01", 2);
   out.append(cls);
   return out;

@@ -34,8 +34,8 @@ struct Node {
   std::vector<Property> properties;
   std::vector<Node> children;
   uint64_t encoded_size = 0;  // bytes of the binary record (set by the binary encoder)
-  // A null record even without children: Autodesk's SDK expects one after AnimationStack and
-  // AnimationLayer records (Blender's exporter writes them so too).
+  // A null record even without children: Blender's exporter writes one after AnimationStack and
+  // AnimationLayer records, noting that readers need it there.
   bool always_null_record = false;
 
   explicit Node(std::string node_name = {}) : name(std::move(node_name)) {}
@@ -56,7 +56,7 @@ struct Node {
   Node& Int32s(std::span<const int32_t> v);
 };
 
-// "Name\x00\x01Class": an object's name as binary FBX stores it.
+// "Name\x00\x01Class": an object's name as binary FBX stores it (NUL bytes in the name become '_').
 std::string NameClass(std::string_view name, std::string_view cls);
 
 // A property of a Properties70 block: P: "name", "type", "label", "flags", values... The values

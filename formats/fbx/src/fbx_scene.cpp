@@ -19,8 +19,8 @@ constexpr double kRadToDeg = 180.0 / kPi;
 // and the default tangent data (slopes 0, the packed default weights, velocity 0).
 constexpr int32_t kKeyAttrFlagsLinear = 0x4 | 0x100 | 0x2000 | 0x4000;
 constexpr float kKeyAttrData[4] = {0.0f, 0.0f, 9.419963346924634e-30f, 0.0f};
-// The fixed creation time and file id Autodesk's SDK accepts together (Blender's exporter writes
-// the same pair).
+// A fixed creation time and file id: the pair Blender's exporter writes, because (its notes say)
+// Autodesk's SDK checks the file id against the creation time.
 constexpr char kCreationTime[] = "1970-01-01 10:00:00:000";
 constexpr unsigned char kFileId[16] = {0x28, 0xb3, 0x2a, 0xeb, 0xb6, 0x24, 0xcc, 0xc2,
                                        0xbf, 0xc8, 0xb0, 0x2a, 0xa9, 0x2b, 0xfc, 0xf1};

@@ -2,8 +2,8 @@
 // FBX writer of our own: binary FBX 7.4 (7400) and 7.5 (7500), and the ASCII form for diffing.
 // Reading FBX stays with Assimp (mocap/formats/assimp_io.h).
 //
-// What is written (the objects and connections Blender's and Autodesk's readers expect of an
-// animated, skinned scene):
+// What is written (the objects and connections of an animated, skinned scene as Blender's
+// exporter writes them):
 //  - FBXHeaderExtension, FileId/CreationTime/Creator (a fixed 1970 time stamp: the output
 //    depends only on the input), GlobalSettings, Documents, References, Definitions (object
 //    counts), Objects, Connections, Takes and the binary footer.
