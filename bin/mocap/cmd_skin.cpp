@@ -469,7 +469,9 @@ int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig&
       std::fprintf(stderr, "mocap skin: warning: %s\n", what.c_str());
     }
     out.clip = Clip::AtRest(rig.skeleton, static_cast<int64_t>(times.size()), 1.0 / fps);
-    out.clip.rate = FrameRate::FromFps(fps);
+    // The rate as the motion or --fps gives it (a rational 24, not 1 / 0.041667 s): FBX declares it.
+    const std::optional<FrameRate> asked = args.fps_text.empty() ? std::nullopt : ParseFrameRate(args.fps_text);
+    out.clip.rate = asked ? *asked : motion.clip.rate.fps() > 0 ? motion.clip.rate : FrameRate::FromFps(fps);
     out.clip.name = motion.clip.name.empty() ? "skin" : motion.clip.name;
     for (size_t j = 0; j < out.clip.translation_animated.size(); ++j) out.clip.translation_animated[j] = 1;
   }
