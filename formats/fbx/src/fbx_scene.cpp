@@ -16,7 +16,7 @@ namespace {
 constexpr double kRadToDeg = 180.0 / kPi;
 // Key attributes as Blender's exporter writes them: linear interpolation (0x4) with the auto,
 // generic time-independent and generic clamp progressive tangent flags (0x100, 0x2000, 0x4000),
-// and the default tangent data (slopes 0, the packed default weights, velocity 0).
+// and the four KeyAttrDataFloat values it writes with them (tangent data it does not decode).
 constexpr int32_t kKeyAttrFlagsLinear = 0x4 | 0x100 | 0x2000 | 0x4000;
 constexpr float kKeyAttrData[4] = {0.0f, 0.0f, 9.419963346924634e-30f, 0.0f};
 // A fixed creation time and file id: the pair Blender's exporter writes, because (its notes say)
