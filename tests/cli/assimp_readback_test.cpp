@@ -13,6 +13,7 @@
 #include <map>
 #include <utility>
 
+#include "assimp_scene.h"
 #include "mocap/demo/demo_motion.h"
 #include "readback_util.h"
 
@@ -21,88 +22,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Mat4 FromAi(const aiMatrix4x4& m) {
-  Mat4 r;
-  r << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3, m.d4;
-  return r;
-}
-
-// A key track sampled at `ticks`: clamped at its ends, `mix` between neighbouring keys.
-template <class Key, class Value, class Mix>
-Value SampleTrack(const Key* keys, unsigned count, double ticks, Value fallback, Mix mix) {
-  if (count == 0) return fallback;
-  if (ticks <= keys[0].mTime) return keys[0].mValue;
-  for (unsigned k = 0; k + 1 < count; ++k) {
-    if (ticks < keys[k + 1].mTime) {
-      return mix(keys[k].mValue, keys[k + 1].mValue, (ticks - keys[k].mTime) / (keys[k + 1].mTime - keys[k].mTime));
-    }
-  }
-  return keys[count - 1].mValue;
-}
-
 // An imported file and its nodes' world transforms under animation 0.
-class AssimpPoses {
+class AssimpPoses : public AssimpScene {
  public:
-  explicit AssimpPoses(const fs::path& path) {
-    importer_.SetPropertyInteger(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, 1);  // BVH: no stick-figure mesh
-    scene_ = importer_.ReadFile(path.string(), 0);
-    if (!scene_) return;
-    Index(scene_->mRootNode);
-    if (scene_->mNumAnimations > 0) {
-      const aiAnimation& a = *scene_->mAnimations[0];
-      ticks_per_second_ = a.mTicksPerSecond;
-      for (unsigned c = 0; c < a.mNumChannels; ++c) channels_[a.mChannels[c]->mNodeName.C_Str()] = a.mChannels[c];
-    }
-  }
-  const aiScene* scene() const { return scene_; }
-  std::string error() const { return importer_.GetErrorString(); }
-  double ticks_per_second() const { return ticks_per_second_; }
-  const aiNode* Node(const std::string& name) const {
-    const auto it = nodes_.find(name);
-    return it == nodes_.end() ? nullptr : it->second;
-  }
-  // World transform of every node at `seconds` on the animation's time line.
-  std::map<const aiNode*, Mat4> World(double seconds) const {
-    std::map<const aiNode*, Mat4> world;
-    Pose(scene_->mRootNode, Mat4::Identity(), seconds * ticks_per_second_, world);
-    return world;
-  }
-
- private:
-  void Index(const aiNode* node) {
-    nodes_.emplace(node->mName.C_Str(), node);
-    for (unsigned c = 0; c < node->mNumChildren; ++c) Index(node->mChildren[c]);
-  }
-  void Pose(const aiNode* node, const Mat4& parent, double ticks, std::map<const aiNode*, Mat4>& world) const {
-    Mat4 local = FromAi(node->mTransformation);
-    if (const auto it = channels_.find(node->mName.C_Str()); it != channels_.end()) {
-      const aiNodeAnim& ch = *it->second;
-      aiVector3D rest_t, rest_s;
-      aiQuaternion rest_r;
-      node->mTransformation.Decompose(rest_s, rest_r, rest_t);
-      const auto lerp = [](const aiVector3D& a, const aiVector3D& b, double u) {
-        return a + static_cast<float>(u) * (b - a);
-      };
-      const auto slerp = [](const aiQuaternion& a, const aiQuaternion& b, double u) {
-        aiQuaternion q;
-        aiQuaternion::Interpolate(q, a, b, static_cast<float>(u));
-        return q;
-      };
-      const aiVector3D t = SampleTrack(ch.mPositionKeys, ch.mNumPositionKeys, ticks, rest_t, lerp);
-      const aiQuaternion r = SampleTrack(ch.mRotationKeys, ch.mNumRotationKeys, ticks, rest_r, slerp);
-      const aiVector3D s = SampleTrack(ch.mScalingKeys, ch.mNumScalingKeys, ticks, rest_s, lerp);
-      local = FromAi(aiMatrix4x4(s, r, t));
-    }
-    const Mat4 w = parent * local;
-    world[node] = w;
-    for (unsigned c = 0; c < node->mNumChildren; ++c) Pose(node->mChildren[c], w, ticks, world);
-  }
-
-  Assimp::Importer importer_;
-  const aiScene* scene_ = nullptr;
-  double ticks_per_second_ = 0;
-  std::map<std::string, const aiNode*> nodes_;
-  std::map<std::string, const aiNodeAnim*> channels_;
+  explicit AssimpPoses(const fs::path& path)
+      : AssimpScene(path, 0, [](Assimp::Importer& importer) {
+          importer.SetPropertyInteger(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, 1);  // BVH: no stick-figure mesh
+        }) {}
 };
 
 Quat RotationOf(const Mat4& m) {
