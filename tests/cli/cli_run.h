@@ -48,17 +48,6 @@ inline CliRun RunMocap(const std::string& args) {
 // Parses stdout as JSON; a failed parse gives a discarded value (check is_discarded()).
 inline nlohmann::json ParseJson(const std::string& text) { return nlohmann::json::parse(text, nullptr, false); }
 
-// A fresh temporary directory, removed at the end of the test.
-struct TempDirGuard {
-  explicit TempDirGuard(const std::string& name) : path(TempDir(name)) {}
-  ~TempDirGuard() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-  TempDirGuard(const TempDirGuard&) = delete;
-  TempDirGuard& operator=(const TempDirGuard&) = delete;
-  std::filesystem::path path;
-};
 
 inline std::filesystem::path CliData(const std::string& name) { return OwnData() / "cli" / name; }
 

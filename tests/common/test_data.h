@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <system_error>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -60,6 +61,18 @@ inline std::filesystem::path TempDir(const std::string& name) {
   std::filesystem::create_directories(dir);
   return dir;
 }
+
+// A fresh temporary directory, removed at the end of the test.
+struct TempDirGuard {
+  explicit TempDirGuard(const std::string& name) : path(TempDir(name)) {}
+  ~TempDirGuard() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  TempDirGuard(const TempDirGuard&) = delete;
+  TempDirGuard& operator=(const TempDirGuard&) = delete;
+  std::filesystem::path path;
+};
 
 // Runs a shell command line, capturing stdout into `out`; returns the exit status.
 int RunCommand(const std::string& command, std::string* out = nullptr);

@@ -9,7 +9,7 @@
 #include <cstdio>
 
 #include "fbx_assimp_util.h"
-#include "fbx_scratch_dir.h"
+#include "test_data.h"
 #include "mocap/formats/fbx.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_math.h"
@@ -69,7 +69,7 @@ TEST(AssimpFbxHostile, TenThousandJointSkeleton) {
   for (int32_t j = 1; j < s.joint_count(); ++j) {
     clip.rotations[clip.index(1, j)] = Quat(Eigen::AngleAxisd(0.02, Vec3(1, 0, 0))) * clip.rotations[clip.index(1, j)];
   }
-  const ScratchDir dir("fbx_hostile_joints");
+  const TempDirGuard dir("fbx_hostile_joints");
   Write(dir.path / "joints.fbx", s, clip, {}, "10,001 joints x 2 frames");
   const auto start = std::chrono::steady_clock::now();
   const AssimpFbxScene file(dir.path / "joints.fbx");
@@ -102,7 +102,7 @@ TEST(AssimpFbxHostile, HundredThousandFrameClip) {
           Quat(Eigen::AngleAxisd(std::sin(t + j) * 1.5, Vec3(1, 0.2 * j, 0.1).normalized()));
     }
   }
-  const ScratchDir dir("fbx_hostile_frames");
+  const TempDirGuard dir("fbx_hostile_frames");
   Write(dir.path / "frames.fbx", s, clip, {}, "3 joints x 100,000 frames");
   const auto start = std::chrono::steady_clock::now();
   const AssimpFbxScene file(dir.path / "frames.fbx");
@@ -140,7 +140,7 @@ TEST(AssimpFbxHostile, MillionVertexSkinnedMesh) {
   sm.binding.influences = skin::InfluencesFromLists(lists);
   const std::vector<Mat4> rest = RestModelTransforms(s);
   for (const Mat4& m : rest) sm.binding.inverse_bind.push_back(m.inverse());
-  const ScratchDir dir("fbx_hostile_mesh");
+  const TempDirGuard dir("fbx_hostile_mesh");
   Write(dir.path / "mesh.fbx", s, clip, std::span<const skin::SkinnedMesh>(&sm, 1), "1,000,002-vertex skinned mesh");
   const auto start = std::chrono::steady_clock::now();
   const AssimpFbxScene file(dir.path / "mesh.fbx");

@@ -10,7 +10,7 @@
 #include <cstdio>
 
 #include "fbx_assimp_util.h"
-#include "fbx_scratch_dir.h"
+#include "test_data.h"
 #include "mocap/demo/demo_motion.h"
 #include "mocap/formats/fbx.h"
 #include "mocap/formats/motion_io.h"
@@ -134,13 +134,13 @@ void CheckMotions(const std::vector<fs::path>& sources, const fs::path& dir) {
 }
 
 TEST(AssimpFbx, OwnFixturesReadBackAsOurFk) {
-  const ScratchDir dir("fbx_own");
+  const TempDirGuard dir("fbx_own");
   CheckMotions(SourceMotions(false), dir.path);
 }
 
 TEST(AssimpFbx, EverySharedMotionReadsBackAsOurFk) {
   MOCAP_REQUIRE_SHARED();
-  const ScratchDir dir("fbx_shared");
+  const TempDirGuard dir("fbx_shared");
   CheckMotions(SourceMotions(true), dir.path);
 }
 
@@ -153,7 +153,7 @@ formats::LoadedMotion DemoWalk() {
 }
 
 TEST(AssimpFbx, Version7500AsciiAndForcedOrdersReadBack) {
-  const ScratchDir dir("fbx_variants");
+  const TempDirGuard dir("fbx_variants");
   const formats::LoadedMotion walk = DemoWalk();
   formats::SaveOptions v7500;
   v7500.fbx_version = 7500;
@@ -225,7 +225,7 @@ void ExpectBvhRoundTrip(const fs::path& source, const fs::path& dir) {
 }
 
 TEST(AssimpFbx, BvhRoundTripKeepsOrdersAndValues) {
-  const ScratchDir dir("fbx_round_trip");
+  const TempDirGuard dir("fbx_round_trip");
   ExpectBvhRoundTrip(OwnData() / "bvh" / "rotation_orders.bvh", dir.path);
   ExpectBvhRoundTrip(OwnData() / "bvh" / "six_channel_nonroot.bvh", dir.path);
   if (fs::exists(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh")) {

@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "fbx_scratch_dir.h"
+#include "test_data.h"
 #include "mocap/demo/demo_motion.h"
 #include "mocap/formats/fbx.h"
 #include "mocap/formats/motion_io.h"
@@ -85,7 +85,7 @@ std::vector<int64_t> FiveFrames(int64_t n) {
 
 TEST(BlenderFbx, ImportsArmaturesWithOurFkAndFrameRate) {
   MOCAP_REQUIRE_BLENDER();
-  const ScratchDir dir("fbx_blender");
+  const TempDirGuard dir("fbx_blender");
   std::vector<Case> cases;
   const auto add = [&](const std::string& what, const fs::path& path, std::optional<AxisSystem> axes) {
     auto loaded = formats::LoadMotion(path.string(), formats::LoadOptions{});
