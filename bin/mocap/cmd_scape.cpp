@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // mocap scape synth --makehuman DIR --poses N --shapes M --seed S -o OUTDIR [--motion FILE ...]
-// mocap scape train --makehuman DIR --poses DIR --shapes DIR [--components K | --variance V] -o MODEL.scape
+// mocap scape train --poses DIR --shapes DIR [--makehuman DIR] [--procrustes] [--components K | --variance V] -o MODEL.scape
 // mocap scape eval MODEL [--shape COEFFS.json] [--pose MOTION [--frames ...]] -o OUT.(obj|pc2|mdd)
 // mocap scape fit MODEL --mesh BODY.obj [--json] [-o COEFFS.json]
 //   The SCAPE training set from MakeHuman's CC0 assets: OUTDIR/poses/pose_NNNN.obj (one body
 //   posed by DQS), OUTDIR/shapes/shape_NNNN.obj (base.obj plus convex mixes of targets/*.target,
-//   rest pose) and OUTDIR/manifest.json (each pose's joint rotations, each shape's mix).
+//   rest pose) and OUTDIR/manifest.json (the MakeHuman folder, each pose's joint rotations, each
+//   shape's mix). train takes a pose's rotations from the manifest, else by per-part Procrustes.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +25,7 @@
 #include "mocap/base/file_io.h"
 #include "mocap/body/scape_body.h"
 #include "mocap/body/scape_file.h"
+#include "mocap/body/scape_procrustes.h"
 #include "mocap/body/scape_training.h"
 #include "mocap/body/training_set.h"
 #include "mocap/formats/makehuman.h"
@@ -195,9 +197,13 @@ Json ManifestHead(const SynthArgs& args, const formats::MakeHumanBody& body) {
   for (const std::string& n : body.skeleton.names) joints.push_back(n);
   bool prefix = true;  // template vertex k is base.obj vertex k
   for (size_t k = 0; k < body.source_vertex.size(); ++k) prefix = prefix && body.source_vertex[k] == k;
+  std::error_code ec;
+  fs::path folder = fs::absolute(args.makehuman, ec).lexically_normal();  // where train finds the template
+  if (folder.filename().empty()) folder = folder.parent_path();           // a trailing slash
   return Json{{"format", "mocapkit-scape-training-set"},
               {"version", 1},
               {"seed", args.seed},
+              {"makehuman", folder.string()},
               {"generator", "mocap scape synth: poses by DQS (default.mhskel + default_weights.mhw), shapes = base.obj + "
                             "convex mixes of targets/*.target"},
               {"template", {{"vertices", body.skinned.mesh.vertex_count()},
@@ -247,6 +253,7 @@ int RunSynth(const SynthArgs& args) {
 struct TrainArgs {
   std::string makehuman, poses, shapes, out;
   std::string test_poses, test_shapes;  // held out of training: only measured
+  bool procrustes = false;               // every pose's rotations by per-part Procrustes
   int components = 0;
   double variance = 0.99;
   body::ScapeTrainingOptions training;
@@ -280,20 +287,53 @@ int ReadTrainingObj(const fs::path& file, size_t vertex_count, uint64_t max_byte
   return kExitOk;
 }
 
-// The synth manifest beside a poses folder (DIR/../manifest.json), parsed; an exit code on failure.
-int ReadManifest(const std::string& poses_dir, uint64_t max_bytes, Json& manifest, std::string& path) {
-  path = ((fs::path(poses_dir) / "..").lexically_normal() / "manifest.json").string();
+// The synth manifest beside a poses folder (DIR/../manifest.json): its path, and its JSON when
+// the file exists.
+struct PoseManifest {
+  std::string path;
+  std::optional<Json> json;
+};
+
+// Reads and checks the manifest beside `poses_dir` (no file is no manifest); an exit code on failure.
+int ReadManifest(const std::string& poses_dir, uint64_t max_bytes, PoseManifest& manifest) {
+  manifest.path = ((fs::path(poses_dir) / "..").lexically_normal() / "manifest.json").string();
+  std::error_code ec;
+  if (!fs::exists(manifest.path, ec)) return kExitOk;
   Diagnostics d;
-  const auto bytes = ReadFileBytes(path, max_bytes, d);
+  const auto bytes = ReadFileBytes(manifest.path, max_bytes, d);
   PrintDiagnostics(d);
   if (!bytes) return kExitIo;
-  manifest = Json::parse(*bytes, nullptr, false);
-  if (manifest.is_discarded() || !manifest.is_object() || !manifest.contains("poses") || !manifest["poses"].is_array() ||
-      !manifest.contains("joints") || !manifest["joints"].is_array()) {
+  Json json = Json::parse(*bytes, nullptr, false);
+  if (json.is_discarded() || !json.is_object() || !json.contains("poses") || !json["poses"].is_array() ||
+      !json.contains("joints") || !json["joints"].is_array()) {
     std::fprintf(stderr, "%s:1:1: error: not a mocap scape synth manifest (JSON with /joints and /poses arrays)\n",
-                 path.c_str());
+                 manifest.path.c_str());
     return kExitBadInput;
   }
+  if (json.contains("makehuman") && !json["makehuman"].is_string()) {
+    std::fprintf(stderr, "%s: error: /makehuman: expected the MakeHuman folder's path\n", manifest.path.c_str());
+    return kExitBadInput;
+  }
+  manifest.json = std::move(json);
+  return kExitOk;
+}
+
+// The MakeHuman folder of the template: --makehuman, else the manifest's /makehuman (relative to
+// the manifest's folder); a usage error when neither gives it.
+int TemplateFolder(const TrainArgs& args, const PoseManifest& manifest, std::string& folder) {
+  if (!args.makehuman.empty()) {
+    folder = args.makehuman;
+    return kExitOk;
+  }
+  if (!manifest.json) {
+    return UsageError("scape train", "no --makehuman, and no manifest beside --poses (" + manifest.path +
+                                         ") to say which MakeHuman folder the template comes from");
+  }
+  if (!manifest.json->contains("makehuman")) {
+    return UsageError("scape train", "no --makehuman, and " + manifest.path +
+                                         " has no /makehuman (the MakeHuman folder scape synth read)");
+  }
+  folder = (fs::path(manifest.path).parent_path() / (*manifest.json)["makehuman"].get<std::string>()).string();
   return kExitOk;
 }
 
@@ -321,38 +361,54 @@ int PoseRotations(const Json& entry, const std::string& file, const std::string&
   return kExitOk;
 }
 
-// The training poses: each OBJ of --poses with its rotations from the manifest (matched by file name).
-int LoadTrainingPoses(const TrainArgs& args, const std::string& dir, const body::ScapeModel& model,
-                      std::vector<body::ScapeTrainingMesh>& poses) {
-  Json manifest;
-  std::string path;
-  if (const int code = ReadManifest(dir, args.input.limits.max_bytes, manifest, path); code != kExitOk) return code;
+// The manifest entry of pose file `file` (matched by file name), or -1.
+int64_t ManifestEntry(const Json& entries, const fs::path& file) {
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const Json& e = entries[i];
+    if (e.contains("file") && e["file"].is_string() && fs::path(e["file"].get<std::string>()).filename() == file.filename())
+      return static_cast<int64_t>(i);
+  }
+  return -1;
+}
+
+// The training poses: each OBJ of `dir` with its rotations from `manifest` when its entry there
+// has them (and not --procrustes), else by per-part Procrustes on the model's template.
+int LoadTrainingPoses(const TrainArgs& args, const std::string& dir, const PoseManifest& manifest,
+                      const body::ScapeModel& model, std::vector<body::ScapeTrainingMesh>& poses) {
   const Skeleton& sk = model.skeleton;
-  for (size_t j = 0; j < manifest["joints"].size(); ++j) {
-    if (j >= sk.names.size() || manifest["joints"][j] != sk.names[j]) {
-      std::fprintf(stderr, "%s: error: /joints/%zu: does not match joint %zu of the MakeHuman skeleton\n", path.c_str(), j, j);
-      return kExitBadInput;
+  const Json no_entries = Json::array();
+  const Json& entries = manifest.json ? (*manifest.json)["poses"] : no_entries;
+  if (manifest.json) {
+    const Json& joints = (*manifest.json)["joints"];
+    for (size_t j = 0; j < joints.size(); ++j) {
+      if (j >= sk.names.size() || joints[j] != sk.names[j]) {
+        std::fprintf(stderr, "%s: error: /joints/%zu: does not match joint %zu of the MakeHuman skeleton\n",
+                     manifest.path.c_str(), j, j);
+        return kExitBadInput;
+      }
     }
   }
-  const Json& entries = manifest["poses"];
   const std::vector<fs::path> files = ObjFiles(dir);
   ProgressBar progress("reading poses", static_cast<int64_t>(files.size()), 20);
+  size_t from_manifest = 0;
   for (const fs::path& file : files) {
-    size_t i = 0;
-    while (i < entries.size() && !(entries[i].contains("file") && entries[i]["file"].is_string() &&
-                                   fs::path(entries[i]["file"].get<std::string>()).filename() == file.filename()))
-      ++i;
-    if (i == entries.size()) {
-      std::fprintf(stderr, "%s: error: /poses: no entry for %s\n", path.c_str(), file.filename().string().c_str());
-      return kExitBadInput;
-    }
+    const int64_t i = args.procrustes ? -1 : ManifestEntry(entries, file);
+    const bool listed = i >= 0 && entries[static_cast<size_t>(i)].contains("rotations");
     body::ScapeTrainingMesh mesh;
-    if (const int c = PoseRotations(entries[i], path, "/poses/" + std::to_string(i), sk, mesh.local_rotations); c) return c;
+    if (listed) {
+      const std::string where = "/poses/" + std::to_string(i);
+      if (const int c = PoseRotations(entries[static_cast<size_t>(i)], manifest.path, where, sk, mesh.local_rotations); c)
+        return c;
+    }
     if (const int c = ReadTrainingObj(file, model.vertex_count(), args.input.limits.max_bytes, mesh.positions); c) return c;
+    if (!listed) mesh.local_rotations = body::EstimatePoseRotations(model, mesh.positions);
+    from_manifest += listed ? 1 : 0;
     poses.push_back(std::move(mesh));
     progress.Update(static_cast<int64_t>(poses.size()));
   }
   if (poses.empty()) return UsageError("scape train", "no .obj files in " + dir);
+  std::printf("pose rotations (%s): %zu from the manifest, %zu by per-part Procrustes\n", dir.c_str(), from_manifest,
+              poses.size() - from_manifest);
   return kExitOk;
 }
 
@@ -401,11 +457,11 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 }
 
 // The template with merged parts: base.obj's body, the skeleton, dominant-joint parts merged.
-int TemplateModel(const TrainArgs& args, body::ScapeModel& model) {
+int TemplateModel(const TrainArgs& args, const std::string& folder, body::ScapeModel& model) {
   formats::MakeHumanOptions mo;
   mo.max_bytes = args.input.limits.max_bytes;
   mo.compute_normals = false;
-  auto mh = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(args.makehuman), mo);
+  auto mh = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(folder), mo);
   PrintDiagnostics(mh.diagnostics);
   if (!mh.ok()) return ExitCodeFor(mh.diagnostics);
   auto rigid = body::RigidScapeModel(mh.value->skeleton, mh.value->skinned);
@@ -434,8 +490,10 @@ int LoadBodies(const TrainArgs& args, const std::string& dir, size_t vertex_coun
 // Residuals on --test-poses / --test-shapes, held out of training (rigid: `rigid`, the model before training).
 int PrintHeldOut(const TrainArgs& args, const body::ScapeModel& rigid, const body::ScapeModel& model) {
   if (!args.test_poses.empty()) {
+    PoseManifest manifest;
+    if (const int c = ReadManifest(args.test_poses, args.input.limits.max_bytes, manifest); c) return c;
     std::vector<body::ScapeTrainingMesh> poses;
-    if (const int c = LoadTrainingPoses(args, args.test_poses, model, poses); c) return c;
+    if (const int c = LoadTrainingPoses(args, args.test_poses, manifest, model, poses); c) return c;
     const body::VertexError r = PoseResidual(rigid, poses), l = PoseResidual(model, poses);
     std::printf("held-out poses (%zu): rigid parts mean %.4g max %.4g, learned mean %.4g max %.4g\n", poses.size(), r.mean,
                 r.max, l.mean, l.max);
@@ -450,10 +508,14 @@ int PrintHeldOut(const TrainArgs& args, const body::ScapeModel& rigid, const bod
 }
 
 int RunTrain(const TrainArgs& args) {
+  PoseManifest manifest;
+  if (const int code = ReadManifest(args.poses, args.input.limits.max_bytes, manifest); code != kExitOk) return code;
+  std::string folder;
+  if (const int code = TemplateFolder(args, manifest, folder); code != kExitOk) return code;
   body::ScapeModel model;
-  if (const int code = TemplateModel(args, model); code != kExitOk) return code;
+  if (const int code = TemplateModel(args, folder, model); code != kExitOk) return code;
   std::vector<body::ScapeTrainingMesh> poses;
-  if (const int code = LoadTrainingPoses(args, args.poses, model, poses); code != kExitOk) return code;
+  if (const int code = LoadTrainingPoses(args, args.poses, manifest, model, poses); code != kExitOk) return code;
   std::vector<std::vector<double>> bodies;
   if (const int code = LoadBodies(args, args.shapes, model.vertex_count(), bodies); code != kExitOk) return code;
   const body::ScapeModel rigid_model = model;
@@ -660,8 +722,12 @@ int RunFit(const FitArgs& args) {
 void SetupModelCommands(CLI::App* scape, int& exit_code) {
   auto train = std::make_shared<TrainArgs>();
   CLI::App* t = scape->add_subcommand("train", "Learn a SCAPE model (.scape) from a training set");
-  t->add_option("--makehuman", train->makehuman, "MakeHuman folder of the template (as given to synth)")->required();
-  t->add_option("--poses", train->poses, "Posed meshes of one body; rotations from ../manifest.json")->required();
+  t->add_option("--makehuman", train->makehuman,
+                "MakeHuman folder of the template (default: the one ../manifest.json of --poses records)");
+  t->add_option("--poses", train->poses,
+                "Posed meshes of one body; rotations from ../manifest.json, else by per-part Procrustes")
+      ->required();
+  t->add_flag("--procrustes", train->procrustes, "Rotations of every pose by per-part Procrustes, not the manifest");
   t->add_option("--shapes", train->shapes, "Bodies in the rest pose")->required();
   auto* k = t->add_option("--components", train->components, "Shape components to keep")->check(CLI::Range(1, 100000));
   t->add_option("--variance", train->variance, "Explained variance to keep (default 0.99)")

@@ -75,6 +75,7 @@ TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   EXPECT_NE(t.train.out.find("20 parts"), std::string::npos) << t.train.out;
   EXPECT_NE(t.train.out.find("explained variance: 1:"), std::string::npos) << t.train.out;
+  EXPECT_NE(t.train.out.find("): 24 from the manifest, 0 by per-part Procrustes"), std::string::npos) << t.train.out;
   std::smatch m;
   const std::regex held(R"(held-out poses \(2\): rigid parts mean ([0-9.e+-]+) max [0-9.e+-]+, learned mean ([0-9.e+-]+))");
   ASSERT_TRUE(std::regex_search(t.train.out, m, held)) << t.train.out;
@@ -177,10 +178,108 @@ TEST(ScapeTrain, BadInputsAreRefusedWithTheirPlace) {
   EXPECT_EQ(mesh.code, 3);
   EXPECT_NE(mesh.err.find("tri.obj:1:1: error: 3 vertices"), std::string::npos) << mesh.err;
   EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.dir.path / "none.scape") + " -o " + ShellQuote(t.dir.path / "y.obj")).code, 4);
-  EXPECT_EQ(RunMocap("scape train --makehuman " + ShellQuote(MakeHumanDir()) + " --poses " + ShellQuote(t.dir.path) +
-                     " --shapes " + ShellQuote(t.dir.path) + " -o " + ShellQuote(t.dir.path / "z.scape"))
-                .code,
-            4);  // no manifest beside the poses folder
+}
+
+// A folder `name` of t.dir with poses/ holding links to `poses` and, unless `manifest` is null, a
+// manifest.json.
+fs::path PoseFolder(const Trained& t, const std::string& name, const std::vector<std::pair<fs::path, std::string>>& poses,
+                    const nlohmann::json* manifest) {
+  const fs::path at = t.dir.path / name;
+  fs::create_directories(at / "poses");
+  for (const auto& [target, link] : poses) fs::create_symlink(target, at / "poses" / link);
+  if (manifest) WriteText(at / "manifest.json", manifest->dump());
+  return at;
+}
+
+TEST(ScapeTrain, TemplateComesFromTheManifestWithoutMakeHuman) {
+  MOCAP_REQUIRE_SHARED();
+  const Trained& t = Model();
+  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
+  const nlohmann::json manifest = ParseJson(ReadText(b / "manifest.json"));
+  ASSERT_TRUE(manifest.contains("makehuman")) << manifest.dump();
+  EXPECT_EQ(fs::path(manifest["makehuman"].get<std::string>()), t.dir.path / "mh_b");  // absolute, as synth read it
+  // b's two motion poses with their manifest entries, and a pose of a that b's manifest does not list.
+  const fs::path mixed = PoseFolder(t, "mixed",
+                                    {{b / "poses" / "pose_0000.obj", "pose_0000.obj"},
+                                     {b / "poses" / "pose_0002.obj", "pose_0002.obj"},
+                                     {a / "poses" / "pose_0001.obj", "unlisted.obj"}},
+                                    &manifest);
+  const CliRun r = RunMocap("scape train --poses " + ShellQuote(mixed / "poses") + " --shapes " + ShellQuote(b / "shapes") +
+                            " -o " + ShellQuote(mixed / "m.scape"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("template: 13380 vertices, 26756 triangles, 20 parts"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("): 2 from the manifest, 1 by per-part Procrustes"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(mixed / "m.scape"));
+}
+
+TEST(ScapeTrain, TemplateFolderMissingEverywhereIsAUsageError) {
+  MOCAP_REQUIRE_SHARED();
+  const Trained& t = Model();
+  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const fs::path b = t.dir.path / "b";
+  const std::vector<std::pair<fs::path, std::string>> one = {{b / "poses" / "pose_0000.obj", "pose_0000.obj"}};
+  const std::string rest = " --shapes " + ShellQuote(b / "shapes") + " -o " + ShellQuote(t.dir.path / "z.scape");
+  const fs::path bare = PoseFolder(t, "bare", one, nullptr);
+  const CliRun none = RunMocap("scape train --poses " + ShellQuote(bare / "poses") + rest);
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("no --makehuman, and no manifest beside --poses"), std::string::npos) << none.err;
+  nlohmann::json manifest = ParseJson(ReadText(b / "manifest.json"));
+  manifest.erase("makehuman");
+  const fs::path old = PoseFolder(t, "old", one, &manifest);
+  const CliRun unrecorded = RunMocap("scape train --poses " + ShellQuote(old / "poses") + rest);
+  EXPECT_EQ(unrecorded.code, 2);
+  EXPECT_NE(unrecorded.err.find((old / "manifest.json").string() + " has no /makehuman"), std::string::npos) << unrecorded.err;
+  EXPECT_FALSE(fs::exists(t.dir.path / "z.scape"));
+}
+
+TEST(ScapeTrain, ManifestErrorsAreLocated) {
+  MOCAP_REQUIRE_SHARED();
+  const Trained& t = Model();
+  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const fs::path b = t.dir.path / "b";
+  const std::vector<std::pair<fs::path, std::string>> one = {{b / "poses" / "pose_0000.obj", "pose_0000.obj"}};
+  const std::string rest = " --shapes " + ShellQuote(b / "shapes") + " -o " + ShellQuote(t.dir.path / "z.scape");
+  nlohmann::json manifest = ParseJson(ReadText(b / "manifest.json"));
+  nlohmann::json typed = manifest;
+  typed["makehuman"] = 7;
+  const fs::path number = PoseFolder(t, "number", one, &typed);
+  const CliRun r = RunMocap("scape train --poses " + ShellQuote(number / "poses") + rest);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find((number / "manifest.json").string() + ": error: /makehuman:"), std::string::npos) << r.err;
+  manifest["poses"][0]["rotations"][3] = {2, 0, 0, 0};
+  const fs::path rotation = PoseFolder(t, "rotation", one, &manifest);
+  const CliRun q = RunMocap("scape train --poses " + ShellQuote(rotation / "poses") + rest);
+  EXPECT_EQ(q.code, 3);
+  EXPECT_NE(q.err.find((rotation / "manifest.json").string() + ": error: /poses/0/rotations/3: not a unit quaternion"),
+            std::string::npos)
+      << q.err;
+  EXPECT_FALSE(fs::exists(t.dir.path / "z.scape"));
+}
+
+TEST(ScapeTrain, ProcrustesRotationsStillBeatRigidPartsOnHeldOutPoses) {
+  MOCAP_REQUIRE_SHARED();
+  const Trained& t = Model();
+  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
+  // Three shapes only: the shape model is not what this test measures.
+  const CliRun r = RunMocap("scape train --procrustes --poses " + ShellQuote(a / "poses") + " --shapes " +
+                            ShellQuote(b / "shapes") + " --test-poses " + ShellQuote(b / "poses") + " -o " +
+                            ShellQuote(t.dir.path / "procrustes.scape"));
+  std::printf("%s", r.out.c_str());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("): 0 from the manifest, 24 by per-part Procrustes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("): 0 from the manifest, 2 by per-part Procrustes"), std::string::npos) << r.out;  // held out
+  std::smatch m;
+  const std::regex held(R"(held-out poses \(2\): rigid parts mean ([0-9.e+-]+) max [0-9.e+-]+, learned mean ([0-9.e+-]+))");
+  ASSERT_TRUE(std::regex_search(r.out, m, held)) << r.out;
+  const double rigid = std::stod(m[1]), learned = std::stod(m[2]);
+  EXPECT_GT(rigid, 0.0);
+  // --procrustes estimates the held-out poses' rotations too, so both models are measured with
+  // each part's best rigid fit. Measured: rigid mean 0.383 dm, learned 0.0893. (Driven by the
+  // manifest's rotations instead, this model does worse: rigid 0.710, learned 0.555; half of a's
+  // poses are random ones, which turn joints inside a part, and the part's fit takes those in.)
+  EXPECT_LT(learned, 0.5 * rigid);
 }
 
 }  // namespace
