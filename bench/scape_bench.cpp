@@ -7,18 +7,33 @@
 //  - ScapeFrame: one frame on one core after both (part rotations and twists, predicted edges,
 //    right-hand side, triangular solves, placement); ScapeEdges and ScapeSolve split it.
 //  - ScapeFrames/threads: EvaluateFrames over 64 frames, frames per second.
+//  - ScapeTrain: LearnPoseModel + LearnShapeModel (variance 0.99) on the set `mocap scape synth
+//    --poses 100 --shapes 100 --seed 1` writes (random poses by DQS, shapes mixing up to 3 targets),
+//    made in memory with synth's steps outside the timed region, on train's template (the 20
+//    merged parts); one iteration. Counters: the trained model's bytes in memory (template,
+//    pose regression, shape basis), its vertex solve's factor (nonzeros x (8-byte value + 4-byte
+//    row index)) and the process's peak RSS after training (getrusage; the training set included).
+//  - ScapeProcrustes: the rotations of one posed mesh by per-part Procrustes (scape_procrustes.h).
 // Inputs come from MOCAP_SHARED_DIR (or the build-time default); skipped when missing. For stable
 // figures on a shared machine: scripts/bench_best.py build/bench/mocap_bench_scape --repetitions 10
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "mocap/body/scape_body.h"
+#include "mocap/body/scape_procrustes.h"
+#include "mocap/body/scape_training.h"
+#include "mocap/body/training_set.h"
 #include "mocap/formats/makehuman.h"
+#include "mocap/skeleton/local_to_model_job.h"
+#include "mocap/skin/skinner.h"
 
 namespace {
 
@@ -38,14 +53,24 @@ struct ScapeFixture {
   std::vector<std::vector<Quat>> poses;  // random rotations of every joint, up to 0.6 rad from rest
 };
 
-ScapeModel MakeHumanModel() {
+std::string MakeHumanFolder() { return ScapeSharedDir() + "/data/body_models/makehuman"; }
+
+std::optional<formats::MakeHumanBody> LoadBody() {
   formats::MakeHumanOptions options;
   options.compute_normals = false;
-  const auto mh =
-      formats::LoadMakeHuman(formats::MakeHumanFolderPaths(ScapeSharedDir() + "/data/body_models/makehuman"), options);
-  if (!mh.ok()) return {};
-  auto rigid = RigidScapeModel(mh.value->skeleton, mh.value->skinned);
+  auto mh = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(MakeHumanFolder()), options);
+  if (!mh.ok()) return std::nullopt;
+  return std::move(*mh.value);
+}
+
+ScapeModel RigidModel(const formats::MakeHumanBody& body) {
+  auto rigid = RigidScapeModel(body.skeleton, body.skinned);
   return rigid.ok() ? std::move(*rigid.value) : ScapeModel{};
+}
+
+ScapeModel MakeHumanModel() {
+  const std::optional<formats::MakeHumanBody> body = LoadBody();
+  return body ? RigidModel(*body) : ScapeModel{};
 }
 
 // Built in place: the body refers to the solver, which must not move.
@@ -148,11 +173,132 @@ void ScapeFrames(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations() * poses.size()), benchmark::Counter::kIsRate);
 }
 
+// ---- training ----------------------------------------------------------------------------------
+
+struct TrainingSet {
+  ScapeModel model;  // train's template: rigid dominant-joint parts merged into the 20 MakeHuman parts
+  std::vector<ScapeTrainingMesh> poses;
+  std::vector<std::vector<double>> bodies;
+};
+
+// synth's poses: RandomPose per pose, skinned by DQS with the body's influences, root at rest.
+bool PoseBodies(const formats::MakeHumanBody& body, int count, TrainingRandom& random, TrainingSet& set) {
+  skin::SkinnerOptions options;
+  options.method = skin::SkinningMethod::kDualQuat;
+  options.max_influences = static_cast<int>(std::clamp<uint32_t>(body.max_influences, 1, 8));
+  skin::Skinner skinner;
+  skin::WeightReport report;
+  std::string error;
+  if (!skinner.Init(body.skinned, options, report, error)) return false;
+  const Skeleton& sk = body.skeleton;
+  std::vector<Transform> local(sk.rest_local.begin(), sk.rest_local.end());
+  std::vector<Mat4> model(local.size());
+  std::vector<float> positions(body.skinned.mesh.positions.size());
+  for (int i = 0; i < count; ++i) {
+    ScapeTrainingMesh mesh;
+    mesh.local_rotations = RandomPose(sk, random);
+    for (size_t j = 0; j < local.size(); ++j) local[j].rotation = mesh.local_rotations[j];
+    if (!LocalToModelJob{sk.parents, local, model}.Run() || !skinner.Run(model, positions, {})) return false;
+    mesh.positions.assign(positions.begin(), positions.end());
+    set.poses.push_back(std::move(mesh));
+  }
+  return true;
+}
+
+// synth's shapes: base.obj plus a convex mix of up to 3 of targets/*.target (in name order).
+bool ShapeBodies(const formats::MakeHumanBody& body, int count, TrainingRandom& random, TrainingSet& set) {
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(MakeHumanFolder() + "/targets", ec)) {
+    if (e.path().extension() == ".target") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<formats::MakeHumanTarget> targets;
+  for (const auto& f : files) {
+    auto t = formats::ReadMakeHumanTarget(f.string(), body.obj_vertex_count);
+    if (!t.ok()) return false;
+    targets.push_back(std::move(*t.value));
+  }
+  const std::vector<float>& kept = body.skinned.mesh.positions;
+  std::vector<float> full(3 * body.obj_vertex_count);
+  for (int i = 0; i < count; ++i) {
+    std::fill(full.begin(), full.end(), 0.0f);
+    for (size_t k = 0; k < body.source_vertex.size(); ++k) std::copy_n(&kept[3 * k], 3, &full[3 * size_t(body.source_vertex[k])]);
+    const ShapeMix mix = RandomShapeMix(static_cast<uint32_t>(targets.size()), 3, random);
+    for (size_t t = 0; t < mix.targets.size(); ++t) formats::ApplyMakeHumanTarget(targets[mix.targets[t]], mix.weights[t], full);
+    std::vector<double>& b = set.bodies.emplace_back(kept.size());
+    for (size_t k = 0; k < body.source_vertex.size(); ++k) std::copy_n(&full[3 * size_t(body.source_vertex[k])], 3, &b[3 * k]);
+  }
+  return !targets.empty();
+}
+
+void LoadTrainingSet(TrainingSet& set) {
+  const std::optional<formats::MakeHumanBody> body = LoadBody();
+  if (!body) return;
+  ScapeModel model = RigidModel(*body);
+  if (model.triangles.empty() || !MergeScapeParts(model, MakeHumanPartJoints(model.skeleton)).empty()) return;
+  TrainingRandom random(1);  // synth draws every pose, then every shape, from one generator
+  if (!PoseBodies(*body, 100, random, set) || !ShapeBodies(*body, 100, random, set)) return;
+  set.model = std::move(model);
+}
+
+const TrainingSet& Training() {
+  static TrainingSet set;
+  static const bool loaded = (LoadTrainingSet(set), true);
+  (void)loaded;
+  return set;
+}
+
+bool TrainingReady(benchmark::State& state) {
+  if (!Training().model.triangles.empty()) return true;
+  state.SkipWithError("MakeHuman body or targets missing (set MOCAP_SHARED_DIR)");
+  return false;
+}
+
+template <class T>
+double Bytes(const std::vector<T>& v) {
+  return static_cast<double>(v.size() * sizeof(T));
+}
+
+void ScapeTrain(benchmark::State& state) {
+  if (!TrainingReady(state)) return;
+  const TrainingSet& set = Training();
+  ScapeModel model;
+  for (auto _ : state) {
+    model = set.model;
+    if (const std::string e = LearnPoseModel(model, set.poses); !e.empty()) state.SkipWithError(e.c_str());
+    ShapeTrainingReport report;
+    if (const std::string e = LearnShapeModel(model, set.bodies, 0, 0.99, &report); !e.empty()) state.SkipWithError(e.c_str());
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const std::optional<ScapeSolver> solver = ScapeSolver::Factor(model);
+  const ScapeShapeBasis& shape = model.shape;
+  state.counters["poses"] = static_cast<double>(set.poses.size());
+  state.counters["shapes"] = static_cast<double>(set.bodies.size());
+  state.counters["components"] = static_cast<double>(shape.component_count());
+  state.counters["template_MB"] =
+      (Bytes(model.template_positions) + Bytes(model.triangles) + Bytes(model.triangle_parts)) / 1e6;
+  state.counters["regression_MB"] = Bytes(model.pose_regression) / 1e6;
+  state.counters["shape_basis_MB"] = (Bytes(shape.mean) + Bytes(shape.components) + Bytes(shape.variances)) / 1e6;
+  state.counters["factor_MB"] = solver ? static_cast<double>(solver->factor_nonzeros()) * 12 / 1e6 : 0.0;
+  state.counters["peak_rss_MB"] = static_cast<double>(usage.ru_maxrss) * 1024 / 1e6;  // Linux: kilobytes
+}
+
+void ScapeProcrustes(benchmark::State& state) {
+  if (!TrainingReady(state)) return;
+  const TrainingSet& set = Training();
+  size_t p = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(EstimatePoseRotations(set.model, set.poses[p++ % set.poses.size()].positions));
+}
+
 BENCHMARK(ScapeFactor)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeBind)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeEdges)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeFrames)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(ScapeTrain)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(ScapeProcrustes)->Unit(benchmark::kMillisecond);
 
 }  // namespace
