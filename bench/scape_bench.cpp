@@ -12,7 +12,8 @@
 //    made in memory with synth's steps outside the timed region, on train's template (the 20
 //    merged parts); one iteration. Counters: the trained model's bytes in memory (template,
 //    pose regression, shape basis), its vertex solve's factor (nonzeros x (8-byte value + 4-byte
-//    row index)) and the process's peak RSS after training (getrusage; the training set included).
+//    row index)) and the process's peak RSS after training (getrusage; the training set included,
+//    and whatever ran before: run it alone, --benchmark_filter=ScapeTrain).
 //  - ScapeProcrustes: the rotations of one posed mesh by per-part Procrustes (scape_procrustes.h).
 // Inputs come from MOCAP_SHARED_DIR (or the build-time default); skipped when missing. For stable
 // figures on a shared machine: scripts/bench_best.py build/bench/mocap_bench_scape --repetitions 10
