@@ -37,28 +37,46 @@ fs::path SplitTargets(const fs::path& at, bool held_out) {
 }
 
 // Two training sets (seed 3 for training over 24 targets, seed 4 held out over the other 6) and a
-// model trained on the first, once.
+// model trained on the first, each made once per process (ctest runs every test in its own).
 struct Trained {
   TempDirGuard dir{"scape_train"};
+  bool synthesized = false;
   CliRun train;
   fs::path model;
 };
 
-const Trained& Model() {
+Trained& Data() {
   static Trained t;
+  return t;
+}
+
+// The sets only, for the tests that train their own model.
+const Trained& Sets() {
   static const bool done = [] {
+    Trained& t = Data();
+    t.synthesized = true;
     for (auto [name, seed, poses, shapes] : {std::tuple{"a", 3, 24, 16}, std::tuple{"b", 4, 4, 3}}) {
       const fs::path folder = SplitTargets(t.dir.path / (std::string("mh_") + name), seed == 4);
       const CliRun r = RunMocap("scape synth --makehuman " + ShellQuote(folder) + " --poses " +
                                 std::to_string(poses) + " --shapes " + std::to_string(shapes) + " --seed " +
                                 std::to_string(seed) + " --motion " + Cmu0101() + " -o " + ShellQuote(t.dir.path / name));
       EXPECT_EQ(r.code, 0) << r.err;
+      t.synthesized = t.synthesized && r.code == 0;
     }
     // Held out: the motion frames of set b (its even poses; the odd ones are random poses, which
     // turn joints inside a part that no regression joint sees).
     for (const char* odd : {"pose_0001.obj", "pose_0003.obj"}) fs::remove(t.dir.path / "b" / "poses" / odd);
+    return true;
+  }();
+  (void)done;
+  return Data();
+}
+
+const Trained& Model() {
+  static const bool done = [] {
+    Trained& t = Data();
+    const fs::path a = Sets().dir.path / "a", b = t.dir.path / "b";
     t.model = t.dir.path / "m.scape";
-    const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
     t.train = RunMocap("scape train --makehuman " + ShellQuote(MakeHumanDir()) + " --poses " + ShellQuote(a / "poses") +
                        " --shapes " + ShellQuote(a / "shapes") + " --test-poses " + ShellQuote(b / "poses") +
                        " --test-shapes " + ShellQuote(b / "shapes") + " --variance 0.999 -o " + ShellQuote(t.model));
@@ -66,7 +84,7 @@ const Trained& Model() {
     return true;
   }();
   (void)done;
-  return t;
+  return Data();
 }
 
 TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
@@ -91,7 +109,8 @@ TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
 
 TEST(ScapeTrain, HeldOutShapesMixTargetsTrainingNeverSaw) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const Trained& t = Sets();
+  ASSERT_TRUE(t.synthesized);
   const nlohmann::json a = ParseJson(ReadText(t.dir.path / "a" / "manifest.json"));
   const nlohmann::json b = ParseJson(ReadText(t.dir.path / "b" / "manifest.json"));
   std::set<std::string> trained;
@@ -193,8 +212,8 @@ fs::path PoseFolder(const Trained& t, const std::string& name, const std::vector
 
 TEST(ScapeTrain, TemplateComesFromTheManifestWithoutMakeHuman) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
-  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const Trained& t = Sets();
+  ASSERT_TRUE(t.synthesized);
   const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
   const nlohmann::json manifest = ParseJson(ReadText(b / "manifest.json"));
   ASSERT_TRUE(manifest.contains("makehuman")) << manifest.dump();
@@ -215,8 +234,8 @@ TEST(ScapeTrain, TemplateComesFromTheManifestWithoutMakeHuman) {
 
 TEST(ScapeTrain, TemplateFolderMissingEverywhereIsAUsageError) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
-  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const Trained& t = Sets();
+  ASSERT_TRUE(t.synthesized);
   const fs::path b = t.dir.path / "b";
   const std::vector<std::pair<fs::path, std::string>> one = {{b / "poses" / "pose_0000.obj", "pose_0000.obj"}};
   const std::string rest = " --shapes " + ShellQuote(b / "shapes") + " -o " + ShellQuote(t.dir.path / "z.scape");
@@ -235,8 +254,8 @@ TEST(ScapeTrain, TemplateFolderMissingEverywhereIsAUsageError) {
 
 TEST(ScapeTrain, ManifestErrorsAreLocated) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
-  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const Trained& t = Sets();
+  ASSERT_TRUE(t.synthesized);
   const fs::path b = t.dir.path / "b";
   const std::vector<std::pair<fs::path, std::string>> one = {{b / "poses" / "pose_0000.obj", "pose_0000.obj"}};
   const std::string rest = " --shapes " + ShellQuote(b / "shapes") + " -o " + ShellQuote(t.dir.path / "z.scape");
@@ -259,8 +278,8 @@ TEST(ScapeTrain, ManifestErrorsAreLocated) {
 
 TEST(ScapeTrain, ProcrustesRotationsStillBeatRigidPartsOnHeldOutPoses) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
-  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const Trained& t = Sets();
+  ASSERT_TRUE(t.synthesized);
   const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
   // Three shapes only: the shape model is not what this test measures.
   const CliRun r = RunMocap("scape train --procrustes --poses " + ShellQuote(a / "poses") + " --shapes " +
