@@ -55,7 +55,9 @@ Mat3 Kabsch(std::span<const double> rest, std::span<const double> posed, std::sp
   rest_mean /= static_cast<double>(vertices.size());
   posed_mean /= static_cast<double>(vertices.size());
   Mat3 covariance = Mat3::Zero();  // sum x_c y_c^T = U S V^T; R = V diag(1, 1, det(V U^T)) U^T
-  for (uint32_t v : vertices) covariance += (Position(rest, v) - rest_mean) * (Position(posed, v) - posed_mean).transpose();
+  for (uint32_t v : vertices) {
+    covariance += (Position(rest, v) - rest_mean) * (Position(posed, v) - posed_mean).transpose();
+  }
   const Eigen::JacobiSVD<Mat3> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3 flip = Mat3::Identity();
   flip(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
@@ -79,7 +81,9 @@ std::vector<Quat> LocalRotationsFromParts(const ScapeModel& model, std::span<con
   const Skeleton& sk = model.skeleton;
   const size_t joints = static_cast<size_t>(sk.joint_count());
   std::vector<const Mat3*> driven(joints, nullptr);  // R_part of the joint's parts
-  for (size_t p = 0; p < model.parts.size(); ++p) driven[static_cast<size_t>(model.parts[p].driving_joint)] = &part_rotations[p];
+  for (size_t p = 0; p < model.parts.size(); ++p) {
+    driven[static_cast<size_t>(model.parts[p].driving_joint)] = &part_rotations[p];
+  }
   std::vector<Mat3> rest_world(joints), world(joints);
   std::vector<Quat> local(joints);
   for (size_t j = 0; j < joints; ++j) {

@@ -44,10 +44,12 @@ std::vector<Mat3> WorldRotations(const Skeleton& sk, std::span<const Quat> local
 
 // R_part of every part by the conventions (scape_conventions.h), from a pose's local rotations.
 std::vector<Mat3> TruePartRotations(const ScapeModel& m, std::span<const Quat> local) {
-  const std::vector<Mat3> world = WorldRotations(m.skeleton, local), rest = WorldRotations(m.skeleton, RestRotations(m.skeleton));
+  const std::vector<Mat3> world = WorldRotations(m.skeleton, local);
+  const std::vector<Mat3> rest = WorldRotations(m.skeleton, RestRotations(m.skeleton));
   std::vector<Mat3> parts;
   for (const ScapePart& p : m.parts) {
-    parts.push_back(PartRotation(world[static_cast<size_t>(p.driving_joint)], rest[static_cast<size_t>(p.driving_joint)]));
+    const size_t d = static_cast<size_t>(p.driving_joint);
+    parts.push_back(PartRotation(world[d], rest[d]));
   }
   return parts;
 }
@@ -154,7 +156,8 @@ struct MakeHumanSet {
 
 // Poses of `random` (RandomPose, as synth draws them) skinned by DQS with the body's influences,
 // root at rest; with `driving_only`, the joints that drive no part of `parts` stay at rest.
-PosedSet Pose(const formats::MakeHumanBody& body, const ScapeModel& parts, int count, uint64_t seed, bool driving_only) {
+PosedSet Pose(const formats::MakeHumanBody& body, const ScapeModel& parts, int count, uint64_t seed,
+              bool driving_only) {
   skin::SkinnerOptions options;
   options.method = skin::SkinningMethod::kDualQuat;
   options.max_influences = static_cast<int>(std::clamp<uint32_t>(body.max_influences, 1, 8));
@@ -213,7 +216,9 @@ TEST(ScapeProcrustesMakeHuman, NonDrivingJointsKeepTheirRestRotation) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<Mat3> parts;
-  for (size_t p = 0; p < m.parts.size(); ++p) parts.push_back(AxisAngle(1.5 * u(rng), Vec3(u(rng), u(rng), u(rng))).toRotationMatrix());
+  for (size_t p = 0; p < m.parts.size(); ++p) {
+    parts.push_back(AxisAngle(1.5 * u(rng), Vec3(u(rng), u(rng), u(rng))).toRotationMatrix());
+  }
   const std::vector<Quat> local = LocalRotationsFromParts(m, parts);
   ASSERT_EQ(local.size(), static_cast<size_t>(m.skeleton.joint_count()));
   EXPECT_LE(LargestAngle(TruePartRotations(m, local), parts), kExactRad);
