@@ -12,9 +12,12 @@
 //                            three.js's (position, quaternion, scale, morphTargetInfluences),
 //    "times", "world_positions": [[[x, y, z] per node] per time],
 //    "world_rotations": [[[x, y, z, w] per node] per time],
-//    "skinned": [{"node", "vertex_count", "positions": [[x, y, z, x, y, z, ...] per time]}]}
+//    "skinned": [{"node", "vertex_count", "positions": [[x, y, z, x, y, z, ...] per time]}],
+//    "visible_meshes": [[{"node", "positions": [x, y, z, ...]}] per time]}
 // Animation 0 plays once at weight 1 and is clamped at its end (as in shared/oracles/gltf);
 // skinned positions are world positions (three.js skinning, four influences per vertex).
+// visible_meshes: the meshes without skin whose world matrix is not singular (a mesh sequence
+// hides the frames it does not show with scale 0), their vertices in world positions.
 // External buffers are read only from the file's own folder.
 import fs from 'node:fs';
 import path from 'node:path';
@@ -88,15 +91,33 @@ function describe(gltf, nodes) {
   return out;
 }
 
+// The meshes without skin that show (world matrix not singular), with their world vertices.
+function visibleMeshes(nodes) {
+  const visible = [];
+  const p = new THREE.Vector3();
+  nodes.forEach((o, i) => {
+    if (!o.isMesh || o.isSkinnedMesh || o.matrixWorld.determinant() === 0) return;
+    const attribute = o.geometry.attributes.position;
+    const flat = [];
+    for (let v = 0; v < attribute.count; ++v) {
+      p.fromBufferAttribute(attribute, v).applyMatrix4(o.matrixWorld);
+      flat.push(p.x, p.y, p.z);
+    }
+    visible.push({ node: i, positions: flat });
+  });
+  return visible;
+}
+
 // World transforms of every node and skinned vertices at `times`.
 function sample(gltf, nodes, times) {
-  const out = { times, world_positions: [], world_rotations: [], skinned: [] };
+  const out = { times, world_positions: [], world_rotations: [], skinned: [], visible_meshes: [] };
   const meshes = nodes.map((o, i) => [o, i]).filter(([o]) => o.isSkinnedMesh);
   for (const [, i] of meshes) out.skinned.push({ node: i, vertex_count: nodes[i].geometry.attributes.position.count, positions: [] });
   let mixer = null;
+  let action = null;
   if (gltf.animations.length > 0) {
     mixer = new THREE.AnimationMixer(gltf.scene);
-    const action = mixer.clipAction(gltf.animations[0]);
+    action = mixer.clipAction(gltf.animations[0]);
     action.setLoop(THREE.LoopOnce, 1);
     action.clampWhenFinished = true;
     action.play();
@@ -105,7 +126,12 @@ function sample(gltf, nodes, times) {
   const q = new THREE.Quaternion();
   const s = new THREE.Vector3();
   for (const t of times) {
-    if (mixer) mixer.setTime(t);
+    if (mixer) {
+      // A time at or past the end pauses the clamped action, and a paused action ignores later
+      // setTime calls: each time starts from a reset action.
+      action.reset();
+      mixer.setTime(t);
+    }
     gltf.scene.updateMatrixWorld(true);
     const positions = [];
     const rotations = [];
@@ -127,6 +153,7 @@ function sample(gltf, nodes, times) {
       }
       out.skinned[m].positions.push(flat);
     });
+    out.visible_meshes.push(visibleMeshes(nodes));
   }
   return out;
 }

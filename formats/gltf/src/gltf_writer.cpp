@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "mocap/base/atomic_output.h"
@@ -41,7 +42,7 @@ struct Builder {
     return static_cast<int>(views.size()) - 1;
   }
   // Float accessor with `components` per element; min/max when asked.
-  int AddFloats(const std::vector<float>& values, int components, const char* type, int target, bool min_max) {
+  int AddFloats(std::span<const float> values, int components, const char* type, int target, bool min_max) {
     const int view = AddView(values.data(), values.size() * sizeof(float), target);
     const size_t count = values.size() / static_cast<size_t>(components);
     json acc = {{"bufferView", view}, {"componentType", kFloat}, {"count", count}, {"type", type}};
@@ -68,6 +69,14 @@ struct Builder {
     const int view = AddView(values.data(), values.size() * sizeof(T), target);
     accessors.push_back({{"bufferView", view}, {"componentType", component_type}, {"count", count}, {"type", type}});
     return static_cast<int>(accessors.size()) - 1;
+  }
+  // Triangle indices, 16-bit when the vertices allow (65535 is the primitive restart value).
+  int AddTriangleIndices(const std::vector<uint32_t>& triangles, size_t vertex_count) {
+    if (vertex_count <= 65535) {
+      const std::vector<uint16_t> idx(triangles.begin(), triangles.end());
+      return AddIntegers(idx, kUShort, "SCALAR", idx.size(), kElementArrayBuffer);
+    }
+    return AddIntegers(triangles, kUInt, "SCALAR", triangles.size(), kElementArrayBuffer);
   }
 };
 
@@ -108,21 +117,49 @@ struct Document {
   std::string bin;
 };
 
-// Builds the document of one skeleton: nodes first (joints, end sites), then one animation per
-// clip, then the skinned meshes (a node each). Every Add* returns false after an error.
-struct DocumentBuilder {
-  DocumentBuilder(const Skeleton& skeleton_in, const std::string& file_in, Diagnostics& diag_in)
-      : skeleton(skeleton_in), file(file_in), diag(diag_in) {}
-
-  const Skeleton& skeleton;
-  const std::string& file;
-  Diagnostics& diag;
+// The parts of a document as they are built, and the whole document with provenance in
+// asset.extras.
+struct DocumentParts {
   Builder b;
   json nodes = json::array();
   json scene_nodes = json::array();
   json animations = json::array();
   json meshes = json::array();
   json skins = json::array();
+
+  void Finish(const GltfWriteOptions& options, Document& out) {
+    json& doc = out.doc;
+    json extras = {{"mocapkit", {{"options", options.options_text}}}};
+    if (!options.source_file.empty()) {
+      extras["mocapkit"]["source"] = std::filesystem::path(options.source_file).filename().string();
+      if (!options.source_sha256.empty()) extras["mocapkit"]["source_sha256"] = options.source_sha256;
+    }
+    doc["asset"] = {{"version", "2.0"}, {"generator", options.generator}, {"extras", extras}};
+    doc["scene"] = 0;
+    doc["scenes"] = json::array({json{{"nodes", scene_nodes}}});
+    doc["nodes"] = nodes;
+    if (!meshes.empty()) doc["meshes"] = meshes;
+    if (!skins.empty()) doc["skins"] = skins;
+    if (!animations.empty()) doc["animations"] = animations;
+    while (b.bin.size() % 4 != 0) b.bin.push_back('\0');
+    if (!b.bin.empty()) {
+      doc["accessors"] = b.accessors;
+      doc["bufferViews"] = b.views;
+      doc["buffers"] = json::array({json{{"byteLength", static_cast<uint64_t>(b.bin.size())}}});
+    }
+    out.bin = std::move(b.bin);
+  }
+};
+
+// Builds the document of one skeleton: nodes first (joints, end sites), then one animation per
+// clip, then the skinned meshes (a node each). Every Add* returns false after an error.
+struct DocumentBuilder : DocumentParts {
+  DocumentBuilder(const Skeleton& skeleton_in, const std::string& file_in, Diagnostics& diag_in)
+      : skeleton(skeleton_in), file(file_in), diag(diag_in) {}
+
+  const Skeleton& skeleton;
+  const std::string& file;
+  Diagnostics& diag;
 
   bool Fail(DiagCode code, const std::string& message) {
     diag.Error(code, SourceLocation::File(file), message);
@@ -366,14 +403,7 @@ struct DocumentBuilder {
 
   // Triangle indices (16-bit when the vertices allow) and morph targets moved to bind space.
   void AddIndicesAndTargets(const skin::SkinnedMesh& sm, json& primitive) {
-    if (!sm.mesh.triangles.empty()) {
-      if (sm.mesh.vertex_count() <= 65535) {
-        std::vector<uint16_t> idx(sm.mesh.triangles.begin(), sm.mesh.triangles.end());
-        primitive["indices"] = b.AddIntegers(idx, kUShort, "SCALAR", idx.size(), kElementArrayBuffer);
-      } else {
-        primitive["indices"] = b.AddIntegers(sm.mesh.triangles, kUInt, "SCALAR", sm.mesh.triangles.size(), kElementArrayBuffer);
-      }
-    }
+    if (!sm.mesh.triangles.empty()) primitive["indices"] = b.AddTriangleIndices(sm.mesh.triangles, sm.mesh.vertex_count());
     if (sm.mesh.morph_position_deltas.empty()) return;
     json targets = json::array();
     for (const auto& deltas : sm.mesh.morph_position_deltas) {
@@ -435,32 +465,6 @@ struct DocumentBuilder {
                      {"skin", static_cast<int>(skins.size()) - 1}});
     return true;
   }
-
-  // The whole document, with provenance in asset.extras.
-  void Finish(const GltfWriteOptions& options, Document& out) {
-    json& doc = out.doc;
-    json extras = {{"mocapkit", {{"options", options.options_text}}}};
-    if (!options.source_file.empty()) {
-      extras["mocapkit"]["source"] = std::filesystem::path(options.source_file).filename().string();
-      if (!options.source_sha256.empty()) extras["mocapkit"]["source_sha256"] = options.source_sha256;
-    }
-    doc["asset"] = {{"version", "2.0"}, {"generator", options.generator}, {"extras", extras}};
-    doc["scene"] = 0;
-    doc["scenes"] = json::array({json{{"nodes", scene_nodes}}});
-    doc["nodes"] = nodes;
-    if (!meshes.empty()) {
-      doc["meshes"] = meshes;
-      doc["skins"] = skins;
-    }
-    if (!animations.empty()) doc["animations"] = animations;
-    while (b.bin.size() % 4 != 0) b.bin.push_back('\0');
-    if (!b.bin.empty()) {
-      doc["accessors"] = b.accessors;
-      doc["bufferViews"] = b.views;
-      doc["buffers"] = json::array({json{{"byteLength", static_cast<uint64_t>(b.bin.size())}}});
-    }
-    out.bin = std::move(b.bin);
-  }
 };
 
 // --keep-units-node: the change the node applies (nullopt when there is none to apply).
@@ -514,8 +518,8 @@ void PutU32(std::string& s, uint32_t v) {
   for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
 }
 
-std::string GlbBytes(const json& doc, const std::string& bin) {
-  std::string text = doc.dump();
+// The .glb of a document's JSON text and binary chunk.
+std::string GlbBytes(std::string text, const std::string& bin) {
   while (text.size() % 4 != 0) text.push_back(' ');
   std::string out;
   const uint64_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
@@ -534,6 +538,182 @@ std::string GlbBytes(const json& doc, const std::string& bin) {
   return out;
 }
 
+// Largest binary chunk: the GLB chunk length is 32 bits, and glTF buffers are written with
+// byteLength below that.
+constexpr uint64_t kMaxBinBytes = 0xFFFFFFF0ull;
+
+// Writes a built document to `path`: .glb, or .gltf with its .bin beside it. Both appear together
+// (the .bin first, so a .gltf never names a missing one); nothing is written after an error.
+void WriteDocument(const std::string& path, Document& document, bool binary, Diagnostics& diag) {
+  if (document.bin.size() > kMaxBinBytes) {
+    diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "binary data larger than 4 GiB");
+    return;
+  }
+  OutputGroup outputs;
+  if (binary) {
+    std::string text = document.doc.dump();
+    // The GLB header's total length is 32 bits too (JSON and binary chunks, each padded to 4).
+    if (12 + 8 + text.size() + 3 + 8 + document.bin.size() > 0xFFFFFFFFull) {
+      diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "a .glb holds at most 4 GiB");
+      return;
+    }
+    if (WriteFileBytes(path, GlbBytes(std::move(text), document.bin), diag)) outputs.Commit(diag);
+    return;
+  }
+  if (!document.bin.empty()) {
+    std::filesystem::path bin_path(path);
+    bin_path.replace_extension(".bin");
+    document.doc["buffers"][0]["uri"] = UriEncode(bin_path.filename().string());
+    if (!WriteFileBytes(bin_path.string(), document.bin, diag)) return;
+  }
+  if (WriteFileBytes(path, document.doc.dump(1), diag)) outputs.Commit(diag);
+}
+
+// glTF-Validator's ACCESSOR_VECTOR3_NON_UNIT threshold on |length - 1| of a NORMAL.
+constexpr double kUnitNormalTolerance = 0.00674;
+
+// t (0 <= t <= FLT_MAX) in float32 rounded down: the float key at or before t.
+float KeyAtOrBefore(double t) {
+  float key = static_cast<float>(t);
+  if (static_cast<double>(key) > t) key = std::nextafter(key, 0.0f);
+  return key;
+}
+
+// The frames' key times (`keys`, see KeyAtOrBefore); false with an error when a time is not
+// finite, negative, beyond float32 or not after the previous one (also once rounded).
+bool SequenceKeys(const std::vector<double>& times, const std::string& file, std::vector<float>& keys, Diagnostics& diag) {
+  keys.resize(times.size());
+  for (size_t f = 0; f < times.size(); ++f) {
+    const double t = times[f];
+    const std::string at = "mesh sequence: frame " + std::to_string(f) + ": time " + ShortestText(t) + " s";
+    if (!(t >= 0 && t <= std::numeric_limits<float>::max())) {
+      diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(file), at + " is not a finite time >= 0 that float32 holds");
+      return false;
+    }
+    keys[f] = KeyAtOrBefore(t);
+    if (f > 0 && !(t > times[f - 1])) {
+      diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(file),
+                 at + " is not after the previous frame's " + ShortestText(times[f - 1]) + " s");
+      return false;
+    }
+    if (f > 0 && !(keys[f] > keys[f - 1])) {
+      diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(file),
+                 at + " is too close to the previous frame's for float32 key times");
+      return false;
+    }
+  }
+  return true;
+}
+
+// Every position finite, every normal finite and of unit length; false with an error naming
+// the first frame and vertex that is not.
+bool SequenceValues(const GltfMeshSequence& s, const std::string& file, Diagnostics& diag) {
+  const size_t nv = s.vertex_count;
+  const auto fail = [&](size_t i, const char* what) {
+    diag.Error(DiagCode::kInvalidArgument, SourceLocation::File(file),
+               "mesh sequence: frame " + std::to_string(i / nv) + ", vertex " + std::to_string(i % nv) + ": " + what);
+    return false;
+  };
+  for (size_t i = 0; i < s.positions.size() / 3; ++i) {
+    if (!Vec3(s.positions[3 * i], s.positions[3 * i + 1], s.positions[3 * i + 2]).allFinite()) {
+      return fail(i, "position is not finite");
+    }
+  }
+  for (size_t i = 0; i < s.normals.size() / 3; ++i) {
+    const Vec3 n(s.normals[3 * i], s.normals[3 * i + 1], s.normals[3 * i + 2]);
+    if (!(std::abs(n.norm() - 1.0) <= kUnitNormalTolerance)) return fail(i, "normal is not of unit length");
+  }
+  return true;
+}
+
+// The contract of WriteGltfMeshSequence; false with an error. `keys`: the frames' key times.
+bool CheckSequence(const GltfMeshSequence& s, const std::string& file, std::vector<float>& keys, Diagnostics& diag) {
+  const auto fail = [&](DiagCode code, const std::string& message) {
+    diag.Error(code, SourceLocation::File(file), "mesh sequence: " + message);
+    return false;
+  };
+  const size_t nv = s.vertex_count, frames = s.times_s.size();
+  if (nv == 0 || frames == 0) return fail(DiagCode::kInvalidArgument, "needs at least one vertex and one frame");
+  if (s.triangles.empty() || s.triangles.size() % 3 != 0) {
+    return fail(DiagCode::kInvalidArgument,
+                std::to_string(s.triangles.size()) + " triangle indices: expected a positive multiple of 3");
+  }
+  for (size_t i = 0; i < s.triangles.size(); ++i) {
+    if (s.triangles[i] >= nv) {
+      return fail(DiagCode::kInvalidArgument, "triangle index " + std::to_string(i) + " is " + std::to_string(s.triangles[i]) +
+                                                  ", not below the vertex count " + std::to_string(nv));
+    }
+  }
+  if (s.positions.size() % (3 * nv) != 0 || s.positions.size() / (3 * nv) != frames) {
+    return fail(DiagCode::kInvalidArgument, std::to_string(s.positions.size()) + " position values for " +
+                                                std::to_string(frames) + " frames of " + std::to_string(nv) + " vertices");
+  }
+  if (!s.normals.empty() && s.normals.size() != s.positions.size()) {
+    return fail(DiagCode::kInvalidArgument, std::to_string(s.normals.size()) + " normal values for " +
+                                                std::to_string(s.positions.size()) + " position values");
+  }
+  // Vertex data, indices and the animation's keys (3 per frame) and shared scales.
+  const uint64_t bytes = 4 * (static_cast<uint64_t>(s.positions.size()) + s.normals.size() + s.triangles.size()) + 12 * frames + 96;
+  if (bytes > kMaxBinBytes) return fail(DiagCode::kLimitExceeded, "binary data larger than 4 GiB");
+  return SequenceKeys(s.times_s, file, keys, diag) && SequenceValues(s, file, diag);
+}
+
+// The document of a checked mesh sequence (the layout is in gltf.h).
+struct SequenceBuilder : DocumentParts {
+  SequenceBuilder(const GltfMeshSequence& sequence_in, const std::vector<float>& keys_in)
+      : sequence(sequence_in), keys(keys_in), prefix(sequence_in.name.empty() ? "frame" : sequence_in.name) {}
+
+  const GltfMeshSequence& sequence;
+  const std::vector<float>& keys;  // one per frame
+  const std::string prefix;
+
+  // "<prefix>_<f>", f zero-padded to the width of the last frame's number.
+  std::string Name(size_t f) const {
+    const std::string number = std::to_string(f);
+    const size_t width = std::to_string(keys.size() - 1).size();
+    return prefix + "_" + std::string(width - number.size(), '0') + number;
+  }
+
+  // One node and mesh per frame over the shared indices; every node but frame 0 at scale 0.
+  void AddFrames() {
+    b.bin.reserve(4 * (sequence.positions.size() + sequence.normals.size() + sequence.triangles.size()) + 12 * keys.size() + 96);
+    const int indices = b.AddTriangleIndices(sequence.triangles, sequence.vertex_count);
+    const size_t n = 3 * static_cast<size_t>(sequence.vertex_count);
+    const std::span<const float> positions(sequence.positions), normals(sequence.normals);
+    for (size_t f = 0; f < keys.size(); ++f) {
+      json attributes = {{"POSITION", b.AddFloats(positions.subspan(f * n, n), 3, "VEC3", kArrayBuffer, true)}};
+      if (!normals.empty()) attributes["NORMAL"] = b.AddFloats(normals.subspan(f * n, n), 3, "VEC3", kArrayBuffer, false);
+      const json primitive = {{"attributes", attributes}, {"indices", indices}, {"mode", 4}};
+      meshes.push_back({{"name", Name(f)}, {"primitives", json::array({primitive})}});
+      json node = {{"name", Name(f)}, {"mesh", f}};
+      if (f > 0) node["scale"] = {0.0, 0.0, 0.0};
+      scene_nodes.push_back(f);
+      nodes.push_back(std::move(node));
+    }
+  }
+
+  // A STEP scale channel per frame: 1 from its key until the next frame's, else 0 (frame 0 also
+  // before the first key, the last frame after the last). None for a single frame.
+  void AddAnimation() {
+    const size_t frames = keys.size();
+    if (frames < 2) return;
+    const int first = b.AddFloats(std::vector<float>{1, 1, 1, 0, 0, 0}, 3, "VEC3", 0, false);
+    const int last = b.AddFloats(std::vector<float>{0, 0, 0, 1, 1, 1}, 3, "VEC3", 0, false);
+    const int middle = frames > 2 ? b.AddFloats(std::vector<float>{0, 0, 0, 1, 1, 1, 0, 0, 0}, 3, "VEC3", 0, false) : -1;
+    json channels = json::array();
+    json samplers = json::array();
+    for (size_t f = 0; f < frames; ++f) {
+      const size_t from = f == 0 ? 0 : f - 1;
+      const size_t to = f + 1 == frames ? f : f + 1;
+      const int input = b.AddFloats(std::span<const float>(keys).subspan(from, to - from + 1), 1, "SCALAR", 0, true);
+      const int output = f == 0 ? first : f + 1 == frames ? last : middle;
+      samplers.push_back({{"input", input}, {"interpolation", "STEP"}, {"output", output}});
+      channels.push_back({{"sampler", f}, {"target", {{"node", f}, {"path", "scale"}}}});
+    }
+    animations.push_back({{"name", prefix}, {"channels", channels}, {"samplers", samplers}});
+  }
+};
+
 }  // namespace
 
 std::string WriteGlbBytes(const Skeleton& skeleton, std::span<const Clip> clips,
@@ -541,31 +721,27 @@ std::string WriteGlbBytes(const Skeleton& skeleton, std::span<const Clip> clips,
                           Diagnostics& diagnostics) {
   Document document;
   if (!BuildDocument(skeleton, clips, skinned_meshes, options, "<memory>", document, diagnostics)) return {};
-  return GlbBytes(document.doc, document.bin);
+  return GlbBytes(document.doc.dump(), document.bin);
 }
 
 Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::span<const Clip> clips,
                       std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options) {
   Diagnostics diag;
   Document document;
-  if (!BuildDocument(skeleton, clips, skinned_meshes, options, path, document, diag)) return diag;
-  if (document.bin.size() > 0xFFFFFFF0ull) {
-    diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "binary data larger than 4 GiB");
-    return diag;
-  }
-  // .gltf and its .bin appear together (the .bin first, so a .gltf never names a missing one).
-  OutputGroup outputs;
-  if (options.binary) {
-    if (WriteFileBytes(path, GlbBytes(document.doc, document.bin), diag)) outputs.Commit(diag);
-    return diag;
-  }
-  if (!document.bin.empty()) {
-    std::filesystem::path bin_path(path);
-    bin_path.replace_extension(".bin");
-    document.doc["buffers"][0]["uri"] = UriEncode(bin_path.filename().string());
-    if (!WriteFileBytes(bin_path.string(), document.bin, diag)) return diag;
-  }
-  if (WriteFileBytes(path, document.doc.dump(1), diag)) outputs.Commit(diag);
+  if (BuildDocument(skeleton, clips, skinned_meshes, options, path, document, diag)) WriteDocument(path, document, options.binary, diag);
+  return diag;
+}
+
+Diagnostics WriteGltfMeshSequence(const std::string& path, const GltfMeshSequence& sequence, const GltfWriteOptions& options) {
+  Diagnostics diag;
+  std::vector<float> keys;
+  if (!CheckSequence(sequence, path, keys, diag)) return diag;
+  SequenceBuilder builder(sequence, keys);
+  builder.AddFrames();
+  builder.AddAnimation();
+  Document document;
+  builder.Finish(options, document);
+  WriteDocument(path, document, options.binary, diag);
   return diag;
 }
 

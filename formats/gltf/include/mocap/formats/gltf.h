@@ -239,6 +239,43 @@ struct GltfWriteOptions {
 Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::span<const Clip> clips,
                       std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options);
 
+// An animated mesh as one mesh per frame over a shared index list; glTF units (metres, +Y up).
+struct GltfMeshSequence {
+  std::string name;                 // node/mesh name prefix (empty: "frame")
+  uint32_t vertex_count = 0;
+  std::vector<uint32_t> triangles;  // 3 per triangle, shared by every frame
+  std::vector<double> times_s;      // one per frame, strictly increasing
+  std::vector<float> positions;     // frames x vertex_count x 3
+  std::vector<float> normals;       // the same size, or empty (then none are written)
+};
+
+// Writes `sequence` to .glb or .gltf (+ .bin) as the other glTF writers do (all-or-nothing through the
+// project's output transaction, the same asset/provenance fields from GltfWriteOptions). Errors
+// (sizes that do not match, times not increasing, non-finite values, over the glTF/size limits) are
+// returned, nothing written.
+//
+// For meshes whose deformation no skin carries (SCAPE bodies). The layout, so that any glTF
+// viewer plays it:
+//  - frame f is node f with mesh f (both named "<name>_<f>", f zero-padded to the width of the
+//    last frame's number), a scene root; its one triangle primitive has its own POSITION (with
+//    min/max) and NORMAL accessors and the one index accessor all frames share (16-bit below
+//    65,536 vertices, else 32-bit);
+//  - nodes other than frame 0 have scale 0, so a viewer that plays no animation shows frame 0;
+//  - one animation (named <name>) with a STEP scale channel per frame that shows the frame (scale
+//    1) from its key time until the next frame's and hides it (scale 0) otherwise: keys at the
+//    previous, its own and the next frame's time with scales 0, 1, 0 (frame 0: 1, 0; the last
+//    frame: 0, 1), so before the first time frame 0 shows and after the last the last frame
+//    does. A single frame has no animation.
+//  - key times are float32 rounded down (toward 0): at a frame's time as given in double, a
+//    reader comparing it with the float keys finds that frame's key at or before it and the next
+//    frame's after it, so exactly that frame shows.
+// Checked before anything is written: vertex_count > 0, at least one frame and one triangle,
+// every index below vertex_count, the sizes above, finite values, times >= 0 and strictly
+// increasing after the float32 rounding, normals of unit length within 0.00674 (the tolerance of
+// glTF-Validator's ACCESSOR_VECTOR3_NON_UNIT), and the binary data below 4 GiB.
+// GltfWriteOptions::step and keep_units_node do not apply and are ignored.
+Diagnostics WriteGltfMeshSequence(const std::string& path, const GltfMeshSequence& sequence, const GltfWriteOptions& options);
+
 // In-memory variant: the .glb bytes (options.binary is ignored).
 std::string WriteGlbBytes(const Skeleton& skeleton, std::span<const Clip> clips,
                           std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options,
