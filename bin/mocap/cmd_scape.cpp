@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // mocap scape synth --makehuman DIR --poses N --shapes M --seed S -o OUTDIR [--motion FILE ...]
 // mocap scape train --poses DIR --shapes DIR [--makehuman DIR] [--procrustes] [--components K | --variance V] -o MODEL.scape
-// mocap scape eval MODEL [--shape COEFFS.json] [--pose MOTION [--frames ...]] -o OUT.(obj|pc2|mdd)
+// mocap scape eval MODEL [--shape COEFFS.json] [--pose MOTION [--frames ...]] -o OUT.(obj|pc2|mdd|glb|gltf|exr)
 // mocap scape fit MODEL --mesh BODY.obj [--json] [-o COEFFS.json]
 //   The SCAPE training set from MakeHuman's CC0 assets: OUTDIR/poses/pose_NNNN.obj (one body
 //   posed by DQS), OUTDIR/shapes/shape_NNNN.obj (base.obj plus convex mixes of targets/*.target,
@@ -28,10 +28,16 @@
 #include "mocap/body/scape_procrustes.h"
 #include "mocap/body/scape_training.h"
 #include "mocap/body/training_set.h"
+#include "mocap/formats/gltf.h"
 #include "mocap/formats/makehuman.h"
+#ifdef MOCAP_HAVE_OPENEXR
+#include "mocap/formats/vat.h"
+#endif
 #include "mocap/formats/vertex_cache.h"
+#include "mocap/formats/writer_coordinates.h"
 #include "mocap/retarget/retarget_job.h"
 #include "mocap/skeleton/local_to_model_job.h"
+#include "mocap/skin/mesh_normals.h"
 #include "mocap/skin/skinner.h"
 
 namespace mocap::cli {
@@ -551,6 +557,7 @@ int RunTrain(const TrainArgs& args) {
 
 struct EvalArgs {
   std::string model, shape, pose, frames, out;
+  bool vat_half = false, vat_offsets = false, vat_normals = false;  // .exr
   InputOptions input;
 };
 
@@ -594,18 +601,19 @@ int ReadShape(const std::string& path, const body::ScapeModel& model, uint64_t m
 }
 
 // The poses to evaluate: the rest pose, or the selected frames of --pose retargeted onto the model.
-// `times`: each pose's time in the motion (seconds; the rest pose: 0); `first_frame`: the number of the first.
+// `times`: each pose's time in the motion (seconds; the rest pose: 0); `first_frame`: the number of the first;
+// `frame_time`: the motion's seconds per frame (the rest pose: 0).
 int EvalPoses(const EvalArgs& args, const body::ScapeModel& model, std::vector<std::vector<Quat>>& poses,
-              std::vector<double>& times, int64_t& first_frame) {
+              std::vector<double>& times, int64_t& first_frame, double& frame_time) {
   if (args.pose.empty()) {
     times.push_back(0.0);
+    frame_time = 0;
     poses.emplace_back();
     for (const Transform& t : model.skeleton.rest_local) poses.back().push_back(t.rotation);
     return kExitOk;
   }
   std::vector<std::vector<Quat>> frames;
   std::vector<Json> sources;
-  double frame_time = 0;
   if (const int c = RetargetedFrames("scape eval", {args.pose}, args.input, model.skeleton, frames, sources, &frame_time))
     return c;
   std::string error;
@@ -648,10 +656,98 @@ bool WriteFrames(const EvalArgs& args, const body::ScapeModel& model, const std:
   return ext == ".pc2" ? pc2.Close(d) : mdd.Close(d);
 }
 
+// One evaluated frame (#V x 3 floats) as a mesh: the model's triangles and area-weighted normals.
+skin::Mesh FrameMesh(const body::ScapeModel& model, const std::vector<float>& positions) {
+  skin::Mesh mesh;
+  mesh.positions = positions;
+  mesh.triangles = model.triangles;
+  skin::ComputeVertexNormals(mesh);
+  return mesh;
+}
+
+// The frames as a glTF mesh sequence (one mesh per frame, see formats::WriteGltfMeshSequence):
+// positions from the model's coordinates into glTF's metres, +y up, normals computed per frame
+// and turned with them.
+bool WriteGltfFrames(const EvalArgs& args, const body::ScapeModel& model, const std::vector<std::vector<float>>& frames,
+                     std::span<const double> times, Diagnostics& d) {
+  const CoordinateSystem gltf = CoordinateSystem::Gltf();
+  formats::WarnUnknownUnit(model.skeleton.coords, gltf, "glTF", args.out, d);
+  const CoordinateChange change = ChangeBetween(model.skeleton.coords, gltf);
+  formats::GltfMeshSequence sequence;
+  sequence.name = fs::path(args.out).stem().string();
+  sequence.vertex_count = static_cast<uint32_t>(model.vertex_count());
+  sequence.times_s.assign(times.begin(), times.end());
+  for (const auto& f : frames) {
+    skin::Mesh mesh = FrameMesh(model, f);
+    skin::ChangeCoordinates(mesh, change);
+    sequence.positions.insert(sequence.positions.end(), mesh.positions.begin(), mesh.positions.end());
+    sequence.normals.insert(sequence.normals.end(), mesh.normals.begin(), mesh.normals.end());
+    if (sequence.triangles.empty()) sequence.triangles = std::move(mesh.triangles);  // a mirror reverses the winding
+  }
+  formats::GltfWriteOptions options;
+  options.binary = fs::path(args.out).extension() == ".glb";
+  options.source_file = args.model;
+  options.options_text = "mocap scape eval" + (args.shape.empty() ? "" : " --shape " + fs::path(args.shape).filename().string()) +
+                         (args.pose.empty() ? "" : " --pose " + fs::path(args.pose).filename().string()) +
+                         (args.frames.empty() ? "" : " --frames " + args.frames);
+  d.Append(formats::WriteGltfMeshSequence(args.out, sequence, options));
+  return !d.HasErrors();
+}
+
+#ifdef MOCAP_HAVE_OPENEXR
+// The frames as a vertex animation texture in the model's coordinates; with --vat-offsets, as
+// offsets from `rest` (the body of the shape in the rest pose), with --vat-normals also the
+// normals texture (normals computed per frame).
+bool WriteVatFrames(const EvalArgs& args, const body::ScapeModel& model, const std::vector<std::vector<float>>& frames,
+                    std::span<const double> times, double frame_time, std::span<const float> rest, Diagnostics& d) {
+  formats::VertexCache cache;
+  cache.vertex_count = static_cast<uint32_t>(model.vertex_count());
+  cache.times_s.assign(times.begin(), times.end());
+  for (const auto& f : frames) {
+    cache.positions.insert(cache.positions.end(), f.begin(), f.end());
+    if (!args.vat_normals) continue;
+    const skin::Mesh mesh = FrameMesh(model, f);
+    cache.normals.insert(cache.normals.end(), mesh.normals.begin(), mesh.normals.end());
+  }
+  formats::VatOptions options;
+  options.half = args.vat_half;
+  options.offsets_from_rest = args.vat_offsets;
+  options.write_normals = args.vat_normals;
+  if (frame_time > 0) options.fps = 1.0 / frame_time;
+  d.Append(formats::WriteVat(args.out, cache, rest, options));
+  return !d.HasErrors();
+}
+#endif
+
+// The body's vertex positions (#V x 3 floats) in each pose (local rotations, rest translations).
+std::vector<std::vector<float>> EvaluateBodies(const body::ScapeBody& scape, const body::ScapeModel& model,
+                                               const std::vector<std::vector<Quat>>& poses) {
+  std::vector<body::ScapePose> frames;
+  for (const auto& q : poses) frames.push_back({q, {}});
+  const size_t n = model.template_positions.size();
+  std::vector<double> y(n * frames.size());
+  scape.EvaluateFrames(frames, y, 0);
+  std::vector<std::vector<float>> out(poses.size());
+  for (size_t f = 0; f < poses.size(); ++f) {
+    out[f].assign(y.begin() + static_cast<std::ptrdiff_t>(f * n), y.begin() + static_cast<std::ptrdiff_t>((f + 1) * n));
+  }
+  return out;
+}
+
+// The -o extensions eval writes.
+bool IsEvalOutput(const std::string& ext) {
+  return ext == ".obj" || ext == ".pc2" || ext == ".mdd" || ext == ".glb" || ext == ".gltf" || ext == ".exr";
+}
+
 int RunEval(const EvalArgs& args) {
   const std::string ext = fs::path(args.out).extension().string();
-  if (ext != ".obj" && ext != ".pc2" && ext != ".mdd")
-    return UsageError("scape eval", "-o " + args.out + ": the output must be .obj, .pc2 or .mdd");
+  if (!IsEvalOutput(ext))
+    return UsageError("scape eval", "-o " + args.out + ": the output must be .obj, .pc2, .mdd, .glb, .gltf or .exr");
+#ifndef MOCAP_HAVE_OPENEXR
+  if (ext == ".exr") return UsageError("scape eval", "-o: this build has no OpenEXR (MOCAP_WITH_OPENEXR=OFF)");
+#endif
+  if ((args.vat_half || args.vat_offsets || args.vat_normals) && ext != ".exr")
+    return UsageError("scape eval", "--vat-half, --vat-offsets and --vat-normals apply to .exr output only");
   body::ScapeModel model;
   std::optional<body::ScapeSolver> solver;
   if (const int c = LoadModel(args.model, args.input, model, solver); c) return c;
@@ -662,24 +758,33 @@ int RunEval(const EvalArgs& args) {
   std::vector<std::vector<Quat>> poses;
   std::vector<double> times;
   int64_t first_frame = 0;
-  if (const int c = EvalPoses(args, model, poses, times, first_frame); c) return c;
+  double frame_time = 0;
+  if (const int c = EvalPoses(args, model, poses, times, first_frame, frame_time); c) return c;
   std::string error;
   auto scape = body::ScapeBody::Bind(model, *solver, beta, &error);
   if (!scape) {
     std::fprintf(stderr, "mocap scape eval: error: %s\n", error.c_str());
     return kExitBadInput;
   }
-  std::vector<body::ScapePose> frames;
-  for (const auto& q : poses) frames.push_back({q, {}});
-  std::vector<double> y(model.template_positions.size() * poses.size());
-  scape->EvaluateFrames(frames, y, 0);
-  std::vector<std::vector<float>> out(poses.size());
-  for (size_t f = 0; f < poses.size(); ++f) {
-    const size_t n = model.template_positions.size();
-    out[f].assign(y.begin() + static_cast<std::ptrdiff_t>(f * n), y.begin() + static_cast<std::ptrdiff_t>((f + 1) * n));
+  // --vat-offsets: the offsets are from the body in the rest pose, evaluated after the frames.
+  std::vector<std::vector<Quat>> bodies = poses;
+  if (args.vat_offsets) {
+    bodies.emplace_back();
+    for (const Transform& t : model.skeleton.rest_local) bodies.back().push_back(t.rotation);
   }
+  std::vector<std::vector<float>> out = EvaluateBodies(*scape, model, bodies);
+  const std::vector<float> rest = args.vat_offsets ? std::move(out.back()) : std::vector<float>();
+  out.resize(poses.size());
   Diagnostics d;
-  WriteFrames(args, model, out, times, static_cast<float>(first_frame), d);
+  if (ext == ".glb" || ext == ".gltf") {
+    WriteGltfFrames(args, model, out, times, d);
+#ifdef MOCAP_HAVE_OPENEXR
+  } else if (ext == ".exr") {
+    WriteVatFrames(args, model, out, times, frame_time, rest, d);
+#endif
+  } else {
+    WriteFrames(args, model, out, times, static_cast<float>(first_frame), d);
+  }
   PrintDiagnostics(d);
   if (d.HasErrors()) return ExitCodeFor(d);
   std::printf("%zu frames of %zu vertices written to %s\n", out.size(), model.vertex_count(), args.out.c_str());
@@ -746,7 +851,12 @@ void SetupModelCommands(CLI::App* scape, int& exit_code) {
   e->add_option("--shape", eval->shape, "COEFFS.json {\"shape\": [...]} (missing values 0)");
   e->add_option("--pose", eval->pose, "A motion, retargeted onto the model's skeleton");
   e->add_option("--frames", eval->frames, "Frames of --pose: A:B, i,j,k or all (default all)");
-  e->add_option("-o,--output", eval->out, "OUT.obj, .pc2 or .mdd")->required();
+  e->add_option("-o,--output", eval->out,
+                 "OUT.obj, .pc2, .mdd, .glb/.gltf (a mesh per frame, metres) or .exr (VAT + .json sidecar)")
+      ->required();
+  e->add_flag("--vat-half", eval->vat_half, "EXR: half-float texels (default float, exact)");
+  e->add_flag("--vat-offsets", eval->vat_offsets, "EXR: store offsets from the body of the shape in the rest pose");
+  e->add_flag("--vat-normals", eval->vat_normals, "EXR: also write <stem>_normals.exr");
   eval->input.Register(*e);
   e->callback([eval, &exit_code] { exit_code = RunEval(*eval); });
   auto fit = std::make_shared<FitArgs>();

@@ -11,7 +11,13 @@
 #include <set>
 
 #include "cli_run.h"
+#include "mocap/formats/gltf.h"
+#ifdef MOCAP_HAVE_OPENEXR
+#include "mocap/formats/vat.h"
+#endif
 #include "mocap/formats/vertex_cache.h"
+#include "mocap/skin/mesh_normals.h"
+#include "readback_util.h"
 
 namespace mocap::test {
 namespace {
@@ -191,7 +197,9 @@ TEST(ScapeTrain, BadInputsAreRefusedWithTheirPlace) {
   EXPECT_EQ(shape.code, 3);
   EXPECT_NE(shape.err.find("/shape/1"), std::string::npos) << shape.err;
   EXPECT_FALSE(fs::exists(t.dir.path / "x.obj"));
-  EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " -o " + ShellQuote(t.dir.path / "x.glb")).code, 2);
+  EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " -o " + ShellQuote(t.dir.path / "x.fbx")).code, 2);
+  EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " --vat-offsets -o " + ShellQuote(t.dir.path / "x.pc2")).code, 2);
+  EXPECT_FALSE(fs::exists(t.dir.path / "x.pc2"));
   WriteText(t.dir.path / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   const CliRun mesh = RunMocap("scape fit " + ShellQuote(t.model) + " --mesh " + ShellQuote(t.dir.path / "tri.obj"));
   EXPECT_EQ(mesh.code, 3);
@@ -300,6 +308,133 @@ TEST(ScapeTrain, ProcrustesRotationsStillBeatRigidPartsOnHeldOutPoses) {
   // poses are random ones, which turn joints inside a part, and the part's fit takes those in.)
   EXPECT_LT(learned, 0.5 * rigid);
 }
+
+// Frames 5 to 8 of 01_01.bvh (Frame Time .0083333) through eval to `out` (and to .pc2 as the
+// reference); the .pc2's frames, or nothing after a failure.
+std::optional<formats::VertexCache> EvalWalk(const Trained& t, const fs::path& out, const std::string& options = "") {
+  const fs::path pc2 = t.dir.path / "walk_5_8.pc2";
+  for (const fs::path& o : {out, pc2}) {
+    const CliRun r = RunMocap("scape eval " + ShellQuote(t.model) + " --pose " + Cmu0101() + " --frames 5:8 -o " +
+                              ShellQuote(o) + (o == out ? options : ""));
+    EXPECT_EQ(r.code, 0) << r.err;
+    if (r.code != 0) return std::nullopt;
+  }
+  auto cache = formats::ReadPc2(pc2.string(), {});
+  EXPECT_TRUE(cache.ok()) << cache.diagnostics.FormatAll();
+  if (!cache.ok()) return std::nullopt;
+  EXPECT_EQ(cache.value->frame_count(), 4u);
+  return std::move(*cache.value);
+}
+// eval's .obj of the model's mean shape in the rest pose.
+auto MeanBodyAtRest(const Trained& t) {
+  const fs::path obj = t.dir.path / "mean_rest.obj";
+  EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " -o " + ShellQuote(obj)).code, 0);
+  return formats::ReadObj(obj.string());
+}
+
+std::vector<double> WalkTimes() { return {5 * 0.0083333, 6 * 0.0083333, 7 * 0.0083333, 8 * 0.0083333}; }
+
+// glTF positions are float(0.1 x the dm value): the scale's rounding, half a float ulp.
+void ExpectMetresOfDecimetres(std::span<const float> metres, std::span<const float> dm, ErrorStats& stats) {
+  ASSERT_EQ(metres.size(), dm.size());
+  for (size_t i = 0; i < dm.size(); ++i) {
+    const double expected = 0.1 * static_cast<double>(dm[i]);
+    stats.Add(std::abs(metres[i] - expected) / (std::abs(expected) + 1e-30), "value " + std::to_string(i));
+  }
+}
+
+TEST(ScapeTrain, EvalToGlbIsValidatorCleanAndPlaysThePc2FramesInMetres) {
+  MOCAP_REQUIRE_SHARED();
+  const Trained& t = Model();
+  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const fs::path glb = t.dir.path / "walk.glb";
+  const auto pc2 = EvalWalk(t, glb);
+  ASSERT_TRUE(pc2);
+  const std::vector<double> times = WalkTimes();
+  const auto readings = ReadGltfIndependently(t.dir.path, {{glb, times}});
+  ASSERT_EQ(readings.size(), 1u);
+  ExpectCleanReading(readings[0]);
+  std::printf("validator: %s\n", readings[0]["validator"].dump().c_str());
+  ErrorStats three, ours;
+  for (size_t f = 0; f < times.size(); ++f) {
+    const nlohmann::json& shown = readings[0]["visible_meshes"][f];
+    ASSERT_EQ(shown.size(), 1u) << "t = " << times[f];
+    EXPECT_EQ(shown[0]["node"], f);
+    std::vector<float> read;
+    for (const auto& x : shown[0]["positions"]) read.push_back(static_cast<float>(x.get<double>()));
+    ExpectMetresOfDecimetres(read, pc2->Frame(f), three);
+  }
+  const auto asset = formats::ReadGltfFile(glb.string(), {});
+  ASSERT_TRUE(asset.ok()) << asset.diagnostics.FormatAll();
+  ASSERT_EQ(asset.value->primitives.size(), times.size());
+  const auto rest = MeanBodyAtRest(t);
+  ASSERT_TRUE(rest.ok()) << rest.diagnostics.FormatAll();
+  size_t normals_off = 0, same_as_next = 0;
+  for (size_t f = 0; f < times.size(); ++f) {
+    const skin::Mesh& g = asset.value->primitives[f].geometry;
+    ExpectMetresOfDecimetres(g.positions, pc2->Frame(f), ours);
+    EXPECT_EQ(g.triangles, rest.value->mesh.triangles);  // dm -> m turns nothing: the same winding
+    // The frame's own normals: the area-weighted normals of the .pc2's frame (dm -> m: the same).
+    skin::Mesh m;
+    m.positions.assign(pc2->Frame(f).begin(), pc2->Frame(f).end());
+    m.triangles = g.triangles;
+    skin::ComputeVertexNormals(m);
+    ASSERT_EQ(g.normals.size(), m.normals.size());
+    for (size_t i = 0; i < m.normals.size(); ++i) normals_off += g.normals[i] != m.normals[i];
+    if (f + 1 < times.size()) same_as_next += g.normals == asset.value->primitives[f + 1].geometry.normals;
+  }
+  std::printf("glb vs pc2 / 10: three.js max relative %.3g, ours %.3g\n", three.max, ours.max);
+  EXPECT_LE(three.max, 0x1p-24) << three.Summary();
+  EXPECT_LE(ours.max, 0x1p-24) << ours.Summary();
+  EXPECT_EQ(normals_off, 0u);
+  EXPECT_EQ(same_as_next, 0u);  // each frame has normals of its own
+  std::printf("walk.glb: %ju bytes for 4 frames of 13380 vertices\n", static_cast<uintmax_t>(fs::file_size(glb)));
+}
+
+#ifdef MOCAP_HAVE_OPENEXR
+TEST(ScapeTrain, EvalToExrReadsBackAsThePc2) {
+  MOCAP_REQUIRE_SHARED();
+  const Trained& t = Model();
+  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const fs::path exr = t.dir.path / "walk.exr";
+  const auto pc2 = EvalWalk(t, exr, " --vat-normals");
+  ASSERT_TRUE(pc2);
+  formats::VatInfo info;
+  auto vat = formats::ReadVat(exr.string(), {}, &info);
+  ASSERT_TRUE(vat.ok()) << vat.diagnostics.FormatAll();
+  EXPECT_EQ(vat.value->positions, pc2->positions);  // float texels: exact
+  ASSERT_EQ(info.times_s.size(), 4u);
+  for (size_t f = 0; f < 4; ++f) EXPECT_EQ(info.times_s[f], WalkTimes()[f]);
+  EXPECT_NEAR(info.fps, 1 / 0.0083333, 1e-9);
+  ASSERT_EQ(vat.value->normals.size(), pc2->positions.size());
+  // OpenEXR's own reader: texel (v % width, f * rows_per_frame + v / width).
+  std::string error;
+  const ExrImage image = ReadExrRgb(exr, error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(static_cast<uint32_t>(image.width), info.width);
+  size_t mismatches = 0;
+  for (size_t f = 0; f < 4; ++f) {
+    for (size_t v = 0; v < 13380; ++v) {
+      const size_t texel = (f * info.rows_per_frame + v / info.width) * info.width + v % info.width;
+      for (size_t c = 0; c < 3; ++c) mismatches += image.rgb[3 * texel + c] != pc2->positions[3 * (f * 13380 + v) + c];
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
+  // Offsets from the body in the rest pose (eval's .obj of the same shape): (p - rest) + rest
+  // rounds twice in float, within 2 ulp of the largest coordinate (< 16 dm).
+  const fs::path offsets = t.dir.path / "walk_offsets.exr";
+  ASSERT_TRUE(EvalWalk(t, offsets, " --vat-offsets"));
+  const auto rest = MeanBodyAtRest(t);
+  ASSERT_TRUE(rest.ok()) << rest.diagnostics.FormatAll();
+  auto from_rest = formats::ReadVat(offsets.string(), rest.value->mesh.positions, &info);
+  ASSERT_TRUE(from_rest.ok()) << from_rest.diagnostics.FormatAll();
+  EXPECT_TRUE(info.offsets_from_rest);
+  ASSERT_EQ(from_rest.value->positions.size(), pc2->positions.size());
+  ErrorStats e;
+  for (size_t i = 0; i < pc2->positions.size(); ++i) e.Add(std::abs(from_rest.value->positions[i] - pc2->positions[i]), "value " + std::to_string(i));
+  EXPECT_LE(e.max, 2 * 0x1p-19) << e.Summary();  // ulp(16) = 2^-19
+}
+#endif  // MOCAP_HAVE_OPENEXR
 
 }  // namespace
 }  // namespace mocap::test
