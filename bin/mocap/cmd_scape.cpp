@@ -21,6 +21,7 @@
 
 #include "cli_common.h"
 #include "command.h"
+#include "scape_cli.h"
 #include "mocap/base/atomic_output.h"
 #include "mocap/base/file_io.h"
 #include "mocap/body/scape_body.h"
@@ -35,7 +36,6 @@
 #endif
 #include "mocap/formats/vertex_cache.h"
 #include "mocap/formats/writer_coordinates.h"
-#include "mocap/retarget/retarget_job.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skin/mesh_normals.h"
 #include "mocap/skin/skinner.h"
@@ -61,31 +61,17 @@ struct SynthPose {
   Json source;
 };
 
-// The frames of the motions, retargeted onto the body's skeleton (root rotation kept, root
-// translation left at rest: the body stays in place). Empty with an exit code on failure.
-// `frame_time`, when given, gets the (last) motion's seconds per frame.
-int RetargetedFrames(const char* command, const std::vector<std::string>& motions, const InputOptions& input,
-                     const Skeleton& body, std::vector<std::vector<Quat>>& frames, std::vector<Json>& sources,
-                     double* frame_time = nullptr) {
+// The frames of the motions retargeted onto the body's skeleton: each frame's local rotations
+// (root rotation kept; the translations are left out, so a posed body stays in place) and where
+// it came from. An exit code on failure.
+int RetargetedFrames(const std::vector<std::string>& motions, const InputOptions& input, const Skeleton& body,
+                     std::vector<std::vector<Quat>>& frames, std::vector<Json>& sources) {
   for (const std::string& path : motions) {
-    int code = kExitOk;
-    auto loaded = LoadForCommand(path, input, code);
-    if (!loaded) return code;
-    Motion& source = loaded->motion;
-    CoordinateSystem in_body_axes = source.skeleton.coords;
-    in_body_axes.axes = body.coords.axes;
-    in_body_axes.axes_origin = body.coords.axes_origin;
-    ChangeCoordinates(source, in_body_axes);
-    const retarget::JointMap map = retarget::BuildJointMap(source.skeleton, body, {});
-    if (map.pairs.empty()) {
-      std::fprintf(stderr, "mocap %s: error: %s: no joint maps onto the body's skeleton\n", command, path.c_str());
-      return kExitBadInput;
-    }
-    const retarget::RetargetResult r = retarget::Retargeter(source.skeleton, body, map).Run(source.clip, {});
-    if (frame_time) *frame_time = source.clip.frame_time_s;
-    for (int64_t f = 0; f < r.clip.frame_count; ++f) {
+    BodyMotion motion;
+    if (const int code = RetargetOntoBody("scape synth", path, input, body, motion); code != kExitOk) return code;
+    for (int64_t f = 0; f < motion.clip.frame_count; ++f) {
       std::vector<Quat> q(static_cast<size_t>(body.joint_count()));
-      for (int32_t j = 0; j < body.joint_count(); ++j) q[static_cast<size_t>(j)] = r.clip.Local(f, j).rotation;
+      for (int32_t j = 0; j < body.joint_count(); ++j) q[static_cast<size_t>(j)] = motion.clip.Local(f, j).rotation;
       frames.push_back(std::move(q));
       sources.push_back(Json{{"motion", fs::path(path).filename().string()}, {"frame", f}});
     }
@@ -233,7 +219,7 @@ int RunSynth(const SynthArgs& args) {
   }
   std::vector<std::vector<Quat>> frames;
   std::vector<Json> sources;
-  if (const int code = RetargetedFrames("scape synth", args.motions, args.input, body.value->skeleton, frames, sources); code != kExitOk) return code;
+  if (const int code = RetargetedFrames(args.motions, args.input, body.value->skeleton, frames, sources); code != kExitOk) return code;
   body::TrainingRandom random(args.seed);
   const std::vector<SynthPose> poses = ChoosePoses(args, body.value->skeleton, frames, sources, random);
   std::error_code ec;
@@ -561,68 +547,47 @@ struct EvalArgs {
   InputOptions input;
 };
 
-// The model and its factorization; an exit code on failure.
-int LoadModel(const std::string& path, const InputOptions& input, body::ScapeModel& model,
-              std::optional<body::ScapeSolver>& solver) {
-  auto loaded = body::LoadScapeModel(path, input.limits);
-  PrintDiagnostics(loaded.diagnostics);
-  if (!loaded.ok()) return ExitCodeFor(loaded.diagnostics);
-  model = std::move(*loaded.value);
-  std::string error;
-  solver = body::ScapeSolver::Factor(model, &error);
-  if (!solver) {
-    std::fprintf(stderr, "%s: error: %s\n", path.c_str(), error.c_str());
-    return kExitBadInput;
+// A pose to evaluate: local rotations and translations of every joint.
+struct EvalPose {
+  std::vector<Quat> rotations;
+  std::vector<Vec3> translations;
+};
+
+EvalPose RestPose(const Skeleton& sk) {
+  EvalPose rest;
+  for (const Transform& t : sk.rest_local) {
+    rest.rotations.push_back(t.rotation);
+    rest.translations.push_back(t.translation);
   }
-  return kExitOk;
+  return rest;
 }
 
-// COEFFS.json = {"shape": [b1, ...]}: at most the model's component count.
-int ReadShape(const std::string& path, const body::ScapeModel& model, uint64_t max_bytes, std::vector<double>& beta) {
-  Diagnostics d;
-  const auto bytes = ReadFileBytes(path, max_bytes, d);
-  PrintDiagnostics(d);
-  if (!bytes) return kExitIo;
-  const Json j = Json::parse(*bytes, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("shape") || !j["shape"].is_array()) {
-    std::fprintf(stderr, "%s:1:1: error: /shape: expected {\"shape\": [numbers]}\n", path.c_str());
-    return kExitBadInput;
-  }
-  const Json& s = j["shape"];
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (!s[i].is_number() || i >= model.shape.component_count()) {
-      std::fprintf(stderr, "%s: error: /shape/%zu: %s\n", path.c_str(), i,
-                   s[i].is_number() ? "the model has fewer shape components" : "not a number");
-      return kExitBadInput;
-    }
-    beta.push_back(s[i].get<double>());
-  }
-  return kExitOk;
-}
-
-// The poses to evaluate: the rest pose, or the selected frames of --pose retargeted onto the model.
-// `times`: each pose's time in the motion (seconds; the rest pose: 0); `first_frame`: the number of the first;
-// `frame_time`: the motion's seconds per frame (the rest pose: 0).
-int EvalPoses(const EvalArgs& args, const body::ScapeModel& model, std::vector<std::vector<Quat>>& poses,
+// The poses to evaluate: the rest pose, or the selected frames of --pose retargeted onto the model
+// (its root translation moves the body). `times`: each pose's time in the motion (seconds; the
+// rest pose: 0); `first_frame`: the number of the first; `frame_time`: the motion's seconds per
+// frame (the rest pose: 0).
+int EvalPoses(const EvalArgs& args, const body::ScapeModel& model, std::vector<EvalPose>& poses,
               std::vector<double>& times, int64_t& first_frame, double& frame_time) {
+  const Skeleton& sk = model.skeleton;
   if (args.pose.empty()) {
     times.push_back(0.0);
     frame_time = 0;
-    poses.emplace_back();
-    for (const Transform& t : model.skeleton.rest_local) poses.back().push_back(t.rotation);
+    poses.push_back(RestPose(sk));
     return kExitOk;
   }
-  std::vector<std::vector<Quat>> frames;
-  std::vector<Json> sources;
-  if (const int c = RetargetedFrames("scape eval", {args.pose}, args.input, model.skeleton, frames, sources, &frame_time))
-    return c;
+  BodyMotion motion;
+  if (const int c = RetargetOntoBody("scape eval", args.pose, args.input, sk, motion); c) return c;
+  frame_time = motion.clip.frame_time_s;
   std::string error;
-  const auto selection = ParseFrameSelection(args.frames.empty() ? "all" : args.frames,
-                                             static_cast<int64_t>(frames.size()), error);
+  const auto selection = ParseFrameSelection(args.frames.empty() ? "all" : args.frames, motion.clip.frame_count, error);
   if (!selection) return UsageError("scape eval", "--frames: " + error);
   first_frame = selection->frames.empty() ? 0 : selection->frames.front();
   for (int64_t f : selection->frames) {
-    poses.push_back(frames[static_cast<size_t>(f)]);
+    EvalPose& pose = poses.emplace_back();
+    for (int32_t j = 0; j < sk.joint_count(); ++j) {
+      pose.rotations.push_back(motion.clip.Local(f, j).rotation);
+      pose.translations.push_back(motion.clip.Local(f, j).translation);
+    }
     times.push_back(static_cast<double>(f) * frame_time);
   }
   return kExitOk;
@@ -719,11 +684,11 @@ bool WriteVatFrames(const EvalArgs& args, const body::ScapeModel& model, const s
 }
 #endif
 
-// The body's vertex positions (#V x 3 floats) in each pose (local rotations, rest translations).
+// The body's vertex positions (#V x 3 floats) in each pose.
 std::vector<std::vector<float>> EvaluateBodies(const body::ScapeBody& scape, const body::ScapeModel& model,
-                                               const std::vector<std::vector<Quat>>& poses) {
+                                               const std::vector<EvalPose>& poses) {
   std::vector<body::ScapePose> frames;
-  for (const auto& q : poses) frames.push_back({q, {}});
+  for (const EvalPose& p : poses) frames.push_back({p.rotations, p.translations});
   const size_t n = model.template_positions.size();
   std::vector<double> y(n * frames.size());
   scape.EvaluateFrames(frames, y, 0);
@@ -750,12 +715,12 @@ int RunEval(const EvalArgs& args) {
     return UsageError("scape eval", "--vat-half, --vat-offsets and --vat-normals apply to .exr output only");
   body::ScapeModel model;
   std::optional<body::ScapeSolver> solver;
-  if (const int c = LoadModel(args.model, args.input, model, solver); c) return c;
+  if (const int c = LoadScapeForCommand(args.model, args.input, model, solver); c) return c;
   std::vector<double> beta;
   if (!args.shape.empty()) {
-    if (const int c = ReadShape(args.shape, model, args.input.limits.max_bytes, beta); c) return c;
+    if (const int c = ReadScapeShape(args.shape, model, args.input.limits.max_bytes, beta); c) return c;
   }
-  std::vector<std::vector<Quat>> poses;
+  std::vector<EvalPose> poses;
   std::vector<double> times;
   int64_t first_frame = 0;
   double frame_time = 0;
@@ -767,11 +732,8 @@ int RunEval(const EvalArgs& args) {
     return kExitBadInput;
   }
   // --vat-offsets: the offsets are from the body in the rest pose, evaluated after the frames.
-  std::vector<std::vector<Quat>> bodies = poses;
-  if (args.vat_offsets) {
-    bodies.emplace_back();
-    for (const Transform& t : model.skeleton.rest_local) bodies.back().push_back(t.rotation);
-  }
+  std::vector<EvalPose> bodies = poses;
+  if (args.vat_offsets) bodies.push_back(RestPose(model.skeleton));
   std::vector<std::vector<float>> out = EvaluateBodies(*scape, model, bodies);
   const std::vector<float> rest = args.vat_offsets ? std::move(out.back()) : std::vector<float>();
   out.resize(poses.size());
@@ -800,7 +762,7 @@ struct FitArgs {
 int RunFit(const FitArgs& args) {
   body::ScapeModel model;
   std::optional<body::ScapeSolver> solver;
-  if (const int c = LoadModel(args.model, args.input, model, solver); c) return c;
+  if (const int c = LoadScapeForCommand(args.model, args.input, model, solver); c) return c;
   std::vector<double> target;
   if (const int c = ReadTrainingObj(args.mesh, model.vertex_count(), args.input.limits.max_bytes, target); c) return c;
   const std::vector<double> beta = body::FitShapeCoefficients(model, target);

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// mocap skin MOTION [--mesh MESH] -o OUT [--method rigid|lbs|dqs|blend] [--fps F | --times t,...]
+// mocap skin MOTION [--mesh MESH | --scape MODEL [--shape COEFFS.json]] -o OUT [--method rigid|lbs|dqs|blend]
+//           [--fps F | --times t,...]
 // Drives a mesh's skeleton with a motion (joints matched by name, by the retarget library's
 // MotionDriver) and writes the skinned vertices per frame: .pc2, .mdd, .obj (a sequence, see
 // --help), .exr (vertex animation texture + JSON sidecar) or .glb/.gltf/.fbx (skin + animation).
@@ -7,7 +8,8 @@
 // OBJ (automatic weights on the motion's skeleton at rest), a skinned glTF, or an FBX/Collada
 // file with a skinned mesh (through Assimp; vertices as Assimp delivers them after joining
 // identical vertices). Without --mesh the motion must be a skinned glTF (its own meshes and
-// animation).
+// animation). MODEL: a SCAPE body (mocap scape train); the motion is retargeted onto its
+// skeleton and each frame is the model's least-squares body, so its glTF is a mesh sequence.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +22,8 @@
 #include "cli_common.h"
 #include "command.h"
 #include "mocap/base/sha256.h"
+#include "mocap/body/scape_body.h"
+#include "scape_cli.h"
 #ifdef MOCAP_HAVE_ASSIMP
 #include "mocap/formats/assimp_io.h"
 #endif
@@ -32,6 +36,7 @@
 #include "mocap/formats/vertex_cache.h"
 #include "mocap/retarget/motion_driver.h"
 #include "mocap/skeleton/local_to_model_job.h"
+#include "mocap/skeleton/resample.h"
 #include "mocap/skin/auto_weights.h"
 #include "mocap/skin/mesh_normals.h"
 #include "mocap/skin/skinner.h"
@@ -42,6 +47,8 @@ namespace {
 struct SkinArgs {
   std::string motion;
   std::string mesh;
+  std::string scape;  // --scape MODEL.scape instead of --mesh
+  std::string shape;  // --shape COEFFS.json (with --scape)
   std::string out;
   std::string method = "lbs";
   std::string fps_text;
@@ -63,6 +70,14 @@ struct SkinArgs {
   OutputCoordinateOptions output;  // unit and axes of the written vertices (default: the mesh's)
 };
 
+// A SCAPE body (--scape) and the motion retargeted onto its skeleton. Held by pointer: the body
+// refers to the solver, which must stay where it is.
+struct ScapeRig {
+  body::ScapeModel model;
+  std::optional<body::ScapeSolver> solver;
+  std::optional<body::ScapeBody> body;
+};
+
 // A skeleton and the meshes bound to it, in output vertex order.
 struct Rig {
   Skeleton skeleton;
@@ -73,6 +88,8 @@ struct Rig {
   std::optional<formats::GltfAsset> gltf;
   int32_t gltf_animation = -1;
   std::vector<int32_t> node_of_joint;
+  // --scape: the body; `meshes` then holds its rest mesh (in that shape), without a binding.
+  std::unique_ptr<ScapeRig> scape;
 };
 
 
@@ -256,6 +273,12 @@ int CheckSkinArgs(const SkinArgs& args, const std::string& out_ext) {
   if (args.auto_weights != "rigid" && args.auto_weights != "smooth") return UsageError("skin", "--auto-weights must be rigid or smooth");
   if (args.precision != "float" && args.precision != "double") return UsageError("skin", "--precision must be float or double");
   if (!args.fps_text.empty() && !args.times_text.empty()) return UsageError("skin", "--fps and --times exclude each other");
+  if (!args.scape.empty() && !args.mesh.empty()) return UsageError("skin", "--scape and --mesh exclude each other");
+  if (!args.shape.empty() && args.scape.empty()) return UsageError("skin", "--shape needs --scape");
+  if (!args.scape.empty() && out_ext == ".fbx") {
+    return UsageError("skin", "-o: a SCAPE body deforms per frame and this FBX writer has no vertex caches: write .glb, "
+                              ".gltf, .pc2, .mdd, .obj or .exr");
+  }
   if (out_ext != ".pc2" && out_ext != ".mdd" && out_ext != ".obj" && out_ext != ".exr" && out_ext != ".glb" &&
       out_ext != ".gltf" && out_ext != ".fbx") {
     return UsageError("skin", "-o: output must end in .pc2, .mdd, .obj, .exr, .glb, .gltf or .fbx");
@@ -266,8 +289,43 @@ int CheckSkinArgs(const SkinArgs& args, const std::string& out_ext) {
   return kExitOk;
 }
 
-// The motion and the rig it drives: MOTION's own skinned glTF without --mesh, else --mesh.
+// --scape: the model in shape --shape, its rest mesh as the rig's mesh, and MOTION retargeted
+// onto its skeleton (so `motion` is on the rig's skeleton, in its units and axes).
+int LoadScapeRig(const SkinArgs& args, Rig& rig, std::optional<Motion>& motion) {
+  rig.scape = std::make_unique<ScapeRig>();
+  ScapeRig& scape = *rig.scape;
+  if (const int rc = LoadScapeForCommand(args.scape, args.input, scape.model, scape.solver); rc != kExitOk) return rc;
+  std::vector<double> beta;
+  if (!args.shape.empty()) {
+    if (const int rc = ReadScapeShape(args.shape, scape.model, args.input.limits.max_bytes, beta); rc != kExitOk) return rc;
+  }
+  std::string error;
+  scape.body = body::ScapeBody::Bind(scape.model, *scape.solver, beta, &error);
+  if (!scape.body) return Fail(args.scape + ": " + error, kExitBadInput);
+  BodyMotion retargeted;
+  if (const int rc = RetargetOntoBody("skin", args.motion, args.input, scape.model.skeleton, retargeted); rc != kExitOk)
+    return rc;
+  rig.skeleton = scape.model.skeleton;
+  motion = Motion{rig.skeleton, std::move(retargeted.clip)};
+  skin::SkinnedMesh rest;
+  std::vector<Quat> rotations;
+  for (const Transform& t : rig.skeleton.rest_local) rotations.push_back(t.rotation);
+  std::vector<double> y;
+  if (!body::EvaluateScape(scape.model, *scape.solver, rotations, beta, y, &error)) return Fail(error, kExitBadInput);
+  rest.mesh.name = "scape";
+  rest.mesh.positions.assign(y.begin(), y.end());
+  rest.mesh.triangles = scape.model.triangles;
+  skin::ComputeVertexNormals(rest.mesh);
+  rig.meshes.push_back(std::move(rest));
+  rig.description = "SCAPE body, " + std::to_string(scape.model.vertex_count()) + " vertices, " +
+                    std::to_string(beta.size()) + " of " + std::to_string(scape.model.shape.component_count()) +
+                    " shape coefficients given; motion retargeted: " + retargeted.summary;
+  return kExitOk;
+}
+
+// The motion and the rig it drives: MOTION's own skinned glTF without --mesh, else --mesh or --scape.
 int LoadMotionAndRig(const SkinArgs& args, Rig& rig, std::optional<Motion>& motion) {
+  if (!args.scape.empty()) return LoadScapeRig(args, rig, motion);
   if (args.mesh.empty()) {
     const std::string motion_ext = formats::LowerExtension(args.motion);
     if (motion_ext != ".glb" && motion_ext != ".gltf") return UsageError("skin", "--mesh is required unless MOTION is a skinned glTF");
@@ -355,6 +413,8 @@ struct SkinOutput {
   formats::VertexCache vat_cache;
   std::vector<float> rest_positions;
   Clip clip;  // glTF
+  // --scape to glTF: every frame's vertices (glTF coordinates), written as a mesh sequence.
+  std::optional<formats::GltfMeshSequence> sequence;
   mocap::Diagnostics d;
 };
 
@@ -433,6 +493,12 @@ uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const R
     what += " and " + std::to_string(joints) + " joints, upper estimate";
     return 65536 + joints * 12288 + nv * 48 + influences * 12 + uvs * 16 + triangles * 12 + frames * joints * 9 * 12;
   }
+  if (rig.scape) {
+    // A mesh sequence: per frame positions and normals, a node, a mesh and its animation keys;
+    // the indices once.
+    what += ", a glTF mesh sequence, upper estimate";
+    return 65536 + triangles * 12 + frames * (1024 + nv * 24);
+  }
   // glTF: positions, normals, uvs, joints and weights per vertex, the indices, and per frame
   // every joint's rotation, translation and scale.
   what += " and " + std::to_string(joints) + " joints, upper estimate";
@@ -492,7 +558,14 @@ int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig&
     PrintDiagnostics(out.d);
     return ExitCodeFor(out.d);
   }
-  if (out.glb) {
+  if (out.glb && rig.scape) {
+    // The sequence's frames play at the sample times (a mesh sequence keys them one by one).
+    out.sequence.emplace();
+    out.sequence->name = "scape";
+    out.sequence->vertex_count = nv;
+    out.sequence->triangles = rig.scape->model.triangles;
+    out.sequence->times_s = times;
+  } else if (out.glb) {
     if (!uniform) return UsageError("skin", "--times cannot be written to glTF or FBX; use --fps");
     // glTF and FBX skins are linear blend: the file carries the skin and the animation, and
     // every viewer skins it with LBS whatever --method says.
@@ -510,7 +583,7 @@ int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig&
     out.clip.name = motion.clip.name.empty() ? "skin" : motion.clip.name;
     for (size_t j = 0; j < out.clip.translation_animated.size(); ++j) out.clip.translation_animated[j] = 1;
   }
-  out.want_normals = with_normals && (out.ext == ".obj" || (out.ext == ".exr" && args.vat_normals));
+  out.want_normals = with_normals && (out.ext == ".obj" || (out.ext == ".exr" && args.vat_normals) || out.sequence);
   if (out.ext == ".exr" && args.vat_normals && !with_normals) return Fail("--vat-normals: the mesh has no normals", kExitBadInput);
   return kExitOk;
 }
@@ -520,11 +593,28 @@ bool WriteSkinnedFrame(SkinOutput& out, std::span<const float> positions, std::s
   if (out.ext == ".pc2") return out.pc2.WriteFrame(positions, out.d);
   if (out.ext == ".mdd") return out.mdd.WriteFrame(positions, out.d);
   if (out.ext == ".obj") return out.obj.WriteFrame(positions, normals, out.d);
+  if (out.sequence) {
+    out.sequence->positions.insert(out.sequence->positions.end(), positions.begin(), positions.end());
+    out.sequence->normals.insert(out.sequence->normals.end(), normals.begin(), normals.end());
+  }
   if (out.ext == ".exr") {
     out.vat_cache.positions.insert(out.vat_cache.positions.end(), positions.begin(), positions.end());
     out.vat_cache.normals.insert(out.vat_cache.normals.end(), normals.begin(), normals.end());
   }
   return true;
+}
+
+// glTF options: binary for .glb, and the provenance of the motion. Its reader does not keep the
+// bytes, so they are read again here for the hash (and an error doing so is reported, not dropped).
+formats::GltfWriteOptions GltfProvenance(const SkinArgs& args, const std::string& options_text, SkinOutput& out) {
+  formats::GltfWriteOptions go;
+  go.binary = out.ext == ".glb";
+  go.source_file = args.motion;
+  if (const auto bytes = mocap::ReadFileBytes(args.motion, args.input.limits.max_bytes, out.d)) {
+    go.source_sha256 = mocap::Sha256Hex(*bytes);
+  }
+  go.options_text = options_text;
+  return go;
 }
 
 // Closes the streams or writes the whole-file outputs (.exr, .glb/.gltf, .fbx).
@@ -543,7 +633,10 @@ void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutp
     out.d.Append(formats::WriteVat(args.out, out.vat_cache, out.rest_positions, vo));
   }
 #endif
-  if (out.ext == ".fbx") {
+  if (out.sequence) {
+    const formats::GltfWriteOptions go = GltfProvenance(args, "mocap skin --scape " + std::filesystem::path(args.scape).filename().string(), out);
+    out.d.Append(formats::WriteGltfMeshSequence(args.out, *out.sequence, go));
+  } else if (out.ext == ".fbx") {
     // The weights this command skinned with (the --influences largest, renormalized), so that an
     // FBX reader's linear blend gives the vertices `skin` writes to its caches.
     std::vector<skin::SkinnedMesh> meshes = rig.meshes;
@@ -555,15 +648,7 @@ void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutp
     const std::vector<Clip> clips = {out.clip};
     out.d.Append(formats::WriteFbx(args.out, rig.skeleton, clips, meshes, formats::FbxWriteOptions{}));
   } else if (out.glb) {
-    formats::GltfWriteOptions go;
-    go.binary = out.ext == ".glb";
-    go.source_file = args.motion;
-    // The provenance hash of the motion; its reader does not keep the bytes, so they are read
-    // again here (and an error doing so is reported, not dropped).
-    if (const auto bytes = mocap::ReadFileBytes(args.motion, args.input.limits.max_bytes, out.d)) {
-      go.source_sha256 = mocap::Sha256Hex(*bytes);
-    }
-    go.options_text = "mocap skin --method " + args.method;
+    const formats::GltfWriteOptions go = GltfProvenance(args, "mocap skin --method " + args.method, out);
     const std::vector<Clip> clips = {out.clip};
     out.d.Append(formats::WriteGltf(args.out, rig.skeleton, clips, rig.meshes, go));
   }
@@ -580,6 +665,67 @@ void RigPose(const Rig& rig, const retarget::MotionDriver& driver, double t, std
   model.resize(rig.node_of_joint.size());
   for (size_t j = 0; j < model.size(); ++j) model[j] = world[static_cast<size_t>(rig.node_of_joint[j])];
 }
+
+// The frames of a SCAPE body at the sample times: the retargeted clip sampled at each time (its
+// root translation moves the body), evaluated in batches on up to --threads threads.
+class ScapeFrames {
+ public:
+  ScapeFrames(const Rig& rig, const Clip& clip, const std::vector<double>& times, int threads)
+      : rig_(rig), clip_(clip), times_(times), threads_(threads) {
+    normals_mesh_.triangles = rig.scape->model.triangles;
+  }
+
+  // Positions (and normals when asked) of frame f as floats; frames are asked for in order.
+  bool Frame(size_t f, std::vector<float>& positions, std::vector<float>* normals) {
+    const size_t n = positions.size();
+    if (f < first_ || f >= first_ + count_) Evaluate(f);
+    const double* y = values_.data() + (f - first_) * n;
+    std::copy(y, y + n, positions.begin());
+    if (normals) {
+      normals_mesh_.positions.swap(positions);
+      skin::ComputeVertexNormals(normals_mesh_);
+      normals_mesh_.positions.swap(positions);
+      normals->swap(normals_mesh_.normals);
+    }
+    return ok_;
+  }
+
+ private:
+  static constexpr size_t kBatch = 32;
+
+  void Evaluate(size_t first) {
+    const Skeleton& sk = rig_.skeleton;
+    const auto joints = static_cast<size_t>(sk.joint_count());
+    first_ = first;
+    count_ = std::min(kBatch, times_.size() - first);
+    rotations_.resize(count_ * joints);
+    translations_.resize(count_ * joints);
+    std::vector<body::ScapePose> poses(count_);
+    for (size_t i = 0; i < count_; ++i) {
+      SampleLocalPoseOrRest(sk, clip_, times_[first + i], local_);
+      for (size_t j = 0; j < joints; ++j) {
+        rotations_[i * joints + j] = local_[j].rotation;
+        translations_[i * joints + j] = local_[j].translation;
+      }
+      poses[i] = {std::span<const Quat>(rotations_).subspan(i * joints, joints),
+                  std::span<const Vec3>(translations_).subspan(i * joints, joints)};
+    }
+    values_.resize(count_ * rig_.scape->model.template_positions.size());
+    ok_ = rig_.scape->body->EvaluateFrames(poses, values_, threads_);
+  }
+
+  const Rig& rig_;
+  const Clip& clip_;
+  const std::vector<double>& times_;
+  int threads_ = 1;
+  size_t first_ = 0, count_ = 0;
+  bool ok_ = true;
+  std::vector<Transform> local_;
+  std::vector<Quat> rotations_;
+  std::vector<Vec3> translations_;
+  std::vector<double> values_;
+  skin::Mesh normals_mesh_;
+};
 
 // Vertex streams (xyz triples) in other coordinates: positions scaled and turned, normals turned.
 void ChangeStreams(const CoordinateChange& change, std::vector<float>& positions, std::vector<float>& normals) {
@@ -625,15 +771,22 @@ int RunSkin(const SkinArgs& args) {
   if (args.output.given() && out_ext == ".fbx") {
     return UsageError("skin", "--out-units/--out-up do not apply to FBX output, which keeps the mesh's unit and axes");
   }
+  // A SCAPE body's glTF is a mesh sequence in glTF's own unit and axes.
+  if (rig.scape && (out_ext == ".glb" || out_ext == ".gltf")) written = CoordinateSystem::Gltf();
   const CoordinateChange output_change = ChangeBetween(rig.skeleton.coords, written);
   // The motion's source -> rig mapping is the retarget library's; skin only sees rig poses.
+  // (A SCAPE body's motion was retargeted onto its skeleton when it was loaded.)
   retarget::MotionDriver driver;
-  retarget::DriveReport drive_report;
-  mocap::Diagnostics drive_diagnostics;
-  if (!driver.Init(rig.skeleton, *motion, retarget::DriveOptions{}, drive_report, drive_diagnostics)) {
-    return Fail(drive_diagnostics, kExitBadInput);
+  if (rig.scape) {
+    std::fprintf(stderr, "mocap skin: %s\n", rig.description.c_str());
+  } else {
+    retarget::DriveReport drive_report;
+    mocap::Diagnostics drive_diagnostics;
+    if (!driver.Init(rig.skeleton, *motion, retarget::DriveOptions{}, drive_report, drive_diagnostics)) {
+      return Fail(drive_diagnostics, kExitBadInput);
+    }
+    std::fprintf(stderr, "mocap skin: %s; %s\n", rig.description.c_str(), drive_report.Summary().c_str());
   }
-  std::fprintf(stderr, "mocap skin: %s; %s\n", rig.description.c_str(), drive_report.Summary().c_str());
 
   std::vector<double> times;
   double fps = 30;
@@ -644,7 +797,11 @@ int RunSkin(const SkinArgs& args) {
   std::vector<skin::Skinner> skinners;
   size_t total_vertices = 0;
   bool with_normals = true;
-  if (int rc = MakeSkinners(args, method, rig, skinners, total_vertices, with_normals); rc != kExitOk) return rc;
+  if (rig.scape) {
+    total_vertices = rig.scape->model.vertex_count();  // normals come from each frame's triangles
+  } else if (int rc = MakeSkinners(args, method, rig, skinners, total_vertices, with_normals); rc != kExitOk) {
+    return rc;
+  }
   if (total_vertices > 0xffffffffull) return Fail("too many vertices", kExitBadInput);
   std::string budget_what;
   const uint64_t estimate = EstimateSkinBytes(args, out_ext, rig, times.size(), total_vertices, with_normals, budget_what);
@@ -664,13 +821,21 @@ int RunSkin(const SkinArgs& args) {
   std::vector<float> positions(static_cast<size_t>(out.vertex_count) * 3), normals;
   if (out.want_normals) normals.resize(positions.size());
   ProgressBar progress("skin", static_cast<int64_t>(times.size()), 200);
+  std::optional<ScapeFrames> scape_frames;
+  if (rig.scape) scape_frames.emplace(rig, motion->clip, times, args.threads);
   for (size_t f = 0; f < times.size(); ++f) {
-    RigPose(rig, driver, times[f], model);
-    if (out.glb) {
+    if (scape_frames) {
+      if (!scape_frames->Frame(f, positions, out.want_normals ? &normals : nullptr)) {
+        return Fail("SCAPE evaluation failed at frame " + std::to_string(f), kExitBadInput);
+      }
+    } else {
+      RigPose(rig, driver, times[f], model);
+    }
+    if (out.glb && !rig.scape) {
       ModelToLocal(rig.skeleton, model, static_cast<int64_t>(f), out.clip);
     } else {
       size_t failed_mesh = 0;
-      if (!SkinAll(skinners, rig, model, out.want_normals, positions, normals, failed_mesh)) {
+      if (!rig.scape && !SkinAll(skinners, rig, model, out.want_normals, positions, normals, failed_mesh)) {
         return Fail("skinning failed on mesh " + std::to_string(failed_mesh), kExitBadInput);
       }
       if (!output_change.is_identity()) ChangeStreams(output_change, positions, normals);
@@ -686,7 +851,7 @@ int RunSkin(const SkinArgs& args) {
   PrintDiagnostics(out.d);
   if (out.d.HasErrors()) return ExitCodeFor(out.d);
   std::fprintf(stderr, "mocap skin: wrote %zu frames x %u vertices (%s) to %s\n", times.size(), out.vertex_count,
-               skin::SkinningMethodName(method), args.out.c_str());
+               rig.scape ? "SCAPE" : skin::SkinningMethodName(method), args.out.c_str());
   if (CacheNeedsRestMesh(args, out.ext)) {
     std::fprintf(stderr, "mocap skin: wrote the rest mesh it applies to (same vertex order) to %s\n", RestMeshPath(args.out).c_str());
   }
@@ -701,6 +866,11 @@ void SetupSkin(CLI::App& app, int& exit_code) {
                   "MakeHuman folder (base.obj + default.mhskel + default_weights.mhw) or .mhskel, an OBJ "
                   "(automatic weights on the motion's skeleton), a skinned .glb/.gltf, or a skinned .fbx/.dae (through "
                   "Assimp); omit when MOTION is a skinned glTF");
+  auto* scape = cmd->add_option("--scape", args->scape,
+                                "A SCAPE body model (.scape, from mocap scape train) instead of --mesh: MOTION is "
+                                "retargeted onto its skeleton; glTF output is a mesh sequence");
+  cmd->add_option("--shape", args->shape, "--scape: shape coefficients COEFFS.json {\"shape\": [...]} (default the mean body)")
+      ->needs(scape);
   cmd->add_option("-o,--output", args->out,
                   "Output: .pc2, .mdd, .exr (VAT + .json sidecar), .glb/.gltf/.fbx (skin + animation), or .obj = "
                   "OBJ sequence (a run of # in the name is the zero-padded frame number, else _#### is inserted "
