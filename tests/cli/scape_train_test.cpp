@@ -18,84 +18,16 @@
 #include "mocap/formats/vertex_cache.h"
 #include "mocap/skin/mesh_normals.h"
 #include "readback_util.h"
+#include "scape_fixture.h"
 
 namespace mocap::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path MakeHumanDir() { return SharedData() / "body_models" / "makehuman"; }
-void WriteText(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
-std::string Cmu0101() { return ShellQuote(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh"); }
-
-// MakeHuman folders (links to the body's files) whose targets/ hold every fifth target (`held_out`)
-// or the other 24: shapes of the held-out set mix targets training never saw.
-fs::path SplitTargets(const fs::path& at, bool held_out) {
-  fs::create_directories(at / "targets");
-  for (const char* f : {"base.obj", "default.mhskel", "default_weights.mhw"}) fs::create_symlink(MakeHumanDir() / f, at / f);
-  std::vector<fs::path> targets;
-  for (const auto& e : fs::directory_iterator(MakeHumanDir() / "targets")) targets.push_back(e.path());
-  std::sort(targets.begin(), targets.end());
-  for (size_t i = 0; i < targets.size(); ++i) {
-    if ((i % 5 == 4) == held_out) fs::create_symlink(targets[i], at / "targets" / targets[i].filename());
-  }
-  return at;
-}
-
-// Two training sets (seed 3 for training over 24 targets, seed 4 held out over the other 6) and a
-// model trained on the first, each made once per process (ctest runs every test in its own).
-struct Trained {
-  TempDirGuard dir{"scape_train"};
-  bool synthesized = false;
-  CliRun train;
-  fs::path model;
-};
-
-Trained& Data() {
-  static Trained t;
-  return t;
-}
-
-// The sets only, for the tests that train their own model.
-const Trained& Sets() {
-  static const bool done = [] {
-    Trained& t = Data();
-    t.synthesized = true;
-    for (auto [name, seed, poses, shapes] : {std::tuple{"a", 3, 24, 16}, std::tuple{"b", 4, 4, 3}}) {
-      const fs::path folder = SplitTargets(t.dir.path / (std::string("mh_") + name), seed == 4);
-      const CliRun r = RunMocap("scape synth --makehuman " + ShellQuote(folder) + " --poses " +
-                                std::to_string(poses) + " --shapes " + std::to_string(shapes) + " --seed " +
-                                std::to_string(seed) + " --motion " + Cmu0101() + " -o " + ShellQuote(t.dir.path / name));
-      EXPECT_EQ(r.code, 0) << r.err;
-      t.synthesized = t.synthesized && r.code == 0;
-    }
-    // Held out: the motion frames of set b (its even poses; the odd ones are random poses, which
-    // turn joints inside a part that no regression joint sees).
-    for (const char* odd : {"pose_0001.obj", "pose_0003.obj"}) fs::remove(t.dir.path / "b" / "poses" / odd);
-    return true;
-  }();
-  (void)done;
-  return Data();
-}
-
-const Trained& Model() {
-  static const bool done = [] {
-    Trained& t = Data();
-    const fs::path a = Sets().dir.path / "a", b = t.dir.path / "b";
-    t.model = t.dir.path / "m.scape";
-    t.train = RunMocap("scape train --makehuman " + ShellQuote(MakeHumanDir()) + " --poses " + ShellQuote(a / "poses") +
-                       " --shapes " + ShellQuote(a / "shapes") + " --test-poses " + ShellQuote(b / "poses") +
-                       " --test-shapes " + ShellQuote(b / "shapes") + " --variance 0.999 -o " + ShellQuote(t.model));
-    std::printf("%s", t.train.out.c_str());
-    return true;
-  }();
-  (void)done;
-  return Data();
-}
-
 TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   EXPECT_NE(t.train.out.find("20 parts"), std::string::npos) << t.train.out;
   EXPECT_NE(t.train.out.find("explained variance: 1:"), std::string::npos) << t.train.out;
@@ -115,10 +47,10 @@ TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
 
 TEST(ScapeTrain, HeldOutShapesMixTargetsTrainingNeverSaw) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const nlohmann::json a = ParseJson(ReadText(t.dir.path / "a" / "manifest.json"));
-  const nlohmann::json b = ParseJson(ReadText(t.dir.path / "b" / "manifest.json"));
+  const nlohmann::json a = ParseJson(ReadText(t.sets / "a" / "manifest.json"));
+  const nlohmann::json b = ParseJson(ReadText(t.sets / "b" / "manifest.json"));
   std::set<std::string> trained;
   for (const auto& s : a["shapes"]) {
     for (const auto& name : s["targets"]) trained.insert(name.get<std::string>());
@@ -130,9 +62,9 @@ TEST(ScapeTrain, HeldOutShapesMixTargetsTrainingNeverSaw) {
 
 TEST(ScapeTrain, FitRecoversATrainingBodyAndEvalWritesIt) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
-  const fs::path body = t.dir.path / "a" / "shapes" / "shape_0002.obj", coeffs = t.dir.path / "c.json";
+  const fs::path body = t.sets / "a" / "shapes" / "shape_0002.obj", coeffs = t.dir.path / "c.json";
   const CliRun fit =
       RunMocap("scape fit " + ShellQuote(t.model) + " --mesh " + ShellQuote(body) + " --json -o " + ShellQuote(coeffs));
   ASSERT_EQ(fit.code, 0) << fit.err;
@@ -166,7 +98,7 @@ TEST(ScapeTrain, FitRecoversATrainingBodyAndEvalWritesIt) {
 
 TEST(ScapeTrain, EvalDrivesTheBodyWithAMotion) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   const fs::path out = t.dir.path / "walk.pc2", mdd = t.dir.path / "walk.mdd";
   const CliRun eval = RunMocap("scape eval " + ShellQuote(t.model) + " --pose " + Cmu0101() + " --frames 5:7 -o " +
@@ -188,7 +120,7 @@ TEST(ScapeTrain, EvalDrivesTheBodyWithAMotion) {
 
 TEST(ScapeTrain, BadInputsAreRefusedWithTheirPlace) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   const fs::path bad = t.dir.path / "bad.json";
   WriteText(bad, R"({"shape": [0.1, "x"]})");
@@ -209,7 +141,7 @@ TEST(ScapeTrain, BadInputsAreRefusedWithTheirPlace) {
 
 // A folder `name` of t.dir with poses/ holding links to `poses` and, unless `manifest` is null, a
 // manifest.json.
-fs::path PoseFolder(const Trained& t, const std::string& name, const std::vector<std::pair<fs::path, std::string>>& poses,
+fs::path PoseFolder(const ScapeData& t, const std::string& name, const std::vector<std::pair<fs::path, std::string>>& poses,
                     const nlohmann::json* manifest) {
   const fs::path at = t.dir.path / name;
   fs::create_directories(at / "poses");
@@ -220,12 +152,12 @@ fs::path PoseFolder(const Trained& t, const std::string& name, const std::vector
 
 TEST(ScapeTrain, TemplateComesFromTheManifestWithoutMakeHuman) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
+  const fs::path a = t.sets / "a", b = t.sets / "b";
   const nlohmann::json manifest = ParseJson(ReadText(b / "manifest.json"));
   ASSERT_TRUE(manifest.contains("makehuman")) << manifest.dump();
-  EXPECT_EQ(fs::path(manifest["makehuman"].get<std::string>()), t.dir.path / "mh_b");  // absolute, as synth read it
+  EXPECT_EQ(fs::path(manifest["makehuman"].get<std::string>()), t.sets / "mh_b");  // absolute, as synth read it
   // b's two motion poses with their manifest entries, and a pose of a that b's manifest does not list.
   const fs::path mixed = PoseFolder(t, "mixed",
                                     {{b / "poses" / "pose_0000.obj", "pose_0000.obj"},
@@ -242,9 +174,9 @@ TEST(ScapeTrain, TemplateComesFromTheManifestWithoutMakeHuman) {
 
 TEST(ScapeTrain, TemplateFolderMissingEverywhereIsAUsageError) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const fs::path b = t.dir.path / "b";
+  const fs::path b = t.sets / "b";
   const std::vector<std::pair<fs::path, std::string>> one = {{b / "poses" / "pose_0000.obj", "pose_0000.obj"}};
   const std::string rest = " --shapes " + ShellQuote(b / "shapes") + " -o " + ShellQuote(t.dir.path / "z.scape");
   const fs::path bare = PoseFolder(t, "bare", one, nullptr);
@@ -262,9 +194,9 @@ TEST(ScapeTrain, TemplateFolderMissingEverywhereIsAUsageError) {
 
 TEST(ScapeTrain, ManifestErrorsAreLocated) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const fs::path b = t.dir.path / "b";
+  const fs::path b = t.sets / "b";
   const std::vector<std::pair<fs::path, std::string>> one = {{b / "poses" / "pose_0000.obj", "pose_0000.obj"}};
   const std::string rest = " --shapes " + ShellQuote(b / "shapes") + " -o " + ShellQuote(t.dir.path / "z.scape");
   nlohmann::json manifest = ParseJson(ReadText(b / "manifest.json"));
@@ -286,9 +218,9 @@ TEST(ScapeTrain, ManifestErrorsAreLocated) {
 
 TEST(ScapeTrain, ProcrustesRotationsStillBeatRigidPartsOnHeldOutPoses) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
+  const fs::path a = t.sets / "a", b = t.sets / "b";
   // Three shapes only: the shape model is not what this test measures.
   const CliRun r = RunMocap("scape train --procrustes --poses " + ShellQuote(a / "poses") + " --shapes " +
                             ShellQuote(b / "shapes") + " --test-poses " + ShellQuote(b / "poses") + " -o " +
@@ -311,7 +243,7 @@ TEST(ScapeTrain, ProcrustesRotationsStillBeatRigidPartsOnHeldOutPoses) {
 
 // Frames 5 to 8 of 01_01.bvh (Frame Time .0083333) through eval to `out` (and to .pc2 as the
 // reference); the .pc2's frames, or nothing after a failure.
-std::optional<formats::VertexCache> EvalWalk(const Trained& t, const fs::path& out, const std::string& options = "") {
+std::optional<formats::VertexCache> EvalWalk(const ScapeData& t, const fs::path& out, const std::string& options = "") {
   const fs::path pc2 = t.dir.path / "walk_5_8.pc2";
   for (const fs::path& o : {out, pc2}) {
     const CliRun r = RunMocap("scape eval " + ShellQuote(t.model) + " --pose " + Cmu0101() + " --frames 5:8 -o " +
@@ -326,7 +258,7 @@ std::optional<formats::VertexCache> EvalWalk(const Trained& t, const fs::path& o
   return std::move(*cache.value);
 }
 // eval's .obj of the model's mean shape in the rest pose.
-auto MeanBodyAtRest(const Trained& t) {
+auto MeanBodyAtRest(const ScapeData& t) {
   const fs::path obj = t.dir.path / "mean_rest.obj";
   EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " -o " + ShellQuote(obj)).code, 0);
   return formats::ReadObj(obj.string());
@@ -345,7 +277,7 @@ void ExpectMetresOfDecimetres(std::span<const float> metres, std::span<const flo
 
 TEST(ScapeTrain, EvalToGlbIsValidatorCleanAndPlaysThePc2FramesInMetres) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   const fs::path glb = t.dir.path / "walk.glb";
   const auto pc2 = EvalWalk(t, glb);
@@ -394,7 +326,7 @@ TEST(ScapeTrain, EvalToGlbIsValidatorCleanAndPlaysThePc2FramesInMetres) {
 #ifdef MOCAP_HAVE_OPENEXR
 TEST(ScapeTrain, EvalToExrReadsBackAsThePc2) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   const fs::path exr = t.dir.path / "walk.exr";
   const auto pc2 = EvalWalk(t, exr, " --vat-normals");

@@ -2,7 +2,7 @@
 // mocap skin MOTION --scape MODEL: CMU 01_01, retargeted onto the MakeHuman skeleton, drives two
 // SCAPE bodies (two shape vectors fitted to two training bodies) to glTF mesh sequences that
 // glTF-Validator and three.js accept, and to .pc2 caches whose frames are those meshes bit for
-// bit. The model is trained on a small set here (seconds); the README has a larger one.
+// bit. The model is the small one of scape_fixture.h; the README has a larger one.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,39 +12,32 @@
 #include "cli_run.h"
 #include "mocap/formats/vertex_cache.h"
 #include "readback_util.h"
+#include "scape_fixture.h"
 
 namespace mocap::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path MakeHumanDir() { return SharedData() / "body_models" / "makehuman"; }
-std::string Cmu0101() { return ShellQuote(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh"); }
-
+// The model of scape_fixture.h and two shape vectors fitted (in this process) to two of its
+// training bodies.
 struct ScapeFixture {
-  TempDirGuard dir{"skin_scape"};
   fs::path model;
   fs::path shapes[2];
+  const ScapeData* data = nullptr;
   std::string error;  // of the step that failed, else empty
 };
 
 const ScapeFixture& Fixture() {
   static ScapeFixture f;
   static const bool done = [] {
-    const fs::path set = f.dir.path / "set";
-    f.model = f.dir.path / "m.scape";
-    const std::string mh = ShellQuote(MakeHumanDir());
-    const std::string steps[] = {
-        "scape synth --makehuman " + mh + " --poses 8 --shapes 6 --seed 7 --motion " + Cmu0101() + " -o " + ShellQuote(set),
-        "scape train --makehuman " + mh + " --poses " + ShellQuote(set / "poses") + " --shapes " +
-            ShellQuote(set / "shapes") + " --components 4 -o " + ShellQuote(f.model)};
-    for (const std::string& s : steps) {
-      const CliRun r = RunMocap(s);
-      if (r.code != 0) return (f.error = s + ": " + r.err), false;
-    }
+    const ScapeData& t = Model();
+    f.data = &t;
+    if (t.train.code != 0) return (f.error = "train: " + t.train.err), false;
+    f.model = t.model;
     for (int i = 0; i < 2; ++i) {
-      f.shapes[i] = f.dir.path / ("shape" + std::to_string(i) + ".json");
-      const fs::path body = set / "shapes" / (i == 0 ? "shape_0001.obj" : "shape_0004.obj");
+      f.shapes[i] = t.dir.path / ("shape" + std::to_string(i) + ".json");
+      const fs::path body = t.sets / "a" / "shapes" / (i == 0 ? "shape_0001.obj" : "shape_0004.obj");
       const CliRun r = RunMocap("scape fit " + ShellQuote(f.model) + " --mesh " + ShellQuote(body) + " -o " +
                                 ShellQuote(f.shapes[i]));
       if (r.code != 0) return (f.error = "fit: " + r.err), false;
@@ -68,8 +61,8 @@ TEST(SkinScape, TwoBodiesToCleanGlbAndPc2OfTheSameFrames) {
   std::vector<std::vector<float>> first_frames;
   for (int i = 0; i < 2; ++i) {
     SCOPED_TRACE(i);
-    const fs::path glb = f.dir.path / ("body" + std::to_string(i) + ".glb");
-    const fs::path pc2 = f.dir.path / ("body" + std::to_string(i) + ".pc2");
+    const fs::path glb = f.data->dir.path / ("body" + std::to_string(i) + ".glb");
+    const fs::path pc2 = f.data->dir.path / ("body" + std::to_string(i) + ".pc2");
     const std::string common = "skin " + Cmu0101() + " --scape " + ShellQuote(f.model) + " --shape " +
                                ShellQuote(f.shapes[i]) + " --fps 5";
     const CliRun g = RunMocap(common + " -o " + ShellQuote(glb));
@@ -83,11 +76,11 @@ TEST(SkinScape, TwoBodiesToCleanGlbAndPc2OfTheSameFrames) {
     ASSERT_EQ(cache.value->vertex_count, 13380u);
     const size_t frames = cache.value->frame_count();
     EXPECT_EQ(frames, 115u);  // 01_01: 2752 frames at 120 fps = 22.9 s, at 5 fps
-    EXPECT_TRUE(fs::exists(f.dir.path / ("body" + std::to_string(i) + "_rest.obj")));
+    EXPECT_TRUE(fs::exists(f.data->dir.path / ("body" + std::to_string(i) + "_rest.obj")));
     const std::vector<size_t> picked = {0, 57, frames - 1};
     std::vector<double> times;
     for (size_t k : picked) times.push_back(static_cast<double>(k) / 5.0);
-    const auto readings = ReadGltfIndependently(f.dir.path, {{glb, times}});
+    const auto readings = ReadGltfIndependently(f.data->dir.path, {{glb, times}});
     ASSERT_EQ(readings.size(), 1u);
     ExpectCleanReading(readings[0]);
     const auto& shown = readings[0]["visible_meshes"];
@@ -119,7 +112,7 @@ TEST(SkinScape, BodyFollowsTheRetargetedRoot) {
   MOCAP_REQUIRE_SHARED();
   const ScapeFixture& f = Fixture();
   ASSERT_TRUE(f.error.empty()) << f.error;
-  const fs::path retargeted = f.dir.path / "walk_mh.bvh", lbs = f.dir.path / "lbs.pc2", scape = f.dir.path / "scape.pc2";
+  const fs::path retargeted = f.data->dir.path / "walk_mh.bvh", lbs = f.data->dir.path / "lbs.pc2", scape = f.data->dir.path / "scape.pc2";
   ASSERT_EQ(RunMocap("retarget " + Cmu0101() + " --to " + ShellQuote(MakeHumanDir() / "default.mhskel") + " -o " +
                      ShellQuote(retargeted)).code, 0);
   const CliRun a = RunMocap("skin " + ShellQuote(retargeted) + " --mesh " + ShellQuote(MakeHumanDir()) +
@@ -160,14 +153,14 @@ TEST(SkinScape, RefusesWhatItCannotDo) {
   const ScapeFixture& f = Fixture();
   ASSERT_TRUE(f.error.empty()) << f.error;
   const std::string base = "skin " + Cmu0101() + " --scape " + ShellQuote(f.model);
-  const CliRun fbx = RunMocap(base + " -o " + ShellQuote(f.dir.path / "x.fbx"));
+  const CliRun fbx = RunMocap(base + " -o " + ShellQuote(f.data->dir.path / "x.fbx"));
   EXPECT_EQ(fbx.code, 2);
   EXPECT_NE(fbx.err.find("no vertex caches"), std::string::npos) << fbx.err;
-  EXPECT_EQ(RunMocap(base + " --mesh " + ShellQuote(MakeHumanDir()) + " -o " + ShellQuote(f.dir.path / "x.pc2")).code, 2);
+  EXPECT_EQ(RunMocap(base + " --mesh " + ShellQuote(MakeHumanDir()) + " -o " + ShellQuote(f.data->dir.path / "x.pc2")).code, 2);
   EXPECT_EQ(RunMocap("skin " + Cmu0101() + " --shape " + ShellQuote(f.shapes[0]) + " --mesh " + ShellQuote(MakeHumanDir()) +
-                     " -o " + ShellQuote(f.dir.path / "y.pc2")).code, 2);
-  EXPECT_FALSE(fs::exists(f.dir.path / "x.fbx"));
-  EXPECT_FALSE(fs::exists(f.dir.path / "x.pc2"));
+                     " -o " + ShellQuote(f.data->dir.path / "y.pc2")).code, 2);
+  EXPECT_FALSE(fs::exists(f.data->dir.path / "x.fbx"));
+  EXPECT_FALSE(fs::exists(f.data->dir.path / "x.pc2"));
 }
 
 }  // namespace
