@@ -4,4 +4,5 @@
 file(GLOB MOCAP_BODY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 mocap_add_library(body
   SOURCES ${MOCAP_BODY_SOURCES}
-  PUBLIC_DEPS mocap::skeleton mocap::skin)
+  PUBLIC_DEPS mocap::skeleton mocap::skin
+  PRIVATE_DEPS nanoflann::nanoflann)

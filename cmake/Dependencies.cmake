@@ -3,6 +3,7 @@
 # All of these come from Debian 12 packages installed by scripts/install-deps.sh.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(FastFloat REQUIRED)
+find_package(nanoflann REQUIRED)  # KD-trees of registration and deformation transfer (header-only)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)

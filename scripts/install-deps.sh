@@ -14,6 +14,7 @@ packages=(
   python3-imath  # Debian 12 ImathTargets.cmake references libPyImath; without it CMake warns
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libfast-float-dev libtbb-dev
+  libnanoflann-dev  # KD-trees of registration and deformation transfer
   zlib1g-dev  # the FBX writer's compressed arrays
   nodejs npm
 )
