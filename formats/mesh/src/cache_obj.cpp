@@ -161,6 +161,7 @@ bool ObjParser::Face(const std::vector<std::string_view>& tok, std::string_view 
     m_.mesh.triangles.insert(m_.mesh.triangles.end(), {static_cast<uint32_t>(fv_[0]), static_cast<uint32_t>(fv_[i - 1]),
                                                        static_cast<uint32_t>(fv_[i])});
     m_.triangle_group.push_back(group_);
+    m_.triangle_line.push_back(line_no);
   }
   return true;
 }

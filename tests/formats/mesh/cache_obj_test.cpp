@@ -58,6 +58,7 @@ TEST(ObjReader, TriangulatesPolygonsAndTracksGroups) {
   ASSERT_EQ(r.value->triangle_group.size(), 3u);
   EXPECT_EQ(r.value->groups[r.value->triangle_group[0]], "body");
   EXPECT_EQ(r.value->groups[r.value->triangle_group[2]], "helper");
+  EXPECT_EQ(r.value->triangle_line, (std::vector<uint32_t>{6, 6, 8}));  // the lines of the faces
 }
 
 TEST(ObjReader, ReportsLineAndColumn) {

@@ -148,6 +148,7 @@ enum class DiagCode : uint16_t {
   kBodyModelFormat = 1001,      // the container: magic, header, JSON members, counts, array layout
   kBodyModelVersion = 1002,     // a format version this build does not read
   kBodyModelData = 1003,        // the model's contents: a non-finite value, an index out of range, sizes
+  kBodyMesh = 1004,             // a mesh registration or transfer cannot use (degenerate, non-manifold, topology)
 };
 
 // "BVH005"-style tag for a code.

@@ -134,6 +134,7 @@ struct ObjMesh {
   skin::Mesh mesh;                       // positions in file order (vertex order preserved)
   std::vector<std::string> groups;       // distinct group names ("g"/"o"), first = "" (none)
   std::vector<uint32_t> triangle_group;  // per triangle, index into groups
+  std::vector<uint32_t> triangle_line;   // per triangle, the 1-based line of its face
   size_t polygon_count = 0;              // faces as written (before triangulation)
   bool normals_per_vertex = true;        // false: the file's vn indices differ per corner (dropped)
 };
