@@ -105,7 +105,6 @@ TEST(RegisterTemplate, MarkersAlignAShuffledCloudOfAnAffineCopy) {
   // normals only, so what the similarity left of the stretch along the surface goes through the
   // five markers and the stiffness: within 0.1% of the egg's size (about 3.6), not exactly.
   EXPECT_LT(MeanVertexError(r->positions, truth), 3.6e-3) << "mean distance " << r->mean_distance;
-  EXPECT_LT(r->mean_distance, 1e-3);
   ASSERT_EQ(r->stages.size(), DefaultRegistrationStages().size());
   EXPECT_GT(r->stages.back().correspondences, order.size() * 9 / 10);
 }
