@@ -73,17 +73,19 @@ std::optional<ScapeBody> ScapeBody::Bind(const ScapeModel& model, const ScapeSol
   ScapeBody body;
   body.solver_ = &solver;
   body.parents_ = model.skeleton.parents;
+  std::vector<Quat> rest_rotations;
   for (const Transform& t : model.skeleton.rest_local) {
-    body.rest_local_rotations_.push_back(t.rotation);
+    rest_rotations.push_back(t.rotation);
     body.rest_local_translations_.push_back(t.translation);
   }
-  for (const Mat4& m : RigidWorld(body.parents_, body.rest_local_rotations_, body.rest_local_translations_)) {
+  for (const Mat4& m : RigidWorld(body.parents_, rest_rotations, body.rest_local_translations_)) {
     body.rest_world_rotations_.push_back(m.topLeftCorner<3, 3>());
     body.rest_world_positions_.push_back(m.topRightCorner<3, 1>());
   }
   for (const ScapePart& p : model.parts)
-    body.parts_.push_back({p.driving_joint, {p.regression_joints[0], p.regression_joints[1]}});
+    body.parts_.push_back({p.driving_joint, p.regression_joints});
   body.triangle_parts_ = model.triangle_parts;
+  body.twist_references_ = TwistReferences(model);
   for (const ScapeComponent& c : solver.components())
     body.anchor_joints_.push_back(model.parts[c.anchor_part].driving_joint);
   body.edge_maps_ = FoldEdgeMaps(model, beta);
@@ -101,11 +103,8 @@ void ScapeBody::PoseParts(const ScapePose& pose, std::vector<PartFrame>& parts,
   const std::span<const Vec3> translations =
       pose.local_translations.empty() ? std::span<const Vec3>(rest_local_translations_) : pose.local_translations;
   const std::vector<Mat4> world = RigidWorld(parents_, pose.local_rotations, translations);
-  auto twist = [&](int32_t j) {
-    return j < 0 ? Vec3::Zero().eval()
-                 : JointTwist(rest_local_rotations_[static_cast<size_t>(j)],
-                              pose.local_rotations[static_cast<size_t>(j)]);
-  };
+  std::vector<Mat3> world_rotations(world.size());
+  for (size_t j = 0; j < world.size(); ++j) world_rotations[j] = world[j].topLeftCorner<3, 3>();
   auto rotation = [&](int32_t j) {
     return PartRotation(world[static_cast<size_t>(j)].topLeftCorner<3, 3>(),
                         rest_world_rotations_[static_cast<size_t>(j)]);
@@ -113,7 +112,7 @@ void ScapeBody::PoseParts(const ScapePose& pose, std::vector<PartFrame>& parts,
   parts.resize(parts_.size());
   for (size_t p = 0; p < parts_.size(); ++p) {
     parts[p].rotation = rotation(parts_[p].driving);
-    parts[p].input = MakeTwistInput(twist(parts_[p].regression[0]), twist(parts_[p].regression[1]));
+    parts[p].input = PartTwistInput(parts_[p].regression, twist_references_, rest_world_rotations_, world_rotations);
   }
   anchor_targets.resize(anchor_joints_.size());
   for (size_t c = 0; c < anchor_joints_.size(); ++c) {

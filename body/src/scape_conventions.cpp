@@ -5,8 +5,8 @@
 
 namespace mocap::body {
 
-Vec3 JointTwist(const Quat& rest_local_rotation, const Quat& local_rotation) {
-  Quat relative = (rest_local_rotation.conjugate() * local_rotation).normalized();
+Vec3 JointTwist(const Quat& rest_relative_rotation, const Quat& relative_rotation) {
+  Quat relative = (rest_relative_rotation.conjugate() * relative_rotation).normalized();
   // q and -q are one rotation; w >= 0 picks the representative whose angle lies in [0, pi].
   if (relative.w() < 0) relative.coeffs() = -relative.coeffs();
   const Vec3 axis_sin = relative.vec();  // axis * sin(angle / 2)
@@ -17,10 +17,46 @@ Vec3 JointTwist(const Quat& rest_local_rotation, const Quat& local_rotation) {
   return axis_sin * (angle / sin_half);
 }
 
+Vec3 RegressionTwist(const Mat3& rest_reference, const Mat3& rest_joint, const Mat3& reference, const Mat3& joint) {
+  return JointTwist(Quat(rest_reference.transpose() * rest_joint), Quat(reference.transpose() * joint));
+}
+
+std::vector<int32_t> TwistReferences(std::span<const int32_t> parents, std::span<const uint8_t> is_driving) {
+  std::vector<int32_t> reference(parents.size(), -1);
+  for (size_t j = 0; j < parents.size(); ++j) {
+    const int32_t p = parents[j];
+    if (p >= 0) reference[j] = is_driving[static_cast<size_t>(p)] ? p : reference[static_cast<size_t>(p)];
+  }
+  return reference;
+}
+
 TwistInput MakeTwistInput(const Vec3& twist1, const Vec3& twist2) {
   TwistInput input;
   input << twist1, twist2, 1.0;
   return input;
+}
+
+std::vector<Mat3> WorldRotations(std::span<const int32_t> parents, std::span<const Quat> local_rotations) {
+  std::vector<Mat3> world(parents.size());
+  for (size_t j = 0; j < parents.size(); ++j) {
+    const Mat3 local = local_rotations[j].normalized().toRotationMatrix();
+    world[j] = parents[j] < 0 ? local : Mat3(world[static_cast<size_t>(parents[j])] * local);
+  }
+  return world;
+}
+
+TwistInput PartTwistInput(const std::array<int32_t, 2>& regression, std::span<const int32_t> references,
+                          std::span<const Mat3> rest_world, std::span<const Mat3> world) {
+  Vec3 twist[2] = {Vec3::Zero(), Vec3::Zero()};
+  for (int i = 0; i < 2; ++i) {
+    const int32_t j = regression[static_cast<size_t>(i)];
+    if (j < 0) continue;
+    const int32_t a = references[static_cast<size_t>(j)];
+    const Mat3 identity = Mat3::Identity();
+    twist[i] = RegressionTwist(a < 0 ? identity : rest_world[static_cast<size_t>(a)], rest_world[static_cast<size_t>(j)],
+                               a < 0 ? identity : world[static_cast<size_t>(a)], world[static_cast<size_t>(j)]);
+  }
+  return MakeTwistInput(twist[0], twist[1]);
 }
 
 Mat3 PoseDeformation(std::span<const double> coefficients, const TwistInput& input) {

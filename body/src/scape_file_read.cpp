@@ -175,7 +175,9 @@ std::optional<JsonDocument> ScapeReader::Header() {
   if (!version->is_number_integer() || version->get<int64_t>() != kScapeFileVersion) {
     Fail(DiagCode::kBodyModelVersion, SourceLocation::Json(file_, "/version"),
          "version " + version->dump() + " is not supported (this build reads version " +
-             std::to_string(kScapeFileVersion) + ")");
+             std::to_string(kScapeFileVersion) + ")" +
+             (version->is_number_integer() && version->get<int64_t>() == 1 ? "; version 1 measured twists against the parent joint: train the model again"
+                                           : ""));
     return std::nullopt;
   }
   return doc;

@@ -110,15 +110,6 @@ std::vector<Vec3> MeshEdges(const ScapeModel& m, std::span<const double> positio
   return edges;
 }
 
-std::vector<Mat3> WorldRotations(const Skeleton& sk, std::span<const Quat> local) {
-  std::vector<Mat3> world(local.size());
-  for (size_t j = 0; j < local.size(); ++j) {
-    const Mat3 r = local[j].normalized().toRotationMatrix();
-    world[j] = sk.parents[j] < 0 ? r : Mat3(world[static_cast<size_t>(sk.parents[j])] * r);
-  }
-  return world;
-}
-
 std::vector<Quat> RestRotations(const Skeleton& sk) {
   std::vector<Quat> out;
   for (const Transform& t : sk.rest_local) out.push_back(t.rotation);
@@ -127,15 +118,11 @@ std::vector<Quat> RestRotations(const Skeleton& sk) {
 
 // The regression input of every part in a pose.
 std::vector<TwistInput> PartInputs(const ScapeModel& m, std::span<const Quat> local) {
+  const std::vector<int32_t> references = TwistReferences(m);
+  const std::vector<Mat3> rest = WorldRotations(m.skeleton.parents, RestRotations(m.skeleton));
+  const std::vector<Mat3> world = WorldRotations(m.skeleton.parents, local);
   std::vector<TwistInput> inputs;
-  for (const ScapePart& part : m.parts) {
-    Vec3 t[2] = {Vec3::Zero(), Vec3::Zero()};
-    for (int i = 0; i < 2; ++i) {
-      const int32_t j = part.regression_joints[i];
-      if (j >= 0) t[i] = JointTwist(m.skeleton.rest_local[static_cast<size_t>(j)].rotation, local[static_cast<size_t>(j)]);
-    }
-    inputs.push_back(MakeTwistInput(t[0], t[1]));
-  }
+  for (const ScapePart& part : m.parts) inputs.push_back(PartTwistInput(part.regression_joints, references, rest, world));
   return inputs;
 }
 
@@ -177,11 +164,11 @@ std::string LearnPoseModel(ScapeModel& model, std::span<const ScapeTrainingMesh>
   DeformationFit fit;
   if (!fit.Build(vhat, AdjacentTriangles(model, true), options.smoothness_factor * MeanEdgeLength(model), Eps(model)))
     return "the pose fit's matrix could not be factored";
-  const std::vector<Mat3> rest_world = WorldRotations(model.skeleton, RestRotations(model.skeleton));
+  const std::vector<Mat3> rest_world = WorldRotations(model.skeleton.parents, RestRotations(model.skeleton));
   std::vector<Eigen::Matrix<double, 7, 7>> xtx(model.parts.size(), Eigen::Matrix<double, 7, 7>::Zero());
   std::vector<Eigen::Matrix<double, 7, 9>> xtq(model.triangle_count(), Eigen::Matrix<double, 7, 9>::Zero());
   for (const ScapeTrainingMesh& pose : poses) {
-    const std::vector<Mat3> world = WorldRotations(model.skeleton, pose.local_rotations);
+    const std::vector<Mat3> world = WorldRotations(model.skeleton.parents, pose.local_rotations);
     const std::vector<TwistInput> inputs = PartInputs(model, pose.local_rotations);
     std::vector<Vec3> targets = MeshEdges(model, pose.positions);
     for (size_t k = 0; k < model.triangle_count(); ++k) {

@@ -258,4 +258,10 @@ ParseResult<ScapeModel> RigidScapeModel(const Skeleton& skeleton, const skin::Sk
   return result;
 }
 
+std::vector<int32_t> TwistReferences(const ScapeModel& model) {
+  std::vector<uint8_t> driving(static_cast<size_t>(model.skeleton.joint_count()), 0);
+  for (const ScapePart& p : model.parts) driving[static_cast<size_t>(p.driving_joint)] = 1;
+  return TwistReferences(model.skeleton.parents, driving);
+}
+
 }  // namespace mocap::body

@@ -44,6 +44,36 @@ TEST(ScapeConventions, TwistAngleLiesInZeroToPi) {
   EXPECT_LE((JointTwist(rest, Quat(-q.coeffs())) - 2.0 * axis).norm(), 1e-14);
 }
 
+// A chain 0 -> 1 -> 2 where joints 0 and 2 drive parts and joint 1 (a twist bone, a spine
+// segment) does not: joint 2's twist is measured against joint 0's frame, so joint 1's rotation
+// is part of it; with joint 1 at rest it is joint 2's local rotation against rest.
+TEST(ScapeConventions, TwistIsRelativeToTheAdjacentPartsFrame) {
+  const std::vector<int32_t> parents = {-1, 0, 1, 2};
+  const std::vector<uint8_t> driving = {1, 0, 1, 0};
+  EXPECT_EQ(TwistReferences(parents, driving), (std::vector<int32_t>{-1, 0, 0, 2}));
+  const std::vector<Quat> rest = {AxisAngle(0.4, Vec3(0, 1, 0)), AxisAngle(0.7, Vec3(1, 0, 1)),
+                                  AxisAngle(-0.3, Vec3(0, 0, 1)), Quat::Identity()};
+  std::vector<Quat> posed = {rest[0] * AxisAngle(1.2, Vec3(1, 1, 0)), rest[1] * AxisAngle(0.6, Vec3(1, 0, 0)),
+                             rest[2] * AxisAngle(0.8, Vec3(0, 1, 0.3)), rest[3]};
+  const std::vector<int32_t> refs = TwistReferences(parents, driving);
+  const std::vector<Mat3> rest_world = WorldRotations(parents, rest);
+  auto twist_of_2 = [&](const std::vector<Quat>& pose) {
+    return PartTwistInput({2, -1}, refs, rest_world, WorldRotations(parents, pose)).head<3>().eval();
+  };
+  const Vec3 expected = JointTwist(rest[1] * rest[2], posed[1] * posed[2]);
+  EXPECT_LE((twist_of_2(posed) - expected).norm(), 1e-14);
+  EXPECT_GT((twist_of_2(posed) - JointTwist(rest[2], posed[2])).norm(), 0.1);  // joint 1's turn is in it
+  posed[1] = rest[1];
+  EXPECT_LE((twist_of_2(posed) - JointTwist(rest[2], posed[2])).norm(), 1e-14);
+  // The root (no reference) against its rest world rotation; joint 0's own turn does not move
+  // joint 2's twist.
+  EXPECT_LE((PartTwistInput({0, -1}, refs, rest_world, WorldRotations(parents, posed)).head<3>() -
+             JointTwist(rest[0], posed[0])).norm(), 1e-14);
+  std::vector<Quat> turned = posed;
+  turned[0] = AxisAngle(2.0, Vec3(0, 0, 1));
+  EXPECT_LE((twist_of_2(turned) - twist_of_2(posed)).norm(), 1e-14);
+}
+
 TEST(ScapeConventions, TwistKeepsPrecisionForTinyAngles) {
   const Vec3 axis = Vec3(0.3, 0.4, -1).normalized();
   const Vec3 t = JointTwist(Quat::Identity(), AxisAngle(1e-9, axis));

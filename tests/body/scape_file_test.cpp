@@ -179,7 +179,7 @@ TEST(ScapeFile, BytesFollowTheDocumentedLayout) {
   EXPECT_EQ(bytes.substr(0, 8), "MOCSCAPE");
   const Json header = HeaderOf(bytes);
   EXPECT_EQ(header["format"], "mocap-scape");
-  EXPECT_EQ(header["version"], 1);
+  EXPECT_EQ(header["version"], 2);
   EXPECT_EQ(header["counts"]["vertices"], m.vertex_count());
   EXPECT_EQ(header["counts"]["shape_components"], 2);
   const char* names[] = {"template_positions", "triangles",        "triangle_parts", "pose_regression",
@@ -231,8 +231,8 @@ TEST(ScapeFile, RefusesContainerDamage) {
 
 TEST(ScapeFile, RefusesHeaderDamageAtItsPointer) {
   const std::string good = Encode(SmallModel());
-  ExpectRefused(EditHeader(good, [](Json& h) { h["version"] = 2; }),
-                {DiagCode::kBodyModelVersion, "/version", 0, "version 2"});
+  ExpectRefused(EditHeader(good, [](Json& h) { h["version"] = 1; }),
+                {DiagCode::kBodyModelVersion, "/version", 0, "version 1"});
   ExpectRefused(EditHeader(good, [](Json& h) { h["format"] = "scape"; }),
                 {DiagCode::kBodyModelFormat, "/format", 0, "'scape'"});
   ExpectRefused(EditHeader(good, [](Json& h) { h.erase("parts"); }),

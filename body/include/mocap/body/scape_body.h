@@ -13,6 +13,7 @@
 // map of the pose coefficients onto edge j), leaving a 6 x 7 matrix per triangle for the frames.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -61,7 +62,7 @@ class ScapeBody {
  private:
   struct PartJoints {
     int32_t driving = 0;
-    int32_t regression[2] = {-1, -1};
+    std::array<int32_t, 2> regression{-1, -1};
   };
   struct PartFrame {   // of one pose
     Mat3 rotation;     // R_part
@@ -77,11 +78,11 @@ class ScapeBody {
 
   const ScapeSolver* solver_ = nullptr;
   std::vector<int32_t> parents_;
-  std::vector<Quat> rest_local_rotations_;
   std::vector<Vec3> rest_local_translations_;
   std::vector<Mat3> rest_world_rotations_;
   std::vector<Vec3> rest_world_positions_;
   std::vector<PartJoints> parts_;
+  std::vector<int32_t> twist_references_;  // per joint (scape_conventions.h)
   std::vector<uint32_t> triangle_parts_;
   std::vector<int32_t> anchor_joints_;  // per solver component
   std::vector<double> edge_maps_;       // per triangle a 6 x 7 column-major matrix: [S C_k2; S C_k3]

@@ -10,9 +10,13 @@
 //  - R_part = W_pose(d) * W_rest(d)^-1 for the part's driving joint d, W = the joint's world
 //    rotation (product of local rotations from the root; scales are not part of it). Identity in
 //    the rest pose.
-//  - twist(j) = the rotation vector (unit axis * angle, angle in [0, pi]) of
-//    rest_local_rotation(j)^-1 * local_rotation(j): the joint's rotation relative to its own rest
-//    rotation, in its rest frame; zero in the rest pose.
+//  - twist(j) of a regression joint j = the rotation vector (unit axis * angle, angle in [0, pi])
+//    of (W_rest(a)^-1 W_rest(j))^-1 * (W_pose(a)^-1 W_pose(j)), where a = the twist reference of j:
+//    its nearest proper ancestor among the parts' driving joints (none: W(a) = I). That is the
+//    rotation of j's part frame relative to the adjacent part's frame, against rest, in j's rest
+//    frame; zero in the rest pose. When a is j's parent it is rest_local(j)^-1 * local(j); through
+//    joints between them (a twist bone, a spine segment) it carries their rotations too, as the
+//    relative rotation of two adjacent rigid parts of the paper does.
 //  - Q_k: a 3x3 matrix whose 9 entries, row-major (entry 3 l + m is row l, column m), are each
 //    a_{k,lm}^T [twist(j1); twist(j2); 1] with 7 coefficients per entry, stored entry-major
 //    (coefficient c of entry e at 7 e + c): 63 per triangle. j1, j2 are the part's regression
@@ -27,6 +31,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "mocap/skeleton/conventions.h"
 
@@ -38,12 +43,29 @@ inline constexpr int kScapeCoefficientsPerTriangle = kScapeMatrixEntries * kScap
 
 using TwistInput = Eigen::Matrix<double, kScapeTwistInputs, 1>;
 
-// twist(j) from the joint's rest and posed local rotations (any norm-1 quaternions; q and -q
-// give the same twist).
-Vec3 JointTwist(const Quat& rest_local_rotation, const Quat& local_rotation);
+// The rotation vector of rest^-1 * posed, angle in [0, pi] (any norm-1 quaternions; q and -q
+// give the same vector): twist(j) from the rest and posed rotations of j relative to its twist
+// reference (for a reference that is j's parent: j's rest and posed local rotations).
+Vec3 JointTwist(const Quat& rest_relative_rotation, const Quat& relative_rotation);
+
+// twist(j) from world rotation matrices: of the reference a and of j, at rest and in the pose.
+// Without a reference pass identities for a's.
+Vec3 RegressionTwist(const Mat3& rest_reference, const Mat3& rest_joint, const Mat3& reference, const Mat3& joint);
+
+// The twist reference of every joint (-1 when it has none): its nearest proper ancestor whose
+// `is_driving` flag is set. `parents` in skeleton order (a parent before its children).
+std::vector<int32_t> TwistReferences(std::span<const int32_t> parents, std::span<const uint8_t> is_driving);
 
 // [t1; t2; 1], the regression input of a part.
 TwistInput MakeTwistInput(const Vec3& twist1, const Vec3& twist2);
+
+// World rotation matrices of every joint from its local rotations (scales are not part of a pose).
+std::vector<Mat3> WorldRotations(std::span<const int32_t> parents, std::span<const Quat> local_rotations);
+
+// [twist(j1); twist(j2); 1] of a part with regression joints `regression` (-1: a zero twist), from
+// every joint's twist reference and world rotations at rest and in the pose.
+TwistInput PartTwistInput(const std::array<int32_t, 2>& regression, std::span<const int32_t> references,
+                          std::span<const Mat3> rest_world, std::span<const Mat3> world);
 
 // R_part from the driving joint's world rotation matrices in the pose and at rest.
 inline Mat3 PartRotation(const Mat3& world_rotation_posed, const Mat3& world_rotation_rest) {

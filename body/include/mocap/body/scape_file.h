@@ -52,7 +52,7 @@
 
 namespace mocap::body {
 
-inline constexpr int kScapeFileVersion = 1;
+inline constexpr int kScapeFileVersion = 2;  // 2: twists against the adjacent part (scape_conventions.h)
 
 // The file's bytes for a valid model; nullopt with the reason in `error` when the model is
 // invalid or a name is not valid UTF-8 (JSON cannot hold it).

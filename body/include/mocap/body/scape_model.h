@@ -56,6 +56,10 @@ struct ScapeModel {
   std::string Validate() const;
 };
 
+// The twist reference of every joint of `model`'s skeleton (scape_conventions.h): its nearest
+// proper ancestor that drives a part, or -1.
+std::vector<int32_t> TwistReferences(const ScapeModel& model);
+
 // Where a violation sits: the member and the element (value index) in it, so that a reader can
 // locate it in its file.
 enum class ScapeField : uint8_t {
