@@ -52,3 +52,16 @@ if(TARGET TBB::tbb)
 elseif(NOT TARGET mocap_dep_tbb)
   add_library(mocap_dep_tbb INTERFACE)
 endif()
+
+# stb (Debian libstb-dev: the headers in include/stb, their implementations built into libstb):
+# stb_image reads silhouette PNGs, stb_image_write writes rendered views.
+find_path(MOCAP_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb)
+find_library(MOCAP_STB_LIBRARY stb)
+if(NOT TARGET mocap_dep_stb)
+  if(NOT MOCAP_STB_INCLUDE_DIR OR NOT MOCAP_STB_LIBRARY)
+    message(FATAL_ERROR "stb (stb_image.h and libstb) not found; run scripts/install-deps.sh")
+  endif()
+  add_library(mocap_dep_stb INTERFACE)
+  target_include_directories(mocap_dep_stb SYSTEM INTERFACE ${MOCAP_STB_INCLUDE_DIR})
+  target_link_libraries(mocap_dep_stb INTERFACE ${MOCAP_STB_LIBRARY})
+endif()

@@ -38,7 +38,7 @@ mocap_add_module_tests(base base mocap::base)
 mocap_add_module_tests(skeleton skeleton mocap::skeleton)
 mocap_add_module_tests(skin skin mocap::skin)
 mocap_add_module_tests(retarget retarget mocap::retarget mocap::formats mocap::makehuman)
-mocap_add_module_tests(body body mocap::body mocap::makehuman)
+mocap_add_module_tests(body body mocap::body mocap::makehuman mocap_dep_zlib)  # zlib: PNGs built by hand
 mocap_add_module_tests(bvh formats/bvh mocap::bvh)
 mocap_add_module_tests(acclaim formats/acclaim mocap::acclaim)
 mocap_add_module_tests(gltf formats/gltf mocap::gltf)

@@ -144,10 +144,12 @@ enum class DiagCode : uint16_t {
   // MakeHuman body files (.mhskel; the .mhw weights report kSkinWeights, base.obj kCacheFormat)
   kMakeHumanSkeleton = 901,     // a bone, joint or hierarchy problem in a .mhskel
   kMakeHumanTarget = 902,       // a line of a .target (morph offsets) that cannot be used
-  // body models (.scape files and in-memory SCAPE models)
+  // body models (.scape files and in-memory SCAPE models, cameras and silhouettes of body views)
   kBodyModelFormat = 1001,      // the container: magic, header, JSON members, counts, array layout
   kBodyModelVersion = 1002,     // a format version this build does not read
   kBodyModelData = 1003,        // the model's contents: a non-finite value, an index out of range, sizes
+  kBodyCamera = 1004,           // a camera file (silhouette views): a member, a degenerate P, an image size
+  kBodyImage = 1005,            // a silhouette image: not a PNG, undecodable, too large, the wrong size
 };
 
 // "BVH005"-style tag for a code.
