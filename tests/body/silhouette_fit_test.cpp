@@ -1,0 +1,161 @@
+// SPDX-License-Identifier: MIT
+// Fitting SCAPE shape coefficients to silhouettes (silhouette_fit.h), the acceptance of issue 16
+// on the MakeHuman shape model of makehuman_shape_model.h: bodies of coefficients the model never
+// saw, rendered by body_raster.h from 4 and from 2 orthographic views of 512 pixels, are fitted
+// with a mean vertex error below 1% (4 views) and 2% (2 views) of the body's height and a
+// silhouette IoU above 0.97 in every view; silhouettes no body explains fail the fit.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "makehuman_shape_model.h"
+#include "mocap/body/body_raster.h"
+#include "mocap/body/silhouette_fit.h"
+
+namespace mocap::body {
+namespace {
+
+using test::ShapeModel;
+
+constexpr int32_t kImagePixels = 512;
+constexpr double kMinIoU = 0.97;  // issue 16
+
+struct Extent {
+  Vec3 centre;
+  double height, size;  // along y; the largest side of the box
+};
+
+Extent ExtentOf(std::span<const double> y) {
+  Vec3 lo = Vec3::Constant(1e300), hi = -lo;
+  for (size_t v = 0; 3 * v < y.size(); ++v) {
+    lo = lo.cwiseMin(Eigen::Map<const Vec3>(&y[3 * v]));
+    hi = hi.cwiseMax(Eigen::Map<const Vec3>(&y[3 * v]));
+  }
+  return {(lo + hi) / 2, hi.y() - lo.y(), (hi - lo).maxCoeff()};
+}
+
+// Orthographic cameras around the vertical at `yaws` (degrees; 0 looks at the front of the body,
+// which faces +z), framing the mean body with a margin.
+std::vector<Camera> Cameras(std::initializer_list<double> yaws) {
+  const Extent e = ExtentOf(ShapeModel().space->Positions({}));
+  std::vector<Camera> cameras;
+  for (double yaw : yaws) {
+    const double a = yaw * kDegToRad;
+    cameras.push_back(OrthographicCamera(Vec3(-std::sin(a), 0, -std::cos(a)), Vec3::UnitY(), e.centre,
+                                         0.85 * kImagePixels / e.size, kImagePixels, kImagePixels));
+  }
+  return cameras;
+}
+
+std::vector<SilhouetteView> Render(const std::vector<Camera>& cameras, std::span<const double> body) {
+  std::vector<SilhouetteView> views;
+  for (const Camera& c : cameras) views.push_back({c, RenderSilhouette(c, body, ShapeModel().model.triangles)});
+  return views;
+}
+
+SilhouetteFitResult Fit(const std::vector<SilhouetteView>& views) {
+  const test::ShapeModelFixture& f = ShapeModel();
+  return FitSilhouettes(*f.space, f.model.triangles, f.model.shape.variances, views);
+}
+
+// Fits unseen shapes seen from `yaws`; the worst mean vertex error (shape only, after the best
+// translation) as a fraction of the body's height.
+void ExpectFits(std::initializer_list<double> yaws, double max_error_fraction) {
+  const test::ShapeModelFixture& f = ShapeModel();
+  for (uint64_t seed : {101u, 202u}) {
+    const std::vector<double> beta = test::UnseenShape(f.model, seed);
+    const std::vector<double> truth = f.space->Positions(beta);
+    const double height = ExtentOf(truth).height;
+    const auto start = std::chrono::steady_clock::now();
+    const SilhouetteFitResult r = Fit(Render(Cameras(yaws), truth));
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const VertexError shape = TranslationFreeVertexError(f.space->Positions(r.beta), truth);
+    const VertexError placed = TranslationFreeVertexError(r.Positions(*f.space), truth);
+    double placed_mean = 0;  // the placed body against the truth, no translation removed
+    const std::vector<double> x = r.Positions(*f.space);
+    for (size_t v = 0; 3 * v < x.size(); ++v)
+      placed_mean += (Eigen::Map<const Vec3>(&x[3 * v]) - Eigen::Map<const Vec3>(&truth[3 * v])).norm() / (x.size() / 3.0);
+    std::printf("silhouette fit, %zu views, seed %llu: shape error mean %.4f dm (%.3f%% of %.2f dm) max %.4f; placed mean "
+                "%.4f (%.4f after the best translation); IoU",
+                yaws.size(), static_cast<unsigned long long>(seed), shape.mean, 100 * shape.mean / height, height,
+                shape.max, placed_mean, placed.mean);
+    for (double iou : r.iou) std::printf(" %.4f", iou);
+    std::printf("; chamfer px");
+    for (double c : r.chamfer_px) std::printf(" %.3f", c);
+    std::printf("; %d steps, %.0f ms\n", r.iterations, ms);
+    EXPECT_TRUE(r.ok) << r.failure;
+    EXPECT_LT(shape.mean, max_error_fraction * height) << "seed " << seed;
+    for (double iou : r.iou) EXPECT_GT(iou, kMinIoU) << "seed " << seed;
+  }
+}
+
+TEST(SilhouetteFit, FourOrthographicViewsRecoverUnseenShapes) {
+  MOCAP_REQUIRE_SHAPE_MODEL();
+  ExpectFits({0, 45, 90, 135}, 0.01);
+}
+
+TEST(SilhouetteFit, TwoOrthographicViewsRecoverUnseenShapes) {
+  MOCAP_REQUIRE_SHAPE_MODEL();
+  ExpectFits({0, 90}, 0.02);
+}
+
+TEST(SilhouetteFit, SilhouettesOfNoBodyFailTheFit) {
+  MOCAP_REQUIRE_SHAPE_MODEL();
+  const std::vector<Camera> cameras = Cameras({0, 90});
+  const std::vector<double> mean = ShapeModel().space->Positions({});
+  // A box: the body's bounding rectangle in each view, filled.
+  std::vector<SilhouetteView> boxes = Render(cameras, mean);
+  for (SilhouetteView& v : boxes) {
+    int32_t x0 = v.mask.width, x1 = 0, y0 = v.mask.height, y1 = 0;
+    for (int32_t y = 0; y < v.mask.height; ++y) {
+      for (int32_t x = 0; x < v.mask.width; ++x) {
+        if (!v.mask.at(x, y)) continue;
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      }
+    }
+    for (int32_t y = y0; y <= y1; ++y) {
+      for (int32_t x = x0; x <= x1; ++x) v.mask.pixels[static_cast<size_t>(y * v.mask.width + x)] = 1;
+    }
+  }
+  const SilhouetteFitResult box = Fit(boxes);
+  std::printf("box silhouettes: ok %d, IoU %.3f %.3f: %s\n", box.ok, box.iou[0], box.iou[1], box.failure.c_str());
+  EXPECT_FALSE(box.ok);
+  EXPECT_NE(box.failure, "");
+  // Mismatched cameras: the side view's camera magnified 1.3 times about the image centre (the
+  // views disagree on the body's height), or upside down. (Swapping the two cameras is not a
+  // mismatch: the body turned by 90 degrees explains the images, up to a mirror.)
+  const std::vector<SilhouetteView> truth = Render(cameras, ShapeModel().space->Positions(test::UnseenShape(ShapeModel().model, 7)));
+  const double c = kImagePixels / 2.0;
+  Mat3 zoom, flip;
+  zoom << 1.3, 0, -0.3 * c, 0, 1.3, -0.3 * c, 0, 0, 1;
+  flip << 1, 0, 0, 0, -1, 2 * c, 0, 0, 1;
+  for (const Mat3& change : {zoom, flip}) {
+    std::vector<SilhouetteView> views = truth;
+    ASSERT_EQ(MakeCamera(change * views[1].camera.P, kImagePixels, kImagePixels, views[1].camera), "");
+    const SilhouetteFitResult mismatched = Fit(views);
+    std::printf("mismatched camera: ok %d, IoU %.3f %.3f: %s\n", mismatched.ok, mismatched.iou[0], mismatched.iou[1],
+                mismatched.failure.c_str());
+    EXPECT_FALSE(mismatched.ok);
+    EXPECT_NE(mismatched.failure, "");
+  }
+}
+
+TEST(SilhouetteFit, UnusableViewsAreRefusedBeforeFitting) {
+  const Camera c = OrthographicCamera(Vec3(0, 0, -1), Vec3::UnitY(), Vec3::Zero(), 10, 64, 48);
+  BodyImage some = BlankImage(64, 48);
+  some.pixels[100] = 1;
+  BodyImage full = BlankImage(64, 48);
+  std::fill(full.pixels.begin(), full.pixels.end(), 1);
+  EXPECT_EQ(CheckSilhouetteViews({}), "no views");
+  EXPECT_EQ(CheckSilhouetteViews(std::vector<SilhouetteView>{{c, some}, {c, BlankImage(64, 48)}}),
+            "view 2: the silhouette is empty (no nonzero pixel)");
+  EXPECT_EQ(CheckSilhouetteViews(std::vector<SilhouetteView>{{c, full}}),
+            "view 1: the silhouette fills the whole image (it has no outline)");
+  EXPECT_EQ(CheckSilhouetteViews(std::vector<SilhouetteView>{{c, BlankImage(48, 64)}}),
+            "view 1: the image is 48 x 64, its camera 64 x 48");
+  EXPECT_EQ(CheckSilhouetteViews(std::vector<SilhouetteView>{{c, some}}), "");
+}
+
+}  // namespace
+}  // namespace mocap::body
