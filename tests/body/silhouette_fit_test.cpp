@@ -100,6 +100,37 @@ TEST(SilhouetteFit, TwoOrthographicViewsRecoverUnseenShapes) {
   ExpectFits({0, 90}, 0.02);
 }
 
+TEST(SilhouetteFit, PerspectiveViewsFitToo) {
+  MOCAP_REQUIRE_SHAPE_MODEL();
+  // Two pinhole cameras 40 dm from the body's centre (front and side), 512 pixels, a 35-degree
+  // field of view: P = K [R | -R C].
+  const test::ShapeModelFixture& f = ShapeModel();
+  const Extent e = ExtentOf(f.space->Positions({}));
+  const double focal = 0.5 * kImagePixels / std::tan(17.5 * kDegToRad);
+  std::vector<Camera> cameras;
+  for (const Vec3& forward : {Vec3(0, 0, -1), Vec3(-1, 0, 0)}) {
+    const Camera o = OrthographicCamera(forward, Vec3::UnitY(), e.centre, 1, kImagePixels, kImagePixels);
+    Mat3 r;  // rows: right, down, forward
+    r << o.P.row(0).head<3>(), o.P.row(1).head<3>(), forward.transpose();
+    Mat3 k;
+    k << focal, 0, kImagePixels / 2.0, 0, focal, kImagePixels / 2.0, 0, 0, 1;
+    Mat34 P;
+    P << k * r, -k * r * (e.centre - 40 * forward);
+    Camera c;
+    ASSERT_EQ(MakeCamera(P, kImagePixels, kImagePixels, c), "");
+    cameras.push_back(c);
+  }
+  const std::vector<double> truth = f.space->Positions(test::UnseenShape(f.model, 303));
+  const SilhouetteFitResult r = Fit(Render(cameras, truth));
+  const VertexError shape = TranslationFreeVertexError(f.space->Positions(r.beta), truth);
+  std::printf("perspective, 2 views: shape error mean %.4f dm (%.3f%% of the height), IoU %.4f %.4f\n", shape.mean,
+              100 * shape.mean / ExtentOf(truth).height, r.iou[0], r.iou[1]);
+  EXPECT_TRUE(r.ok) << r.failure;
+  EXPECT_LT(shape.mean, 0.02 * ExtentOf(truth).height);
+  // Not part of the acceptance (orthographic views are); measured 0.982 and 0.973.
+  for (double iou : r.iou) EXPECT_GT(iou, 0.96);
+}
+
 TEST(SilhouetteFit, SilhouettesOfNoBodyFailTheFit) {
   MOCAP_REQUIRE_SHAPE_MODEL();
   const std::vector<Camera> cameras = Cameras({0, 90});
