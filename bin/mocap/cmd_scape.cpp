@@ -2,7 +2,7 @@
 // mocap scape synth --makehuman DIR --poses N --shapes M --seed S -o OUTDIR [--motion FILE ...]
 // mocap scape train --poses DIR --shapes DIR [--makehuman DIR] [--procrustes] [--components K | --variance V] -o MODEL.scape
 // mocap scape eval MODEL [--shape COEFFS.json] [--pose MOTION [--frames ...]] -o OUT.(obj|pc2|mdd)
-// mocap scape fit MODEL --mesh BODY.obj [--json] [-o COEFFS.json]
+// mocap scape fit MODEL --mesh BODY.obj [--json] [-o COEFFS.json]   (--silhouette: cmd_scape_views.cpp)
 //   The SCAPE training set from MakeHuman's CC0 assets: OUTDIR/poses/pose_NNNN.obj (one body
 //   posed by DQS), OUTDIR/shapes/shape_NNNN.obj (base.obj plus convex mixes of targets/*.target,
 //   rest pose) and OUTDIR/manifest.json (the MakeHuman folder, each pose's joint rotations, each
@@ -33,6 +33,7 @@
 #include "mocap/retarget/retarget_job.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skin/skinner.h"
+#include "scape_views.h"
 
 namespace mocap::cli {
 namespace {
@@ -750,13 +751,19 @@ void SetupModelCommands(CLI::App* scape, int& exit_code) {
   eval->input.Register(*e);
   e->callback([eval, &exit_code] { exit_code = RunEval(*eval); });
   auto fit = std::make_shared<FitArgs>();
-  CLI::App* f = scape->add_subcommand("fit", "Shape coefficients of a registered rest-pose mesh");
+  CLI::App* f = scape->add_subcommand("fit", "Shape coefficients of a registered rest-pose mesh or of silhouettes");
   f->add_option("MODEL", fit->model, "The model (.scape)")->required();
-  f->add_option("--mesh", fit->mesh, "BODY.obj with the template's vertices")->required();
+  f->add_option("--mesh", fit->mesh, "BODY.obj with the template's vertices");
+  const std::shared_ptr<SilhouetteFitCli> views = AddSilhouetteFitOptions(*f);
   f->add_flag("--json", fit->json, "Print JSON");
   f->add_option("-o,--output", fit->out, "COEFFS.json");
   fit->input.Register(*f);
-  f->callback([fit, &exit_code] { exit_code = RunFit(*fit); });
+  f->callback([fit, views, &exit_code] {
+    if (fit->mesh.empty() == views->views.empty())
+      exit_code = UsageError("scape fit", "give one of --mesh BODY.obj and --silhouette CAMERA.json IMAGE.png");
+    else
+      exit_code = fit->mesh.empty() ? RunSilhouetteFit(fit->model, fit->json, fit->out, fit->input, *views) : RunFit(*fit);
+  });
 }
 
 void SetupScape(CLI::App& app, int& exit_code) {
@@ -776,6 +783,7 @@ void SetupScape(CLI::App& app, int& exit_code) {
   args->input.Register(*synth);
   synth->callback([args, &exit_code] { exit_code = RunSynth(*args); });
   SetupModelCommands(scape, exit_code);
+  SetupScapeViews(scape, exit_code);
 }
 
 }  // namespace
