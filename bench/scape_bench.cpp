@@ -15,12 +15,19 @@
 //    row index)) and the process's peak RSS after training (getrusage; the training set included,
 //    and whatever ran before: run it alone, --benchmark_filter=ScapeTrain).
 //  - ScapeProcrustes: the rotations of one posed mesh by per-part Procrustes (scape_procrustes.h).
+//  - ScapeSilhouetteFit/views: FitSilhouettes (silhouette_fit.h) of a body of unseen coefficients
+//    from 2 or 4 orthographic 512-pixel silhouettes (yaw 0, 90 / 0, 45, 90, 135), on the rigid
+//    template with a shape basis learned from 16 of synth's bodies (8 components); the shape space
+//    (K + 1 evaluations) is made outside the timed region. Counters: Gauss-Newton steps, worst IoU.
+//  - ScapeRender / ScapeRenderShaded: one 512-pixel view of that body (body_raster.h), silhouette
+//    and flat-shaded preview.
 // Inputs come from MOCAP_SHARED_DIR (or the build-time default); skipped when missing. For stable
 // figures on a shared machine: scripts/bench_best.py build/bench/mocap_bench_scape --repetitions 10
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
@@ -28,9 +35,12 @@
 #include <string>
 #include <vector>
 
+#include "mocap/body/body_raster.h"
 #include "mocap/body/scape_body.h"
 #include "mocap/body/scape_procrustes.h"
+#include "mocap/body/scape_shape_space.h"
 #include "mocap/body/scape_training.h"
+#include "mocap/body/silhouette_fit.h"
 #include "mocap/body/training_set.h"
 #include "mocap/formats/makehuman.h"
 #include "mocap/skeleton/local_to_model_job.h"
@@ -293,6 +303,79 @@ void ScapeProcrustes(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(EstimatePoseRotations(set.model, set.poses[p++ % set.poses.size()].positions));
 }
 
+
+// ---- silhouettes -------------------------------------------------------------------------------
+
+struct SilhouetteSet {
+  ScapeModel model;
+  std::optional<ScapeSolver> solver;
+  std::optional<ScapeShapeSpace> space;
+  std::vector<double> truth;
+  std::vector<SilhouetteView> views;  // yaw 0, 90, 45, 135
+};
+
+// In place: the space was made with the solver, which must not move.
+void LoadSilhouettes(SilhouetteSet& s) {
+  const std::optional<formats::MakeHumanBody> body = LoadBody();
+  if (!body) return;
+  TrainingSet shapes;
+  TrainingRandom random(1);
+  if (!ShapeBodies(*body, 16, random, shapes)) return;
+  s.model = RigidModel(*body);
+  if (s.model.triangles.empty() || !LearnShapeModel(s.model, shapes.bodies, 8, 1.0).empty()) return;
+  s.solver = ScapeSolver::Factor(s.model);
+  if (!s.solver) return;
+  std::vector<Quat> rest;
+  for (const Transform& t : s.model.skeleton.rest_local) rest.push_back(t.rotation);
+  s.space = ScapeShapeSpace::Make(s.model, *s.solver, {rest, {}});
+  if (!s.space) return;
+  std::vector<double> beta;  // +-1.5 standard deviations, alternating: no training body's
+  for (size_t i = 0; i < s.model.shape.component_count(); ++i)
+    beta.push_back((i % 2 ? -1.5 : 1.5) * std::sqrt(s.model.shape.variances[i]));
+  s.truth = s.space->Positions(beta);
+  for (double yaw : {0.0, 90.0, 45.0, 135.0}) {
+    const double a = yaw * kPi / 180;
+    const Camera c = OrthographicCamera(Vec3(-std::sin(a), 0, -std::cos(a)), Vec3::UnitY(), Vec3(0, 0.16, 1.1), 27, 512, 512);
+    s.views.push_back({c, RenderSilhouette(c, s.truth, s.model.triangles)});
+  }
+}
+
+const SilhouetteSet& Silhouettes() {
+  static SilhouetteSet set;
+  static const bool loaded = (LoadSilhouettes(set), true);
+  (void)loaded;
+  return set;
+}
+
+bool SilhouettesReady(benchmark::State& state) {
+  if (Silhouettes().space) return true;
+  state.SkipWithError("MakeHuman body or targets missing (set MOCAP_SHARED_DIR)");
+  return false;
+}
+
+void ScapeSilhouetteFit(benchmark::State& state) {
+  if (!SilhouettesReady(state)) return;
+  const SilhouetteSet& s = Silhouettes();
+  const std::span<const SilhouetteView> views(s.views.data(), static_cast<size_t>(state.range(0)));
+  SilhouetteFitResult r;
+  for (auto _ : state) r = FitSilhouettes(*s.space, s.model.triangles, s.model.shape.variances, views);
+  state.counters["steps"] = r.iterations;
+  state.counters["min_iou"] = *std::min_element(r.iou.begin(), r.iou.end());
+  state.counters["ok"] = r.ok;
+}
+
+void ScapeRender(benchmark::State& state) {
+  if (!SilhouettesReady(state)) return;
+  const SilhouetteSet& s = Silhouettes();
+  for (auto _ : state) benchmark::DoNotOptimize(RenderSilhouette(s.views[0].camera, s.truth, s.model.triangles));
+}
+
+void ScapeRenderShaded(benchmark::State& state) {
+  if (!SilhouettesReady(state)) return;
+  const SilhouetteSet& s = Silhouettes();
+  for (auto _ : state) benchmark::DoNotOptimize(RenderShaded(s.views[0].camera, s.truth, s.model.triangles));
+}
+
 BENCHMARK(ScapeFactor)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeBind)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeFrame)->Unit(benchmark::kMillisecond);
@@ -301,5 +384,8 @@ BENCHMARK(ScapeSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeFrames)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(ScapeTrain)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(ScapeProcrustes)->Unit(benchmark::kMillisecond);
+BENCHMARK(ScapeSilhouetteFit)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(ScapeRender)->Unit(benchmark::kMillisecond);
+BENCHMARK(ScapeRenderShaded)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -89,8 +89,7 @@ ViewLevel MakeViewLevel(const SilhouetteView& view, int32_t factor) {
   level.scale = 1.0 / factor;
   level.level_camera = view.camera.Scaled(level.scale);
   level.mask = factor == 1 ? view.mask : DownsampleMask(view.mask, factor);
-  BodyImage& m = level.mask;
-  m.width = level.level_camera.width;  // equal by construction (both round up)
+  const BodyImage& m = level.mask;  // the level camera's size: both round up
   std::vector<int32_t> seeds(m.pixels.size(), -1);
   const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
   for (int32_t y = 0; y < m.height; ++y) {
@@ -124,6 +123,8 @@ struct Match {
   Vec2 target;
   double weight;
 };
+
+struct Contour;
 
 // The state of the unknowns and the body it places.
 struct State {
@@ -159,6 +160,8 @@ class Fitter {
     }
   }
 
+  // The visible contour of `mesh` (projected into a width x height level).
+  Contour ContourOf(const ProjectedMesh& mesh, int32_t width, int32_t height) const;
   // Matches of one view for the body at `x` (placed); adds the view's energy to `energy`.
   void MatchView(const ViewLevel& level, std::span<const double> x, std::vector<Match>& matches, double& energy) const;
   // One Gauss-Newton step over the first `active` coefficients and the placement, for the body
@@ -179,13 +182,9 @@ class Fitter {
   Vec3 centre_ = Vec3::Zero();
 };
 
-void Fitter::MatchView(const ViewLevel& level, std::span<const double> x, std::vector<Match>& matches,
-                       double& energy) const {
-  const ProjectedMesh mesh = ProjectMesh(level.level_camera, x);
-  const BodyImage& image = level.mask;
-  BodyImage rendered = BlankImage(image.width, image.height);
-  RasterizeSilhouette(mesh, triangles_, rendered);
-  // The rendered body's boundary pixels (next to background or the image's border).
+// For each pixel, the nearest pixel of the rendered body's outline (a body pixel next to
+// background or the image's border), as a pixel index; -1 when nothing was rendered.
+std::vector<int32_t> NearestOutlinePixels(const BodyImage& rendered) {
   std::vector<int32_t> seeds(rendered.pixels.size(), -1);
   for (int32_t py = 0; py < rendered.height; ++py) {
     for (int32_t px = 0; px < rendered.width; ++px) {
@@ -196,7 +195,23 @@ void Fitter::MatchView(const ViewLevel& level, std::span<const double> x, std::v
       if (edge) seeds[PixelIndex(rendered, px, py)] = static_cast<int32_t>(PixelIndex(rendered, px, py));
     }
   }
-  const std::vector<int32_t> nearest_rendered = internal::NearestSeeds(rendered.width, rendered.height, seeds);
+  return internal::NearestSeeds(rendered.width, rendered.height, seeds);
+}
+
+// The visible contour of a projected body: its vertices, the rim edges between two of them (as
+// adjacency lists: the neighbours of v are other[first[v] .. first[v + 1])), and per level pixel
+// a contour vertex lying there (-1: none).
+struct Contour {
+  std::vector<uint8_t> on;
+  size_t count = 0;
+  std::vector<uint32_t> first, other;
+  std::vector<int32_t> at_pixel;
+};
+
+Contour Fitter::ContourOf(const ProjectedMesh& mesh, int32_t width, int32_t height) const {
+  BodyImage rendered = BlankImage(width, height);
+  RasterizeSilhouette(mesh, triangles_, rendered);
+  const std::vector<int32_t> nearest_outline = NearestOutlinePixels(rendered);
   // Facing of each triangle: the sign of its projected area (0: not drawable).
   std::vector<int8_t> facing(triangles_.size() / 3, 0);
   for (size_t k = 0; k < facing.size(); ++k) {
@@ -214,42 +229,49 @@ void Fitter::MatchView(const ViewLevel& level, std::span<const double> x, std::v
     rim[e.a] = rim[e.b] = 1;
     rim_edges.push_back({e.a, e.b});
   }
-  std::vector<uint8_t> on_contour(mesh.pixels.size(), 0);
-  size_t contour_count = 0;
-  std::fill(seeds.begin(), seeds.end(), -1);
+  Contour c;
+  c.on.assign(mesh.pixels.size(), 0);
+  c.at_pixel.assign(rendered.pixels.size(), -1);
   for (uint32_t v = 0; v < rim.size(); ++v) {
     if (!rim[v]) continue;
     const Vec2& p = mesh.pixels[v];
-    const bool inside = p.x() >= 0 && p.y() >= 0 && p.x() < image.width && p.y() < image.height;
-    const auto [px, py] = ClampedPixel(p, image.width, image.height);
+    const bool inside = p.x() >= 0 && p.y() >= 0 && p.x() < width && p.y() < height;
+    const auto [px, py] = ClampedPixel(p, width, height);
     if (inside) {
-      const int32_t b = nearest_rendered[PixelIndex(rendered, px, py)];
+      const int32_t b = nearest_outline[PixelIndex(rendered, px, py)];
       if (b < 0) continue;
-      const Vec2 centre((b % rendered.width) + 0.5, (b / rendered.width) + 0.5);
+      const Vec2 centre((b % width) + 0.5, (b / width) + 0.5);
       if ((centre - p).norm() > kContourPixels) continue;  // a rim hidden behind the body
     }
-    on_contour[v] = 1;
-    ++contour_count;
-    seeds[PixelIndex(image, px, py)] = static_cast<int32_t>(v);
+    c.on[v] = 1;
+    ++c.count;
+    c.at_pixel[PixelIndex(rendered, px, py)] = static_cast<int32_t>(v);
   }
-  if (contour_count == 0 || level.points.empty()) return;
-  // The contour's edges at each of its vertices (CSR), for the image's points to land between vertices.
-  std::vector<uint32_t> first(mesh.pixels.size() + 1, 0), other;
+  c.first.assign(mesh.pixels.size() + 1, 0);
   for (const auto& e : rim_edges) {
-    if (on_contour[e[0]] && on_contour[e[1]]) ++first[e[0] + 1], ++first[e[1] + 1];
+    if (c.on[e[0]] && c.on[e[1]]) ++c.first[e[0] + 1], ++c.first[e[1] + 1];
   }
-  for (size_t v = 0; v + 1 < first.size(); ++v) first[v + 1] += first[v];
-  other.resize(first.back());
-  std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+  for (size_t v = 0; v + 1 < c.first.size(); ++v) c.first[v + 1] += c.first[v];
+  c.other.resize(c.first.back());
+  std::vector<uint32_t> fill(c.first.begin(), c.first.end() - 1);
   for (const auto& e : rim_edges) {
-    if (!on_contour[e[0]] || !on_contour[e[1]]) continue;
-    other[fill[e[0]]++] = e[1];
-    other[fill[e[1]]++] = e[0];
+    if (!c.on[e[0]] || !c.on[e[1]]) continue;
+    c.other[fill[e[0]]++] = e[1];
+    c.other[fill[e[1]]++] = e[0];
   }
+  return c;
+}
+
+void Fitter::MatchView(const ViewLevel& level, std::span<const double> x, std::vector<Match>& matches,
+                       double& energy) const {
+  const ProjectedMesh mesh = ProjectMesh(level.level_camera, x);
+  const BodyImage& image = level.mask;
+  const Contour contour = ContourOf(mesh, image.width, image.height);
+  if (contour.count == 0 || level.points.empty()) return;
   // Model to image: each contour vertex to the nearest boundary point.
-  const double to_image = 1.0 / static_cast<double>(contour_count);
-  for (uint32_t v = 0; v < on_contour.size(); ++v) {
-    if (!on_contour[v]) continue;
+  const double to_image = 1.0 / static_cast<double>(contour.count);
+  for (uint32_t v = 0; v < contour.on.size(); ++v) {
+    if (!contour.on[v]) continue;
     const Vec2 p = mesh.pixels[v] / level.scale;
     const auto [px, py] = ClampedPixel(mesh.pixels[v], image.width, image.height);
     const auto b = static_cast<size_t>(level.nearest_boundary[PixelIndex(image, px, py)]);
@@ -262,18 +284,18 @@ void Fitter::MatchView(const ViewLevel& level, std::span<const double> x, std::v
   }
   // Image to model: each boundary point to the nearest point of the contour (on an edge at the
   // nearest contour vertex, or the vertex).
-  const std::vector<int32_t> nearest_contour = internal::NearestSeeds(image.width, image.height, seeds);
+  const std::vector<int32_t> nearest_contour = internal::NearestSeeds(image.width, image.height, contour.at_pixel);
   const double to_model = 1.0 / static_cast<double>(level.points.size());
   for (size_t i = 0; i < level.points.size(); ++i) {
     const auto v = static_cast<uint32_t>(nearest_contour[level.point_pixel[i]]);
     const Vec2 q = level.points[i] * level.scale, pv = mesh.pixels[v];
     Match m{level.camera, v, v, 0.0, level.points[i], to_model};
     double d2 = (pv - q).squaredNorm();
-    for (uint32_t j = first[v]; j < first[v + 1]; ++j) {
-      const Vec2 edge = mesh.pixels[other[j]] - pv;
+    for (uint32_t j = contour.first[v]; j < contour.first[v + 1]; ++j) {
+      const Vec2 edge = mesh.pixels[contour.other[j]] - pv;
       const double t = std::clamp(edge.dot(q - pv) / std::max(edge.squaredNorm(), 1e-300), 0.0, 1.0);
       const double e2 = (pv + t * edge - q).squaredNorm();
-      if (e2 < d2) d2 = e2, m.b = other[j], m.t = t;
+      if (e2 < d2) d2 = e2, m.b = contour.other[j], m.t = t;
     }
     matches.push_back(m);
     energy += to_model * d2 / (level.scale * level.scale);
