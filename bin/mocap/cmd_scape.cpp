@@ -767,7 +767,7 @@ void SetupModelCommands(CLI::App* scape, int& exit_code) {
 }
 
 void SetupScape(CLI::App& app, int& exit_code) {
-  CLI::App* scape = app.add_subcommand("scape", "SCAPE body models: training sets, training, evaluation, shape fitting");
+  CLI::App* scape = app.add_subcommand("scape", "SCAPE body models: training sets, training, evaluation, fitting to meshes and silhouettes, rendering, measuring, reshaping");
   scape->require_subcommand(1);
   auto args = std::make_shared<SynthArgs>();
   CLI::App* synth = scape->add_subcommand("synth", "Write a SCAPE training set from MakeHuman's assets");
