@@ -6,4 +6,4 @@ file(GLOB MOCAP_BODY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*
 mocap_add_library(body
   SOURCES ${MOCAP_BODY_SOURCES}
   PUBLIC_DEPS mocap::skeleton mocap::skin
-  PRIVATE_DEPS mocap_dep_stb)
+  PRIVATE_DEPS nanoflann::nanoflann mocap_dep_stb)

@@ -11,85 +11,23 @@
 #include <set>
 
 #include "cli_run.h"
+#include "mocap/formats/gltf.h"
+#ifdef MOCAP_HAVE_OPENEXR
+#include "mocap/formats/vat.h"
+#endif
 #include "mocap/formats/vertex_cache.h"
+#include "mocap/skin/mesh_normals.h"
+#include "readback_util.h"
+#include "scape_fixture.h"
 
 namespace mocap::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path MakeHumanDir() { return SharedData() / "body_models" / "makehuman"; }
-void WriteText(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
-std::string Cmu0101() { return ShellQuote(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh"); }
-
-// MakeHuman folders (links to the body's files) whose targets/ hold every fifth target (`held_out`)
-// or the other 24: shapes of the held-out set mix targets training never saw.
-fs::path SplitTargets(const fs::path& at, bool held_out) {
-  fs::create_directories(at / "targets");
-  for (const char* f : {"base.obj", "default.mhskel", "default_weights.mhw"}) fs::create_symlink(MakeHumanDir() / f, at / f);
-  std::vector<fs::path> targets;
-  for (const auto& e : fs::directory_iterator(MakeHumanDir() / "targets")) targets.push_back(e.path());
-  std::sort(targets.begin(), targets.end());
-  for (size_t i = 0; i < targets.size(); ++i) {
-    if ((i % 5 == 4) == held_out) fs::create_symlink(targets[i], at / "targets" / targets[i].filename());
-  }
-  return at;
-}
-
-// Two training sets (seed 3 for training over 24 targets, seed 4 held out over the other 6) and a
-// model trained on the first, each made once per process (ctest runs every test in its own).
-struct Trained {
-  TempDirGuard dir{"scape_train"};
-  bool synthesized = false;
-  CliRun train;
-  fs::path model;
-};
-
-Trained& Data() {
-  static Trained t;
-  return t;
-}
-
-// The sets only, for the tests that train their own model.
-const Trained& Sets() {
-  static const bool done = [] {
-    Trained& t = Data();
-    t.synthesized = true;
-    for (auto [name, seed, poses, shapes] : {std::tuple{"a", 3, 24, 16}, std::tuple{"b", 4, 4, 3}}) {
-      const fs::path folder = SplitTargets(t.dir.path / (std::string("mh_") + name), seed == 4);
-      const CliRun r = RunMocap("scape synth --makehuman " + ShellQuote(folder) + " --poses " +
-                                std::to_string(poses) + " --shapes " + std::to_string(shapes) + " --seed " +
-                                std::to_string(seed) + " --motion " + Cmu0101() + " -o " + ShellQuote(t.dir.path / name));
-      EXPECT_EQ(r.code, 0) << r.err;
-      t.synthesized = t.synthesized && r.code == 0;
-    }
-    // Held out: the motion frames of set b (its even poses; the odd ones are random poses, which
-    // turn joints inside a part that no regression joint sees).
-    for (const char* odd : {"pose_0001.obj", "pose_0003.obj"}) fs::remove(t.dir.path / "b" / "poses" / odd);
-    return true;
-  }();
-  (void)done;
-  return Data();
-}
-
-const Trained& Model() {
-  static const bool done = [] {
-    Trained& t = Data();
-    const fs::path a = Sets().dir.path / "a", b = t.dir.path / "b";
-    t.model = t.dir.path / "m.scape";
-    t.train = RunMocap("scape train --makehuman " + ShellQuote(MakeHumanDir()) + " --poses " + ShellQuote(a / "poses") +
-                       " --shapes " + ShellQuote(a / "shapes") + " --test-poses " + ShellQuote(b / "poses") +
-                       " --test-shapes " + ShellQuote(b / "shapes") + " --variance 0.999 -o " + ShellQuote(t.model));
-    std::printf("%s", t.train.out.c_str());
-    return true;
-  }();
-  (void)done;
-  return Data();
-}
-
 TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   EXPECT_NE(t.train.out.find("20 parts"), std::string::npos) << t.train.out;
   EXPECT_NE(t.train.out.find("explained variance: 1:"), std::string::npos) << t.train.out;
@@ -109,10 +47,10 @@ TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
 
 TEST(ScapeTrain, HeldOutShapesMixTargetsTrainingNeverSaw) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const nlohmann::json a = ParseJson(ReadText(t.dir.path / "a" / "manifest.json"));
-  const nlohmann::json b = ParseJson(ReadText(t.dir.path / "b" / "manifest.json"));
+  const nlohmann::json a = ParseJson(ReadText(t.sets / "a" / "manifest.json"));
+  const nlohmann::json b = ParseJson(ReadText(t.sets / "b" / "manifest.json"));
   std::set<std::string> trained;
   for (const auto& s : a["shapes"]) {
     for (const auto& name : s["targets"]) trained.insert(name.get<std::string>());
@@ -124,9 +62,9 @@ TEST(ScapeTrain, HeldOutShapesMixTargetsTrainingNeverSaw) {
 
 TEST(ScapeTrain, FitRecoversATrainingBodyAndEvalWritesIt) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
-  const fs::path body = t.dir.path / "a" / "shapes" / "shape_0002.obj", coeffs = t.dir.path / "c.json";
+  const fs::path body = t.sets / "a" / "shapes" / "shape_0002.obj", coeffs = t.dir.path / "c.json";
   const CliRun fit =
       RunMocap("scape fit " + ShellQuote(t.model) + " --mesh " + ShellQuote(body) + " --json -o " + ShellQuote(coeffs));
   ASSERT_EQ(fit.code, 0) << fit.err;
@@ -160,7 +98,7 @@ TEST(ScapeTrain, FitRecoversATrainingBodyAndEvalWritesIt) {
 
 TEST(ScapeTrain, EvalDrivesTheBodyWithAMotion) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   const fs::path out = t.dir.path / "walk.pc2", mdd = t.dir.path / "walk.mdd";
   const CliRun eval = RunMocap("scape eval " + ShellQuote(t.model) + " --pose " + Cmu0101() + " --frames 5:7 -o " +
@@ -182,7 +120,7 @@ TEST(ScapeTrain, EvalDrivesTheBodyWithAMotion) {
 
 TEST(ScapeTrain, BadInputsAreRefusedWithTheirPlace) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Model();
+  const ScapeData& t = Model();
   ASSERT_EQ(t.train.code, 0) << t.train.err;
   const fs::path bad = t.dir.path / "bad.json";
   WriteText(bad, R"({"shape": [0.1, "x"]})");
@@ -191,7 +129,9 @@ TEST(ScapeTrain, BadInputsAreRefusedWithTheirPlace) {
   EXPECT_EQ(shape.code, 3);
   EXPECT_NE(shape.err.find("/shape/1"), std::string::npos) << shape.err;
   EXPECT_FALSE(fs::exists(t.dir.path / "x.obj"));
-  EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " -o " + ShellQuote(t.dir.path / "x.glb")).code, 2);
+  EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " -o " + ShellQuote(t.dir.path / "x.fbx")).code, 2);
+  EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " --vat-offsets -o " + ShellQuote(t.dir.path / "x.pc2")).code, 2);
+  EXPECT_FALSE(fs::exists(t.dir.path / "x.pc2"));
   WriteText(t.dir.path / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   const CliRun mesh = RunMocap("scape fit " + ShellQuote(t.model) + " --mesh " + ShellQuote(t.dir.path / "tri.obj"));
   EXPECT_EQ(mesh.code, 3);
@@ -201,7 +141,7 @@ TEST(ScapeTrain, BadInputsAreRefusedWithTheirPlace) {
 
 // A folder `name` of t.dir with poses/ holding links to `poses` and, unless `manifest` is null, a
 // manifest.json.
-fs::path PoseFolder(const Trained& t, const std::string& name, const std::vector<std::pair<fs::path, std::string>>& poses,
+fs::path PoseFolder(const ScapeData& t, const std::string& name, const std::vector<std::pair<fs::path, std::string>>& poses,
                     const nlohmann::json* manifest) {
   const fs::path at = t.dir.path / name;
   fs::create_directories(at / "poses");
@@ -212,12 +152,12 @@ fs::path PoseFolder(const Trained& t, const std::string& name, const std::vector
 
 TEST(ScapeTrain, TemplateComesFromTheManifestWithoutMakeHuman) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
+  const fs::path a = t.sets / "a", b = t.sets / "b";
   const nlohmann::json manifest = ParseJson(ReadText(b / "manifest.json"));
   ASSERT_TRUE(manifest.contains("makehuman")) << manifest.dump();
-  EXPECT_EQ(fs::path(manifest["makehuman"].get<std::string>()), t.dir.path / "mh_b");  // absolute, as synth read it
+  EXPECT_EQ(fs::path(manifest["makehuman"].get<std::string>()), t.sets / "mh_b");  // absolute, as synth read it
   // b's two motion poses with their manifest entries, and a pose of a that b's manifest does not list.
   const fs::path mixed = PoseFolder(t, "mixed",
                                     {{b / "poses" / "pose_0000.obj", "pose_0000.obj"},
@@ -234,9 +174,9 @@ TEST(ScapeTrain, TemplateComesFromTheManifestWithoutMakeHuman) {
 
 TEST(ScapeTrain, TemplateFolderMissingEverywhereIsAUsageError) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const fs::path b = t.dir.path / "b";
+  const fs::path b = t.sets / "b";
   const std::vector<std::pair<fs::path, std::string>> one = {{b / "poses" / "pose_0000.obj", "pose_0000.obj"}};
   const std::string rest = " --shapes " + ShellQuote(b / "shapes") + " -o " + ShellQuote(t.dir.path / "z.scape");
   const fs::path bare = PoseFolder(t, "bare", one, nullptr);
@@ -254,9 +194,9 @@ TEST(ScapeTrain, TemplateFolderMissingEverywhereIsAUsageError) {
 
 TEST(ScapeTrain, ManifestErrorsAreLocated) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const fs::path b = t.dir.path / "b";
+  const fs::path b = t.sets / "b";
   const std::vector<std::pair<fs::path, std::string>> one = {{b / "poses" / "pose_0000.obj", "pose_0000.obj"}};
   const std::string rest = " --shapes " + ShellQuote(b / "shapes") + " -o " + ShellQuote(t.dir.path / "z.scape");
   nlohmann::json manifest = ParseJson(ReadText(b / "manifest.json"));
@@ -278,9 +218,9 @@ TEST(ScapeTrain, ManifestErrorsAreLocated) {
 
 TEST(ScapeTrain, ProcrustesRotationsStillBeatRigidPartsOnHeldOutPoses) {
   MOCAP_REQUIRE_SHARED();
-  const Trained& t = Sets();
+  const ScapeData& t = Sets();
   ASSERT_TRUE(t.synthesized);
-  const fs::path a = t.dir.path / "a", b = t.dir.path / "b";
+  const fs::path a = t.sets / "a", b = t.sets / "b";
   // Three shapes only: the shape model is not what this test measures.
   const CliRun r = RunMocap("scape train --procrustes --poses " + ShellQuote(a / "poses") + " --shapes " +
                             ShellQuote(b / "shapes") + " --test-poses " + ShellQuote(b / "poses") + " -o " +
@@ -300,6 +240,133 @@ TEST(ScapeTrain, ProcrustesRotationsStillBeatRigidPartsOnHeldOutPoses) {
   // poses are random ones, which turn joints inside a part, and the part's fit takes those in.)
   EXPECT_LT(learned, 0.5 * rigid);
 }
+
+// Frames 5 to 8 of 01_01.bvh (Frame Time .0083333) through eval to `out` (and to .pc2 as the
+// reference); the .pc2's frames, or nothing after a failure.
+std::optional<formats::VertexCache> EvalWalk(const ScapeData& t, const fs::path& out, const std::string& options = "") {
+  const fs::path pc2 = t.dir.path / "walk_5_8.pc2";
+  for (const fs::path& o : {out, pc2}) {
+    const CliRun r = RunMocap("scape eval " + ShellQuote(t.model) + " --pose " + Cmu0101() + " --frames 5:8 -o " +
+                              ShellQuote(o) + (o == out ? options : ""));
+    EXPECT_EQ(r.code, 0) << r.err;
+    if (r.code != 0) return std::nullopt;
+  }
+  auto cache = formats::ReadPc2(pc2.string(), {});
+  EXPECT_TRUE(cache.ok()) << cache.diagnostics.FormatAll();
+  if (!cache.ok()) return std::nullopt;
+  EXPECT_EQ(cache.value->frame_count(), 4u);
+  return std::move(*cache.value);
+}
+// eval's .obj of the model's mean shape in the rest pose.
+auto MeanBodyAtRest(const ScapeData& t) {
+  const fs::path obj = t.dir.path / "mean_rest.obj";
+  EXPECT_EQ(RunMocap("scape eval " + ShellQuote(t.model) + " -o " + ShellQuote(obj)).code, 0);
+  return formats::ReadObj(obj.string());
+}
+
+std::vector<double> WalkTimes() { return {5 * 0.0083333, 6 * 0.0083333, 7 * 0.0083333, 8 * 0.0083333}; }
+
+// glTF positions are float(0.1 x the dm value): the scale's rounding, half a float ulp.
+void ExpectMetresOfDecimetres(std::span<const float> metres, std::span<const float> dm, ErrorStats& stats) {
+  ASSERT_EQ(metres.size(), dm.size());
+  for (size_t i = 0; i < dm.size(); ++i) {
+    const double expected = 0.1 * static_cast<double>(dm[i]);
+    stats.Add(std::abs(metres[i] - expected) / (std::abs(expected) + 1e-30), "value " + std::to_string(i));
+  }
+}
+
+TEST(ScapeTrain, EvalToGlbIsValidatorCleanAndPlaysThePc2FramesInMetres) {
+  MOCAP_REQUIRE_SHARED();
+  const ScapeData& t = Model();
+  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const fs::path glb = t.dir.path / "walk.glb";
+  const auto pc2 = EvalWalk(t, glb);
+  ASSERT_TRUE(pc2);
+  const std::vector<double> times = WalkTimes();
+  const auto readings = ReadGltfIndependently(t.dir.path, {{glb, times}});
+  ASSERT_EQ(readings.size(), 1u);
+  ExpectCleanReading(readings[0]);
+  std::printf("validator: %s\n", readings[0]["validator"].dump().c_str());
+  ErrorStats three, ours;
+  for (size_t f = 0; f < times.size(); ++f) {
+    const nlohmann::json& shown = readings[0]["visible_meshes"][f];
+    ASSERT_EQ(shown.size(), 1u) << "t = " << times[f];
+    EXPECT_EQ(shown[0]["node"], f);
+    std::vector<float> read;
+    for (const auto& x : shown[0]["positions"]) read.push_back(static_cast<float>(x.get<double>()));
+    ExpectMetresOfDecimetres(read, pc2->Frame(f), three);
+  }
+  const auto asset = formats::ReadGltfFile(glb.string(), {});
+  ASSERT_TRUE(asset.ok()) << asset.diagnostics.FormatAll();
+  ASSERT_EQ(asset.value->primitives.size(), times.size());
+  const auto rest = MeanBodyAtRest(t);
+  ASSERT_TRUE(rest.ok()) << rest.diagnostics.FormatAll();
+  size_t normals_off = 0, same_as_next = 0;
+  for (size_t f = 0; f < times.size(); ++f) {
+    const skin::Mesh& g = asset.value->primitives[f].geometry;
+    ExpectMetresOfDecimetres(g.positions, pc2->Frame(f), ours);
+    EXPECT_EQ(g.triangles, rest.value->mesh.triangles);  // dm -> m turns nothing: the same winding
+    // The frame's own normals: the area-weighted normals of the .pc2's frame (dm -> m: the same).
+    skin::Mesh m;
+    m.positions.assign(pc2->Frame(f).begin(), pc2->Frame(f).end());
+    m.triangles = g.triangles;
+    skin::ComputeVertexNormals(m);
+    ASSERT_EQ(g.normals.size(), m.normals.size());
+    for (size_t i = 0; i < m.normals.size(); ++i) normals_off += g.normals[i] != m.normals[i];
+    if (f + 1 < times.size()) same_as_next += g.normals == asset.value->primitives[f + 1].geometry.normals;
+  }
+  std::printf("glb vs pc2 / 10: three.js max relative %.3g, ours %.3g\n", three.max, ours.max);
+  EXPECT_LE(three.max, 0x1p-24) << three.Summary();
+  EXPECT_LE(ours.max, 0x1p-24) << ours.Summary();
+  EXPECT_EQ(normals_off, 0u);
+  EXPECT_EQ(same_as_next, 0u);  // each frame has normals of its own
+  std::printf("walk.glb: %ju bytes for 4 frames of 13380 vertices\n", static_cast<uintmax_t>(fs::file_size(glb)));
+}
+
+#ifdef MOCAP_HAVE_OPENEXR
+TEST(ScapeTrain, EvalToExrReadsBackAsThePc2) {
+  MOCAP_REQUIRE_SHARED();
+  const ScapeData& t = Model();
+  ASSERT_EQ(t.train.code, 0) << t.train.err;
+  const fs::path exr = t.dir.path / "walk.exr";
+  const auto pc2 = EvalWalk(t, exr, " --vat-normals");
+  ASSERT_TRUE(pc2);
+  formats::VatInfo info;
+  auto vat = formats::ReadVat(exr.string(), {}, &info);
+  ASSERT_TRUE(vat.ok()) << vat.diagnostics.FormatAll();
+  EXPECT_EQ(vat.value->positions, pc2->positions);  // float texels: exact
+  ASSERT_EQ(info.times_s.size(), 4u);
+  for (size_t f = 0; f < 4; ++f) EXPECT_EQ(info.times_s[f], WalkTimes()[f]);
+  EXPECT_NEAR(info.fps, 1 / 0.0083333, 1e-9);
+  ASSERT_EQ(vat.value->normals.size(), pc2->positions.size());
+  // OpenEXR's own reader: texel (v % width, f * rows_per_frame + v / width).
+  std::string error;
+  const ExrImage image = ReadExrRgb(exr, error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(static_cast<uint32_t>(image.width), info.width);
+  size_t mismatches = 0;
+  for (size_t f = 0; f < 4; ++f) {
+    for (size_t v = 0; v < 13380; ++v) {
+      const size_t texel = (f * info.rows_per_frame + v / info.width) * info.width + v % info.width;
+      for (size_t c = 0; c < 3; ++c) mismatches += image.rgb[3 * texel + c] != pc2->positions[3 * (f * 13380 + v) + c];
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
+  // Offsets from the body in the rest pose (eval's .obj of the same shape): (p - rest) + rest
+  // rounds twice in float, within 2 ulp of the largest coordinate (< 16 dm).
+  const fs::path offsets = t.dir.path / "walk_offsets.exr";
+  ASSERT_TRUE(EvalWalk(t, offsets, " --vat-offsets"));
+  const auto rest = MeanBodyAtRest(t);
+  ASSERT_TRUE(rest.ok()) << rest.diagnostics.FormatAll();
+  auto from_rest = formats::ReadVat(offsets.string(), rest.value->mesh.positions, &info);
+  ASSERT_TRUE(from_rest.ok()) << from_rest.diagnostics.FormatAll();
+  EXPECT_TRUE(info.offsets_from_rest);
+  ASSERT_EQ(from_rest.value->positions.size(), pc2->positions.size());
+  ErrorStats e;
+  for (size_t i = 0; i < pc2->positions.size(); ++i) e.Add(std::abs(from_rest.value->positions[i] - pc2->positions[i]), "value " + std::to_string(i));
+  EXPECT_LE(e.max, 2 * 0x1p-19) << e.Summary();  // ulp(16) = 2^-19
+}
+#endif  // MOCAP_HAVE_OPENEXR
 
 }  // namespace
 }  // namespace mocap::test

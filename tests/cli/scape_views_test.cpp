@@ -144,7 +144,7 @@ TEST(ScapeViews, SilhouettesOfNoBodyAreRefusedOrFail) {
   EXPECT_NE(size.err.find("small.png: error: the image is 256 x 256, its camera 512 x 512"), std::string::npos) << size.err;
   const CliRun camera = fit(d / "bad.json", d / "box.png", d / "box.png");
   EXPECT_EQ(camera.code, 3);
-  EXPECT_NE(camera.err.find("bad.json: error[BODY004]: /P: expected 12 numbers"), std::string::npos) << camera.err;
+  EXPECT_NE(camera.err.find("bad.json: error[BODY005]: /P: expected 12 numbers"), std::string::npos) << camera.err;
   const CliRun boxes = fit(front, d / "box.png", d / "box.png");
   EXPECT_EQ(boxes.code, 1) << boxes.out << boxes.err;
   EXPECT_NE(boxes.err.find("error: the fit failed: view "), std::string::npos) << boxes.err;

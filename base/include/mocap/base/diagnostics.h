@@ -148,8 +148,9 @@ enum class DiagCode : uint16_t {
   kBodyModelFormat = 1001,      // the container: magic, header, JSON members, counts, array layout
   kBodyModelVersion = 1002,     // a format version this build does not read
   kBodyModelData = 1003,        // the model's contents: a non-finite value, an index out of range, sizes
-  kBodyCamera = 1004,           // a camera file (silhouette views): a member, a degenerate P, an image size
-  kBodyImage = 1005,            // a silhouette image: not a PNG, undecodable, too large, the wrong size
+  kBodyMesh = 1004,             // a mesh registration or transfer cannot use (degenerate, non-manifold, topology)
+  kBodyCamera = 1005,           // a camera file (silhouette views): a member, a degenerate P, an image size
+  kBodyImage = 1006,            // a silhouette image: not a PNG, undecodable, too large, the wrong size
 };
 
 // "BVH005"-style tag for a code.
