@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // mocap scape render / fit --silhouette / measure / reshape on a small model trained through the
-// CLI (2 poses and 10 shapes, 6 components, so that a test takes seconds; the library tests in
-// tests/body carry the acceptance figures of issue 16).
+// CLI once per build (2 poses and 10 shapes, 6 components; the library tests in tests/body carry
+// the acceptance figures of issue 16).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +9,7 @@
 #include <fstream>
 #include <regex>
 
+#include "cached_fixture.h"
 #include "cli_run.h"
 #include "mocap/body/body_image.h"
 #include "mocap/body/camera.h"
@@ -22,32 +23,37 @@ namespace fs = std::filesystem;
 void WriteText(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 struct Model {
-  TempDirGuard dir{"scape_views"};
-  CliRun train;
-  fs::path model, shapes;
+  TempDirGuard dir{"scape_views"};  // this process's outputs
+  fs::path model, shapes;           // in the fixture made once per build (read-only); empty on failure
 };
 
-// Trained once per process; the template's box is x -5..5, y -8.2..8.5, z -1..3.2 (dm).
+// Trained once per build (cached_fixture.h); the template's box is x -5..5, y -8.2..8.5,
+// z -1..3.2 (dm).
 const Model& Trained() {
   static Model m;
   static const bool done = [] {
-    const fs::path set = m.dir.path / "set";
-    const CliRun synth = RunMocap("scape synth --makehuman " + ShellQuote(SharedData() / "body_models" / "makehuman") +
-                                  " --poses 2 --shapes 10 --seed 5 -o " + ShellQuote(set));
-    EXPECT_EQ(synth.code, 0) << synth.err;
-    m.model = m.dir.path / "m.scape";
-    m.shapes = set / "shapes";
-    m.train = RunMocap("scape train --poses " + ShellQuote(set / "poses") + " --shapes " + ShellQuote(m.shapes) +
-                       " --components 6 -o " + ShellQuote(m.model));
+    const fs::path fixture = CachedFixture("scape_views_v1", [](const fs::path& dir) {
+      const CliRun synth = RunMocap("scape synth --makehuman " + ShellQuote(SharedData() / "body_models" / "makehuman") +
+                                    " --poses 2 --shapes 10 --seed 5 -o " + ShellQuote(dir / "set"));
+      EXPECT_EQ(synth.code, 0) << synth.err;
+      const CliRun train = RunMocap("scape train --poses " + ShellQuote(dir / "set" / "poses") + " --shapes " +
+                                    ShellQuote(dir / "set" / "shapes") + " --components 6 -o " + ShellQuote(dir / "m.scape"));
+      EXPECT_EQ(train.code, 0) << train.err;
+      return synth.code == 0 && train.code == 0;
+    });
+    if (!fixture.empty()) {
+      m.model = fixture / "m.scape";
+      m.shapes = fixture / "set" / "shapes";
+    }
     return true;
   }();
   (void)done;
   return m;
 }
 
-#define MOCAP_REQUIRE_MODEL()  \
-  MOCAP_REQUIRE_SHARED();      \
-  ASSERT_EQ(Trained().train.code, 0) << Trained().train.err
+#define MOCAP_REQUIRE_MODEL() \
+  MOCAP_REQUIRE_SHARED();     \
+  ASSERT_FALSE(Trained().model.empty()) << "the model could not be made"
 
 // An orthographic 512-pixel camera around the vertical (yaw degrees; 0 looks at the body's front).
 fs::path Camera(const std::string& name, double yaw) {
