@@ -47,28 +47,9 @@ bool WriteFrames(const TransferArgs& args, const skin::Mesh& target, const std::
     }
     return true;
   }
-  if (ext == ".obj" && frames.size() == 1) {
-    topology.positions = frames.front();
-    return formats::WriteObj(args.out, topology, d);
-  }
-  if (ext == ".obj") {
-    formats::ObjSequenceWriter obj;
-    if (!obj.Open(args.out, topology, formats::ObjSequenceOptions{false, 0}, d)) return false;
-    for (const auto& f : frames) {
-      if (!obj.WriteFrame(f, {}, d)) return false;
-    }
-    return true;
-  }
-  const auto nv = static_cast<uint32_t>(target.vertex_count());
   std::vector<double> times(frames.size());
   for (size_t f = 0; f < frames.size(); ++f) times[f] = static_cast<double>(f) / args.fps;
-  formats::Pc2Writer pc2;
-  formats::MddWriter mdd;
-  if (ext == ".pc2" ? !pc2.Open(args.out, nv, 0.0f, 1.0f, d) : !mdd.Open(args.out, nv, times, d)) return false;
-  for (const auto& f : frames) {
-    if (ext == ".pc2" ? !pc2.WriteFrame(f, d) : !mdd.WriteFrame(f, d)) return false;
-  }
-  return ext == ".pc2" ? pc2.Close(d) : mdd.Close(d);
+  return formats::WriteVertexFrames(args.out, topology, frames, times, 0.0f, d);
 }
 
 int RunTransfer(const TransferArgs& args) {

@@ -594,34 +594,6 @@ int EvalPoses(const EvalArgs& args, const body::ScapeModel& model, std::vector<E
   return kExitOk;
 }
 
-// Writes the frames (#V x 3 floats each) to .obj (one file per frame past the first: a sequence),
-// .pc2 (its header: the first frame's number, one frame between samples) or .mdd (the frames' times).
-bool WriteFrames(const EvalArgs& args, const body::ScapeModel& model, const std::vector<std::vector<float>>& frames,
-                 std::span<const double> times, float first_frame, Diagnostics& d) {
-  skin::Mesh topology;
-  topology.name = fs::path(args.out).stem().string();
-  topology.positions = frames.front();
-  topology.triangles = model.triangles;
-  const std::string ext = fs::path(args.out).extension().string();
-  const auto nv = static_cast<uint32_t>(model.vertex_count());
-  if (ext == ".obj" && frames.size() == 1) return formats::WriteObj(args.out, topology, d);
-  if (ext == ".obj") {
-    formats::ObjSequenceWriter obj;
-    if (!obj.Open(args.out, topology, formats::ObjSequenceOptions{false, 0}, d)) return false;
-    for (const auto& f : frames) {
-      if (!obj.WriteFrame(f, {}, d)) return false;
-    }
-    return true;
-  }
-  formats::Pc2Writer pc2;
-  formats::MddWriter mdd;
-  if (ext == ".pc2" ? !pc2.Open(args.out, nv, first_frame, 1.0f, d) : !mdd.Open(args.out, nv, times, d)) return false;
-  for (const auto& f : frames) {
-    if (ext == ".pc2" ? !pc2.WriteFrame(f, d) : !mdd.WriteFrame(f, d)) return false;
-  }
-  return ext == ".pc2" ? pc2.Close(d) : mdd.Close(d);
-}
-
 // One evaluated frame (#V x 3 floats) as a mesh: the model's triangles and area-weighted normals.
 skin::Mesh FrameMesh(const body::ScapeModel& model, const std::vector<float>& positions) {
   skin::Mesh mesh;
@@ -746,7 +718,11 @@ int RunEval(const EvalArgs& args) {
     WriteVatFrames(args, model, out, times, frame_time, rest, d);
 #endif
   } else {
-    WriteFrames(args, model, out, times, static_cast<float>(first_frame), d);
+    skin::Mesh topology;
+    topology.name = fs::path(args.out).stem().string();
+    topology.positions = out.front();
+    topology.triangles = model.triangles;
+    formats::WriteVertexFrames(args.out, topology, out, times, static_cast<float>(first_frame), d);
   }
   PrintDiagnostics(d);
   if (d.HasErrors()) return ExitCodeFor(d);

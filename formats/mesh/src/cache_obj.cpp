@@ -390,4 +390,37 @@ ParseResult<VertexCache> ReadObjSequence(const std::string& pattern, int64_t fir
   return r;
 }
 
+bool WriteVertexFrames(const std::string& path, const skin::Mesh& topology, std::span<const std::vector<float>> frames,
+                       std::span<const double> times_s, float first_frame, Diagnostics& diagnostics) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (frames.empty() || (ext != ".obj" && ext != ".pc2" && ext != ".mdd")) {
+    diagnostics.Error(DiagCode::kInvalidArgument, SourceLocation::File(path),
+                      frames.empty() ? "no frames to write" : "vertex frames are written to .obj, .pc2 or .mdd");
+    return false;
+  }
+  if (ext == ".obj" && frames.size() == 1) {
+    skin::Mesh mesh = topology;
+    mesh.positions = frames.front();
+    mesh.normals.clear();
+    return WriteObj(path, mesh, diagnostics);
+  }
+  if (ext == ".obj") {
+    ObjSequenceWriter obj;
+    if (!obj.Open(path, topology, ObjSequenceOptions{false, 0}, diagnostics)) return false;
+    for (const auto& f : frames) {
+      if (!obj.WriteFrame(f, {}, diagnostics)) return false;
+    }
+    return true;
+  }
+  const auto nv = static_cast<uint32_t>(topology.vertex_count());
+  Pc2Writer pc2;
+  MddWriter mdd;
+  const bool is_pc2 = ext == ".pc2";
+  if (is_pc2 ? !pc2.Open(path, nv, first_frame, 1.0f, diagnostics) : !mdd.Open(path, nv, times_s, diagnostics)) return false;
+  for (const auto& f : frames) {
+    if (is_pc2 ? !pc2.WriteFrame(f, diagnostics) : !mdd.WriteFrame(f, diagnostics)) return false;
+  }
+  return is_pc2 ? pc2.Close(diagnostics) : mdd.Close(diagnostics);
+}
+
 }  // namespace mocap::formats

@@ -174,6 +174,12 @@ class ObjSequenceWriter {
   int64_t frames_ = 0;
 };
 
+// Frames of one topology (#V x 3 floats each) to `path` by its extension: .obj (one frame: one
+// OBJ file; more: an OBJ sequence, positions only), .pc2 (its header: start frame `first_frame`,
+// one frame per sample) or .mdd (`times_s`, one per frame). False with an error otherwise.
+bool WriteVertexFrames(const std::string& path, const skin::Mesh& topology, std::span<const std::vector<float>> frames,
+                       std::span<const double> times_s, float first_frame, Diagnostics& diagnostics);
+
 // Reads frames first_frame, first_frame + 1, ... until a file is missing (at least one must
 // exist). Every file must have the first file's vertex count; times_s = frame index / fps
 // (fps <= 0: the frame index).
