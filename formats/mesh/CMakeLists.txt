@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
-# OBJ meshes and per-frame vertex caches; the OpenEXR textures only with MOCAP_WITH_OPENEXR.
-set(_sources src/cache_binary.cpp src/cache_obj.cpp)
+# OBJ and PLY meshes and per-frame vertex caches; the OpenEXR textures only with MOCAP_WITH_OPENEXR.
+set(_sources src/cache_binary.cpp src/cache_obj.cpp src/ply.cpp)
 set(_private)
 if(MOCAP_WITH_OPENEXR)
   list(APPEND _sources src/cache_vat.cpp)
