@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
-# Writes the hostile mesh-side inputs of this folder: each case is one small file (or one
-# MakeHuman folder whose other two files are valid) that a reader must refuse, or accept with a
-# warning, at a stated code and location. The expectations are in
+# Writes the hostile mesh-side inputs of this folder (OBJ, PLY, caches, MakeHuman): each case is
+# one small file (or one MakeHuman folder whose other two files are valid) that a reader must
+# refuse, or accept with a warning, at a stated code and location. The expectations are in
 # tests/formats/makehuman/hostile_mesh_inputs_test.cpp. Run from this folder: python3 make_hostile.py
 import json
 import os
@@ -41,6 +41,25 @@ write("obj_million_corners.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf" + " 1 2 3" * 333
 # Caches whose header declares 10^9 vertices (12 GB per frame) with no data behind it.
 write("pc2_billion_points.pc2", b"POINTCACHE2\0" + struct.pack("<iiffi", 1, 10**9, 0.0, 1.0, 1))
 write("mdd_billion_points.mdd", struct.pack(">ii", 1, 10**9) + struct.pack(">f", 0.0))
+
+# PLY: a header declaring 10^9 vertices (over the limit), 10^7 vertices over 36 bytes of data, a
+# face index past the vertices, a face of 10^6 corners, a coordinate beyond float32.
+XYZ = "property float x\nproperty float y\nproperty float z\n"
+FACES = "element face 1\nproperty list {} int vertex_indices\n"
+TRIANGLE = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+
+
+def ply(encoding, vertices, faces="", data=b""):
+    header = "ply\nformat {} 1.0\nelement vertex {}\n{}{}end_header\n".format(encoding, vertices, XYZ, faces)
+    return header.encode() + data
+
+
+write("ply_billion_vertices.ply", ply("binary_little_endian", 10**9, data=TRIANGLE))
+write("ply_vertices_beyond_data.ply", ply("binary_little_endian", 10**7, data=TRIANGLE))
+write("ply_face_index_out_of_range.ply",
+      ply("binary_little_endian", 3, FACES.format("uchar"), TRIANGLE + struct.pack("<B3i", 3, 0, 1, 7)))
+write("ply_million_corners.ply", ply("binary_little_endian", 3, FACES.format("uint"), TRIANGLE + struct.pack("<I", 10**6)))
+write("ply_coordinate_beyond_float.ply", ply("ascii", 3, data=b"0 0 0\n1 0 0\n0 1e39 0\n"))
 
 # MakeHuman folders.
 makehuman("mh_joint_vertex_out_of_range", skeleton=dict(SKELETON, joints={"a": [0], "b": [1], "c": [2, 7]}))

@@ -7,6 +7,7 @@
 
 #include "mocap/base/file_io.h"
 #include "mocap/formats/makehuman.h"
+#include "mocap/formats/ply.h"
 #include "mocap/formats/vertex_cache.h"
 #include "test_data.h"
 
@@ -56,6 +57,27 @@ TEST(HostileMeshInputs, CacheHeadersDeclaringBillionsOfPointsAreRefusedAtTheCoun
   auto mdd = ReadMdd(Hostile("mdd_billion_points.mdd").string(), CacheReadOptions{});
   EXPECT_FALSE(mdd.ok());
   ExpectLocated(mdd.diagnostics, {"GEN002", "mdd_billion_points.mdd", 0, 0, 4, ""}, "mdd");
+}
+
+// Header errors at line:column (the counts: "element vertex N", N at column 16 of line 3), data
+// errors at the byte offset of the value (binary) or line:column (ascii). The binary files have a
+// 169-byte header with faces (168 with a uint count type) and 36 bytes of vertices.
+TEST(HostileMeshInputs, PlyFilesAreRefusedAtTheCountOrTheValue) {
+  const struct {
+    const char* file;
+    Expected expected;
+  } cases[] = {
+      {"ply_billion_vertices.ply", {"GEN002", "ply_billion_vertices.ply", 3, 16, -1, ""}},
+      {"ply_vertices_beyond_data.ply", {"CACHE001", "ply_vertices_beyond_data.ply", 3, 16, -1, ""}},
+      {"ply_face_index_out_of_range.ply", {"CACHE001", "ply_face_index_out_of_range.ply", 0, 0, 169 + 36 + 1 + 8, ""}},
+      {"ply_million_corners.ply", {"GEN002", "ply_million_corners.ply", 0, 0, 168 + 36, ""}},
+      {"ply_coordinate_beyond_float.ply", {"CACHE001", "ply_coordinate_beyond_float.ply", 10, 3, -1, ""}},
+  };
+  for (const auto& c : cases) {
+    auto r = ReadPly(Hostile(c.file).string());
+    EXPECT_FALSE(r.ok()) << c.file;
+    ExpectLocated(r.diagnostics, c.expected, c.file);
+  }
 }
 
 TEST(HostileMeshInputs, MakeHumanFilesAreRefusedAtTheirJsonPointer) {
