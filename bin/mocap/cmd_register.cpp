@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
-// mocap register TEMPLATE.obj TARGET.obj -o OUT.obj [--markers MARKERS.json] [--json]
+// mocap register TEMPLATE.obj TARGET.(obj|ply) -o OUT.obj [--markers MARKERS.json] [--json]
 //   Non-rigid registration of the template to a scan (mocap/body/registration.h): the output has
 //   the template's vertices (in its order), triangles and uvs, placed on the target's surface. The
-//   target is a mesh, or a point cloud (an OBJ of "v" lines, with "vn" normals if known).
+//   target is a mesh, or a point cloud (an OBJ of "v" lines, with "vn" normals if known; a PLY
+//   without faces, with nx ny nz if known).
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -13,6 +14,7 @@
 #include "cli_common.h"
 #include "command.h"
 #include "mocap/body/registration.h"
+#include "mocap/formats/ply.h"
 #include "mocap/formats/vertex_cache.h"
 
 namespace mocap::cli {
@@ -46,21 +48,37 @@ Json ResultJson(const body::RegistrationResult& r, size_t target_points) {
               {"seconds", Json{{"setup", r.setup_seconds}, {"total", r.seconds}}}};
 }
 
+// The scan as a mesh (positions, normals if any, triangles if any), by its extension.
+std::optional<skin::Mesh> ReadTarget(const std::string& path, bool ply, uint64_t max_bytes, Diagnostics& d) {
+  if (ply) {
+    formats::PlyReadOptions options;
+    options.max_bytes = max_bytes;
+    auto r = formats::ReadPly(path, options);
+    d.Append(r.diagnostics);
+    if (r.ok()) return std::move(r.value->mesh);
+    return std::nullopt;
+  }
+  auto r = formats::ReadObj(path, max_bytes);
+  d.Append(r.diagnostics);
+  if (r.ok()) return std::move(r.value->mesh);
+  return std::nullopt;
+}
+
 int RunRegister(const RegisterArgs& args) {
-  if (std::filesystem::path(args.target_path).extension() != ".obj")
-    return UsageError("register", args.target_path + ": the target must be an .obj (a mesh or a point cloud)");
+  const std::string extension = std::filesystem::path(args.target_path).extension().string();
+  if (extension != ".obj" && extension != ".ply")
+    return UsageError("register", args.target_path + ": the target must be an .obj or a .ply (a mesh or a point cloud)");
   Diagnostics d;
   const auto finish = [&d]() {
     PrintDiagnostics(d);
     return ExitCodeFor(d);
   };
   const auto tmpl = ReadCheckedMesh(args.template_path, args.strict, args.max_bytes, d);
-  auto target = formats::ReadObj(args.target_path, args.max_bytes);
-  d.Append(target.diagnostics);
+  const std::optional<skin::Mesh> target = ReadTarget(args.target_path, extension == ".ply", args.max_bytes, d);
   std::optional<VertexPairs> pairs;
   if (!args.markers.empty()) pairs = ReadVertexPairs(args.markers, args.max_bytes, d);
-  if (!tmpl || !target.ok() || (!args.markers.empty() && !pairs) || d.HasErrors()) return finish();
-  const skin::Mesh& scan = target.value->mesh;
+  if (!tmpl || !target || (!args.markers.empty() && !pairs) || d.HasErrors()) return finish();
+  const skin::Mesh& scan = *target;
   std::vector<body::MarkerPair> markers;
   if (pairs) {
     if (!CheckPairRange(*pairs, 0, tmpl->mesh.vertex_count(), "template vertex", d) ||
@@ -104,7 +122,7 @@ void SetupRegister(CLI::App& app, int& exit_code) {
   auto [cmd, args] = AddSubcommand<RegisterArgs>(
       app, "register", "Register a template mesh to a scan (non-rigid ICP, Amberg 2007)", exit_code, RunRegister);
   cmd->add_option("TEMPLATE", args->template_path, "The template mesh (.obj)")->required();
-  cmd->add_option("TARGET", args->target_path, "The scan: a mesh or a point cloud (.obj), any vertex order")->required();
+  cmd->add_option("TARGET", args->target_path, "The scan: a mesh or a point cloud (.obj or .ply), any vertex order")->required();
   cmd->add_option("-o,--output", args->out, "The registered template (.obj)")->required();
   cmd->add_option("--markers", args->markers, "JSON {\"pairs\": [[template_vertex, target_index], ...]}");
   cmd->add_flag("--json", args->json, "Print per-stage residuals, distances and timings as JSON");

@@ -2,7 +2,11 @@
 // mocap register and mocap deform-transfer as processes: outputs, --json, and located errors.
 #include <gtest/gtest.h>
 
+#include <charconv>
+#include <cmath>
+#include <cstring>
 #include <fstream>
+#include <numbers>
 
 #include "cli_run.h"
 #include "mocap/formats/vertex_cache.h"
@@ -105,6 +109,66 @@ TEST(RegisterCli, HorseOntoAShuffledStretchedCloud) {
   const auto registered = formats::ReadObj(out.string());
   ASSERT_TRUE(registered.ok());
   EXPECT_EQ(registered.value->mesh.triangles, horse.value->mesh.triangles);
+}
+
+// The shortest text that reads back to the same float.
+std::string FloatText(float x) {
+  char b[32];
+  return std::string(b, std::to_chars(b, b + sizeof b, x).ptr);
+}
+
+// A small closed template (a warped UV sphere) and a stretched, reordered cloud of it written both
+// as an OBJ and as a binary PLY (with an unknown property before x) of the same floats: the two
+// registrations must write the same bytes.
+TEST(RegisterCli, APlyTargetRegistersAsItsObj) {
+  TempDirGuard dir("register_ply");
+  const int rings = 8, segments = 12;
+  std::vector<float> p = {0, -1, 0};
+  for (int r = 1; r < rings; ++r) {
+    for (int s = 0; s < segments; ++s) {
+      const double theta = std::numbers::pi * r / rings, phi = 2 * std::numbers::pi * s / segments;
+      p.insert(p.end(), {static_cast<float>(std::sin(theta) * std::cos(phi) * (1.3 - 0.3 * std::cos(theta))),
+                         static_cast<float>(-std::cos(theta)), static_cast<float>(0.7 * std::sin(theta) * std::sin(phi))});
+    }
+  }
+  p.insert(p.end(), {0, 1, 0});
+  const size_t n = p.size() / 3;
+  std::string obj;
+  for (size_t v = 0; v < n; ++v) obj += "v " + FloatText(p[3 * v]) + " " + FloatText(p[3 * v + 1]) + " " + FloatText(p[3 * v + 2]) + "\n";
+  const auto ring = [&](int r, int s) { return 2 + (r - 1) * segments + s % segments; };  // 1-based
+  for (int s = 0; s < segments; ++s) {
+    obj += "f 1 " + std::to_string(ring(1, s + 1)) + " " + std::to_string(ring(1, s)) + "\n";
+    obj += "f " + std::to_string(n) + " " + std::to_string(ring(rings - 1, s)) + " " + std::to_string(ring(rings - 1, s + 1)) + "\n";
+    for (int r = 1; r + 1 < rings; ++r) {
+      obj += "f " + std::to_string(ring(r, s)) + " " + std::to_string(ring(r, s + 1)) + " " + std::to_string(ring(r + 1, s + 1)) +
+             " " + std::to_string(ring(r + 1, s)) + "\n";
+    }
+  }
+  WriteText(dir.path / "template.obj", obj);
+  std::string cloud_obj;
+  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(n) +
+                    "\nproperty uchar quality\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  for (size_t k = 0; k < n; ++k) {
+    const size_t v = (k * 7) % n;  // a permutation: 7 does not divide n = 86
+    const float q[3] = {1.2f * p[3 * v] + 0.1f, 0.9f * p[3 * v + 1], p[3 * v + 2] - 0.2f};
+    cloud_obj += "v " + FloatText(q[0]) + " " + FloatText(q[1]) + " " + FloatText(q[2]) + "\n";
+    ply += '\x7f';
+    ply.append(reinterpret_cast<const char*>(q), sizeof q);  // little-endian on the machines we build on
+  }
+  WriteText(dir.path / "cloud.obj", cloud_obj);
+  WriteText(dir.path / "cloud.ply", ply);
+  const std::string tmpl = ShellQuote(dir.path / "template.obj");
+  const CliRun from_obj = RunMocap("register " + tmpl + " " + ShellQuote(dir.path / "cloud.obj") + " -o " + ShellQuote(dir.path / "a.obj"));
+  ASSERT_EQ(from_obj.code, 0) << from_obj.err;
+  const CliRun from_ply = RunMocap("register " + tmpl + " " + ShellQuote(dir.path / "cloud.ply") + " -o " + ShellQuote(dir.path / "b.obj"));
+  ASSERT_EQ(from_ply.code, 0) << from_ply.err;
+  EXPECT_EQ(ReadText(dir.path / "a.obj"), ReadText(dir.path / "b.obj"));
+  // A hostile PLY target is refused at its count.
+  const CliRun hostile = RunMocap("register " + tmpl + " " + ShellQuote(OwnData() / "hostile" / "ply_billion_vertices.ply") +
+                                  " -o " + ShellQuote(dir.path / "c.obj"));
+  EXPECT_EQ(hostile.code, 3);
+  EXPECT_NE(hostile.err.find("ply_billion_vertices.ply:3:16: error[GEN002]"), std::string::npos) << hostile.err;
+  EXPECT_FALSE(fs::exists(dir.path / "c.obj"));
 }
 
 TEST(RegisterCli, LocatesBadMarkers) {
