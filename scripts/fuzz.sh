@@ -19,7 +19,7 @@ shared="${MOCAP_SHARED_DIR:-../shared}"
 # MOCAP_FUZZ_BUILD=DIR reuses a build folder already configured with MOCAP_BUILD_FUZZERS=ON
 # (CI's sanitizer build): its fuzz targets are built there and nothing is configured again.
 build="${MOCAP_FUZZ_BUILD:-build-fuzz}"
-all_targets=(bvh asf_amc gltf cache makehuman makehuman_target joint_map vat_sidecar scape bvh_round_trip asf_amc_round_trip gltf_round_trip)
+all_targets=(bvh asf_amc gltf cache ply makehuman makehuman_target joint_map vat_sidecar scape bvh_round_trip asf_amc_round_trip gltf_round_trip)
 if [ "$#" -gt 0 ]; then targets=("$@"); else targets=("${all_targets[@]}"); fi
 scripts/install-deps.sh --fuzz
 if [ -z "${MOCAP_FUZZ_BUILD:-}" ]; then
@@ -62,6 +62,26 @@ for name, sel, body in (("a.pc2", 0, pc2), ("a.mdd", 1, mdd), ("a.obj", 2, obj))
         f.write(bytes([sel]) + body)
 PY
 
+# PLY: the test suite's hostile files and a small mesh in each encoding (one property of each type).
+cp tests/data/hostile/ply_*.ply "$corpus/ply/"
+python3 - "$corpus/ply" <<'PY'
+import os, struct, sys
+props = ("property char a\nproperty uchar b\nproperty short c\nproperty ushort d\nproperty int e\n"
+         "property uint f\nproperty float x\nproperty double y\nproperty float32 z\nproperty float nx\n"
+         "property float ny\nproperty float nz\n")
+def header(encoding):
+    return ("ply\nformat %s 1.0\ncomment seed\nelement vertex 3\n%selement face 1\n"
+            "property list uchar int vertex_indices\nend_header\n" % (encoding, props)).encode()
+rows = [(-1, 2, -3, 4, -5, 6, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), (1, 1, 1, 1, 1, 1, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+        (0, 0, 0, 0, 0, 0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)]
+ascii = header("ascii") + b"".join((" ".join(map(str, r)) + "\n").encode() for r in rows) + b"3 0 1 2\n"
+for name, order in (("le", "<"), ("be", ">")):
+    body = b"".join(struct.pack(order + "bBhHiIfdffff", *r) for r in rows) + struct.pack(order + "B3i", 3, 0, 1, 2)
+    with open(os.path.join(sys.argv[1], name + ".ply"), "wb") as f:
+        f.write(header("binary_%s_endian" % ("little" if name == "le" else "big")) + body)
+with open(os.path.join(sys.argv[1], "ascii.ply"), "wb") as f:
+    f.write(ascii)
+PY
 # MakeHuman triples (base.obj NUL .mhskel NUL .mhw): the small hostile folders of the tests.
 for dir in tests/data/hostile/mh_*/; do
   { cat "$dir/base.obj"; printf '\0'; cat "$dir/default.mhskel"; printf '\0'; cat "$dir/default_weights.mhw"; } \
