@@ -25,10 +25,14 @@ struct TypeInfo {
   double lowest, highest;  // of the integer types (ascii values are checked against them)
 };
 constexpr TypeInfo kTypes[] = {
-    {PlyType::kInt8, 1, -128.0, 127.0},           {PlyType::kUint8, 1, 0.0, 255.0},
-    {PlyType::kInt16, 2, -32768.0, 32767.0},      {PlyType::kUint16, 2, 0.0, 65535.0},
-    {PlyType::kInt32, 4, -2147483648.0, 2147483647.0}, {PlyType::kUint32, 4, 0.0, 4294967295.0},
-    {PlyType::kFloat32, 4, 0, 0},                 {PlyType::kFloat64, 8, 0, 0},
+    {PlyType::kInt8, 1, -128.0, 127.0},
+    {PlyType::kUint8, 1, 0.0, 255.0},
+    {PlyType::kInt16, 2, -32768.0, 32767.0},
+    {PlyType::kUint16, 2, 0.0, 65535.0},
+    {PlyType::kInt32, 4, -2147483648.0, 2147483647.0},
+    {PlyType::kUint32, 4, 0.0, 4294967295.0},
+    {PlyType::kFloat32, 4, 0, 0},
+    {PlyType::kFloat64, 8, 0, 0},
 };
 const TypeInfo& Info(PlyType t) { return kTypes[static_cast<size_t>(t)]; }
 bool IsInteger(PlyType t) { return t < PlyType::kFloat32; }
@@ -36,11 +40,11 @@ bool IsInteger(PlyType t) { return t < PlyType::kFloat32; }
 // Both spellings of the specification (Turk's names and the sized ones).
 std::optional<PlyType> TypeNamed(std::string_view name) {
   static constexpr std::pair<std::string_view, PlyType> kNames[] = {
-      {"char", PlyType::kInt8},     {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
-      {"uint8", PlyType::kUint8},   {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
-      {"ushort", PlyType::kUint16}, {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
-      {"int32", PlyType::kInt32},   {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
-      {"float", PlyType::kFloat32}, {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
+      {"char", PlyType::kInt8},      {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},    {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16},  {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},    {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat32},  {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
       {"float64", PlyType::kFloat64}};
   for (const auto& [n, t] : kNames) {
     if (n == name) return t;
@@ -56,7 +60,7 @@ struct Property {
   PlyType type = PlyType::kFloat32;  // of the scalar, or of the list's items
   bool is_list = false;
   PlyType count_type = PlyType::kUint8;
-  SourceLocation where;              // its name in the header
+  SourceLocation where;  // its name in the header
   Role role = Role::kSkip;
 };
 
@@ -96,7 +100,8 @@ void Tokenize(std::string_view line, std::vector<Token>& out) {
 // "end_header"; every error at its line and column.
 class HeaderParser {
  public:
-  HeaderParser(std::string_view file, const PlyReadOptions& options, Diagnostics& d) : file_(file), options_(options), d_(d) {}
+  HeaderParser(std::string_view file, const PlyReadOptions& options, Diagnostics& d)
+      : file_(file), options_(options), d_(d) {}
   std::optional<Header> Parse(std::string_view bytes);
 
  private:
@@ -163,12 +168,17 @@ bool HeaderParser::Format(const std::vector<Token>& tok, uint32_t line_no) {
   if (have_format_) return Fail(DiagCode::kCacheFormat, line_no, 1, "a second 'format' line");
   if (tok.size() != 3) return Fail(DiagCode::kCacheFormat, line_no, 1, "expected 'format ENCODING 1.0'");
   const std::string_view encoding = tok[1].text;
-  if (encoding == "ascii") h_.encoding = PlyEncoding::kAscii;
-  else if (encoding == "binary_little_endian") h_.encoding = PlyEncoding::kBinaryLittleEndian;
-  else if (encoding == "binary_big_endian") h_.encoding = PlyEncoding::kBinaryBigEndian;
-  else return Fail(DiagCode::kUnsupported, line_no, tok[1].column, "unknown PLY encoding '" + std::string(encoding) + "'");
+  if (encoding == "ascii")
+    h_.encoding = PlyEncoding::kAscii;
+  else if (encoding == "binary_little_endian")
+    h_.encoding = PlyEncoding::kBinaryLittleEndian;
+  else if (encoding == "binary_big_endian")
+    h_.encoding = PlyEncoding::kBinaryBigEndian;
+  else
+    return Fail(DiagCode::kUnsupported, line_no, tok[1].column, "unknown PLY encoding '" + std::string(encoding) + "'");
   if (tok[2].text != "1.0" && tok[2].text != "1")
-    return Fail(DiagCode::kUnsupported, line_no, tok[2].column, "PLY version '" + std::string(tok[2].text) + "' (only 1.0 is read)");
+    return Fail(DiagCode::kUnsupported, line_no, tok[2].column,
+                "PLY version '" + std::string(tok[2].text) + "' (only 1.0 is read)");
   have_format_ = true;
   return true;
 }
@@ -183,12 +193,16 @@ bool HeaderParser::NewElement(const std::vector<Token>& tok, uint32_t line_no) {
   const auto r = std::from_chars(count.data(), count.data() + count.size(), e.count);
   if (r.ec != std::errc() || r.ptr != count.data() + count.size())
     return Fail(DiagCode::kCacheFormat, line_no, tok[2].column, "bad element count '" + std::string(count) + "'");
-  const uint64_t limit = e.name == "vertex" ? options_.max_vertices : e.name == "face" ? options_.max_faces : UINT64_MAX;
+  const uint64_t limit = e.name == "vertex" ? options_.max_vertices
+                         : e.name == "face" ? options_.max_faces
+                                            : UINT64_MAX;
   if (e.count > limit)
     return Fail(DiagCode::kLimitExceeded, line_no, tok[2].column,
-                "header declares " + std::to_string(e.count) + " '" + e.name + "' records (limit " + std::to_string(limit) + ")");
+                "header declares " + std::to_string(e.count) + " '" + e.name + "' records (limit " +
+                    std::to_string(limit) + ")");
   for (const Element& other : h_.elements) {
-    if (other.name == e.name) return Fail(DiagCode::kCacheFormat, line_no, tok[1].column, "a second element '" + e.name + "'");
+    if (other.name == e.name)
+      return Fail(DiagCode::kCacheFormat, line_no, tok[1].column, "a second element '" + e.name + "'");
   }
   if (e.name == "vertex") h_.vertex_count = e.count;
   h_.elements.push_back(std::move(e));
@@ -200,11 +214,14 @@ bool HeaderParser::NewProperty(const std::vector<Token>& tok, uint32_t line_no) 
   Property p;
   const bool is_list = tok.size() >= 2 && tok[1].text == "list";
   if (tok.size() != (is_list ? 5u : 3u))
-    return Fail(DiagCode::kCacheFormat, line_no, 1, is_list ? "expected 'property list COUNT_TYPE TYPE NAME'" : "expected 'property TYPE NAME'");
+    return Fail(DiagCode::kCacheFormat, line_no, 1,
+                is_list ? "expected 'property list COUNT_TYPE TYPE NAME'" : "expected 'property TYPE NAME'");
   const size_t type_token = is_list ? 3 : 1;
   for (size_t k = is_list ? 2 : 1; k <= type_token; ++k) {
     const std::optional<PlyType> t = TypeNamed(tok[k].text);
-    if (!t) return Fail(DiagCode::kCacheFormat, line_no, tok[k].column, "unknown property type '" + std::string(tok[k].text) + "'");
+    if (!t)
+      return Fail(DiagCode::kCacheFormat, line_no, tok[k].column,
+                  "unknown property type '" + std::string(tok[k].text) + "'");
     (k == type_token ? p.type : p.count_type) = *t;
   }
   if (is_list && !IsInteger(p.count_type))
@@ -215,7 +232,8 @@ bool HeaderParser::NewProperty(const std::vector<Token>& tok, uint32_t line_no) 
   Element& e = h_.elements.back();
   for (const Property& other : e.properties) {
     if (other.name == p.name)
-      return Fail(DiagCode::kCacheFormat, line_no, tok.back().column, "a second property '" + p.name + "' in element '" + e.name + "'");
+      return Fail(DiagCode::kCacheFormat, line_no, tok.back().column,
+                  "a second property '" + p.name + "' in element '" + e.name + "'");
   }
   e.properties.push_back(std::move(p));
   return true;
@@ -229,15 +247,20 @@ bool HeaderParser::AssignRoles(uint32_t end_line) {
     if (e.name == "vertex") {
       have_vertex = true;
       int normals = 0;
-      static constexpr std::pair<std::string_view, Role> kRoles[] = {{"x", Role::kX},   {"y", Role::kY},   {"z", Role::kZ},
-                                                                     {"nx", Role::kNx}, {"ny", Role::kNy}, {"nz", Role::kNz}};
+      static constexpr std::pair<std::string_view, Role> kRoles[] = {
+          {"x", Role::kX}, {"y", Role::kY}, {"z", Role::kZ}, {"nx", Role::kNx}, {"ny", Role::kNy}, {"nz", Role::kNz}};
       for (const auto& [name, role] : kRoles) {
-        const auto p = std::find_if(e.properties.begin(), e.properties.end(), [&](const Property& q) { return q.name == name; });
+        const auto p =
+            std::find_if(e.properties.begin(), e.properties.end(), [&](const Property& q) { return q.name == name; });
         if (p == e.properties.end()) {
-          if (role <= Role::kZ) return Fail(DiagCode::kCacheFormat, e.where.line, e.where.column, "element 'vertex' has no property '" + std::string(name) + "'");
+          if (role <= Role::kZ)
+            return Fail(DiagCode::kCacheFormat, e.where.line, e.where.column,
+                        "element 'vertex' has no property '" + std::string(name) + "'");
           continue;
         }
-        if (p->is_list) return Fail(DiagCode::kCacheFormat, p->where.line, p->where.column, "vertex property '" + p->name + "' is a list");
+        if (p->is_list)
+          return Fail(DiagCode::kCacheFormat, p->where.line, p->where.column,
+                      "vertex property '" + p->name + "' is a list");
         p->role = role;
         normals += role >= Role::kNx;
       }
@@ -247,12 +270,15 @@ bool HeaderParser::AssignRoles(uint32_t end_line) {
         }
       }
     } else if (e.name == "face") {
-      const auto p = std::find_if(e.properties.begin(), e.properties.end(),
-                                  [](const Property& q) { return q.name == "vertex_indices" || q.name == "vertex_index"; });
+      const auto p = std::find_if(e.properties.begin(), e.properties.end(), [](const Property& q) {
+        return q.name == "vertex_indices" || q.name == "vertex_index";
+      });
       if (p == e.properties.end())
-        return Fail(DiagCode::kCacheFormat, e.where.line, e.where.column, "element 'face' has no list 'vertex_indices'");
+        return Fail(DiagCode::kCacheFormat, e.where.line, e.where.column,
+                    "element 'face' has no list 'vertex_indices'");
       if (!p->is_list || !IsInteger(p->type))
-        return Fail(DiagCode::kCacheFormat, p->where.line, p->where.column, "'" + p->name + "' must be a list of integers");
+        return Fail(DiagCode::kCacheFormat, p->where.line, p->where.column,
+                    "'" + p->name + "' must be a list of integers");
       p->role = Role::kIndices;
     }
   }
@@ -273,7 +299,8 @@ bool CheckCounts(const Header& h, size_t data_bytes, Diagnostics& d) {
     if (e.count > remaining / record) {
       d.Error(DiagCode::kCacheFormat, e.count_where,
               "header declares " + std::to_string(e.count) + " '" + e.name + "' records of at least " +
-                  std::to_string(record) + " bytes each; the data after the header has " + std::to_string(data_bytes) + " bytes");
+                  std::to_string(record) + " bytes each; the data after the header has " + std::to_string(data_bytes) +
+                  " bytes");
       return false;
     }
     remaining -= e.count * record;
@@ -328,14 +355,22 @@ class BinaryCursor {
   }
   static double Decode(PlyType t, const unsigned char* b) {
     switch (t) {
-      case PlyType::kInt8: return As<int8_t>(b);
-      case PlyType::kUint8: return As<uint8_t>(b);
-      case PlyType::kInt16: return As<int16_t>(b);
-      case PlyType::kUint16: return As<uint16_t>(b);
-      case PlyType::kInt32: return As<int32_t>(b);
-      case PlyType::kUint32: return As<uint32_t>(b);
-      case PlyType::kFloat32: return As<float>(b);
-      case PlyType::kFloat64: return As<double>(b);
+      case PlyType::kInt8:
+        return As<int8_t>(b);
+      case PlyType::kUint8:
+        return As<uint8_t>(b);
+      case PlyType::kInt16:
+        return As<int16_t>(b);
+      case PlyType::kUint16:
+        return As<uint16_t>(b);
+      case PlyType::kInt32:
+        return As<int32_t>(b);
+      case PlyType::kUint32:
+        return As<uint32_t>(b);
+      case PlyType::kFloat32:
+        return As<float>(b);
+      case PlyType::kFloat64:
+        return As<double>(b);
     }
     return 0;
   }
@@ -442,11 +477,13 @@ class RecordReader {
  private:
   void Allocate(const Element& e) {
     out_.mesh.positions.assign(3 * e.count, 0.f);
-    const bool normals = std::any_of(e.properties.begin(), e.properties.end(), [](const Property& p) { return p.role == Role::kNx; });
+    const bool normals =
+        std::any_of(e.properties.begin(), e.properties.end(), [](const Property& p) { return p.role == Role::kNx; });
     if (normals) out_.mesh.normals.assign(3 * e.count, 0.f);
   }
   bool Fail(const Element& e, std::string message) {
-    d_.Error(DiagCode::kCacheFormat, c_.Last(), message + " (element '" + e.name + "' record " + std::to_string(record_) + ")");
+    d_.Error(DiagCode::kCacheFormat, c_.Last(),
+             message + " (element '" + e.name + "' record " + std::to_string(record_) + ")");
     return false;
   }
   bool CursorFailed(const Element& e) { return Fail(e, c_.problem()); }
@@ -481,7 +518,8 @@ class RecordReader {
       double v = 0;
       if (!c_.Read(p.type, v)) return CursorFailed(e);
       if (v < 0 || v >= static_cast<double>(h_.vertex_count))
-        return Fail(e, "face index " + ShortestText(v) + " out of range (there are " + std::to_string(h_.vertex_count) + " vertices)");
+        return Fail(e, "face index " + ShortestText(v) + " out of range (there are " + std::to_string(h_.vertex_count) +
+                           " vertices)");
       corners_.push_back(static_cast<uint32_t>(v));
     }
     for (size_t k = 2; k < corners_.size(); ++k) {

@@ -2,6 +2,8 @@
 // The PLY reader (ply.h): one mesh written in the three encodings with properties in a scrambled
 // order and unknown elements and properties around them, the exact locations of its errors, the
 // counts refused before allocation, and truncation and patch loops.
+#include "mocap/formats/ply.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,8 +13,6 @@
 #include <limits>
 #include <string>
 #include <vector>
-
-#include "mocap/formats/ply.h"
 
 namespace mocap::formats {
 namespace {
@@ -36,8 +36,8 @@ std::string AsciiMesh() {
   std::string s = Header("ascii");
   for (int v = 0; v < 4; ++v) {
     const bool odd = v % 2;
-    s += std::string(odd ? "0" : "1") + " " + std::to_string(v) + " 255 " + (odd ? "1" : "0") + " " + std::to_string(10 + v) +
-         " 2 7.5 -1 0 " + std::to_string(0.5 * v) + "\n";
+    s += std::string(odd ? "0" : "1") + " " + std::to_string(v) + " 255 " + (odd ? "1" : "0") + " " +
+         std::to_string(10 + v) + " 2 7.5 -1 0 " + std::to_string(0.5 * v) + "\n";
   }
   s += "0 3\n4 0 1 2 3 9\n3 1 3 2 0\n";
   return s;
@@ -176,20 +176,24 @@ TEST(PlyReader, ReportsTheByteOffsetInBinaryFiles) {
 
 TEST(PlyReader, RefusesCountsTheDataCannotHoldAtTheCount) {
   // 10^7 vertices of 12 bytes over 24 bytes of data: refused at "10000000" (line 3, column 16).
-  std::string s = "ply\nformat binary_little_endian 1.0\nelement vertex 10000000\nproperty float x\nproperty float y\n"
-                  "property float z\nend_header\n" + std::string(24, '\0');
+  std::string s =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 10000000\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n" +
+      std::string(24, '\0');
   ExpectError(ParsePly(s, "big.ply"), "CACHE001", 3, 16, -1, "beyond the data");
   // Over the limit: kLimitExceeded at the same place, whatever the data.
   PlyReadOptions options;
   options.max_vertices = 1000;
   ExpectError(ParsePly(s, "big.ply", options), "GEN002", 3, 16, -1, "limit");
   // An ascii file needs two bytes per value: 3 vertices of 3 values need 17 bytes.
-  const std::string ascii = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  const std::string ascii =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
   EXPECT_TRUE(ParsePly(ascii + "1 2 3 4 5 6 7 8 9", "a.ply").ok());
   ExpectError(ParsePly(ascii + "1 2 3 4 5 6 7 8 ", "a.ply"), "CACHE001", 3, 16, -1, "ascii beyond the data");
   // An element of an unknown name with 10^18 one-byte records is refused the same way.
   s = "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
-      "element junk 1000000000000000000\nproperty uchar a\nend_header\n" + std::string(100, '\0');
+      "element junk 1000000000000000000\nproperty uchar a\nend_header\n" +
+      std::string(100, '\0');
   ExpectError(ParsePly(s, "junk.ply"), "CACHE001", 7, 14, -1, "unknown element");
 }
 
@@ -211,16 +215,20 @@ TEST(PlyReader, SurvivesEveryTruncatedPrefixAndPatchedByte) {
   for (const std::string& seed : {AsciiMesh(), BinaryMesh(false), BinaryMesh(true)}) {
     for (size_t n = 0; n <= seed.size(); ++n) {
       const auto r = ParsePly(std::string_view(seed).substr(0, n), "t.ply");
-      if (r.ok()) EXPECT_EQ(r.value->mesh.Validate(), "") << n;
-      else EXPECT_TRUE(r.diagnostics.HasErrors()) << n;
+      if (r.ok())
+        EXPECT_EQ(r.value->mesh.Validate(), "") << n;
+      else
+        EXPECT_TRUE(r.diagnostics.HasErrors()) << n;
     }
     for (size_t i = 0; i < seed.size(); ++i) {
       for (const char c : {'\0', '\xff', '9', ' ', '\n'}) {
         std::string patched = seed;
         patched[i] = c;
         const auto r = ParsePly(patched, "t.ply");
-        if (r.ok()) EXPECT_EQ(r.value->mesh.Validate(), "") << i;
-        else EXPECT_TRUE(r.diagnostics.HasErrors()) << i;
+        if (r.ok())
+          EXPECT_EQ(r.value->mesh.Validate(), "") << i;
+        else
+          EXPECT_TRUE(r.diagnostics.HasErrors()) << i;
       }
     }
   }

@@ -30,17 +30,17 @@ namespace mocap::formats {
 enum class PlyEncoding : uint8_t { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
 
 struct PlyMesh {
-  skin::Mesh mesh;                       // positions in file order; normals (nx ny nz) or empty; triangles
-  std::vector<uint32_t> triangle_face;   // per triangle, the 0-based index of its face record
-  size_t polygon_count = 0;              // face records (before triangulation)
+  skin::Mesh mesh;                      // positions in file order; normals (nx ny nz) or empty; triangles
+  std::vector<uint32_t> triangle_face;  // per triangle, the 0-based index of its face record
+  size_t polygon_count = 0;             // face records (before triangulation)
   PlyEncoding encoding = PlyEncoding::kAscii;
 };
 
 struct PlyReadOptions {
-  uint64_t max_bytes = 1ull << 30;        // ReadPly: the file size limit (kLimitExceeded)
-  uint64_t max_vertices = 100'000'000;    // the "vertex" count of the header
-  uint64_t max_faces = 100'000'000;       // the "face" count
-  uint32_t max_face_corners = 65536;      // as kMaxObjFaceCorners: a longer fan is refused
+  uint64_t max_bytes = 1ull << 30;      // ReadPly: the file size limit (kLimitExceeded)
+  uint64_t max_vertices = 100'000'000;  // the "vertex" count of the header
+  uint64_t max_faces = 100'000'000;     // the "face" count
+  uint32_t max_face_corners = 65536;    // as kMaxObjFaceCorners: a longer fan is refused
 };
 
 ParseResult<PlyMesh> ParsePly(std::string_view bytes, std::string_view file_name, const PlyReadOptions& options = {});
