@@ -34,6 +34,7 @@ Json ResultJson(const body::RegistrationResult& r, size_t target_points) {
     stages.push_back(Json{{"stiffness", s.stage.stiffness},
                           {"marker_weight", s.stage.marker_weight},
                           {"iterations", s.iterations},
+                          {"factorizations", s.factorizations},
                           {"correspondences", s.correspondences},
                           {"mean_residual", s.mean_residual},
                           {"max_residual", s.max_residual},
@@ -107,9 +108,10 @@ int RunRegister(const RegisterArgs& args) {
     std::printf("%s\n", JsonText(ResultJson(*result, scan.vertex_count())).c_str());
   } else {
     for (const body::RegistrationStageReport& s : result->stages) {
-      std::printf("stiffness %s, markers %s: %d iterations, %zu correspondences, residual mean %s max %s\n",
+      std::printf("stiffness %s, markers %s: %d iterations (%d factorizations), %zu correspondences, "
+                  "residual mean %s max %s\n",
                   FormatDouble(s.stage.stiffness).c_str(), FormatDouble(s.stage.marker_weight).c_str(), s.iterations,
-                  s.correspondences, FormatDouble(s.mean_residual).c_str(), FormatDouble(s.max_residual).c_str());
+                  s.factorizations, s.correspondences, FormatDouble(s.mean_residual).c_str(), FormatDouble(s.max_residual).c_str());
     }
     std::printf("%zu vertices written to %s: distance to the target mean %s max %s; %.2f s\n",
                 out.vertex_count(), args.out.c_str(), FormatDouble(result->mean_distance).c_str(),

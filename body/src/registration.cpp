@@ -267,8 +267,9 @@ class Registration {
     reject_distance_ = options.max_distance * box.diagonal().norm();
   }
 
-  // One closest-point update and solve; false when the factorization fails.
-  bool Step(const RegistrationStage& stage, RegistrationStageReport& report, double& change);
+  // One closest-point update and solve, with a new factorization at the start of a stage or when
+  // the accepted correspondences changed for more than options.refactor_fraction of the vertices.
+  bool Step(const RegistrationStage& stage, bool new_stage, RegistrationStageReport& report, double& change);
   std::vector<Vec3d> Deformed() const;
 
  private:
@@ -285,6 +286,7 @@ class Registration {
   Eigen::MatrixXd x_;                // 4V x 3
   std::vector<Vec3d> u_;             // correspondence of each vertex
   std::vector<uint8_t> accepted_;
+  std::vector<uint8_t> factored_;    // the accepted_ of the current factorization
   static constexpr uint32_t kNone = UINT32_MAX;
   std::vector<uint32_t> candidate_;  // the compatible target point found for each vertex, or kNone
   std::vector<double> distance_;
@@ -374,15 +376,29 @@ Eigen::SparseMatrix<double> Registration::NormalMatrix(const RegistrationStage& 
   return a;
 }
 
-bool Registration::Step(const RegistrationStage& stage, RegistrationStageReport& report, double& change) {
-  const size_t accepted = FindCorrespondences(Deformed());
-  const Eigen::SparseMatrix<double> a = NormalMatrix(stage);
-  if (!analysed_) {
-    ldlt_.analyzePattern(a);
-    analysed_ = true;
+bool Registration::Step(const RegistrationStage& stage, bool new_stage, RegistrationStageReport& report, double& change) {
+  const std::vector<Vec3d> y0 = Deformed();
+  const size_t accepted = FindCorrespondences(y0);
+  size_t changed = 0;
+  for (size_t i = 0; i < v_.size() && !new_stage; ++i) changed += accepted_[i] != factored_[i];
+  if (new_stage || static_cast<double>(changed) > options_.refactor_fraction * static_cast<double>(v_.size())) {
+    const Eigen::SparseMatrix<double> a = NormalMatrix(stage);
+    if (!analysed_) {
+      ldlt_.analyzePattern(a);
+      analysed_ = true;
+    }
+    ldlt_.factorize(a);
+    if (ldlt_.info() != Eigen::Success) return false;
+    factored_ = accepted_;
+    ++report.factorizations;
+  } else {
+    // The factor's weights hold: a vertex that lost its correspondence stays where it is, one
+    // that found one waits for the next factorization.
+    for (size_t i = 0; i < v_.size(); ++i) {
+      if (factored_[i] && !accepted_[i]) u_[i] = y0[i];
+      accepted_[i] = factored_[i];
+    }
   }
-  ldlt_.factorize(a);
-  if (ldlt_.info() != Eigen::Success) return false;
   Eigen::MatrixXd rhs = kProximal * x_;
   const double b2 = stage.marker_weight * stage.marker_weight;
   for (size_t i = 0; i < v_.size(); ++i) {
@@ -392,7 +408,9 @@ bool Registration::Step(const RegistrationStage& stage, RegistrationStageReport&
     rhs.block<4, 3>(4 * static_cast<Eigen::Index>(m.template_vertex), 0) +=
         b2 * Eigen::Vector4d(v_[m.template_vertex].homogeneous()) * target_.tree->point(m.target_index).transpose();
   }
-  const Eigen::MatrixXd x = ldlt_.solve(rhs);
+  // Over-relaxed: the foot points hold each vertex where it was along the surface, so the plain
+  // step slides too little (see registration.h).
+  const Eigen::MatrixXd x = x_ + options_.relaxation * (ldlt_.solve(rhs) - x_);
   change = (x - x_).cwiseAbs().maxCoeff();
   x_ = x;
   const std::vector<Vec3d> y = Deformed();
@@ -413,7 +431,7 @@ bool Registration::Step(const RegistrationStage& stage, RegistrationStageReport&
 }  // namespace
 
 std::vector<RegistrationStage> DefaultRegistrationStages() {
-  return {{50, 10}, {20, 5}, {10, 2}, {5, 2}, {3, 1}, {2, 1}, {1, 0.5}};
+  return {{50, 20}, {20, 20}, {10, 20}, {5, 20}, {3, 20}, {2, 20}, {1, 20}};
 }
 
 std::optional<RegistrationResult> RegisterTemplate(std::span<const float> template_positions,
@@ -465,7 +483,7 @@ std::optional<RegistrationResult> RegisterTemplate(std::span<const float> templa
     report.stage = stage;
     for (int it = 0; it < options.max_iterations; ++it) {
       double change = 0;
-      if (!registration.Step(stage, report, change)) return fail("the registration system could not be factored");
+      if (!registration.Step(stage, it == 0, report, change)) return fail("the registration system could not be factored");
       report.iterations = it + 1;
       if (progress) progress(++done, total);
       if (change < options.epsilon) break;

@@ -17,11 +17,12 @@ namespace {
 using test::At;
 using test::MeanVertexError;
 
-// Issue 15 asks for a mean vertex error below 0.5% of the body's height. Measured so far (README):
-// 0.31% to 0.89% with a hole of radius 6% of the height around a hand (1,600 of the 13,380
-// vertices in it), the vertices outside the hole 0.29% to 0.70%. This bound is what holds.
-constexpr double kBodyErrorFraction = 0.01;
-constexpr double kOutsideHoleFraction = 0.0075;
+// Issue 15 asks for a mean vertex error below 0.5% of the body's height. Measured (README): 0.20%
+// to 0.47% with a hole of radius 6% of the height around a hand (1,600 of the 13,380 vertices in
+// it), the vertices outside the hole 0.20% to 0.38%, those in it 0.25% to 1.23%.
+constexpr double kBodyErrorFraction = 0.005;
+constexpr double kOutsideHoleFraction = 0.004;
+constexpr double kInHoleFraction = 0.014;
 
 // A closed egg: a UV sphere of `rings` x `segments`, 2 ry tall along y, then warped so that no
 // mirror or rotation maps it onto itself (its principal axes and their signs are then defined).
@@ -156,11 +157,13 @@ TEST(RegisterTemplate, MakeHumanShapeTargetsFromNoisyCloudsWithAHole) {
                 "hole %.5f, the others %.5f), %.1f s\n",
                 target, scan.points.size() / 3, before, error, holed, in_hole, outside, r->seconds);
     for (const RegistrationStageReport& s : r->stages)
-      std::printf("  alpha %g beta %g: %d iterations, %zu correspondences, residual mean %.4g max %.4g, markers %.4g, %.2f s\n",
-                  s.stage.stiffness, s.stage.marker_weight, s.iterations, s.correspondences, s.mean_residual,
-                  s.max_residual, s.marker_rms, s.seconds);
+      std::printf("  alpha %g beta %g: %d iterations (%d factorizations), %zu correspondences, "
+                  "residual mean %.4g max %.4g, markers %.4g, %.2f s\n",
+                  s.stage.stiffness, s.stage.marker_weight, s.iterations, s.factorizations, s.correspondences,
+                  s.mean_residual, s.max_residual, s.marker_rms, s.seconds);
     EXPECT_LT(error, kBodyErrorFraction) << target;
     EXPECT_LT(outside, kOutsideHoleFraction) << target;
+    EXPECT_LT(in_hole, kInHoleFraction) << target;
     EXPECT_LT(error, before) << target;
   }
 }

@@ -105,6 +105,10 @@ TEST(RegisterCli, HorseOntoAShuffledStretchedCloud) {
   ASSERT_FALSE(j.is_discarded()) << r.out;
   EXPECT_EQ(j["vertices"], n);
   EXPECT_EQ(j["stages"].size(), 7u);
+  for (const auto& stage : j["stages"]) {  // each stage factors at its first step, reuses it after
+    EXPECT_GE(stage["factorizations"].get<int>(), 1) << stage;
+    EXPECT_LE(stage["factorizations"].get<int>(), stage["iterations"].get<int>()) << stage;
+  }
   EXPECT_LT(j["mean_distance"].get<double>(), 2e-3);  // the horse is about 1.8 units long
   const auto registered = formats::ReadObj(out.string());
   ASSERT_TRUE(registered.ok());

@@ -11,14 +11,22 @@
 // For fixed correspondences this is linear least squares; its normal equations (4V unknowns,
 // three right-hand sides: x, y, z) are solved by a sparse LDL^T factorization whose pattern is
 // analysed once. The outer loop runs the stiffness schedule (alpha, beta) from stiff to soft; the
-// inner loop alternates closest points and solves until X changes by less than epsilon.
+// inner loop alternates closest points and solves until X changes by less than epsilon. A stage
+// factors its system at its first step and again only when the accepted correspondences have
+// changed for more than refactor_fraction of the vertices; in between, a vertex that lost its
+// correspondence is held where it is (u_i = its position) and one that found one waits. Since u_i
+// is the foot of the vertex's current position (below), each step slides vertices along the
+// surface only part of the way the smoothness and the markers ask; the steps are over-relaxed
+// (X += relaxation * (solution - X)). On issue 15's scans (README) these took the worst target's
+// mean error from 0.65% to 0.47% of the height, in fewer seconds than 4 full steps per stage.
 //
 // Correspondences (w_i = 1, else 0): the target point nearest to the deformed vertex, skipping
 // points whose normal is more than max_normal_angle from the vertex's when the target has normals;
 // rejected when it is farther than max_distance or than median_distance_factor times the median
-// correspondence distance (in a scan's hole, a vertex finds another body part), or lies on the target's border (a mesh: a vertex
-// of an edge with one triangle; a cloud: a point whose neighbours, seen in its tangent plane, leave
-// a gap wider than 135 degrees), so holes and points that belong to nothing pull nothing. Where the
+// correspondence distance (in a scan's hole, a vertex finds another body part, or the points just
+// inside the hole's rim), or lies on the target's border (a mesh: a vertex of an edge with one
+// triangle; a cloud: a point whose neighbours, seen in its tangent plane, leave a gap wider than
+// 135 degrees), so holes and points that belong to nothing pull nothing. Where the
 // target has a normal (given, from its triangles, or estimated from a cloud's neighbours),
 // u_i is the foot of the vertex on the point's tangent plane, so vertices do not crowd onto
 // the samples of a sparse scan.
@@ -58,24 +66,31 @@ struct RegistrationStage {
   double marker_weight = 1.0;  // beta
 };
 
-// alpha 50 -> 1 and beta 10 -> 0.5 over seven stages: stiff enough first that the template
-// moves nearly as one affine map per region, soft enough last to follow a body's shape.
+// alpha 50 -> 1 over seven stages, beta 20 throughout: stiff enough first that the template
+// moves nearly as one affine map per region, soft enough last to follow a body's shape, with the
+// markers held all along (the data term pulls along the target's normals only, so along the
+// surface the markers are what places the vertices; see the measurements in the README).
 std::vector<RegistrationStage> DefaultRegistrationStages();
 
 struct RegistrationOptions {
   std::vector<RegistrationStage> stages = DefaultRegistrationStages();
-  int max_iterations = 4;            // per stage
+  int max_iterations = 24;           // per stage
   double epsilon = 1e-4;             // a stage ends when max |X^j - X^(j-1)| < epsilon
   double gamma = 1.0;                // weight of translation against the linear part in the smoothness
   double max_normal_angle_rad = 1.0471975511965976;  // 60 degrees
   double max_distance = 0.05;        // rejection, as a fraction of the template's bounding-box diagonal
-  double median_distance_factor = 4; // rejection beyond this multiple of the median correspondence distance
+  double median_distance_factor = 2; // rejection beyond this multiple of the median correspondence distance
+  // A step reuses the stage's factorization until the accepted correspondences differ from the
+  // factored ones for more than this fraction of the vertices (0: a factorization every step).
+  double refactor_fraction = 0.02;
+  double relaxation = 1.6;           // X += relaxation * (solution - X): 1 is the plain step, < 2
 };
 
 // What one stage of the schedule did.
 struct RegistrationStageReport {
   RegistrationStage stage;
   int iterations = 0;
+  int factorizations = 0;      // of the normal equations (the others reused the stage's)
   size_t correspondences = 0;  // accepted in the stage's last iteration
   double mean_residual = 0.0;  // |registered vertex - u_i| over them after the last solve (input units)
   double max_residual = 0.0;
