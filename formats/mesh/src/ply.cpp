@@ -249,7 +249,8 @@ bool HeaderParser::AssignRoles(uint32_t end_line) {
       int normals = 0;
       static constexpr std::pair<std::string_view, Role> kRoles[] = {
           {"x", Role::kX}, {"y", Role::kY}, {"z", Role::kZ}, {"nx", Role::kNx}, {"ny", Role::kNy}, {"nz", Role::kNz}};
-      for (const auto& [name, role] : kRoles) {
+      for (const auto& [role_name, role] : kRoles) {
+        const std::string_view name = role_name;  // (clang 14 lambdas cannot capture a structured binding)
         const auto p =
             std::find_if(e.properties.begin(), e.properties.end(), [&](const Property& q) { return q.name == name; });
         if (p == e.properties.end()) {
