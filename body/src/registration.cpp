@@ -351,13 +351,15 @@ Eigen::SparseMatrix<double> Registration::NormalMatrix(const RegistrationStage& 
   const double a2 = stage.stiffness * stage.stiffness, b2 = stage.marker_weight * stage.marker_weight;
   std::vector<Eigen::Triplet<double>> entries;
   entries.reserve(16 * edges_.size() + 16 * v_.size());
+  const double h2 = options_.no_data_stiffness * options_.no_data_stiffness;
   for (const auto& [i, j] : edges_) {
+    const double w = a2 * (accepted_[i] || accepted_[j] ? 1.0 : h2);
     for (int r = 0; r < 4; ++r) {
       const int a = 4 * static_cast<int>(i) + r, b = 4 * static_cast<int>(j) + r;
-      entries.emplace_back(a, a, a2 * g2[r]);
-      entries.emplace_back(b, b, a2 * g2[r]);
-      entries.emplace_back(a, b, -a2 * g2[r]);
-      entries.emplace_back(b, a, -a2 * g2[r]);
+      entries.emplace_back(a, a, w * g2[r]);
+      entries.emplace_back(b, b, w * g2[r]);
+      entries.emplace_back(a, b, -w * g2[r]);
+      entries.emplace_back(b, a, -w * g2[r]);
     }
   }
   std::vector<double> weight(v_.size(), 0.0);

@@ -19,6 +19,7 @@
 // surface only part of the way the smoothness and the markers ask; the steps are over-relaxed
 // (X += relaxation * (solution - X)). On issue 15's scans (README) these took the worst target's
 // mean error from 0.65% to 0.47% of the height, in fewer seconds than 4 full steps per stage.
+// Edges between two vertices without a correspondence are no_data_stiffness times stiffer.
 //
 // Correspondences (w_i = 1, else 0): the target point nearest to the deformed vertex, skipping
 // points whose normal is more than max_normal_angle from the vertex's when the target has normals;
@@ -83,6 +84,9 @@ struct RegistrationOptions {
   // A step reuses the stage's factorization until the accepted correspondences differ from the
   // factored ones for more than this fraction of the vertices (0: a factorization every step).
   double refactor_fraction = 0.02;
+  // The stiffness of an edge between two vertices without a correspondence (a scan's hole, the
+  // rejected ones), as a multiple of alpha: such a region moves more nearly as one affine map.
+  double no_data_stiffness = 3.0;
   double relaxation = 1.6;           // X += relaxation * (solution - X): 1 is the plain step, < 2
 };
 
