@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 #include "cli_body_mesh.h"
 
+#include <cctype>
 #include <charconv>
 #include <filesystem>
 
 #include "mocap/base/file_io.h"
 #include "mocap/base/json_document.h"
 #include "mocap/body/mesh_check.h"
+#include "mocap/formats/ply.h"
 #include "mocap/formats/vertex_cache.h"
 
 namespace mocap::cli {
@@ -97,11 +99,28 @@ std::optional<VertexPairs> ParsePairsJson(std::string_view text, const std::stri
 
 }  // namespace
 
-std::optional<CheckedMesh> ReadCheckedMesh(const std::string& path, bool strict, uint64_t max_bytes, Diagnostics& d) {
+// The mesh of an OBJ (with each triangle's line) or a PLY (by extension); nullopt after an error.
+std::optional<CheckedMesh> ReadMeshFile(const std::string& path, uint64_t max_bytes, Diagnostics& d) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".ply") {
+    formats::PlyReadOptions options;
+    options.max_bytes = max_bytes;
+    auto ply = formats::ReadPly(path, options);
+    d.Append(ply.diagnostics);
+    if (!ply.ok()) return std::nullopt;
+    return CheckedMesh{path, std::move(ply.value->mesh), {}};  // binary faces have no line
+  }
   auto obj = formats::ReadObj(path, max_bytes);
   d.Append(obj.diagnostics);
   if (!obj.ok()) return std::nullopt;
-  CheckedMesh m{path, std::move(obj.value->mesh), std::move(obj.value->triangle_line)};
+  return CheckedMesh{path, std::move(obj.value->mesh), std::move(obj.value->triangle_line)};
+}
+
+std::optional<CheckedMesh> ReadCheckedMesh(const std::string& path, bool strict, uint64_t max_bytes, Diagnostics& d) {
+  std::optional<CheckedMesh> read = ReadMeshFile(path, max_bytes, d);
+  if (!read) return std::nullopt;
+  CheckedMesh m = std::move(*read);
   if (m.mesh.triangles.empty()) {
     d.Error(DiagCode::kBodyMesh, SourceLocation::File(path), "the mesh has no faces");
     return std::nullopt;

@@ -25,7 +25,7 @@ struct CheckedMesh {
   }
 };
 
-// Reads an OBJ and reports mesh_check.h's problems (errors; non-manifold edges as warnings, errors
+// Reads an OBJ or a PLY and reports mesh_check.h's problems (errors; non-manifold edges as warnings, errors
 // under `strict`). nullopt when it cannot be used; everything goes to `diagnostics`.
 std::optional<CheckedMesh> ReadCheckedMesh(const std::string& path, bool strict, uint64_t max_bytes,
                                            Diagnostics& diagnostics);

@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <numbers>
@@ -43,6 +44,42 @@ TEST(DeformTransferCli, HorseToCamelWritesACacheOfTheCamel) {
   double worst = 0;
   for (size_t i = 0; i < rest.size(); ++i) worst = std::max(worst, double(std::abs(rest[i] - camel.value->mesh.positions[i])));
   EXPECT_LT(worst, 1e-5);
+}
+
+// The same meshes as PLY (ASCII, floats written to round-trip exactly) give the same cache.
+TEST(DeformTransferCli, PlyMeshesTransferAsTheirObjs) {
+  MOCAP_REQUIRE_SHARED();
+  TempDirGuard dir("deform_transfer_ply");
+  const auto as_ply = [&](const char* name) {
+    const auto obj = formats::ReadObj(Sumner(name).string());
+    EXPECT_TRUE(obj.ok());
+    const skin::Mesh& m = obj.value->mesh;
+    std::string ply = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(m.vertex_count()) +
+                      "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                      std::to_string(m.triangle_count()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+    char text[64];
+    for (size_t v = 0; v < m.vertex_count(); ++v) {
+      std::snprintf(text, sizeof text, "%.9g %.9g %.9g\n", m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+      ply += text;
+    }
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+      ply += "3 " + std::to_string(m.triangles[3 * t]) + " " + std::to_string(m.triangles[3 * t + 1]) + " " +
+             std::to_string(m.triangles[3 * t + 2]) + "\n";
+    }
+    const fs::path out = dir.path / (fs::path(name).stem().string() + ".ply");
+    WriteText(out, ply);
+    return out;
+  };
+  const fs::path horse = as_ply("horse_ref.obj"), posed = as_ply("horse-01.obj"), camel = as_ply("camel_ref.obj");
+  const std::string markers = " --markers " + ShellQuote(Sumner("horse_camel.cons"));
+  const CliRun a = RunMocap("deform-transfer --source-ref " + ShellQuote(Sumner("horse_ref.obj")) + " --source-posed " +
+                            ShellQuote(Sumner("horse-01.obj")) + " --target-ref " + ShellQuote(Sumner("camel_ref.obj")) +
+                            markers + " -o " + ShellQuote(dir.path / "a.pc2"));
+  ASSERT_EQ(a.code, 0) << a.err;
+  const CliRun b = RunMocap("deform-transfer --source-ref " + ShellQuote(horse) + " --source-posed " + ShellQuote(posed) +
+                            " --target-ref " + ShellQuote(camel) + markers + " -o " + ShellQuote(dir.path / "b.pc2"));
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(ReadText(dir.path / "a.pc2"), ReadText(dir.path / "b.pc2"));
 }
 
 TEST(DeformTransferCli, LocatesBrokenInputs) {
