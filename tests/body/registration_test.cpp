@@ -3,6 +3,9 @@
 // the acceptance figures of issue 15 on the MakeHuman body.
 #include <gtest/gtest.h>
 
+#include <iterator>
+#include <span>
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -132,8 +135,21 @@ TEST(RegisterTemplate, MakeHumanShapeTargetsFromNoisyCloudsWithAHole) {
                            "male-young-averagemuscle-averageweight-uncommonproportions.target",
                            "measure-upperarm-length-incr.target", "measure-upperleg-height-decr.target",
                            "female-young-averagemuscle-averageweight-minheight.target"};
+  // Under the sanitizers (CI's second run, many times slower) one target: the five run in the
+  // Release suite; the sanitizers look for memory and UB errors, which one target exercises fully.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
+  constexpr size_t kTargets = 1;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+  constexpr size_t kTargets = 1;
+#else
+  constexpr size_t kTargets = std::size(targets);
+#endif
+#else
+  constexpr size_t kTargets = std::size(targets);
+#endif
   uint32_t seed = 1;
-  for (const char* target : targets) {
+  for (const char* target : std::span(targets).first(kTargets)) {
     test::ScanOptions options;
     options.seed = seed++;
     const test::Scan scan = test::MakeScan(test::ReshapedBody(*body, target, 1.0), mesh.triangles, options);
