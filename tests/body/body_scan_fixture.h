@@ -103,6 +103,35 @@ inline Scan MakeScan(const std::vector<float>& truth, std::span<const uint32_t> 
     area += (b - a).cross(c - a).norm();
     cumulative_area[f] = area;
   }
+  // Markers: farthest-point samples of the body outside the hole, measured like a scanner's
+  // landmark stickers: each is a point of the cloud at the vertex's true position with the same
+  // noise as the others. (Markers snapped to the nearest surface sample instead would carry half
+  // the sample spacing of error, about 0.5% of the height here, which the registration has to
+  // follow along directions no data constrains, such as along the forearm next to the hole.)
+  std::vector<size_t> marker_vertices;
+  std::vector<double> distance(vertices, INFINITY);
+  size_t next = 0;
+  for (size_t l = 0; l < o.markers; ++l) {
+    marker_vertices.push_back(next);
+    for (size_t i = 0; i < vertices; ++i) distance[i] = std::min(distance[i], (At(truth, i) - At(truth, next)).norm());
+    double far = -1;
+    for (size_t i = 0; i < vertices; ++i) {
+      if ((At(truth, i) - s.hole_centre).norm() < 1.5 * o.hole_radius * s.height) continue;
+      if (distance[i] > far) far = distance[i], next = i;
+    }
+  }
+  std::vector<Eigen::Vector3d> vertex_normals(vertices, Eigen::Vector3d::Zero());
+  for (size_t f = 0; f < faces; ++f) {
+    const uint32_t* t = &triangles[3 * f];
+    const Eigen::Vector3d n = (At(truth, t[1]) - At(truth, t[0])).cross(At(truth, t[2]) - At(truth, t[0]));
+    for (int c = 0; c < 3; ++c) vertex_normals[t[c]] += n;
+  }
+  const auto add_point = [&](const Eigen::Vector3d& p, Eigen::Vector3d n) {
+    n.normalize();
+    s.points.insert(s.points.end(), {float(p.x()), float(p.y()), float(p.z())});
+    if (o.normals) s.normals.insert(s.normals.end(), {float(n.x()), float(n.y()), float(n.z())});
+  };
+  for (size_t v : marker_vertices) add_point(At(truth, v) + Eigen::Vector3d(gauss(random), gauss(random), gauss(random)), vertex_normals[v]);
   const auto count = static_cast<size_t>(o.sample_fraction * static_cast<double>(vertices));
   for (size_t k = 0; k < count; ++k) {
     const size_t f = static_cast<size_t>(std::lower_bound(cumulative_area.begin(), cumulative_area.end(), unit(random) * area) -
@@ -112,40 +141,22 @@ inline Scan MakeScan(const std::vector<float>& truth, std::span<const uint32_t> 
     if (r1 + r2 > 1) r1 = 1 - r1, r2 = 1 - r2;
     const Eigen::Vector3d p = a + r1 * (b - a) + r2 * (c - a) + Eigen::Vector3d(gauss(random), gauss(random), gauss(random));
     if ((p - s.hole_centre).norm() < o.hole_radius * s.height) continue;
-    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
-    s.points.insert(s.points.end(), {float(p.x()), float(p.y()), float(p.z())});
-    if (o.normals) s.normals.insert(s.normals.end(), {float(n.x()), float(n.y()), float(n.z())});
+    add_point(p, (b - a).cross(c - a));
   }
-  // Shuffle the points (and their normals) together.
+  // Shuffle the points (and their normals) together; the markers follow their points.
   std::vector<size_t> order(s.points.size() / 3);
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::shuffle(order.begin(), order.end(), random);
   std::vector<float> points(s.points.size()), normals(s.normals.size());
+  std::vector<uint32_t> slot(order.size());
   for (size_t i = 0; i < order.size(); ++i) {
     std::copy_n(&s.points[3 * order[i]], 3, &points[3 * i]);
     if (o.normals) std::copy_n(&s.normals[3 * order[i]], 3, &normals[3 * i]);
+    slot[order[i]] = static_cast<uint32_t>(i);
   }
   s.points = std::move(points);
   s.normals = std::move(normals);
-  // Markers: farthest-point samples of the body outside the hole, each on the cloud point nearest
-  // to its true position.
-  std::vector<double> distance(vertices, INFINITY);
-  size_t next = 0;
-  for (size_t l = 0; l < o.markers; ++l) {
-    size_t nearest = 0;
-    double best = INFINITY;
-    for (size_t i = 0; i < s.points.size() / 3; ++i) {
-      const double d = (At(s.points, i) - At(truth, next)).squaredNorm();
-      if (d < best) best = d, nearest = i;
-    }
-    s.markers.push_back({static_cast<uint32_t>(next), static_cast<uint32_t>(nearest)});
-    for (size_t i = 0; i < vertices; ++i) distance[i] = std::min(distance[i], (At(truth, i) - At(truth, next)).norm());
-    double far = -1;
-    for (size_t i = 0; i < vertices; ++i) {
-      if ((At(truth, i) - s.hole_centre).norm() < 1.5 * o.hole_radius * s.height) continue;
-      if (distance[i] > far) far = distance[i], next = i;
-    }
-  }
+  for (size_t l = 0; l < marker_vertices.size(); ++l) s.markers.push_back({static_cast<uint32_t>(marker_vertices[l]), slot[l]});
   return s;
 }
 

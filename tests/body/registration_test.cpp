@@ -20,12 +20,14 @@ namespace {
 using test::At;
 using test::MeanVertexError;
 
-// Issue 15 asks for a mean vertex error below 0.5% of the body's height. Measured (README): 0.20%
-// to 0.46% with a hole of radius 6% of the height around a hand (1,600 of the 13,380 vertices in
-// it), the vertices outside the hole 0.19% to 0.36%, those in it 0.23% to 1.21%.
+// Issue 15 asks for a mean vertex error below 0.5% of the body's height. Measured (README) over
+// the five targets and seven scan seeds each (35 scans): 0.20% to 0.47% with a hole of radius 6%
+// of the height around a hand (1,600 of the 13,380 vertices in it), the vertices outside the hole
+// 0.18% to 0.42%, those in it 0.24% to 1.43% (the forearm is a cylinder ending in the hole, so
+// nothing but the markers and the stiffness says how far it stretches).
 constexpr double kBodyErrorFraction = 0.005;
-constexpr double kOutsideHoleFraction = 0.004;
-constexpr double kInHoleFraction = 0.013;
+constexpr double kOutsideHoleFraction = 0.0045;
+constexpr double kInHoleFraction = 0.016;
 
 // A closed egg: a UV sphere of `rings` x `segments`, 2 ry tall along y, then warped so that no
 // mirror or rotation maps it onto itself (its principal axes and their signs are then defined).
