@@ -19,7 +19,7 @@ shared="${MOCAP_SHARED_DIR:-../shared}"
 # MOCAP_FUZZ_BUILD=DIR reuses a build folder already configured with MOCAP_BUILD_FUZZERS=ON
 # (CI's sanitizer build): its fuzz targets are built there and nothing is configured again.
 build="${MOCAP_FUZZ_BUILD:-build-fuzz}"
-all_targets=(bvh asf_amc gltf cache ply makehuman makehuman_target joint_map vat_sidecar scape bvh_round_trip asf_amc_round_trip gltf_round_trip)
+all_targets=(bvh asf_amc gltf cache ply makehuman makehuman_target joint_map vat_sidecar scape camera silhouette bvh_round_trip asf_amc_round_trip gltf_round_trip)
 if [ "$#" -gt 0 ]; then targets=("$@"); else targets=("${all_targets[@]}"); fi
 scripts/install-deps.sh --fuzz
 if [ -z "${MOCAP_FUZZ_BUILD:-}" ]; then
@@ -116,7 +116,7 @@ arrays = [("template_positions", "<9d", [0, 0, 0, 1, 0, 0, 0, 1, 0]), ("triangle
 joint = {"name": "root", "parent": -1, "translation": [0, 0, 0], "rotation": [0, 0, 0, 1], "scale": [1, 1, 1]}
 coords = {"meters_per_unit": 0, "unit_origin": "unknown", "up": "+y", "forward": "+z", "handedness": "right",
           "axes_origin": "unknown"}
-header = {"format": "mocap-scape", "version": 1, "counts": counts,
+header = {"format": "mocap-scape", "version": 2, "counts": counts,
           "skeleton": {"coordinates": coords, "joints": [joint], "end_sites": []},
           "parts": [{"name": "body", "driving_joint": 0, "regression_joints": [0, -1]}], "arrays": {}}
 room = 1024  # header bytes, padded with spaces, so the offsets below do not move it
@@ -128,6 +128,28 @@ for name, fmt, values in arrays:
 text = json.dumps(header).encode().ljust(room)
 with open(os.path.join(sys.argv[1], "triangle.scape"), "wb") as f:
     f.write(b"MOCSCAPE" + struct.pack("<Q", room) + text + blobs)
+PY
+# Cameras (body/include/mocap/body/camera.h): an orthographic and a perspective one.
+printf '%s' '{"width": 512, "height": 256, "P": [100, 0, 0, 256, 0, -100, 0, 128, 0, 0, 0, 1]}' > "$corpus/camera/ortho.json"
+printf '%s' '{"width": 64, "height": 48, "P": [50, 0, 32, 0, 0, 50, 24, 0, 0, 0, 1, -5]}' > "$corpus/camera/perspective.json"
+# Silhouettes: small PNGs of each colour type and bit depth stb reads (gray 1/8/16 bits, RGB,
+# gray + alpha, RGBA 16 bits, palette), written with zlib.
+python3 - "$corpus/silhouette" <<'PY'
+import os, struct, sys, zlib
+def chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+def png(name, width, height, depth, colour, rows, extra=b""):
+    ihdr = struct.pack(">IIBBBBB", width, height, depth, colour, 0, 0, 0)
+    raw = b"".join(b"\0" + r for r in rows)
+    with open(os.path.join(sys.argv[1], name), "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + extra + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+png("gray1.png", 8, 2, 1, 0, [bytes([0b00111100]), bytes([0b01111110])])
+png("gray8.png", 3, 2, 8, 0, [bytes([0, 255, 0]), bytes([7, 0, 0])])
+png("gray16.png", 2, 2, 16, 0, [struct.pack(">HH", 0, 1), struct.pack(">HH", 65535, 0)])
+png("rgb8.png", 2, 1, 8, 2, [bytes([0, 0, 0, 0, 9, 0])])
+png("gray_alpha.png", 2, 1, 8, 4, [bytes([0, 255, 3, 0])])
+png("rgba16.png", 1, 2, 16, 6, [struct.pack(">4H", 0, 0, 0, 65535), struct.pack(">4H", 1, 0, 0, 0)])
+png("palette.png", 2, 2, 8, 3, [bytes([0, 1]), bytes([1, 0])], chunk(b"PLTE", bytes([0, 0, 0, 255, 255, 255])))
 PY
 # Round trips start from the readers' seeds.
 for t in bvh asf_amc gltf; do cp "$corpus/$t"/* "$corpus/${t}_round_trip/" 2>/dev/null || true; done
@@ -166,7 +188,8 @@ for t in "${targets[@]}"; do
     bvh*) src=formats/bvh ;; asf_amc*) src=formats/acclaim ;; gltf*) src=formats/gltf ;;
     cache) src=formats/mesh ;; vat_sidecar) src=formats/mesh/src/cache_vat.cpp ;; makehuman) src=formats/makehuman/src/makehuman_import.cpp ;;
     makehuman_target) src=formats/makehuman/src/makehuman_target.cpp ;; joint_map) src=retarget/src/joint_map.cpp ;;
-    scape) src=body/src/scape_file_read.cpp ;; *) src="$t" ;;
+    scape) src=body/src/scape_file_read.cpp ;; camera) src=body/src/camera.cpp ;;
+    silhouette) src=body/src/body_image.cpp ;; ply) src=formats/mesh/src/ply.cpp ;; *) src="$t" ;;
   esac
   own=$(ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" -runs=0 -print_coverage=1 2>&1 |
     grep -E '^(UN)?COVERED_FUNC' | grep -F "/$src" |

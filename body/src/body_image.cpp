@@ -45,7 +45,7 @@ BodyImage BlankImage(int32_t width, int32_t height) {
   return image;
 }
 
-ParseResult<BodyImage> DecodeSilhouettePng(std::string_view bytes, std::string_view file_name) {
+ParseResult<BodyImage> DecodeSilhouettePng(std::string_view bytes, std::string_view file_name, int32_t max_side) {
   ParseResult<BodyImage> result;
   auto fail = [&](std::string message) {
     result.diagnostics.Error(DiagCode::kBodyImage, SourceLocation::Byte(file_name, 0), std::move(message));
@@ -59,9 +59,10 @@ ParseResult<BodyImage> DecodeSilhouettePng(std::string_view bytes, std::string_v
   int width = 0, height = 0, channels = 0;
   if (!stbi_info_from_memory(data, length, &width, &height, &channels))
     return fail(std::string("cannot decode the PNG (stb_image: ") + stbi_failure_reason() + ")");
-  if (width < 1 || height < 1 || width > kMaxCameraPixels || height > kMaxCameraPixels) {
+  max_side = std::min(max_side, static_cast<int32_t>(kMaxCameraPixels));
+  if (width < 1 || height < 1 || width > max_side || height > max_side) {
     return fail("image size " + std::to_string(width) + " x " + std::to_string(height) + " is not within 1 to " +
-                std::to_string(kMaxCameraPixels) + " pixels a side");
+                std::to_string(max_side) + " pixels a side");
   }
   BodyImage image = BlankImage(width, height);
   if (stbi_is_16_bit_from_memory(data, length)) {

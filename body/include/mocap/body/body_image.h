@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "mocap/base/diagnostics.h"
+#include "mocap/body/camera.h"
 
 namespace mocap::body {
 
@@ -29,7 +30,10 @@ struct BodyImage {
 // A width x height image of zeros.
 BodyImage BlankImage(int32_t width, int32_t height);
 
-ParseResult<BodyImage> DecodeSilhouettePng(std::string_view bytes, std::string_view file_name);
+// A silhouette (above) whose sides are within 1 to `max_side` pixels (at most kMaxCameraPixels):
+// a smaller bound caps the memory a small file can make stb ask for (up to 8 bytes a pixel).
+ParseResult<BodyImage> DecodeSilhouettePng(std::string_view bytes, std::string_view file_name,
+                                           int32_t max_side = kMaxCameraPixels);
 // Reads `path` (kIo when it cannot be read) and decodes it.
 ParseResult<BodyImage> LoadSilhouettePng(const std::string& path);
 
