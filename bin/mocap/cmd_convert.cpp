@@ -37,6 +37,7 @@ struct ConvertArgs {
   InputOptions input;
   OutputCoordinateOptions output;  // --out-units, --out-up, ... (formats that carry any unit)
   bool keep_units_node = false;    // glTF: a root node converts instead of the values
+  bool no_skin = false;            // glTF: the joints as nodes only, no skin
   std::optional<uint32_t> fbx_version;  // --fbx-version 7400|7500
   bool fbx_ascii = false;               // --fbx-ascii
 };
@@ -242,6 +243,7 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   save.source = &loaded.value->source;
   save.source_path = args.in;
   save.keep_units_node = args.keep_units_node;
+  save.gltf_skin = !args.no_skin;
   save.fbx_version = args.fbx_version;
   save.fbx_ascii = args.fbx_ascii;
   save.options_text = "mocap convert --rotation-order " + args.rotation_order +
@@ -379,6 +381,9 @@ void SetupConvert(CLI::App& app, int& exit_code) {
   cmd->add_flag("--keep-units-node", args->keep_units_node,
                 "glTF: keep the values in the input's unit and axes under a root node 'mocap_units' that "
                 "converts them (default: every value converted)");
+  cmd->add_flag("--no-skin", args->no_skin,
+                "glTF: write the joints as nodes only (default: also as a skin, which importers such as "
+                "Blender's turn into an armature)");
 }
 
 MOCAP_REGISTER_COMMAND(20, SetupConvert);

@@ -27,6 +27,7 @@ struct RetargetArgs {
   std::string feet = "none";
   InputOptions input;
   OutputCoordinateOptions output;  // --out-units, --out-up, ... of a BVH or ASF/AMC output
+  bool no_skin = false;            // glTF output: the joints as nodes only
 };
 
 std::optional<Skeleton> LoadTargetSkeleton(const std::string& path, const InputOptions& input, int& exit_code) {
@@ -181,6 +182,7 @@ int RunRetarget(const RetargetArgs& args) {
   }
   formats::SaveOptions save;
   save.strict = args.input.strict;
+  save.gltf_skin = !args.no_skin;
   diagnostics.Append(formats::SaveMotion(args.out, out, save));
 
   PrintRetargetSummary(args, map, result, directions);
@@ -203,6 +205,7 @@ void SetupRetarget(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--feet", args->feet, "lock: pin feet during contacts with two-bone IK | none")->capture_default_str();
   cmd->add_option("--report", args->report, "Write the mapping and quality report as JSON");
+  cmd->add_flag("--no-skin", args->no_skin, "glTF output: the joints as nodes only (default: also as a skin)");
   args->input.Register(*cmd);
   args->output.Register(*cmd, "the output (BVH, ASF/AMC; glTF and Collada are always metres, +y up)");
   cmd->callback([args, &exit_code] { exit_code = RunRetarget(*args); });

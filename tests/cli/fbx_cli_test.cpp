@@ -6,7 +6,7 @@
 
 #include <cstring>
 
-#include "blender_fbx_oracle.h"
+#include "blender_oracle.h"
 #include "mocap/skeleton/coordinate_system.h"
 #include "readback_util.h"
 
@@ -165,7 +165,7 @@ TEST(CliFbx, SkinnedBodyMatchesOurLinearBlendSkinning) {
   const std::vector<int64_t> frames = {0, 401};
   nlohmann::json request = nlohmann::json::array(
       {{{"file", fbx.string()}, {"times", {frames[0] * frame_time, frames[1] * frame_time}}, {"vertices", vertices}}});
-  const std::vector<nlohmann::json> readings = ReadFbxWithBlender(request, w.dir.path);
+  const std::vector<nlohmann::json> readings = ReadWithBlender(request, w.dir.path);
   ASSERT_EQ(readings.size(), 1u);
   // Blender's world is metres, +Z up; the caches are in the body's decimetres, +Y up.
   CoordinateSystem body, blender;

@@ -510,6 +510,11 @@ bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
   for (size_t m = 0; m < meshes.size(); ++m) {
     if (!builder.AddSkinnedMesh(meshes[m], m, rest_model)) return false;
   }
+  if (meshes.empty() && options.skeleton_skin && skeleton.joint_count() > 0) {
+    skin::SkinBinding every_joint;
+    for (int32_t j = 0; j < skeleton.joint_count(); ++j) every_joint.joints.push_back(j);
+    builder.AddSkin(every_joint, rest_model);
+  }
   builder.Finish(options, out);
   return true;
 }
@@ -753,6 +758,7 @@ Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const Sa
   if (options.source) write_options.source_sha256 = options.source->sha256;
   write_options.options_text = options.options_text;
   write_options.keep_units_node = options.keep_units_node;
+  write_options.skeleton_skin = options.gltf_skin;
   Diagnostics diagnostics = WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write_options);
   if (options.strict) diagnostics.PromoteWarningsIfLossy();
   return diagnostics;

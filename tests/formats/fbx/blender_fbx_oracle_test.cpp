@@ -4,8 +4,8 @@
 // orders), written as .fbx, opens as an armature with one bone per joint and End Site under
 // the same parents, at the clip's frame rate, with world joint positions at five frames equal to
 // our FK within 1e-4 of the extent, after Blender's own conversion to metres and +Z up (from the
-// file's UnitScaleFactor and axes). scripts/blender_fbx_readback.py does the reading.
-#include "blender_fbx_oracle.h"
+// file's UnitScaleFactor and axes). scripts/blender_readback.py does the reading.
+#include "blender_oracle.h"
 
 #include <gtest/gtest.h>
 
@@ -118,7 +118,7 @@ TEST(BlenderFbx, ImportsArmaturesWithOurFkAndFrameRate) {
       times.push_back(c.motion.clip.start_time_s + static_cast<double>(f) * c.motion.clip.frame_time_s);
     request.push_back({{"file", c.fbx.string()}, {"times", times}});
   }
-  const std::vector<nlohmann::json> readings = ReadFbxWithBlender(request, dir.path);
+  const std::vector<nlohmann::json> readings = ReadWithBlender(request, dir.path);
   for (size_t i = 0; i < readings.size() && i < cases.size(); ++i) CheckReading(cases[i], readings[i]);
 }
 

@@ -81,6 +81,7 @@ struct SaveOptions {
   std::string source_path;                    // provenance (glTF asset.extras): the input file
   std::string options_text;                   // provenance: the options that produced the output
   bool keep_units_node = false;               // glTF: a root node converts the units and axes (see gltf.h)
+  bool gltf_skin = true;                      // glTF: the joints also as a skin (GltfWriteOptions::skeleton_skin)
   std::optional<uint32_t> fbx_version;        // FBX: 7400 or 7500 (unset: 7400 unless the file needs 7500)
   bool fbx_ascii = false;                     // FBX: the ASCII form instead of binary
 };
