@@ -53,6 +53,7 @@ struct SynthArgs {
   int64_t poses = 100, shapes = 100;
   uint64_t seed = 1;
   uint32_t max_mix = 3;
+  double random_poses = 0.5;  // with motions: the fraction of poses that are random
   InputOptions input;
 };
 
@@ -80,13 +81,19 @@ int RetargetedFrames(const std::vector<std::string>& motions, const InputOptions
   return kExitOk;
 }
 
-// Pose i: a retargeted motion frame for even i when motions are given, else a random pose.
+// Whether pose i is random when a fraction f of the poses is: when floor((i + 1) f) steps past
+// floor(i f), which spreads them evenly (f = 0.5: the odd poses).
+bool IsRandomPose(int64_t i, double f) {
+  return std::floor(static_cast<double>(i + 1) * f) > std::floor(static_cast<double>(i) * f);
+}
+
+// Pose i: a retargeted motion frame when motions are given and IsRandomPose says no, else a random pose.
 std::vector<SynthPose> ChoosePoses(const SynthArgs& args, const Skeleton& body, const std::vector<std::vector<Quat>>& frames,
                                    const std::vector<Json>& sources, body::TrainingRandom& random) {
   std::vector<SynthPose> poses;
   for (int64_t i = 0; i < args.poses; ++i) {
     SynthPose pose;
-    if (!frames.empty() && i % 2 == 0) {
+    if (!frames.empty() && !IsRandomPose(i, args.random_poses)) {
       const size_t f = static_cast<size_t>(random.Below(frames.size()));
       pose.rotations = frames[f];
       pose.source = sources[f];
@@ -405,10 +412,24 @@ int LoadTrainingPoses(const TrainArgs& args, const std::string& dir, const PoseM
   return kExitOk;
 }
 
+// The part of every vertex: that of the first triangle using it.
+std::vector<uint32_t> VertexParts(const body::ScapeModel& model) {
+  std::vector<uint32_t> parts(model.vertex_count(), UINT32_MAX);
+  for (size_t k = 0; k < model.triangle_count(); ++k) {
+    for (int c = 0; c < 3; ++c) {
+      uint32_t& p = parts[model.triangles[3 * k + static_cast<size_t>(c)]];
+      if (p == UINT32_MAX) p = model.triangle_parts[k];
+    }
+  }
+  return parts;
+}
+
 // Mean and max vertex error of `trained`'s pose model over posed meshes of the template body
 // (translation-free, scape_training.h); S = I, since those meshes have the template's shape, not
-// the shape basis' mean.
-body::VertexError PoseResidual(const body::ScapeModel& trained, const std::vector<body::ScapeTrainingMesh>& poses) {
+// the shape basis' mean. `part_means`, when given, gets the mean error of each part's vertices
+// (VertexParts).
+body::VertexError PoseResidual(const body::ScapeModel& trained, const std::vector<body::ScapeTrainingMesh>& poses,
+                               std::vector<double>* part_means = nullptr) {
   body::VertexError total;
   body::ScapeModel model = trained;
   model.shape = body::IdentityShapeBasis(model.triangle_count());
@@ -418,11 +439,23 @@ body::VertexError PoseResidual(const body::ScapeModel& trained, const std::vecto
   auto scape = body::ScapeBody::Bind(model, *solver, {}, &error);
   body::ScapeSolver::Scratch scratch;
   std::vector<double> y(model.template_positions.size());
+  const std::vector<uint32_t> vertex_parts = VertexParts(model);
+  std::vector<double> sums(model.parts.size(), 0.0), counts(model.parts.size(), 0.0);
   for (const body::ScapeTrainingMesh& p : poses) {
     scape->Evaluate({p.local_rotations, {}}, y, scratch);
-    const body::VertexError e = body::TranslationFreeVertexError(y, p.positions);
-    total.mean += e.mean / static_cast<double>(poses.size());
-    total.max = std::max(total.max, e.max);
+    const std::vector<double> d = body::TranslationFreeVertexDistances(y, p.positions);
+    double mean = 0;
+    for (size_t v = 0; v < d.size(); ++v) {
+      mean += d[v] / static_cast<double>(d.size());
+      total.max = std::max(total.max, d[v]);
+      sums[vertex_parts[v]] += d[v];
+      counts[vertex_parts[v]] += 1;
+    }
+    total.mean += mean / static_cast<double>(poses.size());
+  }
+  if (part_means) {
+    part_means->resize(sums.size());
+    for (size_t i = 0; i < sums.size(); ++i) (*part_means)[i] = sums[i] / std::max(counts[i], 1.0);
   }
   return total;
 }
@@ -480,6 +513,16 @@ int LoadBodies(const TrainArgs& args, const std::string& dir, size_t vertex_coun
   return kExitOk;
 }
 
+// The mean vertex error of each part, rigid and learned, largest learned error first.
+void PrintPartErrors(const body::ScapeModel& model, const std::vector<double>& rigid, const std::vector<double>& learned) {
+  std::vector<size_t> order(model.parts.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return learned[a] > learned[b]; });
+  std::printf("held-out poses by part (mean, rigid / learned):");
+  for (size_t i : order) std::printf(" %s %.3g/%.3g", model.parts[i].name.c_str(), rigid[i], learned[i]);
+  std::printf("\n");
+}
+
 // Residuals on --test-poses / --test-shapes, held out of training (rigid: `rigid`, the model before training).
 int PrintHeldOut(const TrainArgs& args, const body::ScapeModel& rigid, const body::ScapeModel& model) {
   if (!args.test_poses.empty()) {
@@ -487,9 +530,11 @@ int PrintHeldOut(const TrainArgs& args, const body::ScapeModel& rigid, const bod
     if (const int c = ReadManifest(args.test_poses, args.input.limits.max_bytes, manifest); c) return c;
     std::vector<body::ScapeTrainingMesh> poses;
     if (const int c = LoadTrainingPoses(args, args.test_poses, manifest, model, poses); c) return c;
-    const body::VertexError r = PoseResidual(rigid, poses), l = PoseResidual(model, poses);
+    std::vector<double> rigid_parts, learned_parts;
+    const body::VertexError r = PoseResidual(rigid, poses, &rigid_parts), l = PoseResidual(model, poses, &learned_parts);
     std::printf("held-out poses (%zu): rigid parts mean %.4g max %.4g, learned mean %.4g max %.4g\n", poses.size(), r.mean,
                 r.max, l.mean, l.max);
+    PrintPartErrors(model, rigid_parts, learned_parts);
   }
   if (!args.test_shapes.empty()) {
     std::vector<std::vector<double>> bodies;
@@ -825,7 +870,10 @@ void SetupScape(CLI::App& app, int& exit_code) {
   synth->add_option("--shapes", args->shapes, "Bodies of other shapes in the rest pose (default 100)")
       ->check(CLI::Range(0, 100000));
   synth->add_option("--seed", args->seed, "Random seed: the same seed writes the same set (default 1)");
-  synth->add_option("--motion", args->motions, "Motions whose frames, retargeted, give every other pose (repeatable)");
+  synth->add_option("--motion", args->motions, "Motions whose frames, retargeted, give the poses that are not random (repeatable)");
+  synth->add_option("--random-poses", args->random_poses,
+                    "With --motion: the fraction of poses that are random, spread evenly (default 0.5: every other one)")
+      ->check(CLI::Range(0.0, 1.0));
   synth->add_option("--max-mix", args->max_mix, "Targets mixed per shape, at most (default 3)")->check(CLI::Range(1, 1000));
   synth->add_option("-o,--output", args->out, "Output folder")->required();
   args->input.Register(*synth);

@@ -314,20 +314,28 @@ std::vector<double> FitShapeCoefficients(const ScapeModel& model, std::span<cons
   return ScapeShapeFitter(model, options).Coefficients(positions);
 }
 
-VertexError TranslationFreeVertexError(std::span<const double> predicted, std::span<const double> target) {
+std::vector<double> TranslationFreeVertexDistances(std::span<const double> predicted, std::span<const double> target) {
   const size_t v = predicted.size() / 3;
   Vec3 offset = Vec3::Zero();
   for (size_t i = 0; i < v; ++i) {
     offset += Eigen::Map<const Vec3>(&target[3 * i]) - Eigen::Map<const Vec3>(&predicted[3 * i]);
   }
   offset /= static_cast<double>(std::max<size_t>(v, 1));
-  VertexError e;
+  std::vector<double> d(v);
   for (size_t i = 0; i < v; ++i) {
-    const double d = (Eigen::Map<const Vec3>(&predicted[3 * i]) + offset - Eigen::Map<const Vec3>(&target[3 * i])).norm();
-    e.mean += d;
-    e.max = std::max(e.max, d);
+    d[i] = (Eigen::Map<const Vec3>(&predicted[3 * i]) + offset - Eigen::Map<const Vec3>(&target[3 * i])).norm();
   }
-  e.mean /= static_cast<double>(std::max<size_t>(v, 1));
+  return d;
+}
+
+VertexError TranslationFreeVertexError(std::span<const double> predicted, std::span<const double> target) {
+  const std::vector<double> d = TranslationFreeVertexDistances(predicted, target);
+  VertexError e;
+  for (double x : d) {
+    e.mean += x;
+    e.max = std::max(e.max, x);
+  }
+  e.mean /= static_cast<double>(std::max<size_t>(d.size(), 1));
   return e;
 }
 

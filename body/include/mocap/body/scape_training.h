@@ -115,5 +115,7 @@ struct VertexError {
   double mean = 0, max = 0;
 };
 VertexError TranslationFreeVertexError(std::span<const double> predicted, std::span<const double> target);
+// The distance of every vertex after that translation.
+std::vector<double> TranslationFreeVertexDistances(std::span<const double> predicted, std::span<const double> target);
 
 }  // namespace mocap::body
