@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include "cli_run.h"
 #include "mocap/body/training_set.h"
@@ -104,6 +106,34 @@ TEST(ScapeSynth, ShapesAreTheBasePlusTheirMixAndPosesFollowTheManifest) {
     EXPECT_LT(stretched, tri.size() / 3 / 10) << p["file"];  // under 10%
     EXPECT_GT(moved, 0.5) << p["file"];                       // decimetres: the body did move
   }
+}
+
+// --random-poses F: pose i is random when floor((i + 1) F) > floor(i F); the others are motion frames.
+TEST(ScapeSynth, RandomPosesSetsTheShareOfRandomPoses) {
+  MOCAP_REQUIRE_SHARED();
+  TempDirGuard dir("scape_synth_random");
+  const std::string motion = " --motion " + ShellQuote(SharedData() / "bvh" / "cmu_cgspeed" / "01_01.bvh");
+  for (const auto& [fraction, random] :
+       {std::pair{"0", std::vector<size_t>{}}, std::pair{"0.25", std::vector<size_t>{3, 7}},
+        std::pair{"1", std::vector<size_t>{0, 1, 2, 3, 4, 5, 6, 7}}}) {
+    const fs::path out = dir.path / fraction;
+    const CliRun run = RunMocap("scape synth --makehuman " + ShellQuote(MakeHumanDir()) + " --poses 8 --shapes 0 --seed 2 " +
+                                "--random-poses " + fraction + motion + " -o " + ShellQuote(out));
+    ASSERT_EQ(run.code, 0) << run.err;
+    const nlohmann::json m = ParseJson(ReadText(out / "manifest.json"));
+    ASSERT_EQ(m["poses"].size(), 8u) << fraction;
+    std::vector<size_t> seen;
+    for (size_t i = 0; i < 8; ++i) {
+      const auto& source = m["poses"][i]["source"];
+      if (source == "random") seen.push_back(i);
+      else EXPECT_EQ(source["motion"], "01_01.bvh") << fraction << " " << i;
+    }
+    EXPECT_EQ(seen, random) << fraction;
+  }
+  const CliRun bad = RunMocap("scape synth --makehuman " + ShellQuote(MakeHumanDir()) + " --poses 2 --random-poses 1.5" +
+                              motion + " -o " + ShellQuote(dir.path / "bad"));
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--random-poses"), std::string::npos) << bad.err;
 }
 
 TEST(ScapeSynth, MissingInputsAreRefused) {

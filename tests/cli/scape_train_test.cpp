@@ -9,6 +9,8 @@
 #include <fstream>
 #include <regex>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "cli_run.h"
 #include "mocap/formats/gltf.h"
@@ -43,6 +45,78 @@ TEST(ScapeTrain, LearnedPosesBeatRigidPartsOnHeldOutPoses) {
   const std::regex shapes(R"(held-out shapes \(3\): fit mean ([0-9.e+-]+))");
   ASSERT_TRUE(std::regex_search(t.train.out, m, shapes)) << t.train.out;
   EXPECT_LT(std::stod(m[1]), 0.168);  // 1% of the 16.8 dm body, from 16 bodies over 24 targets (measured 0.148)
+}
+
+// The held-out line and the per-part line of a `scape train --test-poses` run: overall rigid and
+// learned means, and each part's rigid and learned means.
+struct HeldOutErrors {
+  double rigid = 0, learned = 0, learned_max = 0;
+  std::vector<std::pair<double, double>> parts;  // (rigid, learned) per part, largest learned first
+};
+
+HeldOutErrors ParseHeldOut(const std::string& out) {
+  HeldOutErrors e;
+  std::smatch m;
+  const std::regex all(R"(held-out poses \([0-9]+\): rigid parts mean ([0-9.e+-]+) max [0-9.e+-]+, learned mean ([0-9.e+-]+) max ([0-9.e+-]+))");
+  if (!std::regex_search(out, m, all)) return e;
+  e.rigid = std::stod(m[1]);
+  e.learned = std::stod(m[2]);
+  e.learned_max = std::stod(m[3]);
+  std::smatch line;
+  if (!std::regex_search(out, line, std::regex(R"(held-out poses by part \(mean, rigid / learned\):([^\n]*))"))) return e;
+  const std::string parts = line[1];
+  const std::regex part(R"( [A-Za-z0-9_.]+ ([0-9.e+-]+)/([0-9.e+-]+))");
+  for (auto it = std::sregex_iterator(parts.begin(), parts.end(), part); it != std::sregex_iterator(); ++it)
+    e.parts.emplace_back(std::stod((*it)[1]), std::stod((*it)[2]));
+  return e;
+}
+
+// Issue 14, held-out poses of another motion: a model trained on motion frames only (CMU 01_01,
+// --random-poses 0) at most halves the rigid parts' error on frames of a motion training never saw
+// (xia_style's depressed walk); trained on the default set, half of it random poses, it does not.
+TEST(ScapeTrain, MotionFramesGeneralizeToAnotherMotionAndRandomPosesDoNot) {
+  MOCAP_REQUIRE_SHARED();
+  const ScapeData& t = Sets();
+  ASSERT_TRUE(t.synthesized);
+  TempDirGuard dir("scape_other_motion");
+  const std::string mh = " --makehuman " + ShellQuote(MakeHumanDir());
+  const CliRun frames = RunMocap("scape synth" + mh + " --poses 24 --shapes 2 --seed 3 --random-poses 0 --motion " +
+                                 Cmu0101() + " -o " + ShellQuote(dir.path / "frames"));
+  ASSERT_EQ(frames.code, 0) << frames.err;
+  const fs::path other = SharedData() / "bvh" / "xia_style" / "depressed_18_000.bvh";
+  const CliRun held = RunMocap("scape synth" + mh + " --poses 4 --shapes 0 --seed 4 --random-poses 0 --motion " +
+                               ShellQuote(other) + " -o " + ShellQuote(dir.path / "held"));
+  ASSERT_EQ(held.code, 0) << held.err;
+  auto train = [&](const fs::path& poses) {
+    const CliRun r = RunMocap("scape train" + mh + " --poses " + ShellQuote(poses) + " --shapes " +
+                              ShellQuote(dir.path / "frames" / "shapes") + " --test-poses " +
+                              ShellQuote(dir.path / "held" / "poses") + " -o " + ShellQuote(dir.path / "m.scape"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::printf("%s", r.out.c_str());
+    return ParseHeldOut(r.out);
+  };
+  const HeldOutErrors motion = train(dir.path / "frames" / "poses"), mixed = train(t.sets / "a" / "poses");
+  ASSERT_GT(motion.rigid, 0.0);
+  // Measured: rigid parts mean 0.621 dm; learned 0.142 from motion frames, 0.568 from set a (the
+  // same seed and motion, every other pose random).
+  EXPECT_LT(motion.learned, 0.5 * motion.rigid);
+  EXPECT_EQ(mixed.rigid, motion.rigid);  // the same held-out meshes
+  EXPECT_GT(mixed.learned, motion.learned);
+  // The per-part line: all 20 parts, largest learned error first, the overall means in their range.
+  ASSERT_EQ(motion.parts.size(), 20u);
+  double low = motion.parts.back().second, high = motion.parts.front().second, rigid_low = 1e9, rigid_high = 0;
+  for (size_t i = 0; i < motion.parts.size(); ++i) {
+    if (i > 0) {
+      EXPECT_LE(motion.parts[i].second, motion.parts[i - 1].second);
+    }
+    rigid_low = std::min(rigid_low, motion.parts[i].first);
+    rigid_high = std::max(rigid_high, motion.parts[i].first);
+  }
+  EXPECT_LE(high, motion.learned_max);
+  EXPECT_GT(motion.learned, low);
+  EXPECT_LT(motion.learned, high);
+  EXPECT_GT(motion.rigid, rigid_low);
+  EXPECT_LT(motion.rigid, rigid_high);
 }
 
 TEST(ScapeTrain, HeldOutShapesMixTargetsTrainingNeverSaw) {
