@@ -189,5 +189,21 @@ TEST(ScapeShapeTraining, TwoScalingsGiveTwoComponentsAndFitHeldOutBodies) {
   EXPECT_NE(LearnShapeModel(m, bodies, 0, 1.5), "");
 }
 
+// After the best common translation (the mean offset), one vertex of four moved by 0.4 along x
+// is 0.4 * 3/4 away and the other three 0.4 / 4.
+TEST(ScapeVertexError, DistancesAreTakenAfterTheMeanOffset) {
+  const std::vector<double> target = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  std::vector<double> predicted = target;
+  for (size_t i = 0; i < predicted.size(); ++i) predicted[i] += 1.0 + double(i % 3);  // a shift (1, 2, 3)
+  predicted[3] += 0.4;
+  const std::vector<double> d = TranslationFreeVertexDistances(predicted, target);
+  ASSERT_EQ(d.size(), 4u);
+  EXPECT_NEAR(d[1], 0.3, 1e-12);
+  for (size_t v : {0u, 2u, 3u}) EXPECT_NEAR(d[v], 0.1, 1e-12) << v;
+  const VertexError e = TranslationFreeVertexError(predicted, target);
+  EXPECT_NEAR(e.mean, 0.15, 1e-12);
+  EXPECT_NEAR(e.max, 0.3, 1e-12);
+}
+
 }  // namespace
 }  // namespace mocap::body
