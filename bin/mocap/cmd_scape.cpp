@@ -213,7 +213,23 @@ Json ManifestHead(const SynthArgs& args, const formats::MakeHumanBody& body) {
               {"joints", joints}};
 }
 
+// The first of OUTDIR/poses and OUTDIR/shapes that already holds an .obj file (train reads every
+// .obj there, so a set written over an older one would be mixed with it), or "".
+std::string FolderWithMeshes(const SynthArgs& args) {
+  for (const char* sub : {"poses", "shapes"}) {
+    const fs::path folder = fs::path(args.out) / sub;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      if (e.path().extension() == ".obj") return folder.string();
+    }
+  }
+  return {};
+}
+
 int RunSynth(const SynthArgs& args) {
+  if (const std::string used = FolderWithMeshes(args); !used.empty()) {
+    return UsageError("scape synth", used + " already holds .obj files; write the set to a new or empty folder");
+  }
   formats::MakeHumanOptions mo;
   mo.max_bytes = args.input.limits.max_bytes;
   auto body = formats::LoadMakeHuman(formats::MakeHumanFolderPaths(args.makehuman), mo);

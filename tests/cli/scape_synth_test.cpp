@@ -143,5 +143,17 @@ TEST(ScapeSynth, MissingInputsAreRefused) {
   EXPECT_EQ(RunMocap("scape").code, 2);
 }
 
+// train reads every .obj of a folder: a set written over an older one would mix the two.
+TEST(ScapeSynth, AFolderWithMeshesIsRefused) {
+  MOCAP_REQUIRE_SHARED();
+  TempDirGuard dir("scape_synth_twice");
+  ASSERT_EQ(Synth(dir.path, "--seed 1").code, 0);
+  const std::string before = ReadText(dir.path / "manifest.json");
+  const CliRun again = Synth(dir.path, "--seed 2");
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.err.find((dir.path / "poses").string() + " already holds .obj files"), std::string::npos) << again.err;
+  EXPECT_EQ(ReadText(dir.path / "manifest.json"), before);  // the first set is left as it was
+}
+
 }  // namespace
 }  // namespace mocap::test
