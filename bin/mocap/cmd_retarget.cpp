@@ -166,7 +166,7 @@ int RunRetarget(const RetargetArgs& args) {
     PrintDiagnostics(diagnostics);
     return kExitBadInput;
   }
-  const retarget::Retargeter retargeter(source->motion.skeleton, *target, map);
+  const retarget::Retargeter retargeter(source->motion.skeleton, *target, map, source->motion.clip);
   retarget::RetargetResult result = retargeter.Run(source->motion.clip, options);
   AppendAt(result.diagnostics, map_where, diagnostics);
 

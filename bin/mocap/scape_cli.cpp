@@ -64,7 +64,7 @@ int RetargetOntoBody(const char* command, const std::string& path, const InputOp
     std::fprintf(stderr, "mocap %s: error: %s: no joint maps onto the body's skeleton\n", command, path.c_str());
     return kExitBadInput;
   }
-  retarget::RetargetResult r = retarget::Retargeter(source.skeleton, body, map).Run(source.clip, {});
+  retarget::RetargetResult r = retarget::Retargeter(source.skeleton, body, map, source.clip).Run(source.clip, {});
   PrintDiagnostics(r.diagnostics);
   out.clip = std::move(r.clip);
   char scale[32];

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "pose_fk.h"
@@ -149,7 +150,36 @@ Quat QuatFromFrame(const Mat3& m) { return Quat(m).normalized(); }
 
 }  // namespace
 
+namespace {
+
+double StandingAngle(const Characterization& c, const WorldPose& pose) {
+  const Vec3 up = BodyUp(c, pose);
+  Vec3 thigh[2];
+  for (int side = 0; side < 2; ++side) {
+    const Role hip = side ? Role::kRightUpperLeg : Role::kLeftUpperLeg;
+    const Role knee = side ? Role::kRightLowerLeg : Role::kLeftLowerLeg;
+    if (!c.Has(hip) || !c.Has(knee)) return 0;
+    thigh[side] = pose.position[static_cast<size_t>(c[knee])] - pose.position[static_cast<size_t>(c[hip])];
+  }
+  if (up.norm() == 0 || thigh[0].norm() == 0 || thigh[1].norm() == 0) return 0;
+  const auto angle = [](const Vec3& a, const Vec3& b) {
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180 / kPi;
+  };
+  return std::max({angle(thigh[0], thigh[1]), angle(thigh[0], -up), angle(thigh[1], -up)});
+}
+
+}  // namespace
+
+double StandingPoseAngle(const Characterization& roles, const Skeleton& skeleton, const Clip* clip, int64_t frame) {
+  WorldPose pose;
+  ComputeWorldPose(skeleton, clip, frame, pose);
+  return StandingAngle(roles, pose);
+}
+
 Retargeter::Retargeter(const Skeleton& source, const Skeleton& target, const JointMap& map)
+    : Retargeter(source, target, map, Clip{}) {}
+
+Retargeter::Retargeter(const Skeleton& source, const Skeleton& target, const JointMap& map, const Clip& reference)
     : source_(source), target_(target), map_(map) {
   const size_t nt = static_cast<size_t>(target.joint_count());
   alignment_.assign(nt, QuatIdentity());
@@ -158,6 +188,23 @@ Retargeter::Retargeter(const Skeleton& source, const Skeleton& target, const Joi
   WorldPose rs, rt;
   ComputeWorldPose(source, nullptr, -1, rs);
   ComputeWorldPose(target, nullptr, -1, rt);
+  if (const double rest_angle = StandingAngle(map_.source, rs);
+      rest_angle > kMaxStandingAngleDeg && reference.frame_count > 0 && reference.joint_count == source.joint_count()) {
+    int64_t best = 0;
+    double best_angle = std::numeric_limits<double>::infinity();
+    WorldPose pose;
+    for (int64_t f = 0; f < reference.frame_count && best_angle > kMaxStandingAngleDeg; ++f) {
+      ComputeWorldPose(source, &reference, f, pose);
+      if (const double a = StandingAngle(map_.source, pose); a < best_angle) best_angle = a, best = f;
+    }
+    ComputeWorldPose(source, &reference, best, rs);
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the source's rest pose is not a standing body (upper legs %.0f degrees from standing): frame %lld "
+                  "(%.0f degrees) is its reference pose",
+                  rest_angle, static_cast<long long>(best), best_angle);
+    setup_diagnostics_.Note(DiagCode::kRetargetMapping, {}, text);
+  }
   const double eps_s = 1e-6 * PoseSize(rs), eps_t = 1e-6 * PoseSize(rt);
 
   const Characterization& cs = map_.source;

@@ -119,6 +119,38 @@ TEST(ScapeTrain, MotionFramesGeneralizeToAnotherMotionAndRandomPosesDoNot) {
   EXPECT_LT(motion.rigid, rigid_high);
 }
 
+// Issue 14's held-out criterion on motions that training never saw, of another studio and
+// skeleton: 32 frames of four motions (CMU, Xia, PyMO, Mixamo) against 8 frames of the two
+// Bandai-Namco ones. Measured: rigid parts mean 0.670 dm, learned 0.199 (before the retarget took
+// a standing frame as Bandai-Namco's reference pose, its thighs turned 107 to 170 degrees about
+// themselves and the learned error was above 0.5 of rigid).
+TEST(ScapeTrain, MotionFramesOfFourMotionsGeneralizeToBandaiNamco) {
+  MOCAP_REQUIRE_SHARED();
+  TempDirGuard dir("scape_bandai");
+  const std::string mh = " --makehuman " + ShellQuote(MakeHumanDir());
+  const fs::path bvh = SharedData() / "bvh";
+  std::string motions;
+  for (const char* m : {"cmu_cgspeed/01_01.bvh", "xia_style/depressed_18_000.bvh", "pymo/AV_8Walk_Meredith_HVHA_Rep1.bvh",
+                        "mixamo/test_freebvh.bvh"})
+    motions += " --motion " + ShellQuote(bvh / m);
+  const CliRun frames = RunMocap("scape synth" + mh + " --poses 32 --shapes 2 --seed 3 --random-poses 0" + motions +
+                                 " -o " + ShellQuote(dir.path / "frames"));
+  ASSERT_EQ(frames.code, 0) << frames.err;
+  const CliRun held = RunMocap("scape synth" + mh + " --poses 8 --shapes 0 --seed 4 --random-poses 0 --motion " +
+                               ShellQuote(bvh / "bandai_namco/dataset-1_bow_masculinity_001.bvh") + " --motion " +
+                               ShellQuote(bvh / "bandai_namco/dataset-2_wave-left-hand_active_011.bvh") + " -o " +
+                               ShellQuote(dir.path / "held"));
+  ASSERT_EQ(held.code, 0) << held.err;
+  const CliRun r = RunMocap("scape train" + mh + " --poses " + ShellQuote(dir.path / "frames" / "poses") + " --shapes " +
+                            ShellQuote(dir.path / "frames" / "shapes") + " --test-poses " +
+                            ShellQuote(dir.path / "held" / "poses") + " -o " + ShellQuote(dir.path / "m.scape"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::printf("%s", r.out.c_str());
+  const HeldOutErrors e = ParseHeldOut(r.out);
+  ASSERT_GT(e.rigid, 0.0);
+  EXPECT_LT(e.learned, 0.5 * e.rigid);
+}
+
 TEST(ScapeTrain, HeldOutShapesMixTargetsTrainingNeverSaw) {
   MOCAP_REQUIRE_SHARED();
   const ScapeData& t = Sets();

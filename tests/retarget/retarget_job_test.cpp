@@ -173,3 +173,65 @@ INSTANTIATE_TEST_SUITE_P(Cmu0101, CrossRig,
 
 }  // namespace
 }  // namespace mocap::retarget
+
+namespace mocap::retarget {
+namespace {
+
+// The twist about the bone (degrees, 0 to 180) of a joint's local rotation against its rest
+// rotation, the bone being the offset of `child` in the joint's frame.
+double TwistDeg(const Skeleton& s, const Clip& clip, int64_t frame, int32_t joint, int32_t child) {
+  const Quat relative = s.rest_local[static_cast<size_t>(joint)].rotation.conjugate() * clip.rotations[clip.index(frame, joint)];
+  const Vec3 axis = s.rest_local[static_cast<size_t>(child)].translation.normalized();
+  return 2 * std::atan2(std::abs(relative.vec().dot(axis)), std::abs(relative.w())) * 180 / kPi;
+}
+
+// Bandai-Namco's files lay every chain along one axis at zero rotations (the legs to +x and -x,
+// the spine to +x): a rest pose whose bones carry no twist that a standing body's would share.
+// The source's reference pose is then a standing frame of the clip, and the thighs of the
+// MakeHuman body turn about themselves as little as a person's do (from the rest pose they
+// turned 107 to 170 degrees on average).
+TEST(Retargeter, ASourceRestPoseThatIsNoStandingBodyUsesAStandingFrame) {
+  MOCAP_REQUIRE_SHARED();
+  const std::optional<Skeleton> body = test::LoadMakeHumanSkeleton();
+  ASSERT_TRUE(body);
+  for (const char* file : {"bvh/bandai_namco/dataset-1_bow_masculinity_001.bvh",
+                           "bvh/bandai_namco/dataset-2_wave-left-hand_active_011.bvh"}) {
+    SCOPED_TRACE(file);
+    auto src = LoadShared(file);
+    ASSERT_TRUE(src);
+    const JointMap map = BuildJointMap(src->skeleton, *body);
+    EXPECT_GT(StandingPoseAngle(map.source, src->skeleton, nullptr, -1), kMaxStandingAngleDeg);
+    EXPECT_LT(StandingPoseAngle(map.source, src->skeleton, &src->clip, 0), kMaxStandingAngleDeg);
+    const RetargetResult r = Retargeter(src->skeleton, *body, map, src->clip).Run(src->clip, {});
+    ASSERT_EQ(r.clip.Validate(*body), "");
+    bool noted = false;
+    for (const Diagnostic& d : r.diagnostics.items()) noted |= d.message.find("is its reference pose") != std::string::npos;
+    EXPECT_TRUE(noted);
+    for (const char* side : {"L", "R"}) {
+      const auto thigh = body->FindJoint(std::string("upperleg01.") + side);
+      const auto child = body->FindJoint(std::string("upperleg02.") + side);
+      ASSERT_TRUE(thigh && child);
+      double sum = 0, most = 0;
+      for (int64_t f = 0; f < r.clip.frame_count; ++f) {
+        const double t = TwistDeg(*body, r.clip, f, *thigh, *child);
+        sum += t;
+        most = std::max(most, t);
+      }
+      const double mean = sum / static_cast<double>(r.clip.frame_count);
+      std::printf("[bandai twist] %s thigh %s: mean %.1f max %.1f deg over %lld frames\n", file, side, mean, most,
+                  static_cast<long long>(r.clip.frame_count));
+      EXPECT_LT(mean, 25.0) << side;
+      EXPECT_LT(most, 60.0) << side;
+    }
+    // Without the clip the rest pose stays the reference, and the thighs turn far (the bound
+    // above would fail): what the reference pose is for.
+    const RetargetResult from_rest = Retargeter(src->skeleton, *body, map).Run(src->clip, {});
+    const auto thigh = body->FindJoint("upperleg01.L"), child = body->FindJoint("upperleg02.L");
+    double sum = 0;
+    for (int64_t f = 0; f < from_rest.clip.frame_count; ++f) sum += TwistDeg(*body, from_rest.clip, f, *thigh, *child);
+    EXPECT_GT(sum / static_cast<double>(from_rest.clip.frame_count), 60.0);
+  }
+}
+
+}  // namespace
+}  // namespace mocap::retarget

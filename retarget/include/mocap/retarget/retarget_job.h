@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 // Retargeting a motion from a source skeleton onto a target skeleton.
 //
-// Rotations. For each mapped pair (s, t) with rest model rotations A_s, A_t, an alignment
+// Rotations. For each mapped pair (s, t) with reference model rotations A_s, A_t (the rest poses;
+// for the source, a standing frame of the clip when its rest pose is not a standing body: the
+// alignment below fixes the swing between the two rest bones and takes their twist about the
+// bone as equal, which holds between two standing bodies but not from a rest pose that lays
+// every chain along one axis), an alignment
 // rotation C_t (model space) is computed once from the two rest poses:
 //   C_t = Rmin(G d_t -> d_s) * G,
 // where G removes the difference in facing/up between the two characters (from hips, legs,
@@ -76,9 +80,20 @@ struct RetargetResult {
 
 // Precomputed retargeting setup for one source/target skeleton pair (owns copies of nothing
 // but its derived data; the skeletons must outlive it).
+// How far a pose is from standing, in degrees: the largest of the angle between the two upper
+// legs (hip to knee) and the angles of each from straight down (the hips-to-spine direction
+// reversed); 0 when the roles needed are not mapped.
+double StandingPoseAngle(const Characterization& roles, const Skeleton& skeleton, const Clip* clip, int64_t frame);
+inline constexpr double kMaxStandingAngleDeg = 60;
+
 class Retargeter {
  public:
   Retargeter(const Skeleton& source, const Skeleton& target, const JointMap& map);
+  // The same, and when the source's rest pose is not a standing body (StandingPoseAngle above
+  // kMaxStandingAngleDeg: a skeleton whose zero rotations lay every chain along one axis, as
+  // Bandai-Namco's files do), the source's reference pose is the first frame of `reference` (a
+  // clip of the source) that is standing, else its most nearly standing frame; a note says which.
+  Retargeter(const Skeleton& source, const Skeleton& target, const JointMap& map, const Clip& reference);
 
   // Retargets `clip` (for the source skeleton). `clip` must be valid for the source.
   RetargetResult Run(const Clip& clip, const RetargetOptions& options) const;
