@@ -54,9 +54,16 @@ std::optional<formats::LoadOptions> InputOptions::ToLoadOptions() const {
   return options;
 }
 
+bool& QuietOutput() {
+  static bool quiet = false;
+  return quiet;
+}
+
 void PrintDiagnostics(const mocap::Diagnostics& diagnostics) {
-  const std::string text = diagnostics.FormatAll();
-  if (!text.empty()) std::fputs(text.c_str(), stderr);
+  for (const mocap::Diagnostic& d : diagnostics.items()) {
+    if (d.severity == mocap::Severity::kNote && QuietOutput()) continue;
+    std::fputs((d.Format() + "\n").c_str(), stderr);
+  }
   const uint32_t shown_errors = [&] {
     uint32_t n = 0;
     for (const mocap::Diagnostic& d : diagnostics.items()) n += d.severity == mocap::Severity::kError ? 1 : 0;
@@ -258,7 +265,9 @@ std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, con
 }
 
 ProgressBar::ProgressBar(std::string label, int64_t total, int64_t min_total)
-    : label_(std::move(label)), total_(total), enabled_(total >= min_total && ::isatty(STDERR_FILENO) == 1) {}
+    : label_(std::move(label)),
+      total_(total),
+      enabled_(total >= min_total && !QuietOutput() && ::isatty(STDERR_FILENO) == 1) {}
 
 ProgressBar::~ProgressBar() { Finish(); }
 

@@ -171,9 +171,13 @@ nlohmann::ordered_json AxesJson(const CoordinateSystem& coords);
 // diagnostics. Returns nullopt and sets `exit_code` on failure.
 std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code);
 
-// Progress bar on stderr, drawn only when stderr is a terminal and the work is long enough
-// (total >= min_total). Redraws at most ten times a second; Finish() (or the destructor)
-// clears the line.
+// `mocap --quiet` (or -q, anywhere on the command line): no progress bars and no notes on
+// stderr; warnings, errors and what a command prints as its result stay.
+bool& QuietOutput();
+
+// Progress bar on stderr, drawn only when stderr is a terminal, the work is long enough
+// (total >= min_total) and --quiet is not given. Redraws at most ten times a second; Finish()
+// (or the destructor) clears the line.
 class ProgressBar {
  public:
   ProgressBar(std::string label, int64_t total, int64_t min_total = 2000);

@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("mocap (mocapkit) 0.1.0; skinning kernels: ") +
                                         std::string(mocap::skin::ActiveSkinningKernels()));
   app.footer("Exit codes: 0 ok, 1 validation/conformance failure, 2 usage error, 3 bad input, 4 I/O error.");
+  app.add_flag("-q,--quiet", QuietOutput(), "No progress bars and no notes (warnings and errors still print)");
+  // Subcommands hand options they do not know to this app, so --quiet may follow them too.
+  app.fallthrough();
   int exit_code = kExitOk;
   auto& registry = CommandRegistry();
   std::sort(registry.begin(), registry.end(), [](const CommandEntry& a, const CommandEntry& b) { return a.order < b.order; });

@@ -118,5 +118,29 @@ TEST(CliExitCodes, LimitsAreOptions) {
   EXPECT_EQ(RunMocap("info " + in + " --max-joints 2 --max-frames 4").code, 0);
 }
 
+// --quiet (-q), before or after the subcommand: the notes go, warnings stay, the result and the
+// exit code do not change; an option that is no option is still a usage error.
+TEST(CliExitCodes, QuietDropsNotesButNotWarnings) {
+  TempDirGuard dir("cli_quiet");
+  const std::string walk = ShellQuote(dir.path / "walk.bvh");
+  ASSERT_EQ(RunMocap("demo " + walk).code, 0);
+  const std::string out = ShellQuote(dir.path / "walk.glb"), bvh = ShellQuote(dir.path / "walk_xyz.bvh");
+  // BVH -> BVH notes its reconstruction error; BVH -> glTF warns that the unit is unknown.
+  const CliRun noted = RunMocap("convert " + walk + " " + bvh + " --rotation-order XYZ");
+  ASSERT_EQ(noted.code, 0) << noted.err;
+  EXPECT_NE(noted.err.find("note["), std::string::npos) << noted.err;
+  for (const std::string& quiet : {"--quiet convert " + walk + " " + bvh + " --rotation-order XYZ",
+                                   "convert " + walk + " " + bvh + " --rotation-order XYZ -q"}) {
+    const CliRun run = RunMocap(quiet);
+    EXPECT_EQ(run.code, 0) << quiet << "\n" << run.err;
+    EXPECT_EQ(run.err.find("note["), std::string::npos) << quiet << "\n" << run.err;
+    EXPECT_EQ(run.out, noted.out) << quiet;
+  }
+  const CliRun warned = RunMocap("convert " + walk + " " + out + " --quiet");
+  EXPECT_EQ(warned.code, 0) << warned.err;
+  EXPECT_NE(warned.err.find("warning[GEN007]"), std::string::npos) << warned.err;
+  EXPECT_EQ(RunMocap("convert " + walk + " " + out + " --quiett").code, 2);
+}
+
 }  // namespace
 }  // namespace mocap::test
