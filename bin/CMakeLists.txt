@@ -8,3 +8,15 @@ target_link_libraries(mocap PRIVATE mocap::formats mocap::fbx mocap::bvh mocap::
 if(TARGET mocap::assimp)
   target_link_libraries(mocap PRIVATE mocap::assimp)
 endif()
+
+# The bash completion script, generated from the CLI definition by the binary itself.
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/mocap.bash
+                   COMMAND mocap completion bash > ${CMAKE_CURRENT_BINARY_DIR}/mocap.bash
+                   DEPENDS mocap
+                   COMMENT "Writing the bash completion of mocap")
+add_custom_target(mocap_completion ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/mocap.bash)
+
+include(GNUInstallDirs)
+install(TARGETS mocap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mocap.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+        RENAME mocap)

@@ -5,6 +5,8 @@
 #include <exception>
 #include <new>
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include "cli_common.h"
 #include "command.h"
@@ -17,6 +19,51 @@ std::vector<CommandEntry>& CommandRegistry() {
   return registry;
 }
 }  // namespace mocap::cli
+
+namespace {
+
+// One example per command, shown by `mocap COMMAND --help` above the exit codes.
+void AddHelpExamples(CLI::App& app) {
+  static const std::pair<const char*, const char*> kExamples[] = {
+      {"info", "mocap info walk.bvh --json"},
+      {"convert", "mocap convert walk.bvh walk.glb --fps 30"},
+      {"fk", "mocap fk walk.bvh --frames 0,30,60"},
+      {"validate", "mocap validate walk.bvh --strict"},
+      {"diff", "mocap diff walk.bvh walk.glb --json"},
+      {"skin", "mocap skin walk_mh.bvh --mesh makehuman/ --method dqs -o body.pc2"},
+      {"retarget", "mocap retarget 01_01.bvh --to makehuman/default.mhskel -o walk_mh.bvh"},
+      {"scape", "mocap scape eval body.scape --shape shape.json --pose walk.bvh -o body.glb"},
+      {"scape synth", "mocap scape synth --makehuman makehuman/ --poses 100 --shapes 100 --seed 1 --motion 01_01.bvh -o set"},
+      {"scape train", "mocap scape train --poses set/poses --shapes set/shapes -o body.scape"},
+      {"scape eval", "mocap scape eval body.scape --shape shape.json --pose walk.bvh -o body.pc2"},
+      {"scape fit", "mocap scape fit body.scape --mesh scan_registered.obj -o shape.json"},
+      {"scape render", "mocap scape render body.scape --shape shape.json --camera front.json -o front.png"},
+      {"scape measure", "mocap scape measure body.obj --json"},
+      {"scape reshape", "mocap scape reshape body.scape --shape shape.json --shapes set/shapes --set height=+5% -o taller.obj"},
+      {"register", "mocap register template.obj scan.ply --markers markers.json -o registered.obj"},
+      {"deform-transfer",
+       "mocap deform-transfer --source-ref horse-ref.obj --source-posed horse-01.obj --target-ref camel-ref.obj "
+       "--markers horse_camel.cons -o camel-01.obj"},
+      {"demo", "mocap demo walk.bvh --fps 30 --seconds 4"},
+      {"completion", "mocap completion bash > ~/.local/share/bash-completion/completions/mocap"},
+  };
+  for (const auto& [path, example] : kExamples) {
+    CLI::App* command = &app;
+    for (size_t start = 0; command && start <= std::string_view(path).size();) {
+      const std::string_view rest = std::string_view(path).substr(start);
+      const std::string name(rest.substr(0, rest.find(' ')));
+      try {
+        command = command->get_subcommand_ptr(name).get();
+      } catch (const CLI::OptionNotFound&) {
+        command = nullptr;  // an example of a command this build does not have
+      }
+      start += name.size() + 1;
+    }
+    if (command) command->footer(std::string("Example:\n  ") + example + "\n\n" + app.get_footer());
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace mocap::cli;
@@ -33,6 +80,7 @@ int main(int argc, char** argv) {
   auto& registry = CommandRegistry();
   std::sort(registry.begin(), registry.end(), [](const CommandEntry& a, const CommandEntry& b) { return a.order < b.order; });
   for (const CommandEntry& entry : registry) entry.setup(app, exit_code);
+  AddHelpExamples(app);
   // Every file a command writes joins this transaction and reaches its final name only when
   // the whole command succeeded; on any failure, exception or SIGINT/SIGTERM the temporaries
   // are removed and earlier outputs stay as they were.
