@@ -217,6 +217,41 @@ TEST(GltfWriter, StepInterpolationOnRequest) {
   for (const auto& track : r.value->animations[0].tracks) EXPECT_EQ(track.interpolation, GltfInterpolation::kStep);
 }
 
+// A skeleton of two trees gets a skin per tree (a skin's joints must have a common root), which
+// the reader (which checks that) and the validator accept; --no-skin (skeleton_skin = false)
+// writes none.
+TEST(GltfWriter, ASkinPerRootTree) {
+  Skeleton skeleton;
+  Transform up;
+  up.translation = Vec3(0, 1, 0);
+  skeleton.AddJoint("a", -1, Transform{});
+  skeleton.AddJoint("b", -1, up);
+  skeleton.AddJoint("a1", 0, up);
+  skeleton.AddJoint("b1", 1, up);
+  skeleton.AddJoint("a2", 2, up);
+  const Clip clip = Clip::AtRest(skeleton, 2, 1.0 / 30);
+  for (bool with_skin : {true, false}) {
+    Diagnostics d;
+    GltfWriteOptions options;
+    options.skeleton_skin = with_skin;
+    const std::string glb = WriteGlbBytes(skeleton, std::span<const Clip>(&clip, 1), {}, options, d);
+    ASSERT_FALSE(d.HasErrors()) << d.FormatAll();
+    auto r = ParseGltf(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(glb.data()), glb.size()), "m.glb", {}, {});
+    ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+    if (!with_skin) {
+      EXPECT_TRUE(r.value->skins.empty());
+      continue;
+    }
+    ASSERT_EQ(r.value->skins.size(), 2u);
+    EXPECT_EQ(r.value->skins[0].joints, (std::vector<int32_t>{0, 2, 4}));
+    EXPECT_EQ(r.value->skins[1].joints, (std::vector<int32_t>{1, 3}));
+    const fs::path dir = test::TempDir("gltf_writer_two_trees");
+    std::ofstream(dir / "two.glb", std::ios::binary) << glb;
+    ExpectValidatorClean(dir / "two.glb");
+    fs::remove_all(dir);
+  }
+}
+
 TEST(GltfWriter, RefusesTimesThatCollapseInFloat32) {
   Skeleton skeleton;
   skeleton.AddJoint("root", -1, Transform{});

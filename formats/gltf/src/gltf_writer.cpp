@@ -510,10 +510,17 @@ bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
   for (size_t m = 0; m < meshes.size(); ++m) {
     if (!builder.AddSkinnedMesh(meshes[m], m, rest_model)) return false;
   }
-  if (meshes.empty() && options.skeleton_skin && skeleton.joint_count() > 0) {
-    skin::SkinBinding every_joint;
-    for (int32_t j = 0; j < skeleton.joint_count(); ++j) every_joint.joints.push_back(j);
-    builder.AddSkin(every_joint, rest_model);
+  if (meshes.empty() && options.skeleton_skin) {
+    // One skin per root: a skin's joints must have a common root (glTF 2.0, 5.28).
+    std::vector<skin::SkinBinding> trees;
+    std::vector<size_t> tree_of(static_cast<size_t>(skeleton.joint_count()));
+    for (int32_t j = 0; j < skeleton.joint_count(); ++j) {
+      const int32_t parent = skeleton.parents[static_cast<size_t>(j)];
+      if (parent < 0) trees.emplace_back();
+      tree_of[static_cast<size_t>(j)] = parent < 0 ? trees.size() - 1 : tree_of[static_cast<size_t>(parent)];
+      trees[tree_of[static_cast<size_t>(j)]].joints.push_back(j);
+    }
+    for (const skin::SkinBinding& tree : trees) builder.AddSkin(tree, rest_model);
   }
   builder.Finish(options, out);
   return true;

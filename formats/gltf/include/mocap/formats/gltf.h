@@ -238,10 +238,10 @@ struct GltfWriteOptions {
 //  - skinned meshes: one mesh + skin node each, JOINTS_0/WEIGHTS_0 (+ _1 beyond 4 influences;
 //    beyond 8 the smallest are dropped, a kLossy warning), weights renormalized in float32,
 //    inverseBindMatrices from the binding (or from the rest pose when the binding has none).
-//  - no skinned mesh and options.skeleton_skin: one skin whose joints are every joint in
-//    skeleton order (not the end sites) with the rest pose's inverse bind matrices, used by no
-//    node (glTF-Validator notes that as an info only), as Blender's own exporter writes a
-//    skeleton.
+//  - no skinned mesh and options.skeleton_skin: one skin per root joint whose joints are that
+//    root's tree in skeleton order (not the end sites; a skin's joints must have a common root)
+//    with the rest pose's inverse bind matrices, used by no node (glTF-Validator notes that as
+//    an info only), as Blender's own exporter writes a skeleton.
 //  - min/max on POSITION and animation inputs, 4-byte alignment, GLB chunks padded.
 Diagnostics WriteGltf(const std::string& path, const Skeleton& skeleton, std::span<const Clip> clips,
                       std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options);
