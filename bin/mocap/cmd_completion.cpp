@@ -30,12 +30,13 @@ std::vector<const CLI::App*> Subcommands(const CLI::App& app) {
   return out;
 }
 
-// The case arms of one level: the command path so far (words 1..depth) chooses the words offered.
-void WriteLevel(const CLI::App& app, const std::string& path, int depth, std::string& out) {
+// The case arms of `app` and its subcommands: the command path so far chooses the words offered.
+void WriteLevel(const CLI::App& app, const std::string& path, std::string& out) {
+  const std::vector<const CLI::App*> subs = Subcommands(app);
   std::string words = OptionWords(app);
-  for (const CLI::App* sub : Subcommands(app)) words += " " + sub->get_name();
-  out += "    \"" + path + "\") words=\"" + words + "\";" + (Subcommands(app).empty() ? " files=1" : "") + " ;;\n";
-  for (const CLI::App* sub : Subcommands(app)) WriteLevel(*sub, path.empty() ? sub->get_name() : path + " " + sub->get_name(), depth + 1, out);
+  for (const CLI::App* sub : subs) words += " " + sub->get_name();
+  out += "    \"" + path + "\") words=\"" + words + "\";" + (subs.empty() ? " files=1" : "") + " ;;\n";
+  for (const CLI::App* sub : subs) WriteLevel(*sub, path.empty() ? sub->get_name() : path + " " + sub->get_name(), out);
 }
 
 std::string BashScript(const CLI::App& root) {
@@ -60,7 +61,7 @@ std::string BashScript(const CLI::App& root) {
       "_mocap_level() {\n"
       "  words=\"\" files=0\n"
       "  case \"$1\" in\n";
-  WriteLevel(root, "", 0, out);
+  WriteLevel(root, "", out);
   out +=
       "  esac\n"
       "}\n"
