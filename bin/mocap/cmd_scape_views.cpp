@@ -10,7 +10,9 @@
 //   rasterizer (body/body_raster.h), measured (body/body_measurements.h) and reshaped by
 //   measurements (body/scape_reshape.h). COEFFS.json: {"shape": [...]} and, from a silhouette
 //   fit, {"placement": {"rotation": [9, row-major], "translation": [3], "centre": [3]}}: the body
-//   is R (Y - centre) + centre + translation, which render applies.
+//   is R (Y - centre) + centre + translation, which render applies; from a fit with --fit-pose also
+//   {"pose": {"joints": [names], "rotations": [[w, x, y, z] local, per joint]}, "fitted_joints":
+//   [names]}, which render poses the body in when no --pose is given.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -125,6 +127,41 @@ int ReadPlacement(const std::string& path, uint64_t max_bytes, Placement& placem
   return kExitOk;
 }
 
+// COEFFS.json's /pose, when it has one, into frame 0 of `clip` (at rest otherwise); an exit code
+// on failure. The joints must be the skeleton's, in its order.
+int ReadFittedPose(const std::string& path, const Skeleton& skeleton, uint64_t max_bytes, Clip& clip) {
+  Diagnostics d;
+  const auto bytes = ReadFileBytes(path, max_bytes, d);
+  PrintDiagnostics(d);
+  if (!bytes) return kExitIo;
+  const Json j = Json::parse(*bytes, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("pose")) return kExitOk;
+  const Json& p = j["pose"];
+  const auto fail = [&](const std::string& pointer, const std::string& what) {
+    std::fprintf(stderr, "%s: error: %s: %s\n", path.c_str(), pointer.c_str(), what.c_str());
+    return kExitBadInput;
+  };
+  const size_t joints = static_cast<size_t>(skeleton.joint_count());
+  if (!p.is_object() || !p.contains("joints") || !p["joints"].is_array() || p["joints"].size() != joints)
+    return fail("/pose/joints", "expected the model skeleton's " + std::to_string(joints) + " joint names");
+  if (!p.contains("rotations") || !p["rotations"].is_array() || p["rotations"].size() != joints)
+    return fail("/pose/rotations", "expected " + std::to_string(joints) + " rotations");
+  for (size_t i = 0; i < joints; ++i) {
+    const Json& name = p["joints"][i];
+    if (!name.is_string() || name.get<std::string>() != skeleton.names[i])
+      return fail("/pose/joints/" + std::to_string(i), "expected \"" + skeleton.names[i] + "\" (the model skeleton's joint)");
+    const Json& q = p["rotations"][i];
+    const bool four = q.is_array() && q.size() == 4 &&
+                      std::all_of(q.begin(), q.end(), [](const Json& v) { return v.is_number(); });
+    if (!four) return fail("/pose/rotations/" + std::to_string(i), "expected [w, x, y, z]");
+    const Quat r = QuatFromWXYZ(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
+    if (!(std::abs(r.norm() - 1) < 1e-6))
+      return fail("/pose/rotations/" + std::to_string(i), "not a unit quaternion");
+    clip.rotations[clip.index(0, static_cast<int32_t>(i))] = r;
+  }
+  return kExitOk;
+}
+
 // An OBJ with the template's vertex count, as doubles; an exit code on failure.
 int ReadBodyObj(const std::string& path, size_t vertex_count, uint64_t max_bytes, std::vector<double>& positions) {
   auto mesh = formats::ReadObj(path, max_bytes);
@@ -173,6 +210,13 @@ int LoadViews(const SilhouetteFitCli& args, std::vector<body::SilhouetteView>& v
   return kExitOk;
 }
 
+// The pose of a --fit-pose fit: joint names and local rotations (w, x, y, z).
+Json PoseJson(const Skeleton& skeleton, const body::SilhouettePoseFitResult& p) {
+  Json rotations = Json::array();
+  for (const Quat& q : p.local_rotations) rotations.push_back({q.w(), q.x(), q.y(), q.z()});
+  return Json{{"joints", skeleton.names}, {"rotations", rotations}};
+}
+
 Json FitJson(const SilhouetteFitCli& args, const body::SilhouetteFitResult& r) {
   Json views = Json::array();
   for (size_t v = 0; v < r.iou.size(); ++v) {
@@ -209,6 +253,8 @@ std::shared_ptr<SilhouetteFitCli> AddSilhouetteFitOptions(CLI::App& fit) {
                  "CAMERA.json IMAGE.png: a calibrated view and its silhouette PNG (nonzero = body); repeatable");
   fit.add_option("--pose", args->pose, "With --silhouette: the body's pose, a motion retargeted onto the model");
   fit.add_option("--frame", args->frame, "The frame of --pose (default 0)")->check(CLI::NonNegativeNumber);
+  fit.add_flag("--fit-pose", args->fit_pose,
+               "Fit the pose too (limbs, spine, neck), starting at --pose or the rest pose; COEFFS.json gets it");
   fit.add_option("--levels", args->levels, "Coarse-to-fine resolutions (default 3)")->check(CLI::Range(1, 8));
   fit.add_option("--iterations", args->iterations, "Gauss-Newton steps per resolution, at most (default 15)")
       ->check(CLI::Range(1, 1000));
@@ -234,23 +280,35 @@ int RunSilhouetteFit(const std::string& model_path, bool json, const std::string
   }
   std::vector<body::SilhouetteView> views;
   if (const int c = LoadViews(args, views); c) return c;
-  body::SilhouetteFitOptions options;
-  options.levels = args.levels;
-  options.iterations = args.iterations;
-  options.prior_weight = args.prior;
-  options.min_iou = args.min_iou;
-  const body::SilhouetteFitResult r = body::FitSilhouettes(*space, model.triangles, model.shape.variances, views, options);
-  if (json)
-    std::printf("%s\n", JsonText(FitJson(args, r)).c_str());
-  else
+  body::SilhouettePoseFitOptions options;
+  options.fit.levels = args.levels;
+  options.fit.iterations = args.iterations;
+  options.fit.prior_weight = args.prior;
+  options.fit.min_iou = args.min_iou;
+  body::SilhouettePoseFitResult posed;
+  if (args.fit_pose) posed = body::FitSilhouettesAndPose(model, *solver, pose.pose(), views, options);
+  const body::SilhouetteFitResult r =
+      args.fit_pose ? posed.fit : body::FitSilhouettes(*space, model.triangles, model.shape.variances, views, options.fit);
+  Json result = FitJson(args, r);
+  if (args.fit_pose && !posed.local_rotations.empty()) {
+    Json fitted = Json::array();
+    for (int32_t j : posed.fitted_joints) fitted.push_back(model.skeleton.names[static_cast<size_t>(j)]);
+    result["pose"] = PoseJson(model.skeleton, posed);
+    result["fitted_joints"] = fitted;
+  }
+  if (json) {
+    std::printf("%s\n", JsonText(result).c_str());
+  } else {
     PrintFit(args, r);
+    if (result.contains("fitted_joints")) std::printf("pose: %zu joints fitted\n", result["fitted_joints"].size());
+  }
   if (!r.ok) {
     std::fprintf(stderr, "mocap scape fit: error: the fit failed: %s%s\n", r.failure.c_str(),
                  out.empty() ? "" : ("; " + out + " not written").c_str());
     return kExitFailure;
   }
   if (out.empty()) return kExitOk;
-  Json coeffs = FitJson(args, r);
+  Json coeffs = std::move(result);
   coeffs.erase("ok");
   Diagnostics d;
   WriteFileBytes(out, JsonText(coeffs, 1) + "\n", d);
@@ -287,6 +345,9 @@ int RunRender(const RenderArgs& a) {
   if (!camera.ok()) return ExitCodeFor(camera.diagnostics);
   BodyPose pose;
   if (const int c = LoadPose("scape render", a.pose, a.frame, a.input, model.skeleton, pose); c) return c;
+  if (a.pose.empty() && !a.shape.empty()) {
+    if (const int c = ReadFittedPose(a.shape, model.skeleton, a.input.limits.max_bytes, pose.clip); c) return c;
+  }
   std::string error;
   auto scape = body::ScapeBody::Bind(model, *solver, beta, &error);
   if (!scape) {

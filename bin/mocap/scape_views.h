@@ -19,15 +19,17 @@ struct SilhouetteFitCli {
   std::vector<std::pair<std::string, std::string>> views;  // --silhouette CAMERA.json IMAGE.png
   std::string pose;                                        // --pose MOTION
   int64_t frame = 0;                                       // --frame F
+  bool fit_pose = false;                                   // --fit-pose: from --pose, or the rest pose
   int levels = 3, iterations = 15;
   double prior = 0.01, min_iou = 0.9;
 };
 
-// Adds --silhouette, --pose, --frame, --levels, --iterations, --prior and --min-iou to `fit`.
+// Adds --silhouette, --pose, --frame, --fit-pose, --levels, --iterations, --prior and --min-iou to `fit`.
 std::shared_ptr<SilhouetteFitCli> AddSilhouetteFitOptions(CLI::App& fit);
 
 // `fit MODEL --silhouette ...`: prints the per-view IoU and the coefficients; writes COEFFS.json
-// (-o) with the shape and the placement. kExitFailure when the fit is flagged as failed.
+// (-o) with the shape and the placement (and with --fit-pose the pose). kExitFailure when the fit is
+// flagged as failed.
 int RunSilhouetteFit(const std::string& model, bool json, const std::string& out, const InputOptions& input,
                      const SilhouetteFitCli& args);
 

@@ -6,11 +6,13 @@
 // silhouette IoU above 0.97 in every view; silhouettes no body explains fail the fit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
 #include "makehuman_shape_model.h"
 #include "mocap/body/body_raster.h"
+#include "mocap/body/scape_body.h"
 #include "mocap/body/silhouette_fit.h"
 
 namespace mocap::body {
@@ -170,6 +172,89 @@ TEST(SilhouetteFit, SilhouettesOfNoBodyFailTheFit) {
     EXPECT_FALSE(mismatched.ok);
     EXPECT_NE(mismatched.failure, "");
   }
+}
+
+// A pose the fit does not know: the rest pose with these joints turned about world axes
+// through them (degrees; the body faces +z, y is up): arms lowered, an elbow and a knee bent,
+// a hip flexed and the neck bowed.
+struct Turn {
+  const char* joint;
+  Vec3 axis;
+  double degrees;
+};
+const Turn kUnseenPose[] = {
+    {"upperarm01.L", Vec3(0, 0, 1), -25}, {"upperarm01.R", Vec3(0, 0, 1), 25},  {"lowerarm01.L", Vec3(1, 0, 0), -35},
+    {"upperleg01.R", Vec3(1, 0, 0), -20}, {"lowerleg01.R", Vec3(1, 0, 0), 30},  {"neck01", Vec3(1, 0, 0), 15},
+};
+
+// The rest pose turned by `scale` times kUnseenPose.
+std::vector<Quat> PosedRotations(const Skeleton& skeleton, double scale) {
+  std::vector<Quat> q = test::RestRotations(skeleton);
+  for (const Turn& t : kUnseenPose) {
+    const std::optional<int32_t> j = skeleton.FindJoint(t.joint);
+    EXPECT_TRUE(j) << t.joint;
+    if (!j) continue;
+    // Parents before children: the parent's world rotation of the pose so far.
+    const std::vector<Mat3> world = WorldRotations(skeleton.parents, q);
+    const int32_t parent = skeleton.parents[static_cast<size_t>(*j)];
+    const Vec3 axis = parent >= 0 ? Vec3(world[static_cast<size_t>(parent)].transpose() * t.axis) : t.axis;
+    q[static_cast<size_t>(*j)] = Quat(Eigen::AngleAxisd(scale * t.degrees * kDegToRad, axis)) * q[static_cast<size_t>(*j)];
+  }
+  return q;
+}
+
+// Shape and pose from four views, starting at the rest pose, for kUnseenPose at `scale`: the
+// placed body within 1% of the height of the truth (which measures the pose), the shape at rest
+// within 1%, every view's IoU above `min_iou`; the rest-pose fit of the same views below it.
+void ExpectPoseFit(double scale, double min_iou) {
+  const test::ShapeModelFixture& f = ShapeModel();
+  const std::vector<Quat> posed = PosedRotations(f.model.skeleton, scale);
+  const std::vector<double> beta = test::UnseenShape(f.model, 404);
+  std::vector<double> truth;
+  std::string error;
+  ASSERT_TRUE(EvaluateScape(f.model, *f.solver, posed, beta, truth, &error)) << error;
+  const double height = ExtentOf(f.space->Positions(beta)).height;
+  const std::vector<SilhouetteView> views = Render(Cameras({0, 45, 90, 135}), truth);
+  const SilhouetteFitResult at_rest = Fit(views);
+  const std::vector<Quat> rest = test::RestRotations(f.model.skeleton);
+  const auto start = std::chrono::steady_clock::now();
+  const SilhouettePoseFitResult r = FitSilhouettesAndPose(f.model, *f.solver, {rest, {}}, views);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(r.local_rotations.size(), posed.size());
+  const VertexError placed = TranslationFreeVertexError(r.positions, truth);
+  const VertexError shape = TranslationFreeVertexError(f.space->Positions(r.fit.beta), f.space->Positions(beta));
+  std::printf("pose x %.2f and shape, 4 views: %zu joints fitted; placed error mean %.4f dm (%.3f%% of %.2f dm), "
+              "shape error at rest %.4f dm (%.3f%%); IoU",
+              scale, r.fitted_joints.size(), placed.mean, 100 * placed.mean / height, height, shape.mean,
+              100 * shape.mean / height);
+  for (double iou : r.fit.iou) std::printf(" %.4f", iou);
+  std::printf(" (fitted at the rest pose:");
+  for (double iou : at_rest.iou) std::printf(" %.4f", iou);
+  std::printf("); %d steps, %.0f ms\n", r.fit.iterations, ms);
+  EXPECT_TRUE(r.fit.ok) << r.fit.failure;
+  for (double iou : r.fit.iou) EXPECT_GT(iou, min_iou) << "scale " << scale;
+  EXPECT_LT(*std::min_element(at_rest.iou.begin(), at_rest.iou.end()), min_iou) << "scale " << scale;
+  EXPECT_LT(placed.mean, 0.01 * height) << "scale " << scale;
+  EXPECT_LT(shape.mean, 0.01 * height) << "scale " << scale;
+}
+
+TEST(SilhouetteFit, PoseAndShapeFromFourViewsStartingAtRest) {
+  MOCAP_REQUIRE_SHAPE_MODEL();
+  // Half the turns (up to 17.5 degrees): the acceptance's IoU. The whole turns (up to 35 degrees),
+  // near the reach of a fit from the rest pose: measured 0.965-0.977.
+  ExpectPoseFit(0.5, kMinIoU);
+  ExpectPoseFit(1.0, 0.95);
+}
+
+TEST(SilhouetteFit, PoseFitRefusesAStartOfAnotherSkeleton) {
+  MOCAP_REQUIRE_SHAPE_MODEL();
+  const test::ShapeModelFixture& f = ShapeModel();
+  const std::vector<Quat> short_pose(3, Quat::Identity());
+  const std::vector<SilhouetteView> views = Render(Cameras({0, 90}), f.space->Positions({}));
+  const SilhouettePoseFitResult r = FitSilhouettesAndPose(f.model, *f.solver, {short_pose, {}}, views);
+  EXPECT_FALSE(r.fit.ok);
+  EXPECT_EQ(r.fit.failure, "the start pose has 3 joints, the model's skeleton " +
+                               std::to_string(f.model.skeleton.joint_count()));
 }
 
 TEST(SilhouetteFit, UnusableViewsAreRefusedBeforeFitting) {

@@ -4,6 +4,7 @@
 // the acceptance figures of issue 16).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -127,6 +128,71 @@ TEST(ScapeViews, RenderedSilhouettesFitBackAndRenderTheSame) {
   EXPECT_NEAR(body::MaskIoU(*a.value, *b.value), j["views"][0]["iou"].get<double>(), 1e-12);
 }
 
+TEST(ScapeViews, FitPoseFindsATurnedArmAndRenderPosesTheBody) {
+  MOCAP_REQUIRE_MODEL();
+  const fs::path d = Trained().dir.path, model = Trained().model;
+  const std::vector<std::pair<const char*, double>> cameras = {{"p0", 0.0}, {"p45", 45.0}, {"p90", 90.0}, {"p135", 135.0}};
+  // A pose file as fit --fit-pose writes it: the rest pose from a fit to rest-pose views, then the
+  // left upper arm turned by 20 degrees about its own x axis.
+  WriteText(d / "rest_shape.json", R"({"shape": [1, -1, 0.5, 0, 0, 0]})");
+  std::string rest_views;
+  for (const auto& [name, yaw] : cameras) {
+    const fs::path png = d / (std::string(name) + "_rest.png");
+    ASSERT_EQ(RunMocap("scape render " + ShellQuote(model) + " --shape " + ShellQuote(d / "rest_shape.json") +
+                       " --camera " + ShellQuote(Camera(name, yaw)) + " -o " + ShellQuote(png)).code, 0);
+    rest_views += " --silhouette " + ShellQuote(d / (std::string(name) + ".json")) + " " + ShellQuote(png);
+  }
+  const CliRun rest = RunMocap("scape fit " + ShellQuote(model) + rest_views + " --fit-pose --json");
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  nlohmann::json truth = ParseJson(rest.out);
+  ASSERT_TRUE(truth.is_object() && truth.contains("pose") && truth.contains("fitted_joints")) << rest.out;
+  EXPECT_GT(truth["fitted_joints"].size(), 10u);
+  const auto& names = truth["pose"]["joints"];
+  const auto arm = std::find(names.begin(), names.end(), "upperarm01.L");
+  ASSERT_NE(arm, names.end());
+  auto& q = truth["pose"]["rotations"][static_cast<size_t>(arm - names.begin())];
+  const Quat turned = QuatFromWXYZ(q[0], q[1], q[2], q[3]) * Quat(Eigen::AngleAxisd(20 * kDegToRad, Vec3::UnitX()));
+  q = {turned.w(), turned.x(), turned.y(), turned.z()};
+  WriteText(d / "posed_truth.json", truth.dump());
+  std::string views;
+  for (const auto& [name, yaw] : cameras) {
+    const fs::path png = d / (std::string(name) + "_posed.png");
+    ASSERT_EQ(RunMocap("scape render " + ShellQuote(model) + " --shape " + ShellQuote(d / "posed_truth.json") +
+                       " --camera " + ShellQuote(d / (std::string(name) + ".json")) + " -o " + ShellQuote(png)).code, 0);
+    views += " --silhouette " + ShellQuote(d / (std::string(name) + ".json")) + " " + ShellQuote(png);
+  }
+  // Without --fit-pose the arm stays at rest; with it the fit finds it.
+  const CliRun fixed = RunMocap("scape fit " + ShellQuote(model) + views + " --min-iou 0 --json");
+  const CliRun fit = RunMocap("scape fit " + ShellQuote(model) + views + " --fit-pose --json -o " + ShellQuote(d / "posed_fit.json"));
+  ASSERT_EQ(fixed.code, 0) << fixed.err;
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  const nlohmann::json jf = ParseJson(fixed.out), j = ParseJson(fit.out);
+  for (size_t v = 0; v < cameras.size(); ++v) {
+    std::printf("cli pose fit, view %zu: IoU %.4f (%.4f at the rest pose)\n", v + 1, j["views"][v]["iou"].get<double>(),
+                jf["views"][v]["iou"].get<double>());
+    // The small model of this fixture (2 poses, 10 shapes) fits less closely than the library
+    // tests' (which hold the 0.97 of issue 16): measured 0.966-0.980.
+    EXPECT_GT(j["views"][v]["iou"].get<double>(), 0.95);
+  }
+  EXPECT_LT(jf["views"][0]["iou"].get<double>(), j["views"][0]["iou"].get<double>());
+  // render poses the body as fitted: its silhouette has the fit's IoU against the image.
+  ASSERT_EQ(RunMocap("scape render " + ShellQuote(model) + " --shape " + ShellQuote(d / "posed_fit.json") + " --camera " +
+                     ShellQuote(d / "p0.json") + " -o " + ShellQuote(d / "posed_refit.png")).code, 0);
+  const auto a = body::LoadSilhouettePng((d / "p0_posed.png").string());
+  const auto b = body::LoadSilhouettePng((d / "posed_refit.png").string());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NEAR(body::MaskIoU(*a.value, *b.value), j["views"][0]["iou"].get<double>(), 1e-12);
+  // A pose of another skeleton is refused with its JSON pointer.
+  nlohmann::json bad = truth;
+  bad["pose"]["joints"][0] = "nobody";
+  WriteText(d / "bad_pose.json", bad.dump());
+  const CliRun refused = RunMocap("scape render " + ShellQuote(model) + " --shape " + ShellQuote(d / "bad_pose.json") +
+                                  " --camera " + ShellQuote(d / "p0.json") + " -o " + ShellQuote(d / "bad.png"));
+  EXPECT_EQ(refused.code, 3) << refused.err;  // bad input
+  EXPECT_NE(refused.err.find("/pose/joints/0: expected"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(d / "bad.png"));
+}
+
 TEST(ScapeViews, SilhouettesOfNoBodyAreRefusedOrFail) {
   MOCAP_REQUIRE_MODEL();
   const fs::path d = Trained().dir.path, model = Trained().model, front = Camera("front", 0), side = Camera("side", 90);
@@ -184,7 +250,9 @@ TEST(ScapeViews, ReshapedBodiesReachTheirMeasurementsAndReadBack) {
       EXPECT_NEAR(got[name].get<double>() / target.get<double>(), 1, 0.005) << i << " " << name;  // issue 16: 0.5%
     }
     const double before = j["before"]["volume"].get<double>();
-    if (std::string(sets[i]).find("volume=+10%") != std::string::npos) EXPECT_NEAR(j["targets"]["volume"].get<double>(), 1.1 * before, 1e-9 * before);
+    if (std::string(sets[i]).find("volume=+10%") != std::string::npos) {
+      EXPECT_NEAR(j["targets"]["volume"].get<double>(), 1.1 * before, 1e-9 * before);
+    }
   }
   const CliRun bad = RunMocap("scape reshape " + ShellQuote(model) + " --shape " + ShellQuote(d / "in0.json") + " --shapes " +
                               ShellQuote(Trained().shapes) + " --set weight=70 -o " + ShellQuote(d / "x.obj"));

@@ -31,6 +31,9 @@
 // coefficient lies beyond `max_sigma` standard deviations: no body of the model explains the
 // images. Views that cannot be used (sizes differing from their camera's, no body pixel) are
 // refused before fitting by CheckSilhouetteViews.
+//
+// FitSilhouettesAndPose fits the pose as well (Guan et al. 2009 fit pose and shape together): the
+// local rotations of the joints that drive large parts, see SilhouettePoseFitOptions.
 #pragma once
 
 #include <span>
@@ -39,7 +42,9 @@
 
 #include "mocap/body/body_image.h"
 #include "mocap/body/camera.h"
+#include "mocap/body/scape_model.h"
 #include "mocap/body/scape_shape_space.h"
+#include "mocap/body/scape_solver.h"
 
 namespace mocap::body {
 
@@ -83,5 +88,51 @@ std::string CheckSilhouetteViews(std::span<const SilhouetteView> views);
 SilhouetteFitResult FitSilhouettes(const ScapeShapeSpace& space, std::span<const uint32_t> triangles,
                                    std::span<const double> variances, std::span<const SilhouetteView> views,
                                    const SilhouetteFitOptions& options = {});
+
+// ---- with the pose unknown too ----------------------------------------------------------------
+// Unknowns beside beta and the placement: rotation vectors theta_j of the fitted joints, turning
+// their start rotations in the parent's frame,
+//   q_j = exp(theta_j) q_start_j,
+// with the prior  w * sum_j |theta_j|^2  (radians^2, against the same mean squared pixel
+// distances), which holds turns the silhouettes do not show (mostly twists about a limb) at the
+// start pose; w is pose_prior_weight at the finest resolution and 3 times more at each coarser
+// one, so that the coarse levels, whose matches are the least sure, move the joints least. Fitted joints: those driving a part whose subtree's parts reach at least
+// `min_joint_extent` of the template's size (the largest side of its box) from the joint at rest,
+// except the skeleton's roots (the placement turns them): limbs, spine, neck and head, not fingers
+// or toes, which silhouettes of a whole body do not resolve.
+// Each resolution runs a shape stage (beta and the placement in the shape space of the current
+// pose: the start's size and placement errors are the shape's to explain, not the joints'), then
+// `rounds` times a pose stage (theta and the placement at fixed beta) and a shape stage, each as
+// the Gauss-Newton loop above. A pose stage evaluates the SCAPE body exactly at every step, and
+// takes its derivatives as rigid turns of each fitted joint's subtree about the joint's centre
+// (the mean of the vertices its subtree shares with the rest of the mesh); the energy is exact,
+// the step Gauss-Newton's for the rigid linearization. No turn exceeds 0.2 radians per step.
+// The centre c is the mean body's at the start pose. The fit is local: from the rest pose it
+// finds limbs turned by up to about 25-35 degrees (tests/body/silhouette_fit_test.cpp);
+// larger poses need a start near them (--pose).
+struct SilhouettePoseFitOptions {
+  SilhouetteFitOptions fit;         // the stages' steps, levels, shape prior and failure checks
+  int rounds = 2;                   // pose-then-shape alternations per resolution
+  double pose_prior_weight = 3.0;
+  double min_joint_extent = 0.15;
+  int threads = 0;                  // for the evaluations (0 = every core)
+};
+
+struct SilhouettePoseFitResult {
+  SilhouetteFitResult fit;             // beta, placement, IoU, chamfer, steps of both stages, ok
+  std::vector<Quat> local_rotations;   // the fitted pose (joint_count; unfitted joints as started)
+  std::vector<int32_t> fitted_joints;  // in skeleton order
+  std::vector<double> positions;       // the fitted body in its pose, placed (#V x 3)
+};
+
+// The joints FitSilhouettesAndPose fits for `model` (skeleton order).
+std::vector<int32_t> SilhouettePoseJoints(const ScapeModel& model, double min_joint_extent);
+
+// Fits shape, placement and pose of `model` (whose solver is `solver`) to the views, starting at
+// `start` (the model skeleton's joint count; local translations stay `start`'s). A start of another
+// joint count, or views CheckSilhouetteViews refuses, give a failed result with the reason.
+SilhouettePoseFitResult FitSilhouettesAndPose(const ScapeModel& model, const ScapeSolver& solver, const ScapePose& start,
+                                              std::span<const SilhouetteView> views,
+                                              const SilhouettePoseFitOptions& options = {});
 
 }  // namespace mocap::body
