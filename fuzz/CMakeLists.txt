@@ -18,11 +18,12 @@ set(_library_joint_map mocap::retarget)
 set(_library_scape mocap::body)
 set(_library_camera mocap::body)
 set(_library_silhouette mocap::body)
+set(_library_body_files mocap::body)
 # Round trips: read -> write -> read must agree (round_trip.h).
 set(_library_bvh_round_trip mocap::bvh)
 set(_library_asf_amc_round_trip mocap::acclaim)
 set(_library_gltf_round_trip mocap::gltf)
-set(_targets bvh asf_amc gltf cache ply makehuman makehuman_target joint_map scape camera silhouette bvh_round_trip asf_amc_round_trip gltf_round_trip)
+set(_targets bvh asf_amc gltf cache ply makehuman makehuman_target joint_map scape camera silhouette body_files bvh_round_trip asf_amc_round_trip gltf_round_trip)
 # The VAT sidecar reader is part of mocap::mesh only with OpenEXR.
 if(MOCAP_WITH_OPENEXR)
   set(_library_vat_sidecar mocap::mesh)

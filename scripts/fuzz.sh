@@ -19,7 +19,7 @@ shared="${MOCAP_SHARED_DIR:-../shared}"
 # MOCAP_FUZZ_BUILD=DIR reuses a build folder already configured with MOCAP_BUILD_FUZZERS=ON
 # (CI's sanitizer build): its fuzz targets are built there and nothing is configured again.
 build="${MOCAP_FUZZ_BUILD:-build-fuzz}"
-all_targets=(bvh asf_amc gltf cache ply makehuman makehuman_target joint_map vat_sidecar scape camera silhouette bvh_round_trip asf_amc_round_trip gltf_round_trip)
+all_targets=(bvh asf_amc gltf cache ply makehuman makehuman_target joint_map vat_sidecar scape camera silhouette body_files bvh_round_trip asf_amc_round_trip gltf_round_trip)
 if [ "$#" -gt 0 ]; then targets=("$@"); else targets=("${all_targets[@]}"); fi
 scripts/install-deps.sh --fuzz
 if [ -z "${MOCAP_FUZZ_BUILD:-}" ]; then
@@ -151,6 +151,11 @@ png("gray_alpha.png", 2, 1, 8, 4, [bytes([0, 255, 3, 0])])
 png("rgba16.png", 1, 2, 16, 6, [struct.pack(">4H", 0, 0, 0, 65535), struct.pack(">4H", 1, 0, 0, 0)])
 png("palette.png", 2, 2, 8, 3, [bytes([0, 1]), bytes([1, 0])], chunk(b"PLTE", bytes([0, 0, 0, 255, 255, 255])))
 PY
+# The body commands' files (body/include/mocap/body/body_files.h): selector byte + file.
+{ printf '\0'; printf '%s' '{"shape": [1, -0.5], "placement": {"rotation": [1, 0, 0, 0, 1, 0, 0, 0, 1], "translation": [0, 1, 2], "centre": [0, 0, 0]}, "pose": {"joints": ["root", "arm"], "rotations": [[1, 0, 0, 0], [0, 1, 0, 0]]}}'; } > "$corpus/body_files/coefficients.json"
+{ printf '\1'; printf '%s' '{"pairs": [[0, 1], [2, 3]]}'; } > "$corpus/body_files/pairs.json"
+{ printf '\2'; printf '2\n0, 1\n2 3\n'; } > "$corpus/body_files/pairs.cons"
+{ printf '\3'; printf '%s' '{"makehuman": "../mh", "joints": ["root", "arm"], "poses": [{"file": "pose_000.obj", "rotations": [[1, 0, 0, 0], [0.7071068, 0.7071068, 0, 0]]}, {"file": "pose_001.obj"}]}'; } > "$corpus/body_files/manifest.json"
 # Round trips start from the readers' seeds.
 for t in bvh asf_amc gltf; do cp "$corpus/$t"/* "$corpus/${t}_round_trip/" 2>/dev/null || true; done
 
@@ -189,7 +194,7 @@ for t in "${targets[@]}"; do
     cache) src=formats/mesh ;; vat_sidecar) src=formats/mesh/src/cache_vat.cpp ;; makehuman) src=formats/makehuman/src/makehuman_import.cpp ;;
     makehuman_target) src=formats/makehuman/src/makehuman_target.cpp ;; joint_map) src=retarget/src/joint_map.cpp ;;
     scape) src=body/src/scape_file_read.cpp ;; camera) src=body/src/camera.cpp ;;
-    silhouette) src=body/src/body_image.cpp ;; ply) src=formats/mesh/src/ply.cpp ;; *) src="$t" ;;
+    silhouette) src=body/src/body_image.cpp ;; body_files) src=body/src/body_files.cpp ;; ply) src=formats/mesh/src/ply.cpp ;; *) src="$t" ;;
   esac
   own=$(ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" -runs=0 -print_coverage=1 2>&1 |
     grep -E '^(UN)?COVERED_FUNC' | grep -F "/$src" |

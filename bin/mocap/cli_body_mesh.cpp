@@ -2,103 +2,14 @@
 #include "cli_body_mesh.h"
 
 #include <cctype>
-#include <charconv>
 #include <filesystem>
 
 #include "mocap/base/file_io.h"
-#include "mocap/base/json_document.h"
 #include "mocap/body/mesh_check.h"
 #include "mocap/formats/ply.h"
 #include "mocap/formats/vertex_cache.h"
 
 namespace mocap::cli {
-namespace {
-
-// A non-negative integer that fits 32 bits, the whole of `token`.
-bool ParseIndex(std::string_view token, uint32_t& out) {
-  const auto r = std::from_chars(token.data(), token.data() + token.size(), out);
-  return r.ec == std::errc() && r.ptr == token.data() + token.size();
-}
-
-std::optional<VertexPairs> ParseCons(std::string_view text, const std::string& path, Diagnostics& d) {
-  VertexPairs out;
-  size_t expected = 0;
-  bool have_count = false;
-  uint32_t line_no = 0;
-  for (size_t pos = 0; pos < text.size();) {
-    size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    const std::string_view line = text.substr(pos, eol - pos);
-    pos = eol + 1;
-    ++line_no;
-    std::vector<std::pair<std::string_view, uint32_t>> tokens;  // and their columns
-    for (size_t i = 0; i < line.size();) {
-      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r' || line[i] == ',')) ++i;
-      const size_t b = i;
-      while (i < line.size() && !(line[i] == ' ' || line[i] == '\t' || line[i] == '\r' || line[i] == ',')) ++i;
-      if (i > b) tokens.emplace_back(line.substr(b, i - b), static_cast<uint32_t>(b + 1));
-    }
-    if (tokens.empty()) continue;
-    const size_t want = have_count ? 2 : 1;
-    std::array<uint32_t, 2> v{};
-    for (size_t k = 0; k < tokens.size(); ++k) {
-      if (k >= want || !ParseIndex(tokens[k].first, v[k])) {
-        d.Error(DiagCode::kInvalidArgument, SourceLocation::Text(path, line_no, tokens[k].second),
-                k >= want ? "unexpected '" + std::string(tokens[k].first) + "'"
-                          : "expected a vertex index, found '" + std::string(tokens[k].first) + "'");
-        return std::nullopt;
-      }
-    }
-    if (tokens.size() < want) {
-      d.Error(DiagCode::kInvalidArgument, SourceLocation::Text(path, line_no, static_cast<uint32_t>(line.size() + 1)),
-              "expected 'source, target'");
-      return std::nullopt;
-    }
-    if (!have_count) {
-      expected = v[0];
-      have_count = true;
-      continue;
-    }
-    out.pairs.push_back(v);
-    out.where.push_back(SourceLocation::Text(path, line_no, tokens[0].second));
-  }
-  if (!have_count || out.pairs.size() != expected) {
-    d.Error(DiagCode::kInvalidArgument, SourceLocation::Text(path, line_no, 1),
-            "the first line announces " + std::to_string(expected) + " pairs, the file has " +
-                std::to_string(out.pairs.size()));
-    return std::nullopt;
-  }
-  return out;
-}
-
-std::optional<VertexPairs> ParsePairsJson(std::string_view text, const std::string& path, Diagnostics& d) {
-  const std::optional<JsonDocument> doc = ParseJsonObject(text, path, DiagCode::kInvalidArgument, d);
-  if (!doc) return std::nullopt;
-  const auto bad = [&](const std::string& pointer, const std::string& message) -> std::optional<VertexPairs> {
-    d.Error(DiagCode::kInvalidArgument, SourceLocation::Json(path, pointer), message);
-    return std::nullopt;
-  };
-  if (!doc->contains("pairs") || !(*doc)["pairs"].is_array()) return bad("", "expected a member \"pairs\": [[a, b], ...]");
-  VertexPairs out;
-  const JsonDocument& pairs = (*doc)["pairs"];
-  for (size_t i = 0; i < pairs.size(); ++i) {
-    const std::string pointer = "/pairs/" + std::to_string(i);
-    const JsonDocument& p = pairs[i];
-    if (!p.is_array() || p.size() != 2) return bad(pointer, "expected a pair [a, b]");
-    std::array<uint32_t, 2> v{};
-    for (size_t k = 0; k < 2; ++k) {
-      if (!p[k].is_number_unsigned() || p[k].get<uint64_t>() > UINT32_MAX)
-        return bad(pointer + "/" + std::to_string(k), "expected a vertex index (an integer >= 0)");
-      v[k] = p[k].get<uint32_t>();
-    }
-    out.pairs.push_back(v);
-    out.where.push_back(SourceLocation::Json(path, pointer));
-  }
-  return out;
-}
-
-}  // namespace
-
 // The mesh of an OBJ (with each triangle's line) or a PLY (by extension); nullopt after an error.
 std::optional<CheckedMesh> ReadMeshFile(const std::string& path, uint64_t max_bytes, Diagnostics& d) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -165,8 +76,9 @@ bool CheckSameTopology(const CheckedMesh& reference, const CheckedMesh& posed, D
 std::optional<VertexPairs> ReadVertexPairs(const std::string& path, uint64_t max_bytes, Diagnostics& d) {
   const std::optional<std::string> bytes = ReadFileBytes(path, max_bytes, d);
   if (!bytes) return std::nullopt;
-  if (std::filesystem::path(path).extension() == ".cons") return ParseCons(*bytes, path, d);
-  return ParsePairsJson(*bytes, path, d);
+  auto pairs = body::ParseVertexPairs(*bytes, path);
+  d.Append(pairs.diagnostics);
+  return std::move(pairs.value);
 }
 
 bool CheckPairRange(const VertexPairs& pairs, int side, size_t count, const std::string& what, Diagnostics& d) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mocap/base/diagnostics.h"
+#include "mocap/body/body_files.h"
 #include "mocap/skin/mesh.h"
 
 namespace mocap::cli {
@@ -34,12 +35,9 @@ std::optional<CheckedMesh> ReadCheckedMesh(const std::string& path, bool strict,
 // the first face that differs). True when they match.
 bool CheckSameTopology(const CheckedMesh& reference, const CheckedMesh& posed, Diagnostics& diagnostics);
 
-struct VertexPairs {
-  std::vector<std::array<uint32_t, 2>> pairs;
-  std::vector<SourceLocation> where;  // of each pair: its line (.cons) or JSON pointer
-};
+using body::VertexPairs;
 
-// .cons by extension, else JSON. Errors located at line:col or at the JSON pointer.
+// .cons by extension, else JSON (body_files.h). Errors located at line:col or at the JSON pointer.
 std::optional<VertexPairs> ReadVertexPairs(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
 
 // An error at the pair when pairs[i][side] >= count (`what`: "template vertex", ...).

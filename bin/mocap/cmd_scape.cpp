@@ -303,11 +303,11 @@ int ReadTrainingObj(const fs::path& file, size_t vertex_count, uint64_t max_byte
   return kExitOk;
 }
 
-// The synth manifest beside a poses folder (DIR/../manifest.json): its path, and its JSON when
-// the file exists.
+// The synth manifest beside a poses folder (DIR/../manifest.json): its path, and its contents
+// when the file exists.
 struct PoseManifest {
   std::string path;
-  std::optional<Json> json;
+  std::optional<body::SynthManifest> manifest;
 };
 
 // Reads and checks the manifest beside `poses_dir` (no file is no manifest); an exit code on failure.
@@ -319,18 +319,10 @@ int ReadManifest(const std::string& poses_dir, uint64_t max_bytes, PoseManifest&
   const auto bytes = ReadFileBytes(manifest.path, max_bytes, d);
   PrintDiagnostics(d);
   if (!bytes) return kExitIo;
-  Json json = Json::parse(*bytes, nullptr, false);
-  if (json.is_discarded() || !json.is_object() || !json.contains("poses") || !json["poses"].is_array() ||
-      !json.contains("joints") || !json["joints"].is_array()) {
-    std::fprintf(stderr, "%s:1:1: error: not a mocap scape synth manifest (JSON with /joints and /poses arrays)\n",
-                 manifest.path.c_str());
-    return kExitBadInput;
-  }
-  if (json.contains("makehuman") && !json["makehuman"].is_string()) {
-    std::fprintf(stderr, "%s: error: /makehuman: expected the MakeHuman folder's path\n", manifest.path.c_str());
-    return kExitBadInput;
-  }
-  manifest.json = std::move(json);
+  auto parsed = body::ParseSynthManifest(*bytes, manifest.path);
+  PrintDiagnostics(parsed.diagnostics);
+  if (!parsed.ok()) return ExitCodeFor(parsed.diagnostics);
+  manifest.manifest = std::move(parsed.value);
   return kExitOk;
 }
 
@@ -341,50 +333,25 @@ int TemplateFolder(const TrainArgs& args, const PoseManifest& manifest, std::str
     folder = args.makehuman;
     return kExitOk;
   }
-  if (!manifest.json) {
+  if (!manifest.manifest) {
     return UsageError("scape train", "no --makehuman, and no manifest beside --poses (" + manifest.path +
                                          ") to say which MakeHuman folder the template comes from");
   }
-  if (!manifest.json->contains("makehuman")) {
+  if (!manifest.manifest->makehuman) {
     return UsageError("scape train", "no --makehuman, and " + manifest.path +
                                          " has no /makehuman (the MakeHuman folder scape synth read)");
   }
-  folder = (fs::path(manifest.path).parent_path() / (*manifest.json)["makehuman"].get<std::string>()).string();
+  folder = (fs::path(manifest.path).parent_path() / *manifest.manifest->makehuman).string();
   return kExitOk;
 }
 
-// Local rotations of manifest pose `entry` (at JSON pointer `where`) in the skeleton's joint order.
-int PoseRotations(const Json& entry, const std::string& file, const std::string& where, const Skeleton& sk,
-                  std::vector<Quat>& rotations) {
-  const Json* r = entry.contains("rotations") ? &entry["rotations"] : nullptr;
-  if (!r || !r->is_array() || r->size() != static_cast<size_t>(sk.joint_count())) {
-    std::fprintf(stderr, "%s: error: %s/rotations: expected %d rotations [w, x, y, z]\n", file.c_str(), where.c_str(),
-                 sk.joint_count());
-    return kExitBadInput;
+// The manifest pose of pose file `file` (matched by file name), or null.
+const body::SynthManifestPose* ManifestEntry(const PoseManifest& manifest, const fs::path& file) {
+  if (!manifest.manifest) return nullptr;
+  for (const body::SynthManifestPose& p : manifest.manifest->poses) {
+    if (fs::path(p.file).filename() == file.filename()) return &p;
   }
-  rotations.clear();
-  for (size_t j = 0; j < r->size(); ++j) {
-    const Json& q = (*r)[j];
-    const bool ok = q.is_array() && q.size() == 4 && std::all_of(q.begin(), q.end(), [](const Json& v) { return v.is_number(); });
-    const Quat value = ok ? QuatFromWXYZ(q[0], q[1], q[2], q[3]) : QuatIdentity();
-    if (!ok || !(std::abs(value.norm() - 1) < 1e-3)) {
-      std::fprintf(stderr, "%s: error: %s/rotations/%zu: not a unit quaternion [w, x, y, z]\n", file.c_str(),
-                   where.c_str(), j);
-      return kExitBadInput;
-    }
-    rotations.push_back(value.normalized());
-  }
-  return kExitOk;
-}
-
-// The manifest entry of pose file `file` (matched by file name), or -1.
-int64_t ManifestEntry(const Json& entries, const fs::path& file) {
-  for (size_t i = 0; i < entries.size(); ++i) {
-    const Json& e = entries[i];
-    if (e.contains("file") && e["file"].is_string() && fs::path(e["file"].get<std::string>()).filename() == file.filename())
-      return static_cast<int64_t>(i);
-  }
-  return -1;
+  return nullptr;
 }
 
 // The training poses: each OBJ of `dir` with its rotations from `manifest` when its entry there
@@ -392,30 +359,28 @@ int64_t ManifestEntry(const Json& entries, const fs::path& file) {
 int LoadTrainingPoses(const TrainArgs& args, const std::string& dir, const PoseManifest& manifest,
                       const body::ScapeModel& model, std::vector<body::ScapeTrainingMesh>& poses) {
   const Skeleton& sk = model.skeleton;
-  const Json no_entries = Json::array();
-  const Json& entries = manifest.json ? (*manifest.json)["poses"] : no_entries;
-  if (manifest.json) {
-    const Json& joints = (*manifest.json)["joints"];
-    for (size_t j = 0; j < joints.size(); ++j) {
-      if (j >= sk.names.size() || joints[j] != sk.names[j]) {
-        std::fprintf(stderr, "%s: error: /joints/%zu: does not match joint %zu of the MakeHuman skeleton\n",
-                     manifest.path.c_str(), j, j);
-        return kExitBadInput;
+  if (manifest.manifest) {
+    const std::vector<std::string>& joints = manifest.manifest->joints;
+    Diagnostics d;
+    for (size_t j = 0; j <= joints.size() && !d.HasErrors(); ++j) {
+      if (j == joints.size() ? j != sk.names.size() : j >= sk.names.size() || joints[j] != sk.names[j]) {
+        d.Error(DiagCode::kBodyManifest, SourceLocation::Json(manifest.path, "/joints/" + std::to_string(j)),
+                j == joints.size() ? "the MakeHuman skeleton has " + std::to_string(sk.names.size()) + " joints, the manifest " +
+                                         std::to_string(joints.size())
+                                   : "does not match joint " + std::to_string(j) + " of the MakeHuman skeleton");
       }
     }
+    PrintDiagnostics(d);
+    if (d.HasErrors()) return kExitBadInput;
   }
   const std::vector<fs::path> files = ObjFiles(dir);
   ProgressBar progress("reading poses", static_cast<int64_t>(files.size()), 20);
   size_t from_manifest = 0;
   for (const fs::path& file : files) {
-    const int64_t i = args.procrustes ? -1 : ManifestEntry(entries, file);
-    const bool listed = i >= 0 && entries[static_cast<size_t>(i)].contains("rotations");
+    const body::SynthManifestPose* entry = args.procrustes ? nullptr : ManifestEntry(manifest, file);
+    const bool listed = entry && !entry->rotations.empty();
     body::ScapeTrainingMesh mesh;
-    if (listed) {
-      const std::string where = "/poses/" + std::to_string(i);
-      if (const int c = PoseRotations(entries[static_cast<size_t>(i)], manifest.path, where, sk, mesh.local_rotations); c)
-        return c;
-    }
+    if (listed) mesh.local_rotations = entry->rotations;
     if (const int c = ReadTrainingObj(file, model.vertex_count(), args.input.limits.max_bytes, mesh.positions); c) return c;
     if (!listed) mesh.local_rotations = body::EstimatePoseRotations(model, mesh.positions);
     from_manifest += listed ? 1 : 0;

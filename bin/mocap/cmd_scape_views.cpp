@@ -95,73 +95,6 @@ struct Placement {
   }
 };
 
-// COEFFS.json's /placement, when it has one (identity otherwise); an exit code on failure.
-int ReadPlacement(const std::string& path, uint64_t max_bytes, Placement& placement) {
-  Diagnostics d;
-  const auto bytes = ReadFileBytes(path, max_bytes, d);
-  PrintDiagnostics(d);
-  if (!bytes) return kExitIo;
-  const Json j = Json::parse(*bytes, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("placement")) return kExitOk;
-  const Json& p = j["placement"];
-  const std::pair<const char*, size_t> members[] = {{"rotation", 9}, {"translation", 3}, {"centre", 3}};
-  double values[15];
-  size_t at = 0;
-  for (const auto& [name, count] : members) {
-    const bool ok = p.is_object() && p.contains(name) && p[name].is_array() && p[name].size() == count &&
-                    std::all_of(p[name].begin(), p[name].end(), [](const Json& v) { return v.is_number(); });
-    if (!ok) {
-      std::fprintf(stderr, "%s: error: /placement/%s: expected %zu numbers\n", path.c_str(), name, count);
-      return kExitBadInput;
-    }
-    for (const Json& v : p[name]) values[at++] = v.get<double>();
-  }
-  placement.rotation = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(values);
-  placement.translation = Vec3(values[9], values[10], values[11]);
-  placement.centre = Vec3(values[12], values[13], values[14]);
-  if (!(std::abs((placement.rotation.transpose() * placement.rotation - Mat3::Identity()).norm()) < 1e-6) ||
-      !(placement.rotation.determinant() > 0)) {
-    std::fprintf(stderr, "%s: error: /placement/rotation: not a rotation matrix\n", path.c_str());
-    return kExitBadInput;
-  }
-  return kExitOk;
-}
-
-// COEFFS.json's /pose, when it has one, into frame 0 of `clip` (at rest otherwise); an exit code
-// on failure. The joints must be the skeleton's, in its order.
-int ReadFittedPose(const std::string& path, const Skeleton& skeleton, uint64_t max_bytes, Clip& clip) {
-  Diagnostics d;
-  const auto bytes = ReadFileBytes(path, max_bytes, d);
-  PrintDiagnostics(d);
-  if (!bytes) return kExitIo;
-  const Json j = Json::parse(*bytes, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("pose")) return kExitOk;
-  const Json& p = j["pose"];
-  const auto fail = [&](const std::string& pointer, const std::string& what) {
-    std::fprintf(stderr, "%s: error: %s: %s\n", path.c_str(), pointer.c_str(), what.c_str());
-    return kExitBadInput;
-  };
-  const size_t joints = static_cast<size_t>(skeleton.joint_count());
-  if (!p.is_object() || !p.contains("joints") || !p["joints"].is_array() || p["joints"].size() != joints)
-    return fail("/pose/joints", "expected the model skeleton's " + std::to_string(joints) + " joint names");
-  if (!p.contains("rotations") || !p["rotations"].is_array() || p["rotations"].size() != joints)
-    return fail("/pose/rotations", "expected " + std::to_string(joints) + " rotations");
-  for (size_t i = 0; i < joints; ++i) {
-    const Json& name = p["joints"][i];
-    if (!name.is_string() || name.get<std::string>() != skeleton.names[i])
-      return fail("/pose/joints/" + std::to_string(i), "expected \"" + skeleton.names[i] + "\" (the model skeleton's joint)");
-    const Json& q = p["rotations"][i];
-    const bool four = q.is_array() && q.size() == 4 &&
-                      std::all_of(q.begin(), q.end(), [](const Json& v) { return v.is_number(); });
-    if (!four) return fail("/pose/rotations/" + std::to_string(i), "expected [w, x, y, z]");
-    const Quat r = QuatFromWXYZ(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
-    if (!(std::abs(r.norm() - 1) < 1e-6))
-      return fail("/pose/rotations/" + std::to_string(i), "not a unit quaternion");
-    clip.rotations[clip.index(0, static_cast<int32_t>(i))] = r;
-  }
-  return kExitOk;
-}
-
 // An OBJ with the template's vertex count, as doubles; an exit code on failure.
 int ReadBodyObj(const std::string& path, size_t vertex_count, uint64_t max_bytes, std::vector<double>& positions) {
   auto mesh = formats::ReadObj(path, max_bytes);
@@ -334,19 +267,23 @@ int RunRender(const RenderArgs& a) {
   body::ScapeModel model;
   std::optional<body::ScapeSolver> solver;
   if (const int c = LoadScapeForCommand(a.model, a.input, model, solver); c) return c;
-  std::vector<double> beta;
-  Placement placement;
+  body::ScapeCoefficients coefficients;
   if (!a.shape.empty()) {
-    if (const int c = ReadScapeShape(a.shape, model, a.input.limits.max_bytes, beta); c) return c;
-    if (const int c = ReadPlacement(a.shape, a.input.limits.max_bytes, placement); c) return c;
+    if (const int c = ReadScapeCoefficients(a.shape, model, a.input.limits.max_bytes, coefficients); c) return c;
+  }
+  const std::vector<double>& beta = coefficients.shape;
+  Placement placement;
+  if (coefficients.placement) {
+    placement = {coefficients.placement->rotation, coefficients.placement->translation, coefficients.placement->centre};
   }
   auto camera = body::LoadCamera(a.camera);
   PrintDiagnostics(camera.diagnostics);
   if (!camera.ok()) return ExitCodeFor(camera.diagnostics);
   BodyPose pose;
   if (const int c = LoadPose("scape render", a.pose, a.frame, a.input, model.skeleton, pose); c) return c;
-  if (a.pose.empty() && !a.shape.empty()) {
-    if (const int c = ReadFittedPose(a.shape, model.skeleton, a.input.limits.max_bytes, pose.clip); c) return c;
+  if (a.pose.empty()) {  // the fitted pose, when COEFFS.json has one
+    for (size_t j = 0; j < coefficients.pose_rotations.size(); ++j)
+      pose.clip.rotations[pose.clip.index(0, static_cast<int32_t>(j))] = coefficients.pose_rotations[j];
   }
   std::string error;
   auto scape = body::ScapeBody::Bind(model, *solver, beta, &error);

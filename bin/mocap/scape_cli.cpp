@@ -3,8 +3,6 @@
 
 #include <cstdio>
 
-#include <nlohmann/json.hpp>
-
 #include "mocap/base/file_io.h"
 #include "mocap/body/scape_file.h"
 #include "mocap/retarget/retarget_job.h"
@@ -27,25 +25,43 @@ int LoadScapeForCommand(const std::string& path, const InputOptions& input, body
   return kExitOk;
 }
 
-int ReadScapeShape(const std::string& path, const body::ScapeModel& model, uint64_t max_bytes, std::vector<double>& beta) {
+int ReadScapeCoefficients(const std::string& path, const body::ScapeModel& model, uint64_t max_bytes,
+                          body::ScapeCoefficients& coefficients) {
   Diagnostics d;
   const auto bytes = ReadFileBytes(path, max_bytes, d);
   PrintDiagnostics(d);
   if (!bytes) return kExitIo;
-  const auto j = nlohmann::json::parse(*bytes, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("shape") || !j["shape"].is_array()) {
-    std::fprintf(stderr, "%s:1:1: error: /shape: expected {\"shape\": [numbers]}\n", path.c_str());
-    return kExitBadInput;
+  auto parsed = body::ParseScapeCoefficients(*bytes, path);
+  PrintDiagnostics(parsed.diagnostics);
+  if (!parsed.ok()) return ExitCodeFor(parsed.diagnostics);
+  body::ScapeCoefficients& c = *parsed.value;
+  Diagnostics fit;
+  if (c.shape.size() > model.shape.component_count()) {
+    fit.Error(DiagCode::kBodyCoefficients, SourceLocation::Json(path, "/shape/" + std::to_string(model.shape.component_count())),
+              "the model has fewer shape components (" + std::to_string(model.shape.component_count()) + ")");
   }
-  const auto& s = j["shape"];
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (!s[i].is_number() || i >= model.shape.component_count()) {
-      std::fprintf(stderr, "%s: error: /shape/%zu: %s\n", path.c_str(), i,
-                   s[i].is_number() ? "the model has fewer shape components" : "not a number");
-      return kExitBadInput;
+  const Skeleton& sk = model.skeleton;
+  if (!c.pose_joints.empty() && c.pose_joints.size() != static_cast<size_t>(sk.joint_count())) {
+    fit.Error(DiagCode::kBodyCoefficients, SourceLocation::Json(path, "/pose/joints"),
+              "expected the model skeleton's " + std::to_string(sk.joint_count()) + " joint names, found " +
+                  std::to_string(c.pose_joints.size()));
+  }
+  for (size_t j = 0; j < c.pose_joints.size() && !fit.HasErrors(); ++j) {
+    if (c.pose_joints[j] != sk.names[j]) {
+      fit.Error(DiagCode::kBodyCoefficients, SourceLocation::Json(path, "/pose/joints/" + std::to_string(j)),
+                "expected \"" + sk.names[j] + "\" (the model skeleton's joint " + std::to_string(j) + ")");
     }
-    beta.push_back(s[i].get<double>());
   }
+  PrintDiagnostics(fit);
+  if (fit.HasErrors()) return kExitBadInput;
+  coefficients = std::move(c);
+  return kExitOk;
+}
+
+int ReadScapeShape(const std::string& path, const body::ScapeModel& model, uint64_t max_bytes, std::vector<double>& beta) {
+  body::ScapeCoefficients c;
+  if (const int code = ReadScapeCoefficients(path, model, max_bytes, c); code) return code;
+  beta = std::move(c.shape);
   return kExitOk;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli_common.h"
+#include "mocap/body/body_files.h"
 #include "mocap/body/scape_model.h"
 #include "mocap/body/scape_solver.h"
 #include "mocap/skeleton/clip.h"
@@ -18,7 +19,11 @@ namespace mocap::cli {
 int LoadScapeForCommand(const std::string& path, const InputOptions& input, body::ScapeModel& model,
                         std::optional<body::ScapeSolver>& solver);
 
-// COEFFS.json = {"shape": [b1, ...]}, at most the model's component count (missing ones are 0).
+// COEFFS.json (body_files.h) for `model`: at most its component count of shape coefficients
+// (missing ones are 0) and, when there is a pose, its skeleton's joints in its order.
+int ReadScapeCoefficients(const std::string& path, const body::ScapeModel& model, uint64_t max_bytes,
+                          body::ScapeCoefficients& coefficients);
+// Its shape only.
 int ReadScapeShape(const std::string& path, const body::ScapeModel& model, uint64_t max_bytes, std::vector<double>& beta);
 
 // A motion retargeted onto a body's skeleton (the retarget library's defaults: joints mapped by

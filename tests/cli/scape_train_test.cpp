@@ -311,12 +311,20 @@ TEST(ScapeTrain, ManifestErrorsAreLocated) {
   const fs::path number = PoseFolder(t, "number", one, &typed);
   const CliRun r = RunMocap("scape train --poses " + ShellQuote(number / "poses") + rest);
   EXPECT_EQ(r.code, 3);
-  EXPECT_NE(r.err.find((number / "manifest.json").string() + ": error: /makehuman:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((number / "manifest.json").string() + ": error[BODY008]: /makehuman:"), std::string::npos) << r.err;
+  nlohmann::json renamed = manifest;
+  renamed["joints"][5] = "not-a-joint";
+  const fs::path joint = PoseFolder(t, "joint", one, &renamed);
+  const CliRun n = RunMocap("scape train --poses " + ShellQuote(joint / "poses") + rest);
+  EXPECT_EQ(n.code, 3);
+  EXPECT_NE(n.err.find((joint / "manifest.json").string() + ": error[BODY008]: /joints/5: does not match joint 5"),
+            std::string::npos)
+      << n.err;
   manifest["poses"][0]["rotations"][3] = {2, 0, 0, 0};
   const fs::path rotation = PoseFolder(t, "rotation", one, &manifest);
   const CliRun q = RunMocap("scape train --poses " + ShellQuote(rotation / "poses") + rest);
   EXPECT_EQ(q.code, 3);
-  EXPECT_NE(q.err.find((rotation / "manifest.json").string() + ": error: /poses/0/rotations/3: not a unit quaternion"),
+  EXPECT_NE(q.err.find((rotation / "manifest.json").string() + ": error[BODY008]: /poses/0/rotations/3: not a unit quaternion"),
             std::string::npos)
       << q.err;
   EXPECT_FALSE(fs::exists(t.dir.path / "z.scape"));

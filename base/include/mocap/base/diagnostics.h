@@ -151,6 +151,8 @@ enum class DiagCode : uint16_t {
   kBodyMesh = 1004,             // a mesh registration or transfer cannot use (degenerate, non-manifold, topology)
   kBodyCamera = 1005,           // a camera file (silhouette views): a member, a degenerate P, an image size
   kBodyImage = 1006,            // a silhouette image: not a PNG, undecodable, too large, the wrong size
+  kBodyCoefficients = 1007,     // a shape-coefficients file (COEFFS.json): shape, placement, pose
+  kBodyManifest = 1008,         // the manifest of scape synth: joints, poses, their rotations
 };
 
 // "BVH005"-style tag for a code.
