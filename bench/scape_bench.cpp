@@ -19,6 +19,9 @@
 //    from 2 or 4 orthographic 512-pixel silhouettes (yaw 0, 90 / 0, 45, 90, 135), on the rigid
 //    template with a shape basis learned from 16 of synth's bodies (8 components); the shape space
 //    (K + 1 evaluations) is made outside the timed region. Counters: Gauss-Newton steps, worst IoU.
+//  - ScapeSilhouettePoseFit/views: FitSilhouettesAndPose from the rest pose of that body with both
+//    upper arms turned 20 degrees and an elbow 30, from 2 or 4 of those views. Counters: steps,
+//    fitted joints, worst IoU.
 //  - ScapeRender / ScapeRenderShaded: one 512-pixel view of that body (body_raster.h), silhouette
 //    and flat-shaded preview.
 // Inputs come from MOCAP_SHARED_DIR (or the build-time default); skipped when missing. For stable
@@ -33,6 +36,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "mocap/body/body_raster.h"
@@ -312,6 +316,7 @@ struct SilhouetteSet {
   std::optional<ScapeShapeSpace> space;
   std::vector<double> truth;
   std::vector<SilhouetteView> views;  // yaw 0, 90, 45, 135
+  std::vector<SilhouetteView> posed;  // the same views of the body with its arms turned
 };
 
 // In place: the space was made with the solver, which must not move.
@@ -338,6 +343,18 @@ void LoadSilhouettes(SilhouetteSet& s) {
     const Camera c = OrthographicCamera(Vec3(-std::sin(a), 0, -std::cos(a)), Vec3::UnitY(), Vec3(0, 0.16, 1.1), 27, 512, 512);
     s.views.push_back({c, RenderSilhouette(c, s.truth, s.model.triangles)});
   }
+  // Both upper arms turned by 20 degrees about their parents' z axes, and an elbow by 30 about x.
+  std::vector<Quat> turned = rest;
+  for (const auto& [name, axis, degrees] : {std::tuple{"upperarm01.L", Vec3::UnitZ(), 20.0},
+                                            std::tuple{"upperarm01.R", Vec3::UnitZ(), -20.0},
+                                            std::tuple{"lowerarm01.L", Vec3::UnitX(), 30.0}}) {
+    const std::optional<int32_t> j = s.model.skeleton.FindJoint(name);
+    if (!j) return;
+    turned[static_cast<size_t>(*j)] = Quat(Eigen::AngleAxisd(degrees * kPi / 180, axis)) * turned[static_cast<size_t>(*j)];
+  }
+  std::vector<double> posed;
+  if (!EvaluateScape(s.model, *s.solver, turned, beta, posed)) return;
+  for (const SilhouetteView& v : s.views) s.posed.push_back({v.camera, RenderSilhouette(v.camera, posed, s.model.triangles)});
 }
 
 const SilhouetteSet& Silhouettes() {
@@ -364,6 +381,21 @@ void ScapeSilhouetteFit(benchmark::State& state) {
   state.counters["ok"] = r.ok;
 }
 
+void ScapeSilhouettePoseFit(benchmark::State& state) {
+  if (!SilhouettesReady(state)) return;
+  const SilhouetteSet& s = Silhouettes();
+  if (s.posed.empty()) return state.SkipWithError("the MakeHuman skeleton has no upperarm01.L/R, lowerarm01.L");
+  const std::span<const SilhouetteView> views(s.posed.data(), static_cast<size_t>(state.range(0)));
+  std::vector<Quat> rest;
+  for (const Transform& t : s.model.skeleton.rest_local) rest.push_back(t.rotation);
+  SilhouettePoseFitResult r;
+  for (auto _ : state) r = FitSilhouettesAndPose(s.model, *s.solver, {rest, {}}, views);
+  state.counters["steps"] = r.fit.iterations;
+  state.counters["joints"] = static_cast<double>(r.fitted_joints.size());
+  state.counters["min_iou"] = *std::min_element(r.fit.iou.begin(), r.fit.iou.end());
+  state.counters["ok"] = r.fit.ok;
+}
+
 void ScapeRender(benchmark::State& state) {
   if (!SilhouettesReady(state)) return;
   const SilhouetteSet& s = Silhouettes();
@@ -385,6 +417,7 @@ BENCHMARK(ScapeFrames)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 BENCHMARK(ScapeTrain)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(ScapeProcrustes)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeSilhouetteFit)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(ScapeSilhouettePoseFit)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(ScapeRender)->Unit(benchmark::kMillisecond);
 BENCHMARK(ScapeRenderShaded)->Unit(benchmark::kMillisecond);
 

@@ -115,7 +115,6 @@ struct SilhouettePoseFitOptions {
   int rounds = 2;                   // pose-then-shape alternations per resolution
   double pose_prior_weight = 3.0;
   double min_joint_extent = 0.15;
-  int threads = 0;                  // for the evaluations (0 = every core)
 };
 
 struct SilhouettePoseFitResult {
