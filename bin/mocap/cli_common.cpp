@@ -242,12 +242,14 @@ std::string JsonText(const nlohmann::ordered_json& value, int indent) {
   return value.dump(indent, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
-std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code) {
-  const std::optional<formats::LoadOptions> options = input.ToLoadOptions();
+std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code,
+                                                    formats::ClipFrames frames) {
+  std::optional<formats::LoadOptions> options = input.ToLoadOptions();
   if (!options) {
     exit_code = kExitUsage;
     return std::nullopt;
   }
+  options->clip_frames = frames;
   if (options->fps && formats::FormatFromPath(path) == formats::FileFormat::kBvh) {
     std::fprintf(stderr, "mocap: warning: --fps is ignored for BVH input, which has its own frame time\n");
   }

@@ -168,8 +168,10 @@ nlohmann::ordered_json UnitJson(const CoordinateSystem& coords);
 nlohmann::ordered_json AxesJson(const CoordinateSystem& coords);
 
 // Loads a motion with the common options (including the coordinate options); prints
-// diagnostics. Returns nullopt and sets `exit_code` on failure.
-std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code);
+// diagnostics. Returns nullopt and sets `exit_code` on failure. `frames`: which frames the
+// command needs in the clip (formats::ClipFrames).
+std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, const InputOptions& input, int& exit_code,
+                                                    formats::ClipFrames frames = formats::ClipFrames::kAll);
 
 // `mocap --quiet` (or -q, anywhere on the command line): no progress bars and no notes on
 // stderr; warnings, errors and what a command prints as its result stay.

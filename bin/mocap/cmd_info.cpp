@@ -84,14 +84,14 @@ nlohmann::ordered_json InfoJson(const std::string& path, const formats::LoadedMo
     sites.push_back(std::move(s));
   }
   j["end_sites"] = std::move(sites);
-  j["frame_count"] = clip.frame_count;
+  j["frame_count"] = loaded.file_frame_count();
   j["declared_frame_count"] = loaded.source.declared_frames >= 0 ? nlohmann::ordered_json(loaded.source.declared_frames)
                                                                   : nlohmann::ordered_json(nullptr);
   j["frame_time"] = clip.frame_time_s;
   j["frame_time_text"] = FrameTimeText(loaded);
   j["rate"] = clip.rate.ToString();
   j["fps"] = clip.rate.fps();
-  j["duration_s"] = clip.duration_s();
+  j["duration_s"] = loaded.file_duration_s();
   const std::string units = UnitsOf(loaded);
   j["units"] = units.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(units);
   const CoordinateSystem& coords = skeleton.coords;
@@ -119,16 +119,16 @@ std::string InfoText(const std::string& path, const formats::LoadedMotion& loade
   line("format:", formats::FormatName(loaded.source.format));
   line("joints:", std::to_string(skeleton.joint_count()));
   line("end sites:", std::to_string(skeleton.end_sites.size()));
-  std::string frames = std::to_string(clip.frame_count);
+  std::string frames = std::to_string(loaded.file_frame_count());
   if (loaded.source.declared_frames >= 0) {
-    frames += loaded.source.declared_frames == clip.frame_count
+    frames += loaded.source.declared_frames == loaded.file_frame_count()
                   ? " (declared " + std::to_string(loaded.source.declared_frames) + ")"
                   : " (declared " + std::to_string(loaded.source.declared_frames) + ": all rows present are used)";
   }
   line("frames:", frames);
   line("frame time:", FrameTimeText(loaded) + " s");
   line("rate:", clip.rate.ToString() + " fps");
-  line("duration:", FormatDouble(clip.duration_s()) + " s");
+  line("duration:", FormatDouble(loaded.file_duration_s()) + " s");
   const CoordinateSystem& coords = skeleton.coords;
   const std::string declared = loaded.source.units;
   line("unit:", DescribeUnit(coords) + (declared.empty() ? "" : "; file: " + declared));
@@ -152,7 +152,9 @@ std::string InfoText(const std::string& path, const formats::LoadedMotion& loade
 
 int RunInfo(const InfoArgs& args) {
   int exit_code = kExitOk;
-  const std::optional<formats::LoadedMotion> loaded = LoadForCommand(args.file, args.input, exit_code);
+  // The hierarchy and the timing need no frame; --units auto looks at the first.
+  const std::optional<formats::LoadedMotion> loaded =
+      LoadForCommand(args.file, args.input, exit_code, formats::ClipFrames::kFirst);
   if (!loaded) return exit_code;
   const std::string text = args.json ? JsonText(InfoJson(args.file, *loaded), 2) : InfoText(args.file, *loaded);
   std::fputs(text.c_str(), stdout);

@@ -16,8 +16,11 @@ namespace {
 using ValidateArgs = FileReportArgs;
 
 int RunValidate(const ValidateArgs& args) {
-  const std::optional<formats::LoadOptions> options = args.input.ToLoadOptions();
+  std::optional<formats::LoadOptions> options = args.input.ToLoadOptions();
   if (!options) return kExitUsage;
+  // The checks need the first frame only: a reader still scans every frame for what it reports
+  // and converts them all when a later one could fail Clip::Validate (formats::ClipFrames).
+  options->clip_frames = formats::ClipFrames::kFirst;
   mocap::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(args.file, *options);
   mocap::Diagnostics& diagnostics = result.diagnostics;
   if (result.value) {
@@ -46,7 +49,7 @@ int RunValidate(const ValidateArgs& args) {
     j["warning_count"] = diagnostics.warning_count();
     if (result.value) {
       j["joint_count"] = result.value->motion.skeleton.joint_count();
-      j["frame_count"] = result.value->motion.clip.frame_count;
+      j["frame_count"] = result.value->file_frame_count();
     }
     nlohmann::ordered_json items = nlohmann::ordered_json::array();
     for (const mocap::Diagnostic& d : diagnostics.items()) items.push_back(DiagnosticJson(d));
@@ -55,7 +58,7 @@ int RunValidate(const ValidateArgs& args) {
   } else if (valid) {
     std::printf("%s: valid (%d joints, %lld frames, %u warnings)\n", args.file.c_str(),
                 result.value->motion.skeleton.joint_count(),
-                static_cast<long long>(result.value->motion.clip.frame_count), diagnostics.warning_count());
+                static_cast<long long>(result.value->file_frame_count()), diagnostics.warning_count());
   } else {
     std::printf("%s: invalid (%u errors, %u warnings)\n", args.file.c_str(), diagnostics.error_count(),
                 diagnostics.warning_count());

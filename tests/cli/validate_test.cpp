@@ -10,6 +10,8 @@ TEST(CliValidate, ValidFileExitsZero) {
   const CliRun run = RunMocap("validate " + ShellQuote(CliData("two_joints_hand_computed.bvh")));
   EXPECT_EQ(run.code, 0) << run.err;
   EXPECT_NE(run.out.find("valid"), std::string::npos);
+  // Every frame is counted although only the first is converted (ClipFrames::kFirst).
+  EXPECT_NE(run.out.find("(2 joints, 4 frames, 0 warnings)"), std::string::npos) << run.out;
 }
 
 TEST(CliValidate, JsonListsLocatedDiagnostics) {

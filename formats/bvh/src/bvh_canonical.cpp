@@ -112,30 +112,17 @@ bool BuildSkeleton(const BvhDocument& doc, std::string_view file_name, Skeleton&
   return true;
 }
 
-// The motion rows as rotations (composed in listed order) and translations, per the plans.
-void FillClip(const BvhDocument& doc, std::string_view file_name, const Skeleton& skeleton,
-              const std::vector<ChannelPlan>& plans, Clip& clip, Diagnostics& diag) {
+// Warns once per joint, at its first frame with one, of a rotation beyond 1e6 degrees, where
+// sin/cos of the angle lose all precision. Every frame is scanned, converted or not.
+void ReportExtremeRotations(const BvhDocument& doc, std::string_view file_name, const std::vector<ChannelPlan>& plans,
+                            Diagnostics& diag) {
+  constexpr double kExtremeDeg = 1e6;
   const size_t joint_count = doc.joints.size();
-  const size_t cc = doc.channel_count;
-  clip.joint_count = static_cast<int32_t>(joint_count);
-  clip.frame_count = doc.frame_count;
-  clip.frame_time_s = doc.frame_time_s;
-  clip.rate = DetectFrameRate(doc.frame_time_s, doc.frame_time_text);
-  const size_t n = static_cast<size_t>(doc.frame_count) * joint_count;
-  clip.rotations.resize(n);
-  clip.translations.resize(n);
-  clip.translation_animated.assign(joint_count, 0);
-  for (size_t j = 0; j < joint_count; ++j) clip.translation_animated[j] = plans[j].has_position ? 1 : 0;
-
-  constexpr double kExtremeDeg = 1e6;  // beyond this, sin/cos of the angle lose all precision
   std::vector<uint8_t> extreme_reported(joint_count, 0);
   for (int64_t f = 0; f < doc.frame_count; ++f) {
-    const double* row = doc.motion.data() + static_cast<size_t>(f) * cc;
+    const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
     for (size_t j = 0; j < joint_count; ++j) {
-      const ChannelPlan& plan = plans[j];
-      const size_t out = clip.index(f, static_cast<int32_t>(j));
-      double q[4] = {0.0, 0.0, 0.0, 1.0};
-      for (const auto& [axis, index] : plan.rotations) {
+      for (const auto& [axis, index] : plans[j].rotations) {
         const double deg = row[index];
         if (std::abs(deg) > kExtremeDeg && !extreme_reported[j]) {
           extreme_reported[j] = 1;
@@ -143,8 +130,45 @@ void FillClip(const BvhDocument& doc, std::string_view file_name, const Skeleton
                        "joint '" + doc.joints[j].name + "' frame " + std::to_string(f) + ": rotation of " + Shortest(deg) +
                            " degrees is beyond 1e6 and loses precision");
         }
-        MultiplyByAxisRotation(q, axis, deg * kDegToRad);
       }
+    }
+  }
+}
+
+// The number of frames to convert. kFirst keeps frame 0 alone, unless a value is not finite:
+// that document is converted whole, so that the checks on the clip (Clip::Validate: finite
+// values) find what they would have found. From finite angles every rotation is finite and,
+// normalized, unit, so for a finite document frame 0 is all those checks need. (ParseBvh rejects
+// non-finite values; documents built in code may hold them.)
+int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
+  if (frames == ClipFrames::kAll) return doc.frame_count;
+  const bool finite = std::all_of(doc.motion.begin(), doc.motion.end(), [](double v) { return std::isfinite(v); });
+  return finite ? std::min<int64_t>(doc.frame_count, 1) : doc.frame_count;
+}
+
+// The first `frame_count` motion rows as rotations (composed in listed order) and translations,
+// per the plans.
+void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
+              Clip& clip) {
+  const size_t joint_count = doc.joints.size();
+  const size_t cc = doc.channel_count;
+  clip.joint_count = static_cast<int32_t>(joint_count);
+  clip.frame_count = frame_count;
+  clip.frame_time_s = doc.frame_time_s;
+  clip.rate = DetectFrameRate(doc.frame_time_s, doc.frame_time_text);
+  const size_t n = static_cast<size_t>(frame_count) * joint_count;
+  clip.rotations.resize(n);
+  clip.translations.resize(n);
+  clip.translation_animated.assign(joint_count, 0);
+  for (size_t j = 0; j < joint_count; ++j) clip.translation_animated[j] = plans[j].has_position ? 1 : 0;
+
+  for (int64_t f = 0; f < frame_count; ++f) {
+    const double* row = doc.motion.data() + static_cast<size_t>(f) * cc;
+    for (size_t j = 0; j < joint_count; ++j) {
+      const ChannelPlan& plan = plans[j];
+      const size_t out = clip.index(f, static_cast<int32_t>(j));
+      double q[4] = {0.0, 0.0, 0.0, 1.0};
+      for (const auto& [axis, index] : plan.rotations) MultiplyByAxisRotation(q, axis, row[index] * kDegToRad);
       const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
       Quat rotation = QuatFromXYZW(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
       // Hemisphere continuity along each joint's track.
@@ -309,7 +333,7 @@ void SetFrameTime(const Clip& clip, const BvhDocument* layout, BvhDocument& doc,
 
 }  // namespace
 
-ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_name) {
+ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_name, ClipFrames frames) {
   ParseResult<Motion> result;
   Diagnostics& diag = result.diagnostics;
   const SourceLocation file_only = SourceLocation::File(file_name);
@@ -324,7 +348,8 @@ ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_na
     diag.Error(DiagCode::kBvhDuplicateName, file_only, "invalid skeleton: " + problem);
     return result;
   }
-  FillClip(doc, file_name, motion.skeleton, plans, motion.clip, diag);
+  ReportExtremeRotations(doc, file_name, plans, diag);
+  FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, motion.clip);
   result.value = std::move(motion);
   return result;
 }

@@ -49,7 +49,7 @@ ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions
   result.diagnostics.Append(parsed.diagnostics);
   if (!parsed.value) return result;
   const BvhDocument& doc = *parsed.value;
-  ParseResult<Motion> canonical = ToCanonical(doc, path);
+  ParseResult<Motion> canonical = ToCanonical(doc, path, options.clip_frames);
   result.diagnostics.Append(canonical.diagnostics);
   if (options.strict) result.diagnostics.PromoteWarnings();
   if (!canonical.value || result.diagnostics.HasErrors()) return result;
@@ -67,6 +67,7 @@ ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions
   }
   loaded.source.frame_time_text = doc.frame_time_text;
   loaded.source.declared_frames = doc.declared_frames;
+  if (loaded.motion.clip.frame_count != doc.frame_count) loaded.source.frame_count = doc.frame_count;
   result.value = std::move(loaded);
   return result;
 }

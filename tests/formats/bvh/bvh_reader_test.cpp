@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/local_to_model_job.h"
@@ -457,6 +458,37 @@ TEST(BvhReader, ExtremeAnglesMatchMatrixProduct) {
   ASSERT_TRUE(m.ok());
   EXPECT_TRUE(Has(m.diagnostics, Severity::kWarning, DiagCode::kBvhExtremeValue, 2, 1));
   EXPECT_TRUE(m.value->clip.rotations[0].coeffs().allFinite());
+}
+
+// ClipFrames::kFirst converts frame 0 alone but warns of extreme rotations in any frame, as the
+// whole conversion does.
+TEST(BvhReader, FirstFrameConversionWarnsOfExtremeRotationsInLaterFrames) {
+  const auto r = Parse(Patch(Base(), "1 2 3 4 5 6 7 8 9", "1 2 3 4 5 6 7 -2e7 9"));
+  ASSERT_TRUE(r.ok());
+  const auto whole = ToCanonical(*r.value, "t.bvh");
+  const auto first = ToCanonical(*r.value, "t.bvh", ClipFrames::kFirst);
+  ASSERT_TRUE(whole.ok() && first.ok());
+  EXPECT_TRUE(Has(first.diagnostics, Severity::kWarning, DiagCode::kBvhExtremeValue, 6));
+  EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
+  EXPECT_NE(first.diagnostics.FormatAll().find("frame 1"), std::string::npos) << first.diagnostics.FormatAll();
+  EXPECT_EQ(first.value->clip.frame_count, 1);
+  EXPECT_EQ(first.value->clip.rotations.size(), 2u);
+}
+
+// A document built in code may hold a non-finite value (ParseBvh rejects them): kFirst then
+// converts every frame, so that Clip::Validate still finds it.
+TEST(BvhReader, FirstFrameConversionOfANonFiniteDocumentIsWhole) {
+  auto r = Parse(Base());
+  ASSERT_TRUE(r.ok());
+  r.value->motion[r.value->channel_count + 4] = std::numeric_limits<double>::quiet_NaN();  // frame 1, Hips Xrotation
+  const auto first = ToCanonical(*r.value, "t.bvh", ClipFrames::kFirst);
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first.value->clip.frame_count, 2);
+  EXPECT_EQ(first.value->clip.Validate(first.value->skeleton), "clip has non-finite values");
+  r.value->motion[r.value->channel_count + 4] = 5.0;
+  const auto finite = ToCanonical(*r.value, "t.bvh", ClipFrames::kFirst);
+  ASSERT_TRUE(finite.ok());
+  EXPECT_EQ(finite.value->clip.frame_count, 1);
 }
 
 // 4.1 #24

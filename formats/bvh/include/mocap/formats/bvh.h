@@ -67,8 +67,10 @@ struct BvhParseOptions {
 // that disagrees is a warning (error with strict).
 ParseResult<BvhDocument> ParseBvh(std::string_view text, std::string_view file_name, const BvhParseOptions& options);
 
-// The one place BVH conventions become the canonical model.
-ParseResult<Motion> ToCanonical(const BvhDocument& document, std::string_view file_name = {});
+// The one place BVH conventions become the canonical model. With ClipFrames::kFirst the clip
+// holds frame 0 only (see ClipFrames); the diagnostics are those of the whole conversion.
+ParseResult<Motion> ToCanonical(const BvhDocument& document, std::string_view file_name = {},
+                                ClipFrames frames = ClipFrames::kAll);
 
 struct BvhFromCanonicalOptions {
   // Per-joint channel layout to reproduce (e.g. the source document); may be null.

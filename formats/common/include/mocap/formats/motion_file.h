@@ -31,6 +31,12 @@ const char* WhyNotWritten(FileFormat format);
 // The file name's extension in lower case, with its dot (".bvh"); empty when there is none.
 std::string LowerExtension(const std::string& path);
 
+// Which frames a reader turns into the canonical clip. kFirst is for callers that need the
+// skeleton, the timing and at most one pose (`mocap info` and `validate`): the clip then holds
+// frame 0 only (none for a file without frames) and SourceInfo::frame_count the file's frames.
+// A reader may convert every frame regardless (only the BVH reader converts less today).
+enum class ClipFrames : uint8_t { kAll, kFirst };
+
 // Every field is a concept any format may have; a format ignores what it has not got.
 struct LoadOptions {
   bool strict = false;                 // warnings become errors
@@ -43,6 +49,7 @@ struct LoadOptions {
   std::optional<FrameRate> sample_rate;  // the sampling rate of keyed animations (glTF, Assimp; default
                                          // 30 or the key rate)
   bool hash_source = false;            // fill SourceInfo::sha256 from the bytes read (provenance)
+  ClipFrames clip_frames = ClipFrames::kAll;
 };
 
 // Base of the format-specific part of SourceInfo.
@@ -56,6 +63,8 @@ struct SourceInfo {
   std::vector<std::vector<std::string>> channels;  // per joint, channel/dof names as written
   std::string frame_time_text;                     // as written, when the file has one
   int64_t declared_frames = -1;                    // "Frames:" etc., -1 if none
+  int64_t frame_count = -1;                        // the file's frames when the clip holds fewer
+                                                   // (ClipFrames::kFirst); else -1
   std::string units;                               // declared units, human-readable; empty if unknown
   std::vector<std::string> animations;             // names of all animations (takes) in the file
   std::string sha256;                              // of the source file's bytes as read, when
@@ -68,6 +77,14 @@ struct SourceInfo {
 struct LoadedMotion {
   Motion motion;
   SourceInfo source;
+
+  // The frames of the file and their duration: the clip's, or the file's when the clip holds
+  // only the first frame (ClipFrames::kFirst).
+  int64_t file_frame_count() const { return source.frame_count >= 0 ? source.frame_count : motion.clip.frame_count; }
+  double file_duration_s() const {  // as Clip::duration_s()
+    const int64_t n = file_frame_count();
+    return n > 0 ? static_cast<double>(n - 1) * motion.clip.frame_time_s : 0.0;
+  }
 };
 
 struct SaveOptions {
