@@ -2,11 +2,15 @@
 #include "mocap/base/file_io.h"
 
 #include "mocap/base/atomic_output.h"
+#include "mocap/base/huge_pages.h"
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <new>
+
+#include <sys/mman.h>
 
 namespace mocap {
 
@@ -49,6 +53,48 @@ std::optional<std::string> ReadFileBytes(const std::string& path, uint64_t max_b
     return std::nullopt;
   }
   return bytes;
+}
+
+namespace {
+
+// `size` + 1 bytes of anonymous memory, in huge pages where the kernel gives them; throws
+// std::bad_alloc as `new` does.
+FileBuffer AllocateFileBuffer(size_t size) {
+  const size_t length = size + 1;
+  void* p = ::mmap(nullptr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+  AdviseHugePages(p, length);
+  FileBuffer out;
+  out.bytes = std::unique_ptr<char, FileBuffer::Unmap>(static_cast<char*>(p), FileBuffer::Unmap{length});
+  return out;
+}
+
+}  // namespace
+
+void FileBuffer::Unmap::operator()(char* p) const { ::munmap(p, length); }
+
+std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {
+  std::error_code ec;
+  const bool regular = std::filesystem::is_regular_file(path, ec);
+  const uint64_t size = regular ? std::filesystem::file_size(path, ec) : 0;
+  if (regular && !ec && size > 0 && size <= max_bytes) {
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+      FileBuffer out = AllocateFileBuffer(static_cast<size_t>(size));
+      const size_t n = std::fread(out.bytes.get(), 1, static_cast<size_t>(size), f);
+      const bool complete = n == size && std::fgetc(f) == EOF && !std::ferror(f);
+      std::fclose(f);
+      if (complete) {
+        out.size = n;  // the mapping's zero pages hold the NUL
+        return out;
+      }
+    }
+  }
+  std::optional<std::string> bytes = ReadFileBytes(path, max_bytes, diagnostics);
+  if (!bytes) return std::nullopt;
+  FileBuffer out = AllocateFileBuffer(bytes->size());
+  std::memcpy(out.bytes.get(), bytes->data(), bytes->size());
+  out.size = bytes->size();
+  return out;
 }
 
 bool WriteFileBytes(const std::string& path, std::string_view bytes, Diagnostics& diagnostics) {

@@ -66,5 +66,37 @@ TEST(FileIo, WritesReadsAndReportsLimitsAndMissingFiles) {
   std::filesystem::remove_all(dir);
 }
 
+// ReadFileBuffer: the same bytes and the same diagnostics as ReadFileBytes, for a regular file,
+// an empty one, one over the limit, a missing one, a directory and a device.
+TEST(FileIo, FileBufferMatchesReadFileBytes) {
+  const std::filesystem::path dir = test::TempDir("base_file_buffer");
+  const std::string path = (dir / "bytes.bin").string(), empty = (dir / "empty.bin").string();
+  std::string content;
+  for (int i = 0; i < 200000; ++i) content += static_cast<char>((i * 7919) % 251);
+  Diagnostics d;
+  ASSERT_TRUE(WriteFileBytes(path, content, d));
+  ASSERT_TRUE(WriteFileBytes(empty, "", d));
+  const auto buffer = ReadFileBuffer(path, 1 << 20, d);
+  ASSERT_TRUE(buffer);
+  EXPECT_EQ(buffer->view(), content);
+  EXPECT_EQ(buffer->bytes.get()[buffer->size], '\0');
+  const auto none = ReadFileBuffer(empty, 100, d);
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->size, 0u);
+  EXPECT_FALSE(d.HasErrors());
+  for (const std::string& bad : {path, (dir / "none").string(), dir.string()}) {
+    Diagnostics by_bytes, by_buffer;
+    EXPECT_FALSE(ReadFileBytes(bad, 1000, by_bytes));
+    EXPECT_FALSE(ReadFileBuffer(bad, 1000, by_buffer));
+    EXPECT_EQ(by_buffer.FormatAll(), by_bytes.FormatAll()) << bad;
+    EXPECT_TRUE(by_buffer.HasErrors()) << bad;
+  }
+  Diagnostics from_device;
+  const auto device = ReadFileBuffer("/dev/null", 100, from_device);  // not a regular file
+  ASSERT_TRUE(device);
+  EXPECT_EQ(device->size, 0u);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace mocap

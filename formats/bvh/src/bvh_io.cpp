@@ -14,13 +14,13 @@ namespace {
 ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOptions& options,
                                          std::string* sha256 = nullptr) {
   ParseResult<BvhDocument> result;
-  std::optional<std::string> bytes = ReadFileBytes(path, options.limits.max_bytes, result.diagnostics);
+  const std::optional<FileBuffer> bytes = ReadFileBuffer(path, options.limits.max_bytes, result.diagnostics);
   if (!bytes) return result;
-  if (sha256 && options.hash_source) *sha256 = Sha256Hex(*bytes);
+  if (sha256 && options.hash_source) *sha256 = Sha256Hex(bytes->view());
   BvhParseOptions parse_options;
   parse_options.strict = options.strict;
   parse_options.limits = options.limits;
-  ParseResult<BvhDocument> parsed = ParseBvh(*bytes, path, parse_options);
+  ParseResult<BvhDocument> parsed = ParseBvh(bytes->view(), path, parse_options);
   result.diagnostics.Append(parsed.diagnostics);
   result.value = std::move(parsed.value);
   return result;

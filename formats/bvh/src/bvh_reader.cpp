@@ -11,6 +11,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "mocap/base/huge_pages.h"
 #include "mocap/formats/bvh.h"
 
 namespace mocap::formats {
@@ -868,8 +869,12 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   // Rows cannot outnumber what the remaining bytes can hold ("0 " per value at least).
   auto plausible_rows = [&](const char* from) { return static_cast<uint64_t>(end - from) / (2 * cc) + 1; };
   uint64_t capacity_rows = std::min<uint64_t>(declared, plausible_rows(p));
+  // Reserved, not resized: each row is parsed into `row` and appended, so no page of the motion
+  // is written twice (zero-filled, then overwritten).
   std::vector<double>& motion = doc_.motion;
-  motion.resize(static_cast<size_t>(capacity_rows * cc));
+  motion.reserve(static_cast<size_t>(capacity_rows * cc));
+  AdviseHugePages(motion.data(), motion.capacity() * sizeof(double));
+  std::vector<double> row(static_cast<size_t>(cc));
   uint64_t rows = 0;
   const uint64_t max_rows = std::min<uint64_t>(options_.limits.max_frames, options_.limits.max_values / cc);
   for (;;) {
@@ -887,14 +892,15 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
         return false;
       }
       capacity_rows = std::min<uint64_t>({std::max<uint64_t>(capacity_rows * 2, 16), rows + plausible_rows(p), max_rows});
-      motion.resize(static_cast<size_t>(capacity_rows * cc));
+      motion.reserve(static_cast<size_t>(capacity_rows * cc));
+      AdviseHugePages(motion.data(), motion.capacity() * sizeof(double));
     }
-    const RowEnd row_end = ReadRow(p, rows, motion.data() + rows * cc);
+    const RowEnd row_end = ReadRow(p, rows, row.data());
     if (row_end == RowEnd::kFailed) return false;
     if (row_end == RowEnd::kDropped) break;
+    motion.insert(motion.end(), row.begin(), row.end());
     ++rows;
   }
-  motion.resize(static_cast<size_t>(rows * cc));
   doc_.frame_count = static_cast<int64_t>(rows);
   if (rows != declared) {
     Warning(DiagCode::kBvhFrameCountMismatch, frames_token.begin,

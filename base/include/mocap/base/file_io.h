@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -13,6 +14,26 @@ namespace mocap {
 
 // Reads a whole file into memory; a diagnostic (kIo/kLimitExceeded) on failure.
 std::optional<std::string> ReadFileBytes(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
+
+// A whole file's bytes in one buffer of its size (and a terminating NUL, not counted), for
+// inputs that are read once and parsed through a view. The memory is an anonymous mapping.
+struct FileBuffer {
+  struct Unmap {
+    size_t length;  // of the mapping
+    void operator()(char* p) const;
+  };
+  std::unique_ptr<char, Unmap> bytes;
+  size_t size = 0;
+  std::string_view view() const { return {bytes.get(), size}; }
+};
+// ReadFileBytes into a FileBuffer, read straight into place (no zero-fill pass, no copy through
+// a second buffer as a std::string needs) and in huge pages where the kernel gives them: a page
+// fault per 4 KiB page costs more than the read (reading and scanning a 56 MB BVH once took
+// 130-190 ms in 4 KiB pages, 20 ms in huge pages, on a 2-core VM). Anything but a regular,
+// non-empty file within the limit (a pipe, an error, a file that changes while read) goes
+// through ReadFileBytes, with its diagnostics.
+std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
+
 // Writes `bytes` to `path` as one output of the current OutputTransaction (atomic_output.h), or
 // atomically on its own when none is current; a kIo diagnostic on failure.
 bool WriteFileBytes(const std::string& path, std::string_view bytes, Diagnostics& diagnostics);
