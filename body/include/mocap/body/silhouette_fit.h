@@ -96,10 +96,11 @@ SilhouetteFitResult FitSilhouettes(const ScapeShapeSpace& space, std::span<const
 // with the prior  w * sum_j |theta_j|^2  (radians^2, against the same mean squared pixel
 // distances), which holds turns the silhouettes do not show (mostly twists about a limb) at the
 // start pose; w is pose_prior_weight at the finest resolution and 3 times more at each coarser
-// one, so that the coarse levels, whose matches are the least sure, move the joints least. Fitted joints: those driving a part whose subtree's parts reach at least
-// `min_joint_extent` of the template's size (the largest side of its box) from the joint at rest,
-// except the skeleton's roots (the placement turns them): limbs, spine, neck and head, not fingers
-// or toes, which silhouettes of a whole body do not resolve.
+// one, so that the coarse levels, whose matches are the least sure, move the joints least.
+// Fitted joints: those driving a part whose subtree's parts reach at least `min_joint_extent` of
+// the template's size (the largest side of its box) from the joint at rest, except the skeleton's
+// roots (the placement turns them): limbs, spine and neck, not hands, fingers or toes, which
+// silhouettes of a whole body do not resolve (28 of the MakeHuman skeleton's 163 joints).
 // Each resolution runs a shape stage (beta and the placement in the shape space of the current
 // pose: the start's size and placement errors are the shape's to explain, not the joints'), then
 // `rounds` times a pose stage (theta and the placement at fixed beta) and a shape stage, each as
@@ -108,7 +109,7 @@ SilhouetteFitResult FitSilhouettes(const ScapeShapeSpace& space, std::span<const
 // (the mean of the vertices its subtree shares with the rest of the mesh); the energy is exact,
 // the step Gauss-Newton's for the rigid linearization. No turn exceeds 0.2 radians per step.
 // The centre c is the mean body's at the start pose. The fit is local: from the rest pose it
-// finds limbs turned by up to about 25-35 degrees (tests/body/silhouette_fit_test.cpp);
+// finds limbs turned by up to 25-35 degrees (tests/body/silhouette_fit_test.cpp);
 // larger poses need a start near them (--pose).
 struct SilhouettePoseFitOptions {
   SilhouetteFitOptions fit;         // the stages' steps, levels, shape prior and failure checks
