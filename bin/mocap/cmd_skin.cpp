@@ -57,7 +57,7 @@ struct SkinArgs {
   int influences = 8;
   std::string auto_weights = "smooth";
   int auto_influences = 4;
-  int threads = 1;
+  int threads = 0;  // all cores
   std::string precision = "double";
   bool include_helpers = false;
   bool vat_half = false;
@@ -883,7 +883,7 @@ void SetupSkin(CLI::App& app, int& exit_code) {
   cmd->add_option("--times", args->times_text, "Comma-separated sample times in seconds");
   cmd->add_option("--auto-weights", args->auto_weights, "OBJ meshes: rigid | smooth (default smooth)");
   cmd->add_option("--auto-influences", args->auto_influences, "OBJ smooth weights: bones per vertex (default 4)");
-  cmd->add_option("--threads", args->threads, "Skinning threads (default 1; 0 = all cores)");
+  cmd->add_option("--threads", args->threads, "Skinning threads (default 0 = all cores; the caches do not depend on it)");
   cmd->add_option("--precision", args->precision,
                   "lbs/rigid: double (default; reference-grade on large coordinates) or float (the fast "
                   "multi-threaded kernels; dqs/blend always use them)");

@@ -101,6 +101,12 @@ TEST(SkinEndToEnd, MakeHumanBodyMotionInEveryCacheFormat) {
   formats::VertexCache cache;
   ExpectAllFormatsEqual(bvh, dir, "dqs", &cache);
   ASSERT_EQ(cache.frame_count(), 12u);
+  // All cores by default; one thread writes the same bytes, in either precision.
+  ASSERT_EQ(Skin(bvh, (dir / "one.pc2").string(), "--method dqs --threads 1"), 0);
+  EXPECT_EQ(test::ReadText(dir / "one.pc2"), test::ReadText(dir / "a.pc2"));
+  ASSERT_EQ(Skin(bvh, (dir / "lbs_all.pc2").string(), "--method lbs"), 0);
+  ASSERT_EQ(Skin(bvh, (dir / "lbs_one.pc2").string(), "--method lbs --threads 1"), 0);
+  EXPECT_EQ(test::ReadText(dir / "lbs_one.pc2"), test::ReadText(dir / "lbs_all.pc2"));
 
   // The CLI's result equals in-process skinning of the same motion (the BVH round trip of the
   // rotations costs at most ~1e-6 of the 17-unit body).
