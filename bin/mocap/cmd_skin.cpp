@@ -13,10 +13,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "cli_common.h"
@@ -82,6 +84,7 @@ struct ScapeRig {
 struct Rig {
   Skeleton skeleton;
   std::vector<skin::SkinnedMesh> meshes;
+  std::vector<float> corner_uvs;  // a MakeHuman body's uvs per triangle corner (#F x 3 x 2), or empty
   std::string description;
   // Skinned glTF driven by its own animation: evaluated exactly at each time through the
   // glTF sampler (not through the uniformly resampled clip).
@@ -158,6 +161,7 @@ int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
     if (!body.ok()) return ExitCodeFor(body.diagnostics);
     rig.skeleton = body.value->skeleton;
     rig.meshes.push_back(body.value->skinned);
+    rig.corner_uvs = body.value->corner_uvs;
     rig.description = "MakeHuman body, " + std::to_string(body.value->skinned.mesh.vertex_count()) + " vertices";
     return kExitOk;
   }
@@ -412,6 +416,7 @@ struct SkinOutput {
   formats::ObjSequenceWriter obj;
   formats::VertexCache vat_cache;
   std::vector<float> rest_positions;
+  CoordinateChange change;  // the rig's coordinates -> the output's
   Clip clip;  // glTF
   // --scape to glTF: every frame's vertices (glTF coordinates), written as a mesh sequence.
   std::optional<formats::GltfMeshSequence> sequence;
@@ -449,6 +454,17 @@ skin::Mesh CombinedRestMesh(const Rig& rig) {
   return m;
 }
 
+// The distinct (u, v) pairs of `corner_uvs`, as the OBJ writer writes them.
+uint64_t DistinctUvCount(std::span<const float> corner_uvs) {
+  std::unordered_set<uint64_t> seen;
+  for (size_t c = 0; 2 * c + 1 < corner_uvs.size(); ++c) {
+    uint32_t bits[2];
+    std::memcpy(bits, &corner_uvs[2 * c], sizeof bits);
+    seen.insert((uint64_t{bits[0]} << 32) | bits[1]);
+  }
+  return seen.size();
+}
+
 // The bytes the output will take: exact for .pc2 and .mdd (header + frames x vertices x 12),
 // an upper estimate for the others (the longest text of every value for OBJ, uncompressed
 // texels for EXR). `what` says how it was computed.
@@ -460,8 +476,10 @@ uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const R
     triangles += sm.mesh.triangles.size() / 3;
     uvs += sm.mesh.uvs.size() / 2;
   }
-  // The rest mesh beside a cache: one OBJ frame, upper estimate as below.
-  const uint64_t rest = CacheNeedsRestMesh(args, ext) ? 64 + nv * 101 + uvs * 34 + triangles * 102 : 0;
+  // The rest mesh beside a cache: one OBJ frame, upper estimate as below (its corner uvs: each
+  // distinct one written once).
+  const uint64_t rest =
+      CacheNeedsRestMesh(args, ext) ? 64 + nv * 101 + (uvs + DistinctUvCount(rig.corner_uvs)) * 34 + triangles * 102 : 0;
   if (rest > 0) what += " (and the rest mesh)";
   if (ext == ".pc2") {
     what += " x 12 bytes + 32";
@@ -621,7 +639,19 @@ formats::GltfWriteOptions GltfProvenance(const SkinArgs& args, const std::string
 void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutput& out) {
   if (out.ext == ".pc2") out.pc2.Close(out.d);
   if (out.ext == ".mdd") out.mdd.Close(out.d);
-  if (CacheNeedsRestMesh(args, out.ext) && !out.d.HasErrors()) formats::WriteObj(RestMeshPath(args.out), CombinedRestMesh(rig), out.d);
+  if (CacheNeedsRestMesh(args, out.ext) && !out.d.HasErrors()) {
+    // In the cache's units and axes; a mirror reverses the triangles' winding, and their corner uvs with them.
+    skin::Mesh rest = CombinedRestMesh(rig);
+    std::vector<float> corner_uvs = rig.corner_uvs;
+    skin::ChangeCoordinates(rest, out.change);
+    if (out.change.mirrors()) {
+      for (size_t c = 0; c + 5 < corner_uvs.size(); c += 6) {
+        std::swap(corner_uvs[c + 2], corner_uvs[c + 4]);
+        std::swap(corner_uvs[c + 3], corner_uvs[c + 5]);
+      }
+    }
+    formats::WriteObj(RestMeshPath(args.out), rest, corner_uvs, out.d);
+  }
 #ifdef MOCAP_HAVE_OPENEXR
   if (out.ext == ".exr") {
     formats::VatOptions vo;
@@ -810,6 +840,7 @@ int RunSkin(const SkinArgs& args) {
   out.ext = out_ext;
   out.vertex_count = static_cast<uint32_t>(total_vertices);
   if (int rc = OpenSkinOutput(args, method, rig, *motion, times, fps, uniform, with_normals, out); rc != kExitOk) return rc;
+  out.change = output_change;
   if (!output_change.is_identity()) {
     // The rest mesh (VAT offsets) and the OBJ faces (a mirror reverses their winding) follow.
     std::vector<float> no_normals;

@@ -108,6 +108,46 @@ TEST(SkinEndToEnd, MakeHumanBodyMotionInEveryCacheFormat) {
   ASSERT_EQ(Skin(bvh, (dir / "lbs_one.pc2").string(), "--method lbs --threads 1"), 0);
   EXPECT_EQ(test::ReadText(dir / "lbs_one.pc2"), test::ReadText(dir / "lbs_all.pc2"));
 
+  // The rest mesh beside the cache: the body's vertices in its order, and base.obj's uvs per
+  // triangle corner (MakeHuman's have seams), in the cache's units and axes.
+  const auto rest = formats::ReadObj((dir / "a_rest.obj").string());
+  ASSERT_TRUE(rest.ok()) << rest.diagnostics.FormatAll();
+  EXPECT_EQ(rest.value->mesh.positions, body.value->skinned.mesh.positions);
+  EXPECT_EQ(rest.value->mesh.triangles, body.value->skinned.mesh.triangles);
+  const auto base = formats::ReadObj(MakeHumanDir() + "/base.obj");
+  ASSERT_TRUE(base.ok());
+  ASSERT_FALSE(base.value->corner_uvs.empty());
+  ASSERT_EQ(rest.value->corner_uvs.size(), 2 * rest.value->mesh.triangles.size());
+  std::unordered_map<uint64_t, size_t> base_triangle;  // its three base vertices -> triangle
+  const auto key = [](uint32_t a, uint32_t b, uint32_t c) { return (uint64_t{a} << 42) | (uint64_t{b} << 21) | c; };
+  for (size_t t = 0; 3 * t < base.value->mesh.triangles.size(); ++t) {
+    const uint32_t* v = &base.value->mesh.triangles[3 * t];
+    base_triangle[key(v[0], v[1], v[2])] = t;
+  }
+  size_t same = 0;
+  const std::vector<uint32_t>& source = body.value->source_vertex;
+  for (size_t t = 0; 3 * t < rest.value->mesh.triangles.size(); ++t) {
+    const uint32_t* v = &rest.value->mesh.triangles[3 * t];
+    const auto it = base_triangle.find(key(source[v[0]], source[v[1]], source[v[2]]));
+    ASSERT_NE(it, base_triangle.end()) << "triangle " << t;
+    same += std::equal(&rest.value->corner_uvs[6 * t], &rest.value->corner_uvs[6 * t + 6],
+                       &base.value->corner_uvs[6 * it->second]);
+  }
+  EXPECT_EQ(same, rest.value->mesh.triangles.size() / 3);
+  // With --out-units m --out-up z the rest mesh is in those, as the cache is: the body's height
+  // (decimetres along y) becomes metres along z.
+  ASSERT_EQ(Skin(bvh, (dir / "z.pc2").string(), "--method dqs --out-units m --out-up z"), 0);
+  const auto z_rest = formats::ReadObj((dir / "z_rest.obj").string());
+  ASSERT_TRUE(z_rest.ok()) << z_rest.diagnostics.FormatAll();
+  const auto extent = [](const std::vector<float>& p, int axis) {
+    float lo = 1e30f, hi = -1e30f;
+    for (size_t i = static_cast<size_t>(axis); i < p.size(); i += 3) lo = std::min(lo, p[i]), hi = std::max(hi, p[i]);
+    return static_cast<double>(hi - lo);
+  };
+  const double height = extent(body.value->skinned.mesh.positions, 1);
+  EXPECT_NEAR(extent(z_rest.value->mesh.positions, 2), height / 10, 1e-5 * height);
+  EXPECT_EQ(z_rest.value->corner_uvs, rest.value->corner_uvs);
+
   // The CLI's result equals in-process skinning of the same motion (the BVH round trip of the
   // rotations costs at most ~1e-6 of the 17-unit body).
   skin::Skinner skinner;

@@ -159,6 +159,10 @@ std::vector<int64_t> KeepMesh(const ObjMesh& om, const MakeHumanOptions& options
       keep[v] = 1;
       tris.push_back(v);
     }
+    if (!om.corner_uvs.empty()) {
+      const auto first = om.corner_uvs.begin() + static_cast<std::ptrdiff_t>(6 * t);
+      body.corner_uvs.insert(body.corner_uvs.end(), first, first + 6);
+    }
   }
   std::vector<int64_t> new_index(nv, -1);
   skin::Mesh& mesh = body.skinned.mesh;

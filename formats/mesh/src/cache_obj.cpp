@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
 // Wavefront OBJ mesh reader, OBJ-sequence writer and reader.
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
+#include <unordered_map>
 
 #include "mocap/base/number_text.h"
 #include "mocap/base/file_io.h"
@@ -75,6 +78,7 @@ class ObjParser {
   std::vector<int64_t> normal_of_vertex_, uv_of_vertex_;  // -1 unset, -2 conflicting
   bool uv_conflict_ = false;
   std::vector<int64_t> fv_, fn_, ft_;
+  std::vector<int64_t> corner_uv_;  // per triangle corner: its vt index, -1 none
 };
 
 uint32_t ColumnOf(std::string_view token, std::string_view line) { return static_cast<uint32_t>(token.data() - line.data()) + 1; }
@@ -162,6 +166,7 @@ bool ObjParser::Face(const std::vector<std::string_view>& tok, std::string_view 
                                                        static_cast<uint32_t>(fv_[i])});
     m_.triangle_group.push_back(group_);
     m_.triangle_line.push_back(line_no);
+    corner_uv_.insert(corner_uv_.end(), {ft_[0], ft_[i - 1], ft_[i]});
   }
   return true;
 }
@@ -200,6 +205,14 @@ ObjMesh ObjParser::Finish() {
       m_.mesh.uvs[2 * v + 1] = vt_[2 * static_cast<size_t>(uv_of_vertex_[v]) + 1];
     }
   }
+  // Seams: per corner, when every corner has its uv.
+  if (uv_conflict_ && std::all_of(corner_uv_.begin(), corner_uv_.end(), [](int64_t t) { return t >= 0; })) {
+    m_.corner_uvs.reserve(2 * corner_uv_.size());
+    for (int64_t t : corner_uv_) {
+      m_.corner_uvs.push_back(vt_[2 * static_cast<size_t>(t)]);
+      m_.corner_uvs.push_back(vt_[2 * static_cast<size_t>(t) + 1]);
+    }
+  }
   return std::move(m_);
 }
 
@@ -235,12 +248,15 @@ ParseResult<ObjMesh> ReadObj(const std::string& path, uint64_t max_bytes) {
 
 namespace {
 
-// The OBJ text of `t`'s triangles (and uvs) over `positions` (and `normals`, when not empty).
+// The OBJ text of `t`'s triangles (and uvs) over `positions` (and `normals`, when not empty);
+// with `corner_uvs` (#F x 3 x 2) those instead of t.uvs: each distinct (u, v) once, in order of
+// first use, and the faces' v/t indices per corner.
 std::string ObjText(const skin::Mesh& t, std::span<const float> positions, std::span<const float> normals,
-                    const std::string& header) {
+                    const std::string& header, std::span<const float> corner_uvs = {}) {
   const size_t nv = t.vertex_count();
   const bool with_n = !normals.empty();
-  const bool with_t = !t.uvs.empty();
+  const bool per_corner = !corner_uvs.empty();
+  const bool with_t = !t.uvs.empty() && !per_corner;
   std::string out;
   out.reserve(nv * 40 + t.triangles.size() * 12);
   out += header;
@@ -263,6 +279,23 @@ std::string ObjText(const skin::Mesh& t, std::span<const float> positions, std::
       out += '\n';
     }
   }
+  std::vector<uint32_t> corner_vt;  // per corner: its 1-based vt
+  if (per_corner) {
+    std::unordered_map<uint64_t, uint32_t> index;  // (u, v) bits -> vt
+    for (size_t c = 0; 2 * c + 1 < corner_uvs.size(); ++c) {
+      uint32_t bits[2];
+      std::memcpy(bits, &corner_uvs[2 * c], sizeof bits);
+      const auto [at, added] = index.try_emplace((uint64_t{bits[0]} << 32) | bits[1], static_cast<uint32_t>(index.size() + 1));
+      if (added) {
+        out += "vt ";
+        AppendFloat(out, corner_uvs[2 * c]);
+        out += ' ';
+        AppendFloat(out, corner_uvs[2 * c + 1]);
+        out += '\n';
+      }
+      corner_vt.push_back(at->second);
+    }
+  }
   if (with_n) {
     for (size_t v = 0; v < nv; ++v) put3("vn", normals.data() + 3 * v);
   }
@@ -272,9 +305,10 @@ std::string ObjText(const skin::Mesh& t, std::span<const float> positions, std::
       const std::string i = std::to_string(t.triangles[f + static_cast<size_t>(c)] + 1);
       out += ' ';
       out += i;
-      if (with_t || with_n) {
+      if (with_t || with_n || per_corner) {
         out += '/';
         if (with_t) out += i;
+        if (per_corner) out += std::to_string(corner_vt[f + static_cast<size_t>(c)]);
         if (with_n) out += "/" + i;
       }
     }
@@ -304,12 +338,21 @@ std::string ObjSequenceFramePath(const std::string& pattern, int64_t frame) {
   return p.substr(0, b) + digits + p.substr(b + len);
 }
 
-bool WriteObj(const std::string& path, const skin::Mesh& mesh, Diagnostics& d) {
+bool WriteObj(const std::string& path, const skin::Mesh& mesh, Diagnostics& d) { return WriteObj(path, mesh, {}, d); }
+
+bool WriteObj(const std::string& path, const skin::Mesh& mesh, std::span<const float> corner_uvs, Diagnostics& d) {
   if (const std::string e = mesh.Validate(); !e.empty()) {
     d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "mesh: " + e);
     return false;
   }
-  return WriteFileBytes(path, ObjText(mesh, mesh.positions, mesh.normals, "# mocapkit mesh" + (mesh.name.empty() ? std::string() : " " + mesh.name)), d);
+  if (!corner_uvs.empty() && corner_uvs.size() != 2 * mesh.triangles.size()) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path),
+            "mesh: " + std::to_string(corner_uvs.size() / 2) + " corner uvs for " + std::to_string(mesh.triangles.size()) +
+                " triangle corners");
+    return false;
+  }
+  const std::string header = "# mocapkit mesh" + (mesh.name.empty() ? std::string() : " " + mesh.name);
+  return WriteFileBytes(path, ObjText(mesh, mesh.positions, mesh.normals, header, corner_uvs), d);
 }
 
 bool ObjSequenceWriter::Open(const std::string& pattern, const skin::Mesh& topology, const ObjSequenceOptions& options,

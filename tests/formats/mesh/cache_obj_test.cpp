@@ -2,6 +2,8 @@
 // OBJ meshes and sequences: round trips and hostile input.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "mesh_test_util.h"
 #include "mocap/formats/vertex_cache.h"
 #include "test_data.h"
@@ -59,6 +61,40 @@ TEST(ObjReader, TriangulatesPolygonsAndTracksGroups) {
   EXPECT_EQ(r.value->groups[r.value->triangle_group[0]], "body");
   EXPECT_EQ(r.value->groups[r.value->triangle_group[2]], "helper");
   EXPECT_EQ(r.value->triangle_line, (std::vector<uint32_t>{6, 6, 8}));  // the lines of the faces
+}
+
+TEST(ObjReader, UvSeamsArePerCornerAndWriteBack) {
+  // Two triangles sharing the edge 1-2; vertex 1 has uv 2 in one and uv 4 in the other (a seam).
+  const std::string text =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 0.5 0\nvt 0 1\nvt 0.75 0.25\nvt 1 1\n"
+      "f 1/1 2/2 3/3\nf 2/4 4/5 3/3\n";
+  const auto r = ParseObj(text, "seam.obj");
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  EXPECT_TRUE(r.value->mesh.uvs.empty());  // no uv per vertex
+  EXPECT_EQ(r.value->corner_uvs, (std::vector<float>{0, 0, 0.5f, 0, 0, 1, 0.75f, 0.25f, 1, 1, 0, 1}));
+  const auto dir = test::TempDir("obj_seam");
+  Diagnostics d;
+  ASSERT_TRUE(WriteObj((dir / "back.obj").string(), r.value->mesh, r.value->corner_uvs, d)) << d.FormatAll();
+  const std::string written = test::ReadText(dir / "back.obj");
+  size_t vt_lines = 0;
+  for (size_t at = written.find("\nvt "); at != std::string::npos; at = written.find("\nvt ", at + 1)) ++vt_lines;
+  EXPECT_EQ(vt_lines, 5u);  // once per distinct uv
+  const auto back = ReadObj((dir / "back.obj").string());
+  ASSERT_TRUE(back.ok()) << back.diagnostics.FormatAll();
+  EXPECT_EQ(back.value->corner_uvs, r.value->corner_uvs);
+  EXPECT_EQ(back.value->mesh.triangles, r.value->mesh.triangles);
+  // Corner uvs that do not match the triangles are refused.
+  const std::vector<float> short_uvs(4, 0.f);
+  EXPECT_FALSE(WriteObj((dir / "bad.obj").string(), r.value->mesh, short_uvs, d));
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.obj"));
+  // Uvs that agree at every vertex stay per vertex; a corner without one leaves both empty.
+  const auto agree = ParseObj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n", "a.obj");
+  ASSERT_TRUE(agree.ok());
+  EXPECT_EQ(agree.value->mesh.uvs.size(), 6u);
+  EXPECT_TRUE(agree.value->corner_uvs.empty());
+  const auto partial = ParseObj(text + "v 2 2 0\nf 2 4 5\n", "p.obj");
+  ASSERT_TRUE(partial.ok());
+  EXPECT_TRUE(partial.value->corner_uvs.empty());
 }
 
 TEST(ObjReader, ReportsLineAndColumn) {

@@ -46,6 +46,9 @@ struct MakeHumanBody {
   std::vector<std::string> bones_without_weights;  // skeleton bones the .mhw does not mention
   skin::WeightReport weight_report;        // of the kept vertices' weights as read (sums, gaps)
   uint32_t max_influences = 0;             // largest influence count of a kept vertex
+  // Per kept triangle corner (u, v), #F x 3 x 2, when base.obj's uvs have seams (skinned.mesh.uvs
+  // is then empty; MakeHuman's do): what a rest mesh written beside a cache carries.
+  std::vector<float> corner_uvs;
 };
 
 struct MakeHumanPaths {

@@ -137,6 +137,9 @@ struct ObjMesh {
   std::vector<uint32_t> triangle_line;   // per triangle, the 1-based line of its face
   size_t polygon_count = 0;              // faces as written (before triangulation)
   bool normals_per_vertex = true;        // false: the file's vn indices differ per corner (dropped)
+  // #triangles x 3 x 2: the uv of each triangle corner, when the file's vt indices differ between
+  // the corners of a vertex (texture seams; mesh.uvs is then empty) and every corner has one.
+  std::vector<float> corner_uvs;
 };
 // A face with more corners than this is refused (kLimitExceeded at its first corner past the
 // limit): a fan over 10^6 corners is an attack or a broken exporter, not a polygon.
@@ -147,6 +150,9 @@ ParseResult<ObjMesh> ReadObj(const std::string& path, uint64_t max_bytes = 1ull 
 // Writes `mesh` as one OBJ file: positions, uvs and normals when present, triangles, vertex
 // order kept (all-or-nothing, like every writer).
 bool WriteObj(const std::string& path, const skin::Mesh& mesh, Diagnostics& diagnostics);
+// The same with a uv per triangle corner (#F x 3 x 2, ObjMesh::corner_uvs) instead of mesh.uvs:
+// each distinct (u, v) written once, the faces' v/t per corner.
+bool WriteObj(const std::string& path, const skin::Mesh& mesh, std::span<const float> corner_uvs, Diagnostics& diagnostics);
 
 // Frame f's file name. `pattern`: a run of '#' is replaced by f zero-padded to the run's
 // length ("walk_####.obj", frame 7 -> "walk_0007.obj"); a pattern without '#' gets "_####"
