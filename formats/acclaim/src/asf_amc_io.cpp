@@ -157,7 +157,7 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
     if (!parsed.ok()) return result;
     amc = std::move(parsed.value);
   }
-  auto canonical = ToCanonical(*asf.value, amc ? &*amc : nullptr, rate, path);
+  auto canonical = ToCanonical(*asf.value, amc ? &*amc : nullptr, rate, path, options.clip_frames);
   diag.Append(canonical.diagnostics);
   if (options.strict) diag.PromoteWarnings();
   if (!canonical.ok() || diag.HasErrors()) return result;
@@ -171,6 +171,7 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   auto acclaim = std::make_shared<AcclaimSource>();
   acclaim->asf_text = std::move(skel->text);
   acclaim->euler_principal = amc && AmcAnglesArePrincipal(*asf.value, *amc);
+  if (amc && loaded.motion.clip.frame_count != amc->frame_count()) loaded.source.frame_count = amc->frame_count();
   loaded.source.format_source = std::move(acclaim);
   result.value = std::move(loaded);
   return result;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // ASF/AMC -> canonical Skeleton + Clip: the one place Acclaim conventions are interpreted
 // (see asf_amc.h for the formulas).
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -214,10 +215,27 @@ void FillFrames(const AsfDocument& asf, const AmcDocument& amc, double amc_k, co
   }
 }
 
+// The number of AMC rows to convert. kFirst keeps row 0 alone when no later row can fail the
+// checks on the clip (Clip::Validate: finite values, unit rotations) unless row 0 fails them too:
+// from finite values every rotation is finite and, normalized, unit; the root's translation is
+// its values as they are (the ASF position where it has no dof) and a joint without animated
+// translation keeps its rest offset. Only a bone's translation, from a 't' or 'l' dof (parent's
+// length plus l, plus C * t), can overflow in one row and not in another: such a skeleton, or a
+// value that is not finite (ParseAmc rejects them; documents built in code may hold them), has
+// every row converted.
+int64_t FramesToConvert(const AsfDocument& asf, const AmcDocument& amc, ClipFrames frames) {
+  if (frames == ClipFrames::kAll) return amc.frame_count();
+  const bool bone_translation = std::any_of(asf.bones.begin(), asf.bones.end(), [](const AsfBone& bone) {
+    return std::any_of(bone.dofs.begin(), bone.dofs.end(), [](AsfDof d) { return IsTranslationDof(d) || d == AsfDof::kL; });
+  });
+  const bool finite = std::all_of(amc.values.begin(), amc.values.end(), [](double v) { return std::isfinite(v); });
+  return bone_translation || !finite ? amc.frame_count() : std::min<int64_t>(amc.frame_count(), 1);
+}
+
 }  // namespace
 
 ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, const FrameRate& rate,
-                                std::string_view file_name) {
+                                std::string_view file_name, ClipFrames frame_choice) {
   ParseResult<Motion> result;
   Diagnostics& diag = result.diagnostics;
   const SourceLocation file_where = SourceLocation::File(file_name);
@@ -249,7 +267,7 @@ ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, 
       return result;
     }
   }
-  const int64_t frames = amc ? amc->frame_count() : 1;
+  const int64_t frames = amc ? FramesToConvert(asf, *amc, frame_choice) : 1;
   Clip clip = Clip::AtRest(skel, frames, rate.frame_time_s());
   clip.rate = rate;
   clip.frame_time_s = rate.frame_time_s();

@@ -154,9 +154,10 @@ ParseResult<AmcDocument> ParseAmc(std::string_view text, std::string_view file_n
 std::vector<std::string> AmcFirstFrameBoneNames(std::string_view text);
 
 // The one place ASF/AMC conventions become the canonical model. `motion` may be null (the rest
-// pose as one frame). `rate` gives the frame time (AMC has none).
+// pose as one frame). `rate` gives the frame time (AMC has none). With ClipFrames::kFirst the
+// clip holds frame 0 only (see ClipFrames); the diagnostics are those of the whole conversion.
 ParseResult<Motion> ToCanonical(const AsfDocument& skeleton, const AmcDocument* motion, const FrameRate& rate,
-                                std::string_view file_name = {});
+                                std::string_view file_name = {}, ClipFrames frames = ClipFrames::kAll);
 
 // Per joint of ToCanonical's skeleton, BVH channel names ("Xposition", "Zrotation", ...) that
 // express the joint's dofs exactly: the rotation dofs reversed (BVH lists the outermost

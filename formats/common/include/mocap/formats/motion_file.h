@@ -34,7 +34,7 @@ std::string LowerExtension(const std::string& path);
 // Which frames a reader turns into the canonical clip. kFirst is for callers that need the
 // skeleton, the timing and at most one pose (`mocap info` and `validate`): the clip then holds
 // frame 0 only (none for a file without frames) and SourceInfo::frame_count the file's frames.
-// A reader may convert every frame regardless (only the BVH reader converts less today).
+// A reader may convert every frame regardless (the BVH and ASF/AMC readers convert less today).
 enum class ClipFrames : uint8_t { kAll, kFirst };
 
 // Every field is a concept any format may have; a format ignores what it has not got.
