@@ -3,8 +3,12 @@
 // conventions of ToCanonical (axis frames, dof orders, root order/axis, translation dofs, units).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "acclaim_test_util.h"
 #include "mocap/formats/asf_amc.h"
@@ -270,6 +274,115 @@ TEST(AsfCanonical, RestPoseIsOneFrame) {
   FramePositions(m.value->skeleton, m.value->clip, 0, joints, sites);
   EXPECT_NEAR((joints[3] - Vec3(2, 3, 0)).norm(), 0.0, kHandTol);  // hand starts at forearm's end
   ASSERT_EQ(sites.size(), 2u);
+}
+
+// ClipFrames::kFirst converts row 0 alone where no later row can fail the clip's checks: a
+// skeleton without bone translations; the clip's row 0 is the whole conversion's.
+TEST(AsfCanonical, FirstFrameConversionOfRotationsOnlyIsOneRow) {
+  const AsfDocument asf = TwoBones();
+  const auto amc = Amc("1\nroot 1 2 3 10 20 30\na 40 50\n2\nroot 4 5 6 -10 -20 -30\na -40 1e300\n");
+  ASSERT_TRUE(amc.ok()) << amc.diagnostics.FormatAll();
+  const auto whole = ToCanonical(asf, &*amc.value, FrameRate::Rational(120, 1), "t.amc");
+  const auto first = ToCanonical(asf, &*amc.value, FrameRate::Rational(120, 1), "t.amc", ClipFrames::kFirst);
+  ASSERT_TRUE(whole.ok() && first.ok()) << whole.diagnostics.FormatAll() << first.diagnostics.FormatAll();
+  EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
+  const Clip& a = whole.value->clip;
+  const Clip& b = first.value->clip;
+  EXPECT_EQ(a.frame_count, 2);
+  EXPECT_EQ(b.frame_count, 1);
+  EXPECT_EQ(b.rotations.size(), 3u);
+  for (int32_t j = 0; j < 3; ++j) {
+    EXPECT_EQ(b.rotations[b.index(0, j)].coeffs(), a.rotations[a.index(0, j)].coeffs()) << j;
+    EXPECT_EQ(b.translations[b.index(0, j)], a.translations[a.index(0, j)]) << j;
+  }
+}
+
+// A bone translation ('t' or 'l' dof) can overflow in a later row alone: kFirst then converts
+// every row, and reports what the whole conversion reports.
+TEST(AsfCanonical, FirstFrameConversionWithBoneTranslationsIsWhole) {
+  const std::string asf_text =
+      ":bonedata\n  begin\n    name s\n    direction 0 1 0\n    length 1\n    axis 0 0 90 XYZ\n    dof tx l\n  end\n"
+      ":hierarchy\n  begin\n    root s\n  end\n";
+  const auto asf = ParseAsf(asf_text, "t.asf", {});
+  ASSERT_TRUE(asf.ok()) << asf.diagnostics.FormatAll();
+  const auto convert = [&](const std::string& amc_text, ClipFrames frames) {
+    const auto amc = ParseAmc(amc_text, "t.amc", *asf.value, {});
+    EXPECT_TRUE(amc.ok()) << amc.diagnostics.FormatAll();
+    return ToCanonical(*asf.value, &*amc.value, FrameRate::Rational(120, 1), "t.amc", frames);
+  };
+  const std::string overflow_later = "1\nroot 0 0 0 0 0 0\ns 2 0.5\n2\nroot 0 0 0 0 0 0\ns 1.7e308 0.5\n";
+  const auto whole = convert(overflow_later, ClipFrames::kAll);
+  const auto first = convert(overflow_later, ClipFrames::kFirst);
+  EXPECT_FALSE(whole.ok());
+  EXPECT_NE(whole.diagnostics.FormatAll().find("clip has non-finite values"), std::string::npos)
+      << whole.diagnostics.FormatAll();
+  EXPECT_FALSE(first.ok());
+  EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
+  const auto finite = convert("1\nroot 0 0 0 0 0 0\ns 2 0.5\n2\nroot 0 0 0 0 0 0\ns 3 0.5\n", ClipFrames::kFirst);
+  ASSERT_TRUE(finite.ok()) << finite.diagnostics.FormatAll();
+  EXPECT_EQ(finite.value->clip.frame_count, 2);
+}
+
+// A document built in code may hold a non-finite value (ParseAmc rejects them): kFirst then
+// converts every row, so that the clip's checks still find it.
+TEST(AsfCanonical, FirstFrameConversionOfANonFiniteDocumentIsWhole) {
+  const AsfDocument asf = TwoBones();
+  auto amc = Amc("1\nroot 1 2 3 10 20 30\na 40 50\n2\nroot 4 5 6 -10 -20 -30\na -40 60\n");
+  ASSERT_TRUE(amc.ok()) << amc.diagnostics.FormatAll();
+  amc.value->values[amc.value->values_per_frame + 6] = std::numeric_limits<double>::quiet_NaN();  // row 1, a rx
+  const auto whole = ToCanonical(asf, &*amc.value, FrameRate::Rational(120, 1), "t.amc");
+  const auto first = ToCanonical(asf, &*amc.value, FrameRate::Rational(120, 1), "t.amc", ClipFrames::kFirst);
+  EXPECT_FALSE(whole.ok());
+  EXPECT_FALSE(first.ok());
+  EXPECT_NE(first.diagnostics.FormatAll().find("clip has non-finite values"), std::string::npos)
+      << first.diagnostics.FormatAll();
+  EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
+}
+
+// ClipFrames::kFirst (info, validate) through LoadAsfAmcFile: the whole load's skeleton,
+// diagnostics, timing and first frame, bit for bit, with the file's frame count and duration,
+// for every shared and own AMC and ASF.
+TEST(AsfAmcIo, FirstFrameLoadMatchesTheWholeLoad) {
+  MOCAP_REQUIRE_SHARED();
+  std::vector<std::filesystem::path> files;
+  for (const std::filesystem::path& dir : {test::SharedData() / "asf_amc", test::OwnData() / "asf_amc"}) {
+    for (const char* ext : {".amc", ".asf"}) {
+      for (const auto& p : test::FilesWithExtension(dir, ext)) files.push_back(p);
+    }
+  }
+  ASSERT_GE(files.size(), 10u);
+  size_t fewer = 0;  // loads whose clip holds fewer frames than the file
+  for (const std::filesystem::path& path : files) {
+    SCOPED_TRACE(path.string());
+    const ParseResult<LoadedMotion> whole = LoadAsfAmcFile(path.string(), {});
+    LoadOptions first_only;
+    first_only.clip_frames = ClipFrames::kFirst;
+    const ParseResult<LoadedMotion> first = LoadAsfAmcFile(path.string(), first_only);
+    EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
+    ASSERT_EQ(first.ok(), whole.ok());
+    if (!whole.ok()) continue;
+    const Clip& a = whole.value->motion.clip;
+    const Clip& b = first.value->motion.clip;
+    EXPECT_EQ(first.value->motion.skeleton.names, whole.value->motion.skeleton.names);
+    EXPECT_EQ(first.value->motion.skeleton.parents, whole.value->motion.skeleton.parents);
+    EXPECT_EQ(first.value->file_frame_count(), a.frame_count);
+    EXPECT_EQ(first.value->source.frame_count, b.frame_count < a.frame_count ? a.frame_count : -1);
+    EXPECT_EQ(whole.value->source.frame_count, -1);
+    EXPECT_EQ(first.value->file_duration_s(), a.duration_s());
+    EXPECT_EQ(b.frame_time_s, a.frame_time_s);
+    EXPECT_EQ(b.rate.ToString(), a.rate.ToString());
+    EXPECT_EQ(b.translation_animated, a.translation_animated);
+    EXPECT_EQ(b.Validate(first.value->motion.skeleton), "");
+    EXPECT_EQ(first.value->source.units, whole.value->source.units);
+    EXPECT_EQ(first.value->source.channels, whole.value->source.channels);
+    if (b.frame_count < a.frame_count) ++fewer;
+    ASSERT_GE(b.frame_count, 1);
+    for (int32_t j = 0; j < b.joint_count; ++j) {
+      EXPECT_EQ(b.rotations[b.index(0, j)].coeffs(), a.rotations[a.index(0, j)].coeffs()) << j;
+      EXPECT_EQ(b.translations[b.index(0, j)], a.translations[a.index(0, j)]) << j;
+    }
+  }
+  EXPECT_GE(fewer, 4u);  // the shared CMU and Endorphin AMCs animate rotations only
 }
 
 }  // namespace
