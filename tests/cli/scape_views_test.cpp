@@ -142,7 +142,8 @@ TEST(ScapeViews, FitPoseFindsATurnedArmAndRenderPosesTheBody) {
                        " --camera " + ShellQuote(Camera(name, yaw)) + " -o " + ShellQuote(png)).code, 0);
     rest_views += " --silhouette " + ShellQuote(d / (std::string(name) + ".json")) + " " + ShellQuote(png);
   }
-  const CliRun rest = RunMocap("scape fit " + ShellQuote(model) + rest_views + " --fit-pose --json");
+  // (One coarse level of a few steps: only the file's form matters here.)
+  const CliRun rest = RunMocap("scape fit " + ShellQuote(model) + rest_views + " --fit-pose --levels 1 --iterations 3 --json");
   ASSERT_EQ(rest.code, 0) << rest.err;
   nlohmann::json truth = ParseJson(rest.out);
   ASSERT_TRUE(truth.is_object() && truth.contains("pose") && truth.contains("fitted_joints")) << rest.out;
