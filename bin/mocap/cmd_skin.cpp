@@ -13,12 +13,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
-#include <unordered_set>
 #include <vector>
 
 #include "cli_common.h"
@@ -454,17 +452,6 @@ skin::Mesh CombinedRestMesh(const Rig& rig) {
   return m;
 }
 
-// The distinct (u, v) pairs of `corner_uvs`, as the OBJ writer writes them.
-uint64_t DistinctUvCount(std::span<const float> corner_uvs) {
-  std::unordered_set<uint64_t> seen;
-  for (size_t c = 0; 2 * c + 1 < corner_uvs.size(); ++c) {
-    uint32_t bits[2];
-    std::memcpy(bits, &corner_uvs[2 * c], sizeof bits);
-    seen.insert((uint64_t{bits[0]} << 32) | bits[1]);
-  }
-  return seen.size();
-}
-
 // The bytes the output will take: exact for .pc2 and .mdd (header + frames x vertices x 12),
 // an upper estimate for the others (the longest text of every value for OBJ, uncompressed
 // texels for EXR). `what` says how it was computed.
@@ -479,7 +466,7 @@ uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const R
   // The rest mesh beside a cache: one OBJ frame, upper estimate as below (its corner uvs: each
   // distinct one written once).
   const uint64_t rest =
-      CacheNeedsRestMesh(args, ext) ? 64 + nv * 101 + (uvs + DistinctUvCount(rig.corner_uvs)) * 34 + triangles * 102 : 0;
+      CacheNeedsRestMesh(args, ext) ? 64 + nv * 101 + (uvs + formats::DistinctCornerUvCount(rig.corner_uvs)) * 34 + triangles * 102 : 0;
   if (rest > 0) what += " (and the rest mesh)";
   if (ext == ".pc2") {
     what += " x 12 bytes + 32";

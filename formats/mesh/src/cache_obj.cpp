@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "mocap/base/number_text.h"
 #include "mocap/base/file_io.h"
@@ -248,6 +249,13 @@ ParseResult<ObjMesh> ReadObj(const std::string& path, uint64_t max_bytes) {
 
 namespace {
 
+// A (u, v) pair by its bits: the writer's unit of "the same uv".
+uint64_t UvKey(const float* uv) {
+  uint32_t bits[2];
+  std::memcpy(bits, uv, sizeof bits);
+  return (uint64_t{bits[0]} << 32) | bits[1];
+}
+
 // The OBJ text of `t`'s triangles (and uvs) over `positions` (and `normals`, when not empty);
 // with `corner_uvs` (#F x 3 x 2) those instead of t.uvs: each distinct (u, v) once, in order of
 // first use, and the faces' v/t indices per corner.
@@ -281,11 +289,9 @@ std::string ObjText(const skin::Mesh& t, std::span<const float> positions, std::
   }
   std::vector<uint32_t> corner_vt;  // per corner: its 1-based vt
   if (per_corner) {
-    std::unordered_map<uint64_t, uint32_t> index;  // (u, v) bits -> vt
+    std::unordered_map<uint64_t, uint32_t> index;  // UvKey -> vt
     for (size_t c = 0; 2 * c + 1 < corner_uvs.size(); ++c) {
-      uint32_t bits[2];
-      std::memcpy(bits, &corner_uvs[2 * c], sizeof bits);
-      const auto [at, added] = index.try_emplace((uint64_t{bits[0]} << 32) | bits[1], static_cast<uint32_t>(index.size() + 1));
+      const auto [at, added] = index.try_emplace(UvKey(&corner_uvs[2 * c]), static_cast<uint32_t>(index.size() + 1));
       if (added) {
         out += "vt ";
         AppendFloat(out, corner_uvs[2 * c]);
@@ -336,6 +342,12 @@ std::string ObjSequenceFramePath(const std::string& pattern, int64_t frame) {
   if (digits.size() < len) digits.insert(0, len - digits.size(), '0');
   if (frame < 0) digits.insert(0, "-");
   return p.substr(0, b) + digits + p.substr(b + len);
+}
+
+size_t DistinctCornerUvCount(std::span<const float> corner_uvs) {
+  std::unordered_set<uint64_t> seen;
+  for (size_t c = 0; 2 * c + 1 < corner_uvs.size(); ++c) seen.insert(UvKey(&corner_uvs[2 * c]));
+  return seen.size();
 }
 
 bool WriteObj(const std::string& path, const skin::Mesh& mesh, Diagnostics& d) { return WriteObj(path, mesh, {}, d); }

@@ -153,6 +153,8 @@ bool WriteObj(const std::string& path, const skin::Mesh& mesh, Diagnostics& diag
 // The same with a uv per triangle corner (#F x 3 x 2, ObjMesh::corner_uvs) instead of mesh.uvs:
 // each distinct (u, v) written once, the faces' v/t per corner.
 bool WriteObj(const std::string& path, const skin::Mesh& mesh, std::span<const float> corner_uvs, Diagnostics& diagnostics);
+// The "vt" lines that overload writes for `corner_uvs`: its distinct (u, v) pairs, bit for bit.
+size_t DistinctCornerUvCount(std::span<const float> corner_uvs);
 
 // Frame f's file name. `pattern`: a run of '#' is replaced by f zero-padded to the run's
 // length ("walk_####.obj", frame 7 -> "walk_0007.obj"); a pattern without '#' gets "_####"
