@@ -206,10 +206,13 @@ int RunSilhouetteFit(const std::string& model_path, bool json, const std::string
   BodyPose pose;
   if (const int c = LoadPose("scape fit", args.pose, args.frame, input, model.skeleton, pose); c) return c;
   std::string error;
-  const auto space = body::ScapeShapeSpace::Make(model, *solver, pose.pose(), &error);
-  if (!space) {
-    std::fprintf(stderr, "mocap scape fit: error: %s\n", error.c_str());
-    return kExitBadInput;
+  std::optional<body::ScapeShapeSpace> space;  // at the fixed pose; a pose fit makes its own
+  if (!args.fit_pose) {
+    space = body::ScapeShapeSpace::Make(model, *solver, pose.pose(), &error);
+    if (!space) {
+      std::fprintf(stderr, "mocap scape fit: error: %s\n", error.c_str());
+      return kExitBadInput;
+    }
   }
   std::vector<body::SilhouetteView> views;
   if (const int c = LoadViews(args, views); c) return c;
