@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "acclaim_test_util.h"
+#include "first_frame_load.h"
 #include "mocap/formats/asf_amc.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_data.h"
@@ -358,29 +359,13 @@ TEST(AsfAmcIo, FirstFrameLoadMatchesTheWholeLoad) {
     LoadOptions first_only;
     first_only.clip_frames = ClipFrames::kFirst;
     const ParseResult<LoadedMotion> first = LoadAsfAmcFile(path.string(), first_only);
-    EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
-    ASSERT_EQ(first.ok(), whole.ok());
-    if (!whole.ok()) continue;
-    const Clip& a = whole.value->motion.clip;
-    const Clip& b = first.value->motion.clip;
-    EXPECT_EQ(first.value->motion.skeleton.names, whole.value->motion.skeleton.names);
-    EXPECT_EQ(first.value->motion.skeleton.parents, whole.value->motion.skeleton.parents);
-    EXPECT_EQ(first.value->file_frame_count(), a.frame_count);
-    EXPECT_EQ(first.value->source.frame_count, b.frame_count < a.frame_count ? a.frame_count : -1);
-    EXPECT_EQ(whole.value->source.frame_count, -1);
-    EXPECT_EQ(first.value->file_duration_s(), a.duration_s());
-    EXPECT_EQ(b.frame_time_s, a.frame_time_s);
-    EXPECT_EQ(b.rate.ToString(), a.rate.ToString());
-    EXPECT_EQ(b.translation_animated, a.translation_animated);
-    EXPECT_EQ(b.Validate(first.value->motion.skeleton), "");
+    test::ExpectFirstFrameLoadMatches(whole, first);
+    if (!whole.ok() || !first.ok()) continue;
     EXPECT_EQ(first.value->source.units, whole.value->source.units);
     EXPECT_EQ(first.value->source.channels, whole.value->source.channels);
-    if (b.frame_count < a.frame_count) ++fewer;
-    ASSERT_GE(b.frame_count, 1);
-    for (int32_t j = 0; j < b.joint_count; ++j) {
-      EXPECT_EQ(b.rotations[b.index(0, j)].coeffs(), a.rotations[a.index(0, j)].coeffs()) << j;
-      EXPECT_EQ(b.translations[b.index(0, j)], a.translations[a.index(0, j)]) << j;
-    }
+    const int64_t kept = first.value->motion.clip.frame_count;
+    if (kept < whole.value->motion.clip.frame_count) ++fewer;
+    ASSERT_GE(kept, 1);
   }
   EXPECT_GE(fewer, 4u);  // the shared CMU and Endorphin AMCs animate rotations only
 }

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "first_frame_load.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_data.h"
@@ -331,30 +332,13 @@ TEST(BvhIo, FirstFrameLoadMatchesTheWholeLoad) {
   ASSERT_FALSE(files.empty());
   for (const fs::path& path : files) {
     SCOPED_TRACE(path.string());
-    ParseResult<LoadedMotion> whole = LoadBvhFile(path.string(), {});
+    const ParseResult<LoadedMotion> whole = LoadBvhFile(path.string(), {});
     LoadOptions first_only;
     first_only.clip_frames = ClipFrames::kFirst;
-    ParseResult<LoadedMotion> first = LoadBvhFile(path.string(), first_only);
-    EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
-    ASSERT_EQ(first.ok(), whole.ok());
-    if (!whole.ok()) continue;
-    const Clip& a = whole.value->motion.clip;
-    const Clip& b = first.value->motion.clip;
-    EXPECT_EQ(first.value->motion.skeleton.names, whole.value->motion.skeleton.names);
-    EXPECT_EQ(first.value->motion.skeleton.parents, whole.value->motion.skeleton.parents);
-    EXPECT_EQ(b.frame_count, std::min<int64_t>(a.frame_count, 1));
-    EXPECT_EQ(first.value->file_frame_count(), a.frame_count);
-    EXPECT_EQ(first.value->source.frame_count, a.frame_count > 1 ? a.frame_count : -1);
-    EXPECT_EQ(whole.value->source.frame_count, -1);
-    EXPECT_EQ(first.value->file_duration_s(), a.duration_s());
-    EXPECT_EQ(b.frame_time_s, a.frame_time_s);
-    EXPECT_EQ(b.rate.ToString(), a.rate.ToString());
-    EXPECT_EQ(b.translation_animated, a.translation_animated);
-    EXPECT_EQ(b.Validate(first.value->motion.skeleton), "");
-    for (int32_t j = 0; j < b.joint_count && b.frame_count > 0; ++j) {
-      EXPECT_EQ(b.rotations[b.index(0, j)].coeffs(), a.rotations[a.index(0, j)].coeffs()) << j;
-      EXPECT_EQ(b.translations[b.index(0, j)], a.translations[a.index(0, j)]) << j;
-    }
+    const ParseResult<LoadedMotion> first = LoadBvhFile(path.string(), first_only);
+    test::ExpectFirstFrameLoadMatches(whole, first);
+    if (!whole.ok() || !first.ok()) continue;
+    EXPECT_EQ(first.value->motion.clip.frame_count, std::min<int64_t>(whole.value->motion.clip.frame_count, 1));
   }
 }
 
