@@ -74,18 +74,6 @@ void PrintDiagnostics(const mocap::Diagnostics& diagnostics) {
   }
 }
 
-int ExitCodeFor(const mocap::Diagnostics& diagnostics) {
-  if (!diagnostics.HasErrors()) return kExitOk;
-  bool all_lossy = true;
-  for (const mocap::Diagnostic& d : diagnostics.items()) {
-    if (d.severity != mocap::Severity::kError) continue;
-    if (d.code == mocap::DiagCode::kIo) return kExitIo;
-    // An unknown unit refused under --strict is a refused conversion too.
-    if (d.code != mocap::DiagCode::kLossy && d.code != mocap::DiagCode::kUnits) all_lossy = false;
-  }
-  return all_lossy ? kExitFailure : kExitBadInput;
-}
-
 int UsageError(const std::string& command, const std::string& message) {
   std::fprintf(stderr, "mocap %s: error: %s\n", command.c_str(), message.c_str());
   return kExitUsage;
@@ -253,17 +241,12 @@ std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, con
   if (options->fps && formats::FormatFromPath(path) == formats::FileFormat::kBvh) {
     std::fprintf(stderr, "mocap: warning: --fps is ignored for BVH input, which has its own frame time\n");
   }
-  mocap::ParseResult<formats::LoadedMotion> result = formats::LoadMotion(path, *options);
-  if (result.ok()) {
-    exit_code = ApplyInputCoordinates(input, path, result.value->motion, result.diagnostics);
-    if (input.strict) result.diagnostics.PromoteWarnings();
-  }
+  frontend::LoadOutcome result =
+      frontend::LoadMotionWithCoordinates(path, *options, input.coordinates(), input.coordinates_if_undeclared);
   PrintDiagnostics(result.diagnostics);
-  if (!result.ok() || result.diagnostics.HasErrors() || exit_code != kExitOk) {
-    if (exit_code == kExitOk) exit_code = result.diagnostics.HasErrors() ? ExitCodeFor(result.diagnostics) : kExitBadInput;
-    return std::nullopt;
-  }
-  return std::move(*result.value);
+  if (result.exit_code == kExitUsage) std::fprintf(stderr, "mocap: error: %s\n", result.usage_error.c_str());
+  exit_code = result.exit_code;
+  return std::move(result.loaded);
 }
 
 ProgressBar::ProgressBar(std::string label, int64_t total, int64_t min_total)

@@ -18,6 +18,8 @@
 #include "command.h"
 #include "mocap/base/diagnostics.h"
 #include "mocap/formats/motion_io.h"
+#include "mocap/frontend/coordinates.h"
+#include "mocap/frontend/exit_codes.h"
 #include "mocap/skeleton/coordinate_system.h"
 
 namespace mocap::cli {
@@ -35,6 +37,8 @@ struct InputOptions {
   // The unit and axis options describe only inputs whose file declares none (diff: one
   // --units for a BVH beside a glTF); otherwise they override declarations.
   bool coordinates_if_undeclared = false;
+
+  frontend::CoordinateTexts coordinates() const { return {units, up, forward, handedness}; }
 
   // Registers --strict, --max-joints, --max-depth, --max-frames, --max-bytes, --skeleton,
   // --fps, --animation, --units, --up, --forward and --handedness on `command`. `with_fps` =
@@ -80,9 +84,7 @@ struct FileReportArgs {
 // Writes every diagnostic in compiler format ("file:line:col: warning[BVH106]: ...") to stderr.
 void PrintDiagnostics(const mocap::Diagnostics& diagnostics);
 
-// kExitOk when there is no error; kExitIo when an error is an I/O error (kIo); kExitFailure
-// when every error is a refused lossy conversion (kLossy, from --strict); else kExitBadInput.
-int ExitCodeFor(const mocap::Diagnostics& diagnostics);
+using frontend::ExitCodeFor;
 
 // Prints `message` as "mocap <command>: error: <message>" and returns kExitUsage.
 int UsageError(const std::string& command, const std::string& message);
@@ -130,42 +132,23 @@ int ApplyInputCoordinates(const InputOptions& input, const std::string& path, Mo
                           mocap::Diagnostics& diagnostics);
 
 // The coordinates a command writes or reports in: --out-units, --out-up, --out-forward and
-// --out-handedness over `base` (the input's own coordinates, usually).
-struct OutputCoordinateOptions {
-  std::string units, up, forward, handedness;
-
+// --out-handedness over `base` (the input's own coordinates, usually; see frontend::CoordinateTexts).
+struct OutputCoordinateOptions : frontend::CoordinateTexts {
   // `what`: the help text's subject ("the output", "reported positions").
   void Register(CLI::App& command, const std::string& what, bool with_axes = true);
-  bool given() const { return !units.empty() || !up.empty() || !forward.empty() || !handedness.empty(); }
-  // `base` with the options applied (origin kOption). False with `error` when an option does
-  // not parse, or when --out-units is given for a motion whose unit is unknown.
-  bool Resolve(const CoordinateSystem& base, CoordinateSystem& out, std::string& error) const;
 };
 
-// The unit and axes of a motion before and after the output coordinates were applied.
-struct CoordinateReport {
-  CoordinateSystem input, output;
-  CoordinateChange change;
-};
-
-// True for the formats that carry any unit and axes as written (BVH, ASF, AMC).
-bool IsEulerFormat(formats::FileFormat format);
-// glTF and Collada outputs are metres, +y up (their writers convert; the options are refused);
-// BVH and ASF/AMC carry any unit and axes: the input's, or `options`' (--out-units, ...).
-// Converts `motion` to them, notes the change and what the output format cannot declare (a
-// BVH has no unit, neither has axes) at `out_path`. False with a usage error in `error`.
-bool ApplyOutputCoordinateOptions(const OutputCoordinateOptions& options, formats::FileFormat out_format,
-                                  const std::string& out_path, Motion& motion, CoordinateReport& report,
-                                  mocap::Diagnostics& diagnostics, std::string& error);
-
-// "cm (declared)", "unknown (values as written)" and "+y up, +z forward, right-handed
-// (assumed)": a motion's unit and axes with their origin, for people.
-std::string DescribeUnit(const CoordinateSystem& coords);
-std::string DescribeAxes(const CoordinateSystem& coords);
-// The same as JSON: {"meters_per_unit": 0.01 | null, "unit": "cm" | null, "origin": ...} and
-// {"up": "+y", "forward": "+z", "handedness": "right", "origin": ...}.
-nlohmann::ordered_json UnitJson(const CoordinateSystem& coords);
-nlohmann::ordered_json AxesJson(const CoordinateSystem& coords);
+using frontend::AxesJson;
+using frontend::CoordinateReport;
+using frontend::DescribeAxes;
+using frontend::DescribeUnit;
+using frontend::IsEulerFormat;
+using frontend::UnitJson;
+inline bool ApplyOutputCoordinateOptions(const OutputCoordinateOptions& options, formats::FileFormat out_format,
+                                         const std::string& out_path, Motion& motion, CoordinateReport& report,
+                                         mocap::Diagnostics& diagnostics, std::string& error) {
+  return frontend::ApplyOutputCoordinates(options, out_format, out_path, motion, report, diagnostics, error);
+}
 
 // Loads a motion with the common options (including the coordinate options); prints
 // diagnostics. Returns nullopt and sets `exit_code` on failure. `frames`: which frames the

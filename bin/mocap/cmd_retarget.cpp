@@ -149,31 +149,20 @@ int RunRetarget(const RetargetArgs& args) {
   target_input.handedness.clear();
   std::optional<Skeleton> target = LoadTargetSkeleton(args.to, target_input, exit_code);
   if (!target) return exit_code;
-  // Bone directions are compared in one world: the source turned into the target's axes. Units
-  // stay: --root-scale none scales by their ratio, auto by the leg lengths.
-  CoordinateSystem source_in_target_axes = source->motion.skeleton.coords;
-  source_in_target_axes.axes = target->coords.axes;
-  source_in_target_axes.axes_origin = target->coords.axes_origin;
-  ChangeCoordinates(source->motion, source_in_target_axes);
-
   retarget::JointMapOptions map_options;
   map_options.user = user ? &*user : nullptr;
-  const retarget::JointMap map = retarget::BuildJointMap(source->motion.skeleton, *target, map_options);
+  retarget::RetargetOutcome retargeted = retarget::RetargetMotion(std::move(source->motion), *target, map_options, options);
   mocap::Diagnostics diagnostics;
   const mocap::SourceLocation map_where = mocap::SourceLocation::File(args.map.empty() ? args.to : args.map);
-  AppendAt(retarget::MapDiagnostics(map), map_where, diagnostics);
-  if (map.pairs.empty()) {
+  AppendAt(retargeted.diagnostics, map_where, diagnostics);
+  if (!retargeted.ok()) {
     PrintDiagnostics(diagnostics);
     return kExitBadInput;
   }
-  const retarget::Retargeter retargeter(source->motion.skeleton, *target, map, source->motion.clip);
-  retarget::RetargetResult result = retargeter.Run(source->motion.clip, options);
-  AppendAt(result.diagnostics, map_where, diagnostics);
-
-  Motion out{*target, std::move(result.clip)};
-  // Measured in the target's own units and axes, before the output's are applied.
-  const retarget::DirectionStats directions =
-      retarget::BoneDirectionAgreement(source->motion.skeleton, source->motion.clip, out.skeleton, out.clip, map);
+  const retarget::JointMap& map = retargeted.map;
+  const retarget::RetargetResult& result = retargeted.result;
+  const retarget::DirectionStats& directions = retargeted.directions;
+  Motion& out = retargeted.motion;
   CoordinateReport coordinates;
   if (std::string error;
       !ApplyOutputCoordinateOptions(args.output, formats::FormatFromPath(args.out), args.out, out, coordinates, diagnostics, error)) {
@@ -187,7 +176,7 @@ int RunRetarget(const RetargetArgs& args) {
 
   PrintRetargetSummary(args, map, result, directions);
   if (!args.report.empty()) {
-    WriteRetargetReport(args, map, source->motion.skeleton, out.skeleton, result, directions, diagnostics);
+    WriteRetargetReport(args, map, retargeted.source, out.skeleton, result, directions, diagnostics);
   }
   PrintDiagnostics(diagnostics);
   return ExitCodeFor(diagnostics);

@@ -9,16 +9,17 @@
 #include <string>
 #include <vector>
 
+#include "mocap/frontend/exit_codes.h"
+
 namespace mocap::cli {
 
-// Stable exit codes (documented in README.md).
-enum ExitCode : int {
-  kExitOk = 0,         // success
-  kExitFailure = 1,    // validation or conformance failure (e.g. diff over tolerance)
-  kExitUsage = 2,      // bad command line
-  kExitBadInput = 3,   // input file malformed
-  kExitIo = 4,         // file cannot be read or written
-};
+// Stable exit codes (documented in README.md), shared with the Python package.
+using frontend::ExitCode;
+using frontend::kExitBadInput;
+using frontend::kExitFailure;
+using frontend::kExitIo;
+using frontend::kExitOk;
+using frontend::kExitUsage;
 
 // A subcommand adds itself to `app` and stores the exit code of its run in `exit_code`.
 using CommandSetup = std::function<void(CLI::App& app, int& exit_code)>;

@@ -580,4 +580,27 @@ DirectionStats BoneDirectionAgreement(const Skeleton& source, const Clip& source
   return st;
 }
 
+RetargetOutcome RetargetMotion(Motion source, const Skeleton& target, const JointMapOptions& map_options,
+                               const RetargetOptions& options) {
+  RetargetOutcome out;
+  // Bone directions are compared in one world: the source turned into the target's axes.
+  CoordinateSystem source_in_target_axes = source.skeleton.coords;
+  source_in_target_axes.axes = target.coords.axes;
+  source_in_target_axes.axes_origin = target.coords.axes_origin;
+  ChangeCoordinates(source, source_in_target_axes);
+  out.source = std::move(source.skeleton);
+  out.map = BuildJointMap(out.source, target, map_options);
+  out.diagnostics.Append(MapDiagnostics(out.map));
+  out.motion.skeleton = target;
+  if (!out.ok()) return out;
+  const Retargeter retargeter(out.source, out.motion.skeleton, out.map, source.clip);
+  out.result = retargeter.Run(source.clip, options);
+  out.diagnostics.Append(out.result.diagnostics);
+  out.motion.clip = std::move(out.result.clip);
+  out.result.clip = Clip();
+  // Measured in the target's own units and axes.
+  out.directions = BoneDirectionAgreement(out.source, source.clip, out.motion.skeleton, out.motion.clip, out.map);
+  return out;
+}
+
 }  // namespace mocap::retarget

@@ -135,4 +135,19 @@ struct DirectionStats {
 DirectionStats BoneDirectionAgreement(const Skeleton& source, const Clip& source_clip, const Skeleton& target,
                                       const Clip& target_clip, const JointMap& map);
 
+// One whole retargeting, as `mocap retarget` and mocapkit.retarget run it: the source is
+// turned into the target's axes (units stay: the root scale takes care of them), the joints
+// are mapped, the clip is retargeted and the bone directions of the result are measured.
+struct RetargetOutcome {
+  Skeleton source;                 // the source skeleton in the target's axes
+  Motion motion;                   // the target skeleton with the retargeted clip
+  JointMap map;
+  RetargetResult result;           // its clip moved into `motion`
+  DirectionStats directions;
+  Diagnostics diagnostics;         // the map's and the run's (kRetargetMapping, no location)
+  bool ok() const { return !map.pairs.empty(); }  // false: nothing could be mapped (an error says so)
+};
+RetargetOutcome RetargetMotion(Motion source, const Skeleton& target, const JointMapOptions& map_options,
+                               const RetargetOptions& options);
+
 }  // namespace mocap::retarget
