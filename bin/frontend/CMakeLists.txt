@@ -5,6 +5,9 @@
 # package (python/) both use it, so that a file gives the same result and the same error
 # through either.
 mocap_add_library(frontend
-  SOURCES src/exit_codes.cpp src/coordinates.cpp src/diff_report.cpp
-  PUBLIC_DEPS mocap::formats nlohmann_json::nlohmann_json
-  PRIVATE_DEPS mocap::fbx mocap::retarget)
+  SOURCES src/exit_codes.cpp src/coordinates.cpp src/diff_report.cpp src/mesh_rig.cpp
+  PUBLIC_DEPS mocap::formats mocap::gltf mocap::skin nlohmann_json::nlohmann_json
+  PRIVATE_DEPS mocap::fbx mocap::retarget mocap::makehuman mocap::mesh)
+if(TARGET mocap::assimp)
+  target_link_libraries(mocap_frontend PRIVATE mocap::assimp)
+endif()

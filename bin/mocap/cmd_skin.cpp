@@ -24,20 +24,16 @@
 #include "mocap/base/sha256.h"
 #include "mocap/body/scape_body.h"
 #include "scape_cli.h"
-#ifdef MOCAP_HAVE_ASSIMP
-#include "mocap/formats/assimp_io.h"
-#endif
 #include "mocap/formats/fbx.h"
 #include "mocap/formats/gltf.h"
-#include "mocap/formats/makehuman.h"
 #ifdef MOCAP_HAVE_OPENEXR
 #include "mocap/formats/vat.h"
 #endif
 #include "mocap/formats/vertex_cache.h"
+#include "mocap/frontend/mesh_rig.h"
 #include "mocap/retarget/motion_driver.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/skeleton/resample.h"
-#include "mocap/skin/auto_weights.h"
 #include "mocap/skin/mesh_normals.h"
 #include "mocap/skin/skinner.h"
 
@@ -78,138 +74,52 @@ struct ScapeRig {
   std::optional<body::ScapeBody> body;
 };
 
-// A skeleton and the meshes bound to it, in output vertex order.
-struct Rig {
-  Skeleton skeleton;
-  std::vector<skin::SkinnedMesh> meshes;
-  std::vector<float> corner_uvs;  // a MakeHuman body's uvs per triangle corner (#F x 3 x 2), or empty
-  std::string description;
+// A skeleton and the meshes bound to it, in output vertex order (frontend::MeshRig), and what
+// drives it when it is not a motion through MotionDriver.
+struct Rig : frontend::MeshRig {
   // Skinned glTF driven by its own animation: evaluated exactly at each time through the
   // glTF sampler (not through the uniformly resampled clip).
-  std::optional<formats::GltfAsset> gltf;
-  int32_t gltf_animation = -1;
-  std::vector<int32_t> node_of_joint;
+  std::optional<frontend::GltfOwnAnimation> gltf;
   // --scape: the body; `meshes` then holds its rest mesh (in that shape), without a binding.
   std::unique_ptr<ScapeRig> scape;
 };
 
+frontend::MeshRigOptions RigOptions(const SkinArgs& args) {
+  frontend::MeshRigOptions options;
+  options.strict = args.input.strict;
+  options.limits = args.input.limits;
+  options.include_helpers = args.include_helpers;
+  options.auto_weights = args.auto_weights;
+  options.auto_influences = args.auto_influences;
+  options.threads = args.threads;
+  return options;
+}
 
 int Fail(const std::string& message, int code) {
   std::fprintf(stderr, "mocap skin: error: %s\n", message.c_str());
   return code;
 }
 
-// Skinned glTF -> rig (every skinned primitive, in node/primitive order) and optionally its
-// own first/selected animation as a motion.
-int LoadGltfRig(const std::string& path, const SkinArgs& args, Rig& rig, std::optional<Motion>* own_motion) {
-  formats::GltfReadOptions ro;
-  ro.strict = args.input.strict;
-  ro.limits = args.input.limits;
-  auto asset = formats::ReadGltfFile(path, ro);
-  PrintDiagnostics(asset.diagnostics);
-  if (!asset.ok()) return ExitCodeFor(asset.diagnostics);
-  formats::GltfCanonicalOptions co;
-  int32_t animation = -1;
-  if (own_motion && !asset.value->animations.empty()) {
-    const auto a = formats::FindGltfAnimation(*asset.value, args.input.animation);
-    if (!a) return Fail("animation '" + args.input.animation + "' not found in " + path, kExitUsage);
-    animation = *a;
-    co.animations = {animation};
-  } else {
-    co.animations = {};
-    if (!asset.value->animations.empty()) co.animations = {0};
-  }
-  auto canon = formats::ToCanonical(*asset.value, co);
-  PrintDiagnostics(canon.diagnostics);
-  if (!canon.ok()) return ExitCodeFor(canon.diagnostics);
-  if (canon.value->skinned.empty()) return Fail(path + ": no skinned mesh", kExitBadInput);
-  rig.skeleton = canon.value->skeleton;
-  for (const auto& p : canon.value->skinned) rig.meshes.push_back(p.skinned);
-  rig.description = "glTF " + std::to_string(rig.meshes.size()) + " skinned primitive(s)";
-  if (own_motion) {
-    rig.node_of_joint = canon.value->node_of_joint;
-    rig.gltf_animation = animation;
-    rig.gltf = std::move(*asset.value);
-    if (animation < 0 || canon.value->clips.empty()) {
-      *own_motion = Motion{rig.skeleton, Clip::AtRest(rig.skeleton, 1, 1.0 / 30.0)};
-    } else {
-      *own_motion = Motion{rig.skeleton, canon.value->clips[0]};
-    }
-  }
+// MOTION's own skinned glTF: the rig and its animation (--animation) as the motion.
+int LoadOwnGltfRig(const SkinArgs& args, Rig& rig, std::optional<Motion>& motion) {
+  mocap::Diagnostics diagnostics;
+  std::string error;
+  rig.gltf.emplace();
+  const int rc = frontend::LoadGltfRig(args.motion, RigOptions(args), rig, &*rig.gltf, args.input.animation, diagnostics, error);
+  PrintDiagnostics(diagnostics);
+  if (rc != kExitOk) return error.empty() ? rc : Fail(error, rc);
+  motion = rig.gltf->motion;
   return kExitOk;
 }
 
+// --mesh MESH (see frontend::LoadMeshRig) for `motion`.
 int LoadRig(const SkinArgs& args, const Motion& motion, Rig& rig) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const std::string ext = formats::LowerExtension(args.mesh);
-  if (fs::is_directory(args.mesh, ec) || ext == ".mhskel") {
-    formats::MakeHumanPaths paths;
-    if (ext == ".mhskel") {
-      paths.skeleton = args.mesh;
-      paths.obj = (fs::path(args.mesh).parent_path() / "base.obj").string();
-    } else {
-      paths = formats::MakeHumanFolderPaths(args.mesh);
-    }
-    formats::MakeHumanOptions mo;
-    mo.include_helpers = args.include_helpers;
-    mo.max_bytes = args.input.limits.max_bytes;
-    auto body = formats::LoadMakeHuman(paths, mo);
-    PrintDiagnostics(body.diagnostics);
-    if (!body.ok()) return ExitCodeFor(body.diagnostics);
-    rig.skeleton = body.value->skeleton;
-    rig.meshes.push_back(body.value->skinned);
-    rig.corner_uvs = body.value->corner_uvs;
-    rig.description = "MakeHuman body, " + std::to_string(body.value->skinned.mesh.vertex_count()) + " vertices";
-    return kExitOk;
-  }
-  if (ext == ".obj") {
-    auto obj = formats::ReadObj(args.mesh, args.input.limits.max_bytes);
-    PrintDiagnostics(obj.diagnostics);
-    if (!obj.ok()) return ExitCodeFor(obj.diagnostics);
-    skin::SkinnedMesh sm;
-    sm.mesh = obj.value->mesh;
-    if (sm.mesh.normals.empty()) skin::ComputeVertexNormals(sm.mesh);
-    rig.skeleton = motion.skeleton;
-    const std::vector<Mat4> rest = RestModelTransforms(rig.skeleton);
-    const auto segments = skin::BoneSegments(rig.skeleton, rest);
-    skin::FixedInfluences w;
-    if (args.auto_weights == "rigid") {
-      w = skin::AutoRigidWeights(sm.mesh, segments);
-    } else {
-      skin::AutoWeightOptions ao;
-      ao.influences = args.auto_influences;
-      ao.thread_count = args.threads;
-      w = skin::AutoSmoothWeights(sm.mesh, segments, ao);
-    }
-    sm.binding = skin::BindToSkeleton(rig.skeleton, rest, w);
-    rig.meshes.push_back(std::move(sm));
-    rig.description = "OBJ with automatic " + args.auto_weights + " weights on the motion's skeleton";
-    return kExitOk;
-  }
-  if (ext == ".glb" || ext == ".gltf") return LoadGltfRig(args.mesh, args, rig, nullptr);
-  if (ext == ".fbx" || ext == ".dae") {
-#ifndef MOCAP_HAVE_ASSIMP
-    return Fail("--mesh: this build has no Assimp interchange for .fbx/.dae (MOCAP_WITH_ASSIMP=OFF)", kExitUsage);
-#else
-    formats::AssimpImportOptions ao;
-    ao.limits = args.input.limits;
-    ao.strict = args.input.strict;
-    auto scene = formats::ImportWithAssimp(args.mesh, ao);
-    PrintDiagnostics(scene.diagnostics);
-    if (!scene.ok()) return ExitCodeFor(scene.diagnostics);
-    if (scene.value->skinned_meshes.empty()) return Fail(args.mesh + ": no skinned mesh (no mesh with bones)", kExitBadInput);
-    rig.skeleton = std::move(scene.value->skeleton);
-    rig.meshes = std::move(scene.value->skinned_meshes);
-    size_t vertices = 0;
-    for (const auto& sm : rig.meshes) vertices += sm.mesh.vertex_count();
-    rig.description = "Assimp " + ext.substr(1) + ", " + std::to_string(rig.meshes.size()) + " skinned mesh(es), " +
-                      std::to_string(vertices) + " vertices";
-    return kExitOk;
-#endif
-  }
-  return Fail("--mesh: unsupported mesh '" + args.mesh + "' (MakeHuman folder or .mhskel, .obj, .glb, .gltf, .fbx, .dae)",
-              kExitUsage);
+  mocap::Diagnostics diagnostics;
+  std::string error;
+  const int rc = frontend::LoadMeshRig(args.mesh, RigOptions(args), &motion.skeleton, rig, diagnostics, error);
+  PrintDiagnostics(diagnostics);
+  if (rc != kExitOk && !error.empty()) return Fail("--mesh: " + error, rc);
+  return rc;
 }
 
 // Sample times: --times list, --fps over the clip's duration, else the clip's frames.
@@ -331,7 +241,7 @@ int LoadMotionAndRig(const SkinArgs& args, Rig& rig, std::optional<Motion>& moti
   if (args.mesh.empty()) {
     const std::string motion_ext = formats::LowerExtension(args.motion);
     if (motion_ext != ".glb" && motion_ext != ".gltf") return UsageError("skin", "--mesh is required unless MOTION is a skinned glTF");
-    return LoadGltfRig(args.motion, args, rig, &motion);
+    return LoadOwnGltfRig(args, rig, motion);
   }
   int rc = kExitOk;
   auto loaded = LoadForCommand(args.motion, args.input, rc);
@@ -340,24 +250,10 @@ int LoadMotionAndRig(const SkinArgs& args, Rig& rig, std::optional<Motion>& moti
   return LoadRig(args, *motion, rig);
 }
 
-// The motion in the rig's unit and axes, so that root translations move the mesh the right
-// distance; a motion or rig whose unit is unknown is taken to be in the other's (a note).
+// The motion in the rig's unit and axes (a note says what changed).
 void AlignMotionToRig(const std::string& motion_path, const Rig& rig, Motion& motion) {
-  const CoordinateSystem& from = motion.skeleton.coords;
-  CoordinateSystem to = rig.skeleton.coords;
-  if (!to.unit_known()) {
-    to.meters_per_unit = from.meters_per_unit;
-    to.unit_origin = from.unit_origin;
-  }
-  const CoordinateChange change = ChangeCoordinates(motion, to);
-  if (!from.unit_known() && to.unit_known()) {
-    std::fprintf(stderr, "mocap skin: note: %s declares no unit: taken as the mesh's %s (give --units otherwise)\n",
-                 motion_path.c_str(), UnitName(to.meters_per_unit).c_str());
-  } else if (change.scale != 1.0 || !(from.axes == to.axes)) {
-    std::fprintf(stderr, "mocap skin: note: motion converted to the mesh's coordinates: %s -> %s, %s\n",
-                 UnitName(from.meters_per_unit).c_str(), UnitName(to.meters_per_unit).c_str(),
-                 AxisSystemName(to.axes).c_str());
-  }
+  const std::string note = frontend::AlignMotionToRig(motion_path, rig, motion);
+  if (!note.empty()) std::fprintf(stderr, "mocap skin: note: %s\n", note.c_str());
 }
 
 // Prints the errors of `diagnostics` as "mocap skin: error: ..." and returns `code`.
@@ -370,35 +266,18 @@ int Fail(const mocap::Diagnostics& diagnostics, int code) {
 
 // One Skinner per mesh; notes on the weights conversion, refusals under --strict.
 int MakeSkinners(const SkinArgs& args, skin::SkinningMethod method, const Rig& rig,
-                 std::vector<skin::Skinner>& skinners, size_t& total_vertices, bool& with_normals) {
-  skinners.resize(rig.meshes.size());
-  total_vertices = 0;
-  with_normals = true;
-  for (size_t m = 0; m < rig.meshes.size(); ++m) {
-    skin::SkinnerOptions so;
-    so.method = method;
-    so.max_influences = args.influences;
-    so.blend_dqs_amount = static_cast<float>(std::clamp(args.blend_amount, 0.0, 1.0));
-    so.thread_count = args.threads;
-    so.double_precision = args.precision == "double";
-    skin::WeightReport report;
-    mocap::Diagnostics d;
-    if (!skinners[m].Init(rig.meshes[m], so, report, d)) return Fail(d, kExitBadInput);
-    if (!report.ok()) return Fail("mesh " + std::to_string(m) + " weights: " + report.Summary(), kExitBadInput);
-    if (report.vertices_truncated || report.vertices_renormalized) {
-      // Dropping influences approximates the mesh: under --strict that fails before anything
-      // is written (renormalizing alone changes nothing a reader could see).
-      if (args.input.strict && report.vertices_truncated) {
-        return Fail("--strict: mesh " + std::to_string(m) + " weights: " + report.Summary() +
-                        " (raise --influences, at most 8, to keep more)",
-                    kExitBadInput);
-      }
-      std::fprintf(stderr, "mocap skin: note: mesh %zu weights: %s\n", m, report.Summary().c_str());
-    }
-    total_vertices += rig.meshes[m].mesh.vertex_count();
-    with_normals = with_normals && skinners[m].has_normals();
-  }
-  return kExitOk;
+                 std::vector<skin::Skinner>& skinners, bool& with_normals) {
+  skin::SkinnerOptions so;
+  so.method = method;
+  so.max_influences = args.influences;
+  so.blend_dqs_amount = static_cast<float>(std::clamp(args.blend_amount, 0.0, 1.0));
+  so.thread_count = args.threads;
+  so.double_precision = args.precision == "double";
+  std::vector<std::string> notes;
+  std::string error;
+  const int rc = frontend::MakeSkinners(rig, so, args.input.strict, skinners, with_normals, notes, error);
+  for (const std::string& note : notes) std::fprintf(stderr, "mocap skin: note: %s\n", note.c_str());
+  return rc == kExitOk ? rc : Fail(error, rc);
 }
 
 // Where the frames go: skinned vertices into a .pc2/.mdd/.obj sequence/.exr, or, for
@@ -678,9 +557,10 @@ void RigPose(const Rig& rig, const retarget::MotionDriver& driver, double t, std
     driver.Evaluate(t, model);
     return;
   }
-  const std::vector<Mat4> world = formats::SampleNodeWorld(*rig.gltf, rig.gltf_animation, std::span<const double>(&t, 1));
-  model.resize(rig.node_of_joint.size());
-  for (size_t j = 0; j < model.size(); ++j) model[j] = world[static_cast<size_t>(rig.node_of_joint[j])];
+  const frontend::GltfOwnAnimation& own = *rig.gltf;
+  const std::vector<Mat4> world = formats::SampleNodeWorld(own.asset, own.animation, std::span<const double>(&t, 1));
+  model.resize(own.node_of_joint.size());
+  for (size_t j = 0; j < model.size(); ++j) model[j] = world[static_cast<size_t>(own.node_of_joint[j])];
 }
 
 // The frames of a SCAPE body at the sample times: the retargeted clip sampled at each time (its
@@ -754,22 +634,6 @@ void ChangeStreams(const CoordinateChange& change, std::vector<float>& positions
   normals.swap(streams.normals);
 }
 
-// Skins every mesh at `model` into the combined vertex streams.
-bool SkinAll(std::vector<skin::Skinner>& skinners, const Rig& rig, const std::vector<Mat4>& model, bool want_normals,
-             std::vector<float>& positions, std::vector<float>& normals, size_t& failed_mesh) {
-  size_t offset = 0;
-  for (size_t m = 0; m < skinners.size(); ++m) {
-    const size_t n = rig.meshes[m].mesh.vertex_count() * 3;
-    std::span<float> pn = want_normals ? std::span<float>(normals).subspan(offset, n) : std::span<float>();
-    if (!skinners[m].Run(model, std::span<float>(positions).subspan(offset, n), pn)) {
-      failed_mesh = m;
-      return false;
-    }
-    offset += n;
-  }
-  return true;
-}
-
 int RunSkin(const SkinArgs& args) {
   const std::string out_ext = formats::LowerExtension(args.out);
   if (int rc = CheckSkinArgs(args, out_ext); rc != kExitOk) return rc;
@@ -816,8 +680,10 @@ int RunSkin(const SkinArgs& args) {
   bool with_normals = true;
   if (rig.scape) {
     total_vertices = rig.scape->model.vertex_count();  // normals come from each frame's triangles
-  } else if (int rc = MakeSkinners(args, method, rig, skinners, total_vertices, with_normals); rc != kExitOk) {
+  } else if (int rc = MakeSkinners(args, method, rig, skinners, with_normals); rc != kExitOk) {
     return rc;
+  } else {
+    total_vertices = rig.vertex_count();
   }
   if (total_vertices > 0xffffffffull) return Fail("too many vertices", kExitBadInput);
   std::string budget_what;
@@ -853,7 +719,7 @@ int RunSkin(const SkinArgs& args) {
       ModelToLocal(rig.skeleton, model, static_cast<int64_t>(f), out.clip);
     } else {
       size_t failed_mesh = 0;
-      if (!rig.scape && !SkinAll(skinners, rig, model, out.want_normals, positions, normals, failed_mesh)) {
+      if (!rig.scape && !frontend::SkinAll(skinners, rig, model, positions, out.want_normals ? std::span<float>(normals) : std::span<float>(), failed_mesh)) {
         return Fail("skinning failed on mesh " + std::to_string(failed_mesh), kExitBadInput);
       }
       if (!output_change.is_identity()) ChangeStreams(output_change, positions, normals);
