@@ -40,6 +40,32 @@ endif()
 # The folder tree is the layering: base <- skeleton <- skin <- formats/*, skeleton <- retarget,
 # skeleton + skin <- body, bin -> all. Each library adds only its own include/ directory, so a
 # library can include another's headers only when it links it.
+# The Python package (python/): on by default when pybind11 and Debian's Python are found and no
+# sanitizer is built in (an instrumented module cannot be loaded into an uninstrumented python3).
+set(_mocap_python_default OFF)
+if(NOT MOCAP_SANITIZE AND NOT MOCAP_BUILD_FUZZERS)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, with its NumPy and pytest
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module QUIET)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python_FOUND AND pybind11_FOUND)
+    set(_mocap_python_default ON)
+  endif()
+endif()
+option(MOCAP_BUILD_PYTHON "Build the Python package mocapkit (pybind11)" ${_mocap_python_default})
+if(MOCAP_BUILD_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(pybind11 CONFIG REQUIRED)
+  # The libraries are linked into the extension module too.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-fno-semantic-interposition)  # PIC without giving up inlining in the libraries
+  endif()
+endif()
+
 add_subdirectory(base)
 add_subdirectory(skeleton)
 add_subdirectory(skin)
@@ -47,6 +73,9 @@ add_subdirectory(retarget)
 add_subdirectory(formats)
 add_subdirectory(body)
 add_subdirectory(bin)
+if(MOCAP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(MOCAP_BUILD_TESTS)
   enable_testing()

@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libfast-float-dev libtbb-dev
   libnanoflann-dev  # KD-trees of registration and deformation transfer
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-venv  # the Python package and its tests
   zlib1g-dev  # the FBX writer's compressed arrays
   nodejs npm
 )

@@ -106,28 +106,10 @@ void PrintRetargetSummary(const RetargetArgs& args, const retarget::JointMap& ma
 }
 
 // --report: the mapping report with the figures of the run.
-void WriteRetargetReport(const RetargetArgs& args, const retarget::JointMap& map, const Skeleton& source,
-                         const Skeleton& target, const retarget::RetargetResult& result,
-                         const retarget::DirectionStats& directions, mocap::Diagnostics& diagnostics) {
-  nlohmann::json report = nlohmann::json::parse(retarget::MappingReportJson(map, source, target), nullptr, false);
+void WriteRetargetReport(const RetargetArgs& args, const retarget::RetargetOutcome& outcome, mocap::Diagnostics& diagnostics) {
+  nlohmann::json report = nlohmann::json::parse(retarget::RetargetReportJson(outcome, args.feet), nullptr, false);
   report["source_file"] = args.in;
   report["target_file"] = args.to;
-  report["root_scale"] = result.root_scale;
-  report["ground_offset"] = result.ground_offset;
-  report["source_leg_length"] = result.source_leg_length;
-  report["target_leg_length"] = result.target_leg_length;
-  report["bone_directions"] = {{"bones", directions.bones}, {"mean_deg", directions.mean_deg},
-                               {"max_deg", directions.max_deg}, {"worst_bone", directions.worst_bone}};
-  report["feet"] = {{"mode", args.feet},
-                    {"contact_frames", result.feet.contact_frames},
-                    {"contact_intervals", result.feet.contact_intervals},
-                    {"source_skating", result.feet.source_skating},
-                    {"target_skating_before", result.feet.target_skating_before},
-                    {"target_skating_after", result.feet.target_skating_after},
-                    {"ik_unreachable_frames", result.feet.ik_unreachable_frames}};
-  std::vector<std::string> warnings;
-  for (const mocap::Diagnostic& d : result.diagnostics.items()) warnings.push_back(d.message);
-  report["warnings"] = warnings;
   mocap::WriteFileBytes(args.report, JsonText(report, 2), diagnostics);
 }
 
@@ -176,7 +158,7 @@ int RunRetarget(const RetargetArgs& args) {
 
   PrintRetargetSummary(args, map, result, directions);
   if (!args.report.empty()) {
-    WriteRetargetReport(args, map, retargeted.source, out.skeleton, result, directions, diagnostics);
+    WriteRetargetReport(args, retargeted, diagnostics);
   }
   PrintDiagnostics(diagnostics);
   return ExitCodeFor(diagnostics);

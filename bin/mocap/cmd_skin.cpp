@@ -311,26 +311,6 @@ std::string RestMeshPath(const std::string& out) {
   return (p.parent_path() / (p.stem().string() + "_rest.obj")).string();
 }
 
-// The rig's meshes as one, in the cache's vertex order and coordinates: positions, triangles,
-// and uvs and normals when every mesh has them.
-skin::Mesh CombinedRestMesh(const Rig& rig) {
-  skin::Mesh m;
-  m.name = "rest";
-  bool uvs = true, normals = true;
-  for (const auto& sm : rig.meshes) {
-    uvs = uvs && !sm.mesh.uvs.empty();
-    normals = normals && !sm.mesh.normals.empty();
-  }
-  for (const auto& sm : rig.meshes) {
-    const auto base = static_cast<uint32_t>(m.vertex_count());
-    m.positions.insert(m.positions.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
-    if (uvs) m.uvs.insert(m.uvs.end(), sm.mesh.uvs.begin(), sm.mesh.uvs.end());
-    if (normals) m.normals.insert(m.normals.end(), sm.mesh.normals.begin(), sm.mesh.normals.end());
-    for (uint32_t i : sm.mesh.triangles) m.triangles.push_back(base + i);
-  }
-  return m;
-}
-
 // The bytes the output will take: exact for .pc2 and .mdd (header + frames x vertices x 12),
 // an upper estimate for the others (the longest text of every value for OBJ, uncompressed
 // texels for EXR). `what` says how it was computed.
@@ -507,7 +487,7 @@ void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutp
   if (out.ext == ".mdd") out.mdd.Close(out.d);
   if (CacheNeedsRestMesh(args, out.ext) && !out.d.HasErrors()) {
     // In the cache's units and axes; a mirror reverses the triangles' winding, and their corner uvs with them.
-    skin::Mesh rest = CombinedRestMesh(rig);
+    skin::Mesh rest = rig.Combined();
     std::vector<float> corner_uvs = rig.corner_uvs;
     skin::ChangeCoordinates(rest, out.change);
     if (out.change.mirrors()) {

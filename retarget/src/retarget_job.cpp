@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <limits>
 
+#include <nlohmann/json.hpp>
+
 #include "pose_fk.h"
 
 namespace mocap::retarget {
@@ -601,6 +603,30 @@ RetargetOutcome RetargetMotion(Motion source, const Skeleton& target, const Join
   // Measured in the target's own units and axes.
   out.directions = BoneDirectionAgreement(out.source, source.clip, out.motion.skeleton, out.motion.clip, out.map);
   return out;
+}
+
+std::string RetargetReportJson(const RetargetOutcome& outcome, const std::string& feet_mode) {
+  const RetargetResult& result = outcome.result;
+  const DirectionStats& directions = outcome.directions;
+  nlohmann::json report =
+      nlohmann::json::parse(MappingReportJson(outcome.map, outcome.source, outcome.motion.skeleton), nullptr, false);
+  report["root_scale"] = result.root_scale;
+  report["ground_offset"] = result.ground_offset;
+  report["source_leg_length"] = result.source_leg_length;
+  report["target_leg_length"] = result.target_leg_length;
+  report["bone_directions"] = {{"bones", directions.bones}, {"mean_deg", directions.mean_deg},
+                               {"max_deg", directions.max_deg}, {"worst_bone", directions.worst_bone}};
+  report["feet"] = {{"mode", feet_mode},
+                    {"contact_frames", result.feet.contact_frames},
+                    {"contact_intervals", result.feet.contact_intervals},
+                    {"source_skating", result.feet.source_skating},
+                    {"target_skating_before", result.feet.target_skating_before},
+                    {"target_skating_after", result.feet.target_skating_after},
+                    {"ik_unreachable_frames", result.feet.ik_unreachable_frames}};
+  std::vector<std::string> warnings;
+  for (const Diagnostic& d : result.diagnostics.items()) warnings.push_back(d.message);
+  report["warnings"] = warnings;
+  return report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace mocap::retarget

@@ -24,6 +24,24 @@ size_t MeshRig::vertex_count() const {
   return n;
 }
 
+skin::Mesh MeshRig::Combined() const {
+  skin::Mesh m;
+  m.name = "rest";
+  bool uvs = true, normals = true;
+  for (const auto& sm : meshes) {
+    uvs = uvs && !sm.mesh.uvs.empty();
+    normals = normals && !sm.mesh.normals.empty();
+  }
+  for (const auto& sm : meshes) {
+    const auto base = static_cast<uint32_t>(m.vertex_count());
+    m.positions.insert(m.positions.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
+    if (uvs) m.uvs.insert(m.uvs.end(), sm.mesh.uvs.begin(), sm.mesh.uvs.end());
+    if (normals) m.normals.insert(m.normals.end(), sm.mesh.normals.begin(), sm.mesh.normals.end());
+    for (uint32_t i : sm.mesh.triangles) m.triangles.push_back(base + i);
+  }
+  return m;
+}
+
 int LoadGltfRig(const std::string& path, const MeshRigOptions& options, MeshRig& rig, GltfOwnAnimation* own,
                 const std::string& animation_name, Diagnostics& diagnostics, std::string& error) {
   formats::GltfReadOptions ro;

@@ -149,5 +149,9 @@ struct RetargetOutcome {
 };
 RetargetOutcome RetargetMotion(Motion source, const Skeleton& target, const JointMapOptions& map_options,
                                const RetargetOptions& options);
+// The report of a retargeting (pretty-printed JSON): MappingReportJson's members, the root
+// scale, ground offset and leg lengths, the bone directions, the feet (`feet_mode` as given:
+// "lock" or "none") and the warnings.
+std::string RetargetReportJson(const RetargetOutcome& outcome, const std::string& feet_mode);
 
 }  // namespace mocap::retarget

@@ -25,6 +25,9 @@ struct MeshRig {
   std::vector<float> corner_uvs;  // a MakeHuman body's uvs per triangle corner (#F x 3 x 2), or empty
   std::string description;        // for people: "MakeHuman body, 13380 vertices"
   size_t vertex_count() const;
+  // The meshes as one, in output vertex order ("rest"): positions, triangles, and uvs and
+  // normals when every mesh has them.
+  skin::Mesh Combined() const;
 };
 
 struct MeshRigOptions {
