@@ -71,3 +71,17 @@ if(MOCAP_WITH_OPENEXR)
 endif()
 # The symbol test (no_shell_test.cpp) lists the binary's symbols with the toolchain's nm.
 target_compile_definitions(mocap_cli_tests PRIVATE MOCAP_NM_PATH="${CMAKE_NM}" MOCAP_BUILD_DIR="${CMAKE_BINARY_DIR}")
+
+# The Python package: each tests/python/test_*.py is one ctest test run by Debian's pytest on the
+# package as built (PYTHONPATH at <build>/python), beside the CLI it is compared with.
+if(MOCAP_BUILD_PYTHON)
+  file(GLOB _python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(_test ${_python_tests})
+    get_filename_component(_name ${_test} NAME_WE)
+    add_test(NAME python.${_name}
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_test}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python.${_name} PROPERTIES TIMEOUT 900
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOCAP_CLI=$<TARGET_FILE:mocap>;MOCAP_SHARED_DIR_DEFAULT=${MOCAP_SHARED_DIR};MOCAP_BUILD_DIR=${CMAKE_BINARY_DIR};MOCAP_SOURCE_DIR=${PROJECT_SOURCE_DIR};MOCAP_PYTHON=${Python_EXECUTABLE};MOCAP_CMAKE=${CMAKE_COMMAND}")
+  endforeach()
+endif()

@@ -11,6 +11,7 @@
 #include "bindings.h"
 #include "mocap/base/atomic_output.h"
 #include "mocap/base/file_io.h"
+#include "mocap/formats/gltf.h"
 #include "mocap/formats/motion_io.h"
 #include "mocap/frontend/coordinates.h"
 #include "mocap/frontend/diff_report.h"
@@ -343,8 +344,9 @@ MotionHandle Retarget(const MotionHandle& h, const py::object& target, const py:
   }
   if (!outcome.ok()) ThrowDiagnostics(located, kExitBadInput);
   EmitWarnings(located);
+  std::string report = retarget::RetargetReportJson(outcome, feet);
   MotionHandle out = Derived(h, std::move(outcome.motion), false);
-  out->report_json = retarget::RetargetReportJson(outcome, feet);
+  out->report_json = std::move(report);
   return out;
 }
 
@@ -532,6 +534,10 @@ shapes are fixed; assigning an array of another shape raises ValueError.
       .def_property_readonly("source_format", [](const PyMotion& p) {
             return p.has_source ? py::object(py::str(formats::FormatName(p.source.format))) : py::object(py::none());
           }, "The format of the file it was read from, or None.")
+      .def_property_readonly("source_nodes", [](const PyMotion& p) {
+            const auto* gltf = dynamic_cast<const formats::GltfMotionSource*>(p.source.format_source.get());
+            return gltf && p.has_source ? py::cast(gltf->node_of_joint) : py::object(py::none());
+          }, "For a motion read from glTF: the glTF node index of every joint; else None.")
       .def_property_readonly("animations", [](const PyMotion& p) { return p.source.animations; },
                              "Names of every animation (take) in the source file (glTF, FBX).")
       .def_property_readonly("report", [](const PyMotion& p) {

@@ -505,6 +505,9 @@ ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOption
   result.diagnostics.Append(canonical.diagnostics);
   if (!canonical.value) return result;
   LoadedMotion loaded;
+  auto nodes = std::make_shared<GltfMotionSource>();
+  nodes->node_of_joint = canonical.value->node_of_joint;
+  loaded.source.format_source = std::move(nodes);
   loaded.motion.skeleton = std::move(canonical.value->skeleton);
   if (*animation >= 0) {
     loaded.motion.clip = std::move(canonical.value->clips.front());

@@ -288,6 +288,12 @@ std::string WriteGlbBytes(const Skeleton& skeleton, std::span<const Clip> clips,
                           std::span<const skin::SkinnedMesh> skinned_meshes, const GltfWriteOptions& options,
                           Diagnostics& diagnostics);
 
+// What LoadGltfFile says of its source beside the motion (SourceInfo::format_source): the glTF
+// node of every joint, for callers that compare joints with node data (three.js oracles).
+struct GltfMotionSource : FormatSource {
+  std::vector<int32_t> node_of_joint;
+};
+
 // The .gltf/.glb entry points behind LoadMotion / SaveMotion (mocap/formats/motion_io.h).
 ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOptions& options);
 Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const SaveOptions& options);
