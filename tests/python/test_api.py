@@ -348,3 +348,15 @@ def test_docstrings_are_useful():
               mocapkit.skin, mocapkit.write_cache, mocapkit.read_cache, mocapkit.Motion.fk):
         assert f.__doc__ and len(f.__doc__) > 200, f
     assert "BVH" in mocapkit.read.__doc__ and "strict" in mocapkit.read.__doc__
+
+
+@pytest.mark.parametrize("extension", [".glb", ".gltf", ".dae", ".fbx", ".amc"])
+def test_written_files_read_back_within_the_diff_tolerances(demo_walk, tmp_path, extension):
+    # FBX and Collada are read back through Assimp, glTF and ASF/AMC by mocapkit's own readers.
+    walk = mocapkit.read(demo_walk, units="cm")
+    out = tmp_path / ("walk" + extension)
+    mocapkit.write(walk, out)
+    back = mocapkit.read(out, **({"fps": walk.rate} if extension == ".amc" else {}))
+    report = mocapkit.diff(walk, back)
+    assert report.unmatched_a == [] and len(report.joints) == walk.joint_count  # every joint compared
+    assert report.passed, (report.max, report.tolerance)
