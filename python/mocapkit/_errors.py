@@ -2,11 +2,24 @@
 """Errors and warnings of mocapkit: the CLI's exit-code classes and diagnostic codes."""
 
 
-class Error(Exception):
+class _Located:
+    """The fields of a diagnostic: its code and where it is."""
+
+    def _locate(self, text, code, file, line, column, byte_offset, json_pointer, message):
+        self.code = code
+        self.file = file
+        self.line = line
+        self.column = column
+        self.byte_offset = byte_offset
+        self.json_pointer = json_pointer
+        self.message = message if message is not None else text
+
+
+class Error(_Located, Exception):
     """A mocapkit call failed.
 
-    ``str(error)`` is the line the ``mocap`` CLI prints ("walk.bvh:212:17: error[BVH105]: ...").
-    The attributes give its parts: ``code`` ("BVH105"), ``file``, ``line`` and ``column``
+    ``str(error)`` is the line the ``mocap`` CLI prints ("walk.bvh:212:17: error[BVH005]: ...").
+    The attributes give its parts: ``code`` ("BVH005"), ``file``, ``line`` and ``column``
     (1-based, None when not a text position), ``byte_offset`` (binary input), ``json_pointer``
     (glTF and JSON files), ``message`` (the bare message) and ``diagnostics`` (every
     diagnostic of the call, as dicts). ``exit_code`` is the CLI's exit code for the same
@@ -18,13 +31,7 @@ class Error(Exception):
     def __init__(self, text, *, code=None, file=None, line=None, column=None, byte_offset=None,
                  json_pointer=None, message=None, diagnostics=()):
         super().__init__(text)
-        self.code = code
-        self.file = file
-        self.line = line
-        self.column = column
-        self.byte_offset = byte_offset
-        self.json_pointer = json_pointer
-        self.message = message if message is not None else text
+        self._locate(text, code, file, line, column, byte_offset, json_pointer, message)
         self.diagnostics = list(diagnostics)
 
 
@@ -55,16 +62,10 @@ class FileError(Error, OSError):
         return str(self.args[0]) if self.args else ""
 
 
-class MocapWarning(UserWarning):
+class MocapWarning(_Located, UserWarning):
     """A diagnostic of severity warning; the same fields as :class:`Error`."""
 
     def __init__(self, text, *, code=None, file=None, line=None, column=None, byte_offset=None,
                  json_pointer=None, message=None):
         super().__init__(text)
-        self.code = code
-        self.file = file
-        self.line = line
-        self.column = column
-        self.byte_offset = byte_offset
-        self.json_pointer = json_pointer
-        self.message = message if message is not None else text
+        self._locate(text, code, file, line, column, byte_offset, json_pointer, message)
