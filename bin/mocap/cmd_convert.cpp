@@ -10,6 +10,11 @@
 #include <memory>
 #include <string>
 
+#include <glob.h>
+
+#include <map>
+
+#include "batch.h"
 #include "cli_common.h"
 #include "command.h"
 #include "mocap/base/atomic_output.h"
@@ -40,6 +45,12 @@ struct ConvertArgs {
   bool no_skin = false;            // glTF: the joints as nodes only, no skin
   std::optional<uint32_t> fbx_version;  // --fbx-version 7400|7500
   bool fbx_ascii = false;               // --fbx-ascii
+  // --batch PATTERN... --out-dir DIR [--to EXT] [-j N] [--log LOG]: many inputs, one task each.
+  std::vector<std::string> batch;
+  std::string out_dir;
+  std::string to = "glb";
+  int jobs = 0;
+  std::string log;
 };
 
 // What the timing options ask for, parsed once.
@@ -279,7 +290,83 @@ bool ParseTimeRange(const std::string& text, double& t0, double& t1) {
   return std::isfinite(t0) && t0 >= 0 && t1 >= t0;
 }
 
+// The options given to `convert --batch` that every task gets: the command line after
+// "convert" without the batch's own options and the batch patterns.
+std::vector<std::string> PassedOnOptions() {
+  const std::vector<std::string>& line = CommandLine();
+  auto it = std::find(line.begin(), line.end(), "convert");
+  std::vector<std::string> out;
+  if (it == line.end()) return out;
+  const auto IsBatchOption = [](const std::string& a, const char* name) {
+    return a == name || a.rfind(std::string(name) + "=", 0) == 0;
+  };
+  for (++it; it != line.end(); ++it) {
+    const std::string& a = *it;
+    if (a == "--batch") {
+      while (std::next(it) != line.end() && !std::next(it)->starts_with("-")) ++it;  // the patterns
+      continue;
+    }
+    bool own = a == "-q" || a == "--quiet" || a.rfind("--batch=", 0) == 0;
+    for (const char* name : {"--out-dir", "--to", "-j", "--jobs", "--log"}) {
+      if (IsBatchOption(a, name)) {
+        own = true;
+        if (a == name && std::next(it) != line.end()) ++it;  // its value
+      }
+    }
+    if (!own) out.push_back(a);
+  }
+  return out;
+}
+
+// convert --batch: each file the patterns match (the tool expands them itself, so a pattern may
+// match more files than a shell could pass) becomes OUT_DIR/<stem>.<to>.
+int RunConvertBatch(const ConvertArgs& args) {
+  if (!args.in.empty() || !args.out.empty()) {
+    return UsageError("convert", "--batch takes its inputs from the patterns: give no IN or OUT");
+  }
+  if (args.out_dir.empty()) return UsageError("convert", "--batch needs --out-dir DIR");
+  const std::string ext = "." + (args.to.starts_with(".") ? args.to.substr(1) : args.to);
+  if (int rc = CheckMotionOutput("convert", "out" + ext); rc != kExitOk) return rc;
+  std::vector<std::string> inputs;
+  for (const std::string& pattern : args.batch) {
+    glob_t found = {};
+    const int rc = ::glob(pattern.c_str(), GLOB_NOSORT, nullptr, &found);
+    if (rc != 0) {
+      ::globfree(&found);
+      return UsageError("convert", "--batch '" + pattern + "' matches no file");
+    }
+    for (size_t i = 0; i < found.gl_pathc; ++i) inputs.emplace_back(found.gl_pathv[i]);
+    ::globfree(&found);
+  }
+  std::sort(inputs.begin(), inputs.end());
+  inputs.erase(std::unique(inputs.begin(), inputs.end()), inputs.end());
+  const std::vector<std::string> options = PassedOnOptions();
+  std::vector<BatchTask> tasks;
+  std::map<std::string, std::string> source_of_output;
+  for (const std::string& in : inputs) {
+    const std::string out = (std::filesystem::path(args.out_dir) / (std::filesystem::path(in).stem().string() + ext)).string();
+    if (auto [it, fresh] = source_of_output.emplace(out, in); !fresh) {
+      return UsageError("convert", "--batch: " + it->second + " and " + in + " would both write " + out);
+    }
+    BatchTask task;
+    task.args = {"convert", in, out};
+    task.args.insert(task.args.end(), options.begin(), options.end());
+    task.inputs = {in};
+    task.outputs = {out};
+    tasks.push_back(std::move(task));
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(args.out_dir, ec);
+  BatchOptions batch;
+  batch.jobs = args.jobs;
+  batch.log_path = args.log;
+  batch.label = "convert --batch";
+  return RunBatch(tasks, batch);
+}
+
 int RunConvert(const ConvertArgs& args) {
+  if (!args.batch.empty()) return RunConvertBatch(args);
+  if (args.in.empty() || args.out.empty()) return UsageError("convert", "IN and OUT are required (or --batch PATTERN...)");
   OrderChoice order;
   if (args.rotation_order == "auto") {
     order.automatic = true;
@@ -356,8 +443,15 @@ int RunConvert(const ConvertArgs& args) {
 void SetupConvert(CLI::App& app, int& exit_code) {
   auto [cmd, args] = AddSubcommand<ConvertArgs>(app, "convert",
       "Convert between motion formats (chosen by the file extensions)", exit_code, RunConvert);
-  cmd->add_option("IN", args->in, "Input motion file")->required();
-  cmd->add_option("OUT", args->out, "Output motion file")->required();
+  cmd->add_option("IN", args->in, "Input motion file");
+  cmd->add_option("OUT", args->out, "Output motion file");
+  cmd->add_option("--batch", args->batch,
+                  "Convert every file these patterns match (quoted: the tool expands them), each in a process "
+                  "of its own, into --out-dir")->expected(1, -1);
+  cmd->add_option("--out-dir", args->out_dir, "--batch: the folder of the outputs (<input stem>.<--to>)");
+  cmd->add_option("--to", args->to, "--batch: the output extension (default glb)");
+  cmd->add_option("-j,--jobs", args->jobs, "--batch: conversions at once (default 0: one per core)");
+  cmd->add_option("--log", args->log, "--batch: JSON-lines log; conversions already done as logged are skipped");
   cmd->add_option("--rotation-order", args->rotation_order,
                   "keep (default) | auto | XYZ XZY YXZ YZX ZXY ZYX (application order: XYZ = Rz*Ry*Rx, "
                   "written as Zrotation Yrotation Xrotation)")

@@ -31,6 +31,10 @@ struct CommandEntry {
 
 std::vector<CommandEntry>& CommandRegistry();
 
+// The arguments of this run of the CLI as given (argv), for commands that pass some of them on
+// (convert --batch).
+const std::vector<std::string>& CommandLine();
+
 struct CommandRegistrar {
   CommandRegistrar(int order, CommandSetup setup) { CommandRegistry().push_back({order, std::move(setup)}); }
 };

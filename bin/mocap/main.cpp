@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "cli_common.h"
+#include "batch.h"
 #include "command.h"
 #include "mocap/base/atomic_output.h"
 #include "mocap/skin/skinning_jobs.h"
@@ -18,6 +19,13 @@ std::vector<CommandEntry>& CommandRegistry() {
   static std::vector<CommandEntry> registry;
   return registry;
 }
+
+namespace {
+std::vector<std::string>& CommandLineStorage() {
+  static std::vector<std::string> args;
+  return args;
+}
+}  // namespace
 }  // namespace mocap::cli
 
 namespace {
@@ -45,6 +53,7 @@ void AddHelpExamples(CLI::App& app) {
        "mocap deform-transfer --source-ref horse-ref.obj --source-posed horse-01.obj --target-ref camel-ref.obj "
        "--markers horse_camel.cons -o camel-01.obj"},
       {"demo", "mocap demo walk.bvh --fps 30 --seconds 4"},
+      {"batch", "mocap batch job.json -j 2 --log job.jsonl"},
       {"completion", "mocap completion bash > ~/.local/share/bash-completion/completions/mocap"},
   };
   for (const auto& [path, example] : kExamples) {
@@ -65,8 +74,12 @@ void AddHelpExamples(CLI::App& app) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  using namespace mocap::cli;
+namespace mocap::cli {
+
+const std::vector<std::string>& CommandLine() { return CommandLineStorage(); }
+
+int RunMocap(int argc, char** argv) {
+  CommandLineStorage().assign(argv, argv + argc);
   CLI::App app{"mocap: motion-capture conversion, inspection, skinning and retargeting"};
   app.require_subcommand(1);
   // The version line also says which skinning kernels this machine runs (for bug reports).
@@ -109,3 +122,7 @@ int main(int argc, char** argv) {
   }
   return exit_code;
 }
+
+}  // namespace mocap::cli
+
+int main(int argc, char** argv) { return mocap::cli::RunMocap(argc, argv); }

@@ -68,6 +68,7 @@ enum class DiagCode : uint16_t {
   kInvalidArgument = 5,    // GEN005 a caller option is invalid
   kInvalidModel = 6,       // GEN006 the canonical skeleton/clip fails Skeleton/Clip::Validate
   kUnits = 7,              // GEN007 a unit or axis system was assumed, inferred, overridden or changed
+  kBatchJob = 8,           // GEN008 a batch job file (mocap batch): a member, a task, a pattern
   // BVH
   kBvhUnexpectedToken = 101,
   kBvhUnexpectedEof = 102,
