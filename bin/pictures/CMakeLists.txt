@@ -1,0 +1,10 @@
+# SPDX-License-Identifier: MIT
+# The pictures of `mocap plot` and `mocap preview`: rotation curves and skeleton contact sheets
+# drawn headless with cairo (Debian libcairo2-dev) into PNG bytes. No file I/O: the CLI writes
+# the bytes through the base library's all-or-nothing outputs.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+mocap_add_library(pictures
+  SOURCES src/canvas.cpp src/plot.cpp src/contact_sheet.cpp
+  PUBLIC_DEPS mocap::skeleton
+  PRIVATE_DEPS PkgConfig::CAIRO)
