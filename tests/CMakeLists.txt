@@ -61,6 +61,8 @@ mocap_add_module_tests(formats formats ${_all_formats})
 # The command-line tool, run as a process.
 mocap_add_module_tests(cli cli ${_all_formats} mocap::mesh mocap::makehuman mocap::skin mocap::body)
 add_dependencies(mocap_cli_tests mocap)
+# plot_preview_test.cpp decodes the CLI's PNGs with stb_image, not with cairo that wrote them.
+target_link_libraries(mocap_cli_tests PRIVATE mocap_dep_stb)
 # The read-back tests (readback_*_test.cpp, assimp_readback_test.cpp) read the CLI's outputs with
 # Assimp's own importers and OpenEXR's own API, not through our format libraries.
 if(TARGET mocap::assimp)
