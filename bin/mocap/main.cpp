@@ -29,6 +29,8 @@ void AddHelpExamples(CLI::App& app) {
       {"convert", "mocap convert walk.bvh walk.glb --fps 30"},
       {"fk", "mocap fk walk.bvh --frames 0,30,60"},
       {"validate", "mocap validate walk.bvh --strict"},
+      {"plot", "mocap plot walk.bvh --joint LeftUpLeg --compare walk60.bvh -o leftupleg.png"},
+      {"preview", "mocap preview walk.bvh --view side -o walk_side.png"},
       {"diff", "mocap diff walk.bvh walk.glb --json"},
       {"skin", "mocap skin walk_mh.bvh --mesh makehuman/ --method dqs -o body.pc2"},
       {"retarget", "mocap retarget 01_01.bvh --to makehuman/default.mhskel -o walk_mh.bvh"},
