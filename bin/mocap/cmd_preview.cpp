@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // mocap preview IN -o OUT.png [--frames SEL] [--view front|side|top|persp] [--names] [--size PX]
-//               [--json]: a contact sheet of skeleton poses, one cell per selected frame, all cells
-// in one projection, scale and framing.
+//               [--mesh MESH] [--json]: a contact sheet of skeleton poses, one cell per selected
+// frame, all cells in one projection, scale and framing; with --mesh, the mesh skinned by the
+// motion (as `mocap skin --mesh` drives it) under the rig's bones.
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -10,14 +11,16 @@
 #include "cli_common.h"
 #include "cli_pictures.h"
 #include "command.h"
+#include "mocap/frontend/mesh_rig.h"
 #include "mocap/pictures/contact_sheet.h"
+#include "mocap/retarget/motion_driver.h"
 #include "mocap/skeleton/local_to_model_job.h"
 
 namespace mocap::cli {
 namespace {
 
 struct PreviewArgs {
-  std::string file, out, frames, view = "front";
+  std::string file, out, frames, view = "front", mesh;
   bool names = false, json = false;
   int size = 240;
   InputOptions input;
@@ -30,6 +33,83 @@ std::string Caption(int64_t frame, double time_s) {
   char text[96];
   std::snprintf(text, sizeof text, "frame %lld  %.3f s", static_cast<long long>(frame), time_s);
   return text;
+}
+
+// The view's coordinates: glTF's axes, in `coords`' unit.
+CoordinateSystem ViewAxes(CoordinateSystem coords) {
+  coords.axes = kGltfAxes;
+  return coords;
+}
+
+// The skeleton's cells: joint origins and end-site tips at each frame.
+void SkeletonCells(Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec) {
+  ChangeCoordinates(motion, ViewAxes(motion.skeleton.coords));
+  spec.parents = motion.skeleton.parents;
+  for (const EndSite& site : motion.skeleton.end_sites) spec.site_parents.push_back(site.parent);
+  spec.names = motion.skeleton.names;
+  for (size_t i = 0; i < frames.size(); ++i) FramePositions(motion.skeleton, motion.clip, frames[i], spec.cells[i].joints, spec.cells[i].sites);
+}
+
+// The mesh's cells: MESH's rig driven by the motion at each frame's time and skinned (linear
+// blend skinning), the rig's bones over it. Returns kExitOk or the exit code, with a message.
+int MeshCells(const PreviewArgs& args, Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec) {
+  frontend::MeshRigOptions options;
+  options.strict = args.input.strict;
+  options.limits = args.input.limits;
+  frontend::MeshRig rig;
+  Diagnostics diagnostics;
+  std::string error;
+  int rc = frontend::LoadMeshRig(args.mesh, options, &motion.skeleton, rig, diagnostics, error);
+  PrintDiagnostics(diagnostics);
+  if (rc != kExitOk) {
+    if (!error.empty()) std::fprintf(stderr, "mocap preview: error: --mesh: %s\n", error.c_str());
+    return rc;
+  }
+  const Clip& clip = motion.clip;
+  std::vector<double> times;
+  for (int64_t f : frames) times.push_back(clip.start_time_s + static_cast<double>(f) * clip.frame_time_s);
+  const std::string note = frontend::AlignMotionToRig(args.file, rig, motion);
+  if (!note.empty() && !QuietOutput()) std::fprintf(stderr, "mocap preview: note: %s\n", note.c_str());
+  retarget::MotionDriver driver;
+  retarget::DriveReport report;
+  if (!driver.Init(rig.skeleton, motion, retarget::DriveOptions{}, report, diagnostics)) {
+    PrintDiagnostics(diagnostics);
+    return kExitBadInput;
+  }
+  std::vector<skin::Skinner> skinners;
+  bool with_normals = false;
+  std::vector<std::string> notes;
+  rc = frontend::MakeSkinners(rig, skin::SkinnerOptions{}, args.input.strict, skinners, with_normals, notes, error);
+  if (rc != kExitOk) {
+    std::fprintf(stderr, "mocap preview: error: --mesh: %s\n", error.c_str());
+    return rc;
+  }
+  const CoordinateChange to_view = ChangeBetween(rig.skeleton.coords, ViewAxes(rig.skeleton.coords));
+  const Skeleton& skeleton = rig.skeleton;
+  spec.parents = skeleton.parents;
+  for (const EndSite& site : skeleton.end_sites) spec.site_parents.push_back(site.parent);
+  spec.names = skeleton.names;
+  spec.triangles = rig.Combined().triangles;
+  std::vector<Mat4> model;
+  std::vector<float> positions(rig.vertex_count() * 3);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    driver.Evaluate(times[i], model);
+    size_t failed_mesh = 0;
+    if (!frontend::SkinAll(skinners, rig, model, positions, {}, failed_mesh)) {
+      std::fprintf(stderr, "mocap preview: error: --mesh: skinning failed on mesh %zu\n", failed_mesh);
+      return kExitBadInput;
+    }
+    pictures::PoseCell& cell = spec.cells[i];
+    for (size_t v = 0; v + 2 < positions.size(); v += 3) {
+      cell.vertices.push_back(to_view.Point(Vec3(positions[v], positions[v + 1], positions[v + 2])));
+    }
+    for (const Mat4& m : model) cell.joints.push_back(to_view.Point(m.topRightCorner<3, 1>()));
+    for (const EndSite& site : skeleton.end_sites) {
+      const Mat4& m = model[static_cast<size_t>(site.parent)];
+      cell.sites.push_back(to_view.Point(m.topLeftCorner<3, 3>() * site.offset + m.topRightCorner<3, 1>()));
+    }
+  }
+  return kExitOk;
 }
 
 void PrintGrid(const PreviewArgs& args, const pictures::SheetLayout& grid, const std::vector<int64_t>& frames) {
@@ -71,23 +151,19 @@ int RunPreview(const PreviewArgs& args) {
                                      std::to_string(kMaxCells) + " cells fit a sheet");
   }
   // The views are defined in glTF's axes (up +Y, the character facing +Z); the motion's own
-  // coordinate system says which of its axes those are.
-  CoordinateSystem view_axes = motion.skeleton.coords;
-  view_axes.axes = kGltfAxes;
-  ChangeCoordinates(motion, view_axes);
-
+  // coordinate system (or the mesh's) says which of its axes those are.
   pictures::SheetSpec spec;
-  spec.parents = motion.skeleton.parents;
-  for (const EndSite& site : motion.skeleton.end_sites) spec.site_parents.push_back(site.parent);
-  spec.names = motion.skeleton.names;
   spec.view = *view;
   spec.cell_px = args.size;
   spec.draw_names = args.names;
-  for (int64_t f : frames) {
-    pictures::PoseCell cell;
-    FramePositions(motion.skeleton, motion.clip, f, cell.joints, cell.sites);
-    cell.caption = Caption(f, motion.clip.start_time_s + static_cast<double>(f) * motion.clip.frame_time_s);
-    spec.cells.push_back(std::move(cell));
+  spec.cells.resize(frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    spec.cells[i].caption = Caption(frames[i], motion.clip.start_time_s + static_cast<double>(frames[i]) * motion.clip.frame_time_s);
+  }
+  if (args.mesh.empty()) {
+    SkeletonCells(motion, frames, spec);
+  } else if (const int rc = MeshCells(args, motion, frames, spec); rc != kExitOk) {
+    return rc;
   }
   std::string png, error;
   if (!pictures::DrawContactSheet(spec, png, error)) {
@@ -112,6 +188,9 @@ void SetupPreview(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_flag("--names", args->names, "Write each joint's name beside it");
   cmd->add_option("--size", args->size, "Cell width and height in pixels (caption included)")->capture_default_str();
+  cmd->add_option("--mesh", args->mesh,
+                  "Draw this mesh skinned by the motion under the bones (as `mocap skin --mesh`: a MakeHuman folder or "
+                  ".mhskel, an OBJ with automatic weights, a skinned glTF, FBX or Collada)");
   cmd->add_flag("--json", args->json, "Print the grid (columns, rows, cell size, frames) as JSON on stdout");
   args->input.Register(*cmd);
 }

@@ -304,6 +304,55 @@ TEST(CliPreview, TopAndPerspectiveViewsDrawEveryCell) {
   }
 }
 
+// A closed box around the walker's spine, for automatic weights: x -8..8, y 95..145, z -6..6.
+void WriteBoxObj(const std::filesystem::path& path) {
+  std::ostringstream s;
+  for (int i = 0; i < 8; ++i) s << "v " << (i & 1 ? 8 : -8) << " " << (i & 2 ? 145 : 95) << " " << (i & 4 ? 6 : -6) << "\n";
+  // Faces of the cube (1-based), counter-clockwise from outside.
+  s << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+  std::ofstream(path) << s.str();
+}
+
+TEST(CliPreview, MeshIsDrawnUnderTheBonesAndMovesWithTheRoot) {
+  TempDirGuard dir("preview_mesh");
+  const auto bvh = dir.path / "walker.bvh", obj = dir.path / "box.obj";
+  const auto bones = dir.path / "bones.png", mesh = dir.path / "mesh.png";
+  WriteWalkerBvh(bvh, 11);
+  WriteBoxObj(obj);
+  ASSERT_EQ(RunMocap("preview " + ShellQuote(bvh) + " -o " + ShellQuote(bones) + " --frames 0,5,10 --size 200").code, 0);
+  const CliRun run = RunMocap("preview " + ShellQuote(bvh) + " --mesh " + ShellQuote(obj) + " -o " + ShellQuote(mesh) +
+                              " --frames 0,5,10 --size 200");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const auto a = LoadPng(bones), b = LoadPng(mesh);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->width, b->width);
+  ASSERT_EQ(a->height, b->height);
+  // The mesh's pixels: grey where the skeleton-only sheet is white. The box is as wide as the
+  // hips plus 6 units, 16 of the figure's 50: its centre moves with the root as the bones do.
+  std::vector<CellBox> grey(4);
+  for (int y = 0; y < a->height; ++y) {
+    for (int x = 0; x < a->width; ++x) {
+      const uint8_t* p = b->at(x, y);
+      const uint8_t* q = a->at(x, y);
+      if (!(q[0] == 255 && q[1] == 255 && q[2] == 255)) continue;
+      if (!(std::abs(p[0] - p[1]) < 8 && std::abs(p[1] - p[2]) < 8 && p[0] < 240)) continue;
+      CellBox& c = grey[static_cast<size_t>(y / 200 * 2 + x / 200)];
+      ++c.count;
+      c.x_min = std::min(c.x_min, x % 200);
+      c.x_max = std::max(c.x_max, x % 200);
+    }
+  }
+  const std::vector<CellBox> skeleton = CellBoxes(*a, 2, 2, 200);
+  for (int i = 0; i < 3; ++i) EXPECT_GT(grey[static_cast<size_t>(i)].count, 200) << i;
+  EXPECT_EQ(grey[3].count, 0);
+  const double bone_shift = skeleton[1].x_centre() - skeleton[0].x_centre();
+  EXPECT_NEAR(grey[1].x_centre() - grey[0].x_centre(), bone_shift, 3);
+  EXPECT_NEAR(grey[2].x_centre() - grey[1].x_centre(), bone_shift, 3);
+  // 16 units wide against the skeleton's 50 (same scale in both sheets: the box lies inside
+  // the figure's extent).
+  EXPECT_NEAR(grey[0].width(), 16.0 / 50.0 * skeleton[0].width(), 4);
+}
+
 TEST(CliPlotPreview, ErrorsAreUsageOrIoAndLeaveNoOutput) {
   TempDirGuard dir("plot_preview_errors");
   const auto bvh = dir.path / "walker.bvh", png = dir.path / "out.png";

@@ -27,6 +27,11 @@ struct Camera {
   Vec3 right, up, forward, eye = Vec3::Zero();
   bool perspective = false;
 
+  // Distance along the viewing direction (larger: farther).
+  double Depth(const Vec3& p) const { return (p - eye).dot(forward); }
+  // The direction from the camera to `p`.
+  Vec3 Ray(const Vec3& p) const { return perspective ? Vec3((p - eye).normalized()) : forward; }
+
   Projected Project(const Vec3& p) const {
     if (!perspective) return {p.dot(right), p.dot(up)};
     const Vec3 d = p - eye;
@@ -88,6 +93,40 @@ Framing FrameAll(const std::vector<Projected>& points, double width, double heig
   return f;
 }
 
+// The mesh's triangles of one pose, farthest first, each filled in a grey from 0.35 (edge-on)
+// to 0.9 (facing the camera). Degenerate triangles (no normal) are left out.
+void DrawMesh(const Canvas& canvas, const SheetSpec& spec, const PoseCell& cell, const Camera& camera,
+              const Framing& framing, double x0, double y0) {
+  const std::vector<Vec3>& v = cell.vertices;
+  std::vector<std::pair<double, size_t>> order;
+  for (size_t t = 0; t + 2 < spec.triangles.size(); t += 3) {
+    const uint32_t a = spec.triangles[t], b = spec.triangles[t + 1], c = spec.triangles[t + 2];
+    if (a >= v.size() || b >= v.size() || c >= v.size()) continue;
+    order.emplace_back(camera.Depth(v[a]) + camera.Depth(v[b]) + camera.Depth(v[c]), t);
+  }
+  std::sort(order.begin(), order.end(), [](const auto& p, const auto& q) { return p.first > q.first; });
+  cairo_t* cr = canvas.cr();
+  for (const auto& [depth, t] : order) {
+    const Vec3& a = v[spec.triangles[t]];
+    const Vec3& b = v[spec.triangles[t + 1]];
+    const Vec3& c = v[spec.triangles[t + 2]];
+    const Vec3 n = (b - a).cross(c - a);
+    if (!(n.norm() > 0)) continue;
+    const double facing = std::abs(n.normalized().dot(camera.Ray((a + b + c) / 3)));
+    const double grey = 0.35 + 0.55 * facing;
+    cairo_set_source_rgb(cr, grey, grey, grey);
+    for (const Vec3* p : {&a, &b, &c}) {
+      const Projected q = camera.Project(*p);
+      cairo_line_to(cr, framing.X(q, x0), framing.Y(q, y0));
+    }
+    cairo_close_path(cr);
+    // Filled and stroked thinly in the same shade: no hairline gaps between neighbours.
+    cairo_fill_preserve(cr);
+    cairo_set_line_width(cr, 0.5);
+    cairo_stroke(cr);
+  }
+}
+
 void DrawCell(const Canvas& canvas, const SheetSpec& spec, const PoseCell& cell, const Camera& camera,
               const Framing& framing, const std::vector<Projected>& ground, double x0, double y0, double margin) {
   cairo_t* cr = canvas.cr();
@@ -109,6 +148,7 @@ void DrawCell(const Canvas& canvas, const SheetSpec& spec, const PoseCell& cell,
   }
   cairo_close_path(cr);
   cairo_stroke(cr);
+  DrawMesh(canvas, spec, cell, camera, framing, x0 + margin, y0 + margin);
 
   canvas.SetColor(kBone);
   cairo_set_line_width(cr, 2);
@@ -130,10 +170,11 @@ void DrawCell(const Canvas& canvas, const SheetSpec& spec, const PoseCell& cell,
   cairo_stroke(cr);
 
   canvas.SetColor(kJoint);
+  const double dot_radius = spec.triangles.empty() ? 2.5 : 1.5;  // smaller over a mesh, which shows the body
   for (const Vec3& p : cell.joints) {
     at(p, ax, ay);
     cairo_new_sub_path(cr);
-    cairo_arc(cr, ax, ay, 2.5, 0, 2 * M_PI);
+    cairo_arc(cr, ax, ay, dot_radius, 0, 2 * M_PI);
   }
   cairo_fill(cr);
   if (spec.draw_names) {
@@ -172,7 +213,7 @@ bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& erro
   // One camera and one framing for every cell: the box of every point of every pose.
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const PoseCell& cell : spec.cells) {
-    for (const auto* points : {&cell.joints, &cell.sites}) {
+    for (const auto* points : {&cell.joints, &cell.sites, &cell.vertices}) {
       for (const Vec3& p : *points) {
         lo = lo.cwiseMin(p);
         hi = hi.cwiseMax(p);
@@ -187,6 +228,7 @@ bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& erro
   for (const PoseCell& cell : spec.cells) {
     for (const Vec3& p : cell.joints) all.push_back(camera.Project(p));
     for (const Vec3& p : cell.sites) all.push_back(camera.Project(p));
+    for (const Vec3& p : cell.vertices) all.push_back(camera.Project(p));
   }
   const double margin = std::max(6.0, 0.06 * grid.cell_px);
   const double draw_w = grid.cell_px - 2 * margin, draw_h = grid.cell_px - grid.caption_px - 2 * margin;

@@ -2,7 +2,9 @@
 // A contact sheet of skeleton poses: a grid of square cells, one per pose, each with the bones
 // (lines parent -> child and to end sites), the joints (dots), optionally the joint names, the
 // ground and a caption (frame number and time). Every cell shares one projection, scale and
-// framing (the extent of all poses), so that motion between cells shows as movement.
+// framing (the extent of all poses), so that motion between cells shows as movement. A skinned
+// mesh, when given, is drawn under the bones: its triangles filled in flat grey shades (by how
+// squarely each faces the camera), farthest first (painter's order by depth).
 #pragma once
 
 #include <cstdint>
@@ -25,6 +27,7 @@ std::optional<View> ParseView(std::string_view name);  // "front", "side", "top"
 struct PoseCell {
   std::vector<Vec3> joints;  // joint origins, one per joint of the sheet's skeleton
   std::vector<Vec3> sites;   // end-site tips, one per SheetSpec::site_parents
+  std::vector<Vec3> vertices;  // the skinned mesh's vertices in this pose (empty: no mesh)
   std::string caption;       // under the cell ("frame 12  0.400 s")
 };
 
@@ -32,6 +35,7 @@ struct SheetSpec {
   std::vector<int32_t> parents;       // per joint, -1 for roots
   std::vector<int32_t> site_parents;  // per end site, its joint
   std::vector<std::string> names;     // per joint; drawn when `draw_names`
+  std::vector<uint32_t> triangles;    // the mesh: 3 indices into PoseCell::vertices per triangle
   std::vector<PoseCell> cells;
   View view = View::kFront;
   int cell_px = 240;                  // every cell is cell_px x cell_px, caption included
