@@ -202,8 +202,9 @@ TEST(CliPlot, CompareWithItselfResampledDrawsOnTheFirstCurveAndAShiftedOneElsewh
 TEST(CliPlot, QuaternionComponentsAreHemisphereContinuous) {
   TempDirGuard dir("plot_quat");
   const auto bvh = dir.path / "ramp.bvh", png = dir.path / "q.png";
-  // 0 to 300 degrees about z, written from 190 on as -170 and up: read as they are, the
-  // quaternions flip sign there; continuous, w = cos(a/2) goes from 1 through 0 to -0.87.
+  // 0 to 300 degrees about z, written from 190 on as -170 and up (the BVH reader already keeps
+  // the track in one hemisphere; the AMC test below has one that changes): continuous, z =
+  // sin(a/2) stays positive while w = cos(a/2) goes from 1 through 0 to -0.87.
   WriteArmBvh(bvh, 31, 0.04, 0, 10, true);
   const CliRun run = RunMocap("plot " + ShellQuote(bvh) + " --joint Arm --order quat -o " + ShellQuote(png) + " --json");
   ASSERT_EQ(run.code, 0) << run.err;
@@ -214,6 +215,40 @@ TEST(CliPlot, QuaternionComponentsAreHemisphereContinuous) {
   for (int f = 0; f < 31; f += 3) {
     const double half = 10.0 * f * std::acos(-1.0) / 360.0;
     EXPECT_TRUE(Near(*image, a.Px(0.04 * f), a.Py(std::sin(half)), 2, Blue)) << f;  // z
+  }
+}
+
+// An ASF/AMC pair whose bone "arm" turns about z by 10 degrees a frame, from 0 to 300, written
+// in (-180, 180]. The AMC reader keeps each frame's quaternion as its angles give it, so at the
+// wrap the track changes hemisphere: only the plot makes it continuous.
+void WriteArmAsfAmc(const std::filesystem::path& asf, const std::filesystem::path& amc, int frames) {
+  std::ofstream(asf) << ":version 1.10\n:name arm\n:units\n  length 1\n  angle deg\n:root\n  order tx ty tz rx ry rz\n"
+                        "  axis xyz\n  position 0 0 0\n  orientation 0 0 0\n:bonedata\n  begin\n    id 1\n    name arm\n"
+                        "    direction 1 0 0\n    length 10\n    axis 0 0 0 xyz\n    dof rz\n  end\n"
+                        ":hierarchy\n  begin\n    root arm\n  end\n";
+  std::ostringstream s;
+  s << ":fully-specified\n:degrees\n";
+  for (int f = 0; f < frames; ++f) {
+    const double z = 10.0 * f;
+    s << f + 1 << "\nroot 0 0 0 0 0 0\narm " << (z > 180 ? z - 360 : z) << "\n";
+  }
+  std::ofstream(amc) << s.str();
+}
+
+TEST(CliPlot, QuaternionsOfAnAmcTrackThatChangesHemisphereAreDrawnContinuous) {
+  TempDirGuard dir("plot_quat_amc");
+  const auto asf = dir.path / "arm.asf", amc = dir.path / "arm.amc", png = dir.path / "q.png";
+  WriteArmAsfAmc(asf, amc, 31);
+  const CliRun run = RunMocap("plot " + ShellQuote(amc) + " --skeleton " + ShellQuote(asf) +
+                              " --fps 25 --joint arm --order quat -o " + ShellQuote(png) + " --json");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const auto image = LoadPng(png);
+  ASSERT_TRUE(image);
+  const Axes a = ParseAxes(run.out);
+  // z = sin(a/2) rises to 1 at 180 degrees and falls to 0.5 at 300, never below 0.
+  for (int f = 0; f < 31; f += 2) {
+    const double half = 10.0 * f * std::acos(-1.0) / 360.0;
+    EXPECT_TRUE(Near(*image, a.Px(0.04 * f), a.Py(std::sin(half)), 2, Blue)) << f;
   }
 }
 
@@ -351,6 +386,35 @@ TEST(CliPreview, MeshIsDrawnUnderTheBonesAndMovesWithTheRoot) {
   // 16 units wide against the skeleton's 50 (same scale in both sheets: the box lies inside
   // the figure's extent).
   EXPECT_NEAR(grey[0].width(), 16.0 / 50.0 * skeleton[0].width(), 4);
+}
+
+// Pixels whose colour differs between two pictures of one size.
+size_t DifferentPixels(const Image& a, const Image& b) {
+  size_t n = 0;
+  for (size_t i = 0; i + 2 < a.rgb.size() && i + 2 < b.rgb.size(); i += 3) {
+    n += a.rgb[i] != b.rgb[i] || a.rgb[i + 1] != b.rgb[i + 1] || a.rgb[i + 2] != b.rgb[i + 2];
+  }
+  return n;
+}
+
+TEST(CliPreview, ViewsFollowTheMotionsAxes) {
+  TempDirGuard dir("preview_axes");
+  const auto y_up = dir.path / "walker.bvh", z_up = dir.path / "walker_z.bvh";
+  WriteWalkerBvh(y_up, 11);
+  // The same motion re-expressed with +Z up (forward -Y): told so, every view draws it as before.
+  ASSERT_EQ(RunMocap("convert " + ShellQuote(y_up) + " " + ShellQuote(z_up) + " --out-up z").code, 0);
+  for (const std::string view : {"front", "side", "persp"}) {
+    const auto a = dir.path / ("y_" + view + ".png"), b = dir.path / ("z_" + view + ".png"), c = dir.path / ("n_" + view + ".png");
+    ASSERT_EQ(RunMocap("preview " + ShellQuote(y_up) + " --view " + view + " -o " + ShellQuote(a)).code, 0);
+    ASSERT_EQ(RunMocap("preview " + ShellQuote(z_up) + " --up z --view " + view + " -o " + ShellQuote(b)).code, 0);
+    ASSERT_EQ(RunMocap("preview " + ShellQuote(z_up) + " --view " + view + " -o " + ShellQuote(c)).code, 0);
+    const auto ia = LoadPng(a), ib = LoadPng(b), ic = LoadPng(c);
+    ASSERT_TRUE(ia && ib && ic);
+    const size_t pixels = static_cast<size_t>(ia->width) * static_cast<size_t>(ia->height);
+    EXPECT_LT(DifferentPixels(*ia, *ib), pixels / 1000) << view;
+    // Taken as +Y up, the z-up file lies on its back: a different picture.
+    EXPECT_GT(DifferentPixels(*ia, *ic), pixels / 100) << view;
+  }
 }
 
 TEST(CliPlotPreview, ErrorsAreUsageOrIoAndLeaveNoOutput) {
