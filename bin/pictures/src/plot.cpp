@@ -28,15 +28,21 @@ Ticks NiceTicks(double lo, double hi) {
     hi += mag;
   }
   const double raw = (hi - lo) / 6.0;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  double step = 10 * mag;
-  for (double m : {1.0, 2.0, 5.0}) {
-    if (m * mag >= raw) {
-      step = m * mag;
+  const int exponent = static_cast<int>(std::floor(std::log10(raw)));
+  // k * m * 10^exponent, dividing by 10^-exponent for small steps: 12 / 10 is the double
+  // nearest 1.2, where 12 * 0.1 is not.
+  const auto value = [exponent](double k) {
+    return exponent >= 0 ? k * std::pow(10.0, exponent) : k / std::pow(10.0, -exponent);
+  };
+  double m = 10;
+  for (double candidate : {1.0, 2.0, 5.0}) {
+    if (value(candidate) >= raw) {
+      m = candidate;
       break;
     }
   }
-  return {std::floor(lo / step + 1e-9) * step, std::ceil(hi / step - 1e-9) * step, step};
+  const double step = value(m);
+  return {value(m * std::floor(lo / step + 1e-9)), value(m * std::ceil(hi / step - 1e-9)), step};
 }
 
 std::string TickText(double value, double step) {
@@ -158,7 +164,9 @@ bool DrawPlot(const PlotSpec& spec, PlotLayout& layout, std::string& png, std::s
   Extent(spec.curves, true, lo, hi);
   const Ticks xt = NiceTicks(lo, hi);
   Extent(spec.curves, false, lo, hi);
-  const Ticks yt = NiceTicks(lo, hi);
+  // Values off the frame: a curve at a whole tick (a quaternion's w = 1) would hide under it.
+  const double pad = 0.03 * (hi - lo);
+  const Ticks yt = NiceTicks(lo - pad, hi + pad);
   layout.x_min = xt.min;
   layout.x_max = xt.max;
   layout.y_min = yt.min;
