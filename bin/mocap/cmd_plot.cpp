@@ -85,14 +85,15 @@ std::optional<int32_t> FindJointOrExplain(const Skeleton& skeleton, const std::s
 // components with consecutive quaternions in one hemisphere.
 std::vector<pictures::Curve> JointCurves(const Clip& clip, int32_t j, std::optional<EulerOrder> order,
                                          const std::string& file_label, bool dashed) {
-  static const char* kNames[4] = {"x", "y", "z", "w"};
+  static const char* kEulerNames[3] = {"X angle", "Y angle", "Z angle"};
+  static const char* kQuatNames[4] = {"x", "y", "z", "w"};
   const int count = order ? 3 : 4;
   std::vector<pictures::Curve> curves(static_cast<size_t>(count));
   for (int k = 0; k < count; ++k) {
-    curves[static_cast<size_t>(k)].label = (order ? std::string(1, static_cast<char>(std::toupper(*kNames[k]))) + " angle"
-                                                  : std::string(kNames[k])) + "  " + file_label + (dashed ? " (dashed)" : "");
-    curves[static_cast<size_t>(k)].color = kAxisColors[k];
-    curves[static_cast<size_t>(k)].dashed = dashed;
+    pictures::Curve& c = curves[static_cast<size_t>(k)];
+    c.label = std::string(order ? kEulerNames[k] : kQuatNames[k]) + "  " + file_label + (dashed ? " (dashed)" : "");
+    c.color = kAxisColors[k];
+    c.dashed = dashed;
   }
   Vec3 previous = Vec3::Zero();
   Quat previous_q = Quat::Identity();
@@ -131,7 +132,8 @@ std::optional<EulerOrder> ChooseOrder(const PlotArgs& args, const formats::Loade
   }
   const auto& channels = loaded.source.channels;
   if (static_cast<size_t>(j) < channels.size()) {
-    if (const std::optional<EulerOrder> order = formats::RotationOrderOfChannels(channels[static_cast<size_t>(j)])) return order;
+    const std::optional<EulerOrder> order = formats::RotationOrderOfChannels(channels[static_cast<size_t>(j)]);
+    if (order) return order;
   }
   return EulerOrder::kZYX;
 }

@@ -47,7 +47,9 @@ void SkeletonCells(Motion& motion, const std::vector<int64_t>& frames, pictures:
   spec.parents = motion.skeleton.parents;
   for (const EndSite& site : motion.skeleton.end_sites) spec.site_parents.push_back(site.parent);
   spec.names = motion.skeleton.names;
-  for (size_t i = 0; i < frames.size(); ++i) FramePositions(motion.skeleton, motion.clip, frames[i], spec.cells[i].joints, spec.cells[i].sites);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    FramePositions(motion.skeleton, motion.clip, frames[i], spec.cells[i].joints, spec.cells[i].sites);
+  }
 }
 
 // The mesh's cells: MESH's rig driven by the motion at each frame's time and skinned (linear
@@ -158,7 +160,8 @@ int RunPreview(const PreviewArgs& args) {
   spec.draw_names = args.names;
   spec.cells.resize(frames.size());
   for (size_t i = 0; i < frames.size(); ++i) {
-    spec.cells[i].caption = Caption(frames[i], motion.clip.start_time_s + static_cast<double>(frames[i]) * motion.clip.frame_time_s);
+    const double t = motion.clip.start_time_s + static_cast<double>(frames[i]) * motion.clip.frame_time_s;
+    spec.cells[i].caption = Caption(frames[i], t);
   }
   if (args.mesh.empty()) {
     SkeletonCells(motion, frames, spec);

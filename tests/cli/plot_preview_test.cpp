@@ -22,7 +22,9 @@ struct Image {
   int width = 0, height = 0;
   std::vector<uint8_t> rgb;
 
-  const uint8_t* at(int x, int y) const { return &rgb[3 * (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x))]; }
+  const uint8_t* at(int x, int y) const {
+    return &rgb[3 * (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x))];
+  }
 };
 
 std::optional<Image> LoadPng(const std::filesystem::path& path) {
@@ -116,9 +118,11 @@ bool Near(const Image& image, double x, double y, int radius, Test test) {
 // The plot area's frame (1 pixel inside its edges) is drawn where --json says: the reported
 // geometry is the image's.
 void ExpectFrameAt(const Image& image, const Axes& a) {
-  int dark_left = 0, dark_top = 0;  // the bottom edge: under the curves at 0 degrees
-  for (int y = static_cast<int>(a.top) + 2; y < static_cast<int>(a.bottom) - 2; ++y) dark_left += Dark(image.at(static_cast<int>(a.left), y));
-  for (int x = static_cast<int>(a.left) + 2; x < static_cast<int>(a.right) - 2; ++x) dark_top += Dark(image.at(x, static_cast<int>(a.top)));
+  const int left = static_cast<int>(a.left), top = static_cast<int>(a.top);
+  const int right = static_cast<int>(a.right), bottom = static_cast<int>(a.bottom);
+  int dark_left = 0, dark_top = 0;  // not the bottom edge: under the curves at 0 degrees
+  for (int y = top + 2; y < bottom - 2; ++y) dark_left += Dark(image.at(left, y));
+  for (int x = left + 2; x < right - 2; ++x) dark_top += Dark(image.at(x, top));
   EXPECT_GT(dark_left, 0.9 * (a.bottom - a.top - 4));
   EXPECT_GT(dark_top, 0.9 * (a.right - a.left - 4));
 }
@@ -162,9 +166,10 @@ TEST(CliPlot, CompareWithItselfResampledDrawsOnTheFirstCurveAndAShiftedOneElsewh
   WriteArmBvh(c, 26, 0.04, -40, 4);  // the same ramp 50 degrees lower
   ASSERT_EQ(RunMocap("convert " + ShellQuote(a) + " " + ShellQuote(b) + " --fps 100").code, 0);
   const auto same = dir.path / "same.png", shifted = dir.path / "shifted.png";
-  const CliRun run = RunMocap("plot " + ShellQuote(a) + " --joint Arm --compare " + ShellQuote(b) + " -o " + ShellQuote(same) + " --json");
+  const std::string plot_a = "plot " + ShellQuote(a) + " --joint Arm --json --compare ";
+  const CliRun run = RunMocap(plot_a + ShellQuote(b) + " -o " + ShellQuote(same));
   ASSERT_EQ(run.code, 0) << run.err;
-  const CliRun run2 = RunMocap("plot " + ShellQuote(a) + " --joint Arm --compare " + ShellQuote(c) + " -o " + ShellQuote(shifted) + " --json");
+  const CliRun run2 = RunMocap(plot_a + ShellQuote(c) + " -o " + ShellQuote(shifted));
   ASSERT_EQ(run2.code, 0) << run2.err;
   const auto image = LoadPng(same), image2 = LoadPng(shifted);
   ASSERT_TRUE(image && image2);

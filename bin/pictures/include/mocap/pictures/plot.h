@@ -32,7 +32,8 @@ struct PlotLayout {
 
 // Draws `spec` into `png` (the PNG file's bytes). The axis ranges are the data's extent (y:
 // widened by 3% each way, off the frame) widened to whole tick steps (1, 2 or 5 times a power of
-// ten, 4 to 10 ticks); a constant curve gets a range of one step either side. False with `error` when cairo fails (a picture too large).
+// ten, 4 to 10 ticks); a constant curve gets a range of one step either side. False with
+// `error` when cairo fails (a picture too large).
 bool DrawPlot(const PlotSpec& spec, PlotLayout& layout, std::string& png, std::string& error);
 
 }  // namespace mocap::pictures
