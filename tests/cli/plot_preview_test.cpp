@@ -432,6 +432,19 @@ TEST(CliPlotPreview, ErrorsAreUsageOrIoAndLeaveNoOutput) {
   EXPECT_NE(run.err.find("close names: LeftFoot"), std::string::npos) << run.err;
   EXPECT_FALSE(std::filesystem::exists(png));
 
+  // The joint must be in --compare's motion too.
+  const auto arm = dir.path / "arm.bvh";
+  WriteArmBvh(arm, 3, 0.04, 0, 1);
+  run = RunMocap("plot " + ShellQuote(bvh) + " --joint Spine --compare " + ShellQuote(arm) + " -o " + ShellQuote(png));
+  EXPECT_EQ(run.code, 2);
+  EXPECT_NE(run.err.find(arm.string() + ": no joint named 'Spine'"), std::string::npos) << run.err;
+  EXPECT_FALSE(std::filesystem::exists(png));
+
+  for (const std::string command : {"preview", "plot --joint Hips"}) {
+    run = RunMocap(command + " " + ShellQuote(dir.path / "absent.bvh") + " -o " + ShellQuote(png));
+    EXPECT_EQ(run.code, 4) << command << ": " << run.err;
+  }
+
   run = RunMocap("plot " + ShellQuote(bvh) + " --joint Spine --order QXZ -o " + ShellQuote(png));
   EXPECT_EQ(run.code, 2);
   EXPECT_NE(run.err.find("--order"), std::string::npos) << run.err;

@@ -60,8 +60,8 @@ Camera MakeCamera(View view, const Vec3& center, double size) {
   return camera;
 }
 
-// The ground: the rectangle under every pose at the lowest point, 10% wider than their extent
-// each way (a line in the front and side views).
+// The ground: the rectangle under every pose at the lowest point, wider than their extent by
+// 10% of it (at least 1% of its diagonal) each way; a line in the front and side views.
 std::vector<Vec3> GroundCorners(const Vec3& lo, const Vec3& hi) {
   const Vec3 pad = 0.1 * (hi - lo).cwiseMax(Vec3::Constant((hi - lo).norm() * 0.1));
   const Vec3 a = lo - pad, b = hi + pad;
