@@ -1,0 +1,204 @@
+// SPDX-License-Identifier: MIT
+// mocap preview IN -o OUT.png [--frames SEL] [--view front|side|top|persp] [--names] [--size PX]
+//               [--mesh MESH] [--json]: a contact sheet of skeleton poses, one cell per selected
+// frame, all cells in one projection, scale and framing; with --mesh, the mesh skinned by the
+// motion (as `mocap skin --mesh` drives it) under the rig's bones.
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli_common.h"
+#include "cli_pictures.h"
+#include "command.h"
+#include "mocap/frontend/mesh_rig.h"
+#include "mocap/pictures/contact_sheet.h"
+#include "mocap/retarget/motion_driver.h"
+#include "mocap/skeleton/local_to_model_job.h"
+
+namespace mocap::cli {
+namespace {
+
+struct PreviewArgs {
+  std::string file, out, frames, view = "front", mesh;
+  bool names = false, json = false;
+  int size = 240;
+  InputOptions input;
+};
+
+// Cells beyond this make a sheet nobody can read (and a picture of tens of megapixels).
+constexpr size_t kMaxCells = 400;
+
+std::string Caption(int64_t frame, double time_s) {
+  char text[96];
+  std::snprintf(text, sizeof text, "frame %lld  %.3f s", static_cast<long long>(frame), time_s);
+  return text;
+}
+
+// The view's coordinates: glTF's axes, in `coords`' unit.
+CoordinateSystem ViewAxes(CoordinateSystem coords) {
+  coords.axes = kGltfAxes;
+  return coords;
+}
+
+// The skeleton's cells: joint origins and end-site tips at each frame.
+void SkeletonCells(Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec) {
+  ChangeCoordinates(motion, ViewAxes(motion.skeleton.coords));
+  spec.parents = motion.skeleton.parents;
+  for (const EndSite& site : motion.skeleton.end_sites) spec.site_parents.push_back(site.parent);
+  spec.names = motion.skeleton.names;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    FramePositions(motion.skeleton, motion.clip, frames[i], spec.cells[i].joints, spec.cells[i].sites);
+  }
+}
+
+// The mesh's cells: MESH's rig driven by the motion at each frame's time and skinned (linear
+// blend skinning), the rig's bones over it. Returns kExitOk or the exit code, with a message.
+int MeshCells(const PreviewArgs& args, Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec) {
+  frontend::MeshRigOptions options;
+  options.strict = args.input.strict;
+  options.limits = args.input.limits;
+  frontend::MeshRig rig;
+  Diagnostics diagnostics;
+  std::string error;
+  int rc = frontend::LoadMeshRig(args.mesh, options, &motion.skeleton, rig, diagnostics, error);
+  PrintDiagnostics(diagnostics);
+  if (rc != kExitOk) {
+    if (!error.empty()) std::fprintf(stderr, "mocap preview: error: --mesh: %s\n", error.c_str());
+    return rc;
+  }
+  const Clip& clip = motion.clip;
+  std::vector<double> times;
+  for (int64_t f : frames) times.push_back(clip.start_time_s + static_cast<double>(f) * clip.frame_time_s);
+  const std::string note = frontend::AlignMotionToRig(args.file, rig, motion);
+  if (!note.empty() && !QuietOutput()) std::fprintf(stderr, "mocap preview: note: %s\n", note.c_str());
+  retarget::MotionDriver driver;
+  retarget::DriveReport report;
+  if (!driver.Init(rig.skeleton, motion, retarget::DriveOptions{}, report, diagnostics)) {
+    PrintDiagnostics(diagnostics);
+    return kExitBadInput;
+  }
+  std::vector<skin::Skinner> skinners;
+  bool with_normals = false;
+  std::vector<std::string> notes;
+  rc = frontend::MakeSkinners(rig, skin::SkinnerOptions{}, args.input.strict, skinners, with_normals, notes, error);
+  if (rc != kExitOk) {
+    std::fprintf(stderr, "mocap preview: error: --mesh: %s\n", error.c_str());
+    return rc;
+  }
+  const CoordinateChange to_view = ChangeBetween(rig.skeleton.coords, ViewAxes(rig.skeleton.coords));
+  const Skeleton& skeleton = rig.skeleton;
+  spec.parents = skeleton.parents;
+  for (const EndSite& site : skeleton.end_sites) spec.site_parents.push_back(site.parent);
+  spec.names = skeleton.names;
+  spec.triangles = rig.Combined().triangles;
+  std::vector<Mat4> model;
+  std::vector<float> positions(rig.vertex_count() * 3);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    driver.Evaluate(times[i], model);
+    size_t failed_mesh = 0;
+    if (!frontend::SkinAll(skinners, rig, model, positions, {}, failed_mesh)) {
+      std::fprintf(stderr, "mocap preview: error: --mesh: skinning failed on mesh %zu\n", failed_mesh);
+      return kExitBadInput;
+    }
+    pictures::PoseCell& cell = spec.cells[i];
+    for (size_t v = 0; v + 2 < positions.size(); v += 3) {
+      cell.vertices.push_back(to_view.Point(Vec3(positions[v], positions[v + 1], positions[v + 2])));
+    }
+    for (const Mat4& m : model) cell.joints.push_back(to_view.Point(m.topRightCorner<3, 1>()));
+    for (const EndSite& site : skeleton.end_sites) {
+      const Mat4& m = model[static_cast<size_t>(site.parent)];
+      cell.sites.push_back(to_view.Point(m.topLeftCorner<3, 3>() * site.offset + m.topRightCorner<3, 1>()));
+    }
+  }
+  return kExitOk;
+}
+
+void PrintGrid(const PreviewArgs& args, const pictures::SheetLayout& grid, const std::vector<int64_t>& frames) {
+  nlohmann::ordered_json out;
+  out["out"] = args.out;
+  out["view"] = args.view;
+  out["frames"] = frames;
+  out["columns"] = grid.columns;
+  out["rows"] = grid.rows;
+  out["cell_px"] = grid.cell_px;
+  out["caption_px"] = grid.caption_px;
+  out["width"] = grid.columns * grid.cell_px;
+  out["height"] = grid.rows * grid.cell_px;
+  std::fputs(JsonText(out).c_str(), stdout);
+}
+
+int RunPreview(const PreviewArgs& args) {
+  const std::optional<pictures::View> view = pictures::ParseView(args.view);
+  if (!view) return UsageError("preview", "--view: expected front, side, top or persp, got '" + args.view + "'");
+  if (args.size < 64 || args.size > 2048) return UsageError("preview", "--size: from 64 to 2048 pixels per cell");
+  if (const int rc = CheckPngOutput("preview", args.out); rc != kExitOk) return rc;
+  int exit_code = kExitOk;
+  std::optional<formats::LoadedMotion> loaded = LoadForCommand(args.file, args.input, exit_code);
+  if (!loaded) return exit_code;
+  Motion& motion = loaded->motion;
+  if (motion.clip.frame_count <= 0) {
+    std::fprintf(stderr, "mocap preview: error: %s: the motion has no frames\n", args.file.c_str());
+    return kExitBadInput;
+  }
+  std::vector<int64_t> frames = DefaultFkFrames(motion.clip.frame_count);
+  if (!args.frames.empty()) {
+    std::string error;
+    const std::optional<FrameSelection> selection = ParseFrameSelection(args.frames, motion.clip.frame_count, error);
+    if (!selection) return UsageError("preview", "--frames: " + error);
+    frames = selection->frames;
+  }
+  if (frames.size() > kMaxCells) {
+    return UsageError("preview", "--frames: " + std::to_string(frames.size()) + " frames, at most " +
+                                     std::to_string(kMaxCells) + " cells fit a sheet");
+  }
+  // The views are defined in glTF's axes (up +Y, the character facing +Z); the motion's own
+  // coordinate system (or the mesh's) says which of its axes those are.
+  pictures::SheetSpec spec;
+  spec.view = *view;
+  spec.cell_px = args.size;
+  spec.draw_names = args.names;
+  spec.cells.resize(frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const double t = motion.clip.start_time_s + static_cast<double>(frames[i]) * motion.clip.frame_time_s;
+    spec.cells[i].caption = Caption(frames[i], t);
+  }
+  if (args.mesh.empty()) {
+    SkeletonCells(motion, frames, spec);
+  } else if (const int rc = MeshCells(args, motion, frames, spec); rc != kExitOk) {
+    return rc;
+  }
+  std::string png, error;
+  if (!pictures::DrawContactSheet(spec, png, error)) {
+    std::fprintf(stderr, "mocap preview: error: %s: %s\n", args.out.c_str(), error.c_str());
+    return kExitFailure;
+  }
+  if (const int rc = WritePng(args.out, png); rc != kExitOk) return rc;
+  if (args.json) PrintGrid(args, pictures::SheetGrid(spec.cells.size(), spec.cell_px), frames);
+  return kExitOk;
+}
+
+void SetupPreview(CLI::App& app, int& exit_code) {
+  auto [cmd, args] = AddSubcommand<PreviewArgs>(app, "preview", "PNG contact sheet of skeleton poses", exit_code,
+                                                RunPreview);
+  cmd->add_option("IN", args->file, "Motion file")->required();
+  cmd->add_option("-o,--output", args->out, "OUT.png")->required();
+  cmd->add_option("--frames", args->frames,
+                  "all | i,j,k | A:B (0-based, inclusive), one cell each; default: all frames when there are at most "
+                  "12, else the 12 frames round(i*(n-1)/11)");
+  cmd->add_option("--view", args->view,
+                  "front (facing the character), side (from its left), top (from above) or persp (from front-left-above)")
+      ->capture_default_str();
+  cmd->add_flag("--names", args->names, "Write each joint's name beside it");
+  cmd->add_option("--size", args->size, "Cell width and height in pixels (caption included)")->capture_default_str();
+  cmd->add_option("--mesh", args->mesh,
+                  "Draw this mesh skinned by the motion under the bones (as `mocap skin --mesh`: a MakeHuman folder or "
+                  ".mhskel, an OBJ with automatic weights, a skinned glTF, FBX or Collada)");
+  cmd->add_flag("--json", args->json, "Print the grid (columns, rows, cell size, frames) as JSON on stdout");
+  args->input.Register(*cmd);
+}
+
+MOCAP_REGISTER_COMMAND(46, SetupPreview);
+
+}  // namespace
+}  // namespace mocap::cli
