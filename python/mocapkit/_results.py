@@ -1,7 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""Result objects of mocapkit calls and small argument helpers."""
-
-from fractions import Fraction
+"""Result objects of mocapkit calls."""
 
 
 class DiffResult(dict):
@@ -31,16 +29,3 @@ class DiffResult(dict):
     def __bool__(self):
         return self.passed
 
-
-def rate_value(rate):
-    """A frame rate given as int, float, Fraction or text ("30000/1001") as frames per second."""
-    if isinstance(rate, str):
-        text = rate.strip()
-        value = Fraction(text) if "/" in text else float(text)
-    else:
-        value = rate
-    value = float(value)
-    if not value > 0 or value == float("inf"):
-        from ._errors import UsageError
-        raise UsageError(f"rate {rate!r} is not a positive frame rate", code=None, message="not a positive frame rate")
-    return value

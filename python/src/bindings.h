@@ -49,6 +49,9 @@ struct CallError {
 // (with the GIL held). A warnings filter set to "error" turns them into exceptions there.
 void EmitWarnings(const Diagnostics& diagnostics);
 
+// A frame rate given as int, float, fractions.Fraction or text ("30000/1001"); UsageError otherwise.
+FrameRate RateFrom(const py::handle& rate);
+
 // `path` as str: str, bytes or os.PathLike.
 std::string PathText(const py::handle& path);
 

@@ -126,7 +126,7 @@ std::vector<double> SkinTimes(const Clip& clip, const py::object& times, const p
     return out;
   }
   if (!rate.is_none()) {
-    const double fps = py::module_::import("mocapkit._results").attr("rate_value")(rate).cast<double>();
+    const double fps = RateFrom(rate).fps();
     const auto n = static_cast<int64_t>(std::floor(clip.duration_s() * fps + 1e-9)) + 1;
     if (!(fps > 0) || n > 10'000'000) ThrowMessage(kExitUsage, "rate: too many frames or not a positive rate");
     for (int64_t f = 0; f < n; ++f) out.push_back(clip.start_time_s + static_cast<double>(f) / fps);
@@ -241,7 +241,7 @@ void WriteCache(const py::object& path_arg, const py::handle& frames_arg, const 
   const auto F = static_cast<size_t>(frames.shape(0)), V = static_cast<size_t>(frames.shape(1));
   if (F == 0 || V == 0) throw py::value_error("frames: expected at least one frame of at least one vertex");
   if (V > 0xffffffffull) throw py::value_error("frames: too many vertices");
-  const double fps = py::module_::import("mocapkit._results").attr("rate_value")(rate_arg).cast<double>();
+  const double fps = RateFrom(rate_arg).fps();
   std::vector<double> times;
   if (!times_arg.is_none()) {
     auto t = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(times_arg);
@@ -291,7 +291,7 @@ py::tuple ReadCache(const py::object& path_arg, const py::object& rate_arg, cons
   const std::string path = PathText(path_arg);
   const std::string ext = formats::LowerExtension(path);
   formats::CacheReadOptions options;
-  if (!rate_arg.is_none()) options.fps = py::module_::import("mocapkit._results").attr("rate_value")(rate_arg).cast<double>();
+  if (!rate_arg.is_none()) options.fps = RateFrom(rate_arg).fps();
   std::vector<float> rest;
   if (mesh) rest = mesh->rig.Combined().positions;
   ParseResult<formats::VertexCache> cache;

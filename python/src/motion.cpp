@@ -75,22 +75,6 @@ py::array View(double* data, std::vector<py::ssize_t> shape, std::vector<py::ssi
   return py::array_t<double>(shape, strides, data, owner);
 }
 
-FrameRate RateFrom(const py::handle& rate) {
-  if (py::isinstance<py::str>(rate)) {
-    const std::string text = rate.cast<std::string>();
-    if (auto r = ParseFrameRate(text)) return *r;
-    ThrowMessage(kExitUsage, "rate '" + text + "' is not a frame rate (examples: 30, 29.97, \"30000/1001\")");
-  }
-  if (py::hasattr(rate, "numerator") && py::hasattr(rate, "denominator") && !py::isinstance<py::float_>(rate)) {
-    const auto num = rate.attr("numerator").cast<int64_t>(), den = rate.attr("denominator").cast<int64_t>();
-    if (num > 0 && den > 0) return FrameRate::Rational(num, den);
-  } else {
-    const double fps = rate.cast<double>();
-    if (std::isfinite(fps) && fps > 0) return FrameRate::FromFps(fps);
-  }
-  ThrowMessage(kExitUsage, "rate " + std::string(py::repr(rate)) + " is not a positive frame rate");
-}
-
 py::object RateObject(const FrameRate& rate) {
   py::object fraction = py::module_::import("fractions").attr("Fraction");
   if (rate.is_rational()) return fraction(rate.num, rate.den);
@@ -445,6 +429,22 @@ void SetRootTranslations(const MotionHandle& h, const py::handle& value) {
 }
 
 }  // namespace
+
+FrameRate RateFrom(const py::handle& rate) {
+  if (py::isinstance<py::str>(rate)) {
+    const std::string text = rate.cast<std::string>();
+    if (auto r = ParseFrameRate(text)) return *r;
+    ThrowMessage(kExitUsage, "rate '" + text + "' is not a frame rate (examples: 30, 29.97, \"30000/1001\")");
+  }
+  if (py::hasattr(rate, "numerator") && py::hasattr(rate, "denominator") && !py::isinstance<py::float_>(rate)) {
+    const auto num = rate.attr("numerator").cast<int64_t>(), den = rate.attr("denominator").cast<int64_t>();
+    if (num > 0 && den > 0) return FrameRate::Rational(num, den);
+  } else {
+    const double fps = rate.cast<double>();
+    if (std::isfinite(fps) && fps > 0) return FrameRate::FromFps(fps);
+  }
+  ThrowMessage(kExitUsage, "rate " + std::string(py::repr(rate)) + " is not a positive frame rate");
+}
 
 // ---- read -------------------------------------------------------------------------
 
