@@ -149,19 +149,15 @@ bool SampleTimes(const SkinArgs& args, const Clip& clip, std::vector<double>& ti
       return false;
     }
     fps = rate->fps();
-    const double duration = clip.duration_s();
-    const auto n = static_cast<int64_t>(std::floor(duration * fps + 1e-9)) + 1;
-    if (n > 10'000'000) {
+    if (std::floor(clip.duration_s() * fps + 1e-9) + 1 > 10'000'000) {
       error = "--fps: too many frames";
       return false;
     }
-    for (int64_t f = 0; f < n; ++f) times.push_back(clip.start_time_s + static_cast<double>(f) / fps);
+    times = frontend::SkinSampleTimes(clip, fps);
     return true;
   }
   fps = clip.frame_time_s > 0 ? 1.0 / clip.frame_time_s : 30.0;
-  for (int64_t f = 0; f < std::max<int64_t>(clip.frame_count, 1); ++f) {
-    times.push_back(clip.start_time_s + static_cast<double>(f) * clip.frame_time_s);
-  }
+  times = frontend::SkinSampleTimes(clip, 0.0);
   return true;
 }
 

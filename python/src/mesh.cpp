@@ -127,15 +127,10 @@ std::vector<double> SkinTimes(const Clip& clip, const py::object& times, const p
   }
   if (!rate.is_none()) {
     const double fps = RateFrom(rate).fps();
-    const auto n = static_cast<int64_t>(std::floor(clip.duration_s() * fps + 1e-9)) + 1;
-    if (!(fps > 0) || n > 10'000'000) ThrowMessage(kExitUsage, "rate: too many frames or not a positive rate");
-    for (int64_t f = 0; f < n; ++f) out.push_back(clip.start_time_s + static_cast<double>(f) / fps);
-    return out;
+    if (std::floor(clip.duration_s() * fps + 1e-9) + 1 > 10'000'000) ThrowMessage(kExitUsage, "rate: too many frames");
+    return frontend::SkinSampleTimes(clip, fps);
   }
-  for (int64_t f = 0; f < std::max<int64_t>(clip.frame_count, 1); ++f) {
-    out.push_back(clip.start_time_s + static_cast<double>(f) * clip.frame_time_s);
-  }
-  return out;
+  return frontend::SkinSampleTimes(clip, 0.0);
 }
 
 py::object Skin(const MotionHandle& motion_handle, const MeshHandle& mesh, const std::string& method, int influences,

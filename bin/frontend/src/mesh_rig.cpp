@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/frontend/mesh_rig.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <utility>
 
@@ -227,6 +229,19 @@ int MakeSkinners(const MeshRig& rig, const skin::SkinnerOptions& options, bool s
     with_normals = with_normals && skinners[m].has_normals();
   }
   return kExitOk;
+}
+
+std::vector<double> SkinSampleTimes(const Clip& clip, double fps) {
+  std::vector<double> times;
+  if (fps > 0) {
+    const auto n = static_cast<int64_t>(std::floor(clip.duration_s() * fps + 1e-9)) + 1;
+    for (int64_t f = 0; f < n; ++f) times.push_back(clip.start_time_s + static_cast<double>(f) / fps);
+    return times;
+  }
+  for (int64_t f = 0; f < std::max<int64_t>(clip.frame_count, 1); ++f) {
+    times.push_back(clip.start_time_s + static_cast<double>(f) * clip.frame_time_s);
+  }
+  return times;
 }
 
 bool SkinAll(std::vector<skin::Skinner>& skinners, const MeshRig& rig, std::span<const Mat4> model,

@@ -72,6 +72,10 @@ std::string AlignMotionToRig(const std::string& motion_name, const MeshRig& rig,
 int MakeSkinners(const MeshRig& rig, const skin::SkinnerOptions& options, bool strict, std::vector<skin::Skinner>& skinners,
                  bool& with_normals, std::vector<std::string>& notes, std::string& error);
 
+// The times a motion is skinned at: `fps` > 0 gives a uniform rate over the clip's duration
+// (frame f at start + f / fps), else the clip's own frames (one at rest for an empty clip).
+std::vector<double> SkinSampleTimes(const Clip& clip, double fps);
+
 // Skins every mesh at `model` (model_from_joint of the rig's skeleton) into the combined
 // streams (vertex_count() x 3 floats each; normals empty or as large). False with the failing
 // mesh's index.
