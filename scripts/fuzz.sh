@@ -8,6 +8,7 @@
 # build-fuzz/summary.txt: executions, executions per second, edges covered of the edges
 # instrumented in the target (its format library and the libraries under it), crashes.
 #   scripts/fuzz.sh [SECONDS] [TARGET ...]     (targets: all when none is named)
+# With MOCAP_FUZZ_JOBS=N up to N targets run at the same time.
 # With MOCAP_FUZZ_RUNS=N each target instead runs N inputs from random seed 1: the same inputs
 # every time for the same build and seeds (what CI uses, so a red run is reproducible).
 set -euo pipefail
@@ -166,9 +167,10 @@ else
   budget=(-max_total_time="$seconds")
   what="${seconds} s"
 fi
-status=0
 summary="$build/summary.txt"
-for t in "${targets[@]}"; do
+# One target: its campaign, then its summary line. Returns 1 when it found something.
+run_target() {
+  local t="$1" log line edges cov execs rate src own crashes
   echo "=== fuzz: mocap_fuzz_$t for $what ($(ls "$corpus/$t" | wc -l) seeds)"
   log="$build/fuzz-$t.log"
   if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
@@ -176,7 +178,6 @@ for t in "${targets[@]}"; do
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/artifacts/$t-" > "$log" 2>&1; then
     tail -n 40 "$log"
     echo "=== fuzz: mocap_fuzz_$t FAILED (reproducer in $build/artifacts/)" >&2
-    status=1
     crashes=1
   else
     tail -n 12 "$log"
@@ -202,5 +203,19 @@ for t in "${targets[@]}"; do
   line="$(date -u +%Y-%m-%dT%H:%MZ) $t: $what, ${execs:-?} executions, ${rate:-?}/s, ${cov:-?} of ${edges:-?} edges instrumented, $src edges ${own:-?}, crashes $crashes"
   echo "=== fuzz: $line"
   echo "$line" >> "$summary"
+  return "$crashes"
+}
+
+# MOCAP_FUZZ_JOBS=N runs up to N targets at once (default 1, one after another); each keeps
+# its own corpus folder, log and summary line.
+jobs="${MOCAP_FUZZ_JOBS:-1}"
+status=0
+running=0
+for t in "${targets[@]}"; do
+  if [ "$jobs" -le 1 ]; then run_target "$t" || status=1; continue; fi
+  if [ "$running" -ge "$jobs" ]; then wait -n || status=1; running=$((running - 1)); fi
+  run_target "$t" &
+  running=$((running + 1))
 done
+while [ "$running" -gt 0 ]; do wait -n || status=1; running=$((running - 1)); done
 exit "$status"
