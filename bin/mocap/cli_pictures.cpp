@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 
 #include "cli_common.h"
 #include "mocap/base/file_io.h"
@@ -16,9 +17,12 @@ int CheckPngOutput(const std::string& command, const std::string& out) {
   return kExitOk;
 }
 
-int WritePng(const std::string& out, const std::string& png) {
+int WritePng(const char* command, const std::string& out, const std::string& png) {
   mocap::Diagnostics diagnostics;
-  if (mocap::WriteFileBytes(out, png, diagnostics)) return kExitOk;
+  if (mocap::WriteFileBytes(out, png, diagnostics)) {
+    if (!QuietOutput()) std::fprintf(stderr, "mocap %s: wrote %s\n", command, out.c_str());
+    return kExitOk;
+  }
   PrintDiagnostics(diagnostics);
   return ExitCodeFor(diagnostics);
 }

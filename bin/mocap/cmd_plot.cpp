@@ -197,7 +197,7 @@ int RunPlot(const PlotArgs& args) {
     std::fprintf(stderr, "mocap plot: error: %s: %s\n", args.out.c_str(), error.c_str());
     return kExitFailure;
   }
-  if (const int rc = WritePng(args.out, png); rc != kExitOk) return rc;
+  if (const int rc = WritePng("plot", args.out, png); rc != kExitOk) return rc;
   if (args.json) PrintLayout(args, layout, order_name, spec.curves);
   return kExitOk;
 }

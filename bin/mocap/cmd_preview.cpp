@@ -41,20 +41,24 @@ CoordinateSystem ViewAxes(CoordinateSystem coords) {
   return coords;
 }
 
-// The skeleton's cells: joint origins and end-site tips at each frame.
-void SkeletonCells(Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec) {
-  ChangeCoordinates(motion, ViewAxes(motion.skeleton.coords));
+// The skeleton's cells: joint origins and end-site tips at each frame. Returns the change from
+// the motion's coordinates to the view's.
+CoordinateChange SkeletonCells(Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec) {
+  const CoordinateChange to_view = ChangeCoordinates(motion, ViewAxes(motion.skeleton.coords));
   spec.parents = motion.skeleton.parents;
   for (const EndSite& site : motion.skeleton.end_sites) spec.site_parents.push_back(site.parent);
   spec.names = motion.skeleton.names;
   for (size_t i = 0; i < frames.size(); ++i) {
     FramePositions(motion.skeleton, motion.clip, frames[i], spec.cells[i].joints, spec.cells[i].sites);
   }
+  return to_view;
 }
 
 // The mesh's cells: MESH's rig driven by the motion at each frame's time and skinned (linear
-// blend skinning), the rig's bones over it. Returns kExitOk or the exit code, with a message.
-int MeshCells(const PreviewArgs& args, Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec) {
+// blend skinning), the rig's bones over it; `to_view` becomes the change from the mesh's
+// coordinates to the view's. Returns kExitOk or the exit code, with a message.
+int MeshCells(const PreviewArgs& args, Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec,
+              CoordinateChange& to_view) {
   frontend::MeshRigOptions options;
   options.strict = args.input.strict;
   options.limits = args.input.limits;
@@ -86,7 +90,7 @@ int MeshCells(const PreviewArgs& args, Motion& motion, const std::vector<int64_t
     std::fprintf(stderr, "mocap preview: error: --mesh: %s\n", error.c_str());
     return rc;
   }
-  const CoordinateChange to_view = ChangeBetween(rig.skeleton.coords, ViewAxes(rig.skeleton.coords));
+  to_view = ChangeBetween(rig.skeleton.coords, ViewAxes(rig.skeleton.coords));
   const Skeleton& skeleton = rig.skeleton;
   spec.parents = skeleton.parents;
   for (const EndSite& site : skeleton.end_sites) spec.site_parents.push_back(site.parent);
@@ -114,7 +118,13 @@ int MeshCells(const PreviewArgs& args, Motion& motion, const std::vector<int64_t
   return kExitOk;
 }
 
-void PrintGrid(const PreviewArgs& args, const pictures::SheetLayout& grid, const std::vector<int64_t>& frames) {
+nlohmann::ordered_json VectorJson(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+// The sheet's layout and its projection (pictures::SheetProjection), so that a reader can place
+// any point of the input in the picture: `to_view` (3 x 3, row-major) takes the drawn input's
+// coordinates (the motion's, or the mesh's with --mesh) to the view's, glTF's axes.
+void PrintGrid(const PreviewArgs& args, const pictures::SheetLayout& grid, const std::vector<int64_t>& frames,
+               const pictures::SheetProjection& projection, const CoordinateChange& to_view) {
   nlohmann::ordered_json out;
   out["out"] = args.out;
   out["view"] = args.view;
@@ -125,6 +135,20 @@ void PrintGrid(const PreviewArgs& args, const pictures::SheetLayout& grid, const
   out["caption_px"] = grid.caption_px;
   out["width"] = grid.columns * grid.cell_px;
   out["height"] = grid.rows * grid.cell_px;
+  nlohmann::ordered_json p;
+  const Mat3 m = to_view.scale * to_view.axes;
+  p["to_view"] = {m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2)};
+  p["perspective"] = projection.perspective;
+  p["right"] = VectorJson(projection.right);
+  p["up"] = VectorJson(projection.up);
+  p["forward"] = VectorJson(projection.forward);
+  if (projection.perspective) p["eye"] = VectorJson(projection.eye);
+  p["scale"] = projection.scale;
+  p["u0"] = projection.u0;
+  p["v0"] = projection.v0;
+  p["margin"] = projection.margin;
+  p["dot_radius"] = projection.dot_radius;
+  out["projection"] = p;
   std::fputs(JsonText(out).c_str(), stdout);
 }
 
@@ -163,18 +187,20 @@ int RunPreview(const PreviewArgs& args) {
     const double t = motion.clip.start_time_s + static_cast<double>(frames[i]) * motion.clip.frame_time_s;
     spec.cells[i].caption = Caption(frames[i], t);
   }
+  CoordinateChange to_view;
   if (args.mesh.empty()) {
-    SkeletonCells(motion, frames, spec);
-  } else if (const int rc = MeshCells(args, motion, frames, spec); rc != kExitOk) {
+    to_view = SkeletonCells(motion, frames, spec);
+  } else if (const int rc = MeshCells(args, motion, frames, spec, to_view); rc != kExitOk) {
     return rc;
   }
   std::string png, error;
-  if (!pictures::DrawContactSheet(spec, png, error)) {
+  pictures::SheetProjection projection;
+  if (!pictures::DrawContactSheet(spec, png, error, &projection)) {
     std::fprintf(stderr, "mocap preview: error: %s: %s\n", args.out.c_str(), error.c_str());
     return kExitFailure;
   }
-  if (const int rc = WritePng(args.out, png); rc != kExitOk) return rc;
-  if (args.json) PrintGrid(args, pictures::SheetGrid(spec.cells.size(), spec.cell_px), frames);
+  if (const int rc = WritePng("preview", args.out, png); rc != kExitOk) return rc;
+  if (args.json) PrintGrid(args, pictures::SheetGrid(spec.cells.size(), spec.cell_px), frames, projection, to_view);
   return kExitOk;
 }
 

@@ -54,7 +54,7 @@ struct SkinArgs {
   std::string auto_weights = "smooth";
   int auto_influences = 4;
   int threads = 0;  // all cores
-  std::string precision = "double";
+  std::string precision = "auto";
   bool include_helpers = false;
   bool vat_half = false;
   bool vat_offsets = false;
@@ -179,7 +179,7 @@ int CheckSkinArgs(const SkinArgs& args, const std::string& out_ext) {
   if (!skin::ParseSkinningMethod(args.method)) return UsageError("skin", "--method must be rigid, lbs, dqs or blend");
   if (args.influences < 1 || args.influences > 8) return UsageError("skin", "--influences must be in 1..8");
   if (args.auto_weights != "rigid" && args.auto_weights != "smooth") return UsageError("skin", "--auto-weights must be rigid or smooth");
-  if (args.precision != "float" && args.precision != "double") return UsageError("skin", "--precision must be float or double");
+  if (!skin::ParseSkinPrecision(args.precision)) return UsageError("skin", "--precision must be auto, float or double");
   if (!args.fps_text.empty() && !args.times_text.empty()) return UsageError("skin", "--fps and --times exclude each other");
   if (!args.scape.empty() && !args.mesh.empty()) return UsageError("skin", "--scape and --mesh exclude each other");
   if (!args.shape.empty() && args.scape.empty()) return UsageError("skin", "--shape needs --scape");
@@ -268,7 +268,7 @@ int MakeSkinners(const SkinArgs& args, skin::SkinningMethod method, const Rig& r
   so.max_influences = args.influences;
   so.blend_dqs_amount = static_cast<float>(std::clamp(args.blend_amount, 0.0, 1.0));
   so.thread_count = args.threads;
-  so.double_precision = args.precision == "double";
+  so.precision = *skin::ParseSkinPrecision(args.precision);
   std::vector<std::string> notes;
   std::string error;
   const int rc = frontend::MakeSkinners(rig, so, args.input.strict, skinners, with_normals, notes, error);
@@ -712,6 +712,15 @@ int RunSkin(const SkinArgs& args) {
   if (out.d.HasErrors()) return ExitCodeFor(out.d);
   std::fprintf(stderr, "mocap skin: wrote %zu frames x %u vertices (%s) to %s\n", times.size(), out.vertex_count,
                rig.scape ? "SCAPE" : skin::SkinningMethodName(method), args.out.c_str());
+  if (!skinners.empty() && !(out.glb && !rig.scape)) {
+    bool over_bound = false;
+    const std::string summary = frontend::PrecisionSummary(skinners, over_bound);
+    if (over_bound) {
+      std::fprintf(stderr, "mocap skin: warning: %s\n", summary.c_str());
+    } else if (!QuietOutput()) {
+      std::fprintf(stderr, "mocap skin: note: precision %s: %s\n", args.precision.c_str(), summary.c_str());
+    }
+  }
   if (CacheNeedsRestMesh(args, out.ext)) {
     std::fprintf(stderr, "mocap skin: wrote the rest mesh it applies to (same vertex order) to %s\n", RestMeshPath(args.out).c_str());
   }
@@ -745,8 +754,9 @@ void SetupSkin(CLI::App& app, int& exit_code) {
   cmd->add_option("--auto-influences", args->auto_influences, "OBJ smooth weights: bones per vertex (default 4)");
   cmd->add_option("--threads", args->threads, "Skinning threads (default 0 = all cores; the caches do not depend on it)");
   cmd->add_option("--precision", args->precision,
-                  "lbs/rigid: double (default; reference-grade on large coordinates) or float (the fast "
-                  "multi-threaded kernels; dqs/blend always use them)");
+                  "auto (default: the fast multi-threaded float kernels on every frame whose error bound is "
+                  "within 1e-5 of the mesh's extent, double on the others), float, or double (lbs/rigid; "
+                  "dqs/blend always use the float kernels)");
   cmd->add_flag("--include-helpers", args->include_helpers, "MakeHuman: keep the helper geometry");
   cmd->add_flag("--vat-half", args->vat_half, "EXR: half-float texels (default float, exact)");
   cmd->add_flag("--vat-offsets", args->vat_offsets, "EXR: store offsets from the rest mesh");

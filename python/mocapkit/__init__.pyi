@@ -122,7 +122,7 @@ def diff(a: Union[Motion, PathLike], b: Union[Motion, PathLike], *, joint_map: U
 def read_mesh(path: PathLike, *, strict: bool = False, include_helpers: bool = False, auto_weights: str = "smooth",
               auto_influences: int = 4, max_bytes: Optional[int] = None) -> Mesh: ...
 def skin(motion: Motion, mesh: Mesh, *, method: str = "lbs", influences: int = 8, blend: float = 0.5,
-         precision: str = "double", threads: int = 0, rate: Optional[Rate] = None,
+         precision: str = "auto", threads: int = 0, rate: Optional[Rate] = None,
          times: Optional[npt.ArrayLike] = None, normals: bool = False, out: Optional[npt.NDArray[np.float32]] = None,
          progress: Optional[Callable[[int, int], Any]] = None, strict: bool = False) -> Any: ...
 def write_cache(path: PathLike, frames: npt.ArrayLike, rate: Rate = 30, *, mesh: Optional[Mesh] = None,

@@ -139,7 +139,8 @@ py::object Skin(const MotionHandle& motion_handle, const MeshHandle& mesh, const
   const std::optional<skin::SkinningMethod> parsed = skin::ParseSkinningMethod(method);
   if (!parsed) ThrowMessage(kExitUsage, "method '" + method + "' is not rigid, lbs, dqs or blend");
   if (influences < 1 || influences > 8) ThrowMessage(kExitUsage, "influences must be in 1..8");
-  if (precision != "float" && precision != "double") ThrowMessage(kExitUsage, "precision must be float or double");
+  const std::optional<skin::SkinPrecision> parsed_precision = skin::ParseSkinPrecision(precision);
+  if (!parsed_precision) ThrowMessage(kExitUsage, "precision must be auto, float or double");
   Motion motion = motion_handle->motion;
   // An OBJ is bound to the driving motion's skeleton here, the others were bound when read.
   frontend::MeshRig obj_rig;
@@ -169,7 +170,7 @@ py::object Skin(const MotionHandle& motion_handle, const MeshHandle& mesh, const
   options.max_influences = influences;
   options.blend_dqs_amount = static_cast<float>(std::clamp(blend, 0.0, 1.0));
   options.thread_count = threads;
-  options.double_precision = precision == "double";
+  options.precision = *parsed_precision;
   std::vector<skin::Skinner> skinners;
   bool has_normals = false;
   std::vector<std::string> notes;
@@ -383,7 +384,7 @@ skeleton: automatic weights, auto_weights "smooth" with auto_influences joints p
 include_helpers: MakeHuman: also the helper geometry.)doc");
 
   m.def("skin", &Skin, py::arg("motion"), py::arg("mesh"), py::kw_only(), py::arg("method") = "lbs",
-        py::arg("influences") = 8, py::arg("blend") = 0.5, py::arg("precision") = "double", py::arg("threads") = 0,
+        py::arg("influences") = 8, py::arg("blend") = 0.5, py::arg("precision") = "auto", py::arg("threads") = 0,
         py::arg("rate") = py::none(), py::arg("times") = py::none(), py::arg("normals") = false,
         py::arg("out") = py::none(), py::arg("progress") = py::none(), py::arg("strict") = false,
         R"doc(Skin a mesh with a motion: the skinned vertices of every frame (F x V x 3 float32).
@@ -391,8 +392,10 @@ include_helpers: MakeHuman: also the helper geometry.)doc");
 Joints are matched by name (the retarget library's MotionDriver: directly when the rest poses
 agree, else by world rotation deltas); the motion is first converted to the mesh's unit and axes.
 method: "lbs" (linear blend), "dqs" (dual quaternion), "blend" (LBS/DQS mix by blend) or "rigid".
-influences: joints per vertex kept (1..8). precision: "double" (LBS/rigid blended and transformed
-in float64, single-threaded) or "float" (the SIMD kernels on threads threads; 0 = all cores).
+influences: joints per vertex kept (1..8). precision: "auto" (the SIMD float kernels on threads
+threads, 0 = all cores, on every frame whose float error bound is within 1e-5 of the mesh's
+extent, float64 on the others), "float" or "double" (LBS/rigid blended and transformed in
+float64, single-threaded).
 rate / times: skin at a uniform rate over the clip, or at these times (s); default the clip's frames.
 normals: also return the skinned normals: (positions, normals).
 out: a C-contiguous float32 array of shape (F, V, 3) written in place and returned (no copy); the

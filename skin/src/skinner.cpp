@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/skin/skinner.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "mocap/skin/skinning_jobs.h"
 #include "skinning_double.h"
 
@@ -22,6 +25,33 @@ std::optional<SkinningMethod> ParseSkinningMethod(std::string_view name) {
   if (name == "dqs" || name == "dualquat") return SkinningMethod::kDualQuat;
   if (name == "blend") return SkinningMethod::kBlend;
   return std::nullopt;
+}
+
+const char* SkinPrecisionName(SkinPrecision precision) {
+  switch (precision) {
+    case SkinPrecision::kAuto: return "auto";
+    case SkinPrecision::kFloat: return "float";
+    case SkinPrecision::kDouble: return "double";
+  }
+  return "?";
+}
+
+std::optional<SkinPrecision> ParseSkinPrecision(std::string_view name) {
+  if (name == "auto") return SkinPrecision::kAuto;
+  if (name == "float") return SkinPrecision::kFloat;
+  if (name == "double") return SkinPrecision::kDouble;
+  return std::nullopt;
+}
+
+double FloatSkinningErrorBound(std::span<const Eigen::Matrix4f> palette, double max_abs_vertex) {
+  double reach = 0;
+  for (const Eigen::Matrix4f& m : palette) {
+    for (int r = 0; r < 3; ++r) {
+      const double linear = std::abs(double{m(r, 0)}) + std::abs(double{m(r, 1)}) + std::abs(double{m(r, 2)});
+      reach = std::max(reach, linear * max_abs_vertex + std::abs(double{m(r, 3)}));
+    }
+  }
+  return kFloatErrorUlps * 0x1p-24 * reach;
 }
 
 bool Skinner::Init(const SkinnedMesh& mesh, const SkinnerOptions& options, WeightReport& report,
@@ -58,6 +88,16 @@ bool Skinner::Init(const SkinnedMesh& mesh, const SkinnerOptions& options, Weigh
   }
   positions_ = mesh.mesh.positions;
   normals_ = mesh.mesh.normals;
+  stats_ = {};
+  max_abs_vertex_ = 0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  for (size_t v = 0; v * 3 < positions_.size(); ++v) {
+    const Eigen::Vector3d p(positions_[3 * v], positions_[3 * v + 1], positions_[3 * v + 2]);
+    lo = v == 0 ? p : lo.cwiseMin(p);
+    hi = v == 0 ? p : hi.cwiseMax(p);
+    max_abs_vertex_ = std::max(max_abs_vertex_, p.cwiseAbs().maxCoeff());
+  }
+  stats_.rest_extent = (hi - lo).norm();
   return true;
 }
 
@@ -93,13 +133,23 @@ bool Skinner::RunDouble(std::span<const Mat4> model_from_joint, std::span<float>
 
 bool Skinner::Run(std::span<const Mat4> model_from_joint, std::span<float> out_positions, std::span<float> out_normals) {
   if (!mesh_) return false;
-  if (options_.double_precision &&
-      (options_.method == SkinningMethod::kLinear || options_.method == SkinningMethod::kRigid)) {
-    return RunDouble(model_from_joint, out_positions, out_normals);
-  }
+  const bool linear = options_.method == SkinningMethod::kLinear || options_.method == SkinningMethod::kRigid;
+  const auto run_double = [&] {
+    if (!RunDouble(model_from_joint, out_positions, out_normals)) return false;
+    ++stats_.double_frames;
+    return true;
+  };
+  if (options_.precision == SkinPrecision::kDouble && linear) return run_double();
   PaletteOptions po;
   po.dual_quats = options_.method == SkinningMethod::kDualQuat || options_.method == SkinningMethod::kBlend;
   if (!BuildSkinningPalette(mesh_->binding, mesh_->bind_from_mesh, model_from_joint, po, palette_)) return false;
+  const double bound = FloatSkinningErrorBound(palette_.matrices, max_abs_vertex_);
+  if (options_.precision == SkinPrecision::kAuto && !(bound <= options_.auto_tolerance * stats_.rest_extent)) {
+    if (linear) return run_double();
+    ++stats_.over_bound_frames;
+  }
+  ++stats_.float_frames;
+  stats_.max_float_bound = std::max(stats_.max_float_bound, bound);
   SkinningStreams streams;
   streams.in_positions = positions_;
   streams.out_positions = out_positions;

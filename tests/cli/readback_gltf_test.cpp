@@ -6,6 +6,9 @@
 // the .pc2 that `mocap skin` writes from the same command line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <limits>
 #include <set>
 #include <tuple>
 
@@ -181,6 +184,59 @@ TEST(ReadbackGltf, RetargetGlbAndGltf) {
     ExpectNodesMatchModel(r, model, 1.0, kPositionRel * model.extent, kAngleRad);
     ExpectAnimationOf(r, retargeted);
   }
+}
+
+// Distance from p to the segment a-b.
+double SegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (p - (a + t * d)).norm();
+}
+
+// `mocap demo --character`: the procedural character as the validator and three.js read it.
+// three.js skins it at three times; every vertex stays within a capsule radius (11 cm at most)
+// of a bone three.js puts there, and the body walks forward with the skeleton.
+TEST(ReadbackGltf, DemoCharacterIsCleanAndItsSkinFollowsTheBones) {
+  const TempDirGuard dir("readback_gltf_character");
+  const fs::path bvh = dir.path / "walk.bvh", glb = dir.path / "walk_character.glb";
+  const CliRun run = RunMocap("demo " + ShellQuote(bvh) + " --character " + ShellQuote(glb));
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find(glb.string()), std::string::npos) << run.err;  // the path is printed
+  EXPECT_EQ(RunMocap("demo " + ShellQuote(bvh) + " --character " + ShellQuote(dir.path / "c.obj")).code, 2);
+  const std::vector<double> times = {0.0, 0.5, 1.0};
+  const auto readings = ReadGltfIndependently(dir.path, {{glb, times}});
+  ASSERT_EQ(readings.size(), 1u);
+  const json& r = readings[0];
+  ExpectCleanReading(r);
+  ASSERT_EQ(r["skinned"].size(), 1u);
+  const json& skinned = r["skinned"][0];
+  const size_t count = skinned["vertex_count"];
+  EXPECT_GT(count, 4000u);
+  std::vector<std::pair<size_t, size_t>> bones;  // (parent node, node) of every joint and end site
+  for (size_t i = 0; i < r["nodes"].size(); ++i) {
+    if (r["nodes"][i]["parent"].is_number()) bones.push_back({r["nodes"][i]["parent"].get<size_t>(), i});
+  }
+  EXPECT_EQ(bones.size(), 20u + 5u);  // 21 joints (one root) and 5 end sites
+  std::vector<Vec3> centroid;
+  for (size_t s = 0; s < times.size(); ++s) {
+    const json& world = r["world_positions"][s];
+    const json& p = skinned["positions"][s];
+    double worst = 0;
+    Vec3 sum = Vec3::Zero();
+    for (size_t v = 0; v < count; ++v) {
+      const Vec3 q(p[3 * v].get<double>(), p[3 * v + 1].get<double>(), p[3 * v + 2].get<double>());
+      sum += q;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& [a, b] : bones) nearest = std::min(nearest, SegmentDistance(q, JsonVec3(world[a]), JsonVec3(world[b])));
+      worst = std::max(worst, nearest);
+    }
+    centroid.push_back(sum / static_cast<double>(count));
+    std::printf("[readback] demo character at %.1f s: every vertex within %.3f m of a bone\n", times[s], worst);
+    EXPECT_LT(worst, 0.115) << "t = " << times[s];
+  }
+  // 110 cm/s along +Z: the body's centre moves about 0.55 m per half second.
+  EXPECT_NEAR(centroid[1].z() - centroid[0].z(), 0.55, 0.08);
+  EXPECT_NEAR(centroid[2].z() - centroid[0].z(), 1.10, 0.08);
 }
 
 // three.js's skinned vertices of `reading` at its times against frames `first`, `first + step`,

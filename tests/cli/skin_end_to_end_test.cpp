@@ -107,6 +107,12 @@ TEST(SkinEndToEnd, MakeHumanBodyMotionInEveryCacheFormat) {
   ASSERT_EQ(Skin(bvh, (dir / "lbs_all.pc2").string(), "--method lbs"), 0);
   ASSERT_EQ(Skin(bvh, (dir / "lbs_one.pc2").string(), "--method lbs --threads 1"), 0);
   EXPECT_EQ(test::ReadText(dir / "lbs_one.pc2"), test::ReadText(dir / "lbs_all.pc2"));
+  // The default precision (auto) runs this body, near the origin, in the float kernels: the
+  // same bytes as --precision float, and not those of --precision double.
+  ASSERT_EQ(Skin(bvh, (dir / "lbs_float.pc2").string(), "--method lbs --precision float"), 0);
+  ASSERT_EQ(Skin(bvh, (dir / "lbs_double.pc2").string(), "--method lbs --precision double"), 0);
+  EXPECT_EQ(test::ReadText(dir / "lbs_float.pc2"), test::ReadText(dir / "lbs_all.pc2"));
+  EXPECT_NE(test::ReadText(dir / "lbs_double.pc2"), test::ReadText(dir / "lbs_all.pc2"));
 
   // The rest mesh beside the cache: the body's vertices in its order, and base.obj's uvs per
   // triangle corner (MakeHuman's have seams), in the cache's units and axes.

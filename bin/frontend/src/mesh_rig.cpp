@@ -259,4 +259,35 @@ bool SkinAll(std::vector<skin::Skinner>& skinners, const MeshRig& rig, std::span
   return true;
 }
 
+std::string PrecisionSummary(const std::vector<skin::Skinner>& skinners, bool& over_bound) {
+  skin::SkinPrecisionStats all;
+  for (const skin::Skinner& s : skinners) {
+    const skin::SkinPrecisionStats& one = s.precision_stats();
+    // Every mesh skins every frame: the frame counts are the largest mesh's, the bound the worst.
+    all.float_frames = std::max(all.float_frames, one.float_frames);
+    all.double_frames = std::max(all.double_frames, one.double_frames);
+    all.over_bound_frames = std::max(all.over_bound_frames, one.over_bound_frames);
+    if (one.max_float_bound >= all.max_float_bound) {
+      all.max_float_bound = one.max_float_bound;
+      all.rest_extent = one.rest_extent;
+    }
+  }
+  over_bound = all.over_bound_frames > 0;
+  char text[256];
+  if (all.float_frames > 0) {
+    std::snprintf(text, sizeof text, "%lld frames in float, error bound %.2g (%.2g of the extent %.3g); %lld in double",
+                  static_cast<long long>(all.float_frames), all.max_float_bound,
+                  all.rest_extent > 0 ? all.max_float_bound / all.rest_extent : 0.0, all.rest_extent,
+                  static_cast<long long>(all.double_frames));
+  } else {
+    std::snprintf(text, sizeof text, "%lld frames in double", static_cast<long long>(all.double_frames));
+  }
+  std::string line = text;
+  if (over_bound) {
+    line += "; " + std::to_string(all.over_bound_frames) +
+            " dqs/blend frames over the float tolerance (no double kernel for them)";
+  }
+  return line;
+}
+
 }  // namespace mocap::frontend

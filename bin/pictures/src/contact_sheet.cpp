@@ -127,6 +127,9 @@ void DrawMesh(const Canvas& canvas, const SheetSpec& spec, const PoseCell& cell,
   }
 }
 
+// Joint dots are smaller over a mesh, which shows the body.
+double DotRadius(const SheetSpec& spec) { return spec.triangles.empty() ? 2.5 : 1.5; }
+
 void DrawCell(const Canvas& canvas, const SheetSpec& spec, const PoseCell& cell, const Camera& camera,
               const Framing& framing, const std::vector<Projected>& ground, double x0, double y0, double margin) {
   cairo_t* cr = canvas.cr();
@@ -170,7 +173,7 @@ void DrawCell(const Canvas& canvas, const SheetSpec& spec, const PoseCell& cell,
   cairo_stroke(cr);
 
   canvas.SetColor(kJoint);
-  const double dot_radius = spec.triangles.empty() ? 2.5 : 1.5;  // smaller over a mesh, which shows the body
+  const double dot_radius = DotRadius(spec);
   for (const Vec3& p : cell.joints) {
     at(p, ax, ay);
     cairo_new_sub_path(cr);
@@ -205,7 +208,7 @@ SheetLayout SheetGrid(size_t cell_count, int cell_px) {
   return l;
 }
 
-bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& error) {
+bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& error, SheetProjection* projection) {
   const SheetLayout grid = SheetGrid(spec.cells.size(), spec.cell_px);
   Canvas canvas(grid.columns * grid.cell_px, grid.rows * grid.cell_px);
   if (!canvas.ok()) return canvas.EncodePng(png, error);
@@ -233,6 +236,10 @@ bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& erro
   const double margin = std::max(6.0, 0.06 * grid.cell_px);
   const double draw_w = grid.cell_px - 2 * margin, draw_h = grid.cell_px - grid.caption_px - 2 * margin;
   const Framing framing = FrameAll(all, std::max(draw_w, 1.0), std::max(draw_h, 1.0));
+  if (projection) {
+    *projection = {camera.right, camera.up, camera.forward, camera.eye, camera.perspective,
+                   framing.scale, framing.u0, framing.v0, margin, DotRadius(spec)};
+  }
 
   cairo_t* cr = canvas.cr();
   for (size_t i = 0; i < spec.cells.size(); ++i) {

@@ -263,7 +263,7 @@ bool SkinPrimitiveVertices(const GltfAsset& asset, int32_t animation, double t, 
   // largest kept, renormalized) is the two JOINTS_n/WEIGHTS_n sets writers produce.
   skin::SkinnerOptions options;
   options.max_influences = skin::kMaxInfluences;
-  options.double_precision = true;
+  options.precision = skin::SkinPrecision::kDouble;
   skin::Skinner skinner;
   skin::WeightReport report;
   std::string error;

@@ -82,4 +82,9 @@ std::vector<double> SkinSampleTimes(const Clip& clip, double fps);
 bool SkinAll(std::vector<skin::Skinner>& skinners, const MeshRig& rig, std::span<const Mat4> model,
              std::span<float> positions, std::span<float> normals, size_t& failed_mesh);
 
+// What the skinners' precision choice did over the frames they skinned, in one line for a note
+// ("2752 frames in float, error bound 3.2e-06 (1.4e-07 of the extent 23.1); 0 in double"), or
+// a warning-worthy line when dqs/blend frames exceeded the tolerance (`over_bound` set).
+std::string PrecisionSummary(const std::vector<skin::Skinner>& skinners, bool& over_bound);
+
 }  // namespace mocap::frontend

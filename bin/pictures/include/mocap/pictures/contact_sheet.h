@@ -50,7 +50,20 @@ struct SheetLayout {
 };
 SheetLayout SheetGrid(size_t cell_count, int cell_px);
 
-// Draws `spec` into `png` (the PNG file's bytes). False with `error` when cairo fails.
-bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& error);
+// Where a point p (glTF axes, as the cells give it) is drawn in cell (column c, row r):
+//   u = p . right, v = p . up (orthographic), or, perspective, with d = p - eye:
+//   u = d . right / (d . forward), v = d . up / (d . forward);
+//   x = c * cell_px + margin + (u - u0) * scale,  y = r * cell_px + margin + (v0 - v) * scale
+// in pixels from the picture's top-left corner. Joints are dots of dot_radius pixels.
+struct SheetProjection {
+  Vec3 right = Vec3::UnitX(), up = Vec3::UnitY(), forward = -Vec3::UnitZ(), eye = Vec3::Zero();
+  bool perspective = false;
+  double scale = 1, u0 = 0, v0 = 0, margin = 0, dot_radius = 0;
+};
+
+// Draws `spec` into `png` (the PNG file's bytes), and tells how points were placed when
+// `projection` is given. False with `error` when cairo fails.
+bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& error,
+                      SheetProjection* projection = nullptr);
 
 }  // namespace mocap::pictures
