@@ -18,6 +18,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-venv  # the Python package and its tests
   zlib1g-dev  # the FBX writer's compressed arrays
   libcairo2-dev  # the PNGs of plot and preview
+  slurmctld slurmd slurm-client munge  # tests/slurm: a one-node Slurm farm runs scripts/slurm-array.sh
   nodejs npm
 )
 if [ "${1:-}" = "--fuzz" ]; then packages+=(clang-14 libclang-rt-14-dev); fi

@@ -87,3 +87,17 @@ if(MOCAP_BUILD_PYTHON)
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOCAP_CLI=$<TARGET_FILE:mocap>;MOCAP_SHARED_DIR_DEFAULT=${MOCAP_SHARED_DIR};MOCAP_BUILD_DIR=${CMAKE_BINARY_DIR};MOCAP_SOURCE_DIR=${PROJECT_SOURCE_DIR};MOCAP_PYTHON=${Python_EXECUTABLE};MOCAP_CMAKE=${CMAKE_COMMAND}")
   endforeach()
 endif()
+
+# The farm: tests/slurm/slurm_test.sh starts a one-node Slurm (munged, slurmctld, slurmd on
+# localhost, its own configuration in a temporary folder) and runs scripts/slurm-array.sh as an
+# array job; skipped (77) where Slurm is not installed. Run alone: it starts daemons and uses both
+# cores. Not in a sanitizer build: the test checks the scheduler and the shard script, which an
+# instrumented mocap does not exercise more, and its array job would only take longer there.
+find_program(MOCAP_BASH bash)
+if(MOCAP_BASH AND NOT MOCAP_SANITIZE)
+  add_test(NAME slurm.array_job COMMAND ${MOCAP_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh)
+  # The script bounds its own steps (daemons up 70 s, local batch and array job 180 s each) below
+  # this, so that it always stops its daemons itself.
+  set_tests_properties(slurm.array_job PROPERTIES TIMEOUT 480 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+    ENVIRONMENT "MOCAP=$<TARGET_FILE:mocap>;MOCAP_SHARED_DIR_DEFAULT=${MOCAP_SHARED_DIR}")
+endif()
