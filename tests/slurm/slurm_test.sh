@@ -4,7 +4,8 @@
 # temporary folder, run scripts/slurm-array.sh as an array job of 3 shards over a job of shared
 # BVH and ASF/AMC files. Passes when every shard exits 0, every output exists and equals, byte for
 # byte, the output of a local `mocap batch JOB.json -j 2` of the same job, and the shards' logs
-# together equal the local log as a set of tasks (every field but the excluded ones, below).
+# together equal the local log as a set of tasks (every field but the excluded ones, below);
+# then one shard alone, resubmitted after one of its outputs was lost, runs only that task again.
 # Every daemon is stopped and the folder removed on any exit.
 #
 # Exit status: 0 pass, 1 fail, 77 skip (Slurm or munge not installed, or no shared data: ctest's
@@ -184,18 +185,26 @@ env "$tag" timeout "$job_timeout_s" "$mocap" batch "$tmp/local/job.json" -j 2 --
 wait $! || fail "the local batch exited $? (124: not done within $job_timeout_s s)"
 say "local run took $((SECONDS - local_started)) s"
 
+# Submits scripts/slurm-array.sh of farm/job.json as the array $1, with the environment
+# assignments that follow, and waits for it; returns sbatch --wait's status (the worst array
+# task's) and sets job_id.
+submit() {
+  local array=$1 status=0
+  shift
+  env "$tag" MOCAP="$mocap" "$@" timeout "$job_timeout_s" sbatch --wait --parsable --chdir="$tmp/farm" \
+    --array="$array" --output="$tmp/farm/slurm-%A_%a.out" "$here/scripts/slurm-array.sh" \
+    "$tmp/farm/job.json" "$tmp/farm/logs" >"$tmp/farm/sbatch.out" 2>"$tmp/farm/sbatch.err" &
+  wait $! || status=$?
+  job_id="$(head -n 1 "$tmp/farm/sbatch.out" | cut -d';' -f1)"
+  [ "$status" -ne 124 ] || fail "the array job ${job_id:-?} did not finish within $job_timeout_s s"
+  return "$status"
+}
+
 say "farm run: sbatch --array=0-$((shards - 1)) scripts/slurm-array.sh"
 farm_started=$SECONDS
-set +e
-env "$tag" MOCAP="$mocap" timeout "$job_timeout_s" sbatch --wait --parsable --chdir="$tmp/farm" \
-  --array=0-$((shards - 1)) --output="$tmp/farm/slurm-%A_%a.out" \
-  "$here/scripts/slurm-array.sh" "$tmp/farm/job.json" "$tmp/farm/logs" >"$tmp/farm/sbatch.out" 2>"$tmp/farm/sbatch.err" &
-wait $!
-sbatch_status=$?
-set -e
-job_id="$(head -n 1 "$tmp/farm/sbatch.out" | cut -d';' -f1)"
-[ "$sbatch_status" -ne 124 ] || fail "the array job $job_id did not finish within $job_timeout_s s"
-[ "$sbatch_status" -eq 0 ] || fail "sbatch --wait exited $sbatch_status (the worst shard's status): $(cat "$tmp/farm/sbatch.err")"
+status=0
+submit "0-$((shards - 1))" || status=$?
+[ "$status" -eq 0 ] || fail "sbatch --wait exited $status (the worst shard's status): $(cat "$tmp/farm/sbatch.err")"
 say "array job $job_id took $((SECONDS - farm_started)) s"
 
 # Slurm's own account of the shards: each array task completed with exit code 0.
@@ -256,4 +265,32 @@ import json, sys
 for t in json.load(open(sys.argv[1]))["tasks"]:
     print("\n".join(t["outputs"]) if "outputs" in t else t["output"])' "$tmp/local/job.json")
 [ "$outputs" -ge "$task_count" ] || fail "only $outputs outputs compared for $task_count tasks"
-say "PASS: $shards shards of $task_count tasks on Slurm; $outputs outputs equal the local run byte for byte ($((SECONDS - started)) s in all)"
+
+# Resuming one shard, as the README says: shard 1 alone after one of its outputs was lost runs
+# that task again and skips the other it logged as done. Without MOCAP_SHARDS the script must
+# refuse the array 1, which is not 0-(N-1).
+say "resume: shard 1 alone (sbatch --array=1, MOCAP_SHARDS=$shards) after the loss of task 1's output"
+lost="$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["tasks"][1]["output"])' "$tmp/farm/job.json")"
+rm "$tmp/farm/$lost"
+status=0
+submit 1 || status=$?
+[ "$status" -eq 2 ] || fail "sbatch --array=1 without MOCAP_SHARDS exited $status, not 2 (refused)"
+grep -q 'not 0-(N-1): set MOCAP_SHARDS=N' "$tmp/farm/slurm-${job_id}_1.out" ||
+  fail "slurm-array.sh did not say why it refused --array=1: $(cat "$tmp/farm/slurm-${job_id}_1.out")"
+logged="$(wc -l <"$tmp/farm/logs/shard-1.jsonl")"
+status=0
+submit 1 MOCAP_SHARDS="$shards" || status=$?
+[ "$status" -eq 0 ] || fail "the resumed shard 1 exited $status"
+cmp "$tmp/local/$lost" "$tmp/farm/$lost" || fail "the resumed $lost differs from the local run's"
+python3 - "$tmp/farm/logs/shard-1.jsonl" "$logged" "$task_count" "$shards" <<'EOF' || fail "the resumed shard's log is wrong"
+import json, sys
+path, logged, task_count, shards = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+with open(path) as f:
+    new = [json.loads(line) for line in f][logged:]
+got = sorted((e["task"], e["skipped"], e["status"]) for e in new)
+expected = [(k, k != 1, 0) for k in range(1, task_count, shards)]
+if got != expected:
+    sys.exit(f"{path}: new lines (task, skipped, status) {got}, expected {expected}")
+EOF
+say "PASS: $shards shards of $task_count tasks on Slurm; $outputs outputs equal the local run byte for byte;" \
+  "one shard resumed ($((SECONDS - started)) s in all)"
