@@ -242,6 +242,7 @@ int RunBatch(const std::vector<BatchTask>& tasks, const BatchOptions& options) {
   int worst = kExitOk;
   size_t next = 0, ran = 0, failed = 0, skipped = 0;
   std::map<pid_t, Running> running;
+  ProgressBar progress(options.label, static_cast<int64_t>(work.size()), 2);
   const auto Finish = [&](Running& r, int status) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
     log.Append(LogLine(r.prepared, status, seconds, false, ReadCaptured(r.out_fd), ReadCaptured(r.err_fd)));
@@ -250,6 +251,7 @@ int RunBatch(const std::vector<BatchTask>& tasks, const BatchOptions& options) {
     worst = std::max(worst, status);
     ++ran;
     if (status != kExitOk) ++failed;
+    progress.Update(static_cast<int64_t>(ran + skipped));
   };
   while ((next < work.size() || !running.empty()) && g_stop_signal == 0) {
     while (next < work.size() && static_cast<int>(running.size()) < jobs && g_stop_signal == 0) {
@@ -257,6 +259,7 @@ int RunBatch(const std::vector<BatchTask>& tasks, const BatchOptions& options) {
       if (p.skip) {
         log.Append(LogLine(p, kExitOk, 0.0, true, {}, {}));
         ++skipped;
+        progress.Update(static_cast<int64_t>(ran + skipped));
         continue;
       }
       // The folders of the outputs, as a farm's job expects (the task writes into them).
@@ -303,6 +306,7 @@ int RunBatch(const std::vector<BatchTask>& tasks, const BatchOptions& options) {
   }
   ::sigaction(SIGINT, &old_int, nullptr);
   ::sigaction(SIGTERM, &old_term, nullptr);
+  progress.Finish();
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (!QuietOutput() || worst != kExitOk) {

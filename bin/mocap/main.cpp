@@ -54,7 +54,7 @@ void AddHelpExamples(CLI::App& app) {
       {"deform-transfer",
        "mocap deform-transfer --source-ref horse-ref.obj --source-posed horse-01.obj --target-ref camel-ref.obj "
        "--markers horse_camel.cons -o camel-01.obj"},
-      {"demo", "mocap demo walk.bvh --fps 30 --seconds 4"},
+      {"demo", "mocap demo walk.bvh --fps 30 --seconds 4 --character walk_character.glb"},
       {"batch", "mocap batch job.json -j 2 --log job.jsonl"},
       {"completion", "mocap completion bash > ~/.local/share/bash-completion/completions/mocap"},
   };
@@ -96,6 +96,9 @@ int RunMocap(int argc, char** argv) {
   std::sort(registry.begin(), registry.end(), [](const CommandEntry& a, const CommandEntry& b) { return a.order < b.order; });
   for (const CommandEntry& entry : registry) entry.setup(app, exit_code);
   AddHelpExamples(app);
+  // The top level's example (after the commands' footers, which end with the exit codes).
+  app.footer("Example:\n  mocap convert walk.bvh walk.glb && mocap preview walk.glb -o walk.png\n"
+             "Run `mocap COMMAND --help` for a command's options and an example.\n\n" + app.get_footer());
   // Every file a command writes joins this transaction and reaches its final name only when
   // the whole command succeeded; on any failure, exception or SIGINT/SIGTERM the temporaries
   // are removed and earlier outputs stay as they were.

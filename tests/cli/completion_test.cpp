@@ -81,6 +81,11 @@ TEST(CliCompletion, EveryCommandsHelpEndsWithAnExampleOfItself) {
     EXPECT_EQ(run.code, 0) << path;
     EXPECT_NE(run.out.find("Example:\n  mocap " + path + " "), std::string::npos) << path << "\n" << run.out;
   }
+  // The top level too, and it points to the commands' help.
+  const CliRun top = RunMocap("--help");
+  EXPECT_EQ(top.code, 0);
+  EXPECT_NE(top.out.find("Example:\n  mocap convert "), std::string::npos) << top.out;
+  EXPECT_NE(top.out.find("mocap COMMAND --help"), std::string::npos) << top.out;
 }
 
 }  // namespace
