@@ -92,7 +92,9 @@ int RunDiff(const DiffArgs& args) {
   frontend::DiffOutcome outcome;
   std::string error;
   const bool compared = frontend::DiffInCommonCoordinates(std::move(a->motion), std::move(b->motion), request, outcome, error);
-  for (const std::string& note : outcome.notes) std::fprintf(stderr, "mocap diff: note: %s\n", note.c_str());
+  for (const std::string& note : outcome.notes) {
+    if (!QuietOutput()) std::fprintf(stderr, "mocap diff: note: %s\n", note.c_str());
+  }
   if (!compared) return UsageError("diff", error);
   if (args.json) {
     std::fputs(JsonText(frontend::DiffJson(args.a, args.b, request, outcome), 2).c_str(), stdout);

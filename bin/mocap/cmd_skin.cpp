@@ -249,7 +249,7 @@ int LoadMotionAndRig(const SkinArgs& args, Rig& rig, std::optional<Motion>& moti
 // The motion in the rig's unit and axes (a note says what changed).
 void AlignMotionToRig(const std::string& motion_path, const Rig& rig, Motion& motion) {
   const std::string note = frontend::AlignMotionToRig(motion_path, rig, motion);
-  if (!note.empty()) std::fprintf(stderr, "mocap skin: note: %s\n", note.c_str());
+  if (!note.empty() && !QuietOutput()) std::fprintf(stderr, "mocap skin: note: %s\n", note.c_str());
 }
 
 // Prints the errors of `diagnostics` as "mocap skin: error: ..." and returns `code`.
@@ -272,7 +272,9 @@ int MakeSkinners(const SkinArgs& args, skin::SkinningMethod method, const Rig& r
   std::vector<std::string> notes;
   std::string error;
   const int rc = frontend::MakeSkinners(rig, so, args.input.strict, skinners, with_normals, notes, error);
-  for (const std::string& note : notes) std::fprintf(stderr, "mocap skin: note: %s\n", note.c_str());
+  for (const std::string& note : notes) {
+    if (!QuietOutput()) std::fprintf(stderr, "mocap skin: note: %s\n", note.c_str());
+  }
   return rc == kExitOk ? rc : Fail(error, rc);
 }
 
@@ -635,14 +637,14 @@ int RunSkin(const SkinArgs& args) {
   // (A SCAPE body's motion was retargeted onto its skeleton when it was loaded.)
   retarget::MotionDriver driver;
   if (rig.scape) {
-    std::fprintf(stderr, "mocap skin: %s\n", rig.description.c_str());
+    if (!QuietOutput()) std::fprintf(stderr, "mocap skin: %s\n", rig.description.c_str());
   } else {
     retarget::DriveReport drive_report;
     mocap::Diagnostics drive_diagnostics;
     if (!driver.Init(rig.skeleton, *motion, retarget::DriveOptions{}, drive_report, drive_diagnostics)) {
       return Fail(drive_diagnostics, kExitBadInput);
     }
-    std::fprintf(stderr, "mocap skin: %s; %s\n", rig.description.c_str(), drive_report.Summary().c_str());
+    if (!QuietOutput()) std::fprintf(stderr, "mocap skin: %s; %s\n", rig.description.c_str(), drive_report.Summary().c_str());
   }
 
   std::vector<double> times;
@@ -710,8 +712,10 @@ int RunSkin(const SkinArgs& args) {
   FinishSkinOutput(args, rig, fps, out);
   PrintDiagnostics(out.d);
   if (out.d.HasErrors()) return ExitCodeFor(out.d);
-  std::fprintf(stderr, "mocap skin: wrote %zu frames x %u vertices (%s) to %s\n", times.size(), out.vertex_count,
-               rig.scape ? "SCAPE" : skin::SkinningMethodName(method), args.out.c_str());
+  if (!QuietOutput()) {
+    std::fprintf(stderr, "mocap skin: wrote %zu frames x %u vertices (%s) to %s\n", times.size(), out.vertex_count,
+                 rig.scape ? "SCAPE" : skin::SkinningMethodName(method), args.out.c_str());
+  }
   if (!skinners.empty() && !(out.glb && !rig.scape)) {
     bool over_bound = false;
     const std::string summary = frontend::PrecisionSummary(skinners, over_bound);
@@ -721,7 +725,7 @@ int RunSkin(const SkinArgs& args) {
       std::fprintf(stderr, "mocap skin: note: precision %s: %s\n", args.precision.c_str(), summary.c_str());
     }
   }
-  if (CacheNeedsRestMesh(args, out.ext)) {
+  if (CacheNeedsRestMesh(args, out.ext) && !QuietOutput()) {
     std::fprintf(stderr, "mocap skin: wrote the rest mesh it applies to (same vertex order) to %s\n", RestMeshPath(args.out).c_str());
   }
   return kExitOk;

@@ -2,6 +2,8 @@
 // Stable exit codes of the mocap CLI: 0 ok, 1 conformance failure, 2 usage, 3 bad input, 4 I/O.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "cli_run.h"
 
 namespace mocap::test {
@@ -140,6 +142,32 @@ TEST(CliExitCodes, QuietDropsNotesButNotWarnings) {
   EXPECT_EQ(warned.code, 0) << warned.err;
   EXPECT_NE(warned.err.find("warning[GEN007]"), std::string::npos) << warned.err;
   EXPECT_EQ(RunMocap("convert " + walk + " " + out + " --quiett").code, 2);
+}
+
+// Under --quiet a clean run of the commands that talk most (skin and its rig summary, notes and
+// "wrote" lines; demo, preview, plot, diff, batch) prints nothing on stderr, and the same run
+// without it does.
+TEST(CliExitCodes, QuietSilencesEveryCommandsNotes) {
+  TempDirGuard dir("cli_quiet_all");
+  const std::string walk = ShellQuote(dir.path / "walk.bvh"), glb = ShellQuote(dir.path / "walk.glb");
+  const std::string job = (dir.path / "job.json").string();
+  std::ofstream(job) << R"({"tasks": [{"command": "convert", "input": "walk.bvh", "output": "again.bvh"}]})";
+  const std::vector<std::string> commands = {
+      "demo " + walk + " --character " + glb,
+      "skin " + glb + " --mesh " + glb + " -o " + ShellQuote(dir.path / "walk.pc2"),
+      "preview " + walk + " -o " + ShellQuote(dir.path / "sheet.png"),
+      "plot " + walk + " --joint LeftUpLeg -o " + ShellQuote(dir.path / "plot.png"),
+      "diff " + walk + " " + walk,
+      "batch " + ShellQuote(job),
+  };
+  for (const std::string& command : commands) {
+    const CliRun loud = RunMocap(command);
+    ASSERT_EQ(loud.code, 0) << command << "\n" << loud.err;
+    if (command.rfind("diff", 0) != 0) EXPECT_FALSE(loud.err.empty()) << command;  // diff: stdout only
+    const CliRun quiet = RunMocap("-q " + command);
+    EXPECT_EQ(quiet.code, 0) << command << "\n" << quiet.err;
+    EXPECT_EQ(quiet.err, "") << command;
+  }
 }
 
 }  // namespace

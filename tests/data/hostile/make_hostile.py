@@ -76,3 +76,10 @@ makehuman("mh_weight_nan_literal", raw_weights='{"weights": {"root": [[0, 1.0], 
 makehuman("mh_weight_negative", weights={"weights": {"root": [[0, 1.0], [1, -0.5]], "child": [[1, 1.0], [2, 1.0]]}})
 makehuman("mh_weights_sum_to_zero", weights={"weights": {"root": [[0, 1.0], [1, 1.0], [2, 0.0]], "child": [[2, 0.0]]}})
 makehuman("mh_weights_unknown_bone", weights={"weights": {"root": [[0, 1.0], [1, 1.0]], "child": [[2, 1.0]], "ghost": [[0, 1.0]]}})
+
+# Silhouette PNGs (tests/body/body_image_test.cpp). A 1 x 2 RGBA 16-bit image whose IDAT chunk
+# declares 0x7e000012 bytes in a 75-byte file (found by the silhouette fuzzer): stb_image reads
+# on past the end and inflates for seconds; refused before stb sees it, at that chunk (byte 33).
+write("png_idat_past_end.png", bytes.fromhex(
+    "89504e470d0a1a0a0000000d4948445200000001000000021006000000c9116a647e"
+    "00001249444154789c63600083ffff191818214c00150402006835fa240000000049454e44ae426082"))
