@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: MIT
 # The bottom layer: diagnostics (every code range), source locations, limits, file bytes,
-# huge-page hints, all-or-nothing outputs, SHA-256, number text, JSON documents with located syntax errors.
+# huge-page hints, all-or-nothing outputs, SHA-256, number text, JSON documents with located syntax errors,
+# progress reports of long work.
 mocap_add_library(base
   SOURCES src/atomic_output.cpp src/diagnostics.cpp src/file_io.cpp src/sha256.cpp src/number_text.cpp
-          src/json_document.cpp src/commit_journal.cpp src/huge_pages.cpp
+          src/json_document.cpp src/commit_journal.cpp src/huge_pages.cpp src/progress.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json
   PRIVATE_DEPS FastFloat::fast_float)

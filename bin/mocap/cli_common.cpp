@@ -280,6 +280,34 @@ void ProgressBar::Finish() {
   enabled_ = false;
 }
 
+TerminalProgress::TerminalProgress()
+    : start_(std::chrono::steady_clock::now()), enabled_(!QuietOutput() && ::isatty(STDERR_FILENO) == 1) {}
+
+TerminalProgress::~TerminalProgress() {
+  if (drawn_) {
+    std::fprintf(stderr, "\r\033[K");
+    std::fflush(stderr);
+  }
+}
+
+void TerminalProgress::Report(std::string_view stage, int64_t done, int64_t total) {
+  if (!enabled_ || QuietOutput()) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - start_ < std::chrono::milliseconds(500)) return;
+  if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+  last_draw_ = now;
+  drawn_ = true;
+  constexpr int kWidth = 30;
+  const double fraction = total > 0 ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total)) : 1.0;
+  const int filled = static_cast<int>(fraction * kWidth);
+  char bar[kWidth + 1];
+  for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
+  bar[kWidth] = '\0';
+  std::fprintf(stderr, "\r\033[K%.*s [%s] %3d%%", static_cast<int>(stage.size()), stage.data(), bar,
+               static_cast<int>(fraction * 100.0));
+  std::fflush(stderr);
+}
+
 const char* SeverityName(mocap::Severity severity) {
   switch (severity) {
     case mocap::Severity::kError: return "error";

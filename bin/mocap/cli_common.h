@@ -17,6 +17,7 @@
 
 #include "command.h"
 #include "mocap/base/diagnostics.h"
+#include "mocap/base/progress.h"
 #include "mocap/formats/motion_io.h"
 #include "mocap/frontend/coordinates.h"
 #include "mocap/frontend/exit_codes.h"
@@ -178,6 +179,22 @@ class ProgressBar {
   bool enabled_;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point last_draw_;
+};
+
+// The library stages' progress (mocap/base/progress.h) as one bar on stderr: drawn only when
+// stderr is a terminal and --quiet is not given, once the command has run half a second (short
+// commands never draw), at most ten times a second, as "reading [###...]  42%"; the destructor
+// clears the line. RunMocap makes one current for every command.
+class TerminalProgress : public ProgressSink {
+ public:
+  TerminalProgress();
+  ~TerminalProgress() override;
+  void Report(std::string_view stage, int64_t done, int64_t total) override;
+
+ private:
+  std::chrono::steady_clock::time_point start_, last_draw_;
+  bool enabled_;
+  bool drawn_ = false;
 };
 
 // Adds subcommand `name` to `app`. Its arguments live as long as the app (the returned pointer

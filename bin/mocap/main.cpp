@@ -104,6 +104,9 @@ int RunMocap(int argc, char** argv) {
   // are removed and earlier outputs stay as they were.
   mocap::OutputTransaction outputs;
   mocap::CurrentOutputScope current_outputs(outputs);
+  // The libraries' long stages (reading, converting, retargeting, writing) as a progress bar.
+  TerminalProgress progress;
+  mocap::ProgressScope current_progress(progress);
   mocap::InstallOutputSignalHandlers();
   try {
     app.parse(argc, argv);

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mocap/base/progress.h"
+
 #include "pose_fk.h"
 
 namespace mocap::retarget {
@@ -363,7 +365,9 @@ void Retargeter::RetargetFrames(const Clip& clip, double k, Clip& out, ClipFeet&
   WorldPose ps;
   WorldPose pt;
   pt.Resize(static_cast<size_t>(nt));
+  ProgressStage progress("retargeting", clip.frame_count);
   for (int64_t f = 0; f < clip.frame_count; ++f) {
+    progress.Update(f);
     ComputeWorldPose(source_, &clip, f, ps);
     for (int32_t j = 0; j < nt; ++j) {
       const size_t t = static_cast<size_t>(j);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "asf_amc_text.h"
+#include "mocap/base/progress.h"
 #include "mocap/formats/asf_amc.h"
 
 namespace mocap::formats {
@@ -72,7 +73,7 @@ class AmcParser {
  public:
   AmcParser(std::string_view text, std::string_view file_name, const AsfDocument& asf, const AsfAmcParseOptions& options,
             Diagnostics& diag)
-      : file_name_(file_name), asf_(asf), options_(options), diag_(diag), lines_(text) {}
+      : file_name_(file_name), asf_(asf), options_(options), diag_(diag), lines_(text), text_size_(text.size()) {}
 
   AmcDocument Run();
 
@@ -92,6 +93,7 @@ class AmcParser {
   const AsfAmcParseOptions& options_;
   Diagnostics& diag_;
   internal::AcclaimLines lines_;
+  size_t text_size_;
   AmcDocument doc_;
   std::unordered_map<std::string_view, int32_t> lookup_;  // track index, or kNoDofs
   uint64_t max_frames_ = 0;
@@ -129,7 +131,9 @@ void AmcParser::SetUpTracks() {
 AmcDocument AmcParser::Run() {
   SetUpTracks();
   std::string_view line;
+  ProgressStage progress("reading", static_cast<int64_t>(text_size_));
   while (lines_.Next(line)) {
+    progress.Update(static_cast<int64_t>(lines_.line_offset()));
     internal::SplitTokens(line, tok_);
     if (tok_.empty()) continue;
     const std::string_view first = tok_[0].text;

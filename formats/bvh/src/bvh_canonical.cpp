@@ -8,6 +8,7 @@
 #include <string>
 
 #include "mocap/base/number_text.h"
+#include "mocap/base/progress.h"
 #include "bvh_internal.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/transform.h"
@@ -162,7 +163,9 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
   clip.translation_animated.assign(joint_count, 0);
   for (size_t j = 0; j < joint_count; ++j) clip.translation_animated[j] = plans[j].has_position ? 1 : 0;
 
+  ProgressStage progress("converting", frame_count);
   for (int64_t f = 0; f < frame_count; ++f) {
+    progress.Update(f);
     const double* row = doc.motion.data() + static_cast<size_t>(f) * cc;
     for (size_t j = 0; j < joint_count; ++j) {
       const ChannelPlan& plan = plans[j];
@@ -377,6 +380,7 @@ BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& o
   double max_rotation_error_rad = 0.0;
   double max_translation_error = 0.0;
   std::vector<JointValues> per_joint(preorder.size());
+  ProgressStage progress("converting", static_cast<int64_t>(preorder.size()));
   for (size_t k = 0; k < preorder.size(); ++k) {
     const int32_t j = preorder[k];
     const size_t ju = static_cast<size_t>(j);
@@ -395,6 +399,7 @@ BvhDocument FromCanonical(const Motion& motion, const BvhFromCanonicalOptions& o
         out.end_sites.push_back(e);
       }
     }
+    progress.Update(static_cast<int64_t>(k));
     per_joint[k] = JointChannels(motion, j, layout ? &layout->joints[ju] : nullptr, options);
     max_rotation_error_rad = std::max(max_rotation_error_rad, per_joint[k].rotation_error_rad);
     max_translation_error = std::max(max_translation_error, per_joint[k].translation_error);

@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "mocap/base/huge_pages.h"
+#include "mocap/base/progress.h"
 #include "mocap/formats/bvh.h"
 
 namespace mocap::formats {
@@ -877,7 +878,10 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   std::vector<double> row(static_cast<size_t>(cc));
   uint64_t rows = 0;
   const uint64_t max_rows = std::min<uint64_t>(options_.limits.max_frames, options_.limits.max_values / cc);
+  ProgressStage progress("reading", end - p);
+  const char* const rows_begin = p;
   for (;;) {
+    progress.Update(p - rows_begin);
     while (p < end && IsSpace(*p)) ++p;
     if (p >= end) break;
     if ((*p == 'H' || *p == 'h') && end - p >= 9 && EqualsNoCase(std::string_view(p, 9), "hierarchy")) {

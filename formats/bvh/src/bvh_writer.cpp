@@ -5,6 +5,7 @@
 #include <charconv>
 #include <string>
 
+#include "mocap/base/progress.h"
 #include "mocap/formats/bvh.h"
 
 namespace mocap::formats {
@@ -122,7 +123,9 @@ void AppendMotionRows(std::string& out, const BvhDocument& doc, const std::vecto
   const size_t cc = doc.channel_count;
   contiguous &= next == cc;
   const int64_t rows = std::min<int64_t>(doc.frame_count, cc ? static_cast<int64_t>(doc.motion.size() / cc) : 0);
+  ProgressStage progress("writing", rows);
   for (int64_t f = 0; f < rows; ++f) {
+    progress.Update(f);
     const double* row = doc.motion.data() + static_cast<size_t>(f) * cc;
     bool first = true;
     auto emit = [&](double v) {
