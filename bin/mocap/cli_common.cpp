@@ -249,6 +249,23 @@ std::optional<formats::LoadedMotion> LoadForCommand(const std::string& path, con
   return std::move(result.loaded);
 }
 
+namespace {
+
+// One bar on stderr's current line, over what was there: "label [#####.....]  42%".
+void DrawBar(std::string_view label, int64_t done, int64_t total) {
+  constexpr int kWidth = 30;
+  const double fraction = total > 0 ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total)) : 1.0;
+  const int filled = static_cast<int>(fraction * kWidth);
+  char bar[kWidth + 1];
+  for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
+  bar[kWidth] = '\0';
+  std::fprintf(stderr, "\r\033[K%.*s [%s] %3d%%", static_cast<int>(label.size()), label.data(), bar,
+               static_cast<int>(fraction * 100.0));
+  std::fflush(stderr);
+}
+
+}  // namespace
+
 ProgressBar::ProgressBar(std::string label, int64_t total, int64_t min_total)
     : label_(std::move(label)),
       total_(total),
@@ -262,14 +279,7 @@ void ProgressBar::Update(int64_t done) {
   if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100) && done < total_) return;
   last_draw_ = now;
   drawn_ = true;
-  constexpr int kWidth = 30;
-  const double fraction = total_ > 0 ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total_)) : 1.0;
-  const int filled = static_cast<int>(fraction * kWidth);
-  char bar[kWidth + 1];
-  for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
-  bar[kWidth] = '\0';
-  std::fprintf(stderr, "\r%s [%s] %3d%%", label_.c_str(), bar, static_cast<int>(fraction * 100.0));
-  std::fflush(stderr);
+  DrawBar(label_, done, total_);
 }
 
 void ProgressBar::Finish() {
@@ -297,15 +307,7 @@ void TerminalProgress::Report(std::string_view stage, int64_t done, int64_t tota
   if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
   last_draw_ = now;
   drawn_ = true;
-  constexpr int kWidth = 30;
-  const double fraction = total > 0 ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total)) : 1.0;
-  const int filled = static_cast<int>(fraction * kWidth);
-  char bar[kWidth + 1];
-  for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
-  bar[kWidth] = '\0';
-  std::fprintf(stderr, "\r\033[K%.*s [%s] %3d%%", static_cast<int>(stage.size()), stage.data(), bar,
-               static_cast<int>(fraction * 100.0));
-  std::fflush(stderr);
+  DrawBar(stage, done, total);
 }
 
 const char* SeverityName(mocap::Severity severity) {

@@ -183,13 +183,18 @@ TEST(PictureOracle, CmuWalkJointsAreDrawnWhereBlenderPutsThem) {
 
 std::filesystem::path MakeHumanDir() { return SharedData() / "body_models/makehuman"; }
 
+// CMU 01_01 retargeted onto the MakeHuman skeleton, written to `out` (decimetres, undeclared).
+void RetargetWalkOntoMakeHuman(const std::filesystem::path& out) {
+  const CliRun run = RunMocap("retarget " + ShellQuote(SharedData() / "bvh/cmu_cgspeed/01_01.bvh") + " --to " +
+                              ShellQuote(MakeHumanDir() / "default.mhskel") + " -o " + ShellQuote(out));
+  ASSERT_EQ(run.code, 0) << run.err;
+}
+
 TEST(PictureOracle, RetargetedWalkJointsAreDrawnWhereFkPutsThem) {
   MOCAP_REQUIRE_SHARED();
   TempDirGuard dir("picture_retarget");
   const auto out = dir.path / "walk_mh.bvh";
-  const CliRun retarget = RunMocap("retarget " + ShellQuote(SharedData() / "bvh/cmu_cgspeed/01_01.bvh") + " --to " +
-                                   ShellQuote(MakeHumanDir() / "default.mhskel") + " -o " + ShellQuote(out));
-  ASSERT_EQ(retarget.code, 0) << retarget.err;
+  ASSERT_NO_FATAL_FAILURE(RetargetWalkOntoMakeHuman(out));
   const CliRun fk = RunMocap("fk " + ShellQuote(out) + " --schema oracle --frames 0,400,800,1200,1600,2000");
   ASSERT_EQ(fk.code, 0) << fk.err;
   const Poses poses = ParsePoses(ParseJson(fk.out));
@@ -307,10 +312,7 @@ TEST(PictureOracle, RetargetedCurvesPeakWhereTheFileDoes) {
   MOCAP_REQUIRE_SHARED();
   TempDirGuard dir("picture_retarget_plot");
   const auto out = dir.path / "walk_mh.bvh";
-  ASSERT_EQ(RunMocap("retarget " + ShellQuote(SharedData() / "bvh/cmu_cgspeed/01_01.bvh") + " --to " +
-                     ShellQuote(MakeHumanDir() / "default.mhskel") + " -o " + ShellQuote(out))
-                .code,
-            0);
+  ASSERT_NO_FATAL_FAILURE(RetargetWalkOntoMakeHuman(out));
   const std::string first = ReadText(out).substr(0, 4000);
   const size_t channels = first.find("CHANNELS 3", first.find("upperleg01.L"));
   ASSERT_NE(channels, std::string::npos);
@@ -331,10 +333,7 @@ TEST(PictureOracle, MakeHumanBodyIsDrawnWhereSkinPutsItsVertices) {
   MOCAP_REQUIRE_SHARED();
   TempDirGuard dir("picture_body");
   const auto walk = dir.path / "walk_mh.bvh";
-  ASSERT_EQ(RunMocap("retarget " + ShellQuote(SharedData() / "bvh/cmu_cgspeed/01_01.bvh") + " --to " +
-                     ShellQuote(MakeHumanDir() / "default.mhskel") + " -o " + ShellQuote(walk))
-                .code,
-            0);
+  ASSERT_NO_FATAL_FAILURE(RetargetWalkOntoMakeHuman(walk));
   const Channel timing = ReadBvhChannel(walk, "", "");
   ASSERT_GT(timing.frames, 40);
   const int64_t n = timing.frames;
