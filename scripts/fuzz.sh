@@ -170,7 +170,7 @@ fi
 summary="$build/summary.txt"
 # One target: its campaign, then its summary line. Returns 1 when it found something.
 run_target() {
-  local t="$1" log line edges cov execs rate src own crashes
+  local t="$1" log line edges cov execs rate src own crashes ran started=$SECONDS
   echo "=== fuzz: mocap_fuzz_$t for $what ($(ls "$corpus/$t" | wc -l) seeds)"
   log="$build/fuzz-$t.log"
   if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
@@ -183,6 +183,7 @@ run_target() {
     tail -n 12 "$log"
     crashes=0
   fi
+  ran=$((SECONDS - started))
   # libFuzzer's own figures: the instrumented edges (counters) and the last coverage line.
   edges=$(grep -o 'Loaded 1 modules *([0-9]*' "$log" | grep -o '[0-9]*$' | head -n 1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 | grep -o '[0-9]*')
@@ -200,7 +201,8 @@ run_target() {
   own=$(ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/mocap_fuzz_$t" "$corpus/$t" -runs=0 -print_coverage=1 2>&1 |
     grep -E '^(UN)?COVERED_FUNC' | grep -F "/$src" |
     sed -E 's/.* edges: ([0-9]+)\/([0-9]+) .*/\1 \2/' | awk '{a += $1; b += $2} END {if (b) printf "%d of %d (%.1f%%)", a, b, 100 * a / b}')
-  line="$(date -u +%Y-%m-%dT%H:%MZ) $t: $what, ${execs:-?} executions, ${rate:-?}/s, ${cov:-?} of ${edges:-?} edges instrumented, $src edges ${own:-?}, crashes $crashes"
+  # The time it ran: a campaign that stops at its first crash ends before its budget.
+  line="$(date -u +%Y-%m-%dT%H:%MZ) $t: $what (ran $ran s), ${execs:-?} executions, ${rate:-?}/s, ${cov:-?} of ${edges:-?} edges instrumented, $src edges ${own:-?}, crashes $crashes"
   echo "=== fuzz: $line"
   echo "$line" >> "$summary"
   return "$crashes"
