@@ -2,11 +2,12 @@
 add_subdirectory(demo)
 add_subdirectory(frontend)
 add_subdirectory(pictures)
+add_subdirectory(view)
 file(GLOB MOCAP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mocap/*.cpp)
 add_executable(mocap ${MOCAP_CLI_SOURCES})
 target_link_libraries(mocap PRIVATE mocap::formats mocap::fbx mocap::bvh mocap::acclaim mocap::gltf mocap::mesh
                       mocap::makehuman mocap::skin mocap::retarget mocap::body mocap::demo mocap::frontend mocap::pictures
-                      CLI11::CLI11 nlohmann_json::nlohmann_json mocap_warnings)
+                      mocap::view CLI11::CLI11 nlohmann_json::nlohmann_json mocap_warnings)
 if(TARGET mocap::assimp)
   target_link_libraries(mocap PRIVATE mocap::assimp)
 endif()

@@ -20,6 +20,7 @@ packages=(
   libcairo2-dev  # the PNGs of plot and preview
   slurmctld slurmd slurm-client munge  # tests/slurm: a one-node Slurm farm runs scripts/slurm-array.sh
   nodejs npm
+  chromium  # the headless browser that opens mocap view's pages in the tests
 )
 if [ "${1:-}" = "--fuzz" ]; then packages+=(clang-14 libclang-rt-14-dev); fi
 
@@ -60,7 +61,9 @@ fi
 # folder: independent readers of the glTF files the tests write.
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 tools="$here/build-tools"
-for spec in gltf-validator@2.0.0-dev.3.10 three@0.160.0; do
+# puppeteer-core drives the Debian chromium (never `puppeteer`, which downloads a browser of its
+# own); 24.x is the last line that runs on Debian's Node 20. pngjs decodes its screenshots.
+for spec in gltf-validator@2.0.0-dev.3.10 three@0.160.0 puppeteer-core@24.43.1 pngjs@7.0.0; do
   name="${spec%@*}"
   if [ ! -f "$tools/node_modules/$name/package.json" ]; then
     mkdir -p "$tools"

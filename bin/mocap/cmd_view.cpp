@@ -1,0 +1,264 @@
+// SPDX-License-Identifier: MIT
+// mocap view IN [OTHER] -o OUT.html [--frames SEL] [--mesh MESH] [--max-data-bytes N]: one
+// self-contained HTML page (three.js inside it) that plays the motion, or MESH skinned by it,
+// with play/pause, a frame scrubber, the frame number and time and joint names on hover; with
+// OTHER, both side by side (the original and a conversion of it, say), frame for frame by time.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli_common.h"
+#include "command.h"
+#include "mocap/base/file_io.h"
+#include "mocap/frontend/mesh_rig.h"
+#include "mocap/retarget/motion_driver.h"
+#include "mocap/skeleton/local_to_model_job.h"
+#include "mocap/view/viewer_page.h"
+
+namespace mocap::cli {
+namespace {
+
+struct ViewArgs {
+  std::string file, other, out, frames, mesh;
+  uint64_t max_data_bytes = uint64_t{48} << 20;
+  InputOptions input;
+};
+
+int CheckHtmlOutput(const std::string& out) {
+  std::string ext = std::filesystem::path(out).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext != ".html" && ext != ".htm") return UsageError("view", "cannot write '" + out + "': the page is HTML (use OUT.html)");
+  return kExitOk;
+}
+
+// The page's coordinates for a motion or rig in `coords`: glTF's axes, in metres when the unit
+// is known (else as written).
+CoordinateSystem ViewCoordinates(CoordinateSystem coords) {
+  coords.axes = kGltfAxes;
+  if (coords.unit_known()) coords.meters_per_unit = 1.0;
+  return coords;
+}
+
+void Append(std::vector<float>& out, const Vec3& p) {
+  out.push_back(static_cast<float>(p.x()));
+  out.push_back(static_cast<float>(p.y()));
+  out.push_back(static_cast<float>(p.z()));
+}
+
+// Refuses (kExitBadInput) when `frames` shown frames of `per_frame_floats` floats (and
+// `fixed_floats` more) exceed --max-data-bytes; says how many frames would fit.
+int CheckDataSize(const ViewArgs& args, size_t frames, uint64_t per_frame_floats, uint64_t fixed_floats) {
+  const uint64_t bytes = 4 * (per_frame_floats * frames + fixed_floats);
+  if (bytes <= args.max_data_bytes) return kExitOk;
+  const uint64_t room = args.max_data_bytes > 4 * fixed_floats ? args.max_data_bytes - 4 * fixed_floats : 0;
+  std::fprintf(stderr,
+               "mocap view: error: %s: the page's data would be %llu bytes (%zu frames x %llu values x 4 bytes), over "
+               "--max-data-bytes %llu; at most %llu frames fit: choose them with --frames\n",
+               args.out.c_str(), static_cast<unsigned long long>(bytes), frames,
+               static_cast<unsigned long long>(per_frame_floats), static_cast<unsigned long long>(args.max_data_bytes),
+               static_cast<unsigned long long>(room / std::max<uint64_t>(4 * per_frame_floats, 1)));
+  return kExitBadInput;
+}
+
+// The skeleton's joints and end sites at `frames`, in the page's coordinates.
+int SkeletonFrames(const ViewArgs& args, Motion& motion, const std::vector<int64_t>& frames, view::ViewMotion& out,
+                   bool& unit_known) {
+  unit_known = motion.skeleton.coords.unit_known();
+  ChangeCoordinates(motion, ViewCoordinates(motion.skeleton.coords));
+  const Skeleton& skeleton = motion.skeleton;
+  const uint64_t per_frame = 3 * (skeleton.names.size() + skeleton.end_sites.size());
+  if (const int rc = CheckDataSize(args, frames.size(), per_frame, 0); rc != kExitOk) return rc;
+  out.names = skeleton.names;
+  out.parents.assign(skeleton.parents.begin(), skeleton.parents.end());
+  for (const EndSite& site : skeleton.end_sites) out.site_parents.push_back(site.parent);
+  std::vector<Vec3> joints, sites;
+  for (const int64_t f : frames) {
+    FramePositions(skeleton, motion.clip, f, joints, sites);
+    for (const Vec3& p : joints) Append(out.joints, p);
+    for (const Vec3& p : sites) Append(out.sites, p);
+  }
+  return kExitOk;
+}
+
+// MESH's rig driven by the motion at each frame's time and skinned (linear blend skinning, as
+// `mocap skin --mesh`), with the rig's joints and end sites, in the page's coordinates.
+int MeshFrames(const ViewArgs& args, const std::string& motion_file, Motion& motion, const std::vector<int64_t>& frames,
+               view::ViewMotion& out, bool& unit_known) {
+  frontend::MeshRigOptions options;
+  options.strict = args.input.strict;
+  options.limits = args.input.limits;
+  frontend::MeshRig rig;
+  Diagnostics diagnostics;
+  std::string error;
+  int rc = frontend::LoadMeshRig(args.mesh, options, &motion.skeleton, rig, diagnostics, error);
+  PrintDiagnostics(diagnostics);
+  if (rc != kExitOk) {
+    if (!error.empty()) std::fprintf(stderr, "mocap view: error: --mesh: %s\n", error.c_str());
+    return rc;
+  }
+  const skin::Mesh combined = rig.Combined();
+  const Skeleton& skeleton = rig.skeleton;
+  const uint64_t per_frame = 3 * (rig.vertex_count() + skeleton.names.size() + skeleton.end_sites.size());
+  if (rc = CheckDataSize(args, frames.size(), per_frame, combined.triangles.size()); rc != kExitOk) return rc;
+  const std::string note = frontend::AlignMotionToRig(motion_file, rig, motion);
+  if (!note.empty() && !QuietOutput()) std::fprintf(stderr, "mocap view: note: %s\n", note.c_str());
+  retarget::MotionDriver driver;
+  retarget::DriveReport report;
+  if (!driver.Init(skeleton, motion, retarget::DriveOptions{}, report, diagnostics)) {
+    PrintDiagnostics(diagnostics);
+    return kExitBadInput;
+  }
+  std::vector<skin::Skinner> skinners;
+  bool with_normals = false;
+  std::vector<std::string> notes;
+  rc = frontend::MakeSkinners(rig, skin::SkinnerOptions{}, args.input.strict, skinners, with_normals, notes, error);
+  if (rc != kExitOk) {
+    std::fprintf(stderr, "mocap view: error: --mesh: %s\n", error.c_str());
+    return rc;
+  }
+  unit_known = skeleton.coords.unit_known();
+  const CoordinateChange to_view = ChangeBetween(skeleton.coords, ViewCoordinates(skeleton.coords));
+  out.names = skeleton.names;
+  out.parents.assign(skeleton.parents.begin(), skeleton.parents.end());
+  for (const EndSite& site : skeleton.end_sites) out.site_parents.push_back(site.parent);
+  out.triangles = combined.triangles;
+  std::vector<Mat4> model;
+  std::vector<float> positions(rig.vertex_count() * 3);
+  for (const int64_t f : frames) {
+    driver.Evaluate(motion.clip.start_time_s + static_cast<double>(f) * motion.clip.frame_time_s, model);
+    size_t failed_mesh = 0;
+    if (!frontend::SkinAll(skinners, rig, model, positions, {}, failed_mesh)) {
+      std::fprintf(stderr, "mocap view: error: --mesh: skinning failed on mesh %zu\n", failed_mesh);
+      return kExitBadInput;
+    }
+    for (size_t v = 0; v + 2 < positions.size(); v += 3) {
+      Append(out.vertices, to_view.Point(Vec3(positions[v], positions[v + 1], positions[v + 2])));
+    }
+    for (const Mat4& m : model) Append(out.joints, to_view.Point(m.topRightCorner<3, 1>()));
+    for (const EndSite& site : skeleton.end_sites) {
+      const Mat4& m = model[static_cast<size_t>(site.parent)];
+      Append(out.sites, to_view.Point(m.topLeftCorner<3, 3>() * site.offset + m.topRightCorner<3, 1>()));
+    }
+  }
+  return kExitOk;
+}
+
+// One motion of the page at `frames` of its clip; `unit_known`: whether its positions are in
+// metres (else as written).
+int PageMotion(const ViewArgs& args, const std::string& file, Motion& motion, const std::vector<int64_t>& frames,
+               view::ViewMotion& out, bool& unit_known) {
+  out.label = std::filesystem::path(file).filename().string();
+  out.frames = frames;
+  for (const int64_t f : frames) out.times_s.push_back(motion.clip.start_time_s + static_cast<double>(f) * motion.clip.frame_time_s);
+  return args.mesh.empty() ? SkeletonFrames(args, motion, frames, out, unit_known)
+                           : MeshFrames(args, file, motion, frames, out, unit_known);
+}
+
+// OTHER's frames nearest the times of the first's shown frames (clamped to its clip).
+std::vector<int64_t> FramesAtTimes(const Clip& clip, const std::vector<double>& times) {
+  std::vector<int64_t> frames;
+  for (const double t : times) {
+    const double at = clip.frame_time_s > 0 ? std::round((t - clip.start_time_s) / clip.frame_time_s) : 0.0;
+    frames.push_back(static_cast<int64_t>(std::clamp(at, 0.0, static_cast<double>(clip.frame_count - 1))));
+  }
+  return frames;
+}
+
+std::optional<formats::LoadedMotion> LoadWithFrames(const std::string& file, const InputOptions& input, int& exit_code) {
+  std::optional<formats::LoadedMotion> loaded = LoadForCommand(file, input, exit_code);
+  if (loaded && loaded->motion.clip.frame_count <= 0) {
+    std::fprintf(stderr, "mocap view: error: %s: the motion has no frames\n", file.c_str());
+    exit_code = kExitBadInput;
+    return std::nullopt;
+  }
+  return loaded;
+}
+
+int RunView(const ViewArgs& args) {
+  if (const int rc = CheckHtmlOutput(args.out); rc != kExitOk) return rc;
+  if (!view::HasThreeJs()) {
+    return UsageError("view", "three.js was not installed at build time, so this build cannot write pages: run "
+                              "scripts/install-deps.sh, then configure and build again");
+  }
+  int exit_code = kExitOk;
+  std::optional<formats::LoadedMotion> first = LoadWithFrames(args.file, args.input, exit_code);
+  if (!first) return exit_code;
+  const Clip& clip = first->motion.clip;
+  std::vector<int64_t> frames(static_cast<size_t>(clip.frame_count));
+  for (size_t i = 0; i < frames.size(); ++i) frames[i] = static_cast<int64_t>(i);
+  if (!args.frames.empty()) {
+    std::string error;
+    const std::optional<FrameSelection> selection = ParseFrameSelection(args.frames, clip.frame_count, error);
+    if (!selection) return UsageError("view", "--frames: " + error);
+    frames = selection->frames;
+  }
+  std::optional<formats::LoadedMotion> second;
+  if (!args.other.empty()) {
+    second = LoadWithFrames(args.other, args.input, exit_code);
+    if (!second) return exit_code;
+  }
+  view::ViewSpec spec;
+  spec.title = std::filesystem::path(args.file).filename().string() +
+               (second ? " and " + std::filesystem::path(args.other).filename().string() : "");
+  // The first's shown frames play at its rate; a selection plays as if consecutive.
+  spec.frame_time_s = clip.frame_time_s > 0 ? clip.frame_time_s : 1.0 / 30;
+  spec.motions.resize(second ? 2 : 1);
+  bool metres = false;
+  if (const int rc = PageMotion(args, args.file, first->motion, frames, spec.motions[0], metres); rc != kExitOk) return rc;
+  spec.unit = metres ? "m" : "as written in the file (its unit is unknown)";
+  if (second) {
+    bool other_metres = false;
+    const std::vector<int64_t> other_frames = FramesAtTimes(second->motion.clip, spec.motions[0].times_s);
+    const int rc = PageMotion(args, args.other, second->motion, other_frames, spec.motions[1], other_metres);
+    if (rc != kExitOk) return rc;
+    if (metres != other_metres && !QuietOutput()) {
+      std::fprintf(stderr, "mocap view: note: one motion's unit is unknown: each is shown as its file gives it\n");
+    }
+    if (const uint64_t bytes = view::DataBytes(spec); bytes > args.max_data_bytes) {
+      std::fprintf(stderr, "mocap view: error: %s: the page's data for both motions would be %llu bytes, over "
+                           "--max-data-bytes %llu: choose fewer frames with --frames\n", args.out.c_str(),
+                   static_cast<unsigned long long>(bytes), static_cast<unsigned long long>(args.max_data_bytes));
+      return kExitBadInput;
+    }
+  }
+  std::string html, error;
+  if (!view::ViewerPage(spec, html, error)) {
+    std::fprintf(stderr, "mocap view: error: %s: %s\n", args.out.c_str(), error.c_str());
+    return kExitFailure;
+  }
+  mocap::Diagnostics diagnostics;
+  if (!mocap::WriteFileBytes(args.out, html, diagnostics)) {
+    PrintDiagnostics(diagnostics);
+    return ExitCodeFor(diagnostics);
+  }
+  return kExitOk;
+}
+
+void SetupView(CLI::App& app, int& exit_code) {
+  auto [cmd, args] = AddSubcommand<ViewArgs>(app, "view", "Self-contained HTML page that plays motions with three.js",
+                                             exit_code, RunView);
+  cmd->add_option("IN", args->file, "Motion file")->required();
+  cmd->add_option("OTHER", args->other,
+                  "A second motion shown beside the first (a conversion of it, say), at the frames nearest the first's "
+                  "times");
+  cmd->add_option("-o,--output", args->out, "OUT.html")->required();
+  cmd->add_option("--frames", args->frames, "all | i,j,k | A:B (0-based, inclusive) of IN; default: all frames");
+  cmd->add_option("--mesh", args->mesh,
+                  "Show this mesh skinned by the motion(s) (as `mocap skin --mesh`: a MakeHuman folder or .mhskel, an "
+                  "OBJ with automatic weights, a skinned glTF, FBX or Collada)");
+  cmd->add_option("--max-data-bytes", args->max_data_bytes,
+                  "Refuse (exit 3) when the page's frame data (joints, end sites, mesh vertices, 4 bytes a value) "
+                  "would exceed this")
+      ->capture_default_str();
+  args->input.Register(*cmd);
+}
+
+MOCAP_REGISTER_COMMAND(47, SetupView);
+
+}  // namespace
+}  // namespace mocap::cli
