@@ -4,6 +4,8 @@
 // tests/view/view_test.mjs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <regex>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "cli_run.h"
+#include "readback_util.h"
 
 namespace mocap::test {
 namespace {
@@ -161,6 +164,40 @@ TEST(CliView, OtherMotionIsShownAtTheFirstsTimes) {
     }
   }
   EXPECT_LT(worst, 1e-4);
+}
+
+// --mesh: the page's vertices are the ones `mocap skin` writes for the same motion and mesh
+// (CesiumMan driven by its own animation, glTF: metres, glTF's axes as the page's), decoded
+// from the PC2 cache's bytes; its triangles index them.
+TEST(CliView, MeshFramesAreTheSkinnedMeshOfMocapSkin) {
+  MOCAP_REQUIRE_SHARED();
+  TempDirGuard dir("view_mesh");
+  const fs::path glb = SharedData() / "gltf" / "CesiumMan" / "CesiumMan.glb";
+  const fs::path html_path = dir.path / "mesh.html", pc2 = dir.path / "skin.pc2";
+  const CliRun run = RunMocap("view " + ShellQuote(glb) + " --mesh " + ShellQuote(glb) + " -o " + ShellQuote(html_path));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const CliRun skin = RunMocap("skin " + ShellQuote(glb) + " --mesh " + ShellQuote(glb) + " -o " + ShellQuote(pc2));
+  ASSERT_EQ(skin.code, 0) << skin.err;
+  std::string error;
+  const DecodedCache cache = DecodePc2(ReadText(pc2), error);
+  ASSERT_TRUE(error.empty()) << error;
+  const nlohmann::json data = ParseJson(DataText(ReadText(html_path)));
+  ASSERT_FALSE(data.is_discarded());
+  EXPECT_EQ(data["unit"], "m");
+  const nlohmann::json& motion = data["motions"][0];
+  ASSERT_EQ(motion["vertex_count"], cache.points);
+  ASSERT_EQ(motion["frames"].size(), cache.samples);
+  const std::vector<float> vertices = DecodeFloats(motion["vertices"]);
+  ASSERT_EQ(vertices.size(), cache.positions.size());
+  double worst = 0;
+  for (size_t i = 0; i < vertices.size(); ++i) worst = std::max(worst, double{std::abs(vertices[i] - cache.positions[i])});
+  EXPECT_LT(worst, 1e-5);
+  const std::vector<float> triangle_bits = DecodeFloats(motion["triangles"]);
+  std::vector<uint32_t> triangles(triangle_bits.size());
+  std::memcpy(triangles.data(), triangle_bits.data(), triangles.size() * 4);
+  ASSERT_GT(triangles.size(), 0u);
+  EXPECT_EQ(triangles.size() % 3, 0u);
+  EXPECT_LT(*std::max_element(triangles.begin(), triangles.end()), cache.points);
 }
 
 TEST(CliView, ErrorsNameTheirCauseAndWriteNothing) {

@@ -58,6 +58,8 @@ const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'mocap-view-chromium-'));
 const browser = await puppeteer.launch({
   executablePath: '/usr/bin/chromium',
   headless: true,
+  timeout: 120000,  // ctest runs it beside other tests on a loaded machine
+  protocolTimeout: 180000,
   args: ['--headless=new', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
          '--disable-background-networking', '--disable-component-update', '--disable-sync',
          // WebGL on the CPU (SwiftShader) without a GPU: chromium asks for this opt-in (the
@@ -166,6 +168,53 @@ try {
   const still = await tab.evaluate(() => ({playing: mocapView.playing, frame: mocapView.frame}));
   check(playing.playing && playing.frame > 0, `playing: frame ${playing.frame} after 0.5 s`);
   check(!still.playing && still.frame === paused, 'paused: the frame stays');
+
+  // Side by side: the walk converted to a 30 fps glTF, to the right of the original; each drawn
+  // where fk puts it (the second shifted by the page's offset), labelled, in its own colours.
+  const glb = path.join(dir, 'walk30.glb'), twoPage = path.join(dir, 'two.html');
+  run(['convert', bvh, glb, '--fps', '30']);
+  run(['view', bvh, glb, '--frames', '0,120,480', '-o', twoPage]);
+  const fk30 = JSON.parse(run(['fk', glb, '--frames', '0,30,120', '--out-up', 'y', '--out-forward', 'z',
+                               '--out-handedness', 'right']));
+  const twoUrl = 'file://' + twoPage;
+  tab.removeAllListeners('request');
+  tab.on('request', (request) => {
+    if (request.url() === twoUrl) {
+      request.continue();
+    } else {
+      problems.push(`request: ${request.url()}`);
+      request.abort();
+    }
+  });
+  await tab.goto(twoUrl);
+  await tab.waitForSelector('body[data-ready="true"]', {timeout: 60000});
+  const two = await tab.evaluate(() => ({count: mocapView.motionCount, offset: mocapView.offset(1)}));
+  check(two.count === 2 && two.offset > 0, `two motions, the second shifted by ${two.offset}`);
+  let worstTwo = 0;
+  for (let k = 0; k < 3; ++k) {
+    const joints = await tab.evaluate((i) => {
+      mocapView.setFrame(i);
+      return mocapView.names(1).map((_, j) => mocapView.jointWorld(j, 1));
+    }, k);
+    joints.forEach((p, j) => {
+      const q = fk30.positions[k][j];
+      worstTwo = Math.max(worstTwo, Math.abs(p[0] - two.offset - q[0]), Math.abs(p[1] - q[1]), Math.abs(p[2] - q[2]));
+    });
+  }
+  const extent30 = Math.max(...[0, 1, 2].map((a) => Math.max(...fk30.positions.flat().map((p) => p[a])) -
+                                                     Math.min(...fk30.positions.flat().map((p) => p[a]))));
+  check(worstTwo <= 1e-4 * extent30, `second motion drawn at fk's positions of its frames 0, 30, 120 (worst ` +
+                                     `${worstTwo.toExponential(2)})`);
+  const labels = await tab.evaluate(() => [...document.querySelectorAll('.label')].map((d) => d.textContent));
+  check(labels.length === 2 && labels[0].includes(path.basename(bvh)) && labels[1] === 'walk30.glb  frame 120',
+        `labels ${JSON.stringify(labels)}`);
+  const pair = PNG.sync.read(Buffer.from(await tab.screenshot({type: 'png'})));
+  let green = 0;
+  for (let i = 0; i < pair.width * pair.height; ++i) {
+    const r = pair.data[4 * i], g = pair.data[4 * i + 1], b = pair.data[4 * i + 2];
+    green += g > r + 50 && g > b + 30;
+  }
+  check(green > 100, `the second motion's green bones: ${green} pixels`);
 
   check(problems.length === 0, `no console errors, page errors or requests${problems.length ? ': ' + problems.join('; ') : ''}`);
   console.log(`measured: page ${pageBytes} bytes for ${frameCount} frames of ${fk.joints.length} joints; ` +

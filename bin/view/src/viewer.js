@@ -95,6 +95,13 @@
                                                                     transparent: true, opacity: 0.85}));
       group.add(mesh);
     }
+    // Over a mesh the skeleton is drawn last and through it.
+    if (mesh) {
+      for (const object of [bones, joints]) {
+        object.material.depthTest = false;
+        object.renderOrder = 1;
+      }
+    }
     group.add(bones, joints);
     // Bounds change every frame: no culling on stale ones.
     for (const object of [bones, joints, mesh]) if (object) object.frustumCulled = false;

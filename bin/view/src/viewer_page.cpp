@@ -90,6 +90,38 @@ html, body { margin: 0; height: 100%; overflow: hidden; font: 13px/1.4 sans-seri
            pointer-events: none; white-space: nowrap; }
 )";
 
+// three.js's module source with its closing `export{a as B,...}` turned into
+// `const mocapThree={B:a,...};`, so that code after it in the same inline module can use it.
+bool InlineModule(std::string_view module_source, std::string& out, std::string& error) {
+  // The closing statement of three's build: export{a as B,c as D,...}; (names never contain
+  // commas or braces). Anything else, or a "</script", means a build we do not know.
+  const size_t start = module_source.rfind("export{");
+  const size_t close = start == std::string_view::npos ? start : module_source.find('}', start);
+  if (close == std::string_view::npos) {
+    error = "three.js: no closing export{...} statement in the module";
+    return false;
+  }
+  if (ClosesScript(module_source)) {
+    error = "three.js: the module contains </script and cannot be inlined";
+    return false;
+  }
+  std::string members;
+  const std::string_view list = module_source.substr(start + 7, close - start - 7);
+  for (size_t begin = 0; begin < list.size();) {
+    size_t end = list.find(',', begin);
+    if (end == std::string_view::npos) end = list.size();
+    const std::string_view item = list.substr(begin, end - begin);
+    const size_t as = item.find(" as ");
+    const std::string_view local = as == std::string_view::npos ? item : item.substr(0, as);
+    const std::string_view exported = as == std::string_view::npos ? item : item.substr(as + 4);
+    members += (members.empty() ? "" : ",") + std::string(exported) + ":" + std::string(local);
+    begin = end + 1;
+  }
+  out = std::string(module_source.substr(0, start)) + "const mocapThree={" + members + "}" +
+        std::string(module_source.substr(close + 1));
+  return true;
+}
+
 }  // namespace
 
 bool HasThreeJs() { return embedded::three_js_size > 0; }
@@ -152,36 +184,6 @@ std::string DataJson(const ViewSpec& spec) {
   return out;
 }
 
-bool InlineModule(std::string_view module_source, std::string& out, std::string& error) {
-  // The closing statement of three's build: export{a as B,c as D,...}; (names never contain
-  // commas or braces). Anything else, or a "</script", means a build we do not know.
-  const size_t start = module_source.rfind("export{");
-  const size_t close = start == std::string_view::npos ? start : module_source.find('}', start);
-  if (close == std::string_view::npos) {
-    error = "three.js: no closing export{...} statement in the module";
-    return false;
-  }
-  if (ClosesScript(module_source)) {
-    error = "three.js: the module contains </script and cannot be inlined";
-    return false;
-  }
-  std::string members;
-  const std::string_view list = module_source.substr(start + 7, close - start - 7);
-  for (size_t begin = 0; begin < list.size();) {
-    size_t end = list.find(',', begin);
-    if (end == std::string_view::npos) end = list.size();
-    const std::string_view item = list.substr(begin, end - begin);
-    const size_t as = item.find(" as ");
-    const std::string_view local = as == std::string_view::npos ? item : item.substr(0, as);
-    const std::string_view exported = as == std::string_view::npos ? item : item.substr(as + 4);
-    members += (members.empty() ? "" : ",") + std::string(exported) + ":" + std::string(local);
-    begin = end + 1;
-  }
-  out = std::string(module_source.substr(0, start)) + "const mocapThree={" + members + "}" +
-        std::string(module_source.substr(close + 1));
-  return true;
-}
-
 bool ViewerPage(const ViewSpec& spec, std::string& html, std::string& error) {
   if (!HasThreeJs()) {
     error = "three.js was not installed at build time";
@@ -192,7 +194,9 @@ bool ViewerPage(const ViewSpec& spec, std::string& html, std::string& error) {
   const size_t frames = spec.motions.empty() ? 0 : spec.motions.front().frames.size();
   const std::string last = std::to_string(frames == 0 ? 0 : frames - 1);
   html.clear();
-  html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + HtmlEscape(spec.title) +
+  html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+          "<meta name=\"generator\" content=\"mocap view, three.js r" + HtmlEscape(ThreeJsVersion()) + "\">\n<title>" +
+          HtmlEscape(spec.title) +
           " - mocap view</title>\n<style>" + std::string(kStyle) + "</style>\n</head>\n<body>\n";
   html += "<div id=\"view\"></div>\n<div id=\"labels\"></div>\n<div id=\"tooltip\" hidden></div>\n";
   html += "<div id=\"bar\"><button id=\"play\" type=\"button\">Play</button>"

@@ -7,7 +7,6 @@
 
 #include <cstdint>
 #include <string>
-#include <string_view>
 #include <vector>
 
 namespace mocap::view {
@@ -47,12 +46,8 @@ uint64_t DataBytes(const ViewSpec& spec);
 // site_parents, frames, times and base64 little-endian Float32/Uint32 arrays.
 std::string DataJson(const ViewSpec& spec);
 
-// The whole page. False with `error` when there is no three.js or its module cannot be inlined.
+// The whole page. False with `error` when there is no three.js or its module cannot be inlined
+// (a build of it that does not end in one export{...} statement).
 bool ViewerPage(const ViewSpec& spec, std::string& html, std::string& error);
-
-// three.js's module source with its closing `export{a as B,...}` turned into
-// `const mocapThree={B:a,...};`, so that code after it in the same inline module can use it.
-// False with `error` when the source has no such closing statement.
-bool InlineModule(std::string_view module_source, std::string& out, std::string& error);
 
 }  // namespace mocap::view
