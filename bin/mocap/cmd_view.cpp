@@ -179,6 +179,25 @@ std::optional<formats::LoadedMotion> LoadWithFrames(const std::string& file, con
   return loaded;
 }
 
+// OTHER beside the first motion (already spec.motions[0]), at the frames nearest its times.
+int AddOther(const ViewArgs& args, Motion& other, bool first_in_metres, view::ViewSpec& spec) {
+  bool metres = false;
+  const std::vector<int64_t> frames = FramesAtTimes(other.clip, spec.motions[0].times_s);
+  if (const int rc = PageMotion(args, args.other, other, frames, spec.motions[1], metres); rc != kExitOk) return rc;
+  if (metres != first_in_metres && !QuietOutput()) {
+    std::fprintf(stderr, "mocap view: note: one motion's unit is unknown: each is shown as its file gives it\n");
+  }
+  if (const uint64_t bytes = view::DataBytes(spec); bytes > args.max_data_bytes) {
+    std::fprintf(stderr,
+                 "mocap view: error: %s: the page's data for both motions would be %llu bytes, over --max-data-bytes "
+                 "%llu: choose fewer frames with --frames\n",
+                 args.out.c_str(), static_cast<unsigned long long>(bytes),
+                 static_cast<unsigned long long>(args.max_data_bytes));
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
 int RunView(const ViewArgs& args) {
   if (const int rc = CheckHtmlOutput(args.out); rc != kExitOk) return rc;
   if (!view::HasThreeJs()) {
@@ -212,19 +231,7 @@ int RunView(const ViewArgs& args) {
   if (const int rc = PageMotion(args, args.file, first->motion, frames, spec.motions[0], metres); rc != kExitOk) return rc;
   spec.unit = metres ? "m" : "as written in the file (its unit is unknown)";
   if (second) {
-    bool other_metres = false;
-    const std::vector<int64_t> other_frames = FramesAtTimes(second->motion.clip, spec.motions[0].times_s);
-    const int rc = PageMotion(args, args.other, second->motion, other_frames, spec.motions[1], other_metres);
-    if (rc != kExitOk) return rc;
-    if (metres != other_metres && !QuietOutput()) {
-      std::fprintf(stderr, "mocap view: note: one motion's unit is unknown: each is shown as its file gives it\n");
-    }
-    if (const uint64_t bytes = view::DataBytes(spec); bytes > args.max_data_bytes) {
-      std::fprintf(stderr, "mocap view: error: %s: the page's data for both motions would be %llu bytes, over "
-                           "--max-data-bytes %llu: choose fewer frames with --frames\n", args.out.c_str(),
-                   static_cast<unsigned long long>(bytes), static_cast<unsigned long long>(args.max_data_bytes));
-      return kExitBadInput;
-    }
+    if (const int rc = AddOther(args, second->motion, metres, spec); rc != kExitOk) return rc;
   }
   std::string html, error;
   if (!view::ViewerPage(spec, html, error)) {

@@ -39,6 +39,7 @@ void AddHelpExamples(CLI::App& app) {
       {"validate", "mocap validate walk.bvh --strict"},
       {"plot", "mocap plot walk.bvh --joint LeftUpLeg --compare walk60.bvh -o leftupleg.png"},
       {"preview", "mocap preview walk.bvh --view side -o walk_side.png"},
+      {"view", "mocap view walk.bvh walk.glb -o compare.html"},
       {"diff", "mocap diff walk.bvh walk.glb --json"},
       {"skin", "mocap skin walk_mh.bvh --mesh makehuman/ --method dqs -o body.pc2"},
       {"retarget", "mocap retarget 01_01.bvh --to makehuman/default.mhskel -o walk_mh.bvh"},
