@@ -87,6 +87,7 @@ try {
   await tab.goto(url);
   await tab.waitForSelector('body[data-ready="true"]', {timeout: 60000});
   const loadMs = performance.now() - t0;
+  const readyMs = await tab.evaluate(() => mocapView.readyMs);
 
   const state = await tab.evaluate(() => ({frameCount: mocapView.frameCount, unit: mocapView.unit,
                                            names: mocapView.names(), motions: mocapView.motionCount}));
@@ -218,7 +219,7 @@ try {
 
   check(problems.length === 0, `no console errors, page errors or requests${problems.length ? ': ' + problems.join('; ') : ''}`);
   console.log(`measured: page ${pageBytes} bytes for ${frameCount} frames of ${fk.joints.length} joints; ` +
-              `loaded and first frame drawn in ${loadMs.toFixed(0)} ms`);
+              `loaded and first frame drawn in ${loadMs.toFixed(0)} ms (${readyMs.toFixed(0)} ms after navigation start)`);
 } finally {
   await browser.close();
   fs.rmSync(profile, {recursive: true, force: true});

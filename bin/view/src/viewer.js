@@ -301,5 +301,6 @@
   placeCamera();
   placeLabels();
   draw();
+  window.mocapView.readyMs = performance.now();
   document.body.dataset.ready = 'true';
 }
