@@ -92,12 +92,12 @@ endif()
 # by puppeteer-core from build-tools/ (scripts/install-deps.sh installs both; without them the
 # test fails, it does not skip). It also runs under MOCAP_SANITIZE: only the mocap process that
 # writes the page is instrumented, the browser is Debian's. Exit 77 (skipped) only when the
-# shared CMU walk is absent, as the gtests that need ../shared skip.
+# shared data is absent, as the gtests that need ../shared skip.
 find_program(MOCAP_NODE node)
 if(MOCAP_NODE)
   add_test(NAME view.browser
-           COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/view/view_test.mjs $<TARGET_FILE:mocap>
-                   ${MOCAP_SHARED_DIR}/data/bvh/cmu_cgspeed_max/131_01.bvh ${PROJECT_SOURCE_DIR}/build-tools/node_modules)
+           COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/view/view_test.mjs $<TARGET_FILE:mocap> ${MOCAP_SHARED_DIR}/data
+                   ${PROJECT_SOURCE_DIR}/build-tools/node_modules)
   set_tests_properties(view.browser PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 else()
   message(WARNING "node not found: the browser test of mocap view (view.browser) is not registered")

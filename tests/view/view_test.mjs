@@ -4,7 +4,8 @@
 // with no request beyond itself and no console or page error, and at three frames the joints it
 // draws must be where `mocap fk` puts them (to 1e-4 of the motion's extent), and its screenshots
 // must show the skeleton there, moving between the frames. Also: joint names on hover, playback.
-//   node view_test.mjs MOCAP BVH TOOLS_NODE_MODULES
+// A skinned mesh (CesiumMan) must be drawn too.
+//   node view_test.mjs MOCAP SHARED_DATA TOOLS_NODE_MODULES
 // Prints one line per check and "N passed, M failed"; exits 1 when any check failed.
 import {execFileSync} from 'node:child_process';
 import fs from 'node:fs';
@@ -12,13 +13,15 @@ import {createRequire} from 'node:module';
 import os from 'node:os';
 import path from 'node:path';
 
-const [mocap, bvh, modules] = process.argv.slice(2);
-if (!mocap || !bvh || !modules) {
-  console.error('usage: node view_test.mjs MOCAP BVH TOOLS_NODE_MODULES');
+const [mocap, shared, modules] = process.argv.slice(2);
+if (!mocap || !shared || !modules) {
+  console.error('usage: node view_test.mjs MOCAP SHARED_DATA TOOLS_NODE_MODULES');
   process.exit(2);
 }
+const bvh = path.join(shared, 'bvh', 'cmu_cgspeed_max', '131_01.bvh');
+const cesium = path.join(shared, 'gltf', 'CesiumMan', 'CesiumMan.glb');
 if (!fs.existsSync(bvh)) {
-  console.log(`skipped: needs the shared CMU walk at ${bvh} (set MOCAP_SHARED_DIR)`);
+  console.log(`skipped: needs the shared data at ${shared} (set MOCAP_SHARED_DIR)`);
   process.exit(77);
 }
 const require = createRequire(path.join(path.resolve(modules), 'noop.js'));
@@ -73,7 +76,7 @@ try {
   tab.on('console', (message) => { if (message.type() === 'error') problems.push(`console error: ${message.text()}`); });
   tab.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
   // Self-contained: the page itself is the only request it may make.
-  const url = 'file://' + page;
+  let url = 'file://' + page;
   await tab.setRequestInterception(true);
   tab.on('request', (request) => {
     if (request.url() === url) {
@@ -177,17 +180,8 @@ try {
   run(['view', bvh, glb, '--frames', '0,120,480', '-o', twoPage]);
   const fk30 = JSON.parse(run(['fk', glb, '--frames', '0,30,120', '--out-up', 'y', '--out-forward', 'z',
                                '--out-handedness', 'right']));
-  const twoUrl = 'file://' + twoPage;
-  tab.removeAllListeners('request');
-  tab.on('request', (request) => {
-    if (request.url() === twoUrl) {
-      request.continue();
-    } else {
-      problems.push(`request: ${request.url()}`);
-      request.abort();
-    }
-  });
-  await tab.goto(twoUrl);
+  url = 'file://' + twoPage;
+  await tab.goto(url);
   await tab.waitForSelector('body[data-ready="true"]', {timeout: 60000});
   const two = await tab.evaluate(() => ({count: mocapView.motionCount, offset: mocapView.offset(1)}));
   check(two.count === 2 && two.offset > 0, `two motions, the second shifted by ${two.offset}`);
@@ -216,6 +210,31 @@ try {
     green += g > r + 50 && g > b + 30;
   }
   check(green > 100, `the second motion's green bones: ${green} pixels`);
+
+  // The skinned mesh: CesiumMan driven by its own walk, its body in the mesh's colour (a light
+  // warm grey, shaded) over much of the figure, changing as it walks.
+  const meshPage = path.join(dir, 'mesh.html');
+  run(['view', cesium, '--mesh', cesium, '-o', meshPage]);
+  url = 'file://' + meshPage;
+  await tab.goto(url);
+  await tab.waitForSelector('body[data-ready="true"]', {timeout: 60000});
+  const meshMarks = [];
+  for (const f of [0, 24]) {
+    await tab.evaluate((i) => mocapView.setFrame(i), f);
+    const png = PNG.sync.read(Buffer.from(await tab.screenshot({type: 'png'})));
+    const marks = new Uint8Array(png.width * png.height);
+    for (let i = 0; i < marks.length; ++i) {
+      const r = png.data[4 * i], g = png.data[4 * i + 1], b = png.data[4 * i + 2];
+      // Warm grey, not the background (243, 243, 241), the grid (grey) or the orange joints.
+      marks[i] = r > b + 12 && r - b < 70 && r >= g && g > b && r < 235;
+    }
+    meshMarks.push(marks);
+  }
+  const body = meshMarks.map((m) => m.reduce((a, v) => a + v, 0));
+  let moved = 0;
+  for (let i = 0; i < meshMarks[0].length; ++i) moved += meshMarks[0][i] !== meshMarks[1][i];
+  check(body[0] > 5000 && body[1] > 5000 && moved > 500,
+        `mesh: ${body[0]} and ${body[1]} body pixels at frames 0 and 24, ${moved} changed`);
 
   check(problems.length === 0, `no console errors, page errors or requests${problems.length ? ': ' + problems.join('; ') : ''}`);
   console.log(`measured: page ${pageBytes} bytes for ${frameCount} frames of ${fk.joints.length} joints; ` +
