@@ -243,6 +243,10 @@ int RunView(const ViewArgs& args) {
     PrintDiagnostics(diagnostics);
     return ExitCodeFor(diagnostics);
   }
+  // As preview and plot say which picture they wrote.
+  if (!QuietOutput()) {
+    std::fprintf(stderr, "mocap view: wrote %s (%zu bytes, %zu frames)\n", args.out.c_str(), html.size(), frames.size());
+  }
   return kExitOk;
 }
 
