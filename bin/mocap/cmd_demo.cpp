@@ -49,12 +49,12 @@ int RunDemo(const DemoArgs& args) {
   diagnostics.Append(formats::SaveMotion(args.out, *motion, save));
   if (!diagnostics.HasErrors() && !args.character.empty()) {
     const skin::SkinnedMesh character = demo::MakeDemoCharacter(motion->skeleton);
-    formats::GltfWriteOptions options;
-    options.binary = character_ext == ".glb";
-    options.options_text = "mocap demo --character";
+    formats::GltfWriteOptions gltf_options;
+    gltf_options.binary = character_ext == ".glb";
+    gltf_options.options_text = "mocap demo --character";
     const std::vector<Clip> clips = {motion->clip};
     diagnostics.Append(formats::WriteGltf(args.character, motion->skeleton, clips,
-                                          std::span<const skin::SkinnedMesh>(&character, 1), options));
+                                          std::span<const skin::SkinnedMesh>(&character, 1), gltf_options));
     if (!diagnostics.HasErrors() && !QuietOutput()) {
       std::fprintf(stderr, "mocap demo: wrote the walk to %s and the character (%zu vertices, %zu triangles) to %s\n",
                    args.out.c_str(), character.mesh.vertex_count(), character.mesh.triangle_count(),
