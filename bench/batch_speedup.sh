@@ -104,7 +104,8 @@ done
 s=$(median "${singles[@]}")
 b1=$(median "${one[@]}")
 bn=$(median "${many[@]}")
-printf '| %s | %s |\n' "run" "wall time (median of $runs)" "--- | ---" ""
+echo "| run | wall time (median of $runs) |"
+echo "| --- | --- |"
 printf '| single conversions, one process each, summed | %.3f s |\n' "$s"
 printf '| mocap batch -j 1 | %.3f s (%.2fx the sum) |\n' "$b1" "$(echo "$s / $b1" | bc -l)"
 printf '| mocap batch -j %s | %.3f s (%.2fx the sum, %.2fx -j 1) |\n' "$jobs" "$bn" "$(echo "$s / $bn" | bc -l)" "$(echo "$b1 / $bn" | bc -l)"

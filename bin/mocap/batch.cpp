@@ -3,6 +3,7 @@
 #include "batch.h"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
 #include <sys/wait.h>
@@ -104,8 +105,33 @@ std::string ReadCaptured(int fd) {
 struct Running {
   Prepared prepared;
   int out_fd = -1, err_fd = -1;
+  int slot = -1;  // its CPU's index in CpuSlots, or -1 (not pinned)
   std::chrono::steady_clock::time_point start;
 };
+
+// The CPUs this process may run on (its affinity mask: a farm's cpuset, taskset), one per slot.
+// A batch of at most that many tasks at once pins each running task to a CPU of its own:
+// measured on a 2-core VM, two short conversions forked side by side and left to the scheduler
+// shared one CPU much of their lives (1.04 CPUs busy, 1.27x the throughput of one); pinned, they
+// ran at 1.76x. Empty when the mask cannot be read.
+std::vector<int> CpuSlots() {
+  std::vector<int> cpus;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  }
+  return cpus;
+}
+
+// In the child: runs on `cpu` only (best effort: a refusal leaves it unpinned).
+void PinToCpu(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  (void)::sched_setaffinity(0, sizeof set, &set);
+}
 
 // In the child: the task's folder and captured streams, then the CLI itself. Never returns.
 [[noreturn]] void RunChild(const BatchTask& task, const std::string& base, int out_fd, int err_fd) {
@@ -243,11 +269,14 @@ int RunBatch(const std::vector<BatchTask>& tasks, const BatchOptions& options) {
   size_t next = 0, ran = 0, failed = 0, skipped = 0;
   std::map<pid_t, Running> running;
   ProgressBar progress(options.label, static_cast<int64_t>(work.size()), 2);
+  const std::vector<int> cpus = CpuSlots();
+  std::vector<uint8_t> slot_busy(jobs <= static_cast<int>(cpus.size()) ? cpus.size() : 0, 0);
   const auto Finish = [&](Running& r, int status) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
     log.Append(LogLine(r.prepared, status, seconds, false, ReadCaptured(r.out_fd), ReadCaptured(r.err_fd)));
     if (r.out_fd >= 0) ::close(r.out_fd);
     if (r.err_fd >= 0) ::close(r.err_fd);
+    if (r.slot >= 0) slot_busy[static_cast<size_t>(r.slot)] = 0;
     worst = std::max(worst, status);
     ++ran;
     if (status != kExitOk) ++failed;
@@ -272,8 +301,16 @@ int RunBatch(const std::vector<BatchTask>& tasks, const BatchOptions& options) {
       r.out_fd = CaptureFile("mocap-batch-out");
       r.err_fd = CaptureFile("mocap-batch-err");
       r.start = std::chrono::steady_clock::now();
+      const auto free_slot = std::find(slot_busy.begin(), slot_busy.end(), 0);
+      if (free_slot != slot_busy.end()) {
+        r.slot = static_cast<int>(free_slot - slot_busy.begin());
+        *free_slot = 1;
+      }
       const pid_t pid = (r.out_fd >= 0 && r.err_fd >= 0) ? ::fork() : -1;
-      if (pid == 0) RunChild(*p.task, options.base_dir, r.out_fd, r.err_fd);
+      if (pid == 0) {
+        if (r.slot >= 0) PinToCpu(cpus[static_cast<size_t>(r.slot)]);
+        RunChild(*p.task, options.base_dir, r.out_fd, r.err_fd);
+      }
       if (pid < 0) {
         const std::string why = std::string("mocap batch: error: cannot start the task: ") + std::strerror(errno) + "\n";
         if (r.err_fd >= 0) (void)!::write(r.err_fd, why.data(), why.size());
