@@ -9,11 +9,10 @@
 #include <vector>
 
 #include "cli_common.h"
+#include "cli_mesh_frames.h"
 #include "cli_pictures.h"
 #include "command.h"
-#include "mocap/frontend/mesh_rig.h"
 #include "mocap/pictures/contact_sheet.h"
-#include "mocap/retarget/motion_driver.h"
 #include "mocap/skeleton/local_to_model_job.h"
 
 namespace mocap::cli {
@@ -59,62 +58,23 @@ CoordinateChange SkeletonCells(Motion& motion, const std::vector<int64_t>& frame
 // coordinates to the view's. Returns kExitOk or the exit code, with a message.
 int MeshCells(const PreviewArgs& args, Motion& motion, const std::vector<int64_t>& frames, pictures::SheetSpec& spec,
               CoordinateChange& to_view) {
-  frontend::MeshRigOptions options;
-  options.strict = args.input.strict;
-  options.limits = args.input.limits;
-  frontend::MeshRig rig;
-  Diagnostics diagnostics;
-  std::string error;
-  int rc = frontend::LoadMeshRig(args.mesh, options, &motion.skeleton, rig, diagnostics, error);
-  PrintDiagnostics(diagnostics);
-  if (rc != kExitOk) {
-    if (!error.empty()) std::fprintf(stderr, "mocap preview: error: --mesh: %s\n", error.c_str());
-    return rc;
-  }
-  const Clip& clip = motion.clip;
   std::vector<double> times;
-  for (int64_t f : frames) times.push_back(clip.start_time_s + static_cast<double>(f) * clip.frame_time_s);
-  const std::string note = frontend::AlignMotionToRig(args.file, rig, motion);
-  if (!note.empty() && !QuietOutput()) std::fprintf(stderr, "mocap preview: note: %s\n", note.c_str());
-  retarget::MotionDriver driver;
-  retarget::DriveReport report;
-  if (!driver.Init(rig.skeleton, motion, retarget::DriveOptions{}, report, diagnostics)) {
-    PrintDiagnostics(diagnostics);
-    return kExitBadInput;
-  }
-  std::vector<skin::Skinner> skinners;
-  bool with_normals = false;
-  std::vector<std::string> notes;
-  rc = frontend::MakeSkinners(rig, skin::SkinnerOptions{}, args.input.strict, skinners, with_normals, notes, error);
-  if (rc != kExitOk) {
-    std::fprintf(stderr, "mocap preview: error: --mesh: %s\n", error.c_str());
-    return rc;
-  }
-  to_view = ChangeBetween(rig.skeleton.coords, ViewAxes(rig.skeleton.coords));
-  const Skeleton& skeleton = rig.skeleton;
-  spec.parents = skeleton.parents;
-  for (const EndSite& site : skeleton.end_sites) spec.site_parents.push_back(site.parent);
-  spec.names = skeleton.names;
-  spec.triangles = rig.Combined().triangles;
-  std::vector<Mat4> model;
-  std::vector<float> positions(rig.vertex_count() * 3);
-  for (size_t i = 0; i < frames.size(); ++i) {
-    driver.Evaluate(times[i], model);
-    size_t failed_mesh = 0;
-    if (!frontend::SkinAll(skinners, rig, model, positions, {}, failed_mesh)) {
-      std::fprintf(stderr, "mocap preview: error: --mesh: skinning failed on mesh %zu\n", failed_mesh);
-      return kExitBadInput;
-    }
-    pictures::PoseCell& cell = spec.cells[i];
-    for (size_t v = 0; v + 2 < positions.size(); v += 3) {
-      cell.vertices.push_back(to_view.Point(Vec3(positions[v], positions[v + 1], positions[v + 2])));
-    }
-    for (const Mat4& m : model) cell.joints.push_back(to_view.Point(m.topRightCorner<3, 1>()));
-    for (const EndSite& site : skeleton.end_sites) {
-      const Mat4& m = model[static_cast<size_t>(site.parent)];
-      cell.sites.push_back(to_view.Point(m.topLeftCorner<3, 3>() * site.offset + m.topRightCorner<3, 1>()));
-    }
-  }
+  for (int64_t f : frames) times.push_back(motion.clip.start_time_s + static_cast<double>(f) * motion.clip.frame_time_s);
+  MeshFrames rig;
+  const int rc = SkinMeshFrames(
+      "preview", args.mesh, args.input, args.file, motion, times, ViewAxes, nullptr,
+      [&](size_t i, const std::vector<Vec3>& vertices, const std::vector<Vec3>& joints, const std::vector<Vec3>& sites) {
+        spec.cells[i].vertices = vertices;
+        spec.cells[i].joints = joints;
+        spec.cells[i].sites = sites;
+      },
+      rig);
+  if (rc != kExitOk) return rc;
+  to_view = rig.to_view;
+  spec.parents = rig.skeleton.parents;
+  for (const EndSite& site : rig.skeleton.end_sites) spec.site_parents.push_back(site.parent);
+  spec.names = rig.skeleton.names;
+  spec.triangles = rig.triangles;
   return kExitOk;
 }
 

@@ -13,10 +13,9 @@
 #include <vector>
 
 #include "cli_common.h"
+#include "cli_mesh_frames.h"
 #include "command.h"
 #include "mocap/base/file_io.h"
-#include "mocap/frontend/mesh_rig.h"
-#include "mocap/retarget/motion_driver.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "mocap/view/viewer_page.h"
 
@@ -87,64 +86,29 @@ int SkeletonFrames(const ViewArgs& args, Motion& motion, const std::vector<int64
 
 // MESH's rig driven by the motion at each frame's time and skinned (linear blend skinning, as
 // `mocap skin --mesh`), with the rig's joints and end sites, in the page's coordinates.
-int MeshFrames(const ViewArgs& args, const std::string& motion_file, Motion& motion, const std::vector<int64_t>& frames,
-               view::ViewMotion& out, bool& unit_known) {
-  frontend::MeshRigOptions options;
-  options.strict = args.input.strict;
-  options.limits = args.input.limits;
-  frontend::MeshRig rig;
-  Diagnostics diagnostics;
-  std::string error;
-  int rc = frontend::LoadMeshRig(args.mesh, options, &motion.skeleton, rig, diagnostics, error);
-  PrintDiagnostics(diagnostics);
-  if (rc != kExitOk) {
-    if (!error.empty()) std::fprintf(stderr, "mocap view: error: --mesh: %s\n", error.c_str());
-    return rc;
-  }
-  const skin::Mesh combined = rig.Combined();
-  const Skeleton& skeleton = rig.skeleton;
-  const uint64_t per_frame = 3 * (rig.vertex_count() + skeleton.names.size() + skeleton.end_sites.size());
-  if (rc = CheckDataSize(args, frames.size(), per_frame, combined.triangles.size()); rc != kExitOk) return rc;
-  const std::string note = frontend::AlignMotionToRig(motion_file, rig, motion);
-  if (!note.empty() && !QuietOutput()) std::fprintf(stderr, "mocap view: note: %s\n", note.c_str());
-  retarget::MotionDriver driver;
-  retarget::DriveReport report;
-  if (!driver.Init(skeleton, motion, retarget::DriveOptions{}, report, diagnostics)) {
-    PrintDiagnostics(diagnostics);
-    return kExitBadInput;
-  }
-  std::vector<skin::Skinner> skinners;
-  bool with_normals = false;
-  std::vector<std::string> notes;
-  rc = frontend::MakeSkinners(rig, skin::SkinnerOptions{}, args.input.strict, skinners, with_normals, notes, error);
-  if (rc != kExitOk) {
-    std::fprintf(stderr, "mocap view: error: --mesh: %s\n", error.c_str());
-    return rc;
-  }
-  unit_known = skeleton.coords.unit_known();
-  const CoordinateChange to_view = ChangeBetween(skeleton.coords, ViewCoordinates(skeleton.coords));
-  out.names = skeleton.names;
-  out.parents.assign(skeleton.parents.begin(), skeleton.parents.end());
-  for (const EndSite& site : skeleton.end_sites) out.site_parents.push_back(site.parent);
-  out.triangles = combined.triangles;
-  std::vector<Mat4> model;
-  std::vector<float> positions(rig.vertex_count() * 3);
-  for (const int64_t f : frames) {
-    driver.Evaluate(motion.clip.start_time_s + static_cast<double>(f) * motion.clip.frame_time_s, model);
-    size_t failed_mesh = 0;
-    if (!frontend::SkinAll(skinners, rig, model, positions, {}, failed_mesh)) {
-      std::fprintf(stderr, "mocap view: error: --mesh: skinning failed on mesh %zu\n", failed_mesh);
-      return kExitBadInput;
-    }
-    for (size_t v = 0; v + 2 < positions.size(); v += 3) {
-      Append(out.vertices, to_view.Point(Vec3(positions[v], positions[v + 1], positions[v + 2])));
-    }
-    for (const Mat4& m : model) Append(out.joints, to_view.Point(m.topRightCorner<3, 1>()));
-    for (const EndSite& site : skeleton.end_sites) {
-      const Mat4& m = model[static_cast<size_t>(site.parent)];
-      Append(out.sites, to_view.Point(m.topLeftCorner<3, 3>() * site.offset + m.topRightCorner<3, 1>()));
-    }
-  }
+int MeshPageFrames(const ViewArgs& args, const std::string& motion_file, Motion& motion, const std::vector<int64_t>& frames,
+                   view::ViewMotion& out, bool& unit_known) {
+  std::vector<double> times;
+  for (const int64_t f : frames) times.push_back(motion.clip.start_time_s + static_cast<double>(f) * motion.clip.frame_time_s);
+  const auto check = [&](const MeshFrames& rig) {
+    const uint64_t per_frame = 3 * (rig.vertex_count + rig.skeleton.names.size() + rig.skeleton.end_sites.size());
+    return CheckDataSize(args, frames.size(), per_frame, rig.triangles.size());
+  };
+  MeshFrames rig;
+  const int rc = SkinMeshFrames(
+      "view", args.mesh, args.input, motion_file, motion, times, ViewCoordinates, check,
+      [&](size_t, const std::vector<Vec3>& vertices, const std::vector<Vec3>& joints, const std::vector<Vec3>& sites) {
+        for (const Vec3& p : vertices) Append(out.vertices, p);
+        for (const Vec3& p : joints) Append(out.joints, p);
+        for (const Vec3& p : sites) Append(out.sites, p);
+      },
+      rig);
+  if (rc != kExitOk) return rc;
+  unit_known = rig.skeleton.coords.unit_known();
+  out.names = rig.skeleton.names;
+  out.parents.assign(rig.skeleton.parents.begin(), rig.skeleton.parents.end());
+  for (const EndSite& site : rig.skeleton.end_sites) out.site_parents.push_back(site.parent);
+  out.triangles = rig.triangles;
   return kExitOk;
 }
 
@@ -156,7 +120,7 @@ int PageMotion(const ViewArgs& args, const std::string& file, Motion& motion, co
   out.frames = frames;
   for (const int64_t f : frames) out.times_s.push_back(motion.clip.start_time_s + static_cast<double>(f) * motion.clip.frame_time_s);
   return args.mesh.empty() ? SkeletonFrames(args, motion, frames, out, unit_known)
-                           : MeshFrames(args, file, motion, frames, out, unit_known);
+                           : MeshPageFrames(args, file, motion, frames, out, unit_known);
 }
 
 // OTHER's frames nearest the times of the first's shown frames (clamped to its clip).
