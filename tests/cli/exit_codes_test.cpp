@@ -163,7 +163,9 @@ TEST(CliExitCodes, QuietSilencesEveryCommandsNotes) {
   for (const std::string& command : commands) {
     const CliRun loud = RunMocap(command);
     ASSERT_EQ(loud.code, 0) << command << "\n" << loud.err;
-    if (command.rfind("diff", 0) != 0) EXPECT_FALSE(loud.err.empty()) << command;  // diff: stdout only
+    if (command.rfind("diff", 0) != 0) {  // diff prints on stdout only
+      EXPECT_FALSE(loud.err.empty()) << command;
+    }
     const CliRun quiet = RunMocap("-q " + command);
     EXPECT_EQ(quiet.code, 0) << command << "\n" << quiet.err;
     EXPECT_EQ(quiet.err, "") << command;
