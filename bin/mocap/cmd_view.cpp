@@ -4,7 +4,6 @@
 // with play/pause, a frame scrubber, the frame number and time and joint names on hover; with
 // OTHER, both side by side (the original and a conversion of it, say), frame for frame by time.
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -29,8 +28,7 @@ struct ViewArgs {
 };
 
 int CheckHtmlOutput(const std::string& out) {
-  std::string ext = std::filesystem::path(out).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = formats::LowerExtension(out);
   if (ext != ".html" && ext != ".htm") return UsageError("view", "cannot write '" + out + "': the page is HTML (use OUT.html)");
   return kExitOk;
 }
