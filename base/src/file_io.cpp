@@ -64,6 +64,7 @@ FileBuffer AllocateFileBuffer(size_t size) {
   void* p = ::mmap(nullptr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (p == MAP_FAILED) throw std::bad_alloc();
   AdviseHugePages(p, length);
+  PopulateForWriting(p, length);
   FileBuffer out;
   out.bytes = std::unique_ptr<char, FileBuffer::Unmap>(static_cast<char*>(p), FileBuffer::Unmap{length});
   return out;

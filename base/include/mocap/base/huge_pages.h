@@ -13,4 +13,11 @@ namespace mocap {
 // in 4 KiB pages and 6 ms in huge pages (2-core VM, THP "madvise").
 void AdviseHugePages(const void* data, size_t bytes);
 
+// Backs the pages of [data, data + bytes) with memory now, in one call (madvise
+// MADV_POPULATE_WRITE, Linux 5.14 on; nothing where the kernel lacks it), instead of one page
+// fault per page at the first write. For buffers about to be written whole: reading a 2 MB
+// file into place took 6.4 ms with a fault per page and 4.4 ms populated first; 56 MB in huge
+// pages took 20-70 ms faulted and 11-16 ms populated (2-core VM). Call after AdviseHugePages.
+void PopulateForWriting(void* data, size_t bytes);
+
 }  // namespace mocap
