@@ -25,6 +25,15 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+# The loadable modules (base/plugin.h) are built into one folder beside bin/, as installed.
+set(MOCAP_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/mocap)
+set(MOCAP_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/mocap)
+# The libraries are linked into loadable modules (and the Python extension) as well.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-fno-semantic-interposition)  # PIC without giving up inlining in the libraries
+endif()
 include(MocapWarnings)
 include(Dependencies)
 include(MocapAddLibrary)
@@ -59,11 +68,6 @@ if(MOCAP_BUILD_PYTHON)
   set(PYBIND11_FINDPYTHON ON)
   find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(pybind11 CONFIG REQUIRED)
-  # The libraries are linked into the extension module too.
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    add_compile_options(-fno-semantic-interposition)  # PIC without giving up inlining in the libraries
-  endif()
 endif()
 
 add_subdirectory(base)

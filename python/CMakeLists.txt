@@ -30,6 +30,12 @@ add_dependencies(mocap_python mocap_python_files)
 set(MOCAP_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages"
     CACHE STRING "Where `cmake --install --component python` puts the mocapkit package, under the prefix")
 install(TARGETS mocap_python LIBRARY DESTINATION ${MOCAP_PYTHON_INSTALL_DIR}/mocapkit COMPONENT python)
+# The modules the extension loads (base/plugin.h) go beside it, where it looks first.
+foreach(_plugin mocap_assimp_plugin mocap_exr_plugin)
+  if(TARGET ${_plugin})
+    install(TARGETS ${_plugin} LIBRARY DESTINATION ${MOCAP_PYTHON_INSTALL_DIR}/mocapkit COMPONENT python)
+  endif()
+endforeach()
 foreach(f ${MOCAP_PYTHON_FILES})
   install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/mocapkit/${f} DESTINATION ${MOCAP_PYTHON_INSTALL_DIR}/mocapkit
           COMPONENT python)

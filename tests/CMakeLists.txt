@@ -35,6 +35,7 @@ function(mocap_add_module_tests name folder)
 endfunction()
 
 mocap_add_module_tests(base base mocap::base)
+add_dependencies(mocap_base_tests mocap_pictures_plugin)  # plugin_test.cpp loads the build tree's module
 mocap_add_module_tests(skeleton skeleton mocap::skeleton)
 mocap_add_module_tests(skin skin mocap::skin)
 mocap_add_module_tests(retarget retarget mocap::retarget mocap::formats mocap::makehuman)

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "canvas.h"
+#include "pictures_plugin.h"
 
 namespace mocap::pictures {
 namespace {
@@ -191,23 +192,6 @@ void DrawCell(const Canvas& canvas, const SheetSpec& spec, const PoseCell& cell,
 
 }  // namespace
 
-std::optional<View> ParseView(std::string_view name) {
-  if (name == "front") return View::kFront;
-  if (name == "side") return View::kSide;
-  if (name == "top") return View::kTop;
-  if (name == "persp") return View::kPersp;
-  return std::nullopt;
-}
-
-SheetLayout SheetGrid(size_t cell_count, int cell_px) {
-  SheetLayout l;
-  l.columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(cell_count)))));
-  l.rows = std::max(1, static_cast<int>((cell_count + static_cast<size_t>(l.columns) - 1) / static_cast<size_t>(l.columns)));
-  l.cell_px = cell_px;
-  l.caption_px = std::clamp(cell_px / 12, 12, 24);
-  return l;
-}
-
 bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& error, SheetProjection* projection) {
   const SheetLayout grid = SheetGrid(spec.cells.size(), spec.cell_px);
   Canvas canvas(grid.columns * grid.cell_px, grid.rows * grid.cell_px);
@@ -261,4 +245,11 @@ bool DrawContactSheet(const SheetSpec& spec, std::string& png, std::string& erro
   return canvas.EncodePng(png, error);
 }
 
+namespace {
+
+constexpr PicturesPluginTable kTable{{kPicturesPluginAbi, MOCAP_PLUGIN_VERSION}, &DrawPlot, &DrawContactSheet};
+
+}  // namespace
 }  // namespace mocap::pictures
+
+MOCAP_PLUGIN_ENTRY(pictures) { return &mocap::pictures::kTable; }

@@ -1,10 +1,9 @@
 // SPDX-License-Identifier: MIT
-// Assimp interchange: aiScene <-> canonical model, and LoadAssimpFile/SaveAssimpFile.
-#include "mocap/formats/assimp_io.h"
+// Assimp interchange, the loadable module mocap_assimp.so (assimp_plugin.h): aiScene <->
+// canonical model. What does not need Assimp (staging the output, LoadAssimpFile and
+// SaveAssimpFile) is in assimp_host.cpp, in the program.
+#include "assimp_plugin.h"
 #include "mocap/formats/writer_coordinates.h"
-
-#include "mocap/base/atomic_output.h"
-#include "mocap/base/sha256.h"
 
 #include <assimp/DefaultIOSystem.h>
 #include <assimp/Exporter.hpp>
@@ -589,8 +588,9 @@ aiAnimation* AnimationOf(const Clip& clip, size_t c, const Skeleton& skeleton) {
 
 }  // namespace
 
-Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_id, const Skeleton& skeleton_in,
-                             std::span<const Clip> clips_in, std::span<const skin::SkinnedMesh> skinned_meshes_in) {
+Diagnostics ExportToStagedPath(const std::string& path, const std::string& temporary, const std::string& format_id,
+                               const Skeleton& skeleton_in, std::span<const Clip> clips_in,
+                               std::span<const skin::SkinnedMesh> skinned_meshes_in) {
   Diagnostics diag;
   // Written in what Assimp's exporters declare for an untransformed root: Collada <unit
   // meter="1"> and Y_UP; FBX UnitScaleFactor 1 (centimetres), Y up, Z front, X coord. Other
@@ -622,14 +622,10 @@ Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_
     scene->mAnimations = new aiAnimation*[clips.size()];
     for (size_t c = 0; c < clips.size(); ++c) scene->mAnimations[c] = AnimationOf(clips[c], c, skeleton);
   }
-  // Assimp writes by name: it gets the temporary, which becomes `path` when committed.
-  OutputGroup outputs;
-  const std::optional<std::string> temporary = outputs.transaction().StagePath(path, diag);
-  if (!temporary) return diag;
   Assimp::Exporter exporter;
   aiReturn status = aiReturn_FAILURE;
   try {
-    status = exporter.Export(scene.get(), format_id, *temporary);
+    status = exporter.Export(scene.get(), format_id, temporary);
   } catch (const std::exception& e) {
     diag.Error(DiagCode::kAssimpExport, SourceLocation::File(path), std::string("assimp: ") + e.what());
     return diag;
@@ -638,61 +634,15 @@ Diagnostics ExportWithAssimp(const std::string& path, const std::string& format_
     diag.Error(DiagCode::kAssimpExport, SourceLocation::File(path), std::string("assimp export '") + format_id + "': " + exporter.GetErrorString());
     return diag;
   }
-  outputs.Commit(diag);
   return diag;
 }
 
-ParseResult<LoadedMotion> LoadAssimpFile(const std::string& path, const LoadOptions& options) {
-  ParseResult<LoadedMotion> result;
-  auto scene = ImportWithAssimp(path, AssimpImportOptions{options.sample_rate, options.limits, options.strict});
-  result.diagnostics.Append(scene.diagnostics);
-  if (!scene.value) return result;
-  LoadedMotion loaded;
-  loaded.motion.skeleton = std::move(scene.value->skeleton);
-  int32_t index = 0;
-  if (!options.animation.empty()) {
-    index = -1;
-    for (size_t a = 0; a < scene.value->animation_names.size(); ++a) {
-      if (scene.value->animation_names[a] == options.animation || std::to_string(a) == options.animation) index = static_cast<int32_t>(a);
-    }
-    if (index < 0) {
-      result.diagnostics.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "animation '" + options.animation + "' not found");
-      return result;
-    }
-  }
-  if (static_cast<size_t>(index) < scene.value->clips.size()) {
-    loaded.motion.clip = std::move(scene.value->clips[static_cast<size_t>(index)]);
-  } else {
-    loaded.motion.clip = Clip::AtRest(loaded.motion.skeleton, 1, 1.0 / 30.0);
-  }
-  loaded.source.format = FormatFromPath(path);
-  loaded.source.animations = scene.value->animation_names;
-  const auto& recorded = scene.value->channels;
-  if (std::any_of(recorded.begin(), recorded.end(), [](const auto& c) { return !c.empty(); })) {
-    loaded.source.channels = recorded;  // a file of mocap's FBX writer: the source's layout
-  }
-  if (options.hash_source) {
-    // Assimp reads the file through its own I/O, so the hash takes a read of its own.
-    if (const auto bytes = ReadFileBytes(path, options.limits.max_bytes, result.diagnostics)) {
-      loaded.source.sha256 = Sha256Hex(*bytes);
-    }
-  }
-  if (!result.diagnostics.HasErrors()) result.value = std::move(loaded);
-  return result;
-}
+namespace {
 
-Diagnostics SaveAssimpFile(const std::string& path, const Motion& motion, const SaveOptions& options) {
-  const FileFormat format = FormatFromPath(path);
-  const char* id = format == FileFormat::kCollada ? "collada" : nullptr;
-  if (!id) {
-    Diagnostics d;
-    const char* why = WhyNotWritten(format);
-    d.Error(DiagCode::kUnsupported, SourceLocation::File(path), why ? why : "writing this format through Assimp is not supported (use .dae)");
-    return d;
-  }
-  Diagnostics diagnostics = ExportWithAssimp(path, id, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {});
-  if (options.strict) diagnostics.PromoteWarningsIfLossy();
-  return diagnostics;
-}
+constexpr AssimpPluginTable kTable{{kAssimpPluginAbi, MOCAP_PLUGIN_VERSION}, &ImportWithAssimp, &ExportToStagedPath};
 
+}  // namespace
 }  // namespace mocap::formats
+
+MOCAP_PLUGIN_ENTRY(assimp) { return &mocap::formats::kTable; }
+

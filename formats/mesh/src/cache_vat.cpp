@@ -1,13 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Vertex animation textures in OpenEXR with a JSON sidecar. OpenEXR throws; every call is
-// wrapped and turned into a diagnostic here.
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
-#include <ImfOutputFile.h>
-#include <half.h>
-
+// Vertex animation textures in OpenEXR with a JSON sidecar. The images are read and written by
+// the OpenEXR module (exr_plugin.h), loaded on first use; its errors become diagnostics here.
+#include "exr_plugin.h"
 #include "mocap/base/json_document.h"
 
 #include <algorithm>
@@ -35,78 +29,36 @@ Layout MakeLayout(uint32_t vertices, uint32_t frames, uint32_t max_width) {
   return l;
 }
 
-// Writes `values` (frames * vertices * 3, frame-major) into an RGB EXR.
-void WriteTexture(const std::string& path, const std::vector<float>& values, uint32_t vertices, uint32_t frames,
-                  const Layout& l, bool half_type) {
-  const size_t texels = static_cast<size_t>(l.width) * l.height;
-  Imf::Header header(static_cast<int>(l.width), static_cast<int>(l.height));
-  header.compression() = Imf::ZIP_COMPRESSION;
-  const Imf::PixelType type = half_type ? Imf::HALF : Imf::FLOAT;
-  for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(type));
-  Imf::FrameBuffer fb;
-  std::vector<float> fbuf;
-  std::vector<half> hbuf;
-  if (half_type) {
-    hbuf.assign(texels * 3, half(0.f));
-  } else {
-    fbuf.assign(texels * 3, 0.f);
-  }
+// The OpenEXR module's table, or nullptr with the reason in `error`.
+const ExrPluginTable* Exr(std::string& error) {
+  return static_cast<const ExrPluginTable*>(LoadPluginTable("exr", kExrPluginAbi, error));
+}
+
+// Writes `values` (frames * vertices * 3, frame-major) into an RGB EXR; "" or the error.
+std::string WriteTexture(const ExrPluginTable& exr, const std::string& path, const std::vector<float>& values,
+                         uint32_t vertices, uint32_t frames, const Layout& l, bool half_type) {
+  std::vector<float> texels(static_cast<size_t>(l.width) * l.height * 3, 0.f);
   for (uint32_t f = 0; f < frames; ++f) {
     for (uint32_t v = 0; v < vertices; ++v) {
       const size_t texel = (static_cast<size_t>(f) * l.rows_per_frame + v / l.width) * l.width + v % l.width;
       const size_t src = (static_cast<size_t>(f) * vertices + v) * 3;
-      for (size_t c = 0; c < 3; ++c) {
-        if (half_type) {
-          hbuf[texel * 3 + c] = half(values[src + c]);
-        } else {
-          fbuf[texel * 3 + c] = values[src + c];
-        }
-      }
+      for (size_t c = 0; c < 3; ++c) texels[texel * 3 + c] = values[src + c];
     }
   }
-  char* base = half_type ? reinterpret_cast<char*>(hbuf.data()) : reinterpret_cast<char*>(fbuf.data());
-  const size_t elem = half_type ? sizeof(half) : sizeof(float);
-  const char* names[3] = {"R", "G", "B"};
-  for (size_t c = 0; c < 3; ++c) {
-    fb.insert(names[c], Imf::Slice(type, base + c * elem, 3 * elem, 3 * elem * l.width));
-  }
-  Imf::OutputFile file(path.c_str(), header);
-  file.setFrameBuffer(fb);
-  file.writePixels(static_cast<int>(l.height));
+  return exr.write_rgb(path, texels, l.width, l.height, half_type);
 }
 
 // Reads an RGB EXR as float into values (frames * vertices * 3). Returns an error message or "".
-std::string ReadTexture(const std::string& path, uint32_t vertices, uint32_t frames, const Layout& l,
-                        std::vector<float>& values) {
-  Imf::InputFile file(path.c_str());
-  const Imath::Box2i dw = file.header().dataWindow();
-  const int64_t w = static_cast<int64_t>(dw.max.x) - dw.min.x + 1;
-  const int64_t h = static_cast<int64_t>(dw.max.y) - dw.min.y + 1;
-  if (w != l.width || h != l.height) {
-    return "texture is " + std::to_string(w) + "x" + std::to_string(h) + ", sidecar says " + std::to_string(l.width) +
-           "x" + std::to_string(l.height);
-  }
-  for (const char* c : {"R", "G", "B"}) {
-    if (!file.header().channels().findChannel(c)) return std::string("texture has no channel ") + c;
-  }
-  std::vector<float> buf(static_cast<size_t>(w) * static_cast<size_t>(h) * 3);
-  Imf::FrameBuffer fb;
-  const char* names[3] = {"R", "G", "B"};
-  // Slice base is relative to the data window origin.
-  char* origin = reinterpret_cast<char*>(buf.data()) -
-                 (static_cast<ptrdiff_t>(dw.min.y) * w + dw.min.x) * static_cast<ptrdiff_t>(3 * sizeof(float));
-  for (size_t c = 0; c < 3; ++c) {
-    fb.insert(names[c], Imf::Slice(Imf::FLOAT, origin + c * sizeof(float), 3 * sizeof(float),
-                                   3 * sizeof(float) * static_cast<size_t>(w)));
-  }
-  file.setFrameBuffer(fb);
-  file.readPixels(dw.min.y, dw.max.y);
+std::string ReadTexture(const ExrPluginTable& exr, const std::string& path, uint32_t vertices, uint32_t frames,
+                        const Layout& l, std::vector<float>& values) {
+  std::vector<float> texels;
+  if (std::string e = exr.read_rgb(path, l.width, l.height, texels); !e.empty()) return e;
   values.assign(static_cast<size_t>(frames) * vertices * 3, 0.f);
   for (uint32_t f = 0; f < frames; ++f) {
     for (uint32_t v = 0; v < vertices; ++v) {
       const size_t texel = (static_cast<size_t>(f) * l.rows_per_frame + v / l.width) * l.width + v % l.width;
       const size_t dst = (static_cast<size_t>(f) * vertices + v) * 3;
-      for (size_t c = 0; c < 3; ++c) values[dst + c] = buf[texel * 3 + c];
+      for (size_t c = 0; c < 3; ++c) values[dst + c] = texels[texel * 3 + c];
     }
   }
   return {};
@@ -160,20 +112,29 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
   const std::string normals_name = options.write_normals ? SiblingName(path, "_normals", ".exr") : "";
   // OpenEXR writes by name: it gets temporaries, which appear with the sidecar (written last,
   // the manifest of the set) when committed.
-  OutputGroup outputs;
-  try {
-    const std::optional<std::string> texture = outputs.transaction().StagePath(path, d);
-    if (!texture) return d;
-    WriteTexture(*texture, values, nv, static_cast<uint32_t>(frames), l, options.half);
-    if (options.write_normals) {
-      const std::string np = (std::filesystem::path(path).parent_path() / normals_name).string();
-      const std::optional<std::string> normals = outputs.transaction().StagePath(np, d);
-      if (!normals) return d;
-      WriteTexture(*normals, cache.normals, nv, static_cast<uint32_t>(frames), l, options.half);
-    }
-  } catch (const std::exception& e) {
-    d.Error(DiagCode::kIo, SourceLocation::File(path), std::string("OpenEXR: ") + e.what());
+  std::string error;
+  const ExrPluginTable* exr = Exr(error);
+  if (!exr) {
+    d.Error(DiagCode::kIo, SourceLocation::File(path), "OpenEXR support is not available: " + error);
     return d;
+  }
+  OutputGroup outputs;
+  const std::optional<std::string> texture = outputs.transaction().StagePath(path, d);
+  if (!texture) return d;
+  if (const std::string e = WriteTexture(*exr, *texture, values, nv, static_cast<uint32_t>(frames), l, options.half);
+      !e.empty()) {
+    d.Error(DiagCode::kIo, SourceLocation::File(path), e);
+    return d;
+  }
+  if (options.write_normals) {
+    const std::string np = (std::filesystem::path(path).parent_path() / normals_name).string();
+    const std::optional<std::string> normals = outputs.transaction().StagePath(np, d);
+    if (!normals) return d;
+    if (const std::string e = WriteTexture(*exr, *normals, cache.normals, nv, static_cast<uint32_t>(frames), l, options.half);
+        !e.empty()) {
+      d.Error(DiagCode::kIo, SourceLocation::File(path), e);
+      return d;
+    }
   }
   nlohmann::json j;
   j["format"] = kVatFormatName;
@@ -318,21 +279,22 @@ namespace {
 // The positions texture and, when the sidecar names one, the normals texture.
 bool ReadTextures(const std::string& path, const VatInfo& info, VertexCache& c, Diagnostics& d) {
   const Layout l{info.width, info.rows_per_frame, info.height};
-  try {
-    if (const std::string e = ReadTexture(path, info.vertex_count, info.frame_count, l, c.positions); !e.empty()) {
-      d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), e);
+  std::string error;
+  const ExrPluginTable* exr = Exr(error);
+  if (!exr) {
+    d.Error(DiagCode::kIo, SourceLocation::File(path), "OpenEXR support is not available: " + error);
+    return false;
+  }
+  if (const std::string e = ReadTexture(*exr, path, info.vertex_count, info.frame_count, l, c.positions); !e.empty()) {
+    d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), e);
+    return false;
+  }
+  if (info.has_normals) {
+    const std::string np = (std::filesystem::path(path).parent_path() / info.normals_file).string();
+    if (const std::string e = ReadTexture(*exr, np, info.vertex_count, info.frame_count, l, c.normals); !e.empty()) {
+      d.Error(DiagCode::kCacheFormat, SourceLocation::File(np), e);
       return false;
     }
-    if (info.has_normals) {
-      const std::string np = (std::filesystem::path(path).parent_path() / info.normals_file).string();
-      if (const std::string e = ReadTexture(np, info.vertex_count, info.frame_count, l, c.normals); !e.empty()) {
-        d.Error(DiagCode::kCacheFormat, SourceLocation::File(np), e);
-        return false;
-      }
-    }
-  } catch (const std::exception& e) {
-    d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), std::string("OpenEXR: ") + e.what());
-    return false;
   }
   return true;
 }
