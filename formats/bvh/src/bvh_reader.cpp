@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "mocap/base/huge_pages.h"
+#include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
 #include "mocap/formats/bvh.h"
 
@@ -138,32 +139,6 @@ bool ParseDoubleToken(std::string_view s, double& value) {
   }
   const auto result = fast_float::from_chars(first, last, value);
   return result.ec == std::errc() && result.ptr == last;
-}
-
-// Fast path for the plain decimals that fill motion sections ("-12.345678"): with at most 15
-// significant digits the mantissa and the power of ten are exact doubles, so one IEEE division
-// gives the correctly rounded value (Clinger), identical to fast_float's. Returns nullptr when
-// the text needs the general parser (exponents, long mantissas, anything else).
-inline const char* ParsePlainDecimal(const char* p, const char* end, double& out) {
-  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
-  const bool negative = p < end && *p == '-';
-  if (negative) ++p;
-  uint64_t mantissa = 0;
-  const char* digits_begin = p;
-  while (p < end && static_cast<unsigned>(*p - '0') < 10u) mantissa = mantissa * 10 + static_cast<unsigned>(*p++ - '0');
-  ptrdiff_t digits = p - digits_begin;
-  ptrdiff_t fraction = 0;
-  if (p < end && *p == '.') {
-    const char* fraction_begin = ++p;
-    while (p < end && static_cast<unsigned>(*p - '0') < 10u) mantissa = mantissa * 10 + static_cast<unsigned>(*p++ - '0');
-    fraction = p - fraction_begin;
-    digits += fraction;
-  }
-  if (digits == 0 || digits > 15 || (p < end && (*p == 'e' || *p == 'E'))) return nullptr;
-  double v = static_cast<double>(mantissa);
-  if (fraction) v /= kPow10[fraction];
-  out = negative ? -v : v;
-  return p;
 }
 
 enum class Keyword { kOther, kRoot, kJoint, kEnd, kOffset, kChannels, kOpen, kClose, kMotion, kHierarchy };

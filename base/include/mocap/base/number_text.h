@@ -3,6 +3,8 @@
 // ("0.1", "1e-07"), locale-independent; and number tokens of text formats read back.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,5 +22,32 @@ void AppendShortest(std::string& out, double value);
 std::optional<double> ParseDecimal(std::string_view token);
 // The same for float32 values (rounded once, from the text).
 std::optional<float> ParseDecimalFloat(std::string_view token);
+
+// Fast path for the plain decimals that fill motion data ("-12.345678") at `p`: with at most 15
+// digits the mantissa and the power of ten are exact doubles, so one IEEE division gives the
+// correctly rounded value (Clinger), identical to ParseDecimal's. Returns the end of the number
+// (callers check what follows it), or nullptr when the text needs the general parser (no
+// digits, an exponent, more than 15 digits, a '+').
+inline const char* ParsePlainDecimal(const char* p, const char* end, double& out) {
+  static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  const bool negative = p < end && *p == '-';
+  if (negative) ++p;
+  uint64_t mantissa = 0;
+  const char* digits_begin = p;
+  while (p < end && static_cast<unsigned>(*p - '0') < 10u) mantissa = mantissa * 10 + static_cast<unsigned>(*p++ - '0');
+  ptrdiff_t digits = p - digits_begin;
+  ptrdiff_t fraction = 0;
+  if (p < end && *p == '.') {
+    const char* fraction_begin = ++p;
+    while (p < end && static_cast<unsigned>(*p - '0') < 10u) mantissa = mantissa * 10 + static_cast<unsigned>(*p++ - '0');
+    fraction = p - fraction_begin;
+    digits += fraction;
+  }
+  if (digits == 0 || digits > 15 || (p < end && (*p == 'e' || *p == 'E'))) return nullptr;
+  double v = static_cast<double>(mantissa);
+  if (fraction) v /= kPow10[fraction];
+  out = negative ? -v : v;
+  return p;
+}
 
 }  // namespace mocap
