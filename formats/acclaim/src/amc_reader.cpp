@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "asf_amc_text.h"
+#include "mocap/base/huge_pages.h"
+#include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
 #include "mocap/formats/asf_amc.h"
 
@@ -23,6 +25,8 @@ namespace {
 using internal::AcclaimToken;
 
 constexpr int32_t kNoDofs = -1;  // a bone of the ASF without dofs
+
+constexpr bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
 
 bool LooksLikeLabel(std::string_view t) {
   size_t i = 0;
@@ -84,7 +88,10 @@ class AmcParser {
   void SetUpTracks();
   void HeaderKeyword(std::string_view keyword, uint32_t column);
   bool FrameLabel(std::string_view text, uint32_t column);  // false: stop reading
-  bool BoneLine();                                          // false: stop reading
+  bool PlainFrameLabel(std::string_view line) const;
+  bool FastBoneLine(std::string_view line);
+  bool BoneLine();  // false: stop reading
+  void ReserveFrames();
   void CloseFrame();
   void CompleteLineOrder();
 
@@ -100,6 +107,7 @@ class AmcParser {
   std::vector<AcclaimToken> tok_;
   std::vector<uint8_t> seen_;  // per track: listed in the current frame
   SourceLocation frame_where_;
+  uint64_t first_frame_offset_ = 0;
   bool in_frames_ = false;
   int64_t previous_label_ = 0;
   size_t line_in_frame_ = 0;
@@ -134,6 +142,11 @@ AmcDocument AmcParser::Run() {
   ProgressStage progress("reading", static_cast<int64_t>(text_size_));
   while (lines_.Next(line)) {
     progress.Update(static_cast<int64_t>(lines_.line_offset()));
+    if (in_frames_ && PlainFrameLabel(line)) {
+      if (!FrameLabel(line, 1)) break;
+      continue;
+    }
+    if (in_frames_ && FastBoneLine(line)) continue;
     internal::SplitTokens(line, tok_);
     if (tok_.empty()) continue;
     const std::string_view first = tok_[0].text;
@@ -201,6 +214,7 @@ bool AmcParser::FrameLabel(std::string_view text, uint32_t column) {
     return false;
   }
   CloseFrame();
+  if (doc_.frame_labels.size() == 1) ReserveFrames();
   if (static_cast<uint64_t>(doc_.frame_labels.size()) >= max_frames_) {
     diag_.Error(DiagCode::kLimitExceeded, Where(column),
                 "more than " + std::to_string(max_frames_) + " frames (limit on frames or values)");
@@ -216,6 +230,7 @@ bool AmcParser::FrameLabel(std::string_view text, uint32_t column) {
                       std::to_string(previous_label_) + " is the first); frames are taken in file order");
   }
   previous_label_ = *label;
+  if (!in_frames_) first_frame_offset_ = lines_.line_offset();
   in_frames_ = true;
   frame_where_ = Where(column);
   const uint32_t vpf = doc_.values_per_frame;
@@ -230,6 +245,54 @@ bool AmcParser::FrameLabel(std::string_view text, uint32_t column) {
   doc_.frame_labels.push_back(*label);
   std::fill(seen_.begin(), seen_.end(), 0);
   line_in_frame_ = 0;
+  return true;
+}
+
+// A frame number line as files write it: digits alone, as many as an int64 always holds (the
+// general path reads it the same way and checks everything else).
+bool AmcParser::PlainFrameLabel(std::string_view line) const {
+  if (line.empty() || line.size() > 18 || line.size() > options_.limits.max_token_bytes) return false;
+  for (char c : line) {
+    if (c < '0' || c > '9') return false;
+  }
+  return true;
+}
+
+// A bone line where the first frame's order predicts it, read without tokens: the bone's name
+// at the start of the line, then exactly its number of values, each plain (ParsePlainDecimal)
+// or else a finite ParseDouble, separated by blanks. False for anything else, which the general
+// path then reads whole, with its diagnostics: it rewrites or rejects whatever values this
+// wrote before giving up.
+bool AmcParser::FastBoneLine(std::string_view line) {
+  if (doc_.frame_labels.size() < 2 || line_in_frame_ >= doc_.line_order.size()) return false;
+  const uint32_t t = doc_.line_order[line_in_frame_];
+  const AmcDocument::Track& track = doc_.tracks[t];
+  const std::string_view name = track.name;
+  if (seen_[t] || track.value_count == 0 || name.empty() || name.size() > options_.limits.max_token_bytes ||
+      name.front() == '#' || name.front() == ':') {
+    return false;
+  }
+  if (line.size() <= name.size() || !IsBlank(line[name.size()]) || line.compare(0, name.size(), name) != 0) return false;
+  const char* p = line.data() + name.size();
+  const char* const end = line.data() + line.size();
+  double* out = doc_.values.data() + (doc_.values.size() - doc_.values_per_frame) + track.first_value;
+  for (uint32_t k = 0; k < track.value_count; ++k) {
+    while (p < end && IsBlank(*p)) ++p;
+    if (p == end) return false;
+    const char* q = ParsePlainDecimal(p, end, out[k]);
+    if (q == nullptr || (q < end && !IsBlank(*q))) {
+      q = p;
+      while (q < end && !IsBlank(*q)) ++q;
+      const auto v = internal::ParseDouble(std::string_view(p, static_cast<size_t>(q - p)));
+      if (!v || !std::isfinite(*v)) return false;
+      out[k] = *v;
+    }
+    p = q;
+  }
+  while (p < end && IsBlank(*p)) ++p;
+  if (p != end) return false;
+  seen_[t] = 1;
+  ++line_in_frame_;
   return true;
 }
 
@@ -284,6 +347,18 @@ bool AmcParser::BoneLine() {
     out[k] = *v;
   }
   return diag_.error_count() < 100;
+}
+
+// After the first frame: room for as many frames as the rest of the text holds at that frame's
+// size, so that the values grow in place, once. Only when that frame takes at least the 2 bytes
+// per value ("0 ") that a full frame needs, which bounds the reserve at 4 times the text's bytes.
+void AmcParser::ReserveFrames() {
+  const uint64_t frame_bytes = lines_.line_offset() - first_frame_offset_;
+  const uint32_t vpf = doc_.values_per_frame;
+  if (vpf == 0 || frame_bytes < 2ull * vpf) return;
+  const uint64_t frames = std::min<uint64_t>(max_frames_, (text_size_ - lines_.line_offset()) / frame_bytes + 2);
+  doc_.values.reserve(static_cast<size_t>(frames * vpf));
+  AdviseHugePages(doc_.values.data(), doc_.values.capacity() * sizeof(double));
 }
 
 // Warns about the tracks the frame just read did not list (they hold the previous values).
