@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -134,6 +136,64 @@ TEST(AmcReader, RejectsUnknownAndDuplicateBonesAndEmptyFiles) {
   EXPECT_TRUE(AmcReports("1\nroot 0 0 0 0 0 0\na 1 2\na 1 2\n", DiagCode::kAmcDuplicateBone, 4, Severity::kError));
   EXPECT_TRUE(AmcReports(":FULLY-SPECIFIED\n:DEGREES\n", DiagCode::kAmcEmpty, 2, Severity::kError));
   EXPECT_TRUE(AmcReports(":DEGREES\nroot 0 0 0 0 0 0\n", DiagCode::kAmcSyntax, 2, Severity::kError));
+}
+
+// Frames after the first are read by a faster path (the first frame's bone order, plain
+// decimals); every value must still be the correctly rounded double of its text, here strtod's.
+TEST(AmcReader, LaterFramesReadNumbersLikeStrtod) {
+  const std::vector<std::vector<std::string>> groups = {
+      {"-12.345678", "0.1", "+1.5", "3.64024e-015", ".5", "5.", "-0", "1E3"},
+      {"1.23456789012345678", "123456789012345", "1234567890123456", "00012.500", "-.25", "0.000000000000001",
+       "9007199254740993", "-999999999999999"}};
+  for (const auto& g : groups) {
+    const std::string root = "root " + g[0] + " " + g[1] + "\t" + g[2] + "  " + g[3] + " " + g[4] + " " + g[5];
+    const std::string a = "a\t" + g[6] + " " + g[7] + " \t";
+    std::string text;
+    for (int f = 1; f <= 3; ++f) text += std::to_string(f) + "\r\n" + root + "\r\n" + a + "\r\n";
+    auto r = Amc(text);
+    ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+    ASSERT_EQ(r.value->values.size(), 24u);
+    for (size_t f = 0; f < 3; ++f) {
+      for (size_t i = 0; i < 8; ++i) {
+        const double expected = std::strtod(g[i].c_str(), nullptr);
+        const double got = r.value->values[f * 8 + i];
+        EXPECT_EQ(std::memcmp(&got, &expected, sizeof got), 0) << "frame " << f + 1 << " '" << g[i] << "': " << got;
+      }
+    }
+  }
+}
+
+// A bad frame reports the same diagnostics (code, column, message) as the third frame, where
+// the faster path sees it first, as in the first frame, which the general path reads.
+TEST(AmcReader, LaterFramesReportLikeTheFirst) {
+  const std::string good = "root 0 0 0 0 0 0\na 1 2\n";
+  std::vector<std::string> bodies;
+  for (const char* bad : {"a 1 1e400", "a 1 x", "a nan 2", "a 1,5 2", "a --1 2", "a 1 inf", "a 1 2 3", "a 1", "a",
+                          "ghost 1 2", "A 1 2", "a 1 2 #c", "a 1 2\na 1 2", "a 1 2\nroot 0 0 0 0 0 0"}) {
+    bodies.push_back("root 0 0 0 0 0 0\n" + std::string(bad));
+  }
+  for (const char* bad : {"rooq 0 0 0 0 0 0", "root 0 0 0 0 0", "root 0 0 0 0 0 0 0", "root\t0 0 0 0 0 -1e999"}) {
+    bodies.push_back(std::string(bad) + "\na 1 2");
+  }
+  for (const std::string& body : bodies) {
+    const auto first = Amc("1\n" + body + "\n").diagnostics;
+    const auto third = Amc("1\n" + good + "2\n" + good + "3\n" + body + "\n").diagnostics;
+    ASSERT_TRUE(first.HasErrors()) << body;
+    ASSERT_EQ(first.items().size(), third.items().size()) << body << "\n" << third.FormatAll();
+    for (size_t i = 0; i < first.items().size(); ++i) {
+      const Diagnostic& x = first.items()[i];
+      const Diagnostic& y = third.items()[i];
+      EXPECT_EQ(x.code, y.code) << body;
+      EXPECT_EQ(x.severity, y.severity) << body;
+      EXPECT_EQ(x.where.line + 6, y.where.line) << body;
+      EXPECT_EQ(x.where.column, y.where.column) << body;
+      EXPECT_EQ(x.message, y.message) << body;
+    }
+  }
+  // Blanks before the bone and after its values are no error there either.
+  auto r = Amc("1\n" + good + "2\n" + good + "3\nroot 0 0 0 0 0 0\n  a 7 8\t\n");
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  EXPECT_EQ(r.value->values[16 + 7], 8.0);
 }
 
 TEST(AmcReader, LimitsFramesWithoutAllocatingByLabel) {
