@@ -349,14 +349,17 @@ bool AmcParser::BoneLine() {
   return diag_.error_count() < 100;
 }
 
-// After the first frame: room for as many frames as the rest of the text holds at that frame's
-// size, so that the values grow in place, once. Only when that frame takes at least the 2 bytes
-// per value ("0 ") that a full frame needs, which bounds the reserve at 4 times the text's bytes.
+// After the first frame: room for the frames the rest of the text holds at that frame's size
+// and a quarter more (sizes vary with the digits: 01_01.amc repeated 23 times outgrew the bare
+// estimate and doubled), so that the values grow in place, once. Only when that frame takes at
+// least the 2 bytes per value ("0 ") a full frame needs, which bounds the reserve at 5 times the
+// text's bytes; pages nothing writes stay untouched.
 void AmcParser::ReserveFrames() {
   const uint64_t frame_bytes = lines_.line_offset() - first_frame_offset_;
   const uint32_t vpf = doc_.values_per_frame;
   if (vpf == 0 || frame_bytes < 2ull * vpf) return;
-  const uint64_t frames = std::min<uint64_t>(max_frames_, (text_size_ - lines_.line_offset()) / frame_bytes + 2);
+  const uint64_t rest = (text_size_ - lines_.line_offset()) / frame_bytes;
+  const uint64_t frames = std::min<uint64_t>(max_frames_, rest + rest / 4 + 2);
   doc_.values.reserve(static_cast<size_t>(frames * vpf));
   AdviseHugePages(doc_.values.data(), doc_.values.capacity() * sizeof(double));
 }
