@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "mocap/base/number_text.h"
@@ -19,8 +20,15 @@ AcclaimLines::AcclaimLines(std::string_view text) : text_(text) {
 
 bool AcclaimLines::Next(std::string_view& line) {
   if (pos_ >= text_.size()) return false;
-  size_t end = pos_;
-  while (end < text_.size() && text_[end] != '\n' && text_[end] != '\r') ++end;
+  // memchr for '\n', then for a '\r' before it. The '\n' found is kept while it lies ahead: a
+  // file of lone CR endings would otherwise be searched to its end for every line.
+  const char* const data = text_.data();
+  if (next_lf_ == std::string_view::npos || next_lf_ < pos_) {
+    const void* lf = std::memchr(data + pos_, '\n', text_.size() - pos_);
+    next_lf_ = lf ? static_cast<size_t>(static_cast<const char*>(lf) - data) : text_.size();
+  }
+  const void* cr = std::memchr(data + pos_, '\r', next_lf_ - pos_);
+  size_t end = cr ? static_cast<size_t>(static_cast<const char*>(cr) - data) : next_lf_;
   line = text_.substr(pos_, end - pos_);
   line_offset_ = pos_;
   ++line_number_;

@@ -31,6 +31,7 @@ class AcclaimLines {
  private:
   std::string_view text_;
   size_t pos_ = 0;
+  size_t next_lf_ = std::string_view::npos;  // the first '\n' at or after pos_ (or the end); npos: not searched yet
   uint32_t line_number_ = 0;
   uint64_t line_offset_ = 0;
   bool had_bom_ = false;
