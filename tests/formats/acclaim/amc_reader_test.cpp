@@ -196,6 +196,21 @@ TEST(AmcReader, LaterFramesReportLikeTheFirst) {
   EXPECT_EQ(r.value->values[16 + 7], 8.0);
 }
 
+// LF, CRLF and lone CR mixed in one file each end one line (the line scanner looks for '\n' and
+// then for a '\r' before it).
+TEST(AmcReader, MixedLineEndingsEachEndALine) {
+  const std::string text = "1\nroot 0 0 0 0 0 0\r\na 1 2\r2\r\nroot 0 0 0 0 0 0\na 3 4\n\r3\rroot 0 0 0 0 0 0\r\na 5 ";
+  auto r = Amc(text + "6");
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  ASSERT_EQ(r.value->frame_count(), 3);
+  EXPECT_EQ(r.value->values[8 + 7], 4.0);
+  EXPECT_EQ(r.value->values[16 + 7], 6.0);
+  auto bad = Amc(text + "x\r");
+  ASSERT_TRUE(HasDiag(bad.diagnostics, DiagCode::kAmcBadNumber, 10, Severity::kError));
+  EXPECT_EQ(bad.diagnostics.items()[0].where.column, 5u);
+  EXPECT_EQ(bad.diagnostics.items()[0].where.byte_offset, text.size());
+}
+
 TEST(AmcReader, LimitsFramesWithoutAllocatingByLabel) {
   AsfAmcParseOptions tight;
   tight.limits.max_frames = 3;
