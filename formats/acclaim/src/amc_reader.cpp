@@ -27,6 +27,7 @@ using internal::AcclaimToken;
 constexpr int32_t kNoDofs = -1;  // a bone of the ASF without dofs
 
 constexpr bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
+constexpr bool IsBlankOrNewline(char c) { return IsBlank(c) || c == '\n' || c == '\r'; }
 
 bool LooksLikeLabel(std::string_view t) {
   size_t i = 0;
@@ -89,7 +90,7 @@ class AmcParser {
   void HeaderKeyword(std::string_view keyword, uint32_t column);
   bool FrameLabel(std::string_view text, uint32_t column);  // false: stop reading
   bool PlainFrameLabel(std::string_view line) const;
-  bool FastBoneLine(std::string_view line);
+  bool FastBoneLine();
   bool BoneLine();  // false: stop reading
   void ReserveFrames();
   void CloseFrame();
@@ -140,13 +141,17 @@ AmcDocument AmcParser::Run() {
   SetUpTracks();
   std::string_view line;
   ProgressStage progress("reading", static_cast<int64_t>(text_size_));
-  while (lines_.Next(line)) {
+  for (;;) {
+    if (in_frames_ && FastBoneLine()) {
+      progress.Update(static_cast<int64_t>(lines_.line_offset()));
+      continue;
+    }
+    if (!lines_.Next(line)) break;
     progress.Update(static_cast<int64_t>(lines_.line_offset()));
     if (in_frames_ && PlainFrameLabel(line)) {
       if (!FrameLabel(line, 1)) break;
       continue;
     }
-    if (in_frames_ && FastBoneLine(line)) continue;
     internal::SplitTokens(line, tok_);
     if (tok_.empty()) continue;
     const std::string_view first = tok_[0].text;
@@ -258,12 +263,12 @@ bool AmcParser::PlainFrameLabel(std::string_view line) const {
   return true;
 }
 
-// A bone line where the first frame's order predicts it, read without tokens: the bone's name
-// at the start of the line, then exactly its number of values, each plain (ParsePlainDecimal)
-// or else a finite ParseDouble, separated by blanks. False for anything else, which the general
-// path then reads whole, with its diagnostics: it rewrites or rejects whatever values this
-// wrote before giving up.
-bool AmcParser::FastBoneLine(std::string_view line) {
+// The next line when it is a bone line where the first frame's order predicts it, read straight
+// from the text (its end found on the way): the bone's name at the start of the line, then
+// exactly its number of values, each plain (ParsePlainDecimal) or else a finite ParseDouble,
+// separated by blanks. False for anything else, which the general path then reads whole, with
+// its diagnostics: it rewrites or rejects whatever values this wrote before giving up.
+bool AmcParser::FastBoneLine() {
   if (doc_.frame_labels.size() < 2 || line_in_frame_ >= doc_.line_order.size()) return false;
   const uint32_t t = doc_.line_order[line_in_frame_];
   const AmcDocument::Track& track = doc_.tracks[t];
@@ -272,17 +277,18 @@ bool AmcParser::FastBoneLine(std::string_view line) {
       name.front() == '#' || name.front() == ':') {
     return false;
   }
-  if (line.size() <= name.size() || !IsBlank(line[name.size()]) || line.compare(0, name.size(), name) != 0) return false;
-  const char* p = line.data() + name.size();
-  const char* const end = line.data() + line.size();
+  const std::string_view rest = lines_.Rest();
+  if (rest.size() <= name.size() || !IsBlank(rest[name.size()]) || rest.compare(0, name.size(), name) != 0) return false;
+  const char* p = rest.data() + name.size();
+  const char* const end = rest.data() + rest.size();
   double* out = doc_.values.data() + (doc_.values.size() - doc_.values_per_frame) + track.first_value;
   for (uint32_t k = 0; k < track.value_count; ++k) {
     while (p < end && IsBlank(*p)) ++p;
-    if (p == end) return false;
+    if (p == end || IsBlankOrNewline(*p)) return false;
     const char* q = ParsePlainDecimal(p, end, out[k]);
-    if (q == nullptr || (q < end && !IsBlank(*q))) {
+    if (q == nullptr || (q < end && !IsBlankOrNewline(*q))) {
       q = p;
-      while (q < end && !IsBlank(*q)) ++q;
+      while (q < end && !IsBlankOrNewline(*q)) ++q;
       const auto v = internal::ParseDouble(std::string_view(p, static_cast<size_t>(q - p)));
       if (!v || !std::isfinite(*v)) return false;
       out[k] = *v;
@@ -290,7 +296,8 @@ bool AmcParser::FastBoneLine(std::string_view line) {
     p = q;
   }
   while (p < end && IsBlank(*p)) ++p;
-  if (p != end) return false;
+  if (p < end && !IsBlankOrNewline(*p)) return false;
+  lines_.TakeLine(static_cast<size_t>(p - rest.data()));
   seen_[t] = 1;
   ++line_in_frame_;
   return true;

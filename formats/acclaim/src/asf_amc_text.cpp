@@ -28,8 +28,14 @@ bool AcclaimLines::Next(std::string_view& line) {
     next_lf_ = lf ? static_cast<size_t>(static_cast<const char*>(lf) - data) : text_.size();
   }
   const void* cr = std::memchr(data + pos_, '\r', next_lf_ - pos_);
-  size_t end = cr ? static_cast<size_t>(static_cast<const char*>(cr) - data) : next_lf_;
+  const size_t end = cr ? static_cast<size_t>(static_cast<const char*>(cr) - data) : next_lf_;
   line = text_.substr(pos_, end - pos_);
+  TakeLine(end - pos_);
+  return true;
+}
+
+void AcclaimLines::TakeLine(size_t length) {
+  size_t end = pos_ + length;
   line_offset_ = pos_;
   ++line_number_;
   if (end < text_.size()) {
@@ -37,7 +43,6 @@ bool AcclaimLines::Next(std::string_view& line) {
     ++end;
   }
   pos_ = end;
-  return true;
 }
 
 namespace {

@@ -24,6 +24,10 @@ class AcclaimLines {
   explicit AcclaimLines(std::string_view text);
   // Next line (without its ending); false at the end of the text.
   bool Next(std::string_view& line);
+  // For readers that find the next line's end themselves: the text from that line on, and
+  // TakeLine(n) to consume the line as its first n bytes (where a line ending or the end is).
+  std::string_view Rest() const { return text_.substr(pos_); }
+  void TakeLine(size_t length);
   uint32_t line_number() const { return line_number_; }
   uint64_t line_offset() const { return line_offset_; }
   bool had_bom() const { return had_bom_; }
