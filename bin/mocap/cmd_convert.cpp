@@ -63,9 +63,18 @@ struct TimingChoice {
   bool changes_timing() const { return rate.has_value() || time_scale != 1.0 || crop; }
 };
 
+// What the report says of a clip's timing: kept instead of a copy of the clip, whose tracks
+// (128 MB for a 56 MB BVH) the report does not need.
+struct ClipTiming {
+  FrameRate rate;
+  double frame_time_s = 0.0;
+  int64_t frame_count = 0;
+  explicit ClipTiming(const Clip& clip) : rate(clip.rate), frame_time_s(clip.frame_time_s), frame_count(clip.frame_count) {}
+};
+
 // The loss report written by --report: what was approximated or dropped, machine-readable.
 void WriteReport(const ConvertArgs& args, const TimingChoice& timing, const mocap::Diagnostics& diagnostics,
-                 const std::optional<Clip>& before, const std::optional<Clip>& after, int exit_code,
+                 const std::optional<ClipTiming>& before, const std::optional<ClipTiming>& after, int exit_code,
                  const std::optional<CoordinateReport>& coordinates = std::nullopt) {
   if (args.report.empty()) return;
   nlohmann::ordered_json out;
@@ -146,7 +155,7 @@ void ApplyTiming(const ConvertArgs& args, const TimingChoice& timing, Clip& clip
                      "time scaled by " + FormatDouble(timing.time_scale) + ": frame time " + FormatDouble(clip.frame_time_s) + " s");
   }
   if (!timing.rate) return;
-  const Clip source = clip;
+  const Clip source = std::move(clip);
   clip = ResampleClip(source, *timing.rate, timing.resample);
   const std::string what = "resampled from " + source.rate.ToString() + " to " + timing.rate->ToString() + " fps (" +
                            args.interp + (args.no_filter ? ", no filter" : "") + "): " + std::to_string(source.frame_count) +
@@ -231,7 +240,7 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
     // Frames are re-based: the first kept frame is time 0 of the output.
     motion.clip.start_time_s = 0.0;
   }
-  const Clip before = motion.clip;
+  const ClipTiming before(motion.clip);
   ApplyTiming(args, timing, motion.clip, diagnostics);
   if ((order.order || order.automatic) && !IsEulerFormat(out_format) && out_format != formats::FileFormat::kFbx) {
     diagnostics.Note(mocap::DiagCode::kInvalidArgument, mocap::SourceLocation::File(args.out),
@@ -244,7 +253,7 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
                                  "upper estimate for " + std::to_string(motion.clip.frame_count) + " frames x " +
                                      std::to_string(motion.skeleton.joint_count()) + " joints");
       rc != kExitOk) {
-    WriteReport(args, timing, diagnostics, before, motion.clip, rc);
+    WriteReport(args, timing, diagnostics, before, ClipTiming(motion.clip), rc);
     return rc;
   }
   formats::SaveOptions save;
@@ -269,7 +278,7 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
   // A failed conversion (a refused lossy one included) leaves no new output for a pipeline to
   // pick up: the command's outputs are committed only on success (main.cpp).
   const int code = ExitCodeFor(diagnostics);
-  WriteReport(args, timing, diagnostics, before, motion.clip, code, coordinates);
+  WriteReport(args, timing, diagnostics, before, ClipTiming(motion.clip), code, coordinates);
   return code;
 }
 

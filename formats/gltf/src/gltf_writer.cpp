@@ -9,6 +9,7 @@
 
 #include "mocap/base/atomic_output.h"
 #include "mocap/base/file_io.h"
+#include "mocap/base/huge_pages.h"
 #include "mocap/formats/gltf.h"
 #include "mocap/formats/writer_coordinates.h"
 #include "mocap/base/number_text.h"
@@ -32,6 +33,13 @@ struct Builder {
   std::string bin;
   json views = json::array();
   json accessors = json::array();
+
+  // Room for `bytes` more of binary data, so that appending never moves what is built (a
+  // reserved page costs nothing until written), in huge pages: the buffer is written once.
+  void Reserve(size_t bytes) {
+    bin.reserve(bin.size() + bytes);
+    AdviseHugePages(bin.data(), bin.capacity());
+  }
 
   int AddView(const void* data, size_t bytes, int target) {
     while (bin.size() % 4 != 0) bin.push_back('\0');
@@ -479,6 +487,17 @@ std::optional<CoordinateChange> UnitsNodeChange(const CoordinateSystem& from, co
   return change;
 }
 
+// An upper bound of the binary data of the clips' animations: per frame a key time and, for
+// each joint, a rotation, a translation and a scale (each a multiple of 4 bytes: no padding).
+size_t AnimationBytesAtMost(std::span<const Clip> clips, int32_t joint_count) {
+  size_t bytes = 0;
+  for (const Clip& clip : clips) {
+    const size_t frames = static_cast<size_t>(std::max<int64_t>(clip.frame_count, 0));
+    bytes += frames * sizeof(float) * (1 + static_cast<size_t>(std::max(joint_count, 1)) * (4 + 3 + 3));
+  }
+  return bytes;
+}
+
 bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
                    std::span<const skin::SkinnedMesh> meshes_in, const GltfWriteOptions& options,
                    const std::string& file, Document& out, Diagnostics& diag) {
@@ -503,6 +522,7 @@ bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
   if (!builder.AddNodes()) return false;
   if (units_node) builder.AddUnitsNode(*units_node, skeleton.coords);
   const char* interpolation = options.step ? "STEP" : "LINEAR";
+  builder.b.Reserve(AnimationBytesAtMost(clips, skeleton.joint_count()));
   for (size_t c = 0; c < clips.size(); ++c) {
     if (!builder.AddAnimation(clips[c], c, interpolation)) return false;
   }
@@ -530,24 +550,48 @@ void PutU32(std::string& s, uint32_t v) {
   for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
 }
 
-// The .glb of a document's JSON text and binary chunk.
-std::string GlbBytes(std::string text, const std::string& bin) {
-  while (text.size() % 4 != 0) text.push_back(' ');
+// The GLB header and the JSON chunk's header, for a JSON text padded to 4 bytes and a binary
+// chunk of `bin_bytes` (0: none).
+std::string GlbHead(size_t padded_text_bytes, size_t bin_bytes) {
   std::string out;
-  const uint64_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
-  out.reserve(static_cast<size_t>(total));
+  const uint64_t total = 12 + 8 + padded_text_bytes + (bin_bytes == 0 ? 0 : 8 + bin_bytes);
   PutU32(out, 0x46546C67);
   PutU32(out, 2);
   PutU32(out, static_cast<uint32_t>(total));
-  PutU32(out, static_cast<uint32_t>(text.size()));
+  PutU32(out, static_cast<uint32_t>(padded_text_bytes));
   PutU32(out, 0x4E4F534A);
-  out += text;
-  if (!bin.empty()) {
-    PutU32(out, static_cast<uint32_t>(bin.size()));
-    PutU32(out, 0x004E4942);
-    out += bin;
-  }
   return out;
+}
+
+// The binary chunk's header.
+std::string GlbBinHead(size_t bin_bytes) {
+  std::string out;
+  PutU32(out, static_cast<uint32_t>(bin_bytes));
+  PutU32(out, 0x004E4942);
+  return out;
+}
+
+void PadGlbText(std::string& text) {
+  while (text.size() % 4 != 0) text.push_back(' ');
+}
+
+// The .glb of a document's JSON text and binary chunk.
+std::string GlbBytes(std::string text, const std::string& bin) {
+  PadGlbText(text);
+  std::string out = GlbHead(text.size(), bin.size());
+  out.reserve(out.size() + text.size() + (bin.empty() ? 0 : 8 + bin.size()));
+  out += text;
+  if (!bin.empty()) out += GlbBinHead(bin.size()) + bin;
+  return out;
+}
+
+// Writes the .glb of a document's JSON text and binary chunk to `file` piece by piece: the
+// binary chunk goes to the file from where it was built, not through a copy of the whole .glb.
+bool WriteGlb(OutputFile& file, std::string text, const std::string& bin, Diagnostics& diag) {
+  PadGlbText(text);
+  if (!file.Write(GlbHead(text.size(), bin.size()), diag) || !file.Write(text, diag)) return false;
+  if (bin.empty()) return true;
+  return file.Write(GlbBinHead(bin.size()), diag) && file.Write(bin, diag);
 }
 
 // Largest binary chunk: the GLB chunk length is 32 bits, and glTF buffers are written with
@@ -569,7 +613,8 @@ void WriteDocument(const std::string& path, Document& document, bool binary, Dia
       diag.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "a .glb holds at most 4 GiB");
       return;
     }
-    if (WriteFileBytes(path, GlbBytes(std::move(text), document.bin), diag)) outputs.Commit(diag);
+    OutputFile* file = outputs.transaction().Open(path, diag);
+    if (file && WriteGlb(*file, std::move(text), document.bin, diag) && file->Finish(diag)) outputs.Commit(diag);
     return;
   }
   if (!document.bin.empty()) {
