@@ -1,10 +1,18 @@
 // SPDX-License-Identifier: MIT
-// SHA-256 (FIPS 180-4) for provenance hashes of inputs.
+// SHA-256 (FIPS 180-4) for provenance hashes of inputs: the rounds in portable code, or on x86
+// with the SHA extensions (sha256rnds2, sha256msg1/2) where the CPU has them. The portable rounds
+// hash about 230 MB/s on the 2-core VM; a 56 MB BVH spent a quarter of `convert` hashing.
 #include <array>
 #include <cstdint>
 #include <cstring>
 #include <string>
 #include <string_view>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
+#include <immintrin.h>
+#define MOCAP_SHA256_X86 1
+#endif
 
 #include "mocap/base/sha256.h"
 
@@ -56,15 +64,63 @@ void Block(std::array<uint32_t, 8>& h, const unsigned char* p) {
   h[7] += k;
 }
 
-}  // namespace
+void PortableBlocks(std::array<uint32_t, 8>& h, const unsigned char* p, size_t blocks) {
+  for (size_t i = 0; i < blocks; ++i) Block(h, p + 64 * i);
+}
 
-std::string Sha256Hex(std::string_view bytes) {
+#ifdef MOCAP_SHA256_X86
+// The instructions keep the state as two registers, ABEF and CDGH (A in the highest lane), and
+// do two rounds per sha256rnds2 from the low two words of W + K.
+__attribute__((target("sha,sse4.1,ssse3"))) void ShaExtensionBlocks(std::array<uint32_t, 8>& h, const unsigned char* p,
+                                                                   size_t blocks) {
+  const __m128i big_endian = _mm_set_epi64x(0x0c0d0e0f08090a0bLL, 0x0405060700010203LL);
+  const __m128i cdab = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(h.data())), 0xB1);
+  const __m128i efgh = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(h.data() + 4)), 0x1B);
+  __m128i abef = _mm_alignr_epi8(cdab, efgh, 8);
+  __m128i cdgh = _mm_blend_epi16(efgh, cdab, 0xF0);
+  for (size_t b = 0; b < blocks; ++b, p += 64) {
+    const __m128i abef_before = abef, cdgh_before = cdgh;
+    __m128i w[4];  // the last 16 words of the schedule, four per register
+    for (int g = 0; g < 16; ++g) {
+      __m128i m;
+      if (g < 4) {
+        m = _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * g)), big_endian);
+      } else {
+        // W[t..t+3] from W[t-16..t-13] (w[g % 4]), W[t-12..] , W[t-8..] and W[t-4..t-1].
+        const __m128i w16 = w[g % 4], w12 = w[(g + 1) % 4], w8 = w[(g + 2) % 4], w4 = w[(g + 3) % 4];
+        m = _mm_sha256msg2_epu32(_mm_add_epi32(_mm_sha256msg1_epu32(w16, w12), _mm_alignr_epi8(w4, w8, 4)), w4);
+      }
+      w[g % 4] = m;
+      const __m128i wk = _mm_add_epi32(m, _mm_loadu_si128(reinterpret_cast<const __m128i*>(kRound.data() + 4 * g)));
+      cdgh = _mm_sha256rnds2_epu32(cdgh, abef, wk);
+      abef = _mm_sha256rnds2_epu32(abef, cdgh, _mm_shuffle_epi32(wk, 0x0E));
+    }
+    abef = _mm_add_epi32(abef, abef_before);
+    cdgh = _mm_add_epi32(cdgh, cdgh_before);
+  }
+  const __m128i feba = _mm_shuffle_epi32(abef, 0x1B);
+  const __m128i dchg = _mm_shuffle_epi32(cdgh, 0xB1);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(h.data()), _mm_blend_epi16(feba, dchg, 0xF0));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(h.data() + 4), _mm_alignr_epi8(dchg, feba, 8));
+}
+
+bool CpuHasShaExtensions() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & bit_SSE4_1) || !(c & bit_SSSE3)) return false;
+  return __get_cpuid_count(7, 0, &a, &b, &c, &d) && (b & bit_SHA) != 0;
+}
+#endif
+
+using BlocksFunction = void (*)(std::array<uint32_t, 8>&, const unsigned char*, size_t);
+
+std::string Sha256HexWith(std::string_view bytes, BlocksFunction blocks) {
   std::array<uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                                0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   const auto* p = reinterpret_cast<const unsigned char*>(bytes.data());
-  size_t n = bytes.size();
-  size_t i = 0;
-  for (; i + 64 <= n; i += 64) Block(h, p + i);
+  const size_t n = bytes.size();
+  const size_t whole = n / 64;
+  blocks(h, p, whole);
+  const size_t i = whole * 64;
   unsigned char tail[128] = {};
   const size_t rest = n - i;
   std::memcpy(tail, p + i, rest);
@@ -72,8 +128,7 @@ std::string Sha256Hex(std::string_view bytes) {
   const size_t tail_len = rest + 9 <= 64 ? 64 : 128;
   const uint64_t bits = static_cast<uint64_t>(n) * 8;
   for (int b = 0; b < 8; ++b) tail[tail_len - 1 - static_cast<size_t>(b)] = static_cast<unsigned char>(bits >> (8 * b));
-  Block(h, tail);
-  if (tail_len == 128) Block(h, tail + 64);
+  blocks(h, tail, tail_len / 64);
   static const char* kHex = "0123456789abcdef";
   std::string out;
   for (uint32_t word : h) {
@@ -81,5 +136,17 @@ std::string Sha256Hex(std::string_view bytes) {
   }
   return out;
 }
+
+}  // namespace
+
+std::string Sha256Hex(std::string_view bytes) {
+#ifdef MOCAP_SHA256_X86
+  static const bool extensions = CpuHasShaExtensions();
+  if (extensions) return Sha256HexWith(bytes, ShaExtensionBlocks);
+#endif
+  return Sha256HexWith(bytes, PortableBlocks);
+}
+
+std::string Sha256HexPortable(std::string_view bytes) { return Sha256HexWith(bytes, PortableBlocks); }
 
 }  // namespace mocap

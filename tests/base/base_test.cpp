@@ -22,6 +22,24 @@ TEST(Sha256, MatchesFips180Examples) {
   EXPECT_EQ(Sha256Hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
+// Sha256Hex takes the CPU's SHA extensions where it has them: it must agree with the portable
+// rounds at every length around the block and padding boundaries, and on a long input.
+TEST(Sha256, ExtensionsAgreeWithPortableRounds) {
+  std::string bytes;
+  uint32_t x = 12345;
+  for (size_t n = 0; n <= 300; ++n) {
+    EXPECT_EQ(Sha256Hex(bytes), Sha256HexPortable(bytes)) << n << " bytes";
+    x = x * 1664525u + 1013904223u;
+    bytes.push_back(static_cast<char>(x >> 24));
+  }
+  while (bytes.size() < (1u << 20) + 37) {
+    x = x * 1664525u + 1013904223u;
+    bytes.push_back(static_cast<char>(x >> 24));
+  }
+  EXPECT_EQ(Sha256Hex(bytes), Sha256HexPortable(bytes));
+  EXPECT_EQ(Sha256HexPortable("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
 TEST(Diagnostics, MergesIdenticalWarningsAndCountsErrors) {
   Diagnostics d;
   d.Warning(DiagCode::kLossy, SourceLocation::File("a.bvh"), "dropped scale");
