@@ -2,16 +2,20 @@
 // BVH document <-> canonical Skeleton + Clip. The one place where BVH's conventions (degrees,
 // listed channel order, position channels replacing the OFFSET) are interpreted.
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <set>
 #include <string>
+#include <thread>
 
+#include "mocap/base/huge_pages.h"
 #include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
 #include "bvh_internal.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/transform.h"
+#include "mocap/skin/parallel_ranges.h"
 
 namespace mocap::formats {
 namespace {
@@ -147,36 +151,20 @@ int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
   return finite ? std::min<int64_t>(doc.frame_count, 1) : doc.frame_count;
 }
 
-// The first `frame_count` motion rows as rotations (composed in listed order) and translations,
-// per the plans.
-void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
-              Clip& clip) {
+// Motion rows [first, last) as unit rotations (composed in listed order) and translations, per
+// the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous).
+void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skeleton& skeleton,
+                 const std::vector<ChannelPlan>& plans, Clip& clip) {
   const size_t joint_count = doc.joints.size();
-  const size_t cc = doc.channel_count;
-  clip.joint_count = static_cast<int32_t>(joint_count);
-  clip.frame_count = frame_count;
-  clip.frame_time_s = doc.frame_time_s;
-  clip.rate = DetectFrameRate(doc.frame_time_s, doc.frame_time_text);
-  const size_t n = static_cast<size_t>(frame_count) * joint_count;
-  clip.rotations.resize(n);
-  clip.translations.resize(n);
-  clip.translation_animated.assign(joint_count, 0);
-  for (size_t j = 0; j < joint_count; ++j) clip.translation_animated[j] = plans[j].has_position ? 1 : 0;
-
-  ProgressStage progress("converting", frame_count);
-  for (int64_t f = 0; f < frame_count; ++f) {
-    progress.Update(f);
-    const double* row = doc.motion.data() + static_cast<size_t>(f) * cc;
+  for (int64_t f = first; f < last; ++f) {
+    const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
     for (size_t j = 0; j < joint_count; ++j) {
       const ChannelPlan& plan = plans[j];
       const size_t out = clip.index(f, static_cast<int32_t>(j));
       double q[4] = {0.0, 0.0, 0.0, 1.0};
       for (const auto& [axis, index] : plan.rotations) MultiplyByAxisRotation(q, axis, row[index] * kDegToRad);
       const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-      Quat rotation = QuatFromXYZW(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
-      // Hemisphere continuity along each joint's track.
-      if (f > 0) rotation = SameHemisphere(rotation, clip.rotations[out - joint_count]);
-      clip.rotations[out] = rotation;
+      clip.rotations[out] = QuatFromXYZW(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
       if (plan.has_position) {
         Vec3 t = Vec3::Zero();
         for (int a = 0; a < 3; ++a) {
@@ -188,6 +176,43 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
       }
     }
   }
+}
+
+// Frames per range of the canonical conversion on several threads: about 0.2 ms of work (31
+// joints), so that the split costs little and the ranges balance on a loaded machine.
+constexpr size_t kFramesPerRange = 256;
+
+// The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:
+// every core). Each frame is converted by itself, so the values do not depend on the split; the
+// hemisphere continuity, which chains the frames, follows in one pass.
+void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
+              int threads, Clip& clip) {
+  const size_t joint_count = doc.joints.size();
+  clip.joint_count = static_cast<int32_t>(joint_count);
+  clip.frame_count = frame_count;
+  clip.frame_time_s = doc.frame_time_s;
+  clip.rate = DetectFrameRate(doc.frame_time_s, doc.frame_time_text);
+  const size_t n = static_cast<size_t>(frame_count) * joint_count;
+  // Written once, whole: huge pages spare a page fault per 4 KiB (see huge_pages.h).
+  clip.rotations.reserve(n);
+  AdviseHugePages(clip.rotations.data(), n * sizeof(Quat));
+  clip.rotations.resize(n);
+  clip.translations.reserve(n);
+  AdviseHugePages(clip.translations.data(), n * sizeof(Vec3));
+  clip.translations.resize(n);
+  clip.translation_animated.assign(joint_count, 0);
+  for (size_t j = 0; j < joint_count; ++j) clip.translation_animated[j] = plans[j].has_position ? 1 : 0;
+
+  // Progress is reported by the calling thread (a stage belongs to it), of the frames done by all.
+  ProgressStage progress("converting", frame_count);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int64_t> done{0};
+  skin::ParallelRanges(static_cast<size_t>(frame_count), threads, kFramesPerRange, [&](size_t begin, size_t end) {
+    ConvertRows(doc, static_cast<int64_t>(begin), static_cast<int64_t>(end), skeleton, plans, clip);
+    const int64_t now = done.fetch_add(static_cast<int64_t>(end - begin)) + static_cast<int64_t>(end - begin);
+    if (std::this_thread::get_id() == caller) progress.Update(now);
+  });
+  clip.MakeHemisphereContinuous();
 }
 
 // DFS pre-order of the joints: the order a nested hierarchy is written (and re-read) in.
@@ -336,7 +361,7 @@ void SetFrameTime(const Clip& clip, const BvhDocument* layout, BvhDocument& doc,
 
 }  // namespace
 
-ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_name, ClipFrames frames) {
+ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_name, ClipFrames frames, int threads) {
   ParseResult<Motion> result;
   Diagnostics& diag = result.diagnostics;
   const SourceLocation file_only = SourceLocation::File(file_name);
@@ -352,7 +377,7 @@ ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_na
     return result;
   }
   ReportExtremeRotations(doc, file_name, plans, diag);
-  FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, motion.clip);
+  FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, threads, motion.clip);
   result.value = std::move(motion);
   return result;
 }

@@ -596,6 +596,50 @@ TEST(BvhCanonical, QuaternionTracksStayInOneHemisphere) {
   }
 }
 
+// The frames are converted in ranges on several threads: the clip must be the same bit for bit
+// whatever the thread count, and the hemisphere continuous across the ranges' seams.
+TEST(BvhCanonical, ThreadsGiveTheSameClip) {
+  constexpr int kFrames = 3001;  // several ranges of frames, the last one short
+  std::string text = Patch(Base(), "Frames: 2", "Frames: " + std::to_string(kFrames));
+  text = text.substr(0, text.find("0 1 2 3"));
+  for (int f = 0; f < kFrames; ++f) {
+    // Turns past 180 degrees (a hemisphere flip) every 26 frames or so, at varied phases.
+    text += std::to_string(f * 0.01) + " 1 2 " + std::to_string(f * 7) + " " + std::to_string((f * 13) % 360) + " 3 " +
+            std::to_string(-f * 11) + " 4 " + std::to_string(f % 90) + "\n";
+  }
+  const auto r = Parse(text);
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  const auto one = ToCanonical(*r.value, "t.bvh", ClipFrames::kAll, 1);
+  ASSERT_TRUE(one.ok());
+  const Clip& reference = one.value->clip;
+  ASSERT_EQ(reference.frame_count, kFrames);
+  for (int threads : {2, 3, 0}) {
+    const auto many = ToCanonical(*r.value, "t.bvh", ClipFrames::kAll, threads);
+    ASSERT_TRUE(many.ok());
+    const Clip& clip = many.value->clip;
+    ASSERT_EQ(clip.rotations.size(), reference.rotations.size());
+    ASSERT_EQ(clip.translations.size(), reference.translations.size());
+    EXPECT_EQ(std::memcmp(clip.rotations.data(), reference.rotations.data(), clip.rotations.size() * sizeof(Quat)), 0)
+        << threads << " threads";
+    EXPECT_EQ(std::memcmp(clip.translations.data(), reference.translations.data(), clip.translations.size() * sizeof(Vec3)), 0)
+        << threads << " threads";
+  }
+  int negative_w = 0;
+  for (int64_t f = 1; f < kFrames; ++f) {
+    const Quat& q = reference.rotations[reference.index(f, 1)];
+    EXPECT_GE(q.coeffs().dot(reference.rotations[reference.index(f - 1, 1)].coeffs()), 0.0) << "frame " << f;
+    const double z = f * 7 * kDegToRad, x = ((f * 13) % 360) * kDegToRad, y = 3 * kDegToRad;
+    const Mat3 expected = AxisRotation(2, -f * 11 * kDegToRad) * AxisRotation(0, 4 * kDegToRad) * AxisRotation(1, (f % 90) * kDegToRad);
+    EXPECT_TRUE(test::QuatNear(q, Quat(expected), 1e-12)) << "frame " << f;
+    const Mat3 root = AxisRotation(2, z) * AxisRotation(0, x) * AxisRotation(1, y);
+    EXPECT_TRUE(test::QuatNear(reference.rotations[reference.index(f, 0)], Quat(root), 1e-12)) << "frame " << f;
+    negative_w += q.w() < 0;
+  }
+  // Continuity keeps the turning joint on the w < 0 side for about half the clip: the seams
+  // between ranges are crossed with flipped rotations too.
+  EXPECT_GT(negative_w, kFrames / 4);
+}
+
 TEST(BvhCanonical, FrameRateDetection) {
   const std::pair<const char*, FrameRate> cases[] = {
       {"0.0083333", FrameRate::Rational(120, 1)},

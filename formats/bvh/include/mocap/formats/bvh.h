@@ -68,9 +68,10 @@ struct BvhParseOptions {
 ParseResult<BvhDocument> ParseBvh(std::string_view text, std::string_view file_name, const BvhParseOptions& options);
 
 // The one place BVH conventions become the canonical model. With ClipFrames::kFirst the clip
-// holds frame 0 only (see ClipFrames); the diagnostics are those of the whole conversion.
+// holds frame 0 only (see ClipFrames); the diagnostics are those of the whole conversion. The
+// frames are converted on `threads` workers (0: every core); the result does not depend on it.
 ParseResult<Motion> ToCanonical(const BvhDocument& document, std::string_view file_name = {},
-                                ClipFrames frames = ClipFrames::kAll);
+                                ClipFrames frames = ClipFrames::kAll, int threads = 0);
 
 struct BvhFromCanonicalOptions {
   // Per-joint channel layout to reproduce (e.g. the source document); may be null.
