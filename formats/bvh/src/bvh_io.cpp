@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // BVH file entry points behind LoadMotion / SaveMotion, and the value-exact BVH -> BVH conversion.
 #include <charconv>
+#include <thread>
 
 #include "bvh_internal.h"
 #include "mocap/base/sha256.h"
@@ -16,11 +17,14 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   ParseResult<BvhDocument> result;
   const std::optional<FileBuffer> bytes = ReadFileBuffer(path, options.limits.max_bytes, result.diagnostics);
   if (!bytes) return result;
-  if (sha256 && options.hash_source) *sha256 = Sha256Hex(bytes->view());
+  // The hash reads the bytes on another thread while they are parsed (both only read them).
+  std::jthread hashing;
+  if (sha256 && options.hash_source) hashing = std::jthread([&] { *sha256 = Sha256Hex(bytes->view()); });
   BvhParseOptions parse_options;
   parse_options.strict = options.strict;
   parse_options.limits = options.limits;
   ParseResult<BvhDocument> parsed = ParseBvh(bytes->view(), path, parse_options);
+  if (hashing.joinable()) hashing.join();
   result.diagnostics.Append(parsed.diagnostics);
   result.value = std::move(parsed.value);
   return result;
