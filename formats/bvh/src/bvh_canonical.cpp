@@ -5,6 +5,8 @@
 #include <atomic>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -178,15 +180,58 @@ void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skel
   }
 }
 
+// Gives the memory of converted motion rows back to the kernel in windows of 2 MiB (the huge
+// pages ParseBvh asks for), each once all its rows are converted, by whichever range converts
+// the last of them. Smaller releases split the huge pages: in 4 KiB pages per range, convert
+// took 15% longer on the 2-core VM.
+class RowRelease {
+ public:
+  RowRelease(const double* rows, size_t bytes) : base_(reinterpret_cast<uintptr_t>(rows)), end_(base_ + bytes) {
+    first_window_ = base_ / kWindow;
+    const size_t windows = bytes == 0 ? 0 : (end_ - 1) / kWindow - first_window_ + 1;
+    left_ = std::vector<std::atomic<size_t>>(windows);
+    for (size_t w = 0; w < windows; ++w) left_[w] = Overlap(w, base_, end_);
+  }
+
+  // Rows in [rows + begin, rows + end) (bytes from the start) are converted; safe to call from
+  // several threads for disjoint spans.
+  void Converted(size_t begin, size_t end) {
+    const uintptr_t b = base_ + begin, e = base_ + end;
+    if (e <= b) return;
+    for (size_t w = b / kWindow - first_window_; w <= (e - 1) / kWindow - first_window_; ++w) {
+      const size_t part = Overlap(w, b, e);
+      if (left_[w].fetch_sub(part) == part) {
+        const uintptr_t from = std::max(base_, (first_window_ + w) * kWindow);
+        const uintptr_t to = std::min(end_, (first_window_ + w + 1) * kWindow);
+        ReleasePages(reinterpret_cast<const void*>(from), to - from);
+      }
+    }
+  }
+
+ private:
+  static constexpr uintptr_t kWindow = uintptr_t{2} << 20;
+  // Bytes of [b, e) in window w.
+  size_t Overlap(size_t w, uintptr_t b, uintptr_t e) const {
+    const uintptr_t from = std::max(b, (first_window_ + w) * kWindow);
+    const uintptr_t to = std::min(e, (first_window_ + w + 1) * kWindow);
+    return to > from ? to - from : 0;
+  }
+  uintptr_t base_, end_;
+  size_t first_window_ = 0;
+  std::vector<std::atomic<size_t>> left_;  // per window, bytes not converted yet
+};
+
 // Frames per range of the canonical conversion on several threads: about 0.2 ms of work (31
 // joints), so that the split costs little and the ranges balance on a loaded machine.
 constexpr size_t kFramesPerRange = 256;
 
 // The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:
 // every core). Each frame is converted by itself, so the values do not depend on the split; the
-// hemisphere continuity, which chains the frames, follows in one pass.
+// hemisphere continuity, which chains the frames, follows in one pass. With `release_rows` the
+// rows' memory goes back to the kernel as they are converted (RowRelease): the rows and the clip
+// are not both resident whole.
 void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
-              int threads, Clip& clip) {
+              int threads, bool release_rows, Clip& clip) {
   const size_t joint_count = doc.joints.size();
   clip.joint_count = static_cast<int32_t>(joint_count);
   clip.frame_count = frame_count;
@@ -205,10 +250,14 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
 
   // Progress is reported by the calling thread (a stage belongs to it), of the frames done by all.
   ProgressStage progress("converting", frame_count);
+  const size_t row_bytes = doc.channel_count * sizeof(double);
+  std::optional<RowRelease> release;
+  if (release_rows) release.emplace(doc.motion.data(), static_cast<size_t>(frame_count) * row_bytes);
   const std::thread::id caller = std::this_thread::get_id();
   std::atomic<int64_t> done{0};
   skin::ParallelRanges(static_cast<size_t>(frame_count), threads, kFramesPerRange, [&](size_t begin, size_t end) {
     ConvertRows(doc, static_cast<int64_t>(begin), static_cast<int64_t>(end), skeleton, plans, clip);
+    if (release) release->Converted(begin * row_bytes, end * row_bytes);
     const int64_t now = done.fetch_add(static_cast<int64_t>(end - begin)) + static_cast<int64_t>(end - begin);
     if (std::this_thread::get_id() == caller) progress.Update(now);
   });
@@ -361,7 +410,10 @@ void SetFrameTime(const Clip& clip, const BvhDocument* layout, BvhDocument& doc,
 
 }  // namespace
 
-ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_name, ClipFrames frames, int threads) {
+namespace {
+
+ParseResult<Motion> Canonical(const BvhDocument& doc, std::string_view file_name, ClipFrames frames, int threads,
+                              bool release_rows) {
   ParseResult<Motion> result;
   Diagnostics& diag = result.diagnostics;
   const SourceLocation file_only = SourceLocation::File(file_name);
@@ -377,8 +429,20 @@ ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_na
     return result;
   }
   ReportExtremeRotations(doc, file_name, plans, diag);
-  FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, threads, motion.clip);
+  FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, threads, release_rows, motion.clip);
   result.value = std::move(motion);
+  return result;
+}
+
+}  // namespace
+
+ParseResult<Motion> ToCanonical(const BvhDocument& document, std::string_view file_name, ClipFrames frames, int threads) {
+  return Canonical(document, file_name, frames, threads, /*release_rows=*/false);
+}
+
+ParseResult<Motion> ToCanonical(BvhDocument&& document, std::string_view file_name, ClipFrames frames, int threads) {
+  ParseResult<Motion> result = Canonical(document, file_name, frames, threads, /*release_rows=*/true);
+  std::vector<double>().swap(document.motion);
   return result;
 }
 

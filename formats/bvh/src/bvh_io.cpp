@@ -52,8 +52,9 @@ ParseResult<LoadedMotion> LoadBvhFile(const std::string& path, const LoadOptions
   ParseResult<BvhDocument> parsed = ReadBvhDocument(path, options, &sha256);
   result.diagnostics.Append(parsed.diagnostics);
   if (!parsed.value) return result;
-  const BvhDocument& doc = *parsed.value;
-  ParseResult<Motion> canonical = ToCanonical(doc, path, options.clip_frames);
+  BvhDocument& doc = *parsed.value;
+  // Its rows are consumed: only the hierarchy and timing are read below.
+  ParseResult<Motion> canonical = ToCanonical(std::move(doc), path, options.clip_frames);
   result.diagnostics.Append(canonical.diagnostics);
   if (options.strict) result.diagnostics.PromoteWarnings();
   if (!canonical.value || result.diagnostics.HasErrors()) return result;

@@ -640,6 +640,36 @@ TEST(BvhCanonical, ThreadsGiveTheSameClip) {
   EXPECT_GT(negative_w, kFrames / 4);
 }
 
+// ToCanonical of a document it may consume gives its rows' memory back range by range: the clip
+// is the one of the document kept whole, and the document keeps all but its rows.
+TEST(BvhCanonical, ConsumingTheRowsGivesTheSameClip) {
+  constexpr int kFrames = 2000;  // rows over many pages, in several ranges
+  std::string text = Patch(Base(), "Frames: 2", "Frames: " + std::to_string(kFrames));
+  text = text.substr(0, text.find("0 1 2 3"));
+  for (int f = 0; f < kFrames; ++f) {
+    text += std::to_string(f) + " 0 " + std::to_string(-f) + " " + std::to_string(f * 3) + " 5 " + std::to_string(f % 170) +
+            " 1 " + std::to_string(f * 9) + " 2\n";
+  }
+  const auto r = Parse(text);
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  const auto kept = ToCanonical(*r.value, "t.bvh", ClipFrames::kAll, 2);
+  BvhDocument consumed = *r.value;
+  const auto released = ToCanonical(std::move(consumed), "t.bvh", ClipFrames::kAll, 2);
+  ASSERT_TRUE(kept.ok());
+  ASSERT_TRUE(released.ok());
+  const Clip& a = kept.value->clip;
+  const Clip& b = released.value->clip;
+  ASSERT_EQ(b.frame_count, kFrames);
+  ASSERT_EQ(b.rotations.size(), a.rotations.size());
+  EXPECT_EQ(std::memcmp(b.rotations.data(), a.rotations.data(), a.rotations.size() * sizeof(Quat)), 0);
+  EXPECT_EQ(std::memcmp(b.translations.data(), a.translations.data(), a.translations.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(b.translations[b.index(kFrames - 1, 0)], Vec3(kFrames - 1, 0, -(kFrames - 1)));
+  EXPECT_TRUE(consumed.motion.empty());
+  EXPECT_EQ(consumed.frame_count, kFrames);
+  EXPECT_EQ(consumed.joints.size(), 2u);
+  EXPECT_EQ(consumed.frame_time_text, r.value->frame_time_text);
+}
+
 TEST(BvhCanonical, FrameRateDetection) {
   const std::pair<const char*, FrameRate> cases[] = {
       {"0.0083333", FrameRate::Rational(120, 1)},

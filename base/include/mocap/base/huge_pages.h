@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// A hint for large buffers that are written once, whole (file bytes, parsed values).
+// Hints for large buffers that are written once, whole (file bytes, parsed values), and read once.
 #pragma once
 
 #include <cstddef>
@@ -12,5 +12,10 @@ namespace mocap {
 // 4 KiB page, which on a VM costs more than the writing: 57 MB of BVH motion values took 130 ms
 // in 4 KiB pages and 6 ms in huge pages (2-core VM, THP "madvise").
 void AdviseHugePages(const void* data, size_t bytes);
+
+// Returns the whole pages inside [data, data + bytes) to the kernel (madvise MADV_DONTNEED on
+// Linux; nothing elsewhere): for a large buffer consumed range by range, whose consumed part
+// need not stay resident while the rest is read. The released bytes read as zeros afterwards.
+void ReleasePages(const void* data, size_t bytes);
 
 }  // namespace mocap

@@ -72,6 +72,11 @@ ParseResult<BvhDocument> ParseBvh(std::string_view text, std::string_view file_n
 // frames are converted on `threads` workers (0: every core); the result does not depend on it.
 ParseResult<Motion> ToCanonical(const BvhDocument& document, std::string_view file_name = {},
                                 ClipFrames frames = ClipFrames::kAll, int threads = 0);
+// The same, consuming the document's motion rows: their memory is given back range by range as
+// they are converted, so that a large file's rows and clip are not both held whole. Afterwards
+// `document.motion` is empty; its hierarchy, timing and frame_count are kept.
+ParseResult<Motion> ToCanonical(BvhDocument&& document, std::string_view file_name = {},
+                                ClipFrames frames = ClipFrames::kAll, int threads = 0);
 
 struct BvhFromCanonicalOptions {
   // Per-joint channel layout to reproduce (e.g. the source document); may be null.
