@@ -74,7 +74,8 @@ TEST(CliOutputFaults, ShortWritesInEveryConvertWriterLeaveThePreviousOutputs) {
     for (const std::string fault : {"1:short", "2:short", "1:eio"}) {
       SCOPED_TRACE(fault);
       const CliRun run = RunWithFault(fault, "convert " + ShellQuote(f.walk) + " " + ShellQuote(out));
-      if (fault == "2:short" && (name == "m.bvh" || name == "m.glb")) {
+      // A .glb is written in pieces (header, JSON, binary chunk): its second write is faulted too.
+      if (fault == "2:short" && name == "m.bvh") {
         EXPECT_EQ(run.code, 0) << "one output, written in one call: the second write never happens";
         ASSERT_EQ(RunMocap("convert " + ShellQuote(f.walk) + " " + ShellQuote(out) + " --frames 0:9").code, 0);
         continue;
