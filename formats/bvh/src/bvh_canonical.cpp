@@ -221,8 +221,8 @@ class RowRelease {
   std::vector<std::atomic<size_t>> left_;  // per window, bytes not converted yet
 };
 
-// Frames per range of the canonical conversion on several threads: about 0.2 ms of work (31
-// joints), so that the split costs little and the ranges balance on a loaded machine.
+// Frames per range of the canonical conversion on several threads: about 0.3 ms of work for 31
+// joints (the 2-core VM), so that the split costs little and the ranges balance under load.
 constexpr size_t kFramesPerRange = 256;
 
 // The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:

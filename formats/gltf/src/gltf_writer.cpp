@@ -581,7 +581,10 @@ std::string GlbBytes(std::string text, const std::string& bin) {
   std::string out = GlbHead(text.size(), bin.size());
   out.reserve(out.size() + text.size() + (bin.empty() ? 0 : 8 + bin.size()));
   out += text;
-  if (!bin.empty()) out += GlbBinHead(bin.size()) + bin;
+  if (!bin.empty()) {
+    out += GlbBinHead(bin.size());
+    out += bin;
+  }
   return out;
 }
 
