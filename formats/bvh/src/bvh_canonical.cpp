@@ -2,16 +2,22 @@
 // BVH document <-> canonical Skeleton + Clip. The one place where BVH's conventions (degrees,
 // listed channel order, position channels replacing the OFFSET) are interpreted.
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <set>
 #include <string>
+#include <thread>
 
+#include "mocap/base/huge_pages.h"
 #include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
 #include "bvh_internal.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/transform.h"
+#include "mocap/skin/parallel_ranges.h"
 
 namespace mocap::formats {
 namespace {
@@ -147,36 +153,20 @@ int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
   return finite ? std::min<int64_t>(doc.frame_count, 1) : doc.frame_count;
 }
 
-// The first `frame_count` motion rows as rotations (composed in listed order) and translations,
-// per the plans.
-void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
-              Clip& clip) {
+// Motion rows [first, last) as unit rotations (composed in listed order) and translations, per
+// the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous).
+void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skeleton& skeleton,
+                 const std::vector<ChannelPlan>& plans, Clip& clip) {
   const size_t joint_count = doc.joints.size();
-  const size_t cc = doc.channel_count;
-  clip.joint_count = static_cast<int32_t>(joint_count);
-  clip.frame_count = frame_count;
-  clip.frame_time_s = doc.frame_time_s;
-  clip.rate = DetectFrameRate(doc.frame_time_s, doc.frame_time_text);
-  const size_t n = static_cast<size_t>(frame_count) * joint_count;
-  clip.rotations.resize(n);
-  clip.translations.resize(n);
-  clip.translation_animated.assign(joint_count, 0);
-  for (size_t j = 0; j < joint_count; ++j) clip.translation_animated[j] = plans[j].has_position ? 1 : 0;
-
-  ProgressStage progress("converting", frame_count);
-  for (int64_t f = 0; f < frame_count; ++f) {
-    progress.Update(f);
-    const double* row = doc.motion.data() + static_cast<size_t>(f) * cc;
+  for (int64_t f = first; f < last; ++f) {
+    const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
     for (size_t j = 0; j < joint_count; ++j) {
       const ChannelPlan& plan = plans[j];
       const size_t out = clip.index(f, static_cast<int32_t>(j));
       double q[4] = {0.0, 0.0, 0.0, 1.0};
       for (const auto& [axis, index] : plan.rotations) MultiplyByAxisRotation(q, axis, row[index] * kDegToRad);
       const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-      Quat rotation = QuatFromXYZW(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
-      // Hemisphere continuity along each joint's track.
-      if (f > 0) rotation = SameHemisphere(rotation, clip.rotations[out - joint_count]);
-      clip.rotations[out] = rotation;
+      clip.rotations[out] = QuatFromXYZW(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
       if (plan.has_position) {
         Vec3 t = Vec3::Zero();
         for (int a = 0; a < 3; ++a) {
@@ -188,6 +178,90 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
       }
     }
   }
+}
+
+// Gives the memory of converted motion rows back to the kernel in windows of 2 MiB (the huge
+// pages ParseBvh asks for), each once all its rows are converted, by whichever range converts
+// the last of them. Smaller releases split the huge pages: in 4 KiB pages per range, convert
+// took 15% longer on the 2-core VM.
+class RowRelease {
+ public:
+  RowRelease(const double* rows, size_t bytes) : base_(reinterpret_cast<uintptr_t>(rows)), end_(base_ + bytes) {
+    first_window_ = base_ / kWindow;
+    const size_t windows = bytes == 0 ? 0 : (end_ - 1) / kWindow - first_window_ + 1;
+    left_ = std::vector<std::atomic<size_t>>(windows);
+    for (size_t w = 0; w < windows; ++w) left_[w] = Overlap(w, base_, end_);
+  }
+
+  // Rows in [rows + begin, rows + end) (bytes from the start) are converted; safe to call from
+  // several threads for disjoint spans.
+  void Converted(size_t begin, size_t end) {
+    const uintptr_t b = base_ + begin, e = base_ + end;
+    if (e <= b) return;
+    for (size_t w = b / kWindow - first_window_; w <= (e - 1) / kWindow - first_window_; ++w) {
+      const size_t part = Overlap(w, b, e);
+      if (left_[w].fetch_sub(part) == part) {
+        const uintptr_t from = std::max(base_, (first_window_ + w) * kWindow);
+        const uintptr_t to = std::min(end_, (first_window_ + w + 1) * kWindow);
+        ReleasePages(reinterpret_cast<const void*>(from), to - from);
+      }
+    }
+  }
+
+ private:
+  static constexpr uintptr_t kWindow = uintptr_t{2} << 20;
+  // Bytes of [b, e) in window w.
+  size_t Overlap(size_t w, uintptr_t b, uintptr_t e) const {
+    const uintptr_t from = std::max(b, (first_window_ + w) * kWindow);
+    const uintptr_t to = std::min(e, (first_window_ + w + 1) * kWindow);
+    return to > from ? to - from : 0;
+  }
+  uintptr_t base_, end_;
+  size_t first_window_ = 0;
+  std::vector<std::atomic<size_t>> left_;  // per window, bytes not converted yet
+};
+
+// Frames per range of the canonical conversion on several threads: about 0.3 ms of work for 31
+// joints (the 2-core VM), so that the split costs little and the ranges balance under load.
+constexpr size_t kFramesPerRange = 256;
+
+// The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:
+// every core). Each frame is converted by itself, so the values do not depend on the split; the
+// hemisphere continuity, which chains the frames, follows in one pass. With `release_rows` the
+// rows' memory goes back to the kernel as they are converted (RowRelease): the rows and the clip
+// are not both resident whole.
+void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
+              int threads, bool release_rows, Clip& clip) {
+  const size_t joint_count = doc.joints.size();
+  clip.joint_count = static_cast<int32_t>(joint_count);
+  clip.frame_count = frame_count;
+  clip.frame_time_s = doc.frame_time_s;
+  clip.rate = DetectFrameRate(doc.frame_time_s, doc.frame_time_text);
+  const size_t n = static_cast<size_t>(frame_count) * joint_count;
+  // Written once, whole: huge pages spare a page fault per 4 KiB (see huge_pages.h).
+  clip.rotations.reserve(n);
+  AdviseHugePages(clip.rotations.data(), n * sizeof(Quat));
+  clip.rotations.resize(n);
+  clip.translations.reserve(n);
+  AdviseHugePages(clip.translations.data(), n * sizeof(Vec3));
+  clip.translations.resize(n);
+  clip.translation_animated.assign(joint_count, 0);
+  for (size_t j = 0; j < joint_count; ++j) clip.translation_animated[j] = plans[j].has_position ? 1 : 0;
+
+  // Progress is reported by the calling thread (a stage belongs to it), of the frames done by all.
+  ProgressStage progress("converting", frame_count);
+  const size_t row_bytes = doc.channel_count * sizeof(double);
+  std::optional<RowRelease> release;
+  if (release_rows) release.emplace(doc.motion.data(), static_cast<size_t>(frame_count) * row_bytes);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int64_t> done{0};
+  skin::ParallelRanges(static_cast<size_t>(frame_count), threads, kFramesPerRange, [&](size_t begin, size_t end) {
+    ConvertRows(doc, static_cast<int64_t>(begin), static_cast<int64_t>(end), skeleton, plans, clip);
+    if (release) release->Converted(begin * row_bytes, end * row_bytes);
+    const int64_t now = done.fetch_add(static_cast<int64_t>(end - begin)) + static_cast<int64_t>(end - begin);
+    if (std::this_thread::get_id() == caller) progress.Update(now);
+  });
+  clip.MakeHemisphereContinuous();
 }
 
 // DFS pre-order of the joints: the order a nested hierarchy is written (and re-read) in.
@@ -336,7 +410,10 @@ void SetFrameTime(const Clip& clip, const BvhDocument* layout, BvhDocument& doc,
 
 }  // namespace
 
-ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_name, ClipFrames frames) {
+namespace {
+
+ParseResult<Motion> Canonical(const BvhDocument& doc, std::string_view file_name, ClipFrames frames, int threads,
+                              bool release_rows) {
   ParseResult<Motion> result;
   Diagnostics& diag = result.diagnostics;
   const SourceLocation file_only = SourceLocation::File(file_name);
@@ -352,8 +429,20 @@ ParseResult<Motion> ToCanonical(const BvhDocument& doc, std::string_view file_na
     return result;
   }
   ReportExtremeRotations(doc, file_name, plans, diag);
-  FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, motion.clip);
+  FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, threads, release_rows, motion.clip);
   result.value = std::move(motion);
+  return result;
+}
+
+}  // namespace
+
+ParseResult<Motion> ToCanonical(const BvhDocument& document, std::string_view file_name, ClipFrames frames, int threads) {
+  return Canonical(document, file_name, frames, threads, /*release_rows=*/false);
+}
+
+ParseResult<Motion> ToCanonical(BvhDocument&& document, std::string_view file_name, ClipFrames frames, int threads) {
+  ParseResult<Motion> result = Canonical(document, file_name, frames, threads, /*release_rows=*/true);
+  std::vector<double>().swap(document.motion);
   return result;
 }
 

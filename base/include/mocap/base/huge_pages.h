@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// A hint for large buffers that are written once, whole (file bytes, parsed values).
+// Hints for large buffers that are written once, whole (file bytes, parsed values), and read once.
 #pragma once
 
 #include <cstddef>
@@ -19,5 +19,10 @@ void AdviseHugePages(const void* data, size_t bytes);
 // file into place took 6.4 ms with a fault per page and 4.4 ms populated first; 56 MB in huge
 // pages took 20-70 ms faulted and 11-16 ms populated (2-core VM). Call after AdviseHugePages.
 void PopulateForWriting(void* data, size_t bytes);
+
+// Returns the whole pages inside [data, data + bytes) to the kernel (madvise MADV_DONTNEED on
+// Linux; nothing elsewhere): for a large buffer consumed range by range, whose consumed part
+// need not stay resident while the rest is read. The released bytes read as zeros afterwards.
+void ReleasePages(const void* data, size_t bytes);
 
 }  // namespace mocap
