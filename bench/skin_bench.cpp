@@ -4,17 +4,20 @@
 // Counters: vertices/s and bytes moved/s. Bytes per vertex: read 12 (position) + 12 (normal)
 // + 8 (4 x uint16 joints) + 16 (4 x float weights), write 12 + 12 = 72 B (positions only: 48 B).
 // Bytes/s is reported in decimal GB (1e9) to compare with bandwidth figures. The working set
-// (7.2 MB) is larger than L2 but stays in the last-level cache; the 2M-vertex one (144 MB) does not. backend:0 runs what kAuto picks (the AVX2 kernels on a CPU
-// with AVX2 + FMA), backend:1 the scalar kernels. For stable figures on a shared machine:
+// (7.2 MB) is larger than L2 but stays in the last-level cache; the 2M-vertex one (144 MB) does not. backend:0 runs what kAuto picks (the CPU's best SIMD
+// target: avx3, avx2 or sse4), backend:1 the scalar kernels; simd:1 pins the second-best target. For stable figures on a shared machine:
 //   scripts/bench_best.py build/bench/mocap_bench_skin --repetitions 10
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <random>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "mocap/skin/simd_targets.h"
 #include "mocap/skin/skinning_jobs.h"
 #include "mocap/skin/skinning_palette.h"
 
@@ -92,13 +95,24 @@ SkinningStreams Streams(benchmark::State& state, BenchMesh& m, bool normals) {
   return streams;
 }
 
+// Runs with the SIMD target state.range(4) pins: 0 = the CPU's best (what kAuto picks), 1 = the
+// next one (avx2 on an AVX-512 CPU). The label names the kernels that ran.
 template <class Job>
 void RunJob(benchmark::State& state, const Job& job, BenchMesh& m, bool normals) {
+  const std::vector<std::string_view> targets = AvailableSimdTargets();
+  const size_t target = static_cast<size_t>(state.range(4));
+  if (target > 0 && target >= targets.size()) {
+    state.SkipWithError("this CPU has no such SIMD target");
+    return;
+  }
+  if (target > 0) ForceSimdTarget(targets[target]);
+  state.SetLabel(std::string(job.backend == SkinningBackend::kScalar ? "scalar" : ActiveSkinningKernels()));
   for (auto _ : state) {
     job.Run();
     benchmark::DoNotOptimize(m.out_p.data());
     benchmark::ClobberMemory();
   }
+  if (target > 0) ForceSimdTarget("");
   SetCounters(state, m, normals);
 }
 
@@ -115,17 +129,19 @@ void BM_Dqs(benchmark::State& state) {
          m, normals);
 }
 
-// Args: threads, normals, backend (0 = auto: the AVX2 kernels where the CPU has them, 1 = scalar),
-// vertices. The 2M-vertex mesh runs the auto backend with normals only.
+// Args: threads, normals, backend (0 = auto: the CPU's best SIMD kernels, 1 = scalar), vertices,
+// simd (see RunJob; the second-best target runs single-threaded on 100k vertices only). The
+// 2M-vertex mesh runs the auto backend with normals only.
 constexpr int64_t kAuto = static_cast<int64_t>(SkinningBackend::kAuto);
 constexpr int64_t kScalar = static_cast<int64_t>(SkinningBackend::kScalar);
 void Args(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"threads", "normals", "backend", "vertices"});
+  b->ArgNames({"threads", "normals", "backend", "vertices", "simd"});
   for (int64_t threads : {1, 2}) {
     for (int64_t normals : {0, 1}) {
-      for (int64_t backend : {kAuto, kScalar}) b->Args({threads, normals, backend, 100'000});
+      for (int64_t backend : {kAuto, kScalar}) b->Args({threads, normals, backend, 100'000, 0});
+      if (threads == 1) b->Args({threads, normals, kAuto, 100'000, 1});
     }
-    b->Args({threads, 1, kAuto, 2'000'000});
+    b->Args({threads, 1, kAuto, 2'000'000, 0});
   }
 }
 BENCHMARK(BM_Lbs)->Apply(Args)->UseRealTime()->Unit(benchmark::kMicrosecond);

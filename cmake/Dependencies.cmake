@@ -47,6 +47,15 @@ if(MOCAP_WITH_OPENEXR)
   mocap_dep_interface(openexr OpenEXR::OpenEXR)
 endif()
 
+# Highway is optional: without it the skinning jobs run their scalar kernels only.
+find_package(hwy 1.0 QUIET)
+if(TARGET hwy::hwy)
+  mocap_dep_interface(hwy hwy::hwy DEFINE MOCAP_HAVE_HWY)
+elseif(NOT TARGET mocap_dep_hwy)
+  message(STATUS "Highway (libhwy-dev) not found: the skinning kernels are scalar only")
+  add_library(mocap_dep_hwy INTERFACE)
+endif()
+
 # TBB is optional: without it the skinning jobs run on std::thread.
 if(TARGET TBB::tbb)
   mocap_dep_interface(tbb TBB::tbb DEFINE MOCAP_HAVE_TBB)

@@ -14,6 +14,7 @@ packages=(
   python3-imath  # Debian 12 ImathTargets.cmake references libPyImath; without it CMake warns
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libfast-float-dev libtbb-dev
+  libhwy-dev  # Highway: the skinning kernels' one source for AVX-512, AVX2 and SSE4
   libnanoflann-dev  # KD-trees of registration and deformation transfer
   pybind11-dev python3-dev python3-numpy python3-pytest python3-venv  # the Python package and its tests
   zlib1g-dev  # the FBX writer's compressed arrays

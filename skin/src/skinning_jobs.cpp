@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Skinning jobs: validation, threading, and the scalar kernels (the reference, and the path for
-// what the AVX2 kernels in skinning_simd.cpp hand back). The scalar inner loops work on
+// what the SIMD kernels in skinning_simd.cpp hand back). The scalar inner loops work on
 // Eigen::Vector4f columns: blending a matrix is 4 multiply-adds per influence, a dual
 // quaternion 2. Each kernel is a template over the influence count, so the loop over
 // influences is fully unrolled; the LBS ones also over the scalar type: float for the jobs,
@@ -167,12 +167,14 @@ void BlendRange(const BlendSkinningJob& job, size_t begin, size_t end) {
 // Dispatches a template kernel on k = 1..8.
 template <template <int> class Kernel, class Job>
 void DispatchK(const Job& job, size_t vertices) {
-  // Ranges are cut at multiples of 8 vertices (the SIMD step): each vertex then takes the same
-  // path, SIMD or scalar, for every thread count and grain, so results never depend on them.
+  // Ranges are cut at multiples of kSimdBlock vertices (the widest SIMD step): each vertex then
+  // takes the same path, SIMD or scalar, for every thread count and grain, so results never
+  // depend on them.
+  constexpr size_t kBlock = internal::kSimdBlock;
   const auto run = [&](auto fn) {
-    const size_t blocks = (vertices + 7) / 8;
-    internal::ParallelRanges(blocks, job.thread_count, std::max<size_t>(job.grain / 8, 1), [&](size_t b, size_t e) {
-      fn(job, 8 * b, std::min(vertices, 8 * e));
+    const size_t blocks = (vertices + kBlock - 1) / kBlock;
+    internal::ParallelRanges(blocks, job.thread_count, std::max<size_t>(job.grain / kBlock, 1), [&](size_t b, size_t e) {
+      fn(job, kBlock * b, std::min(vertices, kBlock * e));
     });
   };
   switch (job.influences_per_vertex) {
@@ -194,7 +196,7 @@ bool UseSimd(SkinningBackend backend) {
 template <int K>
 struct LbsKernel {
   static void Fn(const LinearSkinningJob& j, size_t b, size_t e) {
-    if (UseSimd(j.backend)) b = internal::LbsSimd(j, b, e);  // b is a multiple of 8 (see DispatchK)
+    if (UseSimd(j.backend)) b = internal::LbsSimd(j, b, e);  // b is a multiple of kSimdBlock (see DispatchK)
     LbsRange<K>(j, b, e);
   }
 };
@@ -243,7 +245,7 @@ void RunWithAlignedPalette(const Job& job, std::span<const T> Job::*palette, boo
 
 }  // namespace
 
-std::string_view ActiveSkinningKernels() { return internal::SimdKernelsAvailable() ? "avx2+fma" : "scalar"; }
+std::string_view ActiveSkinningKernels() { return internal::SimdKernelName(); }
 
 // ---- rigid --------------------------------------------------------------------------------
 bool RigidSkinningJob::Validate() const {

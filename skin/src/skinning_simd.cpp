@@ -1,96 +1,125 @@
 // SPDX-License-Identifier: MIT
-// AVX2 + FMA skinning kernels (see skinning_simd.h). Layout per step of 8 vertices:
-//  - positions and normals come in as AoS xyz and are turned into x, y, z registers (lane l =
-//    vertex l) with 5 shuffles, and back with 6;
-//  - LBS blends each vertex's matrix in AoS (the 16-float column-major matrix is two ymm, so an
-//    influence costs two multiply-adds), transposes four blended matrices at a time and joins
-//    the two halves into 12 element registers (four live matrices: no register spills);
-//  - DQS loads each influence's dual quaternions (one 32-byte row per joint), transposes four
-//    at a time with real and dual parts side by side, signs each against the vertex's pivot
-//    and blends; a chunk of 64 vertices is blended before it is transformed.
-// The arithmetic after that is the scalar kernels' formulas, one register per component (DQS
+// SIMD skinning kernels (see skinning_simd.h), written once with Google Highway and compiled for
+// AVX-512 (HWY_AVX3: 16 vertices per step), AVX2 + FMA (8) and SSE4 (4); HWY_DYNAMIC_DISPATCH
+// runs the CPU's best. A vector holds 4-float blocks (1, 2 or 4 of them). Per step:
+//  - positions and normals come in as AoS xyz and go to x, y, z vectors (lane l = vertex l)
+//    through LoadInterleaved3, and back through StoreInterleaved3;
+//  - LBS blends each vertex's 16-float matrix in AoS (1, 2 or 4 vectors, one multiply-add each
+//    per influence), transposes the blocks of four vertices at a time (4x4 within each block)
+//    and then the blocks themselves across groups of four vertices: 12 column vectors;
+//  - DQS loads each influence's dual quaternion (real | dual, 8 floats), transposes four
+//    vertices at a time, signs each against the vertex's pivot and blends; a chunk of 64
+//    vertices is blended (into SoA buffers) before it is transformed.
+// The arithmetic after that is the scalar kernels' formulas, one vector per component (DQS
 // folds the normalization into one 2 / |q|^2 scale).
 #include "skinning_simd.h"
 
 #include <algorithm>
+#include <atomic>
+#include <string_view>
+#include <vector>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define MOCAP_SKIN_AVX2 1
-#include <immintrin.h>
+#include "mocap/skin/simd_targets.h"
+
+#if MOCAP_HAVE_HWY
+
+// AVX3_DL adds nothing these kernels use over AVX3 (and would double their build time), SSSE3
+// nothing over SSE4.
+#ifndef HWY_DISABLED_TARGETS
+#define HWY_DISABLED_TARGETS (HWY_AVX3_DL | HWY_SSSE3)
 #endif
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "skinning_simd.cpp"
+#include <hwy/foreach_target.h>  // re-includes this file once per target
+#include <hwy/highway.h>
 
+HWY_BEFORE_NAMESPACE();
 namespace mocap::skin::internal {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
 
-#if MOCAP_SKIN_AVX2
+uint16_t MaxIndexTarget(const uint16_t* p, size_t n) {
+  const hn::ScalableTag<uint16_t> du;
+  const size_t lanes = hn::Lanes(du);
+  auto m = hn::Zero(du);
+  size_t i = 0;
+  for (; i + lanes <= n; i += lanes) m = hn::Max(m, hn::LoadU(du, p + i));
+  HWY_ALIGN uint16_t values[hn::MaxLanes(du)];
+  hn::Store(m, du, values);
+  uint16_t best = *std::max_element(values, values + lanes);
+  for (; i < n; ++i) best = std::max(best, p[i]);
+  return best;
+}
 
-#define MOCAP_SIMD_TARGET __attribute__((target("avx2,fma")))
-#define MOCAP_SIMD_INLINE __attribute__((target("avx2,fma"), always_inline)) inline
+#if HWY_TARGET == HWY_EMU128 || HWY_TARGET == HWY_SCALAR
+// The baseline target Highway always builds: the scalar kernels in skinning_jobs.cpp serve it.
+size_t LbsTarget(const LinearSkinningJob&, size_t begin, size_t) { return begin; }
+size_t DqsTarget(const DualQuatSkinningJob&, size_t begin, size_t, RedoVertexFn) { return begin; }
+#else
 
-namespace {
+using D = hn::ScalableTag<float>;
+using V = hn::Vec<D>;
+constexpr size_t kLanes = hn::MaxLanes(D());
+constexpr size_t kBlocks = kLanes / 4;  // 4-float blocks per vector
+static_assert(kLanes <= kSimdBlock && kSimdBlock % kLanes == 0);
 
 struct V3 {
-  __m256 x, y, z;
+  V x, y, z;
 };
 
-// 8 AoS xyz triples (24 floats) -> x, y, z registers.
-MOCAP_SIMD_INLINE V3 Load3x8(const float* p) {
-  __m256 a = _mm256_castps128_ps256(_mm_loadu_ps(p));       // x0 y0 z0 x1 | x4 y4 z4 x5
-  __m256 b = _mm256_castps128_ps256(_mm_loadu_ps(p + 4));   // y1 z1 x2 y2 | y5 z5 x6 y6
-  __m256 c = _mm256_castps128_ps256(_mm_loadu_ps(p + 8));   // z2 x3 y3 z3 | z6 x7 y7 z7
-  a = _mm256_insertf128_ps(a, _mm_loadu_ps(p + 12), 1);
-  b = _mm256_insertf128_ps(b, _mm_loadu_ps(p + 16), 1);
-  c = _mm256_insertf128_ps(c, _mm_loadu_ps(p + 20), 1);
-  const __m256 xy = _mm256_shuffle_ps(b, c, _MM_SHUFFLE(2, 1, 3, 2));  // x2 y2 x3 y3
-  const __m256 yz = _mm256_shuffle_ps(a, b, _MM_SHUFFLE(1, 0, 2, 1));  // y0 z0 y1 z1
-  return {_mm256_shuffle_ps(a, xy, _MM_SHUFFLE(2, 0, 3, 0)), _mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0)),
-          _mm256_shuffle_ps(yz, c, _MM_SHUFFLE(3, 0, 3, 1))};
-}
-
-// Inverse of Load3x8.
-MOCAP_SIMD_INLINE void Store3x8(float* p, const V3& v) {
-  const __m256 xy = _mm256_shuffle_ps(v.x, v.y, _MM_SHUFFLE(2, 0, 2, 0));  // x0 x2 y0 y2
-  const __m256 yz = _mm256_shuffle_ps(v.y, v.z, _MM_SHUFFLE(3, 1, 3, 1));  // y1 y3 z1 z3
-  const __m256 zx = _mm256_shuffle_ps(v.z, v.x, _MM_SHUFFLE(3, 1, 2, 0));  // z0 z2 x1 x3
-  const __m256 a = _mm256_shuffle_ps(xy, zx, _MM_SHUFFLE(2, 0, 2, 0));     // x0 y0 z0 x1
-  const __m256 b = _mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0));     // y1 z1 x2 y2
-  const __m256 c = _mm256_shuffle_ps(zx, yz, _MM_SHUFFLE(3, 1, 3, 1));     // z2 x3 y3 z3
-  _mm256_storeu_ps(p, _mm256_permute2f128_ps(a, b, 0x20));
-  _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(c, a, 0x30));
-  _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(b, c, 0x31));
-}
-
-MOCAP_SIMD_INLINE __m256 Fma(__m256 a, __m256 b, __m256 c) { return _mm256_fmadd_ps(a, b, c); }
-
-MOCAP_SIMD_INLINE V3 Cross(const V3& a, const V3& b) {
-  return {_mm256_fmsub_ps(a.y, b.z, _mm256_mul_ps(a.z, b.y)), _mm256_fmsub_ps(a.z, b.x, _mm256_mul_ps(a.x, b.z)),
-          _mm256_fmsub_ps(a.x, b.y, _mm256_mul_ps(a.y, b.x))};
+HWY_INLINE V3 Cross(const V3& a, const V3& b) {
+  return {hn::MulSub(a.y, b.z, hn::Mul(a.z, b.y)), hn::MulSub(a.z, b.x, hn::Mul(a.x, b.z)),
+          hn::MulSub(a.x, b.y, hn::Mul(a.y, b.x))};
 }
 
 // n / |n|, or 0 where n = 0 (as NormalizedOrZero in the scalar kernels). Reciprocal square
 // root estimate plus one Newton step: relative error about 2^-22, and a short dependency chain
 // (a divide and a square root would make the step latency-bound).
-MOCAP_SIMD_INLINE V3 NormalizedOrZero(const V3& n) {
-  const __m256 len2 = Fma(n.x, n.x, Fma(n.y, n.y, _mm256_mul_ps(n.z, n.z)));
-  const __m256 nonzero = _mm256_cmp_ps(len2, _mm256_setzero_ps(), _CMP_GT_OQ);
-  const __m256 r = _mm256_rsqrt_ps(len2);
+HWY_INLINE V3 NormalizedOrZero(const V3& n) {
+  const D d;
+  const V len2 = hn::MulAdd(n.x, n.x, hn::MulAdd(n.y, n.y, hn::Mul(n.z, n.z)));
+  const V r = hn::ApproximateReciprocalSqrt(len2);
   // r' = r (1.5 - 0.5 len2 r^2)
-  const __m256 half_len2 = _mm256_mul_ps(_mm256_set1_ps(0.5f), len2);
-  const __m256 refined = _mm256_mul_ps(r, _mm256_fnmadd_ps(half_len2, _mm256_mul_ps(r, r), _mm256_set1_ps(1.5f)));
-  const __m256 inv = _mm256_and_ps(nonzero, refined);
-  return {_mm256_mul_ps(n.x, inv), _mm256_mul_ps(n.y, inv), _mm256_mul_ps(n.z, inv)};
+  const V refined = hn::Mul(r, hn::NegMulAdd(hn::Mul(hn::Set(d, 0.5f), len2), hn::Mul(r, r), hn::Set(d, 1.5f)));
+  const V inv = hn::IfThenElseZero(len2 > hn::Zero(d), refined);
+  return {hn::Mul(n.x, inv), hn::Mul(n.y, inv), hn::Mul(n.z, inv)};
 }
 
-// Rows r0..r3 (lane halves [vertex l | vertex l + 4]) -> their x, y, z (and w) components.
+// Rows r0..r3 -> their x, y, z, w components, within each 4-float block: block b of x holds
+// the first floats of block b of r0, r1, r2, r3.
+template <class DT>
 struct Transposed4 {
-  __m256 x, y, z, w;
+  hn::Vec<DT> x, y, z, w;
 };
-MOCAP_SIMD_INLINE Transposed4 Transpose4(__m256 r0, __m256 r1, __m256 r2, __m256 r3) {
-  const __m256 t0 = _mm256_unpacklo_ps(r0, r1);  // r0x r1x r0y r1y
-  const __m256 t1 = _mm256_unpackhi_ps(r0, r1);  // r0z r1z r0w r1w
-  const __m256 t2 = _mm256_unpacklo_ps(r2, r3);
-  const __m256 t3 = _mm256_unpackhi_ps(r2, r3);
-  return {_mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)),
-          _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2))};
+template <class DT, class VT = hn::Vec<DT>>
+HWY_INLINE Transposed4<DT> Transpose4(DT d, VT r0, VT r1, VT r2, VT r3) {
+  const hn::RepartitionToWide<DT> dd;  // pairs of floats as one double lane
+  const VT t0 = hn::InterleaveLower(d, r0, r1);  // r0x r1x r0y r1y
+  const VT t1 = hn::InterleaveUpper(d, r0, r1);  // r0z r1z r0w r1w
+  const VT t2 = hn::InterleaveLower(d, r2, r3);
+  const VT t3 = hn::InterleaveUpper(d, r2, r3);
+  const auto lo = [&](VT a, VT b) { return hn::BitCast(d, hn::InterleaveLower(dd, hn::BitCast(dd, a), hn::BitCast(dd, b))); };
+  const auto hi = [&](VT a, VT b) { return hn::BitCast(d, hn::InterleaveUpper(dd, hn::BitCast(dd, a), hn::BitCast(dd, b))); };
+  return {lo(t0, t2), hi(t0, t2), lo(t1, t3), hi(t1, t3)};
+}
+
+// x[g] for g < kBlocks, block b of x[g] = item b of group g  ->  block g of x[b] = the same.
+HWY_INLINE void TransposeBlocks(V* x) {
+  const D d;
+  if constexpr (kBlocks == 2) {
+    const V a = hn::ConcatLowerLower(d, x[1], x[0]);
+    x[1] = hn::ConcatUpperUpper(d, x[1], x[0]);
+    x[0] = a;
+  } else if constexpr (kBlocks == 4) {
+    const V a0 = hn::ConcatLowerLower(d, x[2], x[0]);  // x0b0 x0b1 x2b0 x2b1
+    const V a1 = hn::ConcatLowerLower(d, x[3], x[1]);  // x1b0 x1b1 x3b0 x3b1
+    const V a2 = hn::ConcatUpperUpper(d, x[2], x[0]);  // x0b2 x0b3 x2b2 x2b3
+    const V a3 = hn::ConcatUpperUpper(d, x[3], x[1]);
+    x[0] = hn::OddEvenBlocks(hn::SwapAdjacentBlocks(a1), a0);  // x0b0 x1b0 x2b0 x3b0
+    x[1] = hn::OddEvenBlocks(a1, hn::SwapAdjacentBlocks(a0));  // x0b1 x1b1 x2b1 x3b1
+    x[2] = hn::OddEvenBlocks(hn::SwapAdjacentBlocks(a3), a2);
+    x[3] = hn::OddEvenBlocks(a3, hn::SwapAdjacentBlocks(a2));
+  }
 }
 
 // The vertex streams of a job (LinearSkinningJob and DualQuatSkinningJob alike).
@@ -111,77 +140,73 @@ Streams StreamsOf(const Job& job) {
 
 // ---- LBS ----------------------------------------------------------------------------------
 
-// Columns c0..c3 of the 8 blended matrices, x, y, z each (the affine row is not needed).
-struct Matrices8 {
-  V3 c[4];
-};
+constexpr size_t kMatrixVectors = 16 / kLanes;  // vector k holds columns kBlocks k .. kBlocks k + kBlocks - 1
 
+// sum_i w_i M_{j_i} of one vertex, in AoS.
 template <int K>
-MOCAP_SIMD_INLINE void BlendOne(const float* mats, const uint16_t* ji, const float* jw, __m256& lo, __m256& hi) {
+HWY_INLINE void BlendMatrix(const float* mats, const uint16_t* ji, const float* jw, V* acc) {
+  const D d;
   const float* m = mats + 16 * static_cast<size_t>(ji[0]);
-  __m256 w = _mm256_broadcast_ss(jw);
-  lo = _mm256_mul_ps(w, _mm256_loadu_ps(m));
-  hi = _mm256_mul_ps(w, _mm256_loadu_ps(m + 8));
+  V w = hn::Set(d, jw[0]);
+  for (size_t k = 0; k < kMatrixVectors; ++k) acc[k] = hn::Mul(w, hn::LoadU(d, m + k * kLanes));
   for (int i = 1; i < K; ++i) {
     m = mats + 16 * static_cast<size_t>(ji[i]);
-    w = _mm256_broadcast_ss(jw + i);
-    lo = Fma(w, _mm256_loadu_ps(m), lo);
-    hi = Fma(w, _mm256_loadu_ps(m + 8), hi);
+    w = hn::Set(d, jw[i]);
+    for (size_t k = 0; k < kMatrixVectors; ++k) acc[k] = hn::MulAdd(w, hn::LoadU(d, m + k * kLanes), acc[k]);
   }
 }
 
-// x, y, z of columns [c0 | c1] (lo) and [c2 | c3] (hi) of vertices first .. first + 3: lane
-// l of the low half is vertex first + l's c0 (c2), of the high half its c1 (c3).
-struct Half4 {
-  V3 lo, hi;
+// Columns c0..c3 of the kLanes blended matrices, x, y, z each (the affine row is not needed).
+struct Columns {
+  V3 c[4];
 };
 template <int K>
-MOCAP_SIMD_INLINE Half4 Blend4(const float* mats, const uint16_t* ji, const float* jw) {
-  __m256 lo[4], hi[4];
-  for (int l = 0; l < 4; ++l) BlendOne<K>(mats, ji + l * K, jw + l * K, lo[l], hi[l]);
-  const Transposed4 a = Transpose4(lo[0], lo[1], lo[2], lo[3]);
-  const Transposed4 b = Transpose4(hi[0], hi[1], hi[2], hi[3]);
-  return {{a.x, a.y, a.z}, {b.x, b.y, b.z}};
-}
-
-// [low halves of a | low halves of b] and [high | high]: vertices 0-3 and 4-7 side by side.
-MOCAP_SIMD_INLINE void Join(const V3& a, const V3& b, V3& first, V3& second) {
-  first = {_mm256_permute2f128_ps(a.x, b.x, 0x20), _mm256_permute2f128_ps(a.y, b.y, 0x20),
-           _mm256_permute2f128_ps(a.z, b.z, 0x20)};
-  second = {_mm256_permute2f128_ps(a.x, b.x, 0x31), _mm256_permute2f128_ps(a.y, b.y, 0x31),
-            _mm256_permute2f128_ps(a.z, b.z, 0x31)};
-}
-
-// The 8 blended matrices' columns in SoA: blend and transpose vertices 0-3 and 4-7 as halves
-// (four live matrices at a time), then join the halves.
-template <int K>
-MOCAP_SIMD_INLINE Matrices8 Blend8(const float* mats, const uint16_t* ji, const float* jw) {
-  const Half4 a = Blend4<K>(mats, ji, jw);
-  const Half4 b = Blend4<K>(mats, ji + 4 * K, jw + 4 * K);
-  Matrices8 out;
-  Join(a.lo, b.lo, out.c[0], out.c[1]);
-  Join(a.hi, b.hi, out.c[2], out.c[3]);
+HWY_INLINE Columns BlendColumns(const float* mats, const uint16_t* ji, const float* jw) {
+  const D d;
+  V x[kMatrixVectors][kBlocks], y[kMatrixVectors][kBlocks], z[kMatrixVectors][kBlocks];
+  for (size_t g = 0; g < kBlocks; ++g) {  // four vertices at a time: four live matrices
+    V acc[4][kMatrixVectors];
+    for (size_t r = 0; r < 4; ++r) BlendMatrix<K>(mats, ji + (4 * g + r) * K, jw + (4 * g + r) * K, acc[r]);
+    for (size_t k = 0; k < kMatrixVectors; ++k) {
+      const Transposed4<D> t = Transpose4(d, acc[0][k], acc[1][k], acc[2][k], acc[3][k]);
+      x[k][g] = t.x;
+      y[k][g] = t.y;
+      z[k][g] = t.z;
+    }
+  }
+  Columns out;
+  for (size_t k = 0; k < kMatrixVectors; ++k) {
+    TransposeBlocks(x[k]);
+    TransposeBlocks(y[k]);
+    TransposeBlocks(z[k]);
+    for (size_t b = 0; b < kBlocks; ++b) out.c[k * kBlocks + b] = {x[k][b], y[k][b], z[k][b]};
+  }
   return out;
 }
 
 template <int K>
-MOCAP_SIMD_TARGET size_t LbsSimdK(const LinearSkinningJob& job, size_t begin, size_t end) {
+size_t LbsK(const LinearSkinningJob& job, size_t begin, size_t end) {
+  const D d;
   const float* mats = job.skinning_matrices.data()->data();
   const auto [ji, jw, ip, op, in_n, on, normals] = StreamsOf(job);
   size_t v = begin;
-  for (; v + 8 <= end; v += 8) {
-    const Matrices8 m = Blend8<K>(mats, ji + v * K, jw + v * K);
-    const V3 p = Load3x8(ip + 3 * v);
-    Store3x8(op + 3 * v, {Fma(m.c[0].x, p.x, Fma(m.c[1].x, p.y, Fma(m.c[2].x, p.z, m.c[3].x))),
-                          Fma(m.c[0].y, p.x, Fma(m.c[1].y, p.y, Fma(m.c[2].y, p.z, m.c[3].y))),
-                          Fma(m.c[0].z, p.x, Fma(m.c[1].z, p.y, Fma(m.c[2].z, p.z, m.c[3].z)))});
+  for (; v + kLanes <= end; v += kLanes) {
+    const Columns m = BlendColumns<K>(mats, ji + v * K, jw + v * K);
+    V3 p;
+    hn::LoadInterleaved3(d, ip + 3 * v, p.x, p.y, p.z);
+    hn::StoreInterleaved3(hn::MulAdd(m.c[0].x, p.x, hn::MulAdd(m.c[1].x, p.y, hn::MulAdd(m.c[2].x, p.z, m.c[3].x))),
+                          hn::MulAdd(m.c[0].y, p.x, hn::MulAdd(m.c[1].y, p.y, hn::MulAdd(m.c[2].y, p.z, m.c[3].y))),
+                          hn::MulAdd(m.c[0].z, p.x, hn::MulAdd(m.c[1].z, p.y, hn::MulAdd(m.c[2].z, p.z, m.c[3].z))),
+                          d, op + 3 * v);
     if (normals) {
       // Cofactor columns c1 x c2, c2 x c0, c0 x c1 (= det * inverse transpose).
       const V3 k0 = Cross(m.c[1], m.c[2]), k1 = Cross(m.c[2], m.c[0]), k2 = Cross(m.c[0], m.c[1]);
-      const V3 n = Load3x8(in_n + 3 * v);
-      Store3x8(on + 3 * v, NormalizedOrZero({Fma(k0.x, n.x, Fma(k1.x, n.y, _mm256_mul_ps(k2.x, n.z))),
-                                             Fma(k0.y, n.x, Fma(k1.y, n.y, _mm256_mul_ps(k2.y, n.z))),
-                                             Fma(k0.z, n.x, Fma(k1.z, n.y, _mm256_mul_ps(k2.z, n.z)))}));
+      V3 n;
+      hn::LoadInterleaved3(d, in_n + 3 * v, n.x, n.y, n.z);
+      const V3 r = NormalizedOrZero({hn::MulAdd(k0.x, n.x, hn::MulAdd(k1.x, n.y, hn::Mul(k2.x, n.z))),
+                                     hn::MulAdd(k0.y, n.x, hn::MulAdd(k1.y, n.y, hn::Mul(k2.y, n.z))),
+                                     hn::MulAdd(k0.z, n.x, hn::MulAdd(k1.z, n.y, hn::Mul(k2.z, n.z)))});
+      hn::StoreInterleaved3(r.x, r.y, r.z, d, on + 3 * v);
     }
   }
   return v;
@@ -189,200 +214,297 @@ MOCAP_SIMD_TARGET size_t LbsSimdK(const LinearSkinningJob& job, size_t begin, si
 
 // ---- DQS ----------------------------------------------------------------------------------
 
-// Four vertices' dual quaternions in "half" SoA: x = [real x | dual x], lane l of each half
-// = vertex l of the group (likewise y, z, w). One 32-byte load per joint and one 4x4
-// transpose: the real and dual parts travel together, and the blend, being linear, works
-// on both halves at once.
-struct HalfDq4 {
-  __m256 x, y, z, w;
-};
-MOCAP_SIMD_INLINE HalfDq4 LoadHalfDq4(const float* dqs, size_t j0, size_t j1, size_t j2, size_t j3) {
-  const Transposed4 t = Transpose4(_mm256_loadu_ps(dqs + 8 * j0), _mm256_loadu_ps(dqs + 8 * j1),
-                                   _mm256_loadu_ps(dqs + 8 * j2), _mm256_loadu_ps(dqs + 8 * j3));
-  return {t.x, t.y, t.z, t.w};
+// Dual quaternions are blended with vectors of at most 8 floats: one per joint holds real |
+// dual (AVX2, AVX3; a wider vector would need two joints' rows joined, costing what the width
+// saves), or two (SSE4). Block b of vector k is part kDqBlocks k + b (0 real, 1 dual).
+using DQ = hn::CappedTag<float, 8>;
+using VQ = hn::Vec<DQ>;
+constexpr size_t kDqLanes = hn::MaxLanes(DQ());
+constexpr size_t kDqBlocks = kDqLanes / 4;
+constexpr size_t kDqVectors = 8 / kDqLanes;
+
+// Four vertices' dual quaternions (joints j0..j3), transposed: lane l of each block = vertex l.
+HWY_INLINE void LoadDq4(const float* dqs, size_t j0, size_t j1, size_t j2, size_t j3, Transposed4<DQ>* out) {
+  const DQ dq;
+  for (size_t k = 0; k < kDqVectors; ++k) {
+    out[k] = Transpose4(dq, hn::LoadU(dq, dqs + 8 * j0 + k * kDqLanes), hn::LoadU(dq, dqs + 8 * j1 + k * kDqLanes),
+                        hn::LoadU(dq, dqs + 8 * j2 + k * kDqLanes), hn::LoadU(dq, dqs + 8 * j3 + k * kDqLanes));
+  }
 }
 
-// The K weights of a group of 4 vertices (AoS, stride K), each as [w(0..3) | w(0..3)].
+// The K weights of a group of 4 vertices (AoS, stride K), each as w(0..3) in every block.
 template <int K>
-MOCAP_SIMD_INLINE void GroupWeights(const float* jw, __m256* out) {
+HWY_INLINE void GroupWeights(const float* jw, VQ* out) {
+  const DQ dq;
   if constexpr (K % 4 == 0) {
     for (int h = 0; h < K; h += 4) {
-      const Transposed4 t = Transpose4(_mm256_broadcast_ps(reinterpret_cast<const __m128*>(jw + h)),
-                                       _mm256_broadcast_ps(reinterpret_cast<const __m128*>(jw + K + h)),
-                                       _mm256_broadcast_ps(reinterpret_cast<const __m128*>(jw + 2 * K + h)),
-                                       _mm256_broadcast_ps(reinterpret_cast<const __m128*>(jw + 3 * K + h)));
+      const Transposed4<DQ> t = Transpose4(dq, hn::LoadDup128(dq, jw + h), hn::LoadDup128(dq, jw + K + h),
+                                           hn::LoadDup128(dq, jw + 2 * K + h), hn::LoadDup128(dq, jw + 3 * K + h));
       out[h] = t.x;
       out[h + 1] = t.y;
       out[h + 2] = t.z;
       out[h + 3] = t.w;
     }
   } else {
-    const __m256i stride = _mm256_setr_epi32(0, K, 2 * K, 3 * K, 0, K, 2 * K, 3 * K);
-    for (int i = 0; i < K; ++i) out[i] = _mm256_i32gather_ps(jw + i, stride, 4);
+    const hn::RebindToSigned<DQ> di;
+    HWY_ALIGN static constexpr int32_t kStride[8] = {0, K, 2 * K, 3 * K, 0, K, 2 * K, 3 * K};
+    const auto stride = hn::Load(di, kStride);
+    for (int i = 0; i < K; ++i) out[i] = hn::GatherIndex(dq, jw + i, stride);
   }
 }
 
-// Blend of a group of 4 vertices (half layout), each influence's sign taken against the
+// The blended, not yet normalized dual quaternions of a chunk of vertices, SoA.
+constexpr size_t kChunk = 64;
+struct BlendedChunk {
+  HWY_ALIGN float real[4][kChunk];  // x, y, z, w
+  HWY_ALIGN float dual[4][kChunk];
+};
+
+// Blends vertices u .. u + 3 of the chunk into `out`, each influence's sign taken against the
 // vertex's pivot, its largest weight. Weights from ToFixed come sorted, so the pivot is
-// influence 0, whose quaternion is loaded for the blend anyway. Returns false, leaving `b`
-// unset, when some vertex's first weight is not its largest (the scalar kernel then takes the
-// block: keeping a general pivot search here would cost the sorted case its registers).
+// influence 0, whose dual quaternion is loaded for the blend anyway. Where some vertex's first
+// weight is not its largest, the group's blend is left zero: its real part vanishes and the
+// transform hands the four vertices back to the scalar kernel (a general pivot search here
+// would cost the sorted case its registers).
 template <int K>
-MOCAP_SIMD_INLINE bool BlendGroup(const float* dqs, const uint16_t* j, const float* w, HalfDq4& b) {
-  __m256 weights[K];
+HWY_INLINE void BlendGroup(const float* dqs, const uint16_t* j, const float* w, BlendedChunk& out, size_t u) {
+  const DQ dq;
+  VQ weights[K];
   GroupWeights<K>(w, weights);
-  __m256 pivot_first = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-  for (int i = 1; i < K; ++i) pivot_first = _mm256_and_ps(pivot_first, _mm256_cmp_ps(weights[0], weights[i], _CMP_GE_OQ));
-  if ((_mm256_movemask_ps(pivot_first) & 0xf) != 0xf) return false;
-  const HalfDq4 pivot = LoadHalfDq4(dqs, j[0], j[K], j[2 * K], j[3 * K]);
-  // Influence 0 is the pivot: its sign is + (<q, q> >= 0).
-  b = {_mm256_mul_ps(weights[0], pivot.x), _mm256_mul_ps(weights[0], pivot.y), _mm256_mul_ps(weights[0], pivot.z),
-       _mm256_mul_ps(weights[0], pivot.w)};
-  const __m256 sign_mask = _mm256_set1_ps(-0.f);
-  for (int i = 1; i < K; ++i) {
-    const HalfDq4 d = LoadHalfDq4(dqs, j[i], j[K + i], j[2 * K + i], j[3 * K + i]);
-    // <real_i, real_pivot> in the low half (a pairwise sum: this sits on the blend's critical
-    // path), copied to the high half (which held dual products).
-    __m256 dot = _mm256_add_ps(Fma(d.x, pivot.x, _mm256_mul_ps(d.y, pivot.y)), Fma(d.z, pivot.z, _mm256_mul_ps(d.w, pivot.w)));
-    dot = _mm256_permute2f128_ps(dot, dot, 0x00);
-    // copysign(w, dot): weights are >= 0, so OR in the dot's sign bit.
-    const __m256 sw = _mm256_or_ps(weights[i], _mm256_and_ps(dot, sign_mask));
-    b = {Fma(sw, d.x, b.x), Fma(sw, d.y, b.y), Fma(sw, d.z, b.z), Fma(sw, d.w, b.w)};
+  auto pivot_first = hn::FirstN(dq, kDqLanes);
+  for (int i = 1; i < K; ++i) pivot_first = hn::And(pivot_first, weights[0] >= weights[i]);
+  Transposed4<DQ> b[kDqVectors];
+  if (!hn::AllTrue(dq, pivot_first)) {
+    for (size_t k = 0; k < kDqVectors; ++k) b[k] = {hn::Zero(dq), hn::Zero(dq), hn::Zero(dq), hn::Zero(dq)};
+  } else {
+    Transposed4<DQ> pivot[kDqVectors];
+    LoadDq4(dqs, j[0], j[K], j[2 * K], j[3 * K], pivot);
+    // Influence 0 is the pivot: its sign is + (<q, q> >= 0).
+    for (size_t k = 0; k < kDqVectors; ++k) {
+      b[k] = {hn::Mul(weights[0], pivot[k].x), hn::Mul(weights[0], pivot[k].y), hn::Mul(weights[0], pivot[k].z),
+              hn::Mul(weights[0], pivot[k].w)};
+    }
+    for (int i = 1; i < K; ++i) {
+      Transposed4<DQ> q[kDqVectors];
+      LoadDq4(dqs, j[i], j[K + i], j[2 * K + i], j[3 * K + i], q);
+      // <real_i, real_pivot> (a pairwise sum: this sits on the blend's critical path); with real
+      // and dual in one vector, the real block's copied over the dual one.
+      VQ dot = hn::Add(hn::MulAdd(q[0].x, pivot[0].x, hn::Mul(q[0].y, pivot[0].y)),
+                       hn::MulAdd(q[0].z, pivot[0].z, hn::Mul(q[0].w, pivot[0].w)));
+      if constexpr (kDqBlocks == 2) dot = hn::ConcatLowerLower(dq, dot, dot);
+      // copysign(w, dot): weights are >= 0. A dot of exactly -0 flips, as std::copysign does.
+      const VQ sw = hn::CopySignToAbs(weights[i], dot);
+      for (size_t k = 0; k < kDqVectors; ++k) {
+        b[k] = {hn::MulAdd(sw, q[k].x, b[k].x), hn::MulAdd(sw, q[k].y, b[k].y), hn::MulAdd(sw, q[k].z, b[k].z),
+                hn::MulAdd(sw, q[k].w, b[k].w)};
+      }
+    }
   }
-  return true;
+  const VQ* comps[2][4] = {{&b[0].x, &b[0].y, &b[0].z, &b[0].w},
+                           {&b[kDqVectors - 1].x, &b[kDqVectors - 1].y, &b[kDqVectors - 1].z, &b[kDqVectors - 1].w}};
+  for (size_t c = 0; c < 4; ++c) {
+    if constexpr (kDqBlocks == 2) {
+      const hn::Half<DQ> d4;
+      hn::Store(hn::LowerHalf(d4, *comps[0][c]), d4, out.real[c] + u);
+      hn::Store(hn::UpperHalf(d4, *comps[0][c]), d4, out.dual[c] + u);
+    } else {
+      hn::Store(*comps[0][c], dq, out.real[c] + u);
+      hn::Store(*comps[1][c], dq, out.dual[c] + u);
+    }
+  }
 }
 
-struct Quat8 {
-  V3 v;       // x, y, z
-  __m256 w;
+struct Quat {
+  V3 v;  // x, y, z
+  V w;
 };
 
 // b x (b x v + w_b v): with s = 2 / |b|^2 the rotation of v by b / |b| is v + s * this.
-MOCAP_SIMD_INLINE V3 RotationTerm(const Quat8& b, const V3& v) {
+HWY_INLINE V3 RotationTerm(const Quat& b, const V3& v) {
   const V3 c = Cross(b.v, v);
-  return Cross(b.v, {Fma(b.w, v.x, c.x), Fma(b.w, v.y, c.y), Fma(b.w, v.z, c.z)});
+  return Cross(b.v, {hn::MulAdd(b.w, v.x, c.x), hn::MulAdd(b.w, v.y, c.y), hn::MulAdd(b.w, v.z, c.z)});
+}
+
+// Transforms vertex v .. v + kLanes - 1 with the blends at offset o of the chunk; hands back
+// the vertices whose blend's real part vanishes.
+HWY_INLINE void DqsTransform(const DualQuatSkinningJob& job, const Streams& s, const BlendedChunk& b, size_t o,
+                             size_t v, RedoVertexFn redo) {
+  const D d;
+  const Quat q{{hn::Load(d, b.real[0] + o), hn::Load(d, b.real[1] + o), hn::Load(d, b.real[2] + o)},
+               hn::Load(d, b.real[3] + o)};
+  const Quat e{{hn::Load(d, b.dual[0] + o), hn::Load(d, b.dual[1] + o), hn::Load(d, b.dual[2] + o)},
+               hn::Load(d, b.dual[3] + o)};
+  // Normalizing the blend by 1 / |real| makes the rotation and the translation quadratic in
+  // it, so one scale 2 / |real|^2 at the end replaces the normalization (as in the scalar
+  // kernel: v' = v + 2 q x (q x v + w v) + 2 (w_q e - w_e q + q x e) for the unit blend).
+  const V len2 = hn::MulAdd(q.v.x, q.v.x, hn::MulAdd(q.v.y, q.v.y, hn::MulAdd(q.v.z, q.v.z, hn::Mul(q.w, q.w))));
+  const V tiny = hn::Set(d, 1e-20f);
+  const auto ok = len2 > tiny;
+  const V scale = hn::Div(hn::Set(d, 2.f), hn::Max(len2, tiny));
+  V3 p;
+  hn::LoadInterleaved3(d, s.in_positions + 3 * v, p.x, p.y, p.z);
+  const V3 rot = RotationTerm(q, p);
+  const V3 qe = Cross(q.v, e.v);
+  const V3 t{hn::NegMulAdd(e.w, q.v.x, hn::MulAdd(q.w, e.v.x, qe.x)),
+             hn::NegMulAdd(e.w, q.v.y, hn::MulAdd(q.w, e.v.y, qe.y)),
+             hn::NegMulAdd(e.w, q.v.z, hn::MulAdd(q.w, e.v.z, qe.z))};
+  hn::StoreInterleaved3(hn::MulAdd(scale, hn::Add(rot.x, t.x), p.x), hn::MulAdd(scale, hn::Add(rot.y, t.y), p.y),
+                        hn::MulAdd(scale, hn::Add(rot.z, t.z), p.z), d, s.out_positions + 3 * v);
+  if (s.normals) {
+    V3 n;
+    hn::LoadInterleaved3(d, s.in_normals + 3 * v, n.x, n.y, n.z);
+    const V3 rn = RotationTerm(q, n);
+    const V3 r = NormalizedOrZero({hn::MulAdd(scale, rn.x, n.x), hn::MulAdd(scale, rn.y, n.y), hn::MulAdd(scale, rn.z, n.z)});
+    hn::StoreInterleaved3(r.x, r.y, r.z, d, s.out_normals + 3 * v);
+  }
+  if (!hn::AllTrue(d, ok)) {
+    uint8_t bits[(kLanes + 7) / 8];
+    hn::StoreMaskBits(d, hn::Not(ok), bits);
+    for (size_t l = 0; l < kLanes; ++l) {
+      if (bits[l / 8] & (1u << (l % 8))) redo(job, v + l);
+    }
+  }
 }
 
 template <int K>
-MOCAP_SIMD_TARGET size_t DqsSimdK(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo) {
+size_t DqsK(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo) {
   const float* dqs = job.dual_quats.data()->real.data();
-  const auto [ji, jw, ip, op, in_n, on, normals] = StreamsOf(job);
+  const Streams s = StreamsOf(job);
   // Two passes over chunks of up to kChunk vertices: blend (long dependency chains through
   // the loads, transposes and signs), then transform. Each pass's steps are short and
   // independent, so the out-of-order core overlaps several of them; one loop doing both was
   // latency-bound.
-  constexpr size_t kChunk = 64;
-  struct Blended {
-    HalfDq4 g0, g1;
-  };
-  Blended blended[kChunk / 8];
+  BlendedChunk blended;
   size_t v = begin;
-  while (v + 8 <= end) {
-    const size_t steps = std::min(kChunk, (end - v) / 8 * 8) / 8;
-    bool sorted[kChunk / 8];
-    for (size_t k = 0; k < steps; ++k) {
-      const size_t u = v + 8 * k;
-      sorted[k] = BlendGroup<K>(dqs, ji + u * K, jw + u * K, blended[k].g0) &&
-                  BlendGroup<K>(dqs, ji + (u + 4) * K, jw + (u + 4) * K, blended[k].g1);
-    }
-    for (size_t k = 0; k < steps; ++k, v += 8) {
-      if (!sorted[k]) {  // some vertex's first weight is not its largest: the scalar kernel's step
-        for (size_t l = 0; l < 8; ++l) redo(job, v + l);
-        continue;
-      }
-      const HalfDq4& g0 = blended[k].g0;
-      const HalfDq4& g1 = blended[k].g1;
-      // Join the groups: real parts = low halves, dual parts = high halves.
-      const Quat8 q{{_mm256_permute2f128_ps(g0.x, g1.x, 0x20), _mm256_permute2f128_ps(g0.y, g1.y, 0x20),
-                     _mm256_permute2f128_ps(g0.z, g1.z, 0x20)},
-                    _mm256_permute2f128_ps(g0.w, g1.w, 0x20)};
-      const Quat8 e{{_mm256_permute2f128_ps(g0.x, g1.x, 0x31), _mm256_permute2f128_ps(g0.y, g1.y, 0x31),
-                     _mm256_permute2f128_ps(g0.z, g1.z, 0x31)},
-                    _mm256_permute2f128_ps(g0.w, g1.w, 0x31)};
-      // Normalizing the blend by 1 / |real| makes the rotation and the translation quadratic in
-      // it, so one scale s = 2 / |real|^2 at the end replaces the normalization (as in the scalar
-      // kernel: v' = v + 2 q x (q x v + w v) + 2 (w_q e - w_e q + q x e) for the unit blend).
-      const __m256 len2 = Fma(q.v.x, q.v.x, Fma(q.v.y, q.v.y, Fma(q.v.z, q.v.z, _mm256_mul_ps(q.w, q.w))));
-      const __m256 ok = _mm256_cmp_ps(len2, _mm256_set1_ps(1e-20f), _CMP_GT_OQ);
-      const __m256 s = _mm256_div_ps(_mm256_set1_ps(2.f), _mm256_max_ps(len2, _mm256_set1_ps(1e-20f)));
-      const V3 p = Load3x8(ip + 3 * v);
-      const V3 rot = RotationTerm(q, p);
-      const V3 qe = Cross(q.v, e.v);
-      const V3 t{_mm256_fnmadd_ps(e.w, q.v.x, Fma(q.w, e.v.x, qe.x)), _mm256_fnmadd_ps(e.w, q.v.y, Fma(q.w, e.v.y, qe.y)),
-                 _mm256_fnmadd_ps(e.w, q.v.z, Fma(q.w, e.v.z, qe.z))};
-      Store3x8(op + 3 * v, {Fma(s, _mm256_add_ps(rot.x, t.x), p.x), Fma(s, _mm256_add_ps(rot.y, t.y), p.y),
-                            Fma(s, _mm256_add_ps(rot.z, t.z), p.z)});
-      if (normals) {
-        const V3 n = Load3x8(in_n + 3 * v);
-        const V3 rn = RotationTerm(q, n);
-        Store3x8(on + 3 * v, NormalizedOrZero({Fma(s, rn.x, n.x), Fma(s, rn.y, n.y), Fma(s, rn.z, n.z)}));
-      }
-      const int degenerate = ~_mm256_movemask_ps(ok) & 0xff;
-      if (degenerate != 0) {
-        for (int l = 0; l < 8; ++l) {
-          if (degenerate & (1 << l)) redo(job, v + static_cast<size_t>(l));
-        }
-      }
-    }
+  while (v + kLanes <= end) {
+    const size_t n = std::min(kChunk, (end - v) / kLanes * kLanes);
+    for (size_t u = 0; u < n; u += 4) BlendGroup<K>(dqs, s.joints + (v + u) * K, s.weights + (v + u) * K, blended, u);
+    for (size_t o = 0; o < n; o += kLanes) DqsTransform(job, s, blended, o, v + o, redo);
+    v += n;
   }
   return v;
 }
 
-MOCAP_SIMD_TARGET uint16_t MaxIndexSimd(std::span<const uint16_t> values) {
-  const uint16_t* p = values.data();
-  const size_t n = values.size();
-  __m256i m = _mm256_setzero_si256();
-  size_t i = 0;
-  for (; i + 16 <= n; i += 16) m = _mm256_max_epu16(m, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + i)));
-  alignas(32) uint16_t lanes[16];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), m);
-  uint16_t best = *std::max_element(lanes, lanes + 16);
-  for (; i < n; ++i) best = std::max(best, p[i]);
-  return best;
+#define MOCAP_DISPATCH_K(fn, ...)      \
+  switch (job.influences_per_vertex) { \
+    case 1: return fn<1>(__VA_ARGS__); \
+    case 2: return fn<2>(__VA_ARGS__); \
+    case 3: return fn<3>(__VA_ARGS__); \
+    case 4: return fn<4>(__VA_ARGS__); \
+    case 5: return fn<5>(__VA_ARGS__); \
+    case 6: return fn<6>(__VA_ARGS__); \
+    case 7: return fn<7>(__VA_ARGS__); \
+    default: return fn<8>(__VA_ARGS__); \
+  }
+
+// Fewer than one step of vertices: nothing for SIMD, and the palette may be empty (its data()
+// null).
+size_t LbsTarget(const LinearSkinningJob& job, size_t begin, size_t end) {
+  if (end - begin < kLanes) return begin;
+  MOCAP_DISPATCH_K(LbsK, job, begin, end)
+}
+size_t DqsTarget(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo) {
+  if (end - begin < kLanes) return begin;
+  MOCAP_DISPATCH_K(DqsK, job, begin, end, redo)
+}
+#undef MOCAP_DISPATCH_K
+
+#endif  // vector targets
+
+}  // namespace HWY_NAMESPACE
+}  // namespace mocap::skin::internal
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace mocap::skin::internal {
+
+HWY_EXPORT(LbsTarget);
+HWY_EXPORT(DqsTarget);
+HWY_EXPORT(MaxIndexTarget);
+
+namespace {
+
+// kAuto runs the scalar kernels although the CPU has a vector target (ForceSimdTarget).
+std::atomic<bool> g_force_scalar{false};
+
+// Highway numbers better targets lower: the best one built and supported is the lowest bit.
+int64_t BestTarget() {
+  const int64_t targets = hwy::SupportedTargets() & HWY_TARGETS;
+  return targets & -targets;
+}
+bool IsVectorTarget(int64_t target) { return target != HWY_EMU128 && target != HWY_SCALAR; }
+std::string_view TargetName(int64_t target) {
+  switch (target) {
+    case HWY_AVX3: return "avx3";
+    case HWY_AVX2: return "avx2";
+    case HWY_SSE4: return "sse4";
+    default: return "scalar";
+  }
+}
+// The vector targets built and supported by the CPU itself (not by a forced mock), best first.
+std::vector<int64_t> CpuVectorTargets() {
+  static const std::vector<int64_t> targets = [] {
+    std::vector<int64_t> out;
+    for (int64_t t = hwy::SupportedTargets() & HWY_TARGETS; t != 0; t &= t - 1) {
+      if (IsVectorTarget(t & -t)) out.push_back(t & -t);
+    }
+    return out;
+  }();
+  return targets;
 }
 
 }  // namespace
 
+bool SimdKernelsAvailable() { return !g_force_scalar.load(std::memory_order_relaxed) && IsVectorTarget(BestTarget()); }
 
-bool SimdKernelsAvailable() {
-  static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return available;
-}
+std::string_view SimdKernelName() { return SimdKernelsAvailable() ? TargetName(BestTarget()) : "scalar"; }
 
-#define MOCAP_DISPATCH_K(fn, ...)          \
-  switch (job.influences_per_vertex) {      \
-    case 1: return fn<1>(__VA_ARGS__);      \
-    case 2: return fn<2>(__VA_ARGS__);      \
-    case 3: return fn<3>(__VA_ARGS__);      \
-    case 4: return fn<4>(__VA_ARGS__);      \
-    case 5: return fn<5>(__VA_ARGS__);      \
-    case 6: return fn<6>(__VA_ARGS__);      \
-    case 7: return fn<7>(__VA_ARGS__);      \
-    default: return fn<8>(__VA_ARGS__);     \
-  }
-
-// Fewer than 8 vertices: nothing for SIMD, and the palette may be empty (its data() null).
 size_t LbsSimd(const LinearSkinningJob& job, size_t begin, size_t end) {
-  if (end - begin < 8) return begin;
-  MOCAP_DISPATCH_K(LbsSimdK, job, begin, end)
+  return HWY_DYNAMIC_DISPATCH(LbsTarget)(job, begin, end);
 }
 
 size_t DqsSimd(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo) {
-  if (end - begin < 8) return begin;
-  MOCAP_DISPATCH_K(DqsSimdK, job, begin, end, redo)
-}
-#undef MOCAP_DISPATCH_K
-
-uint16_t MaxIndex(std::span<const uint16_t> v) {
-  if (SimdKernelsAvailable()) return MaxIndexSimd(v);
-  uint16_t best = 0;
-  for (uint16_t x : v) best = std::max(best, x);
-  return best;
+  return HWY_DYNAMIC_DISPATCH(DqsTarget)(job, begin, end, redo);
 }
 
-#else  // no SIMD kernels in this build
+uint16_t MaxIndex(std::span<const uint16_t> v) { return HWY_DYNAMIC_DISPATCH(MaxIndexTarget)(v.data(), v.size()); }
 
+}  // namespace mocap::skin::internal
+
+namespace mocap::skin {
+
+std::vector<std::string_view> AvailableSimdTargets() {
+  std::vector<std::string_view> names;
+  for (int64_t t : internal::CpuVectorTargets()) names.push_back(internal::TargetName(t));
+  return names;
+}
+
+bool ForceSimdTarget(std::string_view target) {
+  const std::vector<int64_t> cpu = internal::CpuVectorTargets();
+  if (target.empty() || target == "scalar") {
+    hwy::SetSupportedTargetsForTest(0);
+    internal::g_force_scalar = !target.empty();
+    return true;
+  }
+  for (int64_t t : cpu) {
+    if (internal::TargetName(t) == target) {
+      // The baseline target stays: Highway dispatches to it when nothing else is left.
+      hwy::SetSupportedTargetsForTest(t | HWY_STATIC_TARGET);
+      internal::g_force_scalar = false;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace mocap::skin
+#endif  // HWY_ONCE
+
+#else  // no Highway in this build: the scalar kernels only
+
+namespace mocap::skin::internal {
 bool SimdKernelsAvailable() { return false; }
+std::string_view SimdKernelName() { return "scalar"; }
 size_t LbsSimd(const LinearSkinningJob&, size_t begin, size_t) { return begin; }
 size_t DqsSimd(const DualQuatSkinningJob&, size_t begin, size_t, RedoVertexFn) { return begin; }
 uint16_t MaxIndex(std::span<const uint16_t> v) {
@@ -390,7 +512,11 @@ uint16_t MaxIndex(std::span<const uint16_t> v) {
   for (uint16_t x : v) best = std::max(best, x);
   return best;
 }
-
-#endif
-
 }  // namespace mocap::skin::internal
+
+namespace mocap::skin {
+std::vector<std::string_view> AvailableSimdTargets() { return {}; }
+bool ForceSimdTarget(std::string_view target) { return target.empty() || target == "scalar"; }
+}  // namespace mocap::skin
+
+#endif  // MOCAP_HAVE_HWY

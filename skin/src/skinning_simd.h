@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: MIT
-// AVX2 + FMA kernels for LBS and single-phase DQS, 8 vertices per step in structure-of-arrays
-// registers. Selected at run time (the library itself is built for baseline x86-64); the
-// scalar kernels in skinning_jobs.cpp handle the tail of each range, two-phase DQS, rigid and
-// blended skinning, and every CPU without AVX2.
+// SIMD kernels for LBS and single-phase DQS in structure-of-arrays vectors: one Highway source
+// built for AVX-512 (16 vertices per step), AVX2 + FMA (8) and SSE4 (4), the best the CPU runs
+// chosen at run time (the library itself is built for baseline x86-64). The scalar kernels in
+// skinning_jobs.cpp handle the tail of each range, two-phase DQS, rigid and blended skinning,
+// and every CPU without SSE4.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <new>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "mocap/skin/skinning_jobs.h"
@@ -33,15 +35,25 @@ using AlignedVector = std::vector<T, CacheLineAllocator<T>>;
 
 inline bool IsCacheLineAligned(const void* p) { return reinterpret_cast<uintptr_t>(p) % 64 == 0; }
 
-// True when this build has the SIMD kernels and the CPU runs them (checked once).
+// The largest SIMD step (AVX-512: 16 vertices). The jobs cut their ranges at multiples of it, so
+// each vertex takes the same path, SIMD or scalar, for any thread count and grain.
+inline constexpr size_t kSimdBlock = 16;
+
+// True when this build has the SIMD kernels and the CPU runs them (and ForceSimdTarget did not
+// pin the scalar kernels).
 bool SimdKernelsAvailable();
 
-// Skin vertices [begin, begin + 8 * floor((end - begin) / 8)) of a validated job and return
-// the first vertex left for the scalar path (callers pass a multiple-of-8 `begin`). Call only when SimdKernelsAvailable(). The DQS
-// kernel (single-phase only) hands back through `redo`, once per vertex, the vertices whose
-// blended real part vanishes (exactly antipodal, equal weights) and every vertex of a step
-// of 8 where some vertex's first weight is not its largest (weights from ToFixed are sorted;
-// unsorted ones run at scalar speed).
+// The target kAuto runs: "avx3", "avx2", "sse4" or "scalar".
+std::string_view SimdKernelName();
+
+// Skin vertices [begin, begin + S * floor((end - begin) / S)) of a validated job, S the
+// dispatched target's step (4, 8 or 16 vertices), and return the first vertex left for the
+// scalar path (callers pass a multiple-of-kSimdBlock `begin`). Call only when
+// SimdKernelsAvailable(). The DQS kernel (single-phase only) hands back through `redo`, once
+// per vertex, the vertices whose blended real part vanishes (exactly antipodal, equal weights)
+// and every vertex of a group of 4 (aligned to a multiple of 4) where some vertex's first
+// weight is not its largest (weights from ToFixed are sorted; unsorted ones run at scalar
+// speed).
 size_t LbsSimd(const LinearSkinningJob& job, size_t begin, size_t end);
 
 using RedoVertexFn = void (*)(const DualQuatSkinningJob& job, size_t vertex);

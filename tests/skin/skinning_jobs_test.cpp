@@ -8,7 +8,10 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <string_view>
+#include <vector>
 
+#include "mocap/skin/simd_targets.h"
 #include "mocap/skin/skinning_palette.h"
 #include "skin_test_rig.h"
 #include "test_math.h"
@@ -285,54 +288,99 @@ struct BackendCase {
   }
 };
 
-TEST(SkinningJobs, SimdKernelsMatchScalarKernels) {
-  std::printf("skinning kernels on this machine: %s\n", std::string(ActiveSkinningKernels()).c_str());
+// Largest differences between kAuto (what it runs now) and the scalar kernels on one case.
+struct BackendDiff {
+  double positions = 0, normals = 0;
+  double position_scale = 0;  // largest |coordinate| of the scalar output
+};
+// method 0: LBS, 1: DQS.
+BackendDiff CompareBackends(const RandomRig& rig, int k, int method) {
+  const size_t n = rig.positions.size();
+  std::vector<float> p[2], nn[2];
+  for (int b = 0; b < 2; ++b) {
+    p[b].assign(n, -1.f);
+    nn[b].assign(n, -1.f);
+    const SkinningBackend backend = b == 0 ? SkinningBackend::kAuto : SkinningBackend::kScalar;
+    const auto run = [&](auto& job) {
+      job.influences_per_vertex = k;
+      job.joint_indices = rig.w.joints;
+      job.joint_weights = rig.w.weights;
+      job.in_positions = rig.positions;
+      job.out_positions = p[b];
+      job.in_normals = rig.normals;
+      job.out_normals = nn[b];
+      job.backend = backend;
+      return job.Run();
+    };
+    bool ok = false;
+    if (method == 0) {
+      LinearSkinningJob job;
+      job.skinning_matrices = rig.palette.matrices;
+      ok = run(job);
+    } else {
+      DualQuatSkinningJob job;
+      job.dual_quats = rig.palette.dual_quats;
+      ok = run(job);
+    }
+    EXPECT_TRUE(ok) << "k=" << k << " method " << method;
+  }
+  BackendDiff diff;
+  for (size_t i = 0; i < n; ++i) {
+    EXPECT_TRUE(std::isfinite(p[0][i]) && std::isfinite(nn[0][i])) << "k=" << k << " method " << method << " at " << i / 3;
+    diff.positions = std::max(diff.positions, static_cast<double>(std::abs(p[0][i] - p[1][i])));
+    diff.normals = std::max(diff.normals, static_cast<double>(std::abs(nn[0][i] - nn[1][i])));
+    diff.position_scale = std::max(diff.position_scale, static_cast<double>(std::abs(p[1][i])));
+  }
+  for (size_t axis = 0; axis < 3; ++axis) EXPECT_EQ(nn[0][3 * 5 + axis], 0.f) << "k=" << k << " method " << method;
+  return diff;
+}
+
+// Positions are O(5) units: a few float ulps of difference (fused multiply-adds, another order
+// of additions): at most 32 ulps of the largest coordinate (2^-23 relative each). DQS normals
+// differ by the refined rsqrt's ~2^-22; LBS normals also by the cofactor of blends of random
+// rotations, some near-singular (as in CheckAgainstReference, which allows 1e-4 against double
+// precision).
+constexpr double kSimdPositionUlps = 32;
+constexpr double kSimdLbsNormalTol = 5e-5;
+constexpr double kSimdDqsNormalTol = 2e-6;
+
+void ExpectKernelsMatchScalar(std::string_view target) {
   for (int k = 1; k <= kMaxInfluences; ++k) {
     const BackendCase c(k);
-    const RandomRig& rig = c.rig;
-    const size_t n = rig.positions.size();
-    std::vector<float> p[2], nn[2];
     for (int method = 0; method < 2; ++method) {
-      for (int b = 0; b < 2; ++b) {
-        p[b].assign(n, -1.f);
-        nn[b].assign(n, -1.f);
-        const SkinningBackend backend = b == 0 ? SkinningBackend::kAuto : SkinningBackend::kScalar;
-        const auto streams = [&](auto& job) {
-          job.influences_per_vertex = k;
-          job.joint_indices = rig.w.joints;
-          job.joint_weights = rig.w.weights;
-          job.in_positions = rig.positions;
-          job.out_positions = p[b];
-          job.in_normals = rig.normals;
-          job.out_normals = nn[b];
-          job.backend = backend;
-          return job.Run();
-        };
-        if (method == 0) {
-          LinearSkinningJob job;
-          job.skinning_matrices = rig.palette.matrices;
-          ASSERT_TRUE(streams(job));
-        } else {
-          DualQuatSkinningJob job;
-          job.dual_quats = rig.palette.dual_quats;
-          ASSERT_TRUE(streams(job));
-        }
-      }
-      double dp = 0, dn = 0;
-      for (size_t i = 0; i < n; ++i) {
-        ASSERT_TRUE(std::isfinite(p[0][i]) && std::isfinite(nn[0][i])) << "k=" << k << " method " << method << " at " << i / 3;
-        dp = std::max(dp, static_cast<double>(std::abs(p[0][i] - p[1][i])));
-        dn = std::max(dn, static_cast<double>(std::abs(nn[0][i] - nn[1][i])));
-      }
-      // Positions are O(5) units: a few float ulps of difference (fused multiply-adds, another
-      // order of additions). DQS normals differ by the refined rsqrt's ~2^-22; LBS normals also
-      // by the cofactor of blends of random rotations, some near-singular (as in
-      // CheckAgainstReference, which allows 1e-4 against double precision).
-      EXPECT_LT(dp, 1e-5) << "k=" << k << " method " << method;
-      EXPECT_LT(dn, method == 0 ? 5e-5 : 2e-6) << "k=" << k << " method " << method;
-      for (size_t axis = 0; axis < 3; ++axis) EXPECT_EQ(nn[0][3 * 5 + axis], 0.f) << "k=" << k << " method " << method;
+      const BackendDiff d = CompareBackends(c.rig, k, method);
+      EXPECT_LE(d.positions, kSimdPositionUlps * std::ldexp(d.position_scale, -23))
+          << target << " k=" << k << " method " << method;
+      EXPECT_LT(d.normals, method == 0 ? kSimdLbsNormalTol : kSimdDqsNormalTol) << target << " k=" << k << " method " << method;
     }
   }
+}
+
+TEST(SkinningJobs, SimdKernelsMatchScalarKernels) {
+  std::printf("skinning kernels on this machine: %s\n", std::string(ActiveSkinningKernels()).c_str());
+  ExpectKernelsMatchScalar(ActiveSkinningKernels());
+}
+
+// Each target this CPU runs (on an AVX-512 machine: avx3, avx2 and sse4), pinned in turn.
+TEST(SkinningJobs, EachSimdTargetMatchesScalarKernels) {
+  const std::vector<std::string_view> targets = AvailableSimdTargets();
+  std::string list;
+  for (std::string_view t : targets) list += std::string(t) + " ";
+  std::printf("SIMD targets on this machine: %s\n", list.c_str());
+  if (!targets.empty()) {
+    EXPECT_EQ(targets.front(), ActiveSkinningKernels());
+  }
+  for (std::string_view t : targets) {
+    ASSERT_TRUE(ForceSimdTarget(t)) << t;
+    EXPECT_EQ(ActiveSkinningKernels(), t);
+    ExpectKernelsMatchScalar(t);
+  }
+  ASSERT_TRUE(ForceSimdTarget("scalar"));
+  EXPECT_EQ(ActiveSkinningKernels(), "scalar");
+  EXPECT_FALSE(ForceSimdTarget("no-such-target"));
+  EXPECT_EQ(ActiveSkinningKernels(), "scalar");
+  ASSERT_TRUE(ForceSimdTarget(""));
+  EXPECT_EQ(ActiveSkinningKernels(), targets.empty() ? std::string_view("scalar") : targets.front());
 }
 
 TEST(SkinningJobs, EmptyMeshAndPaletteRunAndDoNothing) {

@@ -25,14 +25,15 @@ namespace mocap::skin {
 
 inline constexpr int kMaxInfluences = 8;
 
-// kAuto runs LBS and single-phase DQS with SIMD kernels when the CPU has AVX2 + FMA (8
-// vertices per step). Their results equal the scalar kernels' within float rounding (fused
-// multiply-adds, another order of additions, normals normalized with a refined reciprocal
-// square root: relative error ~2^-22). Everything else runs the scalar kernels. kScalar
-// forces the scalar kernels (reference, tests, benchmarks).
+// kAuto runs LBS and single-phase DQS with SIMD kernels, the CPU's best of AVX-512 (16
+// vertices per step), AVX2 + FMA (8) and SSE4 (4) (see simd_targets.h). Their results equal
+// the scalar kernels' within float rounding (fused multiply-adds, another order of additions,
+// normals normalized with a refined reciprocal square root: relative error ~2^-22). Everything
+// else runs the scalar kernels. kScalar forces the scalar kernels (reference, tests,
+// benchmarks).
 enum class SkinningBackend { kAuto, kScalar };
 
-// What kAuto runs on this machine: "avx2+fma" or "scalar".
+// What kAuto runs on this machine: "avx3", "avx2", "sse4" or "scalar".
 std::string_view ActiveSkinningKernels();
 
 // The vertex streams and threading every job has (layout above).
