@@ -164,9 +164,13 @@ template <int K>
 HWY_INLINE Columns BlendColumns(const float* mats, const uint16_t* ji, const float* jw) {
   const D d;
   V x[kMatrixVectors][kBlocks], y[kMatrixVectors][kBlocks], z[kMatrixVectors][kBlocks];
+  // Fully unrolled (GCC keeps a loop otherwise), so that x, y, z stay in registers.
+#pragma GCC unroll 4
   for (size_t g = 0; g < kBlocks; ++g) {  // four vertices at a time: four live matrices
     V acc[4][kMatrixVectors];
+#pragma GCC unroll 4
     for (size_t r = 0; r < 4; ++r) BlendMatrix<K>(mats, ji + (4 * g + r) * K, jw + (4 * g + r) * K, acc[r]);
+#pragma GCC unroll 4
     for (size_t k = 0; k < kMatrixVectors; ++k) {
       const Transposed4<D> t = Transpose4(d, acc[0][k], acc[1][k], acc[2][k], acc[3][k]);
       x[k][g] = t.x;
