@@ -4,8 +4,9 @@
 // Counters: vertices/s and bytes moved/s. Bytes per vertex: read 12 (position) + 12 (normal)
 // + 8 (4 x uint16 joints) + 16 (4 x float weights), write 12 + 12 = 72 B (positions only: 48 B).
 // Bytes/s is reported in decimal GB (1e9) to compare with bandwidth figures. The working set
-// (7.2 MB) is larger than L2 but stays in the last-level cache; the 2M-vertex one (144 MB) does not. backend:0 runs what kAuto picks (the CPU's best SIMD
-// target: avx3, avx2 or sse4), backend:1 the scalar kernels; simd:1 pins the second-best target. For stable figures on a shared machine:
+// (7.2 MB) is larger than L2 but stays in the last-level cache; the 2M-vertex one (144 MB) does not.
+// backend:0 runs what kAuto picks (the CPU's best SIMD target: avx3, avx2 or sse4), backend:1 the
+// scalar kernels; simd:1 pins the second-best target. For stable figures on a shared machine:
 //   scripts/bench_best.py build/bench/mocap_bench_skin --repetitions 10
 #include <benchmark/benchmark.h>
 

@@ -7,9 +7,10 @@
 //  - LBS blends each vertex's 16-float matrix in AoS (1, 2 or 4 vectors, one multiply-add each
 //    per influence), transposes the blocks of four vertices at a time (4x4 within each block)
 //    and then the blocks themselves across groups of four vertices: 12 column vectors;
-//  - DQS loads each influence's dual quaternion (real | dual, 8 floats), transposes four
-//    vertices at a time, signs each against the vertex's pivot and blends; a chunk of 64
-//    vertices is blended (into SoA buffers) before it is transformed.
+//  - DQS loads each influence's dual quaternion (real | dual, 8 floats; AVX-512 joins two
+//    vertices' in one vector), transposes four vertices at a time within blocks, signs each
+//    against the vertex's pivot and blends; a chunk of 64 vertices is blended (into SoA
+//    buffers) before it is transformed.
 // The arithmetic after that is the scalar kernels' formulas, one vector per component (DQS
 // folds the normalization into one 2 / |q|^2 scale).
 #include "skinning_simd.h"
@@ -218,42 +219,67 @@ size_t LbsK(const LinearSkinningJob& job, size_t begin, size_t end) {
 
 // ---- DQS ----------------------------------------------------------------------------------
 
-// Dual quaternions are blended with vectors of at most 8 floats: one per joint holds real |
-// dual (AVX2, AVX3; a wider vector would need two joints' rows joined, costing what the width
-// saves), or two (SSE4). Block b of vector k is part kDqBlocks k + b (0 real, 1 dual).
-using DQ = hn::CappedTag<float, 8>;
-using VQ = hn::Vec<DQ>;
-constexpr size_t kDqLanes = hn::MaxLanes(DQ());
-constexpr size_t kDqBlocks = kDqLanes / 4;
-constexpr size_t kDqVectors = 8 / kDqLanes;
+// Dual quaternions are blended at full width: a vector holds the dual quaternions (real | dual,
+// 8 floats each) of kDqGroups groups of four vertices side by side (AVX3: two, AVX2: one), or
+// half of one (SSE4: real and dual in kDqVectors = 2 vectors). Block b of vector k is part
+// (kBlocks k + b) % 2 (0 real, 1 dual) of group (kBlocks k + b) / 2.
+constexpr size_t kDqVectors = kLanes >= 8 ? 1 : 8 / kLanes;
+constexpr size_t kDqGroups = kLanes >= 8 ? kLanes / 8 : 1;
+constexpr size_t kDqStep = 4 * kDqGroups;  // vertices blended together
 
-// Four vertices' dual quaternions (joints j0..j3), transposed: lane l of each block = vertex l.
-HWY_INLINE void LoadDq4(const float* dqs, size_t j0, size_t j1, size_t j2, size_t j3, Transposed4<DQ>* out) {
-  const DQ dq;
-  for (size_t k = 0; k < kDqVectors; ++k) {
-    out[k] = Transpose4(dq, hn::LoadU(dq, dqs + 8 * j0 + k * kDqLanes), hn::LoadU(dq, dqs + 8 * j1 + k * kDqLanes),
-                        hn::LoadU(dq, dqs + 8 * j2 + k * kDqLanes), hn::LoadU(dq, dqs + 8 * j3 + k * kDqLanes));
+// Vector k of row r: the dual quaternions of vertex r of each group (vertex 4 g + r).
+HWY_INLINE V DqRow(const float* dqs, const uint16_t* j, size_t stride, size_t r, size_t k) {
+  const D d;
+  if constexpr (kDqGroups == 2) {
+    const hn::Half<D> d8;
+    return hn::Combine(d, hn::LoadU(d8, dqs + 8 * size_t{j[(4 + r) * stride]}), hn::LoadU(d8, dqs + 8 * size_t{j[r * stride]}));
+  } else {
+    return hn::LoadU(d, dqs + 8 * size_t{j[r * stride]} + k * kLanes);
   }
 }
 
-// The K weights of a group of 4 vertices (AoS, stride K), each as w(0..3) in every block.
+// The kDqStep vertices' dual quaternions of one influence (j points at vertex 0's), transposed:
+// lane l of each block = vertex l of that block's group.
+HWY_INLINE void LoadDqs(const float* dqs, const uint16_t* j, size_t stride, Transposed4<D>* out) {
+  const D d;
+  for (size_t k = 0; k < kDqVectors; ++k) {
+    out[k] = Transpose4(d, DqRow(dqs, j, stride, 0, k), DqRow(dqs, j, stride, 1, k), DqRow(dqs, j, stride, 2, k),
+                        DqRow(dqs, j, stride, 3, k));
+  }
+}
+
+// Four weights of vertex r of each group, in every block of that group.
 template <int K>
-HWY_INLINE void GroupWeights(const float* jw, VQ* out) {
-  const DQ dq;
+HWY_INLINE V WeightRow(const float* jw, size_t r, int h) {
+  const D d;
+  if constexpr (kDqGroups == 2) {
+    const hn::Half<D> d8;
+    return hn::Combine(d, hn::LoadDup128(d8, jw + (4 + r) * K + h), hn::LoadDup128(d8, jw + r * K + h));
+  } else {
+    return hn::LoadDup128(d, jw + r * K + h);
+  }
+}
+
+// The K weights of the kDqStep vertices (AoS, stride K), each laid out as the dual quaternions.
+template <int K>
+HWY_INLINE void GroupWeights(const float* jw, V* out) {
+  const D d;
   if constexpr (K % 4 == 0) {
     for (int h = 0; h < K; h += 4) {
-      const Transposed4<DQ> t = Transpose4(dq, hn::LoadDup128(dq, jw + h), hn::LoadDup128(dq, jw + K + h),
-                                           hn::LoadDup128(dq, jw + 2 * K + h), hn::LoadDup128(dq, jw + 3 * K + h));
+      const Transposed4<D> t =
+          Transpose4(d, WeightRow<K>(jw, 0, h), WeightRow<K>(jw, 1, h), WeightRow<K>(jw, 2, h), WeightRow<K>(jw, 3, h));
       out[h] = t.x;
       out[h + 1] = t.y;
       out[h + 2] = t.z;
       out[h + 3] = t.w;
     }
   } else {
-    const hn::RebindToSigned<DQ> di;
-    HWY_ALIGN static constexpr int32_t kStride[8] = {0, K, 2 * K, 3 * K, 0, K, 2 * K, 3 * K};
+    // Lane l: vertex 4 (l / 8) + l % 4 of the step.
+    const hn::RebindToSigned<D> di;
+    HWY_ALIGN static constexpr int32_t kStride[16] = {0,     K,     2 * K, 3 * K, 0,     K,     2 * K, 3 * K,
+                                                      4 * K, 5 * K, 6 * K, 7 * K, 4 * K, 5 * K, 6 * K, 7 * K};
     const auto stride = hn::Load(di, kStride);
-    for (int i = 0; i < K; ++i) out[i] = hn::GatherIndex(dq, jw + i, stride);
+    for (int i = 0; i < K; ++i) out[i] = hn::GatherIndex(d, jw + i, stride);
   }
 }
 
@@ -264,58 +290,75 @@ struct BlendedChunk {
   HWY_ALIGN float dual[4][kChunk];
 };
 
-// Blends vertices u .. u + 3 of the chunk into `out`, each influence's sign taken against the
-// vertex's pivot, its largest weight. Weights from ToFixed come sorted, so the pivot is
-// influence 0, whose dual quaternion is loaded for the blend anyway. Where some vertex's first
-// weight is not its largest, the group's blend is left zero: its real part vanishes and the
-// transform hands the four vertices back to the scalar kernel (a general pivot search here
-// would cost the sorted case its registers).
+// Stores one component of the blend of vertices u .. u + kDqStep - 1 (vector k = b[k]).
+HWY_INLINE void StoreBlended(const V* b, float* real, float* dual, size_t u) {
+  if constexpr (kBlocks == 4) {
+    const hn::Half<D> d8;
+    const hn::Half<hn::Half<D>> d4;
+    const auto lo = hn::LowerHalf(d8, b[0]), hi = hn::UpperHalf(d8, b[0]);
+    hn::Store(hn::LowerHalf(d4, lo), d4, real + u);
+    hn::Store(hn::UpperHalf(d4, lo), d4, dual + u);
+    hn::Store(hn::LowerHalf(d4, hi), d4, real + u + 4);
+    hn::Store(hn::UpperHalf(d4, hi), d4, dual + u + 4);
+  } else if constexpr (kBlocks == 2) {
+    const hn::Half<D> d4;
+    hn::Store(hn::LowerHalf(d4, b[0]), d4, real + u);
+    hn::Store(hn::UpperHalf(d4, b[0]), d4, dual + u);
+  } else {
+    const D d;
+    hn::Store(b[0], d, real + u);
+    hn::Store(b[1], d, dual + u);
+  }
+}
+
+// Blends vertices u .. u + kDqStep - 1 of the chunk into `out`, each influence's sign taken
+// against the vertex's pivot, its largest weight. Weights from ToFixed come sorted, so the
+// pivot is influence 0, whose dual quaternion is loaded for the blend anyway. Where some
+// vertex's first weight is not its largest, the step's blend is left zero: its real part
+// vanishes and the transform hands those vertices back to the scalar kernel (a general pivot
+// search here would cost the sorted case its registers).
 template <int K>
 HWY_INLINE void BlendGroup(const float* dqs, const uint16_t* j, const float* w, BlendedChunk& out, size_t u) {
-  const DQ dq;
-  VQ weights[K];
+  const D d;
+  V weights[K];
   GroupWeights<K>(w, weights);
-  auto pivot_first = hn::FirstN(dq, kDqLanes);
+  auto pivot_first = hn::FirstN(d, kLanes);
   for (int i = 1; i < K; ++i) pivot_first = hn::And(pivot_first, weights[0] >= weights[i]);
-  Transposed4<DQ> b[kDqVectors];
-  if (!hn::AllTrue(dq, pivot_first)) {
-    for (size_t k = 0; k < kDqVectors; ++k) b[k] = {hn::Zero(dq), hn::Zero(dq), hn::Zero(dq), hn::Zero(dq)};
+  Transposed4<D> b[kDqVectors];
+  if (!hn::AllTrue(d, pivot_first)) {
+    for (size_t k = 0; k < kDqVectors; ++k) b[k] = {hn::Zero(d), hn::Zero(d), hn::Zero(d), hn::Zero(d)};
   } else {
-    Transposed4<DQ> pivot[kDqVectors];
-    LoadDq4(dqs, j[0], j[K], j[2 * K], j[3 * K], pivot);
+    Transposed4<D> pivot[kDqVectors];
+    LoadDqs(dqs, j, K, pivot);
     // Influence 0 is the pivot: its sign is + (<q, q> >= 0).
     for (size_t k = 0; k < kDqVectors; ++k) {
       b[k] = {hn::Mul(weights[0], pivot[k].x), hn::Mul(weights[0], pivot[k].y), hn::Mul(weights[0], pivot[k].z),
               hn::Mul(weights[0], pivot[k].w)};
     }
     for (int i = 1; i < K; ++i) {
-      Transposed4<DQ> q[kDqVectors];
-      LoadDq4(dqs, j[i], j[K + i], j[2 * K + i], j[3 * K + i], q);
-      // <real_i, real_pivot> (a pairwise sum: this sits on the blend's critical path); with real
-      // and dual in one vector, the real block's copied over the dual one.
-      VQ dot = hn::Add(hn::MulAdd(q[0].x, pivot[0].x, hn::Mul(q[0].y, pivot[0].y)),
-                       hn::MulAdd(q[0].z, pivot[0].z, hn::Mul(q[0].w, pivot[0].w)));
-      if constexpr (kDqBlocks == 2) dot = hn::ConcatLowerLower(dq, dot, dot);
+      Transposed4<D> q[kDqVectors];
+      LoadDqs(dqs, j + i, K, q);
+      // <real_i, real_pivot> (a pairwise sum: this sits on the blend's critical path); where
+      // real and dual share a vector, each real block's copied over the dual block beside it.
+      V dot = hn::Add(hn::MulAdd(q[0].x, pivot[0].x, hn::Mul(q[0].y, pivot[0].y)),
+                      hn::MulAdd(q[0].z, pivot[0].z, hn::Mul(q[0].w, pivot[0].w)));
+      if constexpr (kBlocks >= 2) dot = hn::OddEvenBlocks(hn::SwapAdjacentBlocks(dot), dot);
       // copysign(w, dot): weights are >= 0. A dot of exactly -0 flips, as std::copysign does.
-      const VQ sw = hn::CopySignToAbs(weights[i], dot);
+      const V sw = hn::CopySignToAbs(weights[i], dot);
       for (size_t k = 0; k < kDqVectors; ++k) {
         b[k] = {hn::MulAdd(sw, q[k].x, b[k].x), hn::MulAdd(sw, q[k].y, b[k].y), hn::MulAdd(sw, q[k].z, b[k].z),
                 hn::MulAdd(sw, q[k].w, b[k].w)};
       }
     }
   }
-  const VQ* comps[2][4] = {{&b[0].x, &b[0].y, &b[0].z, &b[0].w},
-                           {&b[kDqVectors - 1].x, &b[kDqVectors - 1].y, &b[kDqVectors - 1].z, &b[kDqVectors - 1].w}};
-  for (size_t c = 0; c < 4; ++c) {
-    if constexpr (kDqBlocks == 2) {
-      const hn::Half<DQ> d4;
-      hn::Store(hn::LowerHalf(d4, *comps[0][c]), d4, out.real[c] + u);
-      hn::Store(hn::UpperHalf(d4, *comps[0][c]), d4, out.dual[c] + u);
-    } else {
-      hn::Store(*comps[0][c], dq, out.real[c] + u);
-      hn::Store(*comps[1][c], dq, out.dual[c] + u);
-    }
+  V comp[4][kDqVectors];
+  for (size_t k = 0; k < kDqVectors; ++k) {
+    comp[0][k] = b[k].x;
+    comp[1][k] = b[k].y;
+    comp[2][k] = b[k].z;
+    comp[3][k] = b[k].w;
   }
+  for (size_t c = 0; c < 4; ++c) StoreBlended(comp[c], out.real[c], out.dual[c], u);
 }
 
 struct Quat {
@@ -382,7 +425,7 @@ size_t DqsK(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertex
   size_t v = begin;
   while (v + kLanes <= end) {
     const size_t n = std::min(kChunk, (end - v) / kLanes * kLanes);
-    for (size_t u = 0; u < n; u += 4) BlendGroup<K>(dqs, s.joints + (v + u) * K, s.weights + (v + u) * K, blended, u);
+    for (size_t u = 0; u < n; u += kDqStep) BlendGroup<K>(dqs, s.joints + (v + u) * K, s.weights + (v + u) * K, blended, u);
     for (size_t o = 0; o < n; o += kLanes) DqsTransform(job, s, blended, o, v + o, redo);
     v += n;
   }

@@ -51,8 +51,8 @@ std::string_view SimdKernelName();
 // scalar path (callers pass a multiple-of-kSimdBlock `begin`). Call only when
 // SimdKernelsAvailable(). The DQS kernel (single-phase only) hands back through `redo`, once
 // per vertex, the vertices whose blended real part vanishes (exactly antipodal, equal weights)
-// and every vertex of a group of 4 (aligned to a multiple of 4) where some vertex's first
-// weight is not its largest (weights from ToFixed are sorted; unsorted ones run at scalar
+// and every vertex of a group of 4 (8 on AVX-512; aligned to a multiple of that) where some
+// vertex's first weight is not its largest (weights from ToFixed are sorted; unsorted ones run at scalar
 // speed).
 size_t LbsSimd(const LinearSkinningJob& job, size_t begin, size_t end);
 

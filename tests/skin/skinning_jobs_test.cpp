@@ -265,10 +265,10 @@ TEST(SkinningJobs, DqsIgnoresQuaternionSign) {
   for (size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-5);
 }
 
-// The SIMD kernels (kAuto on an AVX2 CPU) against the scalar ones, on what the SIMD path must
-// hand back or get right: a vertex count that is no multiple of 8, zero normals, unsorted
-// weights (a whole step goes scalar), exactly antipodal equal-weight pairs (the blend's real
-// part vanishes: that vertex goes scalar), every influence count.
+// The SIMD kernels (kAuto on an AVX2 or AVX-512 CPU) against the scalar ones, on what the SIMD
+// path must hand back or get right: a vertex count that is no multiple of 16, zero normals,
+// unsorted weights (that group of 4 or 8 vertices goes scalar), exactly antipodal equal-weight pairs
+// (the blend's real part vanishes: that vertex goes scalar), every influence count.
 struct BackendCase {
   RandomRig rig;
   explicit BackendCase(int k) : rig(16, k, 2003, false, 99u + static_cast<uint32_t>(k)) {
