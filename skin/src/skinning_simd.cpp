@@ -342,7 +342,8 @@ HWY_INLINE void BlendGroup(const float* dqs, const uint16_t* j, const float* w, 
       // real and dual share a vector, each real block's copied over the dual block beside it.
       V dot = hn::Add(hn::MulAdd(q[0].x, pivot[0].x, hn::Mul(q[0].y, pivot[0].y)),
                       hn::MulAdd(q[0].z, pivot[0].z, hn::Mul(q[0].w, pivot[0].w)));
-      if constexpr (kBlocks >= 2) dot = hn::OddEvenBlocks(hn::SwapAdjacentBlocks(dot), dot);
+      if constexpr (kBlocks == 2) dot = hn::ConcatLowerLower(d, dot, dot);  // one shuffle
+      if constexpr (kBlocks == 4) dot = hn::OddEvenBlocks(hn::SwapAdjacentBlocks(dot), dot);
       // copysign(w, dot): weights are >= 0. A dot of exactly -0 flips, as std::copysign does.
       const V sw = hn::CopySignToAbs(weights[i], dot);
       for (size_t k = 0; k < kDqVectors; ++k) {
