@@ -224,6 +224,7 @@ class RowRelease {
 // Frames per range of the canonical conversion on several threads: about 0.3 ms of work for 31
 // joints (the 2-core VM), so that the split costs little and the ranges balance under load.
 constexpr size_t kFramesPerRange = 256;
+constexpr size_t kFramesPerReport = 16;
 
 // The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:
 // every core). Each frame is converted by itself, so the values do not depend on the split; the
@@ -256,10 +257,14 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
   const std::thread::id caller = std::this_thread::get_id();
   std::atomic<int64_t> done{0};
   skin::ParallelRanges(static_cast<size_t>(frame_count), threads, kFramesPerRange, [&](size_t begin, size_t end) {
-    ConvertRows(doc, static_cast<int64_t>(begin), static_cast<int64_t>(end), skeleton, plans, clip);
-    if (release) release->Converted(begin * row_bytes, end * row_bytes);
-    const int64_t now = done.fetch_add(static_cast<int64_t>(end - begin)) + static_cast<int64_t>(end - begin);
-    if (std::this_thread::get_id() == caller) progress.Update(now);
+    // In steps of kFramesPerReport, so that the caller's bar moves in small steps.
+    for (size_t b = begin; b < end; b += kFramesPerReport) {
+      const size_t e = std::min(end, b + kFramesPerReport);
+      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), skeleton, plans, clip);
+      if (release) release->Converted(b * row_bytes, e * row_bytes);
+      const int64_t now = done.fetch_add(static_cast<int64_t>(e - b)) + static_cast<int64_t>(e - b);
+      if (std::this_thread::get_id() == caller) progress.Update(now);
+    }
   });
   clip.MakeHemisphereContinuous();
 }
