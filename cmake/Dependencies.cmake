@@ -49,8 +49,12 @@ endif()
 
 # Highway is optional: without it the skinning jobs run their scalar kernels only.
 find_package(hwy 1.0 QUIET)
-if(TARGET hwy::hwy)
-  mocap_dep_interface(hwy hwy::hwy DEFINE MOCAP_HAVE_HWY)
+if(TARGET hwy::hwy AND NOT TARGET mocap_dep_hwy)
+  # Highway's headers only: the kernels choose their target themselves (skin/src/skinning_simd.cpp),
+  # so libhwy.so, whose static initializers time the clock at every start (5 ms), is not linked.
+  add_library(mocap_dep_hwy INTERFACE)
+  target_include_directories(mocap_dep_hwy SYSTEM INTERFACE $<TARGET_PROPERTY:hwy::hwy,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_compile_definitions(mocap_dep_hwy INTERFACE MOCAP_HAVE_HWY=1)
 elseif(NOT TARGET mocap_dep_hwy)
   message(STATUS "Highway (libhwy-dev) not found: the skinning kernels are scalar only")
   add_library(mocap_dep_hwy INTERFACE)

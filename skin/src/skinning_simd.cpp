@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // SIMD skinning kernels (see skinning_simd.h), written once with Google Highway and compiled for
-// AVX-512 (HWY_AVX3: 16 vertices per step), AVX2 + FMA (8) and SSE4 (4); HWY_DYNAMIC_DISPATCH
-// runs the CPU's best. A vector holds 4-float blocks (1, 2 or 4 of them). Per step:
+// AVX-512 (HWY_AVX3: 16 vertices per step), AVX2 + FMA (8) and SSE4 (4); the CPU's best runs
+// (chosen here, not by libhwy: see TargetKernels). A vector holds 4-float blocks (1, 2 or 4 of them). Per step:
 //  - positions and normals come in as AoS xyz and go to x, y, z vectors (lane l = vertex l)
 //    through LoadInterleaved3, and back through StoreInterleaved3;
 //  - LBS blends each vertex's 16-float matrix in AoS (1, 2 or 4 vectors, one multiply-add each
@@ -465,22 +465,48 @@ HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
 namespace mocap::skin::internal {
-
-HWY_EXPORT(LbsTarget);
-HWY_EXPORT(DqsTarget);
-HWY_EXPORT(MaxIndexTarget);
-
 namespace {
 
-// kAuto runs the scalar kernels although the CPU has a vector target (ForceSimdTarget).
-std::atomic<bool> g_force_scalar{false};
+// Highway's own run-time dispatch (HWY_DYNAMIC_DISPATCH) lives in libhwy.so, whose static
+// initializers time the CPU's clock at every program start (5 ms of a 12 ms `mocap --version`
+// on a 2-core VM). The kernels need nothing else from it: the targets are chosen here from the
+// CPU's features as Highway's target strings name them (set_macros-inl.h).
+struct TargetKernels {
+  int64_t target;
+  bool (*cpu_runs)();
+  size_t (*lbs)(const LinearSkinningJob& job, size_t begin, size_t end);
+  size_t (*dqs)(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo);
+  uint16_t (*max_index)(const uint16_t* v, size_t n);
+};
 
-// Highway numbers better targets lower: the best one built and supported is the lowest bit.
-int64_t BestTarget() {
-  const int64_t targets = hwy::SupportedTargets() & HWY_TARGETS;
-  return targets & -targets;
+bool CpuRunsSse4() {
+  return __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("sse4.1") && __builtin_cpu_supports("sse4.2") &&
+         __builtin_cpu_supports("pclmul") && __builtin_cpu_supports("aes");
 }
-bool IsVectorTarget(int64_t target) { return target != HWY_EMU128 && target != HWY_SCALAR; }
+bool CpuRunsAvx2() {
+  return CpuRunsSse4() && __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
+         __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("fma") &&
+         __builtin_cpu_supports("f16c");
+}
+bool CpuRunsAvx3() {
+  return CpuRunsAvx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
+}
+
+// Best first.
+constexpr TargetKernels kBuilt[] = {
+#if HWY_TARGETS & HWY_AVX3
+    {HWY_AVX3, &CpuRunsAvx3, &N_AVX3::LbsTarget, &N_AVX3::DqsTarget, &N_AVX3::MaxIndexTarget},
+#endif
+#if HWY_TARGETS & HWY_AVX2
+    {HWY_AVX2, &CpuRunsAvx2, &N_AVX2::LbsTarget, &N_AVX2::DqsTarget, &N_AVX2::MaxIndexTarget},
+#endif
+#if HWY_TARGETS & HWY_SSE4
+    {HWY_SSE4, &CpuRunsSse4, &N_SSE4::LbsTarget, &N_SSE4::DqsTarget, &N_SSE4::MaxIndexTarget},
+#endif
+    {0, nullptr, nullptr, nullptr, nullptr},  // none: the scalar kernels
+};
+
 std::string_view TargetName(int64_t target) {
   switch (target) {
     case HWY_AVX3: return "avx3";
@@ -489,33 +515,50 @@ std::string_view TargetName(int64_t target) {
     default: return "scalar";
   }
 }
-// The vector targets built and supported by the CPU itself (not by a forced mock), best first.
-std::vector<int64_t> CpuVectorTargets() {
-  static const std::vector<int64_t> targets = [] {
-    std::vector<int64_t> out;
-    for (int64_t t = hwy::SupportedTargets() & HWY_TARGETS; t != 0; t &= t - 1) {
-      if (IsVectorTarget(t & -t)) out.push_back(t & -t);
+
+// The built targets this CPU runs, best first (the terminating "none" entry not included).
+const std::vector<const TargetKernels*>& CpuTargets() {
+  static const std::vector<const TargetKernels*> targets = [] {
+    std::vector<const TargetKernels*> out;
+    for (const TargetKernels& k : kBuilt) {
+      if (k.cpu_runs && k.cpu_runs()) out.push_back(&k);
     }
     return out;
   }();
   return targets;
 }
 
+const TargetKernels& Best() {
+  static const TargetKernels* best = CpuTargets().empty() ? &kBuilt[std::size(kBuilt) - 1] : CpuTargets().front();
+  return *best;
+}
+
+// The kernels kAuto runs: the CPU's best unless ForceSimdTarget chose others.
+std::atomic<const TargetKernels*> g_active{nullptr};
+const TargetKernels& Active() {
+  const TargetKernels* forced = g_active.load(std::memory_order_relaxed);
+  return forced ? *forced : Best();
+}
+
 }  // namespace
 
-bool SimdKernelsAvailable() { return !g_force_scalar.load(std::memory_order_relaxed) && IsVectorTarget(BestTarget()); }
+bool SimdKernelsAvailable() { return Active().lbs != nullptr; }
 
-std::string_view SimdKernelName() { return SimdKernelsAvailable() ? TargetName(BestTarget()) : "scalar"; }
+std::string_view SimdKernelName() { return TargetName(Active().target); }
 
-size_t LbsSimd(const LinearSkinningJob& job, size_t begin, size_t end) {
-  return HWY_DYNAMIC_DISPATCH(LbsTarget)(job, begin, end);
-}
+size_t LbsSimd(const LinearSkinningJob& job, size_t begin, size_t end) { return Active().lbs(job, begin, end); }
 
 size_t DqsSimd(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo) {
-  return HWY_DYNAMIC_DISPATCH(DqsTarget)(job, begin, end, redo);
+  return Active().dqs(job, begin, end, redo);
 }
 
-uint16_t MaxIndex(std::span<const uint16_t> v) { return HWY_DYNAMIC_DISPATCH(MaxIndexTarget)(v.data(), v.size()); }
+uint16_t MaxIndex(std::span<const uint16_t> v) {
+  const TargetKernels& k = Active();
+  if (k.max_index) return k.max_index(v.data(), v.size());
+  uint16_t best = 0;
+  for (uint16_t x : v) best = std::max(best, x);
+  return best;
+}
 
 }  // namespace mocap::skin::internal
 
@@ -523,22 +566,22 @@ namespace mocap::skin {
 
 std::vector<std::string_view> AvailableSimdTargets() {
   std::vector<std::string_view> names;
-  for (int64_t t : internal::CpuVectorTargets()) names.push_back(internal::TargetName(t));
+  for (const internal::TargetKernels* k : internal::CpuTargets()) names.push_back(internal::TargetName(k->target));
   return names;
 }
 
 bool ForceSimdTarget(std::string_view target) {
-  const std::vector<int64_t> cpu = internal::CpuVectorTargets();
-  if (target.empty() || target == "scalar") {
-    hwy::SetSupportedTargetsForTest(0);
-    internal::g_force_scalar = !target.empty();
+  if (target.empty()) {
+    internal::g_active = nullptr;
     return true;
   }
-  for (int64_t t : cpu) {
-    if (internal::TargetName(t) == target) {
-      // The baseline target stays: Highway dispatches to it when nothing else is left.
-      hwy::SetSupportedTargetsForTest(t | HWY_STATIC_TARGET);
-      internal::g_force_scalar = false;
+  if (target == "scalar") {
+    internal::g_active = &internal::kBuilt[std::size(internal::kBuilt) - 1];
+    return true;
+  }
+  for (const internal::TargetKernels* k : internal::CpuTargets()) {
+    if (internal::TargetName(k->target) == target) {
+      internal::g_active = k;
       return true;
     }
   }

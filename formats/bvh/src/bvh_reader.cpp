@@ -850,6 +850,8 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   std::vector<double>& motion = doc_.motion;
   motion.reserve(static_cast<size_t>(capacity_rows * cc));
   AdviseHugePages(motion.data(), motion.capacity() * sizeof(double));
+  // At most 4x the remaining bytes (8 per value, 2 bytes of text at least): backed in one call.
+  PopulateForWriting(motion.data(), motion.capacity() * sizeof(double));
   std::vector<double> row(static_cast<size_t>(cc));
   uint64_t rows = 0;
   const uint64_t max_rows = std::min<uint64_t>(options_.limits.max_frames, options_.limits.max_values / cc);
