@@ -23,7 +23,7 @@ while [ $# -gt 0 ]; do
     --mocap) mocap="$2"; shift 2 ;;
     --runs) runs="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
-    -h|--help) sed -n '3,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '3,17p' "$0"; exit 0 ;;
     -*) echo "whole_process.sh: unknown option $1" >&2; exit 2 ;;
     *) rows+=("$1"); shift ;;
   esac
@@ -118,3 +118,38 @@ row info-glb "\`info\` CesiumMan.glb vs \`assimp info\`" \
   "$mocap" info "$glb" -- assimp info "$glb"
 row convert-glb "\`convert\` CesiumMan.glb -> .glb vs \`assimp export -fglb2\`" \
   "$mocap" convert "$glb" "$work/cesium.glb" -- assimp export "$glb" "$work/cesium_peer.glb" -fglb2
+
+# Cost against size: medians of each size, start-up (median of `--version`) taken off.
+scale_row() {
+  local name="$1" task="$2" what="$3"
+  wanted "$name" || return 0
+  local start_s sizes=(4 16 64) per=() cells=() copies file bytes s kib
+  read -r start_s _ < <(median_run "$mocap" --version)
+  for copies in "${sizes[@]}"; do
+    file="$work/scale_$copies.bvh"
+    [ -f "$file" ] || /usr/bin/python3 bench/make_large_bvh.py "$file" "$copies" "$bvh" > /dev/null
+    bytes=$(stat -c %s "$file")
+    if [ "$what" = convert ]; then
+      read -r s kib < <(median_run "$mocap" convert "$file" "$work/scale.glb")
+    else
+      read -r s kib < <(median_run "$mocap" validate "$file")
+    fi
+    per+=("$(awk "BEGIN{printf \"%.3f\", ($s - $start_s) * 1000 / ($bytes / 1e6)}")")
+    cells+=("$(awk "BEGIN{printf \"%.0f MB: %.3f s, %.0f MiB, %.2f ms/MB\", $bytes / 1e6, $s, $kib / 1024, ${per[-1]}}")")
+  done
+  local lo hi
+  lo=$(printf '%s\n' "${per[@]}" | sort -g | head -n 1)
+  hi=$(printf '%s\n' "${per[@]}" | sort -g | tail -n 1)
+  printf '| %s | %s | %s | %s | %s | %.2f |\n' "$name" "$task" "${cells[0]}" "${cells[1]}" "${cells[2]}" \
+    "$(awk "BEGIN{print $hi / $lo}")"
+}
+
+if wanted scale-validate || wanted scale-convert; then
+  echo
+  echo "start-up (\`mocap --version\`) is taken off before dividing by the size"
+  echo
+  echo "| row | task | 1x | 4x | 16x | max / min ms per MB |"
+  echo "| --- | --- | --- | --- | --- | --- |"
+  scale_row scale-validate "\`validate\` CMU 01_01.bvh x 4, x 16, x 64" validate
+  scale_row scale-convert "\`convert\` to .glb, same inputs" convert
+fi
