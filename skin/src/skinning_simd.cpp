@@ -464,6 +464,10 @@ size_t DqsTarget(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoV
 HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
+#if HWY_ARCH_X86
+#include <cpuid.h>
+#endif
+
 namespace mocap::skin::internal {
 namespace {
 
@@ -479,19 +483,27 @@ struct TargetKernels {
   uint16_t (*max_index)(const uint16_t* v, size_t n);
 };
 
+#if HWY_ARCH_X86  // the x86 targets below are the only ones built
 bool CpuRunsSse4() {
   return __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("sse4.1") && __builtin_cpu_supports("sse4.2") &&
          __builtin_cpu_supports("pclmul") && __builtin_cpu_supports("aes");
 }
+// F16C from CPUID leaf 1 (ECX bit 29): clang has no __builtin_cpu_supports name for it. The OS's
+// saving of the AVX registers is in the "avx" test.
+bool CpuHasF16c() {
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  return __get_cpuid(1, &eax, &ebx, &ecx, &edx) != 0 && (ecx & bit_F16C) != 0;
+}
 bool CpuRunsAvx2() {
   return CpuRunsSse4() && __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
          __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("fma") &&
-         __builtin_cpu_supports("f16c");
+         CpuHasF16c();
 }
 bool CpuRunsAvx3() {
   return CpuRunsAvx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
 }
+#endif  // HWY_ARCH_X86
 
 // Best first.
 constexpr TargetKernels kBuilt[] = {
