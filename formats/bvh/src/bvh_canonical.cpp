@@ -120,25 +120,49 @@ bool BuildSkeleton(const BvhDocument& doc, std::string_view file_name, Skeleton&
 }
 
 // Warns once per joint, at its first frame with one, of a rotation beyond 1e6 degrees, where
-// sin/cos of the angle lose all precision. Every frame is scanned, converted or not.
+// sin/cos of the angle lose all precision. Every frame is scanned, converted or not: in the rows,
+// or for a document of the first row alone in what the parser noted of them. The warnings come
+// in frame order, joint order within a frame.
 void ReportExtremeRotations(const BvhDocument& doc, std::string_view file_name, const std::vector<ChannelPlan>& plans,
                             Diagnostics& diag) {
-  constexpr double kExtremeDeg = 1e6;
+  struct Found {
+    int64_t frame = -1;
+    double deg = 0.0;
+  };
   const size_t joint_count = doc.joints.size();
-  std::vector<uint8_t> extreme_reported(joint_count, 0);
-  for (int64_t f = 0; f < doc.frame_count; ++f) {
-    const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
+  std::vector<Found> found(joint_count);
+  if (doc.first_row_only) {
     for (size_t j = 0; j < joint_count; ++j) {
       for (const auto& [axis, index] : plans[j].rotations) {
-        const double deg = row[index];
-        if (std::abs(deg) > kExtremeDeg && !extreme_reported[j]) {
-          extreme_reported[j] = 1;
-          diag.Warning(DiagCode::kBvhExtremeValue, WithFile(doc.joints[j].where, file_name),
-                       "joint '" + doc.joints[j].name + "' frame " + std::to_string(f) + ": rotation of " + Shortest(deg) +
-                           " degrees is beyond 1e6 and loses precision");
+        const int64_t f = doc.first_huge_frame[index];
+        if (f >= 0 && (found[j].frame < 0 || f < found[j].frame)) found[j] = {f, doc.first_huge_value[index]};
+      }
+    }
+  } else {
+    size_t left = joint_count;
+    for (int64_t f = 0; f < doc.frame_count && left > 0; ++f) {
+      const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
+      for (size_t j = 0; j < joint_count; ++j) {
+        if (found[j].frame >= 0) continue;
+        for (const auto& [axis, index] : plans[j].rotations) {
+          if (std::abs(row[index]) > kBvhHugeValue) {
+            found[j] = {f, row[index]};
+            --left;
+            break;
+          }
         }
       }
     }
+  }
+  std::vector<size_t> order;
+  for (size_t j = 0; j < joint_count; ++j) {
+    if (found[j].frame >= 0) order.push_back(j);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return found[a].frame < found[b].frame; });
+  for (size_t j : order) {
+    diag.Warning(DiagCode::kBvhExtremeValue, WithFile(doc.joints[j].where, file_name),
+                 "joint '" + doc.joints[j].name + "' frame " + std::to_string(found[j].frame) + ": rotation of " +
+                     Shortest(found[j].deg) + " degrees is beyond 1e6 and loses precision");
   }
 }
 
@@ -148,7 +172,8 @@ void ReportExtremeRotations(const BvhDocument& doc, std::string_view file_name, 
 // normalized, unit, so for a finite document frame 0 is all those checks need. (ParseBvh rejects
 // non-finite values; documents built in code may hold them.)
 int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
-  if (frames == ClipFrames::kAll) return doc.frame_count;
+  if (frames == ClipFrames::kAll && !doc.first_row_only) return doc.frame_count;
+  if (doc.first_row_only) return doc.stored_rows();  // parsed: finite
   const bool finite = std::all_of(doc.motion.begin(), doc.motion.end(), [](double v) { return std::isfinite(v); });
   return finite ? std::min<int64_t>(doc.frame_count, 1) : doc.frame_count;
 }
@@ -422,7 +447,9 @@ ParseResult<Motion> Canonical(const BvhDocument& doc, std::string_view file_name
   ParseResult<Motion> result;
   Diagnostics& diag = result.diagnostics;
   const SourceLocation file_only = SourceLocation::File(file_name);
-  if (doc.frame_count < 0 || doc.motion.size() != static_cast<size_t>(doc.frame_count) * doc.channel_count) {
+  if (doc.frame_count < 0 || doc.motion.size() != static_cast<size_t>(doc.stored_rows()) * doc.channel_count ||
+      (doc.first_row_only &&
+       (doc.first_huge_frame.size() != doc.channel_count || doc.first_huge_value.size() != doc.channel_count))) {
     diag.Error(DiagCode::kInvalidArgument, file_only, "document motion size does not match frame_count x channel_count");
     return result;
   }

@@ -23,6 +23,7 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   BvhParseOptions parse_options;
   parse_options.strict = options.strict;
   parse_options.limits = options.limits;
+  parse_options.rows = options.clip_frames;
   ParseResult<BvhDocument> parsed = ParseBvh(bytes->view(), path, parse_options);
   if (hashing.joinable()) hashing.join();
   result.diagnostics.Append(parsed.diagnostics);

@@ -239,6 +239,7 @@ class Parser {
   bool ParseFrameTime();
   bool ParseNoChannelMotion(const Token& frames_token, uint64_t declared, const char* p);
   bool ParseRows(const Token& frames_token, uint64_t declared, const char* p);
+  void NoteHugeValues(const std::vector<double>& row, uint64_t frame);
   // How reading one motion row ended: complete, the last row cut short (dropped), or an error.
   enum class RowEnd { kComplete, kDropped, kFailed };
   RowEnd ReadRow(const char*& p, uint64_t row, double* out);
@@ -845,6 +846,13 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   // Rows cannot outnumber what the remaining bytes can hold ("0 " per value at least).
   auto plausible_rows = [&](const char* from) { return static_cast<uint64_t>(end - from) / (2 * cc) + 1; };
   uint64_t capacity_rows = std::min<uint64_t>(declared, plausible_rows(p));
+  const bool first_only = options_.rows == ClipFrames::kFirst;
+  if (first_only) {
+    capacity_rows = 1;
+    doc_.first_row_only = true;
+    doc_.first_huge_frame.assign(static_cast<size_t>(cc), -1);
+    doc_.first_huge_value.assign(static_cast<size_t>(cc), 0.0);
+  }
   // Reserved, not resized: each row is parsed into `row` and appended, so no page of the motion
   // is written twice (zero-filled, then overwritten).
   std::vector<double>& motion = doc_.motion;
@@ -866,20 +874,23 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
               "a second HIERARCHY after the motion data (concatenated files?); ignored from here");
       break;
     }
-    if (rows == capacity_rows) {
+    if (rows == capacity_rows || (first_only && rows >= max_rows)) {
       if (rows >= max_rows) {
         Error(DiagCode::kLimitExceeded, static_cast<size_t>(p - base),
               "more than " + std::to_string(max_rows) + " motion rows (limits max_frames / max_values)");
         return false;
       }
-      capacity_rows = std::min<uint64_t>({std::max<uint64_t>(capacity_rows * 2, 16), rows + plausible_rows(p), max_rows});
-      motion.reserve(static_cast<size_t>(capacity_rows * cc));
-      AdviseHugePages(motion.data(), motion.capacity() * sizeof(double));
+      if (!first_only) {  // else nothing more is stored
+        capacity_rows = std::min<uint64_t>({std::max<uint64_t>(capacity_rows * 2, 16), rows + plausible_rows(p), max_rows});
+        motion.reserve(static_cast<size_t>(capacity_rows * cc));
+        AdviseHugePages(motion.data(), motion.capacity() * sizeof(double));
+      }
     }
     const RowEnd row_end = ReadRow(p, rows, row.data());
     if (row_end == RowEnd::kFailed) return false;
     if (row_end == RowEnd::kDropped) break;
-    motion.insert(motion.end(), row.begin(), row.end());
+    if (first_only) NoteHugeValues(row, rows);
+    if (!first_only || rows == 0) motion.insert(motion.end(), row.begin(), row.end());
     ++rows;
   }
   doc_.frame_count = static_cast<int64_t>(rows);
@@ -889,6 +900,16 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
                 " complete motion rows are present; keeping " + std::to_string(rows));
   }
   return true;
+}
+
+// Records the values of row `frame` beyond kBvhHugeValue that are the first of their channel.
+void Parser::NoteHugeValues(const std::vector<double>& row, uint64_t frame) {
+  for (size_t k = 0; k < row.size(); ++k) {
+    if (std::abs(row[k]) > kBvhHugeValue && doc_.first_huge_frame[k] < 0) {
+      doc_.first_huge_frame[k] = static_cast<int64_t>(frame);
+      doc_.first_huge_value[k] = row[k];
+    }
+  }
 }
 
 // One motion row of channel_count values starting at `p` (moved past it).

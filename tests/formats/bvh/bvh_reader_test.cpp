@@ -475,6 +475,60 @@ TEST(BvhReader, FirstFrameConversionWarnsOfExtremeRotationsInLaterFrames) {
   EXPECT_EQ(first.value->clip.rotations.size(), 2u);
 }
 
+// BvhParseOptions::rows = kFirst stores row 0 alone, yet what the conversion reports of later
+// rows (extreme rotations, in frame then joint order; not of translations) is the same as from
+// the whole document, and so is frame 0.
+TEST(BvhReader, FirstRowOnlyParseReportsAsTheWholeDocument) {
+  std::string text = Patch(Base(), "Frames: 2", "Frames: 6");
+  text = Patch(text, "1 2 3 4 5 6 7 8 9\n",
+               "1 2 3 4 5 6 7 8 9\n"
+               "1 2 3 4 5 6 7 8 -3e6\n"              // frame 2: Chest Yrotation
+               "5e9 2 3 4 5 6 7 8 9\n"               // frame 3: a translation, not warned of
+               "1 2 3 -4e6 7e6 6 7 8 -9e6\n"        // frame 4: Hips (its first rotation), Chest again
+               "1 2 3 4 -8e7 6 2e8 8 9\n");          // frame 5: nothing new
+  const auto whole = Parse(text);
+  BvhParseOptions first_options;
+  first_options.rows = ClipFrames::kFirst;
+  const auto first = ParseBvh(text, "t.bvh", first_options);
+  ASSERT_TRUE(whole.ok() && first.ok()) << first.diagnostics.FormatAll();
+  EXPECT_EQ(first.value->frame_count, 6);
+  EXPECT_TRUE(first.value->first_row_only);
+  EXPECT_EQ(first.value->motion, std::vector<double>(whole.value->motion.begin(), whole.value->motion.begin() + 9));
+  EXPECT_EQ(first.value->first_huge_frame, (std::vector<int64_t>{3, -1, -1, 4, 4, -1, 5, -1, 2}));
+  EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
+
+  const auto from_whole = ToCanonical(*whole.value, "t.bvh");
+  const auto from_first = ToCanonical(*first.value, "t.bvh", ClipFrames::kFirst);
+  ASSERT_TRUE(from_whole.ok() && from_first.ok()) << from_first.diagnostics.FormatAll();
+  const std::string report = from_first.diagnostics.FormatAll();
+  EXPECT_EQ(report, from_whole.diagnostics.FormatAll());
+  const size_t chest = report.find("joint 'Chest' frame 2: rotation of -3e+06 ");
+  const size_t hips = report.find("joint 'Hips' frame 4: rotation of -4e+06 ");
+  EXPECT_NE(chest, std::string::npos) << report;
+  EXPECT_NE(hips, std::string::npos) << report;
+  EXPECT_LT(chest, hips) << report;
+  EXPECT_EQ(report.find("frame 3"), std::string::npos) << report;
+  EXPECT_EQ(from_first.value->clip.frame_count, 1);
+  for (size_t j = 0; j < 2; ++j) {
+    EXPECT_EQ(std::memcmp(&from_first.value->clip.rotations[j], &from_whole.value->clip.rotations[j], sizeof(Quat)), 0) << j;
+  }
+}
+
+// The row limit holds when rows are not stored, at the same place.
+TEST(BvhReader, FirstRowOnlyParseKeepsTheRowLimit) {
+  Limits limits;
+  limits.max_frames = 1;
+  BvhParseOptions options;
+  options.limits = limits;
+  options.rows = ClipFrames::kFirst;
+  const std::string text = Patch(Base(), "Frames: 2", "Frames: 1");  // the declared count is checked first
+  const auto first = ParseBvh(text, "t.bvh", options);
+  EXPECT_TRUE(Fails(first, DiagCode::kLimitExceeded, 20, 1));
+  const auto whole = Parse(text, false, limits);
+  EXPECT_TRUE(Fails(whole, DiagCode::kLimitExceeded, 20, 1));
+  EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
+}
+
 // A document built in code may hold a non-finite value (ParseBvh rejects them): kFirst then
 // converts every frame, so that Clip::Validate still finds it.
 TEST(BvhReader, FirstFrameConversionOfANonFiniteDocumentIsWhole) {

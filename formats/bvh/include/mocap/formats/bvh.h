@@ -11,6 +11,7 @@
 //  - End Sites become Skeleton::end_sites.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -54,12 +55,27 @@ struct BvhDocument {
   int64_t frame_count = 0;                // motion rows kept (see ParseBvh)
   double frame_time_s = 0.0;              // "Frame Time:" value
   std::string frame_time_text;            // as written, for lossless writing
-  std::vector<double> motion;             // frame_count * channel_count, row-major
+  std::vector<double> motion;             // stored_rows() * channel_count, row-major
+  // Set by ParseBvh with BvhParseOptions::rows = ClipFrames::kFirst: `motion` holds the first row
+  // alone (frame_count still counts every row), and per channel the first frame whose value's
+  // magnitude exceeds kBvhHugeValue (-1: none) with that value, for the checks the canonical
+  // mapping makes of every frame.
+  bool first_row_only = false;
+  std::vector<int64_t> first_huge_frame;
+  std::vector<double> first_huge_value;
+  int64_t stored_rows() const { return first_row_only ? std::min<int64_t>(frame_count, 1) : frame_count; }
 };
+
+// The magnitude beyond which a rotation in degrees loses all precision in sin/cos (a warning).
+inline constexpr double kBvhHugeValue = 1e6;
 
 struct BvhParseOptions {
   bool strict = false;  // warnings become errors
   Limits limits;
+  // kFirst: every row is parsed and checked, the first alone is stored (BvhDocument::
+  // first_row_only), for callers that need the hierarchy, the timing and frame 0 (`info`,
+  // `validate`): the rows of a 56 MB file are 55 MB of memory.
+  ClipFrames rows = ClipFrames::kAll;
 };
 
 // Parses BVH text. Lenient by default: recoverable problems are warnings with locations.
