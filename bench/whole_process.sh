@@ -119,37 +119,35 @@ row info-glb "\`info\` CesiumMan.glb vs \`assimp info\`" \
 row convert-glb "\`convert\` CesiumMan.glb -> .glb vs \`assimp export -fglb2\`" \
   "$mocap" convert "$glb" "$work/cesium.glb" -- assimp export "$glb" "$work/cesium_peer.glb" -fglb2
 
-# Cost against size: medians of each size, start-up (median of `--version`) taken off.
+# Cost against size: medians of each size, and the cost of each further MB from one size to the
+# next (the slope; a fixed cost such as the start-up or committing the output cancels out).
 scale_row() {
   local name="$1" task="$2" what="$3"
   wanted "$name" || return 0
-  local start_s sizes=(4 16 64) per=() cells=() copies file bytes s kib
-  read -r start_s _ < <(median_run "$mocap" --version)
+  local sizes=(4 16 64) cells=() mbs=() secs=() copies file s kib
   for copies in "${sizes[@]}"; do
     file="$work/scale_$copies.bvh"
     [ -f "$file" ] || /usr/bin/python3 bench/make_large_bvh.py "$file" "$copies" "$bvh" > /dev/null
-    bytes=$(stat -c %s "$file")
+    mbs+=("$(awk "BEGIN{print $(stat -c %s "$file") / 1e6}")")
     if [ "$what" = convert ]; then
       read -r s kib < <(median_run "$mocap" convert "$file" "$work/scale.glb")
     else
       read -r s kib < <(median_run "$mocap" validate "$file")
     fi
-    per+=("$(awk "BEGIN{printf \"%.3f\", ($s - $start_s) * 1000 / ($bytes / 1e6)}")")
-    cells+=("$(awk "BEGIN{printf \"%.0f MB: %.3f s, %.0f MiB, %.2f ms/MB\", $bytes / 1e6, $s, $kib / 1024, ${per[-1]}}")")
+    secs+=("$s")
+    cells+=("$(awk "BEGIN{printf \"%.0f MB: %.3f s, %.0f MiB\", ${mbs[-1]}, $s, $kib / 1024}")")
   done
-  local lo hi
-  lo=$(printf '%s\n' "${per[@]}" | sort -g | head -n 1)
-  hi=$(printf '%s\n' "${per[@]}" | sort -g | tail -n 1)
-  printf '| %s | %s | %s | %s | %s | %.2f |\n' "$name" "$task" "${cells[0]}" "${cells[1]}" "${cells[2]}" \
-    "$(awk "BEGIN{print $hi / $lo}")"
+  local low high
+  low=$(awk "BEGIN{printf \"%.2f\", (${secs[1]} - ${secs[0]}) * 1000 / (${mbs[1]} - ${mbs[0]})}")
+  high=$(awk "BEGIN{printf \"%.2f\", (${secs[2]} - ${secs[1]}) * 1000 / (${mbs[2]} - ${mbs[1]})}")
+  printf '| %s | %s | %s | %s | %s | %s | %s | %.2f |\n' "$name" "$task" "${cells[0]}" "${cells[1]}" "${cells[2]}" \
+    "$low" "$high" "$(awk "BEGIN{a = $low; b = $high; print (a > b ? a / b : b / a)}")"
 }
 
 if wanted scale-validate || wanted scale-convert; then
   echo
-  echo "start-up (\`mocap --version\`) is taken off before dividing by the size"
-  echo
-  echo "| row | task | 1x | 4x | 16x | max / min ms per MB |"
-  echo "| --- | --- | --- | --- | --- | --- |"
+  echo "| row | task | 1x | 4x | 16x | ms per MB 1x -> 4x | ms per MB 4x -> 16x | ratio |"
+  echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
   scale_row scale-validate "\`validate\` CMU 01_01.bvh x 4, x 16, x 64" validate
   scale_row scale-convert "\`convert\` to .glb, same inputs" convert
 fi
