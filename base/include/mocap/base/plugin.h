@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The parts of the suite built as loadable modules: those whose libraries cost most to load at
-// process start (Assimp, cairo, OpenEXR; 10 ms of a 20 ms start on a 2-core VM), so that a
+// process start (Assimp, cairo, OpenEXR: 8.7 ms of an 18-20 ms start on a 2-core VM), so that a
 // command that does not use them does not pay for them. A module is loaded once, on first use,
 // and stays loaded.
 //
