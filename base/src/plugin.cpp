@@ -70,19 +70,19 @@ const void* TryLoad(const char* name, uint32_t abi, std::string& error) {
       tried += "\n  " + path.string() + ": " + (why ? why : "cannot load");
       continue;
     }
+    // A module that is refused stays loaded, as every module does: unloading the libraries it
+    // pulled in would lose what their initializers allocated (LeakSanitizer sees pixman's).
     using Getter = const void* (*)();
     const auto get = reinterpret_cast<Getter>(::dlsym(handle, symbol.c_str()));
     const void* table = get ? get() : nullptr;
     if (!table) {
       tried += "\n  " + path.string() + ": no " + symbol + " in it";
-      ::dlclose(handle);
       continue;
     }
     const auto* header = static_cast<const PluginHeader*>(table);
     if (header->abi != abi || !header->version || std::strcmp(header->version, PluginVersion()) != 0) {
       tried += "\n  " + path.string() + ": built for version " + (header->version ? header->version : "?") + " ABI " +
                std::to_string(header->abi) + ", this program is " + PluginVersion() + " ABI " + std::to_string(abi);
-      ::dlclose(handle);
       continue;
     }
     return table;  // kept loaded for the life of the process
