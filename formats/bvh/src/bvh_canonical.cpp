@@ -22,6 +22,7 @@
 namespace mocap::formats {
 namespace {
 
+using internal::NoteHugeValues;
 using internal::WithFile;
 
 // q * (rotation about `axis` by angle_rad), with the zero terms of the Hamilton product dropped.
@@ -120,42 +121,36 @@ bool BuildSkeleton(const BvhDocument& doc, std::string_view file_name, Skeleton&
 }
 
 // Warns once per joint, at its first frame with one, of a rotation beyond 1e6 degrees, where
-// sin/cos of the angle lose all precision. Every frame is scanned, converted or not: in the rows,
-// or for a document of the first row alone in what the parser noted of them. The warnings come
-// in frame order, joint order within a frame.
+// sin/cos of the angle lose all precision. Every frame is scanned, converted or not: from what
+// the parser noted of the rows for a document of the first row alone, else from the rows. The
+// warnings come in frame order, joint order within a frame.
 void ReportExtremeRotations(const BvhDocument& doc, std::string_view file_name, const std::vector<ChannelPlan>& plans,
                             Diagnostics& diag) {
+  std::vector<int64_t> noted_frame;
+  std::vector<double> noted_value;
+  if (!doc.first_row_only) {
+    noted_frame.assign(doc.channel_count, -1);
+    noted_value.assign(doc.channel_count, 0.0);
+    for (int64_t f = 0; f < doc.frame_count; ++f) {
+      NoteHugeValues(std::span<const double>(doc.motion).subspan(static_cast<size_t>(f) * doc.channel_count, doc.channel_count),
+                     f, noted_frame, noted_value);
+    }
+  }
+  const std::vector<int64_t>& first_frame = doc.first_row_only ? doc.first_huge_frame : noted_frame;
+  const std::vector<double>& first_value = doc.first_row_only ? doc.first_huge_value : noted_value;
+  // Per joint, the earliest of its rotation channels' (the first listed on a tie).
   struct Found {
     int64_t frame = -1;
     double deg = 0.0;
   };
   const size_t joint_count = doc.joints.size();
   std::vector<Found> found(joint_count);
-  if (doc.first_row_only) {
-    for (size_t j = 0; j < joint_count; ++j) {
-      for (const auto& [axis, index] : plans[j].rotations) {
-        const int64_t f = doc.first_huge_frame[index];
-        if (f >= 0 && (found[j].frame < 0 || f < found[j].frame)) found[j] = {f, doc.first_huge_value[index]};
-      }
-    }
-  } else {
-    size_t left = joint_count;
-    for (int64_t f = 0; f < doc.frame_count && left > 0; ++f) {
-      const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
-      for (size_t j = 0; j < joint_count; ++j) {
-        if (found[j].frame >= 0) continue;
-        for (const auto& [axis, index] : plans[j].rotations) {
-          if (std::abs(row[index]) > kBvhHugeValue) {
-            found[j] = {f, row[index]};
-            --left;
-            break;
-          }
-        }
-      }
-    }
-  }
   std::vector<size_t> order;
   for (size_t j = 0; j < joint_count; ++j) {
+    for (const auto& [axis, index] : plans[j].rotations) {
+      const int64_t f = first_frame[index];
+      if (f >= 0 && (found[j].frame < 0 || f < found[j].frame)) found[j] = {f, first_value[index]};
+    }
     if (found[j].frame >= 0) order.push_back(j);
   }
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return found[a].frame < found[b].frame; });
@@ -172,8 +167,8 @@ void ReportExtremeRotations(const BvhDocument& doc, std::string_view file_name, 
 // normalized, unit, so for a finite document frame 0 is all those checks need. (ParseBvh rejects
 // non-finite values; documents built in code may hold them.)
 int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
-  if (frames == ClipFrames::kAll && !doc.first_row_only) return doc.frame_count;
   if (doc.first_row_only) return doc.stored_rows();  // parsed: finite
+  if (frames == ClipFrames::kAll) return doc.frame_count;
   const bool finite = std::all_of(doc.motion.begin(), doc.motion.end(), [](double v) { return std::isfinite(v); });
   return finite ? std::min<int64_t>(doc.frame_count, 1) : doc.frame_count;
 }

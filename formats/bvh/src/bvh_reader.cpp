@@ -11,6 +11,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "bvh_internal.h"
 #include "mocap/base/huge_pages.h"
 #include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
@@ -239,7 +240,6 @@ class Parser {
   bool ParseFrameTime();
   bool ParseNoChannelMotion(const Token& frames_token, uint64_t declared, const char* p);
   bool ParseRows(const Token& frames_token, uint64_t declared, const char* p);
-  void NoteHugeValues(const std::vector<double>& row, uint64_t frame);
   // How reading one motion row ended: complete, the last row cut short (dropped), or an error.
   enum class RowEnd { kComplete, kDropped, kFailed };
   RowEnd ReadRow(const char*& p, uint64_t row, double* out);
@@ -889,7 +889,7 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
     const RowEnd row_end = ReadRow(p, rows, row.data());
     if (row_end == RowEnd::kFailed) return false;
     if (row_end == RowEnd::kDropped) break;
-    if (first_only) NoteHugeValues(row, rows);
+    if (first_only) internal::NoteHugeValues(row, static_cast<int64_t>(rows), doc_.first_huge_frame, doc_.first_huge_value);
     if (!first_only || rows == 0) motion.insert(motion.end(), row.begin(), row.end());
     ++rows;
   }
@@ -900,16 +900,6 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
                 " complete motion rows are present; keeping " + std::to_string(rows));
   }
   return true;
-}
-
-// Records the values of row `frame` beyond kBvhHugeValue that are the first of their channel.
-void Parser::NoteHugeValues(const std::vector<double>& row, uint64_t frame) {
-  for (size_t k = 0; k < row.size(); ++k) {
-    if (std::abs(row[k]) > kBvhHugeValue && doc_.first_huge_frame[k] < 0) {
-      doc_.first_huge_frame[k] = static_cast<int64_t>(frame);
-      doc_.first_huge_value[k] = row[k];
-    }
-  }
 }
 
 // One motion row of channel_count values starting at `p` (moved past it).
