@@ -110,4 +110,14 @@ const void* LoadPluginTable(const char* name, uint32_t abi, std::string& error) 
   return table;
 }
 
+const void* LoadPluginTable(const char* name, uint32_t abi, std::string_view what, const std::string& path,
+                            Diagnostics& diagnostics) {
+  std::string error;
+  const void* table = LoadPluginTable(name, abi, error);
+  if (!table) {
+    diagnostics.Error(DiagCode::kIo, SourceLocation::File(path), std::string(what) + " is not available: " + error);
+  }
+  return table;
+}
+
 }  // namespace mocap

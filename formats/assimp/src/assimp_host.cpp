@@ -13,10 +13,7 @@ namespace {
 
 // The module's table, or nullptr with an error on `path` in `diag`.
 const AssimpPluginTable* Table(const std::string& path, Diagnostics& diag) {
-  std::string error;
-  const void* table = LoadPluginTable("assimp", kAssimpPluginAbi, error);
-  if (!table) diag.Error(DiagCode::kIo, SourceLocation::File(path), "Assimp support is not available: " + error);
-  return static_cast<const AssimpPluginTable*>(table);
+  return static_cast<const AssimpPluginTable*>(LoadPluginTable("assimp", kAssimpPluginAbi, "Assimp support", path, diag));
 }
 
 }  // namespace

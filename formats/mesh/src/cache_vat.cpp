@@ -29,9 +29,9 @@ Layout MakeLayout(uint32_t vertices, uint32_t frames, uint32_t max_width) {
   return l;
 }
 
-// The OpenEXR module's table, or nullptr with the reason in `error`.
-const ExrPluginTable* Exr(std::string& error) {
-  return static_cast<const ExrPluginTable*>(LoadPluginTable("exr", kExrPluginAbi, error));
+// The OpenEXR module's table, or nullptr with an error on `path` in `d`.
+const ExrPluginTable* Exr(const std::string& path, Diagnostics& d) {
+  return static_cast<const ExrPluginTable*>(LoadPluginTable("exr", kExrPluginAbi, "OpenEXR support", path, d));
 }
 
 // Writes `values` (frames * vertices * 3, frame-major) into an RGB EXR; "" or the error.
@@ -112,12 +112,8 @@ Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::spa
   const std::string normals_name = options.write_normals ? SiblingName(path, "_normals", ".exr") : "";
   // OpenEXR writes by name: it gets temporaries, which appear with the sidecar (written last,
   // the manifest of the set) when committed.
-  std::string error;
-  const ExrPluginTable* exr = Exr(error);
-  if (!exr) {
-    d.Error(DiagCode::kIo, SourceLocation::File(path), "OpenEXR support is not available: " + error);
-    return d;
-  }
+  const ExrPluginTable* exr = Exr(path, d);
+  if (!exr) return d;
   OutputGroup outputs;
   const std::optional<std::string> texture = outputs.transaction().StagePath(path, d);
   if (!texture) return d;
@@ -279,12 +275,8 @@ namespace {
 // The positions texture and, when the sidecar names one, the normals texture.
 bool ReadTextures(const std::string& path, const VatInfo& info, VertexCache& c, Diagnostics& d) {
   const Layout l{info.width, info.rows_per_frame, info.height};
-  std::string error;
-  const ExrPluginTable* exr = Exr(error);
-  if (!exr) {
-    d.Error(DiagCode::kIo, SourceLocation::File(path), "OpenEXR support is not available: " + error);
-    return false;
-  }
+  const ExrPluginTable* exr = Exr(path, d);
+  if (!exr) return false;
   if (const std::string e = ReadTexture(*exr, path, info.vertex_count, info.frame_count, l, c.positions); !e.empty()) {
     d.Error(DiagCode::kCacheFormat, SourceLocation::File(path), e);
     return false;

@@ -18,6 +18,9 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
+
+#include "mocap/base/diagnostics.h"
 
 namespace mocap {
 
@@ -29,6 +32,11 @@ struct PluginHeader {
 // The table of module `name`, whose header must carry `abi`; nullptr with `error` saying what
 // was tried and why it failed. Thread-safe; a failure is not cached (the next call retries).
 const void* LoadPluginTable(const char* name, uint32_t abi, std::string& error);
+
+// The same for a command on `path`: a failure is an I/O error there in `diagnostics`, "WHAT is
+// not available: " and what was tried (WHAT: "Assimp support", ...).
+const void* LoadPluginTable(const char* name, uint32_t abi, std::string_view what, const std::string& path,
+                            Diagnostics& diagnostics);
 
 // The version string modules are checked against (the project version).
 const char* PluginVersion();
