@@ -341,6 +341,7 @@ BackendDiff CompareBackends(const RandomRig& rig, int k, int method) {
 // rotations, some near-singular (as in CheckAgainstReference, which allows 1e-4 against double
 // precision).
 constexpr double kSimdPositionUlps = 32;
+constexpr double kSimdPositionAbs = 1e-5;
 constexpr double kSimdLbsNormalTol = 5e-5;
 constexpr double kSimdDqsNormalTol = 2e-6;
 
@@ -351,6 +352,9 @@ void ExpectKernelsMatchScalar(std::string_view target) {
       const BackendDiff d = CompareBackends(c.rig, k, method);
       EXPECT_LE(d.positions, kSimdPositionUlps * std::ldexp(d.position_scale, -23))
           << target << " k=" << k << " method " << method;
+      // And the absolute bound the AVX2 kernels were held to (the rig's coordinates reach about
+      // 6, where 32 ulps alone would allow 2.3e-5; the kernels differ by 1.9e-6 at most).
+      EXPECT_LT(d.positions, kSimdPositionAbs) << target << " k=" << k << " method " << method;
       EXPECT_LT(d.normals, method == 0 ? kSimdLbsNormalTol : kSimdDqsNormalTol) << target << " k=" << k << " method " << method;
     }
   }
