@@ -33,6 +33,7 @@
 #define HWY_TARGET_INCLUDE "skinning_simd.cpp"
 #include <hwy/foreach_target.h>  // re-includes this file once per target
 #include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
 
 HWY_BEFORE_NAMESPACE();
 namespace mocap::skin::internal {
@@ -50,6 +51,30 @@ uint16_t MaxIndexTarget(const uint16_t* p, size_t n) {
   uint16_t best = *std::max_element(values, values + lanes);
   for (; i < n; ++i) best = std::max(best, p[i]);
   return best;
+}
+
+// sin and cos of x[0, n - n % lanes) (lanes: doubles per vector); Highway's polynomials within
+// their range, std::sin/std::cos for the lanes beyond it (or not finite), so that each value
+// depends only on its input and not on its place in the array.
+size_t SinCosTarget(const double* x, size_t n, double* s, double* c) {
+  const hn::ScalableTag<double> dd;
+  const size_t lanes = hn::Lanes(dd);
+  const auto limit = hn::Set(dd, kSinCosRange);
+  size_t i = 0;
+  for (; i + lanes <= n; i += lanes) {
+    const auto v = hn::LoadU(dd, x + i);
+    hn::StoreU(hn::Sin(dd, v), dd, s + i);
+    hn::StoreU(hn::Cos(dd, v), dd, c + i);
+    if (HWY_UNLIKELY(!hn::AllTrue(dd, hn::Abs(v) <= limit))) {
+      for (size_t k = i; k < i + lanes; ++k) {
+        if (!(std::abs(x[k]) <= kSinCosRange)) {
+          s[k] = std::sin(x[k]);
+          c[k] = std::cos(x[k]);
+        }
+      }
+    }
+  }
+  return i;
 }
 
 #if HWY_TARGET == HWY_EMU128 || HWY_TARGET == HWY_SCALAR
@@ -481,6 +506,7 @@ struct TargetKernels {
   size_t (*lbs)(const LinearSkinningJob& job, size_t begin, size_t end);
   size_t (*dqs)(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo);
   uint16_t (*max_index)(const uint16_t* v, size_t n);
+  size_t (*sin_cos)(const double* x, size_t n, double* s, double* c);
 };
 
 #if HWY_ARCH_X86  // the x86 targets below are the only ones built
@@ -508,15 +534,15 @@ bool CpuRunsAvx3() {
 // Best first.
 constexpr TargetKernels kBuilt[] = {
 #if HWY_TARGETS & HWY_AVX3
-    {HWY_AVX3, &CpuRunsAvx3, &N_AVX3::LbsTarget, &N_AVX3::DqsTarget, &N_AVX3::MaxIndexTarget},
+    {HWY_AVX3, &CpuRunsAvx3, &N_AVX3::LbsTarget, &N_AVX3::DqsTarget, &N_AVX3::MaxIndexTarget, &N_AVX3::SinCosTarget},
 #endif
 #if HWY_TARGETS & HWY_AVX2
-    {HWY_AVX2, &CpuRunsAvx2, &N_AVX2::LbsTarget, &N_AVX2::DqsTarget, &N_AVX2::MaxIndexTarget},
+    {HWY_AVX2, &CpuRunsAvx2, &N_AVX2::LbsTarget, &N_AVX2::DqsTarget, &N_AVX2::MaxIndexTarget, &N_AVX2::SinCosTarget},
 #endif
 #if HWY_TARGETS & HWY_SSE4
-    {HWY_SSE4, &CpuRunsSse4, &N_SSE4::LbsTarget, &N_SSE4::DqsTarget, &N_SSE4::MaxIndexTarget},
+    {HWY_SSE4, &CpuRunsSse4, &N_SSE4::LbsTarget, &N_SSE4::DqsTarget, &N_SSE4::MaxIndexTarget, &N_SSE4::SinCosTarget},
 #endif
-    {0, nullptr, nullptr, nullptr, nullptr},  // none: the scalar kernels
+    {0, nullptr, nullptr, nullptr, nullptr, nullptr},  // none: the scalar kernels
 };
 
 std::string_view TargetName(int64_t target) {
@@ -576,6 +602,24 @@ uint16_t MaxIndex(std::span<const uint16_t> v) {
 
 namespace mocap::skin {
 
+void SinCos(std::span<const double> x, double* s, double* c) {
+  const internal::TargetKernels& k = internal::Active();
+  if (!k.sin_cos) {
+    internal::SinCosScalar(x, s, c);
+    return;
+  }
+  const size_t done = k.sin_cos(x.data(), x.size(), s, c);
+  if (done == x.size()) return;
+  // The tail through the same kernel, in one padded vector: a value does not depend on its place.
+  constexpr size_t kPad = internal::kSinCosMaxLanes;
+  double px[kPad] = {}, ps[kPad], pc[kPad];
+  const size_t left = x.size() - done;
+  std::copy(x.begin() + static_cast<ptrdiff_t>(done), x.end(), px);
+  k.sin_cos(px, kPad, ps, pc);
+  std::copy(ps, ps + left, s + done);
+  std::copy(pc, pc + left, c + done);
+}
+
 std::vector<std::string_view> AvailableSimdTargets() {
   std::vector<std::string_view> names;
   for (const internal::TargetKernels* k : internal::CpuTargets()) names.push_back(internal::TargetName(k->target));
@@ -618,6 +662,7 @@ uint16_t MaxIndex(std::span<const uint16_t> v) {
 }  // namespace mocap::skin::internal
 
 namespace mocap::skin {
+void SinCos(std::span<const double> x, double* s, double* c) { internal::SinCosScalar(x, s, c); }
 std::vector<std::string_view> AvailableSimdTargets() { return {}; }
 bool ForceSimdTarget(std::string_view target) { return target.empty() || target == "scalar"; }
 }  // namespace mocap::skin

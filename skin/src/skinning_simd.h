@@ -6,6 +6,7 @@
 // and every CPU without SSE4.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "mocap/skin/skinning_jobs.h"
+#include "mocap/skin/vector_math.h"
 
 namespace mocap::skin::internal {
 
@@ -62,5 +64,16 @@ size_t DqsSimd(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVer
 // Largest value in `v` (0 when empty), vectorized where available: the jobs check every joint
 // index on each Run and this keeps that pass at memory speed.
 uint16_t MaxIndex(std::span<const uint16_t> v);
+
+// SinCos (vector_math.h): |x| up to this runs Highway's polynomials (their documented range).
+inline constexpr double kSinCosRange = 39000.0;
+// Doubles per vector of the widest target (AVX-512).
+inline constexpr size_t kSinCosMaxLanes = 8;
+inline void SinCosScalar(std::span<const double> x, double* s, double* c) {
+  for (size_t i = 0; i < x.size(); ++i) {
+    s[i] = std::sin(x[i]);
+    c[i] = std::cos(x[i]);
+  }
+}
 
 }  // namespace mocap::skin::internal

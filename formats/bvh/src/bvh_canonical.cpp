@@ -18,6 +18,7 @@
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/transform.h"
 #include "mocap/skin/parallel_ranges.h"
+#include "mocap/skin/vector_math.h"
 
 namespace mocap::formats {
 namespace {
@@ -25,10 +26,9 @@ namespace {
 using internal::NoteHugeValues;
 using internal::WithFile;
 
-// q * (rotation about `axis` by angle_rad), with the zero terms of the Hamilton product dropped.
-void MultiplyByAxisRotation(double q[4], int axis, double angle_rad) {
-  const double s = std::sin(0.5 * angle_rad);
-  const double c = std::cos(0.5 * angle_rad);
+// q * (rotation about `axis` by the angle whose half has sine s and cosine c), with the zero
+// terms of the Hamilton product dropped.
+void MultiplyByAxisRotation(double q[4], int axis, double s, double c) {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
   switch (axis) {
     case 0: q[0] = c * x + s * w; q[1] = c * y + s * z; q[2] = c * z - s * y; q[3] = c * w - s * x; break;
@@ -174,17 +174,37 @@ int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
 }
 
 // Motion rows [first, last) as unit rotations (composed in listed order) and translations, per
-// the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous).
+// the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous). The
+// sines and cosines of the rows' half angles come first, for all of them at once (vectorized:
+// skin::SinCos, its value for an angle the same wherever the angle is in the batch).
 void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skeleton& skeleton,
                  const std::vector<ChannelPlan>& plans, Clip& clip) {
   const size_t joint_count = doc.joints.size();
+  size_t per_frame = 0;
+  for (const ChannelPlan& plan : plans) per_frame += plan.rotations.size();
+  const size_t n = per_frame * static_cast<size_t>(last - first);
+  std::vector<double> buffer(3 * n);
+  double* const half = buffer.data();
+  double* const sines = half + n;
+  double* const cosines = sines + n;
+  for (int64_t f = first, k = 0; f < last; ++f) {
+    const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
+    for (const ChannelPlan& plan : plans) {
+      for (const auto& rotation : plan.rotations) half[k++] = 0.5 * (row[rotation.second] * kDegToRad);
+    }
+  }
+  skin::SinCos(std::span<const double>(half, n), sines, cosines);
+  size_t k = 0;
   for (int64_t f = first; f < last; ++f) {
     const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
     for (size_t j = 0; j < joint_count; ++j) {
       const ChannelPlan& plan = plans[j];
       const size_t out = clip.index(f, static_cast<int32_t>(j));
       double q[4] = {0.0, 0.0, 0.0, 1.0};
-      for (const auto& [axis, index] : plan.rotations) MultiplyByAxisRotation(q, axis, row[index] * kDegToRad);
+      for (const auto& rotation : plan.rotations) {
+        MultiplyByAxisRotation(q, rotation.first, sines[k], cosines[k]);
+        ++k;
+      }
       const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
       clip.rotations[out] = QuatFromXYZW(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
       if (plan.has_position) {

@@ -6,9 +6,11 @@
 #include <fast_float/fast_float.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <unordered_map>
 
 #include "bvh_internal.h"
@@ -16,6 +18,7 @@
 #include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
 #include "mocap/formats/bvh.h"
+#include "mocap/skin/parallel_ranges.h"
 
 namespace mocap::formats {
 namespace {
@@ -162,6 +165,54 @@ Keyword Classify(std::string_view t) {
   }
 }
 
+// One motion value as Parser::ReadValue reads it without a diagnostic (the plain-decimal path,
+// then fast_float; finite, followed by whitespace or the end), else null.
+const char* ReadCleanValue(const char* p, const char* end, double& out) {
+  if (const char* q = ParsePlainDecimal(p, end, out); q && (q == end || IsSpace(*q))) return q;
+  const auto result = fast_float::from_chars(p, end, out);
+  if (result.ec != std::errc() || (result.ptr < end && !IsSpace(*result.ptr)) || !std::isfinite(out)) return nullptr;
+  return result.ptr;
+}
+
+// The motion rows starting in [p, chunk_end) as ParseRows reads them when they draw no
+// diagnostic: `cc` values apart by horizontal space, each row ending at a line break or at
+// `end`, blank lines skipped. Appends them to `out` and returns where reading stopped: the first
+// row start at or past chunk_end, or the start of the first row that is anything else (a short,
+// long or cut row, a bad or '+' number, a second HIERARCHY), left for ParseRows and its messages.
+// No diagnostics: safe on several threads at once. `done` counts the bytes read, for progress.
+const char* ReadCleanRows(const char* p, const char* chunk_end, const char* end, uint32_t cc, std::vector<double>& out,
+                          std::atomic<size_t>& done) {
+  std::vector<double> row(cc);
+  const char* reported = p;
+  for (;;) {
+    while (p < end && IsSpace(*p)) ++p;
+    if (p >= chunk_end || p >= end) break;
+    const char* q = p;
+    for (uint32_t k = 0; k < cc; ++k) {
+      if (k > 0) {
+        const char* before = q;
+        while (q < end && IsHSpace(*q)) ++q;
+        if (q == before || q >= end || IsNewline(*q)) return p;
+      }
+      q = ReadCleanValue(q, end, row[k]);
+      if (!q) return p;
+    }
+    while (q < end && IsHSpace(*q)) ++q;
+    if (q < end && !IsNewline(*q)) return p;
+    out.insert(out.end(), row.begin(), row.end());
+    p = q;
+    if (p - reported >= (ptrdiff_t{1} << 16)) {
+      done += static_cast<size_t>(p - reported);
+      reported = p;
+    }
+  }
+  done += static_cast<size_t>(p - reported);
+  return p;
+}
+
+// Below this many bytes of rows a file is read on one thread (a worker costs more to start).
+constexpr size_t kParallelRowBytes = size_t{256} << 10;
+
 class Parser {
  public:
   Parser(std::string_view text, std::string_view file, const BvhParseOptions& options, Diagnostics& diagnostics)
@@ -240,6 +291,7 @@ class Parser {
   bool ParseFrameTime();
   bool ParseNoChannelMotion(const Token& frames_token, uint64_t declared, const char* p);
   bool ParseRows(const Token& frames_token, uint64_t declared, const char* p);
+  const char* ReadRowsInParallel(const char* p, int threads, uint64_t& rows, ProgressStage& progress);
   // How reading one motion row ended: complete, the last row cut short (dropped), or an error.
   enum class RowEnd { kComplete, kDropped, kFailed };
   RowEnd ReadRow(const char*& p, uint64_t row, double* out);
@@ -865,6 +917,11 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   const uint64_t max_rows = std::min<uint64_t>(options_.limits.max_frames, options_.limits.max_values / cc);
   ProgressStage progress("reading", end - p);
   const char* const rows_begin = p;
+  const int threads = skin::ResolveThreadCount(options_.threads);
+  if (!first_only && threads > 1 && static_cast<size_t>(end - p) >= kParallelRowBytes && plausible_rows(p) <= max_rows) {
+    p = ReadRowsInParallel(p, threads, rows, progress);
+    capacity_rows = std::max(capacity_rows, rows);  // grown past it: the next row checks the limit
+  }
   for (;;) {
     progress.Update(p - rows_begin);
     while (p < end && IsSpace(*p)) ++p;
@@ -900,6 +957,53 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
                 " complete motion rows are present; keeping " + std::to_string(rows));
   }
   return true;
+}
+
+// The clean rows from `p` on, in one chunk per worker (cut after line breaks): the first
+// chunk's straight into doc_.motion, the others' into their own buffers, appended in order.
+// Returns where the rows stop being clean (ReadCleanRows): the end, or the first row the serial
+// loop must read with its messages; `rows` counts the rows appended. Each value is parsed as
+// the serial loop parses it, so the document does not depend on the thread count.
+const char* Parser::ReadRowsInParallel(const char* p, int threads, uint64_t& rows, ProgressStage& progress) {
+  const char* const end = text_.data() + text_.size();
+  const uint32_t cc = doc_.channel_count;
+  const size_t chunks = static_cast<size_t>(threads);
+  std::vector<const char*> starts(chunks + 1, end);
+  starts[0] = p;
+  for (size_t i = 1; i < chunks; ++i) {
+    const char* cut = std::max(starts[i - 1], p + static_cast<ptrdiff_t>(static_cast<size_t>(end - p) / chunks * i));
+    const void* newline = std::memchr(cut, '\n', static_cast<size_t>(end - cut));
+    starts[i] = newline ? static_cast<const char*>(newline) + 1 : end;
+  }
+  std::vector<std::vector<double>> parts(chunks);
+  std::vector<const char*> stops(chunks);
+  for (size_t i = 1; i < chunks; ++i) {
+    // Sized as the file's share of the reserved rows, with some slack (they grow if need be).
+    const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
+    const size_t values = static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())) + 16 * cc;
+    parts[i].reserve(values);
+    AdviseHugePages(parts[i].data(), parts[i].capacity() * sizeof(double));
+    PopulateForWriting(parts[i].data(), parts[i].capacity() * sizeof(double));
+  }
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<size_t> done{0};
+  skin::ParallelRanges(chunks, threads, 1, [&](size_t begin, size_t last) {
+    for (size_t i = begin; i < last; ++i) {
+      std::vector<double>& out = i == 0 ? doc_.motion : parts[i];
+      stops[i] = ReadCleanRows(starts[i], starts[i + 1], end, cc, out, done);
+      if (std::this_thread::get_id() == caller) progress.Update(static_cast<int64_t>(done.load()));
+    }
+  });
+  rows = doc_.motion.size() / cc;
+  for (size_t i = 0; i < chunks; ++i) {
+    if (i > 0) {
+      doc_.motion.insert(doc_.motion.end(), parts[i].begin(), parts[i].end());
+      rows += parts[i].size() / cc;
+      std::vector<double>().swap(parts[i]);
+    }
+    if (stops[i] < starts[i + 1]) return stops[i];
+  }
+  return end;
 }
 
 // One motion row of channel_count values starting at `p` (moved past it).

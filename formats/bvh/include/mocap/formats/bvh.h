@@ -76,6 +76,9 @@ struct BvhParseOptions {
   // first_row_only), for callers that need the hierarchy, the timing and frame 0 (`info`,
   // `validate`): the rows of a 56 MB file are 55 MB of memory.
   ClipFrames rows = ClipFrames::kAll;
+  // The motion rows of a file past 256 KiB are read on this many workers (0: every core), each
+  // a share of the lines; the document (values, diagnostics, locations) does not depend on it.
+  int threads = 0;
 };
 
 // Parses BVH text. Lenient by default: recoverable problems are warnings with locations.

@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: MIT
+// The motion rows of a large BVH are read on several threads (BvhParseOptions::threads). The
+// document and every diagnostic must be those of one thread, for clean files and for each way
+// a row can go wrong wherever it falls (each thread's share, the cut between them, the end).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "mocap/formats/bvh.h"
+#include "test_data.h"
+
+namespace mocap::formats {
+namespace {
+
+constexpr const char* kHeader =
+    "HIERARCHY\n"
+    "ROOT Hips\n"
+    "{\n"
+    "\tOFFSET 0 0 0\n"
+    "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+    "\tJOINT Chest\n"
+    "\t{\n"
+    "\t\tOFFSET 0 5 0\n"
+    "\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
+    "\t\tEnd Site\n"
+    "\t\t{\n"
+    "\t\t\tOFFSET 0 3 0\n"
+    "\t\t}\n"
+    "\t}\n"
+    "}\n"
+    "MOTION\n";
+
+constexpr int kRows = 12000;  // about 700 KB of rows: past the parallel threshold (256 KiB)
+
+// Row r of the generated motion: 9 values of assorted forms (integers, decimals, exponents,
+// more digits than a double holds), all clean.
+std::string Row(int r) {
+  uint32_t state = 2654435761u * static_cast<uint32_t>(r + 1);
+  std::string row;
+  for (int k = 0; k < 9; ++k) {
+    state = state * 1664525u + 1013904223u;
+    const int v = static_cast<int>(state >> 8) % 200000 - 100000;
+    if (k) row += ' ';
+    switch ((state >> 4) % 4) {
+      case 0: row += std::to_string(v); break;
+      case 1: row += std::to_string(v / 1000) + "." + std::to_string(std::abs(v) % 1000); break;
+      case 2: row += std::to_string(v) + "e-3"; break;
+      default: row += "0." + std::to_string(std::abs(v)) + "123456789012345678"; break;
+    }
+  }
+  return row;
+}
+
+std::string Lines(int first, int last, const char* newline = "\n") {
+  std::string out;
+  for (int r = first; r < last; ++r) out += Row(r) + newline;
+  return out;
+}
+
+std::string Document(const std::string& rows, int declared = kRows) {
+  return std::string(kHeader) + "Frames: " + std::to_string(declared) + "\nFrame Time: 0.0083333\n" + rows;
+}
+
+ParseResult<BvhDocument> ParseWith(const std::string& text, int threads) {
+  BvhParseOptions options;
+  options.threads = threads;
+  return ParseBvh(text, "t.bvh", options);
+}
+
+// `text` parsed on 2, 3 and 4 threads gives one thread's document, bit for bit, and the same
+// diagnostics (text, locations). Returns the one-thread result for further checks.
+ParseResult<BvhDocument> ExpectSameOnEveryThreadCount(const std::string& text, const std::string& what) {
+  auto one = ParseWith(text, 1);
+  for (int threads : {2, 3, 4}) {
+    const auto many = ParseWith(text, threads);
+    EXPECT_EQ(many.diagnostics.FormatAll(), one.diagnostics.FormatAll()) << what << ", " << threads << " threads";
+    EXPECT_EQ(many.ok(), one.ok()) << what;
+    if (!many.ok() || !one.ok()) continue;
+    EXPECT_EQ(many.value->frame_count, one.value->frame_count) << what;
+    EXPECT_EQ(many.value->motion.size(), one.value->motion.size()) << what << ", " << threads << " threads";
+    if (many.value->motion.size() != one.value->motion.size()) continue;
+    EXPECT_EQ(std::memcmp(many.value->motion.data(), one.value->motion.data(), one.value->motion.size() * sizeof(double)), 0)
+        << what << ", " << threads << " threads";
+  }
+  return one;
+}
+
+TEST(BvhParallel, CleanRowsAreTheOneThreadDocument) {
+  const auto r = ExpectSameOnEveryThreadCount(Document(Lines(0, kRows)), "clean");
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  EXPECT_EQ(r.value->frame_count, kRows);
+  EXPECT_TRUE(r.diagnostics.empty()) << r.diagnostics.FormatAll();
+  // Spot values against their text, read independently of the parser.
+  for (int row : {0, kRows / 2, kRows - 1}) {
+    const std::string text = Row(row);
+    const double first = std::strtod(text.c_str(), nullptr);
+    EXPECT_EQ(r.value->motion[static_cast<size_t>(row) * 9], first) << text;
+  }
+}
+
+TEST(BvhParallel, LineEndingsBlankLinesAndSpacing) {
+  ExpectSameOnEveryThreadCount(Document(Lines(0, kRows, "\r\n")), "CRLF");
+  ExpectSameOnEveryThreadCount(Document(Lines(0, kRows, "\r")), "CR only");
+  std::string spaced = Lines(0, kRows / 2) + "\n\n  \t\n" + Lines(kRows / 2, kRows - 7, "  \t\n") + "\n\n" +
+                       Lines(kRows - 7, kRows, "\n\n");
+  const auto r = ExpectSameOnEveryThreadCount(Document(spaced), "blank lines and trailing space");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.value->frame_count, kRows);
+  const std::string no_final_newline = Lines(0, kRows);
+  ExpectSameOnEveryThreadCount(Document(no_final_newline.substr(0, no_final_newline.size() - 1)), "no final newline");
+}
+
+// A row that only the serial reader may judge, placed at several points of the file: each
+// thread's share starts somewhere in these.
+TEST(BvhParallel, EveryRowProblemIsReportedAsOnOneThread) {
+  const struct {
+    const char* what;
+    std::string row;
+  } cases[] = {
+      {"bad number", "1 2 3 4 x5 6 7 8 9"},
+      {"leading plus", "+1 2 3 4 5 6 7 8 +9"},
+      {"non-finite", "1 2 3 4 5 6 7 8 1e999"},
+      {"short row", "1 2 3 4 5 6 7 8"},
+      {"long row", "1 2 3 4 5 6 7 8 9 10"},
+      {"row over two lines", "1 2 3 4 5\n6 7 8 9"},
+      {"no space between values", "1 2 3 4 5 6 7 8-9"},
+      {"second hierarchy", std::string(kHeader) + "Frames: 1\nFrame Time: 0.1"},
+      {"nul byte", std::string("1 2 3 4 5 6 7 8 \0", 17)},
+  };
+  for (const auto& c : cases) {
+    for (int at : {1, kRows / 3, kRows / 2, kRows / 2 + 1, 2 * kRows / 3, kRows - 1}) {
+      const std::string rows = Lines(0, at) + c.row + "\n" + Lines(at + 1, kRows);
+      const auto r = ExpectSameOnEveryThreadCount(Document(rows), std::string(c.what) + " at row " + std::to_string(at));
+      if (std::string(c.what) == "leading plus") {
+        EXPECT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+      } else {
+        EXPECT_FALSE(r.diagnostics.empty()) << c.what;
+      }
+    }
+  }
+}
+
+TEST(BvhParallel, TheLastRowCutShortAndTheFrameCount) {
+  const std::string rows = Lines(0, kRows);
+  const auto cut = ExpectSameOnEveryThreadCount(Document(rows + "1 2 3 4"), "last row short");
+  ASSERT_TRUE(cut.ok());
+  EXPECT_EQ(cut.value->frame_count, kRows);
+  ExpectSameOnEveryThreadCount(Document(rows + "1 2 3 4 5 6 7 8 -"), "last row cut in a number");
+  ExpectSameOnEveryThreadCount(Document(rows, kRows - 100), "more rows than declared");
+  ExpectSameOnEveryThreadCount(Document(rows, kRows * 3), "fewer rows than declared");
+  Limits limits;
+  limits.max_frames = kRows - 1;
+  BvhParseOptions options;
+  options.limits = limits;
+  options.threads = 2;
+  const auto limited = ParseBvh(Document(rows, kRows - 1), "t.bvh", options);
+  options.threads = 1;
+  const auto limited_one = ParseBvh(Document(rows, kRows - 1), "t.bvh", options);
+  EXPECT_FALSE(limited.ok());
+  EXPECT_EQ(limited.diagnostics.FormatAll(), limited_one.diagnostics.FormatAll());
+}
+
+// A real capture: CMU 01_01 (2 MB) on two threads.
+TEST(BvhParallel, RealCaptureIsTheOneThreadDocument) {
+  const std::string text = test::ReadText(test::SharedData() / "bvh/cmu_cgspeed/01_01.bvh");
+  const auto r = ExpectSameOnEveryThreadCount(text, "01_01.bvh");
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r.value->frame_count, 2000);
+}
+
+}  // namespace
+}  // namespace mocap::formats
