@@ -112,19 +112,27 @@ void TimeInput(benchmark::State& state, const char* error, Run run) {
   Counters(state, text, scope.PeakMiB());
 }
 
+// Second argument: worker threads (0: every core), for the rows and the canonical conversion.
+mocap::formats::BvhParseOptions ParseOptions(const benchmark::State& state) {
+  mocap::formats::BvhParseOptions options;
+  options.threads = static_cast<int>(state.range(1));
+  return options;
+}
+
 void BM_BvhParseDocument(benchmark::State& state) {
-  TimeInput(state, "parse failed", [](const std::string& text) {
-    auto result = ParseBvh(text, "01_01.bvh", {});
+  TimeInput(state, "parse failed", [&](const std::string& text) {
+    auto result = ParseBvh(text, "01_01.bvh", ParseOptions(state));
     benchmark::DoNotOptimize(result);
     return result.ok();
   });
 }
 
 void BM_BvhParseAndCanonical(benchmark::State& state) {
-  TimeInput(state, "parse failed", [](const std::string& text) {
-    auto result = ParseBvh(text, "01_01.bvh", {});
+  TimeInput(state, "parse failed", [&](const std::string& text) {
+    auto result = ParseBvh(text, "01_01.bvh", ParseOptions(state));
     if (!result.ok()) return false;
-    auto motion = mocap::formats::ToCanonical(*result.value, "01_01.bvh");
+    auto motion = mocap::formats::ToCanonical(*result.value, "01_01.bvh", mocap::formats::ClipFrames::kAll,
+                                              static_cast<int>(state.range(1)));
     benchmark::DoNotOptimize(motion);
     return motion.ok();
   });
@@ -139,18 +147,18 @@ void BM_AssimpBvhImport(benchmark::State& state) {
   });
 }
 
-BENCHMARK(BM_BvhParseDocument)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_BvhParseAndCanonical)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BvhParseDocument)->ArgsProduct({{0, 1}, {1, 0}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BvhParseAndCanonical)->ArgsProduct({{0, 1}, {1, 0}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AssimpBvhImport)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
-// Console output plus, at the end, Assimp time / our time for each input.
+// Console output plus, at the end, Assimp time / our time for each input and thread count (wall
+// time: with several threads the CPU time counted is the calling thread's alone).
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
       if (run.iterations > 0 && !run.error_occurred) {
         times_[run.benchmark_name()] = run.GetAdjustedRealTime();
-        cpu_times_[run.benchmark_name()] = run.GetAdjustedCPUTime();
       }
     }
     ConsoleReporter::ReportRuns(runs);
@@ -161,12 +169,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const auto assimp = times_.find(std::string("BM_AssimpBvhImport/") + arg + "/min_time:1.000");
       if (assimp == times_.end()) continue;
       for (const char* ours : {"BM_BvhParseDocument/", "BM_BvhParseAndCanonical/"}) {
-        const std::string name = std::string(ours) + arg;
-        const auto it = times_.find(name);
-        if (it != times_.end() && it->second > 0 && cpu_times_[name] > 0) {
-          std::printf("ratio assimp/%s (%s): %.1fx real time, %.1fx cpu time\n", name.c_str(),
-                      arg[0] == '0' ? "01_01.bvh" : "01_01.bvh x4", assimp->second / it->second,
-                      cpu_times_[assimp->first] / cpu_times_[name]);
+        for (const char* threads : {"/1", "/0"}) {
+          const std::string name = std::string(ours) + arg + threads;
+          const auto it = times_.find(name);
+          if (it == times_.end() || !(it->second > 0)) continue;
+          std::printf("ratio assimp/%s (%s, %s): %.1fx real time\n", name.c_str(), arg[0] == '0' ? "01_01.bvh" : "01_01.bvh x4",
+                      threads[1] == '1' ? "one thread" : "every core", assimp->second / it->second);
         }
       }
     }
@@ -174,7 +182,6 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
  private:
   std::map<std::string, double> times_;
-  std::map<std::string, double> cpu_times_;
 };
 
 }  // namespace

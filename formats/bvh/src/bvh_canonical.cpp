@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -120,22 +121,42 @@ bool BuildSkeleton(const BvhDocument& doc, std::string_view file_name, Skeleton&
   return true;
 }
 
+// Per channel, the first frame of the rows whose value's magnitude exceeds kBvhHugeValue (-1:
+// none) and that value, as ParseBvh notes them for a document of the first row alone. The rows
+// are scanned on `threads` workers in ranges; per channel the earliest range's find is kept.
+void NoteHugeRows(const BvhDocument& doc, int threads, std::vector<int64_t>& noted_frame, std::vector<double>& noted_value) {
+  const size_t cc = doc.channel_count;
+  noted_frame.assign(cc, -1);
+  noted_value.assign(cc, 0.0);
+  std::mutex merge;
+  skin::ParallelRanges(static_cast<size_t>(doc.frame_count), threads, 4096, [&](size_t begin, size_t end) {
+    std::vector<int64_t> frame(cc, -1);
+    std::vector<double> value(cc, 0.0);
+    for (size_t f = begin; f < end; ++f) {
+      const std::span<const double> row = std::span<const double>(doc.motion).subspan(f * cc, cc);
+      bool any = false;  // one vectorizable test per row first: rows with huge values are rare
+      for (double v : row) any |= std::abs(v) > kBvhHugeValue;
+      if (any) NoteHugeValues(row, static_cast<int64_t>(f), frame, value);
+    }
+    const std::lock_guard<std::mutex> lock(merge);
+    for (size_t k = 0; k < cc; ++k) {
+      if (frame[k] >= 0 && (noted_frame[k] < 0 || frame[k] < noted_frame[k])) {
+        noted_frame[k] = frame[k];
+        noted_value[k] = value[k];
+      }
+    }
+  });
+}
+
 // Warns once per joint, at its first frame with one, of a rotation beyond 1e6 degrees, where
 // sin/cos of the angle lose all precision. Every frame is scanned, converted or not: from what
 // the parser noted of the rows for a document of the first row alone, else from the rows. The
 // warnings come in frame order, joint order within a frame.
 void ReportExtremeRotations(const BvhDocument& doc, std::string_view file_name, const std::vector<ChannelPlan>& plans,
-                            Diagnostics& diag) {
+                            int threads, Diagnostics& diag) {
   std::vector<int64_t> noted_frame;
   std::vector<double> noted_value;
-  if (!doc.first_row_only) {
-    noted_frame.assign(doc.channel_count, -1);
-    noted_value.assign(doc.channel_count, 0.0);
-    for (int64_t f = 0; f < doc.frame_count; ++f) {
-      NoteHugeValues(std::span<const double>(doc.motion).subspan(static_cast<size_t>(f) * doc.channel_count, doc.channel_count),
-                     f, noted_frame, noted_value);
-    }
-  }
+  if (!doc.first_row_only) NoteHugeRows(doc, threads, noted_frame, noted_value);
   const std::vector<int64_t>& first_frame = doc.first_row_only ? doc.first_huge_frame : noted_frame;
   const std::vector<double>& first_value = doc.first_row_only ? doc.first_huge_value : noted_value;
   // Per joint, the earliest of its rotation channels' (the first listed on a tie).
@@ -177,14 +198,15 @@ int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
 // the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous). The
 // sines and cosines of the rows' half angles come first, for all of them at once (vectorized:
 // skin::SinCos, its value for an angle the same wherever the angle is in the batch).
+// `scratch` holds the angles and their sines and cosines (reused by the caller across calls).
 void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skeleton& skeleton,
-                 const std::vector<ChannelPlan>& plans, Clip& clip) {
+                 const std::vector<ChannelPlan>& plans, std::vector<double>& scratch, Clip& clip) {
   const size_t joint_count = doc.joints.size();
   size_t per_frame = 0;
   for (const ChannelPlan& plan : plans) per_frame += plan.rotations.size();
   const size_t n = per_frame * static_cast<size_t>(last - first);
-  std::vector<double> buffer(3 * n);
-  double* const half = buffer.data();
+  if (scratch.size() < 3 * n) scratch.resize(3 * n);
+  double* const half = scratch.data();
   double* const sines = half + n;
   double* const cosines = sines + n;
   for (int64_t f = first, k = 0; f < last; ++f) {
@@ -205,8 +227,9 @@ void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skel
         MultiplyByAxisRotation(q, rotation.first, sines[k], cosines[k]);
         ++k;
       }
-      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-      clip.rotations[out] = QuatFromXYZW(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
+      // One division: four were a quarter of the conversion's time (within an ulp of them).
+      const double inv_norm = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      clip.rotations[out] = QuatFromXYZW(q[0] * inv_norm, q[1] * inv_norm, q[2] * inv_norm, q[3] * inv_norm);
       if (plan.has_position) {
         Vec3 t = Vec3::Zero();
         for (int a = 0; a < 3; ++a) {
@@ -298,9 +321,10 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
   std::atomic<int64_t> done{0};
   skin::ParallelRanges(static_cast<size_t>(frame_count), threads, kFramesPerRange, [&](size_t begin, size_t end) {
     // In steps of kFramesPerReport, so that the caller's bar moves in small steps.
+    std::vector<double> scratch;
     for (size_t b = begin; b < end; b += kFramesPerReport) {
       const size_t e = std::min(end, b + kFramesPerReport);
-      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), skeleton, plans, clip);
+      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), skeleton, plans, scratch, clip);
       if (release) release->Converted(b * row_bytes, e * row_bytes);
       const int64_t now = done.fetch_add(static_cast<int64_t>(e - b)) + static_cast<int64_t>(e - b);
       if (std::this_thread::get_id() == caller) progress.Update(now);
@@ -475,7 +499,7 @@ ParseResult<Motion> Canonical(const BvhDocument& doc, std::string_view file_name
     diag.Error(DiagCode::kBvhDuplicateName, file_only, "invalid skeleton: " + problem);
     return result;
   }
-  ReportExtremeRotations(doc, file_name, plans, diag);
+  ReportExtremeRotations(doc, file_name, plans, threads, diag);
   FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, threads, release_rows, motion.clip);
   result.value = std::move(motion);
   return result;

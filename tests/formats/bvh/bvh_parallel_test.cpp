@@ -162,6 +162,39 @@ TEST(BvhParallel, TheLastRowCutShortAndTheFrameCount) {
   EXPECT_EQ(limited.diagnostics.FormatAll(), limited_one.diagnostics.FormatAll());
 }
 
+// The canonical conversion scans every row for extreme rotations in ranges on its workers: the
+// warnings (first frame per joint, in frame order) and the clip are those of one thread.
+TEST(BvhParallel, ExtremeRotationWarningsAndTheClipDoNotDependOnThreads) {
+  std::string rows = Lines(0, kRows);
+  auto put = [&](int row, const std::string& text) {
+    size_t at = 0;
+    for (int r = 0; r < row; ++r) at = rows.find('\n', at) + 1;
+    rows.replace(at, rows.find('\n', at) - at, text);
+  };
+  put(kRows - 3, "1 2 3 4 5 6 7 8 -3e7");   // Chest, late
+  put(kRows / 2 + 5, "1 2 3 9e6 5 6 7 8 9");  // Hips
+  put(kRows / 2 + 9, "1 2 3 4 5 6 2e8 8 9");  // Chest, earlier than the first
+  put(100, "5e9 2 3 4 5 6 7 8 9");            // a translation: not warned of
+  const auto doc = ParseWith(Document(rows), 1);
+  ASSERT_TRUE(doc.ok()) << doc.diagnostics.FormatAll();
+  const auto one = ToCanonical(*doc.value, "t.bvh", ClipFrames::kAll, 1);
+  ASSERT_TRUE(one.ok());
+  const std::string report = one.diagnostics.FormatAll();
+  EXPECT_NE(report.find("joint 'Hips' frame " + std::to_string(kRows / 2 + 5)), std::string::npos) << report;
+  EXPECT_NE(report.find("joint 'Chest' frame " + std::to_string(kRows / 2 + 9)), std::string::npos) << report;
+  EXPECT_EQ(report.find("frame 100:"), std::string::npos) << report;
+  for (int threads : {2, 3, 4}) {
+    const auto many = ToCanonical(*doc.value, "t.bvh", ClipFrames::kAll, threads);
+    ASSERT_TRUE(many.ok());
+    EXPECT_EQ(many.diagnostics.FormatAll(), report) << threads;
+    const Clip& a = one.value->clip;
+    const Clip& b = many.value->clip;
+    ASSERT_EQ(a.rotations.size(), b.rotations.size());
+    EXPECT_EQ(std::memcmp(a.rotations.data(), b.rotations.data(), a.rotations.size() * sizeof(Quat)), 0) << threads;
+    EXPECT_EQ(std::memcmp(a.translations.data(), b.translations.data(), a.translations.size() * sizeof(Vec3)), 0) << threads;
+  }
+}
+
 // A real capture: CMU 01_01 (2 MB) on two threads.
 TEST(BvhParallel, RealCaptureIsTheOneThreadDocument) {
   const std::string text = test::ReadText(test::SharedData() / "bvh/cmu_cgspeed/01_01.bvh");
