@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <span>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -176,12 +177,13 @@ const char* ReadCleanValue(const char* p, const char* end, double& out) {
 
 // The motion rows starting in [p, chunk_end) as ParseRows reads them when they draw no
 // diagnostic: `cc` values apart by horizontal space, each row ending at a line break or at
-// `end`, blank lines skipped. Appends them to `out` and returns where reading stopped: the first
-// row start at or past chunk_end, or the start of the first row that is anything else (a short,
-// long or cut row, a bad or '+' number, a second HIERARCHY), left for ParseRows and its messages.
-// No diagnostics: safe on several threads at once. `done` counts the bytes read, for progress.
-const char* ReadCleanRows(const char* p, const char* chunk_end, const char* end, uint32_t cc, std::vector<double>& out,
-                          std::atomic<size_t>& done) {
+// `end`, blank lines skipped. Hands each to on_row(values) and returns where reading stopped: the
+// first row start at or past chunk_end, or the start of the first row that is anything else (a
+// short, long or cut row, a bad or '+' number, a second HIERARCHY), left for ParseRows and its
+// messages. No diagnostics: safe on several threads at once. `done` counts the bytes read.
+template <class OnRow>
+const char* ReadCleanRows(const char* p, const char* chunk_end, const char* end, uint32_t cc, std::atomic<size_t>& done,
+                          OnRow&& on_row) {
   std::vector<double> row(cc);
   const char* reported = p;
   for (;;) {
@@ -199,7 +201,7 @@ const char* ReadCleanRows(const char* p, const char* chunk_end, const char* end,
     }
     while (q < end && IsHSpace(*q)) ++q;
     if (q < end && !IsNewline(*q)) return p;
-    out.insert(out.end(), row.begin(), row.end());
+    on_row(std::span<const double>(row));
     p = q;
     if (p - reported >= (ptrdiff_t{1} << 16)) {
       done += static_cast<size_t>(p - reported);
@@ -291,7 +293,7 @@ class Parser {
   bool ParseFrameTime();
   bool ParseNoChannelMotion(const Token& frames_token, uint64_t declared, const char* p);
   bool ParseRows(const Token& frames_token, uint64_t declared, const char* p);
-  const char* ReadRowsInParallel(const char* p, int threads, uint64_t& rows, ProgressStage& progress);
+  const char* ReadRowsInParallel(const char* p, int threads, bool first_only, uint64_t& rows, ProgressStage& progress);
   // How reading one motion row ended: complete, the last row cut short (dropped), or an error.
   enum class RowEnd { kComplete, kDropped, kFailed };
   RowEnd ReadRow(const char*& p, uint64_t row, double* out);
@@ -918,8 +920,8 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   ProgressStage progress("reading", end - p);
   const char* const rows_begin = p;
   const int threads = skin::ResolveThreadCount(options_.threads);
-  if (!first_only && threads > 1 && static_cast<size_t>(end - p) >= kParallelRowBytes && plausible_rows(p) <= max_rows) {
-    p = ReadRowsInParallel(p, threads, rows, progress);
+  if (threads > 1 && static_cast<size_t>(end - p) >= kParallelRowBytes && plausible_rows(p) <= max_rows) {
+    p = ReadRowsInParallel(p, threads, first_only, rows, progress);
     capacity_rows = std::max(capacity_rows, rows);  // grown past it: the next row checks the limit
   }
   for (;;) {
@@ -959,49 +961,75 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   return true;
 }
 
-// The clean rows from `p` on, in one chunk per worker (cut after line breaks): the first
-// chunk's straight into doc_.motion, the others' into their own buffers, appended in order.
-// Returns where the rows stop being clean (ReadCleanRows): the end, or the first row the serial
-// loop must read with its messages; `rows` counts the rows appended. Each value is parsed as
-// the serial loop parses it, so the document does not depend on the thread count.
-const char* Parser::ReadRowsInParallel(const char* p, int threads, uint64_t& rows, ProgressStage& progress) {
+// The clean rows from `p` on, in one share of the lines per worker (cut after line breaks).
+// Stored rows: the first share's straight into doc_.motion, the others' into their own buffers,
+// appended in order. First row only: row 0 stored, and per share the first huge value of each
+// channel (NoteHugeValues), merged in order. Returns where the rows stop being clean
+// (ReadCleanRows): the end, or the first row the serial loop must read with its messages; `rows`
+// counts the rows read. Each value is parsed as the serial loop parses it, so the document does
+// not depend on the thread count.
+const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_only, uint64_t& rows, ProgressStage& progress) {
   const char* const end = text_.data() + text_.size();
   const uint32_t cc = doc_.channel_count;
-  const size_t chunks = static_cast<size_t>(threads);
-  std::vector<const char*> starts(chunks + 1, end);
+  const size_t shares = static_cast<size_t>(threads);
+  std::vector<const char*> starts(shares + 1, end);
   starts[0] = p;
-  for (size_t i = 1; i < chunks; ++i) {
-    const char* cut = std::max(starts[i - 1], p + static_cast<ptrdiff_t>(static_cast<size_t>(end - p) / chunks * i));
+  for (size_t i = 1; i < shares; ++i) {
+    const char* cut = std::max(starts[i - 1], p + static_cast<ptrdiff_t>(static_cast<size_t>(end - p) / shares * i));
     const void* newline = std::memchr(cut, '\n', static_cast<size_t>(end - cut));
     starts[i] = newline ? static_cast<const char*>(newline) + 1 : end;
   }
-  std::vector<std::vector<double>> parts(chunks);
-  std::vector<const char*> stops(chunks);
-  for (size_t i = 1; i < chunks; ++i) {
-    // Sized as the file's share of the reserved rows, with some slack (they grow if need be).
-    const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
-    const size_t values = static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())) + 16 * cc;
-    parts[i].reserve(values);
-    AdviseHugePages(parts[i].data(), parts[i].capacity() * sizeof(double));
-    PopulateForWriting(parts[i].data(), parts[i].capacity() * sizeof(double));
+  struct Share {
+    std::vector<double> values;
+    uint64_t rows = 0;
+    std::vector<int64_t> huge_frame;  // first-row-only documents
+    std::vector<double> huge_value;
+    const char* stop = nullptr;
+  };
+  std::vector<Share> parts(shares);
+  for (size_t i = 0; i < shares; ++i) {
+    if (first_only) {
+      parts[i].huge_frame.assign(cc, -1);
+      parts[i].huge_value.assign(cc, 0.0);
+    } else if (i > 0) {
+      // Sized as the share's part of the reserved rows, with some slack (they grow if need be).
+      const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
+      std::vector<double>& values = parts[i].values;
+      values.reserve(static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())) + 16 * cc);
+      AdviseHugePages(values.data(), values.capacity() * sizeof(double));
+      PopulateForWriting(values.data(), values.capacity() * sizeof(double));
+    }
   }
   const std::thread::id caller = std::this_thread::get_id();
   std::atomic<size_t> done{0};
-  skin::ParallelRanges(chunks, threads, 1, [&](size_t begin, size_t last) {
+  skin::ParallelRanges(shares, threads, 1, [&](size_t begin, size_t last) {
     for (size_t i = begin; i < last; ++i) {
-      std::vector<double>& out = i == 0 ? doc_.motion : parts[i];
-      stops[i] = ReadCleanRows(starts[i], starts[i + 1], end, cc, out, done);
+      Share& part = parts[i];
+      std::vector<double>& out = i == 0 ? doc_.motion : part.values;
+      part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, done, [&](std::span<const double> row) {
+        if (!first_only || (i == 0 && part.rows == 0)) out.insert(out.end(), row.begin(), row.end());
+        if (first_only) internal::NoteHugeValues(row, static_cast<int64_t>(part.rows), part.huge_frame, part.huge_value);
+        ++part.rows;
+      });
       if (std::this_thread::get_id() == caller) progress.Update(static_cast<int64_t>(done.load()));
     }
   });
-  rows = doc_.motion.size() / cc;
-  for (size_t i = 0; i < chunks; ++i) {
-    if (i > 0) {
-      doc_.motion.insert(doc_.motion.end(), parts[i].begin(), parts[i].end());
-      rows += parts[i].size() / cc;
-      std::vector<double>().swap(parts[i]);
+  rows = 0;
+  for (size_t i = 0; i < shares; ++i) {
+    Share& part = parts[i];
+    if (first_only) {
+      for (size_t k = 0; k < cc; ++k) {
+        if (part.huge_frame[k] >= 0 && doc_.first_huge_frame[k] < 0) {
+          doc_.first_huge_frame[k] = static_cast<int64_t>(rows) + part.huge_frame[k];
+          doc_.first_huge_value[k] = part.huge_value[k];
+        }
+      }
+    } else if (i > 0) {
+      doc_.motion.insert(doc_.motion.end(), part.values.begin(), part.values.end());
+      std::vector<double>().swap(part.values);
     }
-    if (stops[i] < starts[i + 1]) return stops[i];
+    rows += part.rows;
+    if (part.stop < starts[i + 1]) return part.stop;
   }
   return end;
 }

@@ -63,15 +63,33 @@ std::string Document(const std::string& rows, int declared = kRows) {
   return std::string(kHeader) + "Frames: " + std::to_string(declared) + "\nFrame Time: 0.0083333\n" + rows;
 }
 
-ParseResult<BvhDocument> ParseWith(const std::string& text, int threads) {
+ParseResult<BvhDocument> ParseWith(const std::string& text, int threads, ClipFrames rows = ClipFrames::kAll) {
   BvhParseOptions options;
   options.threads = threads;
+  options.rows = rows;
   return ParseBvh(text, "t.bvh", options);
+}
+
+// The same with the first row alone stored (`info`, `validate`): the row, the count and what
+// is noted of huge values.
+void ExpectSameFirstRowOnEveryThreadCount(const std::string& text, const std::string& what) {
+  const auto one = ParseWith(text, 1, ClipFrames::kFirst);
+  for (int threads : {2, 3, 4}) {
+    const auto many = ParseWith(text, threads, ClipFrames::kFirst);
+    EXPECT_EQ(many.diagnostics.FormatAll(), one.diagnostics.FormatAll()) << what << ", first row, " << threads << " threads";
+    EXPECT_EQ(many.ok(), one.ok()) << what;
+    if (!many.ok() || !one.ok()) continue;
+    EXPECT_EQ(many.value->frame_count, one.value->frame_count) << what;
+    EXPECT_EQ(many.value->motion, one.value->motion) << what << ", first row, " << threads << " threads";
+    EXPECT_EQ(many.value->first_huge_frame, one.value->first_huge_frame) << what << ", " << threads << " threads";
+    EXPECT_EQ(many.value->first_huge_value, one.value->first_huge_value) << what << ", " << threads << " threads";
+  }
 }
 
 // `text` parsed on 2, 3 and 4 threads gives one thread's document, bit for bit, and the same
 // diagnostics (text, locations). Returns the one-thread result for further checks.
 ParseResult<BvhDocument> ExpectSameOnEveryThreadCount(const std::string& text, const std::string& what) {
+  ExpectSameFirstRowOnEveryThreadCount(text, what);
   auto one = ParseWith(text, 1);
   for (int threads : {2, 3, 4}) {
     const auto many = ParseWith(text, threads);
@@ -175,6 +193,14 @@ TEST(BvhParallel, ExtremeRotationWarningsAndTheClipDoNotDependOnThreads) {
   put(kRows / 2 + 5, "1 2 3 9e6 5 6 7 8 9");  // Hips
   put(kRows / 2 + 9, "1 2 3 4 5 6 2e8 8 9");  // Chest, earlier than the first
   put(100, "5e9 2 3 4 5 6 7 8 9");            // a translation: not warned of
+  ExpectSameFirstRowOnEveryThreadCount(Document(rows), "huge values");
+  const auto first = ParseWith(Document(rows), 2, ClipFrames::kFirst);
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first.value->first_huge_frame[3], kRows / 2 + 5);
+  EXPECT_EQ(first.value->first_huge_value[3], 9e6);
+  EXPECT_EQ(first.value->first_huge_frame[6], kRows / 2 + 9);
+  EXPECT_EQ(first.value->first_huge_frame[8], kRows - 3);
+  EXPECT_EQ(first.value->first_huge_frame[0], 100);
   const auto doc = ParseWith(Document(rows), 1);
   ASSERT_TRUE(doc.ok()) << doc.diagnostics.FormatAll();
   const auto one = ToCanonical(*doc.value, "t.bvh", ClipFrames::kAll, 1);
