@@ -180,10 +180,11 @@ const char* ReadCleanValue(const char* p, const char* end, double& out) {
 // `end`, blank lines skipped. Hands each to on_row(values) and returns where reading stopped: the
 // first row start at or past chunk_end, or the start of the first row that is anything else (a
 // short, long or cut row, a bad or '+' number, a second HIERARCHY), left for ParseRows and its
-// messages. No diagnostics: safe on several threads at once. `done` counts the bytes read.
-template <class OnRow>
-const char* ReadCleanRows(const char* p, const char* chunk_end, const char* end, uint32_t cc, std::atomic<size_t>& done,
-                          OnRow&& on_row) {
+// messages. No diagnostics: safe on several threads at once. on_read(bytes) is told of the bytes
+// read every 16 KiB or so, for progress.
+template <class OnRow, class OnRead>
+const char* ReadCleanRows(const char* p, const char* chunk_end, const char* end, uint32_t cc, OnRow&& on_row,
+                          OnRead&& on_read) {
   std::vector<double> row(cc);
   const char* reported = p;
   for (;;) {
@@ -203,12 +204,12 @@ const char* ReadCleanRows(const char* p, const char* chunk_end, const char* end,
     if (q < end && !IsNewline(*q)) return p;
     on_row(std::span<const double>(row));
     p = q;
-    if (p - reported >= (ptrdiff_t{1} << 16)) {
-      done += static_cast<size_t>(p - reported);
+    if (p - reported >= (ptrdiff_t{1} << 14)) {
+      on_read(static_cast<size_t>(p - reported));
       reported = p;
     }
   }
-  done += static_cast<size_t>(p - reported);
+  on_read(static_cast<size_t>(p - reported));
   return p;
 }
 
@@ -1006,12 +1007,17 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
     for (size_t i = begin; i < last; ++i) {
       Share& part = parts[i];
       std::vector<double>& out = i == 0 ? doc_.motion : part.values;
-      part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, done, [&](std::span<const double> row) {
+      const bool reporting = std::this_thread::get_id() == caller;  // a stage belongs to its thread
+      auto on_row = [&](std::span<const double> row) {
         if (!first_only || (i == 0 && part.rows == 0)) out.insert(out.end(), row.begin(), row.end());
         if (first_only) internal::NoteHugeValues(row, static_cast<int64_t>(part.rows), part.huge_frame, part.huge_value);
         ++part.rows;
-      });
-      if (std::this_thread::get_id() == caller) progress.Update(static_cast<int64_t>(done.load()));
+      };
+      auto on_read = [&](size_t bytes) {
+        const size_t now = done.fetch_add(bytes) + bytes;
+        if (reporting) progress.Update(static_cast<int64_t>(now));
+      };
+      part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
     }
   });
   rows = 0;
