@@ -75,6 +75,17 @@ endif()
 # The symbol test (no_shell_test.cpp) lists the binary's symbols with the toolchain's nm.
 target_compile_definitions(mocap_cli_tests PRIVATE MOCAP_NM_PATH="${CMAKE_NM}" MOCAP_BUILD_DIR="${CMAKE_BINARY_DIR}")
 
+# `mocap skin` to each vertex cache in memory independent of the frame count: peak RSS of a run
+# on N and on 8 N frames (tests/cli/skin_cache_memory_test.py; Debian's python3, 77 = no shared
+# data). Not under a sanitizer, whose shadow memory and quarantine are not the program's.
+find_program(MOCAP_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(MOCAP_PYTHON3 AND NOT MOCAP_SANITIZE)
+  add_test(NAME cli.SkinCacheMemory
+           COMMAND ${MOCAP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/skin_cache_memory_test.py $<TARGET_FILE:mocap>
+                   ${MOCAP_SHARED_DIR})
+  set_tests_properties(cli.SkinCacheMemory PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+
 # The Python package: each tests/python/test_*.py is one ctest test run by Debian's pytest on the
 # package as built (PYTHONPATH at <build>/python), beside the CLI it is compared with.
 if(MOCAP_BUILD_PYTHON)

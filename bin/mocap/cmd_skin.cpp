@@ -289,8 +289,9 @@ struct SkinOutput {
   formats::MddWriter mdd;
   skin::Mesh topology;  // .obj: every mesh's triangles over the combined vertices (the writer keeps a pointer)
   formats::ObjSequenceWriter obj;
-  formats::VertexCache vat_cache;
-  std::vector<float> rest_positions;
+#ifdef MOCAP_HAVE_OPENEXR
+  formats::VatWriter vat;  // streamed like the others: one frame's rows at a time
+#endif
   CoordinateChange change;  // the rig's coordinates -> the output's
   Clip clip;  // glTF
   // --scape to glTF: every frame's vertices (glTF coordinates), written as a mesh sequence.
@@ -367,6 +368,16 @@ uint64_t EstimateSkinBytes(const SkinArgs& args, const std::string& ext, const R
   return 65536 + joints * 1024 + nv * 80 + uvs * 8 + triangles * 12 + frames * (4 + joints * 40);
 }
 
+// Vertex streams (xyz triples) in other coordinates: positions scaled and turned, normals turned.
+void ChangeStreams(const CoordinateChange& change, std::vector<float>& positions, std::vector<float>& normals) {
+  skin::Mesh streams;
+  streams.positions.swap(positions);
+  streams.normals.swap(normals);
+  skin::ChangeCoordinates(streams, change);
+  positions.swap(streams.positions);
+  normals.swap(streams.normals);
+}
+
 // Opens the .pc2 writer. PC2 places sample k at frame start + k x step (readers count frames at
 // the scene's rate, here `fps`: the motion's, or --fps), so evenly spaced times are exact and
 // others can only be approximated by their first step: a warning, an error under --strict.
@@ -409,13 +420,22 @@ int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig&
     topology.positions.assign(static_cast<size_t>(nv) * 3, 0.f);
     opened = out.obj.Open(args.out, topology, formats::ObjSequenceOptions{}, out.d);
   }
+#ifdef MOCAP_HAVE_OPENEXR
   if (out.ext == ".exr") {
-    out.vat_cache.vertex_count = nv;
-    out.vat_cache.times_s = times;
-    for (const auto& sm : rig.meshes) {
-      out.rest_positions.insert(out.rest_positions.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
-    }
+    if (args.vat_normals && !with_normals) return Fail("--vat-normals: the mesh has no normals", kExitBadInput);
+    // The rest mesh (for --vat-offsets) in the output's coordinates, like the frames.
+    std::vector<float> rest, no_normals;
+    for (const auto& sm : rig.meshes) rest.insert(rest.end(), sm.mesh.positions.begin(), sm.mesh.positions.end());
+    if (!out.change.is_identity()) ChangeStreams(out.change, rest, no_normals);
+    formats::VatOptions vo;
+    vo.half = args.vat_half;
+    vo.offsets_from_rest = args.vat_offsets;
+    vo.write_normals = args.vat_normals;
+    vo.max_width = args.vat_width;
+    vo.fps = fps;
+    opened = out.vat.Open(args.out, nv, times.size(), times, rest, vo, out.d);
   }
+#endif
   if (!opened) {
     PrintDiagnostics(out.d);
     return ExitCodeFor(out.d);
@@ -446,7 +466,6 @@ int OpenSkinOutput(const SkinArgs& args, skin::SkinningMethod method, const Rig&
     for (size_t j = 0; j < out.clip.translation_animated.size(); ++j) out.clip.translation_animated[j] = 1;
   }
   out.want_normals = with_normals && (out.ext == ".obj" || (out.ext == ".exr" && args.vat_normals) || out.sequence);
-  if (out.ext == ".exr" && args.vat_normals && !with_normals) return Fail("--vat-normals: the mesh has no normals", kExitBadInput);
   return kExitOk;
 }
 
@@ -459,10 +478,9 @@ bool WriteSkinnedFrame(SkinOutput& out, std::span<const float> positions, std::s
     out.sequence->positions.insert(out.sequence->positions.end(), positions.begin(), positions.end());
     out.sequence->normals.insert(out.sequence->normals.end(), normals.begin(), normals.end());
   }
-  if (out.ext == ".exr") {
-    out.vat_cache.positions.insert(out.vat_cache.positions.end(), positions.begin(), positions.end());
-    out.vat_cache.normals.insert(out.vat_cache.normals.end(), normals.begin(), normals.end());
-  }
+#ifdef MOCAP_HAVE_OPENEXR
+  if (out.ext == ".exr") return out.vat.WriteFrame(positions, normals, out.d);
+#endif
   return true;
 }
 
@@ -480,7 +498,7 @@ formats::GltfWriteOptions GltfProvenance(const SkinArgs& args, const std::string
 }
 
 // Closes the streams or writes the whole-file outputs (.exr, .glb/.gltf, .fbx).
-void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutput& out) {
+void FinishSkinOutput(const SkinArgs& args, const Rig& rig, SkinOutput& out) {
   if (out.ext == ".pc2") out.pc2.Close(out.d);
   if (out.ext == ".mdd") out.mdd.Close(out.d);
   if (CacheNeedsRestMesh(args, out.ext) && !out.d.HasErrors()) {
@@ -497,15 +515,7 @@ void FinishSkinOutput(const SkinArgs& args, const Rig& rig, double fps, SkinOutp
     formats::WriteObj(RestMeshPath(args.out), rest, corner_uvs, out.d);
   }
 #ifdef MOCAP_HAVE_OPENEXR
-  if (out.ext == ".exr") {
-    formats::VatOptions vo;
-    vo.half = args.vat_half;
-    vo.offsets_from_rest = args.vat_offsets;
-    vo.write_normals = args.vat_normals;
-    vo.max_width = args.vat_width;
-    vo.fps = fps;
-    out.d.Append(formats::WriteVat(args.out, out.vat_cache, out.rest_positions, vo));
-  }
+  if (out.ext == ".exr") out.vat.Close(out.d);
 #endif
   if (out.sequence) {
     const formats::GltfWriteOptions go = GltfProvenance(args, "mocap skin --scape " + std::filesystem::path(args.scape).filename().string(), out);
@@ -602,16 +612,6 @@ class ScapeFrames {
   skin::Mesh normals_mesh_;
 };
 
-// Vertex streams (xyz triples) in other coordinates: positions scaled and turned, normals turned.
-void ChangeStreams(const CoordinateChange& change, std::vector<float>& positions, std::vector<float>& normals) {
-  skin::Mesh streams;
-  streams.positions.swap(positions);
-  streams.normals.swap(normals);
-  skin::ChangeCoordinates(streams, change);
-  positions.swap(streams.positions);
-  normals.swap(streams.normals);
-}
-
 int RunSkin(const SkinArgs& args) {
   const std::string out_ext = formats::LowerExtension(args.out);
   if (int rc = CheckSkinArgs(args, out_ext); rc != kExitOk) return rc;
@@ -670,14 +670,10 @@ int RunSkin(const SkinArgs& args) {
   SkinOutput out;
   out.ext = out_ext;
   out.vertex_count = static_cast<uint32_t>(total_vertices);
-  if (int rc = OpenSkinOutput(args, method, rig, *motion, times, fps, uniform, with_normals, out); rc != kExitOk) return rc;
   out.change = output_change;
-  if (!output_change.is_identity()) {
-    // The rest mesh (VAT offsets) and the OBJ faces (a mirror reverses their winding) follow.
-    std::vector<float> no_normals;
-    ChangeStreams(output_change, out.rest_positions, no_normals);
-    skin::ChangeCoordinates(out.topology, output_change);
-  }
+  if (int rc = OpenSkinOutput(args, method, rig, *motion, times, fps, uniform, with_normals, out); rc != kExitOk) return rc;
+  // The OBJ faces follow (a mirror reverses their winding).
+  if (!output_change.is_identity()) skin::ChangeCoordinates(out.topology, output_change);
 
   std::vector<Mat4> model;
   std::vector<float> positions(static_cast<size_t>(out.vertex_count) * 3), normals;
@@ -709,7 +705,7 @@ int RunSkin(const SkinArgs& args) {
     progress.Update(static_cast<int64_t>(f + 1));
   }
   progress.Finish();
-  FinishSkinOutput(args, rig, fps, out);
+  FinishSkinOutput(args, rig, out);
   PrintDiagnostics(out.d);
   if (out.d.HasErrors()) return ExitCodeFor(out.d);
   if (!QuietOutput()) {

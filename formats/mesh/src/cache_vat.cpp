@@ -34,20 +34,6 @@ const ExrPluginTable* Exr(const std::string& path, Diagnostics& d) {
   return static_cast<const ExrPluginTable*>(LoadPluginTable("exr", kExrPluginAbi, "OpenEXR support", path, d));
 }
 
-// Writes `values` (frames * vertices * 3, frame-major) into an RGB EXR; "" or the error.
-std::string WriteTexture(const ExrPluginTable& exr, const std::string& path, const std::vector<float>& values,
-                         uint32_t vertices, uint32_t frames, const Layout& l, bool half_type) {
-  std::vector<float> texels(static_cast<size_t>(l.width) * l.height * 3, 0.f);
-  for (uint32_t f = 0; f < frames; ++f) {
-    for (uint32_t v = 0; v < vertices; ++v) {
-      const size_t texel = (static_cast<size_t>(f) * l.rows_per_frame + v / l.width) * l.width + v % l.width;
-      const size_t src = (static_cast<size_t>(f) * vertices + v) * 3;
-      for (size_t c = 0; c < 3; ++c) texels[texel * 3 + c] = values[src + c];
-    }
-  }
-  return exr.write_rgb(path, texels, l.width, l.height, half_type);
-}
-
 // Reads an RGB EXR as float into values (frames * vertices * 3). Returns an error message or "".
 std::string ReadTexture(const ExrPluginTable& exr, const std::string& path, uint32_t vertices, uint32_t frames,
                         const Layout& l, std::vector<float>& values) {
@@ -77,79 +63,197 @@ std::string VatSidecarPath(const std::string& exr_path) {
   return p.string();
 }
 
+// One texture being written through the module; closed (the file finished) on destruction.
+struct VatTexture {
+  const ExrPluginTable* exr = nullptr;
+  void* image = nullptr;
+  VatTexture() = default;
+  VatTexture(const VatTexture&) = delete;
+  VatTexture& operator=(const VatTexture&) = delete;
+  ~VatTexture() { Close(); }
+  void Close() {
+    if (image) exr->close_rgb(image);
+    image = nullptr;
+  }
+};
+
+struct VatWriter::State {
+  OutputGroup outputs{/*make_current=*/false};  // declared first: the textures close before it aborts
+  std::string path, normals_name;
+  VatOptions options;
+  uint32_t vertex_count = 0;
+  size_t frame_count = 0, frames_written = 0;
+  Layout layout;
+  std::vector<double> times_s;
+  std::vector<float> rest;
+  std::vector<double> lo = std::vector<double>(3, std::numeric_limits<double>::infinity());
+  std::vector<double> hi = std::vector<double>(3, -std::numeric_limits<double>::infinity());
+  VatTexture positions, normals;
+  std::vector<float> rows;  // one frame's texels: its vertices in order, the unused texels 0
+};
+
+VatWriter::VatWriter() = default;
+VatWriter::~VatWriter() = default;
+
+namespace {
+
+// Stages `path` in `outputs` and starts its texture; false with a diagnostic.
+bool StartTexture(const ExrPluginTable& exr, OutputGroup& outputs, const std::string& path, const Layout& l, bool half,
+                  VatTexture& texture, Diagnostics& d) {
+  const std::optional<std::string> staged = outputs.transaction().StagePath(path, d);
+  if (!staged) return false;
+  texture.exr = &exr;
+  if (const std::string e = exr.open_rgb(*staged, l.width, l.height, half, &texture.image); !e.empty()) {
+    d.Error(DiagCode::kIo, SourceLocation::File(path), e);
+    return false;
+  }
+  return true;
+}
+
+// `row_count` rows of `width` texels to `texture`: `values` (a frame's vertex_count * 3 floats),
+// then zeros.
+bool WriteRows(VatTexture& texture, std::span<const float> values, uint32_t width, uint32_t row_count,
+               std::vector<float>& rows, const std::string& path, Diagnostics& d) {
+  rows.assign(static_cast<size_t>(width) * row_count * 3, 0.f);
+  std::copy(values.begin(), values.end(), rows.begin());
+  if (const std::string e = texture.exr->write_rows(texture.image, rows, row_count); !e.empty()) {
+    d.Error(DiagCode::kIo, SourceLocation::File(path), e);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool VatWriter::Open(const std::string& path, uint32_t vertex_count, size_t frame_count, std::span<const double> times_s,
+                     std::span<const float> rest, const VatOptions& options, Diagnostics& d) {
+  state_.reset();
+  if (frame_count > std::numeric_limits<int32_t>::max()) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "inconsistent vertex cache");
+    return false;
+  }
+  if (options.offsets_from_rest && rest.size() != static_cast<size_t>(vertex_count) * 3) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "offsets from rest need the rest positions of every vertex");
+    return false;
+  }
+  const Layout l = MakeLayout(vertex_count, static_cast<uint32_t>(frame_count), options.max_width);
+  if (static_cast<uint64_t>(l.rows_per_frame) * frame_count > static_cast<uint64_t>(std::numeric_limits<int32_t>::max())) {
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "texture too tall");
+    return false;
+  }
+  const ExrPluginTable* exr = Exr(path, d);
+  if (!exr) return false;
+  auto s = std::make_unique<State>();
+  s->path = path;
+  s->normals_name = options.write_normals ? SiblingName(path, "_normals", ".exr") : "";
+  s->options = options;
+  s->vertex_count = vertex_count;
+  s->frame_count = frame_count;
+  s->layout = l;
+  s->times_s.assign(times_s.begin(), times_s.end());
+  if (options.offsets_from_rest) s->rest.assign(rest.begin(), rest.end());
+  // OpenEXR writes by name: it gets temporaries, which appear with the sidecar (written last,
+  // the manifest of the set) when committed.
+  if (!StartTexture(*exr, s->outputs, path, l, options.half, s->positions, d)) return false;
+  if (options.write_normals) {
+    const std::string np = (std::filesystem::path(path).parent_path() / s->normals_name).string();
+    if (!StartTexture(*exr, s->outputs, np, l, options.half, s->normals, d)) return false;
+  }
+  state_ = std::move(s);
+  return true;
+}
+
+bool VatWriter::WriteFrame(std::span<const float> positions, std::span<const float> normals, Diagnostics& d) {
+  if (!state_) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(""), "VAT writer is not open");
+    return false;
+  }
+  State& s = *state_;
+  const size_t n = static_cast<size_t>(s.vertex_count) * 3;
+  if (s.frames_written == s.frame_count || positions.size() != n || (s.options.write_normals && normals.size() != n)) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(s.path),
+            s.frames_written == s.frame_count ? "more frames than announced" : "frame has the wrong number of floats");
+    return false;
+  }
+  std::vector<float> offsets;
+  if (s.options.offsets_from_rest) {
+    offsets.assign(positions.begin(), positions.end());
+    for (size_t i = 0; i < n; ++i) offsets[i] -= s.rest[i];
+    positions = offsets;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    s.lo[i % 3] = std::min(s.lo[i % 3], static_cast<double>(positions[i]));
+    s.hi[i % 3] = std::max(s.hi[i % 3], static_cast<double>(positions[i]));
+  }
+  const Layout& l = s.layout;
+  if (!WriteRows(s.positions, positions, l.width, l.rows_per_frame, s.rows, s.path, d)) return false;
+  if (s.options.write_normals && !WriteRows(s.normals, normals, l.width, l.rows_per_frame, s.rows, s.path, d)) return false;
+  ++s.frames_written;
+  return true;
+}
+
+bool VatWriter::Close(Diagnostics& d) {
+  if (!state_) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(""), "VAT writer is not open");
+    return false;
+  }
+  const std::unique_ptr<State> state = std::move(state_);
+  State& s = *state;
+  if (s.frames_written != s.frame_count) {
+    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(s.path),
+            "wrote " + std::to_string(s.frames_written) + " frames, announced " + std::to_string(s.frame_count));
+    return false;
+  }
+  const Layout& l = s.layout;
+  if (s.frame_count == 0) {
+    // No frames: one row of unused texels (the smallest image OpenEXR writes).
+    if (!WriteRows(s.positions, {}, l.width, l.height, s.rows, s.path, d)) return false;
+    if (s.options.write_normals && !WriteRows(s.normals, {}, l.width, l.height, s.rows, s.path, d)) return false;
+    s.lo = s.hi = {0, 0, 0};
+  }
+  s.positions.Close();
+  s.normals.Close();
+  nlohmann::json j;
+  j["format"] = kVatFormatName;
+  j["version"] = 1;
+  j["vertex_count"] = s.vertex_count;
+  j["frame_count"] = s.frame_count;
+  j["fps"] = s.options.fps;
+  j["width"] = l.width;
+  j["height"] = l.height;
+  j["rows_per_frame"] = l.rows_per_frame;
+  j["layout"] = "texel (x = v % width, y = frame * rows_per_frame + v / width), scanline 0 at the top; RGB = xyz";
+  j["content"] = s.options.offsets_from_rest ? "offset_from_rest" : "absolute";
+  j["pixel_type"] = s.options.half ? "half" : "float";
+  j["bounds_min"] = s.lo;
+  j["bounds_max"] = s.hi;
+  j["positions_texture"] = std::filesystem::path(s.path).filename().string();
+  j["normals_texture"] = s.options.write_normals ? nlohmann::json(s.normals_name) : nlohmann::json(nullptr);
+  j["times_s"] = s.times_s;
+  OutputFile* sidecar = s.outputs.transaction().Open(VatSidecarPath(s.path), d);
+  return sidecar && sidecar->Write(j.dump(2) + "\n", d) && s.outputs.Commit(d);
+}
+
 Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::span<const float> rest,
                      const VatOptions& options) {
   Diagnostics d;
-  const uint32_t nv = cache.vertex_count;
+  const size_t n = static_cast<size_t>(cache.vertex_count) * 3;
   const size_t frames = cache.frame_count();
-  if (cache.positions.size() != frames * nv * 3 || frames > std::numeric_limits<int32_t>::max()) {
+  if (cache.positions.size() != frames * n) {
     d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "inconsistent vertex cache");
-    return d;
-  }
-  if (options.offsets_from_rest && rest.size() != static_cast<size_t>(nv) * 3) {
-    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "offsets from rest need the rest positions of every vertex");
     return d;
   }
   if (options.write_normals && cache.normals.size() != cache.positions.size()) {
     d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "normals texture requested but the cache has no normals");
     return d;
   }
-  const Layout l = MakeLayout(nv, static_cast<uint32_t>(frames), options.max_width);
-  if (static_cast<uint64_t>(l.rows_per_frame) * frames > static_cast<uint64_t>(std::numeric_limits<int32_t>::max())) {
-    d.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "texture too tall");
-    return d;
+  VatWriter writer;
+  if (!writer.Open(path, cache.vertex_count, frames, cache.times_s, rest, options, d)) return d;
+  const std::span<const float> normals = options.write_normals ? std::span<const float>(cache.normals) : std::span<const float>();
+  for (size_t f = 0; f < frames; ++f) {
+    if (!writer.WriteFrame(cache.Frame(f), normals.empty() ? normals : normals.subspan(f * n, n), d)) return d;
   }
-  std::vector<float> values = cache.positions;
-  if (options.offsets_from_rest) {
-    for (size_t i = 0; i < values.size(); ++i) values[i] -= rest[i % rest.size()];
-  }
-  std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
-  for (size_t i = 0; i < values.size(); ++i) {
-    lo[i % 3] = std::min(lo[i % 3], static_cast<double>(values[i]));
-    hi[i % 3] = std::max(hi[i % 3], static_cast<double>(values[i]));
-  }
-  if (values.empty()) lo = hi = {0, 0, 0};
-  const std::string normals_name = options.write_normals ? SiblingName(path, "_normals", ".exr") : "";
-  // OpenEXR writes by name: it gets temporaries, which appear with the sidecar (written last,
-  // the manifest of the set) when committed.
-  const ExrPluginTable* exr = Exr(path, d);
-  if (!exr) return d;
-  OutputGroup outputs;
-  const std::optional<std::string> texture = outputs.transaction().StagePath(path, d);
-  if (!texture) return d;
-  if (const std::string e = WriteTexture(*exr, *texture, values, nv, static_cast<uint32_t>(frames), l, options.half);
-      !e.empty()) {
-    d.Error(DiagCode::kIo, SourceLocation::File(path), e);
-    return d;
-  }
-  if (options.write_normals) {
-    const std::string np = (std::filesystem::path(path).parent_path() / normals_name).string();
-    const std::optional<std::string> normals = outputs.transaction().StagePath(np, d);
-    if (!normals) return d;
-    if (const std::string e = WriteTexture(*exr, *normals, cache.normals, nv, static_cast<uint32_t>(frames), l, options.half);
-        !e.empty()) {
-      d.Error(DiagCode::kIo, SourceLocation::File(path), e);
-      return d;
-    }
-  }
-  nlohmann::json j;
-  j["format"] = kVatFormatName;
-  j["version"] = 1;
-  j["vertex_count"] = nv;
-  j["frame_count"] = frames;
-  j["fps"] = options.fps;
-  j["width"] = l.width;
-  j["height"] = l.height;
-  j["rows_per_frame"] = l.rows_per_frame;
-  j["layout"] = "texel (x = v % width, y = frame * rows_per_frame + v / width), scanline 0 at the top; RGB = xyz";
-  j["content"] = options.offsets_from_rest ? "offset_from_rest" : "absolute";
-  j["pixel_type"] = options.half ? "half" : "float";
-  j["bounds_min"] = lo;
-  j["bounds_max"] = hi;
-  j["positions_texture"] = std::filesystem::path(path).filename().string();
-  j["normals_texture"] = options.write_normals ? nlohmann::json(normals_name) : nlohmann::json(nullptr);
-  j["times_s"] = cache.times_s;
-  if (WriteFileBytes(VatSidecarPath(path), j.dump(2) + "\n", d)) outputs.Commit(d);
+  writer.Close(d);
   return d;
 }
 

@@ -10,37 +10,66 @@
 #include <half.h>
 
 #include <exception>
+#include <span>
+#include <vector>
 
 namespace mocap::formats {
 namespace {
 
-std::string WriteRgb(const std::string& path, const std::vector<float>& texels, uint32_t width, uint32_t height,
-                     bool half_pixels) try {
-  if (texels.size() != static_cast<size_t>(width) * height * 3) return "texel count does not match the size";
+// An image being written: the file and the rows already given.
+struct RgbImage {
+  RgbImage(const std::string& path, const Imf::Header& header) : file(path.c_str(), header) {}
+  Imf::OutputFile file;
+  Imf::PixelType type = Imf::FLOAT;
+  uint32_t width = 0, height = 0, rows_written = 0;
+  std::vector<half> halves;  // the rows of one call, when the pixels are half
+};
+
+std::string OpenRgb(const std::string& path, uint32_t width, uint32_t height, bool half_pixels, void** image) try {
+  *image = nullptr;
   Imf::Header header(static_cast<int>(width), static_cast<int>(height));
   header.compression() = Imf::ZIP_COMPRESSION;
   const Imf::PixelType type = half_pixels ? Imf::HALF : Imf::FLOAT;
-  const char* const names[3] = {"R", "G", "B"};
-  for (const char* c : names) header.channels().insert(c, Imf::Channel(type));
-  std::vector<half> halves;
-  const char* base = reinterpret_cast<const char*>(texels.data());
-  size_t elem = sizeof(float);
-  if (half_pixels) {
-    halves.assign(texels.begin(), texels.end());
-    base = reinterpret_cast<const char*>(halves.data());
-    elem = sizeof(half);
-  }
-  Imf::FrameBuffer fb;
-  for (size_t c = 0; c < 3; ++c) {
-    fb.insert(names[c], Imf::Slice(type, const_cast<char*>(base) + c * elem, 3 * elem, 3 * elem * width));
-  }
-  Imf::OutputFile file(path.c_str(), header);
-  file.setFrameBuffer(fb);
-  file.writePixels(static_cast<int>(height));
+  for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(type));
+  auto* rgb = new RgbImage(path, header);
+  rgb->type = type;
+  rgb->width = width;
+  rgb->height = height;
+  *image = rgb;
   return {};
 } catch (const std::exception& e) {
   return std::string("OpenEXR: ") + e.what();
 }
+
+std::string WriteRows(void* image, std::span<const float> texels, uint32_t rows) try {
+  auto& rgb = *static_cast<RgbImage*>(image);
+  if (texels.size() != static_cast<size_t>(rgb.width) * rows * 3 || rows > rgb.height - rgb.rows_written) {
+    return "texel count does not match the rows left";
+  }
+  const char* base = reinterpret_cast<const char*>(texels.data());
+  size_t elem = sizeof(float);
+  if (rgb.type == Imf::HALF) {
+    rgb.halves.assign(texels.begin(), texels.end());
+    base = reinterpret_cast<const char*>(rgb.halves.data());
+    elem = sizeof(half);
+  }
+  // Slices address the whole image: these rows start at row rows_written.
+  const size_t row_bytes = 3 * elem * rgb.width;
+  const char* origin = base - static_cast<ptrdiff_t>(rgb.rows_written * row_bytes);
+  const char* const names[3] = {"R", "G", "B"};
+  Imf::FrameBuffer fb;
+  for (size_t c = 0; c < 3; ++c) {
+    fb.insert(names[c], Imf::Slice(rgb.type, const_cast<char*>(origin) + c * elem, 3 * elem, row_bytes));
+  }
+  rgb.file.setFrameBuffer(fb);
+  rgb.file.writePixels(static_cast<int>(rows));
+  rgb.rows_written += rows;
+  return {};
+} catch (const std::exception& e) {
+  return std::string("OpenEXR: ") + e.what();
+}
+
+void CloseRgb(void* image) { delete static_cast<RgbImage*>(image); }
 
 std::string ReadRgb(const std::string& path, uint32_t width, uint32_t height, std::vector<float>& texels) try {
   Imf::InputFile file(path.c_str());
@@ -71,7 +100,7 @@ std::string ReadRgb(const std::string& path, uint32_t width, uint32_t height, st
   return std::string("OpenEXR: ") + e.what();
 }
 
-constexpr ExrPluginTable kTable{{kExrPluginAbi, MOCAP_PLUGIN_VERSION}, &WriteRgb, &ReadRgb};
+constexpr ExrPluginTable kTable{{kExrPluginAbi, MOCAP_PLUGIN_VERSION}, &OpenRgb, &WriteRows, &CloseRgb, &ReadRgb};
 
 }  // namespace
 }  // namespace mocap::formats

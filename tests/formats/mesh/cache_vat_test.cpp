@@ -7,7 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <span>
 
 #include "mesh_test_util.h"
 #include "mocap/formats/vat.h"
@@ -129,6 +131,58 @@ TEST(VatCache, SidecarMembersOfTheWrongTypeAreRefusedAtTheirPointer) {
   EXPECT_FALSE(ParseVatSidecar("{\"format\": ", "a.json", CacheReadOptions{}, info, syntax));
   ASSERT_TRUE(syntax.HasErrors());
   EXPECT_TRUE(syntax.items()[0].where.has_byte_offset);
+}
+
+// The streaming writer: nothing reaches the final names before Close, Close refuses a short
+// texture, and a writer given up leaves the previous files as they were.
+TEST(VatCache, WriterCommitsOnlyACompleteTextureOnClose) {
+  const auto dir = test::TempDir("vatstream");
+  const std::string path = (dir / "anim.exr").string();
+  const VertexCache c = RandomCache(10, 3, true, 5);
+  VatOptions o;
+  o.max_width = 4;
+  o.write_normals = true;
+  const auto frame = [&](const std::vector<float>& values, size_t f) {
+    return std::span<const float>(values).subspan(f * 30, 30);
+  };
+  {
+    VatWriter writer;
+    Diagnostics d;
+    ASSERT_TRUE(writer.Open(path, 10, 3, c.times_s, {}, o, d)) << d.FormatAll();
+    for (size_t f = 0; f < 3; ++f) {
+      ASSERT_TRUE(writer.WriteFrame(frame(c.positions, f), frame(c.normals, f), d)) << d.FormatAll();
+      EXPECT_FALSE(std::filesystem::exists(path)) << "frame " << f;
+      EXPECT_FALSE(std::filesystem::exists(VatSidecarPath(path)));
+    }
+    EXPECT_FALSE(writer.WriteFrame(frame(c.positions, 0), frame(c.normals, 0), d));  // a fourth frame
+    ASSERT_TRUE(writer.Close(d)) << d.FormatAll();
+  }
+  auto r = ReadVat(path, {});
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  EXPECT_EQ(r.value->positions, c.positions);
+  EXPECT_EQ(r.value->normals, c.normals);
+  const VertexCache other = RandomCache(10, 3, true, 6);
+  {
+    VatWriter writer;
+    Diagnostics d;
+    ASSERT_TRUE(writer.Open(path, 10, 3, other.times_s, {}, o, d));
+    ASSERT_TRUE(writer.WriteFrame(frame(other.positions, 0), frame(other.normals, 0), d));
+    EXPECT_FALSE(writer.Close(d));  // 1 of 3 frames
+    EXPECT_TRUE(d.HasErrors());
+  }
+  {
+    VatWriter writer;
+    Diagnostics d;
+    ASSERT_TRUE(writer.Open(path, 10, 3, other.times_s, {}, o, d));
+    ASSERT_TRUE(writer.WriteFrame(frame(other.positions, 0), frame(other.normals, 0), d));
+  }  // given up
+  r = ReadVat(path, {});
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  EXPECT_EQ(r.value->positions, c.positions);
+  EXPECT_EQ(r.value->normals, c.normals);
+  size_t entries = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 3u) << "temporaries left";  // anim.exr, anim.json, anim_normals.exr
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -37,8 +38,36 @@ struct VatInfo {
   std::string positions_file, normals_file;    // file names relative to the sidecar
 };
 
-// Writes <path> (.exr), its sidecar (<stem>.json) and optionally the normals texture.
-// `rest`: vertex_count * 3 floats, required when offsets_from_rest.
+// Writes a VAT frame by frame: each frame's rows go to OpenEXR as they come (the texture's
+// height follows from the frame count, known at Open), the sidecar's bounds are accumulated, and
+// Close writes the sidecar and commits the set. The memory is that of one frame whatever the
+// frame count. The textures and the sidecar are outputs of the current OutputTransaction
+// (mocap/base/atomic_output.h), or of the writer's own that Close commits; a writer destroyed
+// before Close removes its temporaries and leaves any previous files as they were.
+class VatWriter {
+ public:
+  VatWriter();
+  ~VatWriter();
+  VatWriter(const VatWriter&) = delete;
+  VatWriter& operator=(const VatWriter&) = delete;
+
+  // frame_count: the frames that will be written; times_s: the sidecar's frame times, as given
+  // (VertexCache::times_s). `rest`: vertex_count * 3 floats, required when
+  // options.offsets_from_rest.
+  bool Open(const std::string& path, uint32_t vertex_count, size_t frame_count, std::span<const double> times_s,
+            std::span<const float> rest, const VatOptions& options, Diagnostics& diagnostics);
+  // positions: vertex_count * 3 floats; normals the same when options.write_normals, else empty.
+  bool WriteFrame(std::span<const float> positions, std::span<const float> normals, Diagnostics& diagnostics);
+  // Error when fewer frames were written than announced.
+  bool Close(Diagnostics& diagnostics);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// Writes <path> (.exr), its sidecar (<stem>.json) and optionally the normals texture, through
+// VatWriter. `rest`: vertex_count * 3 floats, required when offsets_from_rest.
 Diagnostics WriteVat(const std::string& path, const VertexCache& cache, std::span<const float> rest,
                      const VatOptions& options);
 // Reads the texture and its sidecar back into positions (rest added when the texture holds
