@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // LBS and DQS on a 100k-vertex mesh with 4 influences (positions + normals), 1 and 2 threads;
-// also on a 2M-vertex mesh whose streams do not fit in any cache.
+// also on a 2M-vertex mesh whose streams do not fit in any cache, beside the machine's streaming
+// bandwidth for the same bytes (BM_StreamBandwidth).
 // Counters: vertices/s and bytes moved/s. Bytes per vertex: read 12 (position) + 12 (normal)
 // + 8 (4 x uint16 joints) + 16 (4 x float weights), write 12 + 12 = 72 B (positions only: 48 B).
 // Bytes/s is reported in decimal GB (1e9) to compare with bandwidth figures. The working set
@@ -14,6 +15,7 @@
 #include <random>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -147,5 +149,38 @@ void Args(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_Lbs)->Apply(Args)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Dqs)->Apply(Args)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// The machine's streaming bandwidth for the 2M-vertex LBS job's traffic, to read skinning's
+// bytes/s against in the same run: per vertex the 48 bytes LBS with normals reads (position,
+// normal, 4 joints, 4 weights) and the 24 it writes, here one pass that adds two input floats
+// into one output float (the same 2:1 of reads to writes over buffers of the same sizes), split
+// between state.range(0) threads as the job's vertex ranges are. bytes/s counts 72 B a vertex
+// like SetCounters, so BM_Lbs/threads:2/normals:1/backend:0/vertices:2000000 over
+// BM_StreamBandwidth/threads:2 is the share of the machine's bandwidth skinning gets.
+void AddHalves(const float* __restrict a, const float* __restrict b, float* __restrict out, size_t n) {
+  for (size_t i = 0; i < n; ++i) out[i] = a[i] + b[i];
+}
+
+void BM_StreamBandwidth(benchmark::State& state) {
+  constexpr size_t kVertices = 2'000'000;
+  static std::vector<float> in(kVertices * 12, 1.f), out(kVertices * 6);
+  const auto threads = static_cast<size_t>(state.range(0));
+  const size_t n = out.size();
+  for (auto _ : state) {
+    std::vector<std::thread> pool;
+    for (size_t t = 0; t < threads; ++t) {
+      pool.emplace_back([t, threads, n] {
+        const size_t begin = n * t / threads, end = n * (t + 1) / threads;
+        AddHalves(in.data() + begin, in.data() + n + begin, out.data() + begin, end - begin);
+      });
+    }
+    for (std::thread& thread : pool) thread.join();
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  const double v = static_cast<double>(kVertices) * static_cast<double>(state.iterations());
+  state.counters["bytes/s"] = benchmark::Counter(v * 72.0, benchmark::Counter::kIsRate, benchmark::Counter::OneK::kIs1000);
+}
+BENCHMARK(BM_StreamBandwidth)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace
