@@ -17,6 +17,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
+#include <cstdint>
+#include <cstring>
 #include <string_view>
 #include <vector>
 
@@ -143,15 +146,33 @@ Streams StreamsOf(const Job& job) {
 
 constexpr size_t kMatrixVectors = 16 / kLanes;  // vector k holds columns kBlocks k .. kBlocks k + kBlocks - 1
 
+// The float offsets 16 j_i of one vertex's K matrices. The loads bound the blend (per
+// influence an index, a weight and a matrix), so four indices come in one 64-bit load wherever
+// the vertex has four more, and are taken apart in registers.
+template <int K>
+HWY_INLINE void MatrixOffsets(const uint16_t* ji, size_t* out) {
+  int i = 0;
+  if constexpr (std::endian::native == std::endian::little) {
+    for (; i + 4 <= K; i += 4) {
+      uint64_t packed;
+      std::memcpy(&packed, ji + i, sizeof packed);
+      for (int k = 0; k < 4; ++k) out[i + k] = 16 * static_cast<size_t>((packed >> (16 * k)) & 0xffff);
+    }
+  }
+  for (; i < K; ++i) out[i] = 16 * static_cast<size_t>(ji[i]);
+}
+
 // sum_i w_i M_{j_i} of one vertex, in AoS.
 template <int K>
 HWY_INLINE void BlendMatrix(const float* mats, const uint16_t* ji, const float* jw, V* acc) {
   const D d;
-  const float* m = mats + 16 * static_cast<size_t>(ji[0]);
+  size_t offsets[K];
+  MatrixOffsets<K>(ji, offsets);
+  const float* m = mats + offsets[0];
   V w = hn::Set(d, jw[0]);
   for (size_t k = 0; k < kMatrixVectors; ++k) acc[k] = hn::Mul(w, hn::LoadU(d, m + k * kLanes));
   for (int i = 1; i < K; ++i) {
-    m = mats + 16 * static_cast<size_t>(ji[i]);
+    m = mats + offsets[i];
     w = hn::Set(d, jw[i]);
     for (size_t k = 0; k < kMatrixVectors; ++k) acc[k] = hn::MulAdd(w, hn::LoadU(d, m + k * kLanes), acc[k]);
   }
@@ -204,13 +225,18 @@ size_t LbsK(const LinearSkinningJob& job, size_t begin, size_t end) {
                           hn::MulAdd(m.c[0].z, p.x, hn::MulAdd(m.c[1].z, p.y, hn::MulAdd(m.c[2].z, p.z, m.c[3].z))),
                           d, op + 3 * v);
     if (normals) {
-      // Cofactor columns c1 x c2, c2 x c0, c0 x c1 (= det * inverse transpose).
-      const V3 k0 = Cross(m.c[1], m.c[2]), k1 = Cross(m.c[2], m.c[0]), k2 = Cross(m.c[0], m.c[1]);
+      // The cofactor matrix (det * inverse transpose) times n, from the rows r0, r1, r2 of the
+      // blended 3x3: component i is the triple product det[r(i+1), r(i+2), n], so two cross
+      // products serve all three (21 operations; the cofactor's columns took 27):
+      // r1 . (r2 x n), r2 . (r0 x n) and -r1 . (r0 x n).
       V3 n;
       hn::LoadInterleaved3(d, in_n + 3 * v, n.x, n.y, n.z);
-      const V3 r = NormalizedOrZero({hn::MulAdd(k0.x, n.x, hn::MulAdd(k1.x, n.y, hn::Mul(k2.x, n.z))),
-                                     hn::MulAdd(k0.y, n.x, hn::MulAdd(k1.y, n.y, hn::Mul(k2.y, n.z))),
-                                     hn::MulAdd(k0.z, n.x, hn::MulAdd(k1.z, n.y, hn::Mul(k2.z, n.z)))});
+      const V3 r0{m.c[0].x, m.c[1].x, m.c[2].x}, r1{m.c[0].y, m.c[1].y, m.c[2].y}, r2{m.c[0].z, m.c[1].z, m.c[2].z};
+      const V3 a = Cross(r0, n), b = Cross(r2, n);
+      const V zero = hn::Zero(d);
+      const V3 r = NormalizedOrZero({hn::MulAdd(r1.x, b.x, hn::MulAdd(r1.y, b.y, hn::Mul(r1.z, b.z))),
+                                     hn::MulAdd(r2.x, a.x, hn::MulAdd(r2.y, a.y, hn::Mul(r2.z, a.z))),
+                                     hn::NegMulAdd(r1.x, a.x, hn::NegMulAdd(r1.y, a.y, hn::NegMulAdd(r1.z, a.z, zero)))});
       hn::StoreInterleaved3(r.x, r.y, r.z, d, on + 3 * v);
     }
   }
