@@ -84,6 +84,8 @@ if(MOCAP_PYTHON3 AND NOT MOCAP_SANITIZE)
            COMMAND ${MOCAP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/skin_cache_memory_test.py $<TARGET_FILE:mocap>
                    ${MOCAP_SHARED_DIR})
   set_tests_properties(cli.SkinCacheMemory PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+elseif(NOT MOCAP_PYTHON3)
+  message(WARNING "/usr/bin/python3 not found: the memory test of mocap skin (cli.SkinCacheMemory) is not registered")
 endif()
 
 # The Python package: each tests/python/test_*.py is one ctest test run by Debian's pytest on the
