@@ -129,7 +129,7 @@ bool VatWriter::Open(const std::string& path, uint32_t vertex_count, size_t fram
                      std::span<const float> rest, const VatOptions& options, Diagnostics& d) {
   state_.reset();
   if (frame_count > std::numeric_limits<int32_t>::max()) {
-    d.Error(DiagCode::kInvalidArgument, SourceLocation::File(path), "inconsistent vertex cache");
+    d.Error(DiagCode::kLimitExceeded, SourceLocation::File(path), "too many frames for a texture");
     return false;
   }
   if (options.offsets_from_rest && rest.size() != static_cast<size_t>(vertex_count) * 3) {
