@@ -93,6 +93,7 @@ class AmcParser {
   bool FastBoneLine();
   bool BoneLine();  // false: stop reading
   void ReserveFrames();
+  void StartRow();
   void CloseFrame();
   void CompleteLineOrder();
 
@@ -108,6 +109,10 @@ class AmcParser {
   std::vector<AcclaimToken> tok_;
   std::vector<uint8_t> seen_;  // per track: listed in the current frame
   SourceLocation frame_where_;
+  // The current frame's values: in doc_.values, or in later_row_ once the first frame is stored
+  // and the later ones are only read (first_frame_only). Each frame starts from the previous one.
+  double* row_ = nullptr;
+  std::vector<double> later_row_;
   uint64_t first_frame_offset_ = 0;
   bool in_frames_ = false;
   int64_t previous_label_ = 0;
@@ -135,6 +140,7 @@ void AmcParser::SetUpTracks() {
   const uint64_t max_frames_by_values = vpf > 0 ? options_.limits.max_values / vpf : options_.limits.max_frames;
   max_frames_ = std::min<uint64_t>(options_.limits.max_frames, max_frames_by_values);
   seen_.assign(doc_.tracks.size(), 0);
+  doc_.first_frame_only = options_.frames == ClipFrames::kFirst && !internal::HasBoneTranslation(asf_);
 }
 
 AmcDocument AmcParser::Run() {
@@ -219,7 +225,7 @@ bool AmcParser::FrameLabel(std::string_view text, uint32_t column) {
     return false;
   }
   CloseFrame();
-  if (doc_.frame_labels.size() == 1) ReserveFrames();
+  if (doc_.frame_labels.size() == 1 && !doc_.first_frame_only) ReserveFrames();
   if (static_cast<uint64_t>(doc_.frame_labels.size()) >= max_frames_) {
     diag_.Error(DiagCode::kLimitExceeded, Where(column),
                 "more than " + std::to_string(max_frames_) + " frames (limit on frames or values)");
@@ -238,19 +244,31 @@ bool AmcParser::FrameLabel(std::string_view text, uint32_t column) {
   if (!in_frames_) first_frame_offset_ = lines_.line_offset();
   in_frames_ = true;
   frame_where_ = Where(column);
+  StartRow();
+  doc_.frame_labels.push_back(*label);
+  std::fill(seen_.begin(), seen_.end(), 0);
+  line_in_frame_ = 0;
+  return true;
+}
+
+// Points row_ at the values of the frame being opened: a new row of doc_.values holding the
+// previous one's (zeros for the first), or with first_frame_only after the first, later_row_,
+// which holds the previous frame's values already.
+void AmcParser::StartRow() {
   const uint32_t vpf = doc_.values_per_frame;
   const size_t base = doc_.values.size();
   if (doc_.frame_labels.empty()) {
     doc_.values.resize(base + vpf, 0.0);
+  } else if (doc_.first_frame_only) {
+    if (doc_.frame_labels.size() == 1) later_row_ = doc_.values;
+    row_ = later_row_.data();
+    return;
   } else {
     doc_.values.resize(base + vpf);
     std::copy(doc_.values.begin() + static_cast<std::ptrdiff_t>(base - vpf),
               doc_.values.begin() + static_cast<std::ptrdiff_t>(base), doc_.values.begin() + static_cast<std::ptrdiff_t>(base));
   }
-  doc_.frame_labels.push_back(*label);
-  std::fill(seen_.begin(), seen_.end(), 0);
-  line_in_frame_ = 0;
-  return true;
+  row_ = doc_.values.data() + base;
 }
 
 // A frame number line as files write it: digits alone, as many as an int64 always holds (the
@@ -281,7 +299,7 @@ bool AmcParser::FastBoneLine() {
   if (rest.size() <= name.size() || !IsBlank(rest[name.size()]) || rest.compare(0, name.size(), name) != 0) return false;
   const char* p = rest.data() + name.size();
   const char* const end = rest.data() + rest.size();
-  double* out = doc_.values.data() + (doc_.values.size() - doc_.values_per_frame) + track.first_value;
+  double* out = row_ + track.first_value;
   for (uint32_t k = 0; k < track.value_count; ++k) {
     while (p < end && IsBlank(*p)) ++p;
     if (p == end || IsBlankOrNewline(*p)) return false;
@@ -343,7 +361,7 @@ bool AmcParser::BoneLine() {
                     std::to_string(track.value_count) + " (" + DofList(asf_, track.name) + ")");
     return diag_.error_count() < 100;
   }
-  double* out = doc_.values.data() + (doc_.values.size() - doc_.values_per_frame) + track.first_value;
+  double* out = row_ + track.first_value;
   for (size_t k = 0; k < nvalues; ++k) {
     const auto v = internal::ParseDouble(tok_[k + 1].text);
     if (!v || !std::isfinite(*v)) {

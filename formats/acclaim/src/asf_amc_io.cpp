@@ -131,19 +131,21 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   AsfAmcParseOptions po;
   po.strict = options.strict;
   po.limits = options.limits;
-  auto text = ReadFileBytes(path, options.limits.max_bytes, diag);
+  // Read into place (huge pages, no copy) and given back once parsed: the canonical clip is
+  // built from the document alone.
+  std::optional<FileBuffer> text = ReadFileBuffer(path, options.limits.max_bytes, diag);
   if (!text) return result;
-  std::string sha256 = options.hash_source ? Sha256Hex(*text) : std::string();
+  std::string sha256 = options.hash_source ? Sha256Hex(text->view()) : std::string();
 
   std::optional<Skeleton_> skel;
   if (!is_amc) {
-    skel = Skeleton_{path, std::move(*text), {}};
+    skel = Skeleton_{path, std::string(text->view()), {}};
   } else if (!options.skeleton_path.empty()) {
     auto asf_text = ReadFileBytes(options.skeleton_path, options.limits.max_bytes, diag);
     if (!asf_text) return result;
     skel = Skeleton_{options.skeleton_path, std::move(*asf_text), {}};
   } else {
-    skel = PairSkeleton(path, *text, options, diag);
+    skel = PairSkeleton(path, text->view(), options, diag);
     if (!skel) return result;
   }
   auto asf = ParseAsf(skel->text, skel->path, po);
@@ -152,11 +154,13 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   const FrameRate rate = options.fps.value_or(FrameRate::Rational(120, 1));
   std::optional<AmcDocument> amc;
   if (is_amc) {
-    auto parsed = ParseAmc(*text, path, *asf.value, po);
+    po.frames = options.clip_frames;
+    auto parsed = ParseAmc(text->view(), path, *asf.value, po);
     diag.Append(parsed.diagnostics);
     if (!parsed.ok()) return result;
     amc = std::move(parsed.value);
   }
+  text.reset();
   auto canonical = ToCanonical(*asf.value, amc ? &*amc : nullptr, rate, path, options.clip_frames);
   diag.Append(canonical.diagnostics);
   if (options.strict) diag.PromoteWarnings();

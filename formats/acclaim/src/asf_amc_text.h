@@ -11,6 +11,10 @@
 
 #include "mocap/base/diagnostics.h"
 
+namespace mocap::formats {
+struct AsfDocument;
+}  // namespace mocap::formats
+
 namespace mocap::formats::internal {
 
 struct AcclaimToken {
@@ -72,6 +76,10 @@ std::optional<size_t> IndexOfName(const std::vector<Item>& items, std::string_vi
   }
   return std::nullopt;
 }
+
+// Whether a bone of `asf` has a translation or length dof ('t', 'l'): its canonical translation
+// then comes from the values and may overflow in one frame alone (asf_canonical.cpp).
+bool HasBoneTranslation(const AsfDocument& asf);
 
 // A location on a line for diagnostics.
 inline SourceLocation AcclaimWhere(std::string_view file, uint32_t line, uint32_t column, uint64_t line_offset) {

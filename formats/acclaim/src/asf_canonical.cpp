@@ -10,6 +10,13 @@
 #include "mocap/formats/asf_amc.h"
 
 namespace mocap::formats {
+
+bool internal::HasBoneTranslation(const AsfDocument& asf) {
+  return std::any_of(asf.bones.begin(), asf.bones.end(), [](const AsfBone& bone) {
+    return std::any_of(bone.dofs.begin(), bone.dofs.end(), [](AsfDof d) { return IsTranslationDof(d) || d == AsfDof::kL; });
+  });
+}
+
 namespace {
 
 double AngleFactor(AngleUnit unit) { return unit == AngleUnit::kDegrees ? kDegToRad : 1.0; }
@@ -222,12 +229,12 @@ void FillFrames(const AsfDocument& asf, const AmcDocument& amc, double amc_k, co
 // translation keeps its rest offset. Only a bone's translation, from a 't' or 'l' dof (parent's
 // length plus l, plus C * t), can overflow in one row and not in another: such a skeleton, or a
 // value that is not finite (ParseAmc rejects them; documents built in code may hold them), has
-// every row converted.
+// every row converted. A first_frame_only document has its stored row alone (ParseAmc stores
+// every row against a skeleton with bone translations, and parsed values are finite).
 int64_t FramesToConvert(const AsfDocument& asf, const AmcDocument& amc, ClipFrames frames) {
+  if (amc.first_frame_only) return amc.stored_frames();
   if (frames == ClipFrames::kAll) return amc.frame_count();
-  const bool bone_translation = std::any_of(asf.bones.begin(), asf.bones.end(), [](const AsfBone& bone) {
-    return std::any_of(bone.dofs.begin(), bone.dofs.end(), [](AsfDof d) { return IsTranslationDof(d) || d == AsfDof::kL; });
-  });
+  const bool bone_translation = internal::HasBoneTranslation(asf);
   const bool finite = std::all_of(amc.values.begin(), amc.values.end(), [](double v) { return std::isfinite(v); });
   return bone_translation || !finite ? amc.frame_count() : std::min<int64_t>(amc.frame_count(), 1);
 }
@@ -262,7 +269,7 @@ ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, 
   ValueLayout layout;
   if (amc) {
     layout = LocateValues(asf, *amc);
-    if (amc->values.size() != static_cast<size_t>(amc->frame_count()) * amc->values_per_frame) {
+    if (amc->values.size() != static_cast<size_t>(amc->stored_frames()) * amc->values_per_frame) {
       diag.Error(DiagCode::kInvalidArgument, file_where, "AMC document values do not match its frame count");
       return result;
     }

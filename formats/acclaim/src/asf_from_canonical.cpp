@@ -571,7 +571,7 @@ bool AmcAnglesArePrincipal(const AsfDocument& asf, const AmcDocument& amc) {
     for (size_t k = 0; k < dofs->size(); ++k) {
       if (IsRotationDof((*dofs)[k])) rot.push_back(k);
     }
-    for (int64_t f = 0; f < amc.frame_count(); ++f) {
+    for (int64_t f = 0; f < amc.stored_frames(); ++f) {
       const double* v = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame + t.first_value;
       for (size_t r = 0; r < rot.size(); ++r) {
         const double limit = (rot.size() == 3 && r == 1) ? 0.5 * half_turn : half_turn;

@@ -132,7 +132,7 @@ std::string WriteAsf(const AsfDocument& doc) {
 
 std::string WriteAmc(const AmcDocument& doc) {
   std::string out;
-  out.reserve(64 + doc.values.size() * 10 + static_cast<size_t>(doc.frame_count()) * doc.tracks.size() * 12);
+  out.reserve(64 + doc.values.size() * 10 + static_cast<size_t>(doc.stored_frames()) * doc.tracks.size() * 12);
   for (const std::string& c : doc.comments) out += c + '\n';
   if (doc.fully_specified) out += ":FULLY-SPECIFIED\n";
   if (doc.angle_unit) out += *doc.angle_unit == AngleUnit::kDegrees ? ":DEGREES\n" : ":RADIANS\n";
@@ -141,7 +141,7 @@ std::string WriteAmc(const AmcDocument& doc) {
     order.clear();
     for (uint32_t t = 0; t < doc.tracks.size(); ++t) order.push_back(t);
   }
-  for (int64_t f = 0; f < doc.frame_count(); ++f) {
+  for (int64_t f = 0; f < doc.stored_frames(); ++f) {
     out += std::to_string(doc.frame_labels[static_cast<size_t>(f)]);
     out += '\n';
     const double* row = doc.values.data() + static_cast<size_t>(f) * doc.values_per_frame;

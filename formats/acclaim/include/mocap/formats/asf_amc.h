@@ -30,6 +30,7 @@
 //    frame) with a warning (AMC306).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -117,6 +118,12 @@ struct AsfDocument {
 struct AsfAmcParseOptions {
   bool strict = false;  // warnings become errors
   Limits limits;
+  // ParseAmc with kFirst: every frame is parsed and checked, the first alone is stored
+  // (AmcDocument::first_frame_only), for callers that need the skeleton, the frame count and
+  // frame 0 (`info`, `validate`): the values of a 48 MB AMC are 29 MB of memory. Against a
+  // skeleton with bone translations ('t' or 'l' dofs) every frame is stored all the same: one
+  // of them may overflow in the canonical clip alone (see ToCanonical), which must then see it.
+  ClipFrames frames = ClipFrames::kAll;
 };
 
 // Parses an ASF. Policies: a bone missing from :hierarchy is attached to the root (ASF209
@@ -138,9 +145,13 @@ struct AmcDocument {
   std::vector<uint32_t> line_order;    // track indices in the order the first frame lists them
   uint32_t values_per_frame = 0;
   std::vector<int64_t> frame_labels;   // as written, one per frame
-  std::vector<double> values;          // frame_labels.size() * values_per_frame, as written
+  std::vector<double> values;          // stored_frames() * values_per_frame, as written
+  // Set by ParseAmc with AsfAmcParseOptions::frames = ClipFrames::kFirst (and a skeleton
+  // without bone translations): `values` holds the first frame alone, frame_labels every frame.
+  bool first_frame_only = false;
 
   int64_t frame_count() const { return static_cast<int64_t>(frame_labels.size()); }
+  int64_t stored_frames() const { return first_frame_only ? std::min<int64_t>(frame_count(), 1) : frame_count(); }
   std::optional<uint32_t> FindTrack(std::string_view name) const;
 };
 
@@ -156,6 +167,7 @@ std::vector<std::string> AmcFirstFrameBoneNames(std::string_view text);
 // The one place ASF/AMC conventions become the canonical model. `motion` may be null (the rest
 // pose as one frame). `rate` gives the frame time (AMC has none). With ClipFrames::kFirst the
 // clip holds frame 0 only (see ClipFrames); the diagnostics are those of the whole conversion.
+// Of a first_frame_only document, the stored frame alone is converted, whatever `frames`.
 ParseResult<Motion> ToCanonical(const AsfDocument& skeleton, const AmcDocument* motion, const FrameRate& rate,
                                 std::string_view file_name = {}, ClipFrames frames = ClipFrames::kAll);
 
@@ -198,14 +210,14 @@ struct AsfFromCanonicalOptions {
 // dofs cannot express is reported as kLossy.
 AsfAmcDocuments FromCanonical(const Motion& motion, const AsfFromCanonicalOptions& options, Diagnostics& diagnostics);
 
-// True when every rotation value triple of `motion` is a principal Euler solution (the middle
+// True when every rotation value triple of `motion` (its stored frames) is a principal Euler solution (the middle
 // angle within +-90 degrees, the others within +-180; 1- and 2-dof bones within +-180).
 bool AmcAnglesArePrincipal(const AsfDocument& skeleton, const AmcDocument& motion);
 
 // Writers: numbers in the shortest form that re-parses to the same double ("inf"/"-inf" for
 // unbounded limits), locale-independent; identical documents give identical bytes.
 std::string WriteAsf(const AsfDocument& document);
-std::string WriteAmc(const AmcDocument& document);
+std::string WriteAmc(const AmcDocument& document);  // its stored frames
 
 // SourceInfo::format_source of an ASF/AMC source: the ASF as read, so that the ASF/AMC writer
 // keeps its axes, dofs, limits and units, and whether every angle triple of the source is a
