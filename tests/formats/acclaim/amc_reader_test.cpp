@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -240,6 +241,142 @@ TEST(AmcReader, WarnsWhenAngleUnitsDisagree) {
 }
 
 // Hand-computed cases of the convention R = C * M * C^-1 (C from the axis, M in dof order).
+// The parse for `info` and `validate` (AsfAmcParseOptions::frames = kFirst) against the whole
+// parse of the same text: the same diagnostics, item for item; and when it succeeds the same
+// header, tracks, line order and frame labels, with the first frame's values alone stored (bit
+// for bit the whole parse's), or every frame where `first_only` is false.
+void ExpectFirstFrameParseMatches(std::string_view text, const AsfDocument& asf, bool first_only,
+                                  AsfAmcParseOptions options = {}) {
+  options.frames = ClipFrames::kAll;
+  const auto whole = ParseAmc(text, "t.amc", asf, options);
+  options.frames = ClipFrames::kFirst;
+  const auto first = ParseAmc(text, "t.amc", asf, options);
+  EXPECT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll());
+  ASSERT_EQ(first.diagnostics.items().size(), whole.diagnostics.items().size());
+  for (size_t i = 0; i < whole.diagnostics.items().size(); ++i) {
+    const Diagnostic& x = whole.diagnostics.items()[i];
+    const Diagnostic& y = first.diagnostics.items()[i];
+    EXPECT_EQ(y.where.line, x.where.line) << x.message;
+    EXPECT_EQ(y.where.column, x.where.column) << x.message;
+    EXPECT_EQ(y.where.byte_offset, x.where.byte_offset) << x.message;
+    EXPECT_EQ(y.count, x.count) << x.message;
+  }
+  ASSERT_EQ(first.ok(), whole.ok());
+  if (!whole.ok()) return;
+  const AmcDocument& a = *whole.value;
+  const AmcDocument& b = *first.value;
+  EXPECT_FALSE(a.first_frame_only);
+  EXPECT_EQ(b.first_frame_only, first_only);
+  EXPECT_EQ(b.frame_count(), a.frame_count());
+  EXPECT_EQ(b.frame_labels, a.frame_labels);
+  EXPECT_EQ(b.comments, a.comments);
+  EXPECT_EQ(b.fully_specified, a.fully_specified);
+  EXPECT_EQ(b.angle_unit, a.angle_unit);
+  EXPECT_EQ(b.line_order, a.line_order);
+  EXPECT_EQ(b.values_per_frame, a.values_per_frame);
+  ASSERT_EQ(b.tracks.size(), a.tracks.size());
+  for (size_t t = 0; t < a.tracks.size(); ++t) {
+    EXPECT_EQ(b.tracks[t].name, a.tracks[t].name);
+    EXPECT_EQ(b.tracks[t].first_value, a.tracks[t].first_value);
+  }
+  const size_t stored = first_only ? std::min<size_t>(a.frame_labels.size(), 1) : a.frame_labels.size();
+  EXPECT_EQ(b.stored_frames(), static_cast<int64_t>(stored));
+  ASSERT_EQ(b.values.size(), stored * a.values_per_frame);
+  EXPECT_EQ(std::memcmp(b.values.data(), a.values.data(), b.values.size() * sizeof(double)), 0);
+}
+
+// Every shared and own AMC against every ASF in its folder (those of other subjects fail with
+// unknown bones: the errors must match too).
+TEST(AmcReader, FirstFrameParseOfRealFilesStoresOneFrame) {
+  MOCAP_REQUIRE_SHARED();
+  size_t checked = 0, stored_one = 0;
+  for (const std::filesystem::path& dir : {test::SharedData() / "asf_amc", test::OwnData() / "asf_amc"}) {
+    for (const auto& amc_path : test::FilesWithExtension(dir, ".amc")) {
+      const std::string text = test::ReadText(amc_path);
+      for (const auto& asf_path : test::FilesWithExtension(amc_path.parent_path(), ".asf")) {
+        SCOPED_TRACE(amc_path.string() + " with " + asf_path.string());
+        const auto asf = ParseAsf(test::ReadText(asf_path), asf_path.string(), {});
+        if (!asf.ok()) continue;
+        bool translated = false;  // a bone with a 't' or 'l' dof: every frame stays stored
+        for (const AsfBone& bone : asf.value->bones) {
+          for (AsfDof d : bone.dofs) translated |= d == AsfDof::kTx || d == AsfDof::kTy || d == AsfDof::kTz || d == AsfDof::kL;
+        }
+        ExpectFirstFrameParseMatches(text, *asf.value, !translated);
+        ++checked;
+        AsfAmcParseOptions first_only;
+        first_only.frames = ClipFrames::kFirst;
+        const auto first = ParseAmc(text, "t.amc", *asf.value, first_only);
+        if (first.ok() && first.value->frame_count() > 1 && first.value->values.size() == first.value->values_per_frame) {
+          ++stored_one;
+        }
+      }
+    }
+  }
+  EXPECT_GE(checked, 10u);
+  EXPECT_GE(stored_one, 4u);  // the shared CMU and Endorphin AMCs with their own skeletons
+}
+
+// Errors and warnings in a late frame, read by the faster path (see LaterFramesReportLikeTheFirst)
+// into the reused row, are those of the whole parse, at the same places; so are the limits.
+TEST(AmcReader, FirstFrameParseReportsLateFramesLikeTheWholeParse) {
+  const AsfDocument asf = TwoBones();
+  const std::string good = "root 1 2 3 4 5 6\na 7 8\n";
+  std::vector<std::string> late;
+  for (const char* bad : {"a 1 1e400", "a 1 x", "a nan 2", "a 1 2 3", "a 1", "ghost 1 2", "a 1 2\na 1 2",
+                          "b 1", "rooq 0 0 0 0 0 0\na 1 2", "root 0 0 0 0 0\na 1 2", ":DEGREES", "12.5", "-"}) {
+    late.push_back("root 9 9 9 9 9 9\n" + std::string(bad) + "\n");
+  }
+  late.push_back("root 9 9 9 9 9 9\n");                     // a missing: held, AMC306
+  late.push_back("a 3 4\n7\n" + good + "9\n" + good);        // root missing, labels skip: AMC305
+  late.push_back("# a comment\n\n" + good + "4\n");          // an empty last frame
+  for (const std::string& tail : late) {
+    SCOPED_TRACE(tail);
+    const std::string text = ":DEGREES\n1\n" + good + "2\n" + good + "3\n" + tail;
+    ExpectFirstFrameParseMatches(text, asf, true);
+    AsfAmcParseOptions strict;
+    strict.strict = true;
+    ExpectFirstFrameParseMatches(text, asf, true, strict);
+    AsfAmcParseOptions tight;
+    tight.limits.max_frames = 2;
+    ExpectFirstFrameParseMatches(text, asf, true, tight);
+  }
+  // The stored frame is written alone.
+  AsfAmcParseOptions first_only;
+  first_only.frames = ClipFrames::kFirst;
+  const auto first = Amc("1\n" + good + "2\n" + good, first_only);
+  ASSERT_TRUE(first.ok()) << first.diagnostics.FormatAll();
+  EXPECT_EQ(WriteAmc(*first.value), "1\nroot 1 2 3 4 5 6\na 7 8\n");
+}
+
+// Against a skeleton with a bone translation every frame is stored: the canonical clip of a
+// later frame alone may overflow (FirstFrameConversionWithBoneTranslationsIsWhole).
+TEST(AmcReader, FirstFrameParseStoresEveryFrameAgainstBoneTranslations) {
+  const std::string asf_text =
+      ":bonedata\n  begin\n    name s\n    direction 0 1 0\n    length 1\n    axis 0 0 90 XYZ\n    dof tx l\n  end\n"
+      ":hierarchy\n  begin\n    root s\n  end\n";
+  const auto asf = ParseAsf(asf_text, "t.asf", {});
+  ASSERT_TRUE(asf.ok()) << asf.diagnostics.FormatAll();
+  ExpectFirstFrameParseMatches("1\nroot 0 0 0 0 0 0\ns 2 0.5\n2\nroot 0 0 0 0 0 0\ns 1.7e308 0.5\n", *asf.value, false);
+}
+
+// The same through LoadAsfAmcFile (info, validate) for files with a problem in a late frame.
+TEST(AsfAmcIo, FirstFrameLoadReportsLateFramesLikeTheWholeLoad) {
+  const test::TempDirGuard dir("amc_first_frame");
+  std::ofstream(dir.path / "t.asf") << kTwoBones;
+  const std::string good = "root 1 2 3 4 5 6\na 7 8\n";
+  for (const std::string& tail : std::vector<std::string>{"root 0 0 0 0 0 0\n", "root 0 0 0 0 0 0\na 1 x\n", "7\n" + good}) {
+    SCOPED_TRACE(tail);
+    std::ofstream(dir.path / "t.amc", std::ios::binary) << "1\n" + good + "2\n" + good + "3\n" + tail;
+    LoadOptions options;
+    options.skeleton_path = (dir.path / "t.asf").string();
+    const ParseResult<LoadedMotion> whole = LoadAsfAmcFile((dir.path / "t.amc").string(), options);
+    options.clip_frames = ClipFrames::kFirst;
+    const ParseResult<LoadedMotion> first = LoadAsfAmcFile((dir.path / "t.amc").string(), options);
+    EXPECT_FALSE(whole.diagnostics.empty());
+    test::ExpectFirstFrameLoadMatches(whole, first);
+  }
+}
+
 TEST(AsfCanonical, AxisFrameRotatesAboutTheRotatedAxis) {
   const std::string asf =
       ":root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n:bonedata\n  begin\n    name b\n    direction 1 0 0\n"
