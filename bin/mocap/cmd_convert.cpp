@@ -272,7 +272,8 @@ int ConvertMotion(const ConvertArgs& args, const formats::LoadOptions& load, con
                       (args.fps.empty() ? "" : " --fps " + args.fps + " --interp " + args.interp) +
                       (args.no_filter ? " --no-filter" : "") +
                       (args.time_scale != 1.0 ? " --time-scale " + FormatDouble(args.time_scale) : "");
-  diagnostics.Append(formats::SaveMotion(args.out, motion, save));
+  // Only the clip's timing is read afterwards: the writer may convert the motion in place.
+  diagnostics.Append(formats::SaveMotionInPlace(args.out, motion, save));
   ApplyStrictLoss(diagnostics, load.strict);
   PrintDiagnostics(diagnostics);
   // A failed conversion (a refused lossy one included) leaves no new output for a pipeline to

@@ -53,6 +53,12 @@ ParseResult<LoadedMotion> LoadMotion(const std::string& path, const LoadOptions&
   return result;
 }
 
+Diagnostics SaveMotionInPlace(const std::string& path, Motion& motion, const SaveOptions& options) {
+  const FileFormat format = FormatFromPath(path);
+  if (format == FileFormat::kGltf || format == FileFormat::kGlb) return SaveGltfFileInPlace(path, motion, options);
+  return SaveMotion(path, motion, options);
+}
+
 Diagnostics SaveMotion(const std::string& path, const Motion& motion, const SaveOptions& options) {
   switch (FormatFromPath(path)) {
     case FileFormat::kBvh: return SaveBvhFile(path, motion, options);

@@ -498,16 +498,21 @@ size_t AnimationBytesAtMost(std::span<const Clip> clips, int32_t joint_count) {
   return bytes;
 }
 
+// Whether BuildDocument converts the rig to glTF's coordinates (into a copy, or under a units
+// node), or the caller did already, in place (ToWriterCoordinatesInPlace, with its notes).
+enum class Coordinates : uint8_t { kConvert, kConverted };
+
 bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
                    std::span<const skin::SkinnedMesh> meshes_in, const GltfWriteOptions& options,
-                   const std::string& file, Document& out, Diagnostics& diag) {
+                   const std::string& file, Document& out, Diagnostics& diag,
+                   Coordinates coordinates = Coordinates::kConvert) {
   // glTF is metres, +Y up, +Z forward: other coordinates are converted here, so every command
   // that writes glTF gets it right; or kept under a units node.
   std::optional<RigInCoordinates> converted;
   std::optional<CoordinateChange> units_node;
   if (options.keep_units_node) {
     units_node = UnitsNodeChange(skeleton_in.coords, file, diag);
-  } else {
+  } else if (coordinates == Coordinates::kConvert) {
     converted = ToWriterCoordinates(skeleton_in, clips_in, meshes_in, CoordinateSystem::Gltf(), "glTF", file, diag);
   }
   const Skeleton& skeleton = converted ? converted->skeleton : skeleton_in;
@@ -806,7 +811,9 @@ Diagnostics WriteGltfMeshSequence(const std::string& path, const GltfMeshSequenc
 }
 
 
-Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const SaveOptions& options) {
+namespace {
+
+GltfWriteOptions WriteOptionsFor(const std::string& path, const SaveOptions& options) {
   GltfWriteOptions write_options;
   write_options.binary = FormatFromPath(path) == FileFormat::kGlb;
   write_options.source_file = options.source_path;
@@ -814,7 +821,27 @@ Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const Sa
   write_options.options_text = options.options_text;
   write_options.keep_units_node = options.keep_units_node;
   write_options.skeleton_skin = options.gltf_skin;
-  Diagnostics diagnostics = WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, write_options);
+  return write_options;
+}
+
+}  // namespace
+
+Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const SaveOptions& options) {
+  Diagnostics diagnostics = WriteGltf(path, motion.skeleton, std::span<const Clip>(&motion.clip, 1), {}, WriteOptionsFor(path, options));
+  if (options.strict) diagnostics.PromoteWarningsIfLossy();
+  return diagnostics;
+}
+
+Diagnostics SaveGltfFileInPlace(const std::string& path, Motion& motion, const SaveOptions& options) {
+  if (options.keep_units_node) return SaveGltfFile(path, motion, options);
+  const GltfWriteOptions write_options = WriteOptionsFor(path, options);
+  Diagnostics diagnostics;
+  const std::span<Clip> clips(&motion.clip, 1);
+  ToWriterCoordinatesInPlace(motion.skeleton, clips, CoordinateSystem::Gltf(), "glTF", path, diagnostics);
+  Document document;
+  if (BuildDocument(motion.skeleton, clips, {}, write_options, path, document, diagnostics, Coordinates::kConverted)) {
+    WriteDocument(path, document, write_options.binary, diagnostics);
+  }
   if (options.strict) diagnostics.PromoteWarningsIfLossy();
   return diagnostics;
 }

@@ -35,4 +35,10 @@ std::optional<RigInCoordinates> ToWriterCoordinates(const Skeleton& skeleton, st
                                                     const CoordinateSystem& to, const char* format,
                                                     const std::string& file, Diagnostics& diagnostics);
 
+// The same for a writer free to change the motion: `skeleton` and `clips` are converted in
+// place, with the same notes and values, instead of into a copy (which held a second clip at the
+// peak: 105 MB for a 60 000-frame, 31-joint clip). False when nothing changes.
+bool ToWriterCoordinatesInPlace(Skeleton& skeleton, std::span<Clip> clips, const CoordinateSystem& to,
+                                const char* format, const std::string& file, Diagnostics& diagnostics);
+
 }  // namespace mocap::formats

@@ -297,5 +297,9 @@ struct GltfMotionSource : FormatSource {
 // The .gltf/.glb entry points behind LoadMotion / SaveMotion (mocap/formats/motion_io.h).
 ParseResult<LoadedMotion> LoadGltfFile(const std::string& path, const LoadOptions& options);
 Diagnostics SaveGltfFile(const std::string& path, const Motion& motion, const SaveOptions& options);
+// The same, converting `motion` to glTF's coordinates in place (ToWriterCoordinatesInPlace)
+// instead of into a copy; the file and diagnostics are SaveGltfFile's. Afterwards `motion` is
+// in glTF's coordinates (unchanged where they were already, or with keep_units_node).
+Diagnostics SaveGltfFileInPlace(const std::string& path, Motion& motion, const SaveOptions& options);
 
 }  // namespace mocap::formats
