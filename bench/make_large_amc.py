@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: MIT
 # Writes the benchmarks' large AMC: an AMC's frames repeated COPIES times under its own header,
 # numbered 1, 2, 3, ... throughout (so that no AMC305 warning is reported per copy). The default
-# input, CMU 01_01 (2.2 MB, 2751 frames) x 22, is 49 MB; it pairs with CMU's 01.asf. The
+# input, CMU 01_01 (2.2 MB, 2751 frames) x 23, is 51 MB (63273 frames); it pairs with CMU's 01.asf. The
 # source's line endings (CRLF for CMU) are kept. As with make_large_bvh.py, the motion jumps
 # back to its first frame at every copy.
 #   bench/make_large_amc.py OUT.amc [COPIES [SOURCE.amc]]
@@ -14,7 +14,7 @@ def main():
     if len(sys.argv) < 2:
         sys.exit("usage: make_large_amc.py OUT.amc [COPIES [SOURCE.amc]]")
     out = sys.argv[1]
-    copies = int(sys.argv[2]) if len(sys.argv) > 2 else 22
+    copies = int(sys.argv[2]) if len(sys.argv) > 2 else 23
     here = os.path.dirname(os.path.abspath(__file__))
     source = sys.argv[3] if len(sys.argv) > 3 else os.path.join(here, "..", "..", "shared", "data", "asf_amc", "cmu", "01_01.amc")
     with open(source, "rb") as f:

@@ -6,11 +6,13 @@
 # included, bash's EPOCHREALTIME around the process) and peak RSS (/usr/bin/time's %M of the
 # same runs), and the peer's time over ours. Assimp reads no ASF/AMC: those rows have no peer.
 # The large BVH is bench/make_large_bvh.py's 56 MB file (CMU 01_01's rows x 27), written into
-# WORK once. Builds nothing. Not part of ctest or CI.
+# WORK once, as is the large AMC, bench/make_large_amc.py's 51 MB file (CMU 01_01's frames x 23,
+# renumbered; read with 01.asf). Builds nothing. Not part of ctest or CI.
 #   bench/whole_process.sh [--mocap BIN] [--runs N] [--work DIR] [ROW ...]
 # BIN defaults to build/bin/mocap; WORK to a temporary folder removed at the end; ROWs (default:
 # all) are names of the first column: info-bvh validate-large info-large convert-bvh
-# convert-large info-amc convert-amc info-glb convert-glb.
+# convert-large info-amc convert-amc info-large-amc validate-large-amc convert-large-amc info-glb
+# convert-glb.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -23,7 +25,7 @@ while [ $# -gt 0 ]; do
     --mocap) mocap="$2"; shift 2 ;;
     --runs) runs="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
-    -h|--help) sed -n '3,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '3,15p' "$0"; exit 0 ;;
     -*) echo "whole_process.sh: unknown option $1" >&2; exit 2 ;;
     *) rows+=("$1"); shift ;;
   esac
@@ -43,6 +45,7 @@ asf="$shared/data/asf_amc/cmu/01.asf"
 amc="$shared/data/asf_amc/cmu/01_01.amc"
 glb="$shared/data/gltf/CesiumMan/CesiumMan.glb"
 large="$work/large.bvh"
+large_amc="$work/large.amc"
 
 wanted() {
   [ ${#rows[@]} -eq 0 ] && return 0
@@ -95,6 +98,9 @@ row() {
 if wanted validate-large || wanted info-large || wanted convert-large; then
   [ -f "$large" ] || /usr/bin/python3 bench/make_large_bvh.py "$large" 27 "$bvh" > /dev/null
 fi
+if wanted info-large-amc || wanted validate-large-amc || wanted convert-large-amc; then
+  [ -f "$large_amc" ] || /usr/bin/python3 bench/make_large_amc.py "$large_amc" 23 "$amc" > /dev/null
+fi
 
 echo "$(nproc) cores, $runs runs each, medians; $("$mocap" --version 2>/dev/null | head -n 1); $(assimp version 2>/dev/null | grep -m 1 -i version || echo assimp)"
 echo
@@ -114,6 +120,12 @@ row info-amc "\`info\` CMU 01_01.amc (2.2 MB) with 01.asf (no peer)" \
   "$mocap" info "$amc" --skeleton "$asf"
 row convert-amc "\`convert\` 01_01.amc -> .glb (no peer)" \
   "$mocap" convert "$amc" "$work/amc.glb" --skeleton "$asf"
+row info-large-amc "\`info\` 51 MB AMC with 01.asf (no peer)" \
+  "$mocap" info "$large_amc" --skeleton "$asf"
+row validate-large-amc "\`validate\` 51 MB AMC with 01.asf (no peer)" \
+  "$mocap" validate "$large_amc" --skeleton "$asf"
+row convert-large-amc "\`convert\` 51 MB AMC -> .glb (no peer)" \
+  "$mocap" convert "$large_amc" "$work/large_amc.glb" --skeleton "$asf"
 row info-glb "\`info\` CesiumMan.glb vs \`assimp info\`" \
   "$mocap" info "$glb" -- assimp info "$glb"
 row convert-glb "\`convert\` CesiumMan.glb -> .glb vs \`assimp export -fglb2\`" \
