@@ -112,6 +112,51 @@ TEST(AsfAmcRobustness, PatchingAnyByteNeverCrashes) {
   EXPECT_GT(failed, 0u);
 }
 
+// The parse for `info` and `validate` (ClipFrames::kFirst: every frame read, the first alone
+// stored) of every patched and truncated AMC: the whole parse's outcome and diagnostics, item for
+// item, its frame count and its first frame's values. The seed's frames are repeated so that
+// frames past the second go through the faster path as well.
+TEST(AsfAmcRobustness, FirstFrameParseOfPatchedAmcsMatchesTheWholeParse) {
+  auto asf = ParseAsf(Seed("lower_case_axis_first.asf"), "seed.asf", {});
+  ASSERT_TRUE(asf.ok()) << asf.diagnostics.FormatAll();
+  const std::string one = Seed("lower_case_axis_first.amc");
+  const std::string frame2 = one.substr(one.find("\n2\n") + 3);
+  const std::string seed = one + "3\n" + frame2 + "4\n" + frame2;
+  AsfAmcParseOptions first_only;
+  first_only.frames = ClipFrames::kFirst;
+  size_t ok = 0, failed = 0, compared_values = 0;
+  auto check = [&](const std::string& text, const std::string& what) {
+    const auto whole = ParseAmc(text, "p.amc", *asf.value, {});
+    const auto first = ParseAmc(text, "p.amc", *asf.value, first_only);
+    ASSERT_TRUE(Consistent(first)) << what;
+    ASSERT_EQ(first.ok(), whole.ok()) << what;
+    ASSERT_EQ(first.diagnostics.FormatAll(), whole.diagnostics.FormatAll()) << what;
+    if (!whole.ok()) {
+      ++failed;
+      return;
+    }
+    ++ok;
+    ASSERT_EQ(first.value->frame_count(), whole.value->frame_count()) << what;
+    ASSERT_EQ(first.value->values.size(), whole.value->values_per_frame) << what;
+    for (size_t i = 0; i < first.value->values.size(); ++i) {
+      ASSERT_EQ(first.value->values[i], whole.value->values[i]) << what << " value " << i;
+      ++compared_values;
+    }
+  };
+  const char kPatches[] = {'\0', 'x', '9', ' ', '\n', '\r', '-', ':', '#', '.', 'e'};
+  for (size_t i = 0; i < seed.size(); ++i) {
+    for (char c : kPatches) {
+      std::string text = seed;
+      text[i] = c;
+      check(text, "byte " + std::to_string(i) + " = " + std::to_string(static_cast<int>(c)));
+    }
+  }
+  for (size_t n = 0; n < seed.size(); ++n) check(seed.substr(0, n), "prefix " + std::to_string(n));
+  EXPECT_GT(ok, 100u);
+  EXPECT_GT(failed, 100u);
+  EXPECT_GT(compared_values, 1000u);
+}
+
 TEST(AsfAmcRobustness, TrailingGarbageIsReported) {
   auto asf = ParseAsf(Seed("unusual_root.asf") + "garbage here\n", "g.asf", {});
   EXPECT_FALSE(asf.ok());
