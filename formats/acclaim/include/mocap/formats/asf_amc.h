@@ -120,7 +120,7 @@ struct AsfAmcParseOptions {
   Limits limits;
   // ParseAmc with kFirst: every frame is parsed and checked, the first alone is stored
   // (AmcDocument::first_frame_only), for callers that need the skeleton, the frame count and
-  // frame 0 (`info`, `validate`): the values of a 48 MB AMC are 29 MB of memory. Against a
+  // frame 0 (`info`, `validate`): the values of a 51 MB AMC are 31 MB of memory. Against a
   // skeleton with bone translations ('t' or 'l' dofs) every frame is stored all the same: one
   // of them may overflow in the canonical clip alone (see ToCanonical), which must then see it.
   ClipFrames frames = ClipFrames::kAll;
