@@ -129,7 +129,7 @@ void NoteHugeRows(const BvhDocument& doc, int threads, std::vector<int64_t>& not
   noted_frame.assign(cc, -1);
   noted_value.assign(cc, 0.0);
   std::mutex merge;
-  skin::ParallelRanges(static_cast<size_t>(doc.frame_count), threads, 4096, [&](size_t begin, size_t end) {
+  skin::ParallelRanges(static_cast<size_t>(doc.frame_count), threads, 512, [&](size_t begin, size_t end) {
     std::vector<int64_t> frame(cc, -1);
     std::vector<double> value(cc, 0.0);
     for (size_t f = begin; f < end; ++f) {
@@ -284,9 +284,10 @@ class RowRelease {
   std::vector<std::atomic<size_t>> left_;  // per window, bytes not converted yet
 };
 
-// Frames per range of the canonical conversion on several threads: about 0.3 ms of work for 31
-// joints (the 2-core VM), so that the split costs little and the ranges balance under load.
-constexpr size_t kFramesPerRange = 256;
+// Frames per range of the canonical conversion on several threads: about 0.03 ms of work for 31
+// joints (the 2-core VM), so that a 2,752-frame file splits in 43 ranges that balance under load
+// (256 frames per range measured 3% slower there), while a range still costs little to hand out.
+constexpr size_t kFramesPerRange = 64;
 constexpr size_t kFramesPerReport = 16;
 
 // The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:
