@@ -19,7 +19,7 @@
 #include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
 #include "mocap/formats/bvh.h"
-#include "mocap/skin/parallel_ranges.h"
+#include "mocap/skin/parallel_ranges.h"  // ResolveThreadCount
 
 namespace mocap::formats {
 namespace {
@@ -1001,25 +1001,28 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
       PopulateForWriting(values.data(), values.capacity() * sizeof(double));
     }
   }
-  const std::thread::id caller = std::this_thread::get_id();
+  // Plain threads, the caller reading the first share: the thread pool's first start (TBB's, in
+  // ParallelRanges) took 4 ms of an 18 ms `info` of CMU 01_01, more than the second core saves.
   std::atomic<size_t> done{0};
-  skin::ParallelRanges(shares, threads, 1, [&](size_t begin, size_t last) {
-    for (size_t i = begin; i < last; ++i) {
-      Share& part = parts[i];
-      std::vector<double>& out = i == 0 ? doc_.motion : part.values;
-      const bool reporting = std::this_thread::get_id() == caller;  // a stage belongs to its thread
-      auto on_row = [&](std::span<const double> row) {
-        if (!first_only || (i == 0 && part.rows == 0)) out.insert(out.end(), row.begin(), row.end());
-        if (first_only) internal::NoteHugeValues(row, static_cast<int64_t>(part.rows), part.huge_frame, part.huge_value);
-        ++part.rows;
-      };
-      auto on_read = [&](size_t bytes) {
-        const size_t now = done.fetch_add(bytes) + bytes;
-        if (reporting) progress.Update(static_cast<int64_t>(now));
-      };
-      part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
-    }
-  });
+  auto read_share = [&](size_t i) {
+    Share& part = parts[i];
+    std::vector<double>& out = i == 0 ? doc_.motion : part.values;
+    auto on_row = [&](std::span<const double> row) {
+      if (!first_only || (i == 0 && part.rows == 0)) out.insert(out.end(), row.begin(), row.end());
+      if (first_only) internal::NoteHugeValues(row, static_cast<int64_t>(part.rows), part.huge_frame, part.huge_value);
+      ++part.rows;
+    };
+    auto on_read = [&](size_t bytes) {
+      const size_t now = done.fetch_add(bytes) + bytes;
+      if (i == 0) progress.Update(static_cast<int64_t>(now));  // a stage belongs to its thread
+    };
+    part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
+  };
+  {
+    std::vector<std::jthread> workers;
+    for (size_t i = 1; i < shares; ++i) workers.emplace_back(read_share, i);
+    read_share(0);
+  }
   rows = 0;
   for (size_t i = 0; i < shares; ++i) {
     Share& part = parts[i];
