@@ -988,7 +988,8 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
     const char* stop = nullptr;
   };
   std::vector<Share> parts(shares);
-  for (size_t i = 0; i < shares; ++i) {
+  // Each share's own buffers, made by the thread that fills them (off the other threads' way).
+  auto prepare = [&](size_t i) {
     if (first_only) {
       parts[i].huge_frame.assign(cc, -1);
       parts[i].huge_value.assign(cc, 0.0);
@@ -1000,11 +1001,12 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
       AdviseHugePages(values.data(), values.capacity() * sizeof(double));
       PopulateForWriting(values.data(), values.capacity() * sizeof(double));
     }
-  }
+  };
   // Plain threads, the caller reading the first share: the thread pool's first start (TBB's, in
   // ParallelRanges) took 4 ms of an 18 ms `info` of CMU 01_01, more than the second core saves.
   std::atomic<size_t> done{0};
   auto read_share = [&](size_t i) {
+    prepare(i);
     Share& part = parts[i];
     std::vector<double>& out = i == 0 ? doc_.motion : part.values;
     auto on_row = [&](std::span<const double> row) {
