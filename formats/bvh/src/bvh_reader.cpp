@@ -9,8 +9,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <span>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <unordered_map>
 
@@ -972,7 +974,10 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
 const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_only, uint64_t& rows, ProgressStage& progress) {
   const char* const end = text_.data() + text_.size();
   const uint32_t cc = doc_.channel_count;
-  const size_t shares = static_cast<size_t>(threads);
+  // At least kShareBytes per share: a worker per core of a large machine for a small file costs
+  // more than it reads.
+  constexpr size_t kShareBytes = size_t{128} << 10;
+  const size_t shares = std::clamp<size_t>(static_cast<size_t>(end - p) / kShareBytes, 1, static_cast<size_t>(threads));
   std::vector<const char*> starts(shares + 1, end);
   starts[0] = p;
   for (size_t i = 1; i < shares; ++i) {
@@ -986,6 +991,7 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
     std::vector<int64_t> huge_frame;  // first-row-only documents
     std::vector<double> huge_value;
     const char* stop = nullptr;
+    std::exception_ptr failure;
   };
   std::vector<Share> parts(shares);
   // Each share's own buffers, made by the thread that fills them (off the other threads' way).
@@ -1006,24 +1012,38 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
   // ParallelRanges) took 4 ms of an 18 ms `info` of CMU 01_01, more than the second core saves.
   std::atomic<size_t> done{0};
   auto read_share = [&](size_t i) {
-    prepare(i);
     Share& part = parts[i];
-    std::vector<double>& out = i == 0 ? doc_.motion : part.values;
-    auto on_row = [&](std::span<const double> row) {
-      if (!first_only || (i == 0 && part.rows == 0)) out.insert(out.end(), row.begin(), row.end());
-      if (first_only) internal::NoteHugeValues(row, static_cast<int64_t>(part.rows), part.huge_frame, part.huge_value);
-      ++part.rows;
-    };
-    auto on_read = [&](size_t bytes) {
-      const size_t now = done.fetch_add(bytes) + bytes;
-      if (i == 0) progress.Update(static_cast<int64_t>(now));  // a stage belongs to its thread
-    };
-    part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
+    try {
+      prepare(i);
+      std::vector<double>& out = i == 0 ? doc_.motion : part.values;
+      auto on_row = [&](std::span<const double> row) {
+        if (!first_only || (i == 0 && part.rows == 0)) out.insert(out.end(), row.begin(), row.end());
+        if (first_only) internal::NoteHugeValues(row, static_cast<int64_t>(part.rows), part.huge_frame, part.huge_value);
+        ++part.rows;
+      };
+      auto on_read = [&](size_t bytes) {
+        const size_t now = done.fetch_add(bytes) + bytes;
+        if (i == 0) progress.Update(static_cast<int64_t>(now));  // a stage belongs to its thread
+      };
+      part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
+    } catch (...) {  // out of memory in a worker: rethrown on the caller, as on one thread
+      part.failure = std::current_exception();
+    }
   };
   {
     std::vector<std::jthread> workers;
-    for (size_t i = 1; i < shares; ++i) workers.emplace_back(read_share, i);
-    read_share(0);
+    std::vector<size_t> on_caller = {0};
+    for (size_t i = 1; i < shares; ++i) {
+      try {
+        workers.emplace_back(read_share, i);
+      } catch (const std::system_error&) {  // no thread to be had: the caller reads that share too
+        on_caller.push_back(i);
+      }
+    }
+    for (size_t i : on_caller) read_share(i);
+  }
+  for (const Share& part : parts) {
+    if (part.failure) std::rethrow_exception(part.failure);
   }
   rows = 0;
   for (size_t i = 0; i < shares; ++i) {
