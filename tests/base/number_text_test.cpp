@@ -73,7 +73,10 @@ TEST(NumberText, PlainDecimalAtTheDigitLimit) {
     const char* at = ParsePlainDecimal(text, end, got);
     int digits = 0;
     ASSERT_EQ(at, PlainDecimalEnd(text, end, digits)) << text;
-    if (at) EXPECT_EQ(got, *ParseDecimal(text)) << text;
+    if (!at) continue;
+    const std::optional<double> exact = ParseDecimal(std::string_view(text, static_cast<size_t>(at - text)));
+    ASSERT_TRUE(exact.has_value()) << text;
+    EXPECT_EQ(got, *exact) << text;
   }
 }
 
