@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// SIMD skinning kernels (see skinning_simd.h), written once with Google Highway and compiled for
-// AVX-512 (HWY_AVX3: 16 vertices per step), AVX2 + FMA (8) and SSE4 (4); the CPU's best runs
-// (chosen here, not by libhwy: see TargetKernels). A vector holds 4-float blocks (1, 2 or 4 of them). Per step:
+// SIMD skinning kernels (see skinning_simd.h), and the vectorized sin/cos of vector_math.h,
+// written once with Google Highway and compiled for AVX-512 (HWY_AVX3: 16 vertices per step),
+// AVX2 + FMA (8) and SSE4 (4); the CPU's best runs (chosen here, not by libhwy: see TargetKernels). A vector holds 4-float blocks (1, 2 or 4 of them). Per step:
 //  - positions and normals come in as AoS xyz and go to x, y, z vectors (lane l = vertex l)
 //    through LoadInterleaved3, and back through StoreInterleaved3;
 //  - LBS blends each vertex's 16-float matrix in AoS (1, 2 or 4 vectors, one multiply-add each
