@@ -168,8 +168,9 @@ Keyword Classify(std::string_view t) {
   }
 }
 
-// One motion value as Parser::ReadValue reads it without a diagnostic (the plain-decimal path,
-// then fast_float; finite, followed by whitespace or the end), else null.
+// One motion value that draws no diagnostic (the plain-decimal path, then fast_float; finite,
+// followed by whitespace or the end), else null: the first step of Parser::ReadValue, and all
+// the parallel shares read.
 const char* ReadCleanValue(const char* p, const char* end, double& out) {
   if (const char* q = ParsePlainDecimal(p, end, out); q && (q == end || IsSpace(*q))) return q;
   const auto result = fast_float::from_chars(p, end, out);
@@ -1105,11 +1106,13 @@ Parser::RowEnd Parser::ReadRow(const char*& p, uint64_t row, double* out) {
   return RowEnd::kComplete;
 }
 
-// One motion value at `p` (moved past it); the fast plain-decimal path first.
+// One motion value at `p` (moved past it); the clean path first.
 Parser::RowEnd Parser::ReadValue(const char*& p, const char* row_start, uint64_t row, double& out) {
   const char* const base = text_.data();
   const char* const end = base + text_.size();
-  if (const char* q = ParsePlainDecimal(p, end, out); q && (q == end || IsSpace(*q))) {
+  // The clean value first, read as the parallel shares read it; what it declines (a '+', a
+  // number cut or bad, a non-finite value) is read again here with its diagnostic.
+  if (const char* q = ReadCleanValue(p, end, out)) {
     p = q;
     return RowEnd::kComplete;
   }
