@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// SIMD skinning kernels (see skinning_simd.h), and the vectorized sin/cos of vector_math.h,
+// SIMD skinning kernels (see skinning_simd.h), and the array functions of vector_math.h,
 // written once with Google Highway and compiled for AVX-512 (HWY_AVX3: 16 vertices per step),
 // AVX2 + FMA (8) and SSE4 (4); the CPU's best runs (chosen here, not by libhwy: see TargetKernels). A vector holds 4-float blocks (1, 2 or 4 of them). Per step:
 //  - positions and normals come in as AoS xyz and go to x, y, z vectors (lane l = vertex l)
@@ -77,6 +77,17 @@ size_t SinCosTarget(const double* x, size_t n, double* s, double* c) {
       }
     }
   }
+  return i;
+}
+
+// out[i] = 1 / sqrt(x[i]) for i in [0, n - n % lanes): the vector square root and division are
+// correctly rounded, so each value is the scalar expression's, bit for bit.
+size_t InverseSqrtTarget(const double* x, size_t n, double* out) {
+  const hn::ScalableTag<double> dd;
+  const size_t lanes = hn::Lanes(dd);
+  const auto one = hn::Set(dd, 1.0);
+  size_t i = 0;
+  for (; i + lanes <= n; i += lanes) hn::StoreU(hn::Div(one, hn::Sqrt(hn::LoadU(dd, x + i))), dd, out + i);
   return i;
 }
 
@@ -533,6 +544,7 @@ struct TargetKernels {
   size_t (*dqs)(const DualQuatSkinningJob& job, size_t begin, size_t end, RedoVertexFn redo);
   uint16_t (*max_index)(const uint16_t* v, size_t n);
   size_t (*sin_cos)(const double* x, size_t n, double* s, double* c);
+  size_t (*inverse_sqrt)(const double* x, size_t n, double* out);
 };
 
 #if HWY_ARCH_X86  // the x86 targets below are the only ones built
@@ -560,15 +572,18 @@ bool CpuRunsAvx3() {
 // Best first.
 constexpr TargetKernels kBuilt[] = {
 #if HWY_TARGETS & HWY_AVX3
-    {HWY_AVX3, &CpuRunsAvx3, &N_AVX3::LbsTarget, &N_AVX3::DqsTarget, &N_AVX3::MaxIndexTarget, &N_AVX3::SinCosTarget},
+    {HWY_AVX3, &CpuRunsAvx3, &N_AVX3::LbsTarget, &N_AVX3::DqsTarget, &N_AVX3::MaxIndexTarget, &N_AVX3::SinCosTarget,
+     &N_AVX3::InverseSqrtTarget},
 #endif
 #if HWY_TARGETS & HWY_AVX2
-    {HWY_AVX2, &CpuRunsAvx2, &N_AVX2::LbsTarget, &N_AVX2::DqsTarget, &N_AVX2::MaxIndexTarget, &N_AVX2::SinCosTarget},
+    {HWY_AVX2, &CpuRunsAvx2, &N_AVX2::LbsTarget, &N_AVX2::DqsTarget, &N_AVX2::MaxIndexTarget, &N_AVX2::SinCosTarget,
+     &N_AVX2::InverseSqrtTarget},
 #endif
 #if HWY_TARGETS & HWY_SSE4
-    {HWY_SSE4, &CpuRunsSse4, &N_SSE4::LbsTarget, &N_SSE4::DqsTarget, &N_SSE4::MaxIndexTarget, &N_SSE4::SinCosTarget},
+    {HWY_SSE4, &CpuRunsSse4, &N_SSE4::LbsTarget, &N_SSE4::DqsTarget, &N_SSE4::MaxIndexTarget, &N_SSE4::SinCosTarget,
+     &N_SSE4::InverseSqrtTarget},
 #endif
-    {0, nullptr, nullptr, nullptr, nullptr, nullptr},  // none: the scalar kernels
+    {0, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr},  // none: the scalar kernels
 };
 
 std::string_view TargetName(int64_t target) {
@@ -646,6 +661,12 @@ void SinCos(std::span<const double> x, double* s, double* c) {
   std::copy(pc, pc + left, c + done);
 }
 
+void InverseSqrt(std::span<const double> x, double* out) {
+  const internal::TargetKernels& k = internal::Active();
+  const size_t done = k.inverse_sqrt ? k.inverse_sqrt(x.data(), x.size(), out) : 0;
+  internal::InverseSqrtScalar(x.subspan(done), out + done);
+}
+
 std::vector<std::string_view> AvailableSimdTargets() {
   std::vector<std::string_view> names;
   for (const internal::TargetKernels* k : internal::CpuTargets()) names.push_back(internal::TargetName(k->target));
@@ -689,6 +710,7 @@ uint16_t MaxIndex(std::span<const uint16_t> v) {
 
 namespace mocap::skin {
 void SinCos(std::span<const double> x, double* s, double* c) { internal::SinCosScalar(x, s, c); }
+void InverseSqrt(std::span<const double> x, double* out) { internal::InverseSqrtScalar(x, out); }
 std::vector<std::string_view> AvailableSimdTargets() { return {}; }
 bool ForceSimdTarget(std::string_view target) { return target.empty() || target == "scalar"; }
 }  // namespace mocap::skin

@@ -75,5 +75,8 @@ inline void SinCosScalar(std::span<const double> x, double* s, double* c) {
     c[i] = std::cos(x[i]);
   }
 }
+inline void InverseSqrtScalar(std::span<const double> x, double* out) {
+  for (size_t i = 0; i < x.size(); ++i) out[i] = 1.0 / std::sqrt(x[i]);
+}
 
 }  // namespace mocap::skin::internal

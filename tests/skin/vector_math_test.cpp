@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // skin::SinCos on every SIMD target this machine runs: within 3 ulp of the C library, the
-// C library itself beyond the polynomials' range, and each value independent of its place.
+// C library itself beyond the polynomials' range, and each value independent of its place;
+// skin::InverseSqrt the scalar expression's value bit for bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -104,6 +105,35 @@ TEST(VectorMath, SinCosOfAValueDoesNotDependOnItsPlace) {
     SinCos(std::span<const double>(&x[5], 1), &one_s, &one_c);
     EXPECT_EQ(one_s, s[5]) << target;
     EXPECT_EQ(one_c, c[5]) << target;
+  }
+}
+
+// 1 / sqrt(x) bit for bit on every target, in place or not, at every length around a vector's
+// (tails included), and for the edge values: 0 (inf), denormals, inf (0), negatives and NaN
+// (NaN).
+TEST(VectorMath, InverseSqrtIsTheScalarExpressionBitForBit) {
+  RestoreTarget restore;
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> unit(0.25, 4.0);
+  std::vector<double> x;
+  for (int i = 0; i < 1000; ++i) x.push_back(i % 3 ? unit(rng) : std::ldexp(unit(rng), static_cast<int>(rng() % 2000) - 1000));
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double v : {0.0, -0.0, 4.9e-324, 2.2e-308, 1.0, inf, -1.0, std::nan("")}) x.push_back(v);
+  const auto same = [](double a, double b) { return std::isnan(a) ? std::isnan(b) : a == b && std::signbit(a) == std::signbit(b); };
+  for (const std::string& target : Targets()) {
+    ASSERT_TRUE(ForceSimdTarget(target)) << target;
+    for (size_t length : {size_t{0}, size_t{1}, size_t{3}, size_t{7}, size_t{8}, size_t{9}, size_t{17}, x.size()}) {
+      const std::span<const double> in(x.data() + x.size() - length, length);  // the edge values last
+      std::vector<double> out(length, 123.0);
+      InverseSqrt(in, out.data());
+      std::vector<double> inplace(in.begin(), in.end());
+      InverseSqrt(inplace, inplace.data());
+      for (size_t i = 0; i < length; ++i) {
+        const double want = 1.0 / std::sqrt(in[i]);
+        ASSERT_TRUE(same(out[i], want)) << target << " length " << length << " x " << in[i] << ": " << out[i];
+        ASSERT_TRUE(same(inplace[i], want)) << target << " in place, length " << length << " x " << in[i];
+      }
+    }
   }
 }
 

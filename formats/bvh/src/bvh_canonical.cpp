@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <thread>
 
@@ -194,32 +195,47 @@ int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
   return finite ? std::min<int64_t>(doc.frame_count, 1) : doc.frame_count;
 }
 
+// The rotation channels of a row in the order ConvertRows composes them: one flat gather per frame.
+std::vector<uint32_t> RotationChannels(const std::vector<ChannelPlan>& plans) {
+  std::vector<uint32_t> channels;
+  for (const ChannelPlan& plan : plans) {
+    for (const auto& rotation : plan.rotations) channels.push_back(rotation.second);
+  }
+  return channels;
+}
+
 // Motion rows [first, last) as unit rotations (composed in listed order) and translations, per
 // the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous). The
 // sines and cosines of the rows' half angles come first, for all of them at once (vectorized:
-// skin::SinCos, its value for an angle the same wherever the angle is in the batch).
-// `scratch` holds the angles and their sines and cosines (reused by the caller across calls).
+// skin::SinCos, its value for an angle the same wherever the angle is in the batch), and the
+// rotations' norms are inverted together after them (skin::InverseSqrt: a square root and a
+// division per rotation in turn were a third of the conversion's time).
+// `channels` lists a row's rotation channels in the order they are composed (RotationChannels);
+// `scratch` holds the angles, their sines and cosines and the squared norms (reused by the
+// caller across calls).
 void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skeleton& skeleton,
-                 const std::vector<ChannelPlan>& plans, std::vector<double>& scratch, Clip& clip) {
+                 const std::vector<ChannelPlan>& plans, std::span<const uint32_t> channels, std::vector<double>& scratch,
+                 Clip& clip) {
   const size_t joint_count = doc.joints.size();
-  size_t per_frame = 0;
-  for (const ChannelPlan& plan : plans) per_frame += plan.rotations.size();
-  const size_t n = per_frame * static_cast<size_t>(last - first);
-  if (scratch.size() < 3 * n) scratch.resize(3 * n);
+  const size_t per_frame = channels.size();
+  const size_t frames = static_cast<size_t>(last - first);
+  const size_t n = per_frame * frames;
+  const size_t quats = joint_count * frames;
+  if (scratch.size() < 3 * n + quats) scratch.resize(3 * n + quats);
   double* const half = scratch.data();
   double* const sines = half + n;
   double* const cosines = sines + n;
-  for (int64_t f = first, k = 0; f < last; ++f) {
-    const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
-    for (const ChannelPlan& plan : plans) {
-      for (const auto& rotation : plan.rotations) half[k++] = 0.5 * (row[rotation.second] * kDegToRad);
-    }
+  double* const norms = cosines + n;  // squared, then inverted
+  for (size_t f = 0; f < frames; ++f) {
+    const double* const row = doc.motion.data() + (static_cast<size_t>(first) + f) * doc.channel_count;
+    double* const out = half + f * per_frame;
+    for (size_t i = 0; i < per_frame; ++i) out[i] = 0.5 * (row[channels[i]] * kDegToRad);
   }
   skin::SinCos(std::span<const double>(half, n), sines, cosines);
-  size_t k = 0;
+  size_t k = 0, m = 0;
   for (int64_t f = first; f < last; ++f) {
     const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
-    for (size_t j = 0; j < joint_count; ++j) {
+    for (size_t j = 0; j < joint_count; ++j, ++m) {
       const ChannelPlan& plan = plans[j];
       const size_t out = clip.index(f, static_cast<int32_t>(j));
       double q[4] = {0.0, 0.0, 0.0, 1.0};
@@ -227,9 +243,8 @@ void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skel
         MultiplyByAxisRotation(q, rotation.first, sines[k], cosines[k]);
         ++k;
       }
-      // One division: four were a quarter of the conversion's time (within an ulp of them).
-      const double inv_norm = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-      clip.rotations[out] = QuatFromXYZW(q[0] * inv_norm, q[1] * inv_norm, q[2] * inv_norm, q[3] * inv_norm);
+      norms[m] = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+      clip.rotations[out] = QuatFromXYZW(q[0], q[1], q[2], q[3]);  // normalized below
       if (plan.has_position) {
         Vec3 t = Vec3::Zero();
         for (int a = 0; a < 3; ++a) {
@@ -241,6 +256,10 @@ void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skel
       }
     }
   }
+  // One division per rotation: four were a quarter of the conversion's time (within an ulp of them).
+  skin::InverseSqrt(std::span<const double>(norms, quats), norms);
+  Quat* const rotations = clip.rotations.data() + clip.index(first, 0);
+  for (size_t i = 0; i < quats; ++i) rotations[i].coeffs() *= norms[i];
 }
 
 // Gives the memory of converted motion rows back to the kernel in windows of 2 MiB (the huge
@@ -319,13 +338,14 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
   std::optional<RowRelease> release;
   if (release_rows) release.emplace(doc.motion.data(), static_cast<size_t>(frame_count) * row_bytes);
   const std::thread::id caller = std::this_thread::get_id();
+  const std::vector<uint32_t> channels = RotationChannels(plans);
   std::atomic<int64_t> done{0};
   skin::ParallelRanges(static_cast<size_t>(frame_count), threads, kFramesPerRange, [&](size_t begin, size_t end) {
     // In steps of kFramesPerReport, so that the caller's bar moves in small steps.
     std::vector<double> scratch;
     for (size_t b = begin; b < end; b += kFramesPerReport) {
       const size_t e = std::min(end, b + kFramesPerReport);
-      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), skeleton, plans, scratch, clip);
+      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), skeleton, plans, channels, scratch, clip);
       if (release) release->Converted(b * row_bytes, e * row_bytes);
       const int64_t now = done.fetch_add(static_cast<int64_t>(e - b)) + static_cast<int64_t>(e - b);
       if (std::this_thread::get_id() == caller) progress.Update(now);

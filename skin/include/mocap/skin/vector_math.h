@@ -16,4 +16,10 @@ namespace mocap::skin {
 // `s` and `c` hold x.size() values each and may not overlap `x`.
 void SinCos(std::span<const double> x, double* s, double* c);
 
+// out[i] = 1 / sqrt(x[i]), bit for bit the scalar expression's (the vector square root and
+// division are correctly rounded, as the scalar ones are): a batch of quaternion norms
+// without a square root and a division in turn per quaternion. `out` holds x.size() values and
+// may be `x` itself.
+void InverseSqrt(std::span<const double> x, double* out);
+
 }  // namespace mocap::skin
