@@ -196,7 +196,7 @@ int64_t FramesToConvert(const BvhDocument& doc, ClipFrames frames) {
 }
 
 // The rotation channels of a row in the order ConvertRows composes them: one flat gather per frame.
-std::vector<uint32_t> RotationChannels(const std::vector<ChannelPlan>& plans) {
+std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& plans) {
   std::vector<uint32_t> channels;
   for (const ChannelPlan& plan : plans) {
     for (const auto& rotation : plan.rotations) channels.push_back(rotation.second);
@@ -210,7 +210,7 @@ std::vector<uint32_t> RotationChannels(const std::vector<ChannelPlan>& plans) {
 // skin::SinCos, its value for an angle the same wherever the angle is in the batch), and the
 // rotations' norms are inverted together after them (skin::InverseSqrt: a square root and a
 // division per rotation in turn were a third of the conversion's time).
-// `channels` lists a row's rotation channels in the order they are composed (RotationChannels);
+// `channels` lists a row's rotation channels in the order they are composed (PlannedRotationChannels);
 // `scratch` holds the angles, their sines and cosines and the squared norms (reused by the
 // caller across calls).
 void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skeleton& skeleton,
@@ -262,6 +262,49 @@ void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skel
   for (size_t i = 0; i < quats; ++i) rotations[i].coeffs() *= norms[i];
 }
 
+// Clip::MakeHemisphereContinuous in two passes, so that the frames' pass runs on every core and
+// the serial one touches a frame per batch and joint (flips are rare: most batches need none).
+// The result is the one pass's bit for bit: negating a rotation is exact and negates its dot
+// with any other, so the sign each frame takes is its sign within its batch (first frame as
+// it comes), times one sign per batch and joint, up to the batch's first break: a frame whose
+// dot with the frame before is 0 or NaN keeps its sign whatever came before (not < 0), and the
+// frames after it follow from it.
+//
+// Within [first, last): each rotation after the first in the hemisphere of the one before it
+// (the first left as it comes); breaks[j], joint j's first break as an offset from `first`
+// (last - first if none; 0 is never one).
+void LocalHemisphere(int64_t first, int64_t last, Clip& clip, uint8_t* breaks) {
+  for (int32_t j = 0; j < clip.joint_count; ++j) breaks[j] = static_cast<uint8_t>(last - first);
+  for (int64_t f = first + 1; f < last; ++f) {
+    for (int32_t j = 0; j < clip.joint_count; ++j) {
+      Quat& q = clip.rotations[clip.index(f, j)];
+      const double dot = q.coeffs().dot(clip.rotations[clip.index(f - 1, j)].coeffs());
+      if (dot < 0) {
+        q.coeffs() = -q.coeffs();
+      } else if (!(dot > 0) && breaks[j] == last - first) {
+        breaks[j] = static_cast<uint8_t>(f - first);
+      }
+    }
+  }
+}
+
+// The serial pass, over batches of `batch` frames in order: batch k's first frame against the
+// last of batch k - 1 (final by then); where it is to be negated, so is the batch up to its break.
+void JoinHemispheres(size_t batch, const std::vector<uint8_t>& breaks, Clip& clip) {
+  const size_t joints = static_cast<size_t>(clip.joint_count);
+  for (int64_t b = static_cast<int64_t>(batch), k = 1; b < clip.frame_count; b += static_cast<int64_t>(batch), ++k) {
+    for (int32_t j = 0; j < clip.joint_count; ++j) {
+      const Quat& previous = clip.rotations[clip.index(b - 1, j)];
+      if (!(clip.rotations[clip.index(b, j)].coeffs().dot(previous.coeffs()) < 0)) continue;
+      const int64_t until = b + breaks[static_cast<size_t>(k) * joints + static_cast<size_t>(j)];
+      for (int64_t f = b; f < until; ++f) {
+        Quat& q = clip.rotations[clip.index(f, j)];
+        q.coeffs() = -q.coeffs();
+      }
+    }
+  }
+}
+
 // Gives the memory of converted motion rows back to the kernel in windows of 2 MiB (the huge
 // pages ParseBvh asks for), each once all its rows are converted, by whichever range converts
 // the last of them. Smaller releases split the huge pages: in 4 KiB pages per range, convert
@@ -306,8 +349,11 @@ class RowRelease {
 // Frames per range of the canonical conversion on several threads: about 0.03 ms of work for 31
 // joints (the 2-core VM), so that a 2,752-frame file splits in 43 ranges that balance under load
 // (256 frames per range measured 3% slower there), while a range still costs little to hand out.
+// A range is converted in batches of kFramesPerReport frames (a multiple of it; at most 255 for
+// the hemisphere's break offsets).
 constexpr size_t kFramesPerRange = 64;
 constexpr size_t kFramesPerReport = 16;
+static_assert(kFramesPerRange % kFramesPerReport == 0 && kFramesPerReport < 256);
 
 // The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:
 // every core). Each frame is converted by itself, so the values do not depend on the split; the
@@ -338,20 +384,27 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
   std::optional<RowRelease> release;
   if (release_rows) release.emplace(doc.motion.data(), static_cast<size_t>(frame_count) * row_bytes);
   const std::thread::id caller = std::this_thread::get_id();
-  const std::vector<uint32_t> channels = RotationChannels(plans);
+  const std::vector<uint32_t> channels = PlannedRotationChannels(plans);
   std::atomic<int64_t> done{0};
-  skin::ParallelRanges(static_cast<size_t>(frame_count), threads, kFramesPerRange, [&](size_t begin, size_t end) {
-    // In steps of kFramesPerReport, so that the caller's bar moves in small steps.
+  // Batches of kFramesPerReport frames on a fixed grid (batch k: frames from k kFramesPerReport),
+  // so that the hemisphere's fix-up below knows where each starts; per batch and joint, the
+  // offset of its first hemisphere break (LocalHemisphere).
+  const size_t batch_count = (static_cast<size_t>(frame_count) + kFramesPerReport - 1) / kFramesPerReport;
+  std::vector<uint8_t> breaks(batch_count * joint_count);
+  skin::ParallelRanges(batch_count, threads, kFramesPerRange / kFramesPerReport, [&](size_t begin, size_t end) {
     std::vector<double> scratch;
-    for (size_t b = begin; b < end; b += kFramesPerReport) {
-      const size_t e = std::min(end, b + kFramesPerReport);
+    for (size_t k = begin; k < end; ++k) {
+      const size_t b = k * kFramesPerReport;
+      const size_t e = std::min(static_cast<size_t>(frame_count), b + kFramesPerReport);
       ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), skeleton, plans, channels, scratch, clip);
+      LocalHemisphere(static_cast<int64_t>(b), static_cast<int64_t>(e), clip, breaks.data() + k * joint_count);
       if (release) release->Converted(b * row_bytes, e * row_bytes);
+      // The caller's bar moves in steps of a batch.
       const int64_t now = done.fetch_add(static_cast<int64_t>(e - b)) + static_cast<int64_t>(e - b);
       if (std::this_thread::get_id() == caller) progress.Update(now);
     }
   });
-  clip.MakeHemisphereContinuous();
+  JoinHemispheres(kFramesPerReport, breaks, clip);
 }
 
 // DFS pre-order of the joints: the order a nested hierarchy is written (and re-read) in.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <random>
 
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/local_to_model_job.h"
@@ -692,6 +693,56 @@ TEST(BvhCanonical, ThreadsGiveTheSameClip) {
   // Continuity keeps the turning joint on the w < 0 side for about half the clip: the seams
   // between ranges are crossed with flipped rotations too.
   EXPECT_GT(negative_w, kFrames / 4);
+}
+
+// The hemisphere is made continuous in batches on the threads and joined after: the clip must
+// be what the one pass over the frames (Clip::MakeHemisphereContinuous) makes of the frames'
+// rotations as each comes alone, bit for bit, with flips at and around the batches' seams and
+// NaN rows (a dot that is neither < 0 nor > 0: the frame keeps its sign, whatever came before).
+TEST(BvhCanonical, HemisphereIsTheOnePassOnesAcrossBatches) {
+  constexpr int kFrames = 203;  // 12 batches of 16 and a short one
+  std::string text = Patch(Base(), "Frames: 2", "Frames: " + std::to_string(kFrames));
+  text = text.substr(0, text.find("0 1 2 3"));
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> angle(-400, 400);  // a flip about every other frame
+  for (int f = 0; f < kFrames; ++f) {
+    text += "0 0 0";
+    for (int c = 0; c < 6; ++c) text += " " + std::to_string(angle(rng));
+    text += "\n";
+  }
+  auto parsed = Parse(text);
+  ASSERT_TRUE(parsed.ok()) << parsed.diagnostics.FormatAll();
+  BvhDocument doc = std::move(*parsed.value);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int f : {15, 16, 33, 47, 48, 100, 202}) doc.motion[static_cast<size_t>(f) * doc.channel_count + 6] = nan;  // joint 1
+  doc.motion[64 * doc.channel_count + 3] = nan;  // the root, at a batch's start
+  // Each frame alone: its rotations as they come, then the one pass over all of them.
+  Clip reference;
+  for (int f = 0; f < kFrames; ++f) {
+    BvhDocument one = doc;
+    one.frame_count = 1;
+    one.motion.assign(doc.motion.begin() + static_cast<ptrdiff_t>(f * doc.channel_count),
+                      doc.motion.begin() + static_cast<ptrdiff_t>((f + 1) * doc.channel_count));
+    const auto alone = ToCanonical(one, "t.bvh", ClipFrames::kAll, 1);
+    ASSERT_TRUE(alone.ok());
+    if (f == 0) reference = alone.value->clip;
+    else reference.rotations.insert(reference.rotations.end(), alone.value->clip.rotations.begin(), alone.value->clip.rotations.end());
+  }
+  reference.frame_count = kFrames;
+  reference.MakeHemisphereContinuous();
+  int flipped = 0;
+  for (int f = 1; f < kFrames; ++f) flipped += reference.rotations[reference.index(f, 1)].w() < 0;
+  EXPECT_GT(flipped, kFrames / 8);  // the seams are crossed with flipped rotations
+  for (int threads : {1, 2, 3}) {
+    const auto whole = ToCanonical(doc, "t.bvh", ClipFrames::kAll, threads);
+    ASSERT_TRUE(whole.ok());
+    const Clip& clip = whole.value->clip;
+    ASSERT_EQ(clip.rotations.size(), reference.rotations.size());
+    for (size_t i = 0; i < clip.rotations.size(); ++i) {
+      ASSERT_EQ(std::memcmp(&clip.rotations[i], &reference.rotations[i], sizeof(Quat)), 0)
+          << threads << " threads, frame " << i / 2 << " joint " << i % 2;
+    }
+  }
 }
 
 // ToCanonical of a document it may consume gives its rows' memory back range by range: the clip
