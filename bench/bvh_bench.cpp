@@ -10,11 +10,13 @@
 #include <assimp/Importer.hpp>
 #include <assimp/scene.h>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "mocap/formats/bvh.h"
 #include "mocap/formats/motion_io.h"
@@ -147,9 +149,62 @@ void BM_AssimpBvhImport(benchmark::State& state) {
   });
 }
 
+// Parse + canonical against Assimp's import, paired: each iteration imports with Assimp once and
+// then runs ours for about as long, so both see the same machine. On a shared VM whose speed moves
+// by 2x from one minute to the next, the ratios of separately timed benchmarks move with it; the
+// median over the pairs of Assimp's time over ours does not. Counters: `ratio` (that median),
+// `ours_ms` and `assimp_ms` (medians per run).
+void BM_PairedParseAndCanonical(benchmark::State& state) {
+  const std::string& text = Input(static_cast<int>(state.range(0)));
+  if (text.empty()) {
+    state.SkipWithError("input missing (set MOCAP_SHARED_DIR)");
+    return;
+  }
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  const mocap::formats::BvhParseOptions options = ParseOptions(state);
+  const auto ours = [&] {
+    auto result = ParseBvh(text, "01_01.bvh", options);
+    if (!result.ok()) return false;
+    auto motion = mocap::formats::ToCanonical(*result.value, "01_01.bvh", mocap::formats::ClipFrames::kAll, options.threads);
+    benchmark::DoNotOptimize(motion);
+    return motion.ok();
+  };
+  std::vector<double> ratios, ours_ms, assimp_ms;
+  for (auto _ : state) {
+    const Clock::time_point a0 = Clock::now();
+    {
+      Assimp::Importer importer;
+      const aiScene* scene = importer.ReadFileFromMemory(text.data(), text.size(), 0, "bvh");
+      benchmark::DoNotOptimize(scene);
+      if (!scene || scene->mNumAnimations == 0) state.SkipWithError("assimp import failed");
+    }
+    const double assimp = ms(Clock::now() - a0);
+    int runs = 0;
+    const Clock::time_point o0 = Clock::now();
+    do {
+      if (!ours()) state.SkipWithError("parse failed");
+      ++runs;
+    } while (ms(Clock::now() - o0) < assimp);
+    const double mine = ms(Clock::now() - o0) / runs;
+    ratios.push_back(assimp / mine);
+    ours_ms.push_back(mine);
+    assimp_ms.push_back(assimp);
+  }
+  const auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["ratio"] = median(ratios);
+  state.counters["ours_ms"] = median(ours_ms);
+  state.counters["assimp_ms"] = median(assimp_ms);
+}
+
 BENCHMARK(BM_BvhParseDocument)->ArgsProduct({{0, 1}, {1, 0}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BvhParseAndCanonical)->ArgsProduct({{0, 1}, {1, 0}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AssimpBvhImport)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_PairedParseAndCanonical)->ArgsProduct({{0, 1}, {1, 0}})->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 // Console output plus, at the end, Assimp time / our time for each input and thread count (wall
 // time: with several threads the CPU time counted is the calling thread's alone).
@@ -159,6 +214,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Run& run : runs) {
       if (run.iterations > 0 && !run.error_occurred) {
         times_[run.benchmark_name()] = run.GetAdjustedRealTime();
+        if (const auto r = run.counters.find("ratio"); r != run.counters.end()) paired_[run.benchmark_name()] = r->second;
       }
     }
     ConsoleReporter::ReportRuns(runs);
@@ -178,10 +234,17 @@ class RatioReporter : public benchmark::ConsoleReporter {
         }
       }
     }
+    for (const auto& [name, ratio] : paired_) {
+      const bool longer = name.find("Canonical/1/") != std::string::npos;
+      const bool one = name.find("/1/min_time") != std::string::npos;
+      std::printf("paired ratio assimp/parse + canonical (%s, %s): %.1fx (median of pairs)\n",
+                  longer ? "01_01.bvh x4" : "01_01.bvh", one ? "one thread" : "every core", ratio);
+    }
   }
 
  private:
   std::map<std::string, double> times_;
+  std::map<std::string, double> paired_;
 };
 
 }  // namespace
