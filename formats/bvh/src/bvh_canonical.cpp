@@ -349,15 +349,16 @@ class RowRelease {
 // Frames per range of the canonical conversion on several threads: about 0.03 ms of work for 31
 // joints (the 2-core VM), so that a 2,752-frame file splits in 43 ranges that balance under load
 // (256 frames per range measured 3% slower there), while a range still costs little to hand out.
-// A range is converted in batches of kFramesPerReport frames (a multiple of it; at most 255 for
-// the hemisphere's break offsets).
+// A range is converted in batches of kFramesPerReport frames (kFramesPerRange is a multiple of
+// it; a batch is at most 255 frames, for the hemisphere's break offsets).
 constexpr size_t kFramesPerRange = 64;
 constexpr size_t kFramesPerReport = 16;
 static_assert(kFramesPerRange % kFramesPerReport == 0 && kFramesPerReport < 256);
 
 // The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:
 // every core). Each frame is converted by itself, so the values do not depend on the split; the
-// hemisphere continuity, which chains the frames, follows in one pass. With `release_rows` the
+// hemisphere continuity, which chains the frames, is made per batch on the workers and joined
+// after (LocalHemisphere, JoinHemispheres), the same as one pass. With `release_rows` the
 // rows' memory goes back to the kernel as they are converted (RowRelease): the rows and the clip
 // are not both resident whole.
 void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
