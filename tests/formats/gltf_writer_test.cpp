@@ -3,9 +3,12 @@
 // warnings, and reads back to the same FK (BVH -> glTF, glTF -> glTF, glTF -> BVH).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <fstream>
 #include <initializer_list>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "mocap/base/sha256.h"
@@ -215,6 +218,108 @@ TEST(GltfWriter, StepInterpolationOnRequest) {
   auto r = ParseGltf(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(glb.data()), glb.size()), "m.glb", {}, {});
   ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
   for (const auto& track : r.value->animations[0].tracks) EXPECT_EQ(track.interpolation, GltfInterpolation::kStep);
+}
+
+// Vertices of more than four influences are written as two JOINTS/WEIGHTS sets, renormalized
+// across both (in float32, summing to 1), each weight in proportion to its source.
+TEST(GltfWriter, EightInfluenceSetsAreNormalizedAcrossBothSets) {
+  Skeleton skeleton;
+  Transform up;
+  up.translation = Vec3(0, 0.3, 0);
+  for (int32_t j = 0; j < 7; ++j) skeleton.AddJoint("j" + std::to_string(j), j - 1, j == 0 ? Transform{} : up);
+  const Clip clip = Clip::AtRest(skeleton, 2, 1.0 / 30);
+  skin::SkinnedMesh sm;
+  sm.mesh.name = "body";
+  const int vertices = 6;
+  for (int v = 0; v < vertices; ++v) sm.mesh.positions.insert(sm.mesh.positions.end(), {0.1f * v, 0.2f * v, 0.05f});
+  sm.mesh.triangles = {0, 1, 2, 3, 4, 5};
+  sm.binding.joints = {0, 1, 2, 3, 4, 5, 6};
+  auto& inf = sm.binding.influences;
+  inf.offsets = {0};
+  for (int v = 0; v < vertices; ++v) {
+    const int count = 3 + v;  // 3 to 8 distinct joints
+    for (int k = 0; k < count; ++k) {
+      inf.joints.push_back(static_cast<uint16_t>((k + v) % 7));
+      inf.weights.push_back(0.05f + 0.13f * static_cast<float>(k));  // sums other than 1
+    }
+    inf.offsets.push_back(static_cast<uint32_t>(inf.joints.size()));
+  }
+  Diagnostics d;
+  const std::string glb = WriteGlbBytes(skeleton, std::span<const Clip>(&clip, 1), std::span<const skin::SkinnedMesh>(&sm, 1), GltfWriteOptions{}, d);
+  ASSERT_FALSE(d.HasErrors()) << d.FormatAll();
+  auto r = ParseGltf(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(glb.data()), glb.size()), "m.glb", {}, {});
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  ASSERT_EQ(r.value->primitives.size(), 1u);
+  const GltfPrimitive& p = r.value->primitives[0];
+  EXPECT_EQ(p.influence_sets, 2);
+  const auto& in = sm.binding.influences;
+  const auto& out = p.influences;
+  ASSERT_EQ(out.vertex_count(), in.vertex_count());
+  for (size_t v = 0; v < in.vertex_count(); ++v) {
+    SCOPED_TRACE(v);
+    // Per skin joint (a joint listed twice counts once, with both weights).
+    std::map<uint16_t, double> source, written;
+    double source_sum = 0, sum = 0;
+    for (uint32_t i = in.offsets[v]; i < in.offsets[v + 1]; ++i) {
+      source[in.joints[i]] += in.weights[i];
+      source_sum += in.weights[i];
+    }
+    for (uint32_t i = out.offsets[v]; i < out.offsets[v + 1]; ++i) {
+      written[out.joints[i]] += out.weights[i];
+      sum += out.weights[i];
+    }
+    ASSERT_EQ(written.size(), source.size());
+    for (const auto& [joint, w] : source) EXPECT_NEAR(written[joint], w / source_sum, 1e-6) << "joint " << joint;
+    EXPECT_NEAR(sum, 1.0, 2e-7);
+  }
+}
+
+// Animation tracks are computed as the buffer is written, a window at a time: a clip longer than
+// a window (200 000 frames, windows of 49 152 rotations or 65 536 translations) reads back as
+// each frame's float32 value, the rotations in one hemisphere across the window seams.
+TEST(GltfWriter, LongTracksAreWrittenWholeAcrossWindows) {
+  Skeleton skeleton;
+  Transform up;
+  up.translation = Vec3(0, 1, 0);
+  skeleton.AddJoint("root", -1, Transform{});
+  skeleton.AddJoint("arm", 0, up);
+  const int64_t frames = 200000;
+  Clip clip = Clip::AtRest(skeleton, frames, 1.0 / 1000);
+  clip.translation_animated[0] = 1;
+  for (int64_t f = 0; f < frames; ++f) {
+    clip.translations[clip.index(f, 0)] = Vec3(1e-4 * static_cast<double>(f), std::sin(1e-3 * f), -0.5);
+    const Quat q(Eigen::AngleAxisd(2e-4 * static_cast<double>(f), Vec3(0.3, 1, 0.1).normalized()));
+    clip.rotations[clip.index(f, 1)] = (f % 3 == 1) ? Quat(-q.coeffs()) : q;  // flipped now and then
+    clip.rotations[clip.index(f, 0)] = Quat(Eigen::AngleAxisd(0.5, Vec3::UnitY()));
+  }
+  Diagnostics d;
+  const std::string glb = WriteGlbBytes(skeleton, std::span<const Clip>(&clip, 1), {}, GltfWriteOptions{}, d);
+  ASSERT_FALSE(d.HasErrors()) << d.FormatAll();
+  auto r = ParseGltf(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(glb.data()), glb.size()), "m.glb", {}, {});
+  ASSERT_TRUE(r.ok()) << r.diagnostics.FormatAll();
+  ASSERT_EQ(r.value->animations.size(), 1u);
+  int checked = 0;
+  for (const GltfTrack& track : r.value->animations[0].tracks) {
+    ASSERT_EQ(track.values.size(), static_cast<size_t>(frames) * static_cast<size_t>(track.components));
+    if (track.path == GltfPath::kTranslation) {
+      ASSERT_EQ(track.node, 0);
+      for (int64_t f = 0; f < frames; ++f) {
+        const Vec3& t = clip.translations[clip.index(f, 0)];
+        for (int k = 0; k < 3; ++k) ASSERT_EQ(track.values[static_cast<size_t>(f * 3 + k)], static_cast<double>(static_cast<float>(t[k]))) << f;
+      }
+      ++checked;
+    } else if (track.path == GltfPath::kRotation && track.node == 1) {
+      for (int64_t f = 0; f < frames; ++f) {
+        // The source's frames are continuous apart from the flips: undone, each is the unflipped one.
+        const Quat q(Eigen::AngleAxisd(2e-4 * static_cast<double>(f), Vec3(0.3, 1, 0.1).normalized()));
+        for (int k = 0; k < 4; ++k) {
+          ASSERT_EQ(track.values[static_cast<size_t>(f * 4 + k)], static_cast<double>(static_cast<float>(q.coeffs()[k]))) << f;
+        }
+      }
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 2);
 }
 
 // A skeleton of two trees gets a skin per tree (a skin's joints must have a common root), which

@@ -4,7 +4,11 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <limits>
+#include <span>
+#include <string_view>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "mocap/base/atomic_output.h"
@@ -29,25 +33,106 @@ constexpr int kElementArrayBuffer = 34963;
 
 bool Finite(const Vec3& v) { return v.allFinite(); }
 
+// The binary chunk as it is built: bytes built at once, and float tracks computed from the clip
+// only as the chunk is written, a window at a time (a track's values would otherwise sit in
+// memory beside the clip they come from: 36 MB for a 74 000-frame, 31-joint clip).
+class BinBuffer {
+ public:
+  // Writes floats [first, first + out.size()) of a deferred piece; called with `first` rising
+  // from 0 across the piece (each call goes on where the one before stopped, or starts at 0).
+  using Fill = std::function<void(size_t first, std::span<float> out)>;
+
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  // Room for `bytes` more built at once, so that appending never moves what is built (a reserved
+  // page costs nothing until written), in huge pages: the buffer is written once.
+  void Reserve(size_t bytes) {
+    std::string& tail = Tail();
+    tail.reserve(tail.size() + bytes);
+    AdviseHugePages(tail.data(), tail.capacity());
+  }
+  void Pad4() {
+    if (size_ % 4 == 0) return;
+    Tail().append(4 - size_ % 4, '\0');
+    size_ += 4 - size_ % 4;
+  }
+  void Append(const void* data, size_t bytes) {
+    Tail().append(static_cast<const char*>(data), bytes);
+    size_ += bytes;
+  }
+  void AppendDeferred(size_t floats, Fill fill) {
+    pieces_.push_back({{}, floats, std::move(fill)});
+    size_ += floats * sizeof(float);
+  }
+  // Hands the bytes in order to sink(std::string_view), which returns false to stop; false then.
+  template <class Sink>
+  bool Emit(Sink&& sink) const {
+    std::vector<float> window;
+    for (const Piece& piece : pieces_) {
+      if (!piece.fill) {
+        if (!piece.bytes.empty() && !sink(std::string_view(piece.bytes))) return false;
+        continue;
+      }
+      window.resize(std::min(piece.floats, kWindowFloats));
+      for (size_t first = 0; first < piece.floats; first += kWindowFloats) {
+        const std::span<float> out(window.data(), std::min(kWindowFloats, piece.floats - first));
+        piece.fill(first, out);
+        if (!sink(std::string_view(reinterpret_cast<const char*>(out.data()), out.size_bytes()))) return false;
+      }
+    }
+    return true;
+  }
+  std::string Bytes() const {
+    std::string out;
+    out.reserve(size_);
+    Emit([&](std::string_view bytes) {
+      out += bytes;
+      return true;
+    });
+    return out;
+  }
+
+ private:
+  static constexpr size_t kWindowFloats = size_t{12} << 14;  // 768 KiB, whole VEC3s and VEC4s
+  struct Piece {
+    std::string bytes;  // built at once, when `fill` is empty
+    size_t floats = 0;  // else computed by `fill` as written
+    Fill fill;
+  };
+  std::string& Tail() {
+    if (pieces_.empty() || pieces_.back().fill) pieces_.emplace_back();
+    return pieces_.back().bytes;
+  }
+  std::vector<Piece> pieces_;
+  size_t size_ = 0;
+};
+
 struct Builder {
-  std::string bin;
+  BinBuffer bin;
   json views = json::array();
   json accessors = json::array();
 
-  // Room for `bytes` more of binary data, so that appending never moves what is built (a
-  // reserved page costs nothing until written), in huge pages: the buffer is written once.
-  void Reserve(size_t bytes) {
-    bin.reserve(bin.size() + bytes);
-    AdviseHugePages(bin.data(), bin.capacity());
-  }
-
   int AddView(const void* data, size_t bytes, int target) {
-    while (bin.size() % 4 != 0) bin.push_back('\0');
+    const int view = NewView(bytes, target);
+    bin.Append(data, bytes);
+    return view;
+  }
+  // The view of the next `bytes` of the buffer (from a 4-byte boundary).
+  int NewView(size_t bytes, int target) {
+    bin.Pad4();
     json view = {{"buffer", 0}, {"byteOffset", static_cast<uint64_t>(bin.size())}, {"byteLength", static_cast<uint64_t>(bytes)}};
     if (target) view["target"] = target;
-    bin.append(static_cast<const char*>(data), bytes);
     views.push_back(std::move(view));
     return static_cast<int>(views.size()) - 1;
+  }
+  // A float accessor of `count` elements whose values `fill` computes as the buffer is written
+  // (no min/max: animation outputs need none).
+  int AddDeferredFloats(size_t count, int components, const char* type, BinBuffer::Fill fill) {
+    const size_t floats = count * static_cast<size_t>(components);
+    const int view = NewView(floats * sizeof(float), 0);
+    bin.AppendDeferred(floats, std::move(fill));
+    accessors.push_back({{"bufferView", view}, {"componentType", kFloat}, {"count", count}, {"type", type}});
+    return static_cast<int>(accessors.size()) - 1;
   }
   // Float accessor with `components` per element; min/max when asked.
   int AddFloats(std::span<const float> values, int components, const char* type, int target, bool min_max) {
@@ -122,7 +207,9 @@ void RenormalizeFloat(float* w, int k) {
 
 struct Document {
   json doc;
-  std::string bin;
+  BinBuffer bin;
+  // The rig in glTF's coordinates when converted into a copy: the deferred tracks of `bin` read it.
+  std::optional<RigInCoordinates> converted;
 };
 
 // The parts of a document as they are built, and the whole document with provenance in
@@ -149,7 +236,7 @@ struct DocumentParts {
     if (!meshes.empty()) doc["meshes"] = meshes;
     if (!skins.empty()) doc["skins"] = skins;
     if (!animations.empty()) doc["animations"] = animations;
-    while (b.bin.size() % 4 != 0) b.bin.push_back('\0');
+    b.bin.Pad4();
     if (!b.bin.empty()) {
       doc["accessors"] = b.accessors;
       doc["bufferViews"] = b.views;
@@ -260,32 +347,54 @@ struct DocumentBuilder : DocumentParts {
                 clip.rotations[i].coeffs() != rest.rotation.coeffs();
       if (clip.has_scales()) scaled = scaled || clip.scales[i] != rest.scale;
     }
-    if (rotated) {
-      std::vector<float> values(frames * 4);
-      Quat previous = QuatIdentity();
-      for (size_t f = 0; f < frames; ++f) {
-        Quat q = clip.rotations[clip.index(static_cast<int64_t>(f), j)].normalized();
-        if (f > 0) q = SameHemisphere(q, previous);
-        previous = q;
-        for (int k = 0; k < 4; ++k) values[f * 4 + static_cast<size_t>(k)] = static_cast<float>(q.coeffs()[k]);
-      }
-      add_channel(j, "rotation", b.AddFloats(values, 4, "VEC4", 0, false));
-    }
+    if (rotated) add_channel(j, "rotation", b.AddDeferredFloats(frames, 4, "VEC4", RotationTrack{&clip, j}));
     if (clip.translation_animated[static_cast<size_t>(j)]) {
-      add_channel(j, "translation", b.AddFloats(Vec3Track(clip, clip.translations, j), 3, "VEC3", 0, false));
+      add_channel(j, "translation", b.AddDeferredFloats(frames, 3, "VEC3", Vec3Track{&clip, &clip.translations, j}));
     }
-    if (scaled) add_channel(j, "scale", b.AddFloats(Vec3Track(clip, clip.scales, j), 3, "VEC3", 0, false));
+    if (scaled) add_channel(j, "scale", b.AddDeferredFloats(frames, 3, "VEC3", Vec3Track{&clip, &clip.scales, j}));
   }
 
-  static std::vector<float> Vec3Track(const Clip& clip, const std::vector<Vec3>& track, int32_t j) {
-    const size_t frames = static_cast<size_t>(clip.frame_count);
-    std::vector<float> values(frames * 3);
-    for (size_t f = 0; f < frames; ++f) {
-      const Vec3& v = track[clip.index(static_cast<int64_t>(f), j)];
-      for (int k = 0; k < 3; ++k) values[f * 3 + static_cast<size_t>(k)] = static_cast<float>(v[k]);
+  // Joint j's rotations as float32 (x, y, z, w), normalized, each in the hemisphere of the one
+  // before; the hemisphere chain goes on from the previous call, or starts again at frame 0.
+  struct RotationTrack {
+    const Clip* clip;
+    int32_t j;
+    size_t next = 0;  // the frame after the last one written
+    Quat previous = QuatIdentity();
+
+    void operator()(size_t first, std::span<float> out) {
+      if (first / 4 != next) {  // not where the last call stopped: the chain from frame 0 up to `first`
+        next = 0;
+        previous = QuatIdentity();
+        for (; next < first / 4; ++next) Advance();
+      }
+      for (size_t f = 0; f < out.size() / 4; ++f) {
+        const Quat q = Advance();
+        for (int k = 0; k < 4; ++k) out[f * 4 + static_cast<size_t>(k)] = static_cast<float>(q.coeffs()[k]);
+      }
     }
-    return values;
-  }
+    Quat Advance() {
+      Quat q = clip->rotations[clip->index(static_cast<int64_t>(next), j)].normalized();
+      if (next > 0) q = SameHemisphere(q, previous);
+      previous = q;
+      ++next;
+      return q;
+    }
+  };
+
+  // Joint j's values of a Vec3 track (translations, scales) as float32.
+  struct Vec3Track {
+    const Clip* clip;
+    const std::vector<Vec3>* track;
+    int32_t j;
+
+    void operator()(size_t first, std::span<float> out) const {
+      for (size_t i = 0; i < out.size(); i += 3) {
+        const Vec3& v = (*track)[clip->index(static_cast<int64_t>((first + i) / 3), j)];
+        for (int k = 0; k < 3; ++k) out[i + static_cast<size_t>(k)] = static_cast<float>(v[k]);
+      }
+    }
+  };
 
   // Clip c as one animation (none for a clip without frames).
   bool AddAnimation(const Clip& clip, size_t c, const char* interpolation) {
@@ -376,36 +485,27 @@ struct DocumentBuilder : DocumentParts {
 
   // JOINTS_n/WEIGHTS_n (n < k / 4), weights renormalized in float32 across all k.
   void AddWeightSets(const skin::FixedInfluences& fixed, size_t vcount, int k, json& attributes) {
-    for (int set = 0; set < k / 4; ++set) {
-      std::vector<uint16_t> jv(vcount * 4);
-      std::vector<float> wv(vcount * 4);
+    const size_t sets = static_cast<size_t>(k / 4);
+    std::vector<std::vector<uint16_t>> jv(sets, std::vector<uint16_t>(vcount * 4));
+    std::vector<std::vector<float>> wv(sets, std::vector<float>(vcount * 4));
+    for (size_t set = 0; set < sets; ++set) {
       for (size_t v = 0; v < vcount; ++v) {
-        for (int c = 0; c < 4; ++c) {
-          const size_t src = v * static_cast<size_t>(k) + static_cast<size_t>(set * 4 + c);
-          jv[v * 4 + static_cast<size_t>(c)] = fixed.weights[src] > 0 ? fixed.joints[src] : 0;
-          wv[v * 4 + static_cast<size_t>(c)] = fixed.weights[src];
+        for (size_t c = 0; c < 4; ++c) {
+          const size_t src = v * static_cast<size_t>(k) + set * 4 + c;
+          jv[set][v * 4 + c] = fixed.weights[src] > 0 ? fixed.joints[src] : 0;
+          wv[set][v * 4 + c] = fixed.weights[src];
         }
       }
-      if (k == 4) {
-        for (size_t v = 0; v < vcount; ++v) RenormalizeFloat(wv.data() + v * 4, 4);
-      }
-      attributes["JOINTS_" + std::to_string(set)] = b.AddIntegers(jv, kUShort, "VEC4", vcount, kArrayBuffer);
-      attributes["WEIGHTS_" + std::to_string(set)] = b.AddFloats(wv, 4, "VEC4", kArrayBuffer, false);
     }
-    if (k == 8) {
-      // Renormalize across both sets: rewrite the stored floats in place.
-      json& w0 = b.accessors[attributes["WEIGHTS_0"].get<size_t>()];
-      json& w1 = b.accessors[attributes["WEIGHTS_1"].get<size_t>()];
-      const size_t o0 = b.views[w0["bufferView"].get<size_t>()]["byteOffset"].get<size_t>();
-      const size_t o1 = b.views[w1["bufferView"].get<size_t>()]["byteOffset"].get<size_t>();
-      for (size_t v = 0; v < vcount; ++v) {
-        float w[8];
-        std::memcpy(w, b.bin.data() + o0 + v * 16, 16);
-        std::memcpy(w + 4, b.bin.data() + o1 + v * 16, 16);
-        RenormalizeFloat(w, 8);
-        std::memcpy(b.bin.data() + o0 + v * 16, w, 16);
-        std::memcpy(b.bin.data() + o1 + v * 16, w + 4, 16);
-      }
+    for (size_t v = 0; v < vcount; ++v) {  // across all k of a vertex (both sets for 8)
+      float w[8];
+      for (size_t set = 0; set < sets; ++set) std::memcpy(w + set * 4, wv[set].data() + v * 4, 16);
+      RenormalizeFloat(w, k);
+      for (size_t set = 0; set < sets; ++set) std::memcpy(wv[set].data() + v * 4, w + set * 4, 16);
+    }
+    for (size_t set = 0; set < sets; ++set) {
+      attributes["JOINTS_" + std::to_string(set)] = b.AddIntegers(jv[set], kUShort, "VEC4", vcount, kArrayBuffer);
+      attributes["WEIGHTS_" + std::to_string(set)] = b.AddFloats(wv[set], 4, "VEC4", kArrayBuffer, false);
     }
   }
 
@@ -487,17 +587,6 @@ std::optional<CoordinateChange> UnitsNodeChange(const CoordinateSystem& from, co
   return change;
 }
 
-// An upper bound of the binary data of the clips' animations: per frame a key time and, for
-// each joint, a rotation, a translation and a scale (each a multiple of 4 bytes: no padding).
-size_t AnimationBytesAtMost(std::span<const Clip> clips, int32_t joint_count) {
-  size_t bytes = 0;
-  for (const Clip& clip : clips) {
-    const size_t frames = static_cast<size_t>(std::max<int64_t>(clip.frame_count, 0));
-    bytes += frames * sizeof(float) * (1 + static_cast<size_t>(std::max(joint_count, 1)) * (4 + 3 + 3));
-  }
-  return bytes;
-}
-
 // Whether BuildDocument converts the rig to glTF's coordinates (into a copy, or under a units
 // node), or the caller did already, in place (ToWriterCoordinatesInPlace, with its notes).
 enum class Coordinates : uint8_t { kConvert, kConverted };
@@ -508,7 +597,7 @@ bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
                    Coordinates coordinates = Coordinates::kConvert) {
   // glTF is metres, +Y up, +Z forward: other coordinates are converted here, so every command
   // that writes glTF gets it right; or kept under a units node.
-  std::optional<RigInCoordinates> converted;
+  std::optional<RigInCoordinates>& converted = out.converted;
   std::optional<CoordinateChange> units_node;
   if (options.keep_units_node) {
     units_node = UnitsNodeChange(skeleton_in.coords, file, diag);
@@ -527,7 +616,6 @@ bool BuildDocument(const Skeleton& skeleton_in, std::span<const Clip> clips_in,
   if (!builder.AddNodes()) return false;
   if (units_node) builder.AddUnitsNode(*units_node, skeleton.coords);
   const char* interpolation = options.step ? "STEP" : "LINEAR";
-  builder.b.Reserve(AnimationBytesAtMost(clips, skeleton.joint_count()));
   for (size_t c = 0; c < clips.size(); ++c) {
     if (!builder.AddAnimation(clips[c], c, interpolation)) return false;
   }
@@ -581,25 +669,29 @@ void PadGlbText(std::string& text) {
 }
 
 // The .glb of a document's JSON text and binary chunk.
-std::string GlbBytes(std::string text, const std::string& bin) {
+std::string GlbBytes(std::string text, const BinBuffer& bin) {
   PadGlbText(text);
   std::string out = GlbHead(text.size(), bin.size());
   out.reserve(out.size() + text.size() + (bin.empty() ? 0 : 8 + bin.size()));
   out += text;
   if (!bin.empty()) {
     out += GlbBinHead(bin.size());
-    out += bin;
+    bin.Emit([&](std::string_view bytes) {
+      out += bytes;
+      return true;
+    });
   }
   return out;
 }
 
 // Writes the .glb of a document's JSON text and binary chunk to `file` piece by piece: the
-// binary chunk goes to the file from where it was built, not through a copy of the whole .glb.
-bool WriteGlb(OutputFile& file, std::string text, const std::string& bin, Diagnostics& diag) {
+// binary chunk goes to the file from where it was built (its deferred tracks a window at a time),
+// not through a copy of the whole .glb.
+bool WriteGlb(OutputFile& file, std::string text, const BinBuffer& bin, Diagnostics& diag) {
   PadGlbText(text);
   if (!file.Write(GlbHead(text.size(), bin.size()), diag) || !file.Write(text, diag)) return false;
   if (bin.empty()) return true;
-  return file.Write(GlbBinHead(bin.size()), diag) && file.Write(bin, diag);
+  return file.Write(GlbBinHead(bin.size()), diag) && bin.Emit([&](std::string_view bytes) { return file.Write(bytes, diag); });
 }
 
 // Largest binary chunk: the GLB chunk length is 32 bits, and glTF buffers are written with
@@ -629,7 +721,7 @@ void WriteDocument(const std::string& path, Document& document, bool binary, Dia
     std::filesystem::path bin_path(path);
     bin_path.replace_extension(".bin");
     document.doc["buffers"][0]["uri"] = UriEncode(bin_path.filename().string());
-    if (!WriteFileBytes(bin_path.string(), document.bin, diag)) return;
+    if (!WriteFileBytes(bin_path.string(), document.bin.Bytes(), diag)) return;
   }
   if (WriteFileBytes(path, document.doc.dump(1), diag)) outputs.Commit(diag);
 }
@@ -741,7 +833,7 @@ struct SequenceBuilder : DocumentParts {
 
   // One node and mesh per frame over the shared indices; every node but frame 0 at scale 0.
   void AddFrames() {
-    b.bin.reserve(4 * (sequence.positions.size() + sequence.normals.size() + sequence.triangles.size()) + 12 * keys.size() + 96);
+    b.bin.Reserve(4 * (sequence.positions.size() + sequence.normals.size() + sequence.triangles.size()) + 12 * keys.size() + 96);
     const int indices = b.AddTriangleIndices(sequence.triangles, sequence.vertex_count);
     const size_t n = 3 * static_cast<size_t>(sequence.vertex_count);
     const std::span<const float> positions(sequence.positions), normals(sequence.normals);
