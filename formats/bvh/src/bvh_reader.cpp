@@ -916,15 +916,17 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   std::vector<double>& motion = doc_.motion;
   motion.reserve(static_cast<size_t>(capacity_rows * cc));
   AdviseHugePages(motion.data(), motion.capacity() * sizeof(double));
-  // At most 4x the remaining bytes (8 per value, 2 bytes of text at least): backed in one call.
-  PopulateForWriting(motion.data(), motion.capacity() * sizeof(double));
   std::vector<double> row(static_cast<size_t>(cc));
   uint64_t rows = 0;
   const uint64_t max_rows = std::min<uint64_t>(options_.limits.max_frames, options_.limits.max_values / cc);
   ProgressStage progress("reading", end - p);
   const char* const rows_begin = p;
   const int threads = skin::ResolveThreadCount(options_.threads);
-  if (threads > 1 && static_cast<size_t>(end - p) >= kParallelRowBytes && plausible_rows(p) <= max_rows) {
+  const bool parallel = threads > 1 && static_cast<size_t>(end - p) >= kParallelRowBytes && plausible_rows(p) <= max_rows;
+  // At most 4x the remaining bytes (8 per value, 2 bytes of text at least): backed in one call;
+  // in parallel, the first share's part alone (ReadRowsInParallel backs the rest as it fills it).
+  if (!parallel) PopulateForWriting(motion.data(), motion.capacity() * sizeof(double));
+  if (parallel) {
     p = ReadRowsInParallel(p, threads, first_only, rows, progress);
     capacity_rows = std::max(capacity_rows, rows);  // grown past it: the next row checks the limit
   }
@@ -965,6 +967,24 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   return true;
 }
 
+// Appends `from` to `to` and empties it. Within `to`'s capacity, window by window: each window of
+// `to` backed at once, each of `from` given back once copied, so that the two never hold the
+// moved values twice (the second share's rows of a 56 MB BVH: 27 MiB).
+void AppendReleasing(std::vector<double>& to, std::vector<double>& from) {
+  if (to.capacity() - to.size() >= from.size()) {
+    constexpr size_t kWindow = (size_t{4} << 20) / sizeof(double);
+    for (size_t first = 0; first < from.size(); first += kWindow) {
+      const size_t n = std::min(kWindow, from.size() - first);
+      PopulateForWriting(to.data() + to.size(), n * sizeof(double));
+      to.insert(to.end(), from.begin() + static_cast<ptrdiff_t>(first), from.begin() + static_cast<ptrdiff_t>(first + n));
+      ReleasePages(from.data() + first, n * sizeof(double));
+    }
+  } else {
+    to.insert(to.end(), from.begin(), from.end());
+  }
+  std::vector<double>().swap(from);
+}
+
 // The clean rows from `p` on, in one share of the lines per worker (cut after line breaks).
 // Stored rows: the first share's straight into doc_.motion, the others' into their own buffers,
 // appended in order. First row only: row 0 stored, and per share the first huge value of each
@@ -1000,7 +1020,11 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
     if (first_only) {
       parts[i].huge_frame.assign(cc, -1);
       parts[i].huge_value.assign(cc, 0.0);
-    } else if (i > 0) {
+    } else if (i == 0) {
+      const double share = static_cast<double>(starts[1] - starts[0]) / static_cast<double>(end - p);
+      const size_t values = std::min(doc_.motion.capacity(), static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())));
+      PopulateForWriting(doc_.motion.data(), values * sizeof(double));
+    } else {
       // Sized as the share's part of the reserved rows, with some slack (they grow if need be).
       const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
       std::vector<double>& values = parts[i].values;
@@ -1057,8 +1081,7 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
         }
       }
     } else if (i > 0) {
-      doc_.motion.insert(doc_.motion.end(), part.values.begin(), part.values.end());
-      std::vector<double>().swap(part.values);
+      AppendReleasing(doc_.motion, part.values);
     }
     rows += part.rows;
     if (part.stop < starts[i + 1]) return part.stop;

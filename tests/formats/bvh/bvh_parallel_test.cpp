@@ -180,6 +180,25 @@ TEST(BvhParallel, TheLastRowCutShortAndTheFrameCount) {
   EXPECT_EQ(limited.diagnostics.FormatAll(), limited_one.diagnostics.FormatAll());
 }
 
+// A later share's rows are moved behind the first share's in 4 MiB windows, each given back once
+// moved: 160 000 rows (11.5 MB of values, the second share's more than one window) are one
+// thread's document, as declared and with more rows than declared (moved whole, no room).
+TEST(BvhParallel, LargeSharesAreMovedWindowByWindow) {
+  constexpr int kMany = 160000;
+  const std::string rows = Lines(0, kMany);
+  for (int declared : {kMany, kMany / 2}) {
+    const std::string text = Document(rows, declared);
+    const auto one = ParseWith(text, 1);
+    const auto two = ParseWith(text, 2);
+    ASSERT_TRUE(one.ok() && two.ok()) << one.diagnostics.FormatAll();
+    ASSERT_EQ(two.value->frame_count, kMany);
+    ASSERT_EQ(two.value->motion.size(), one.value->motion.size());
+    EXPECT_EQ(std::memcmp(two.value->motion.data(), one.value->motion.data(), one.value->motion.size() * sizeof(double)), 0)
+        << declared;
+    EXPECT_EQ(two.diagnostics.FormatAll(), one.diagnostics.FormatAll());
+  }
+}
+
 // The canonical conversion scans every row for extreme rotations in ranges on its workers: the
 // warnings (first frame per joint, in frame order) and the clip are those of one thread.
 TEST(BvhParallel, ExtremeRotationWarningsAndTheClipDoNotDependOnThreads) {
