@@ -8,6 +8,7 @@
 
 #include "asf_amc_text.h"
 #include "mocap/formats/asf_amc.h"
+#include "mocap/skin/parallel_ranges.h"
 
 namespace mocap::formats {
 
@@ -176,14 +177,11 @@ void RootKey(const AsfDocument& asf, const double* row, int64_t root_first, doub
   key.rotation = (root_c * m * root_c.conjugate()).normalized();
 }
 
-// Every AMC row as clip keys: R = C * M * C^-1 per bone, translations from the parent's
-// (length-extended) bone vector plus C * t.
-void FillFrames(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
-                const ValueLayout& layout, Clip& clip) {
-  const size_t nb = asf.bones.size();
-  const Quat root_c = QuatFromEuler(ToVec(asf.root.orientation) * AngleFactor(asf.units.angle_unit()), asf.root.axis).normalized();
+// Frames [first, last) of FillFrames.
+void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
+                    const ValueLayout& layout, const Quat& root_c, size_t nb, int64_t first, int64_t last, Clip& clip) {
   std::vector<double> extra_length(nb, 0.0);
-  for (int64_t f = 0; f < clip.frame_count; ++f) {
+  for (int64_t f = first; f < last; ++f) {
     const double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
     Transform root;
     RootKey(asf, row, layout.root_first, amc_k, root_c, root);
@@ -220,6 +218,19 @@ void FillFrames(const AsfDocument& asf, const AmcDocument& amc, double amc_k, co
       clip.translations[clip.index(f, j)] = base;
     }
   }
+}
+
+// Every AMC row as clip keys: R = C * M * C^-1 per bone, translations from the parent's
+// (length-extended) bone vector plus C * t. Frames are independent: converted in ranges on every
+// core, each frame as on one thread.
+void FillFrames(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
+                const ValueLayout& layout, Clip& clip) {
+  const size_t nb = asf.bones.size();
+  const Quat root_c = QuatFromEuler(ToVec(asf.root.orientation) * AngleFactor(asf.units.angle_unit()), asf.root.axis).normalized();
+  constexpr size_t kFramesPerRange = 512;
+  skin::ParallelRanges(static_cast<size_t>(clip.frame_count), 0, kFramesPerRange, [&](size_t first, size_t last) {
+    FillFrameRange(asf, amc, amc_k, bones, layout, root_c, nb, static_cast<int64_t>(first), static_cast<int64_t>(last), clip);
+  });
 }
 
 // The number of AMC rows to convert. kFirst keeps row 0 alone when no later row can fail the
