@@ -161,7 +161,11 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
     amc = std::move(parsed.value);
   }
   text.reset();
-  auto canonical = ToCanonical(*asf.value, amc ? &*amc : nullptr, rate, path, options.clip_frames);
+  // Read before the values are consumed.
+  const bool euler_principal = amc && AmcAnglesArePrincipal(*asf.value, *amc);
+  // The values are consumed: only the tracks and the frame count are read below.
+  auto canonical = amc ? ToCanonical(*asf.value, std::move(*amc), rate, path, options.clip_frames)
+                       : ToCanonical(*asf.value, nullptr, rate, path, options.clip_frames);
   diag.Append(canonical.diagnostics);
   if (options.strict) diag.PromoteWarnings();
   if (!canonical.ok() || diag.HasErrors()) return result;
@@ -174,7 +178,7 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   loaded.source.sha256 = std::move(sha256);
   auto acclaim = std::make_shared<AcclaimSource>();
   acclaim->asf_text = std::move(skel->text);
-  acclaim->euler_principal = amc && AmcAnglesArePrincipal(*asf.value, *amc);
+  acclaim->euler_principal = euler_principal;
   if (amc && loaded.motion.clip.frame_count != amc->frame_count()) loaded.source.frame_count = amc->frame_count();
   loaded.source.format_source = std::move(acclaim);
   result.value = std::move(loaded);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "asf_amc_text.h"
+#include "mocap/base/huge_pages.h"
 #include "mocap/formats/asf_amc.h"
 #include "mocap/skin/parallel_ranges.h"
 
@@ -178,10 +179,17 @@ void RootKey(const AsfDocument& asf, const double* row, int64_t root_first, doub
 }
 
 // Frames [first, last) of FillFrames.
+// Every key of frames [first, last) is written: the rest pose first (a joint no bone drives keeps
+// it), then each bone's key.
 void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
-                    const ValueLayout& layout, const Quat& root_c, size_t nb, int64_t first, int64_t last, Clip& clip) {
+                    const ValueLayout& layout, const Quat& root_c, size_t nb, const Skeleton& skel, int64_t first,
+                    int64_t last, Clip& clip) {
   std::vector<double> extra_length(nb, 0.0);
   for (int64_t f = first; f < last; ++f) {
+    for (int32_t j = 0; j < clip.joint_count; ++j) {
+      clip.rotations[clip.index(f, j)] = skel.rest_local[static_cast<size_t>(j)].rotation;
+      clip.translations[clip.index(f, j)] = skel.rest_local[static_cast<size_t>(j)].translation;
+    }
     const double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
     Transform root;
     RootKey(asf, row, layout.root_first, amc_k, root_c, root);
@@ -223,13 +231,16 @@ void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k
 // Every AMC row as clip keys: R = C * M * C^-1 per bone, translations from the parent's
 // (length-extended) bone vector plus C * t. Frames are independent: converted in ranges on every
 // core, each frame as on one thread.
+// Consuming (`release`), each range's rows are given back once converted (ReleasePages keeps a
+// page shared with a neighbouring range).
 void FillFrames(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
-                const ValueLayout& layout, Clip& clip) {
+                const ValueLayout& layout, const Skeleton& skel, bool release, Clip& clip) {
   const size_t nb = asf.bones.size();
   const Quat root_c = QuatFromEuler(ToVec(asf.root.orientation) * AngleFactor(asf.units.angle_unit()), asf.root.axis).normalized();
   constexpr size_t kFramesPerRange = 512;
   skin::ParallelRanges(static_cast<size_t>(clip.frame_count), 0, kFramesPerRange, [&](size_t first, size_t last) {
-    FillFrameRange(asf, amc, amc_k, bones, layout, root_c, nb, static_cast<int64_t>(first), static_cast<int64_t>(last), clip);
+    FillFrameRange(asf, amc, amc_k, bones, layout, root_c, nb, skel, static_cast<int64_t>(first), static_cast<int64_t>(last), clip);
+    if (release) ReleasePages(amc.values.data() + first * amc.values_per_frame, (last - first) * amc.values_per_frame * sizeof(double));
   });
 }
 
@@ -250,10 +261,27 @@ int64_t FramesToConvert(const AsfDocument& asf, const AmcDocument& amc, ClipFram
   return bone_translation || !finite ? amc.frame_count() : std::min<int64_t>(amc.frame_count(), 1);
 }
 
-}  // namespace
+// A clip of `frame_count` frames whose tracks are sized, in huge pages, and not written: the
+// caller writes every key.
+Clip SizedClip(const Skeleton& skeleton, int64_t frame_count, double frame_time_s) {
+  Clip clip;
+  clip.joint_count = skeleton.joint_count();
+  clip.frame_count = frame_count;
+  clip.frame_time_s = frame_time_s;
+  clip.rate = DetectFrameRate(frame_time_s);
+  const size_t n = static_cast<size_t>(frame_count) * static_cast<size_t>(clip.joint_count);
+  clip.rotations.reserve(n);
+  AdviseHugePages(clip.rotations.data(), n * sizeof(Quat));
+  clip.rotations.resize(n);  // Eigen's default construction leaves the values unset
+  clip.translations.reserve(n);
+  AdviseHugePages(clip.translations.data(), n * sizeof(Vec3));
+  clip.translations.resize(n);
+  clip.translation_animated.assign(static_cast<size_t>(clip.joint_count), 0);
+  return clip;
+}
 
-ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, const FrameRate& rate,
-                                std::string_view file_name, ClipFrames frame_choice) {
+ParseResult<Motion> Canonical(const AsfDocument& asf, const AmcDocument* amc, const FrameRate& rate,
+                              std::string_view file_name, ClipFrames frame_choice, bool consume) {
   ParseResult<Motion> result;
   Diagnostics& diag = result.diagnostics;
   const SourceLocation file_where = SourceLocation::File(file_name);
@@ -286,11 +314,14 @@ ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, 
     }
   }
   const int64_t frames = amc ? FramesToConvert(asf, *amc, frame_choice) : 1;
-  Clip clip = Clip::AtRest(skel, frames, rate.frame_time_s());
+  // With a motion, FillFrames writes every key, range by range as the values are given back: the
+  // tracks are sized here, not written at rest first (a second pass over 105 MB of a 51 MB AMC's
+  // clip, all of it in memory beside all of the values).
+  Clip clip = amc ? SizedClip(skel, frames, rate.frame_time_s()) : Clip::AtRest(skel, frames, rate.frame_time_s());
   clip.rate = rate;
   clip.frame_time_s = rate.frame_time_s();
   MarkAnimatedTranslations(asf, bones.joint_of_bone, clip);
-  if (amc) FillFrames(asf, *amc, amc_k, bones, layout, clip);
+  if (amc) FillFrames(asf, *amc, amc_k, bones, layout, skel, consume, clip);
   const std::string skel_error = skel.Validate();
   const std::string clip_error = skel_error.empty() ? clip.Validate(skel) : std::string();
   if (!skel_error.empty() || !clip_error.empty()) {
@@ -299,6 +330,20 @@ ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, 
   }
   motion.clip = std::move(clip);
   result.value = std::move(motion);
+  return result;
+}
+
+}  // namespace
+
+ParseResult<Motion> ToCanonical(const AsfDocument& asf, const AmcDocument* amc, const FrameRate& rate,
+                                std::string_view file_name, ClipFrames frame_choice) {
+  return Canonical(asf, amc, rate, file_name, frame_choice, false);
+}
+
+ParseResult<Motion> ToCanonical(const AsfDocument& asf, AmcDocument&& amc, const FrameRate& rate, std::string_view file_name,
+                                ClipFrames frame_choice) {
+  ParseResult<Motion> result = Canonical(asf, &amc, rate, file_name, frame_choice, true);
+  std::vector<double>().swap(amc.values);
   return result;
 }
 

@@ -582,5 +582,61 @@ TEST(AsfAmcIo, FirstFrameLoadMatchesTheWholeLoad) {
   EXPECT_GE(fewer, 4u);  // the shared CMU and Endorphin AMCs animate rotations only
 }
 
+
+// Frames are converted in ranges on every core, each key written once (the rest pose first for a
+// joint no dof drives). 1500 frames of TwoBones (bone b has no dofs): every frame as computed on
+// its own, b at rest throughout.
+TEST(AsfCanonical, EveryFrameOfALongMotionIsItsOwnKeys) {
+  std::string text = ":FULLY-SPECIFIED\n:DEGREES\n";
+  for (int f = 1; f <= 1500; ++f) {
+    text += std::to_string(f) + "\nroot " + std::to_string(0.01 * f) + " 1 2 " + std::to_string(f % 90) + " 0 " +
+            std::to_string(-0.5 * (f % 40)) + "\na " + std::to_string(f % 77) + " " + std::to_string(0.25 * (f % 13)) + "\n";
+  }
+  const Motion m = Canonical(kTwoBones, text);
+  ASSERT_EQ(m.clip.frame_count, 1500);
+  for (int64_t f : {int64_t{0}, int64_t{511}, int64_t{512}, int64_t{1023}, int64_t{1499}}) {
+    SCOPED_TRACE(f);
+    std::string one = ":FULLY-SPECIFIED\n:DEGREES\n1\n";
+    const size_t at = text.find("\n" + std::to_string(f + 1) + "\nroot");
+    const size_t end = text.find("\n" + std::to_string(f + 2) + "\nroot");
+    one += text.substr(at + 2 + std::to_string(f + 1).size(), end == std::string::npos ? std::string::npos : end - at - 1 - std::to_string(f + 1).size());
+    const Motion single = Canonical(kTwoBones, one);
+    ASSERT_EQ(single.clip.frame_count, 1);
+    for (int32_t j = 0; j < m.clip.joint_count; ++j) {
+      EXPECT_EQ(m.clip.rotations[m.clip.index(f, j)].coeffs(), single.clip.rotations[single.clip.index(0, j)].coeffs()) << j;
+      EXPECT_EQ(m.clip.translations[m.clip.index(f, j)], single.clip.translations[single.clip.index(0, j)]) << j;
+    }
+  }
+  const int32_t b = 2;  // root, a, b
+  for (int64_t f = 0; f < m.clip.frame_count; ++f) {
+    ASSERT_EQ(m.clip.rotations[m.clip.index(f, b)].coeffs(), m.skeleton.rest_local[b].rotation.coeffs()) << f;
+    ASSERT_EQ(m.clip.translations[m.clip.index(f, b)], m.skeleton.rest_local[b].translation) << f;
+  }
+}
+
+// ToCanonical of an rvalue document gives its values back as it converts them: the same clip,
+// bit for bit, and the document's values empty after (its labels kept). CMU 01_01, 2751 frames.
+TEST(AsfCanonical, ConsumingTheValuesGivesTheSameClip) {
+  auto asf = ParseAsf(test::ReadText(test::SharedData() / "asf_amc" / "cmu" / "01.asf"), "01.asf", {});
+  ASSERT_TRUE(asf.ok()) << asf.diagnostics.FormatAll();
+  auto amc = ParseAmc(test::ReadText(test::SharedData() / "asf_amc" / "cmu" / "01_01.amc"), "01_01.amc", *asf.value, {});
+  ASSERT_TRUE(amc.ok()) << amc.diagnostics.FormatAll();
+  const auto kept = ToCanonical(*asf.value, &*amc.value, FrameRate::Rational(120, 1), "01_01.amc");
+  ASSERT_TRUE(kept.ok()) << kept.diagnostics.FormatAll();
+  const int64_t frames = amc.value->frame_count();
+  const auto consumed = ToCanonical(*asf.value, std::move(*amc.value), FrameRate::Rational(120, 1), "01_01.amc");
+  ASSERT_TRUE(consumed.ok()) << consumed.diagnostics.FormatAll();
+  EXPECT_EQ(consumed.diagnostics.FormatAll(), kept.diagnostics.FormatAll());
+  EXPECT_TRUE(amc.value->values.empty());  // NOLINT(bugprone-use-after-move): the values alone are taken
+  EXPECT_EQ(amc.value->frame_count(), frames);
+  const Clip& a = kept.value->clip;
+  const Clip& b = consumed.value->clip;
+  ASSERT_EQ(a.rotations.size(), b.rotations.size());
+  ASSERT_EQ(a.frame_count, 2751);
+  EXPECT_EQ(std::memcmp(a.rotations.data(), b.rotations.data(), a.rotations.size() * sizeof(Quat)), 0);
+  EXPECT_EQ(std::memcmp(a.translations.data(), b.translations.data(), a.translations.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(a.translation_animated, b.translation_animated);
+}
+
 }  // namespace
 }  // namespace mocap::formats

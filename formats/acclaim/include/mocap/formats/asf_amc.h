@@ -170,6 +170,12 @@ std::vector<std::string> AmcFirstFrameBoneNames(std::string_view text);
 // Of a first_frame_only document, the stored frame alone is converted, whatever `frames`.
 ParseResult<Motion> ToCanonical(const AsfDocument& skeleton, const AmcDocument* motion, const FrameRate& rate,
                                 std::string_view file_name = {}, ClipFrames frames = ClipFrames::kAll);
+// The same, consuming `motion`'s values: their memory is given back range by range as they are
+// converted, so that a long motion's values and its clip are not both held whole (31 MB and
+// 105 MB for a 51 MB AMC). On return `motion.values` is empty; its tracks, labels and frame
+// count are kept.
+ParseResult<Motion> ToCanonical(const AsfDocument& skeleton, AmcDocument&& motion, const FrameRate& rate,
+                                std::string_view file_name = {}, ClipFrames frames = ClipFrames::kAll);
 
 // Per joint of ToCanonical's skeleton, BVH channel names ("Xposition", "Zrotation", ...) that
 // express the joint's dofs exactly: the rotation dofs reversed (BVH lists the outermost
