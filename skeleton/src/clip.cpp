@@ -7,22 +7,28 @@
 
 namespace mocap {
 
-Clip Clip::AtRest(const Skeleton& skeleton, int64_t frame_count, double frame_time_s) {
+Clip Clip::Sized(const Skeleton& skeleton, int64_t frame_count, double frame_time_s) {
   Clip clip;
   clip.joint_count = skeleton.joint_count();
   clip.frame_count = frame_count;
   clip.frame_time_s = frame_time_s;
   clip.rate = DetectFrameRate(frame_time_s);
   const size_t n = static_cast<size_t>(frame_count) * static_cast<size_t>(clip.joint_count);
-  // In huge pages: every value is written here, once; a long clip in 4 KiB pages spent most of its
-  // time in page faults (a 74 000-frame, 31-joint clip: 123 MiB, about 250 ms on a 2-core VM).
+  // In huge pages: every value is written once, by the caller; a long clip in 4 KiB pages spent
+  // most of its time in page faults (a 74 000-frame, 31-joint clip: 123 MiB, about 250 ms on a
+  // 2-core VM).
   clip.rotations.reserve(n);
   AdviseHugePages(clip.rotations.data(), n * sizeof(Quat));
-  clip.rotations.resize(n);
+  clip.rotations.resize(n);  // Eigen's default construction leaves the values unset
   clip.translations.reserve(n);
   AdviseHugePages(clip.translations.data(), n * sizeof(Vec3));
   clip.translations.resize(n);
   clip.translation_animated.assign(static_cast<size_t>(clip.joint_count), 0);
+  return clip;
+}
+
+Clip Clip::AtRest(const Skeleton& skeleton, int64_t frame_count, double frame_time_s) {
+  Clip clip = Sized(skeleton, frame_count, frame_time_s);
   for (int64_t f = 0; f < frame_count; ++f) {
     for (int32_t j = 0; j < clip.joint_count; ++j) {
       clip.rotations[clip.index(f, j)] = skeleton.rest_local[static_cast<size_t>(j)].rotation;

@@ -261,25 +261,6 @@ int64_t FramesToConvert(const AsfDocument& asf, const AmcDocument& amc, ClipFram
   return bone_translation || !finite ? amc.frame_count() : std::min<int64_t>(amc.frame_count(), 1);
 }
 
-// A clip of `frame_count` frames whose tracks are sized, in huge pages, and not written: the
-// caller writes every key.
-Clip SizedClip(const Skeleton& skeleton, int64_t frame_count, double frame_time_s) {
-  Clip clip;
-  clip.joint_count = skeleton.joint_count();
-  clip.frame_count = frame_count;
-  clip.frame_time_s = frame_time_s;
-  clip.rate = DetectFrameRate(frame_time_s);
-  const size_t n = static_cast<size_t>(frame_count) * static_cast<size_t>(clip.joint_count);
-  clip.rotations.reserve(n);
-  AdviseHugePages(clip.rotations.data(), n * sizeof(Quat));
-  clip.rotations.resize(n);  // Eigen's default construction leaves the values unset
-  clip.translations.reserve(n);
-  AdviseHugePages(clip.translations.data(), n * sizeof(Vec3));
-  clip.translations.resize(n);
-  clip.translation_animated.assign(static_cast<size_t>(clip.joint_count), 0);
-  return clip;
-}
-
 ParseResult<Motion> Canonical(const AsfDocument& asf, const AmcDocument* amc, const FrameRate& rate,
                               std::string_view file_name, ClipFrames frame_choice, bool consume) {
   ParseResult<Motion> result;
@@ -317,7 +298,7 @@ ParseResult<Motion> Canonical(const AsfDocument& asf, const AmcDocument* amc, co
   // With a motion, FillFrames writes every key, range by range as the values are given back: the
   // tracks are sized here, not written at rest first (a second pass over 105 MB of a 51 MB AMC's
   // clip, all of it in memory beside all of the values).
-  Clip clip = amc ? SizedClip(skel, frames, rate.frame_time_s()) : Clip::AtRest(skel, frames, rate.frame_time_s());
+  Clip clip = amc ? Clip::Sized(skel, frames, rate.frame_time_s()) : Clip::AtRest(skel, frames, rate.frame_time_s());
   clip.rate = rate;
   clip.frame_time_s = rate.frame_time_s();
   MarkAnimatedTranslations(asf, bones.joint_of_bone, clip);

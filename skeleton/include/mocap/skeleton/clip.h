@@ -36,6 +36,9 @@ struct Clip {
 
   // Allocates all tracks at rest (rotations/translations from `skeleton.rest_local`).
   static Clip AtRest(const Skeleton& skeleton, int64_t frame_count, double frame_time_s);
+  // The same tracks sized (in huge pages) and not written: for a reader that writes every
+  // rotation and translation itself, once. translation_animated is all 0.
+  static Clip Sized(const Skeleton& skeleton, int64_t frame_count, double frame_time_s);
 
   size_t index(int64_t frame, int32_t joint) const {
     return static_cast<size_t>(frame) * static_cast<size_t>(joint_count) + static_cast<size_t>(joint);
