@@ -178,18 +178,14 @@ void RootKey(const AsfDocument& asf, const double* row, int64_t root_first, doub
   key.rotation = (root_c * m * root_c.conjugate()).normalized();
 }
 
-// Frames [first, last) of FillFrames.
-// Every key of frames [first, last) is written: the rest pose first (a joint no bone drives keeps
-// it), then each bone's key.
+// Frames [first, last) of FillFrames, every key written once: the joints are the root and one per
+// bone (BuildSkeleton), each given its rotation; a joint whose translation is not animated gets
+// its rest offset.
 void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
                     const ValueLayout& layout, const Quat& root_c, size_t nb, const Skeleton& skel, int64_t first,
                     int64_t last, Clip& clip) {
   std::vector<double> extra_length(nb, 0.0);
   for (int64_t f = first; f < last; ++f) {
-    for (int32_t j = 0; j < clip.joint_count; ++j) {
-      clip.rotations[clip.index(f, j)] = skel.rest_local[static_cast<size_t>(j)].rotation;
-      clip.translations[clip.index(f, j)] = skel.rest_local[static_cast<size_t>(j)].translation;
-    }
     const double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
     Transform root;
     RootKey(asf, row, layout.root_first, amc_k, root_c, root);
@@ -216,7 +212,10 @@ void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k
         }
       }
       clip.rotations[clip.index(f, j)] = (bones.c[b] * m * bones.cinv[b]).normalized();
-      if (!clip.translation_animated[static_cast<size_t>(j)]) continue;
+      if (!clip.translation_animated[static_cast<size_t>(j)]) {
+        clip.translations[clip.index(f, j)] = skel.rest_local[static_cast<size_t>(j)].translation;
+        continue;
+      }
       Vec3 base = Vec3::Zero();
       if (bone.parent >= 0) {
         const size_t p = static_cast<size_t>(bone.parent);
