@@ -1017,16 +1017,16 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
   std::vector<Share> parts(shares);
   // Each share's own buffers, made by the thread that fills them (off the other threads' way).
   auto prepare = [&](size_t i) {
+    // The share's part of the reserved rows, with some slack.
+    const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
     if (first_only) {
       parts[i].huge_frame.assign(cc, -1);
       parts[i].huge_value.assign(cc, 0.0);
     } else if (i == 0) {
-      const double share = static_cast<double>(starts[1] - starts[0]) / static_cast<double>(end - p);
       const size_t values = std::min(doc_.motion.capacity(), static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())));
       PopulateForWriting(doc_.motion.data(), values * sizeof(double));
     } else {
-      // Sized as the share's part of the reserved rows, with some slack (they grow if need be).
-      const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
+      // Its own buffer, sized so (it grows if need be).
       std::vector<double>& values = parts[i].values;
       values.reserve(static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())) + 16 * cc);
       AdviseHugePages(values.data(), values.capacity() * sizeof(double));
