@@ -355,7 +355,8 @@ struct DocumentBuilder : DocumentParts {
   }
 
   // Joint j's rotations as float32 (x, y, z, w), normalized, each in the hemisphere of the one
-  // before; the hemisphere chain goes on from the previous call, or starts again at frame 0.
+  // before; the hemisphere chain goes on from the previous call, or starts again at frame 0
+  // (BinBuffer::Fill's contract: a piece is written in order, from its start).
   struct RotationTrack {
     const Clip* clip;
     int32_t j;
@@ -363,10 +364,9 @@ struct DocumentBuilder : DocumentParts {
     Quat previous = QuatIdentity();
 
     void operator()(size_t first, std::span<float> out) {
-      if (first / 4 != next) {  // not where the last call stopped: the chain from frame 0 up to `first`
+      if (first == 0) {  // the buffer emitted again: the chain starts over
         next = 0;
         previous = QuatIdentity();
-        for (; next < first / 4; ++next) Advance();
       }
       for (size_t f = 0; f < out.size() / 4; ++f) {
         const Quat q = Advance();
