@@ -53,7 +53,8 @@ std::string Shown(double v) { return std::isfinite(v) ? FormatDouble(v) : "-"; }
 struct BodyPose {
   Clip clip;
   int64_t frame = 0;
-  body::ScapePose pose() const { return body::ScapePose::FromClip(clip, frame); }
+  mutable std::vector<Vec3> translations;  // the pose's, gathered by pose()
+  body::ScapePose pose() const { return body::ScapePose::FromClip(clip, frame, translations); }
 };
 
 int LoadPose(const char* command, const std::string& motion, int64_t frame, const InputOptions& input,
@@ -442,7 +443,7 @@ int RunReshape(const ReshapeArgs& a) {
   body::ScapeModel model;
   std::optional<body::ScapeSolver> solver;
   if (const int c = LoadScapeForCommand(a.model, a.input, model, solver); c) return c;
-  const BodyPose rest{Clip::AtRest(model.skeleton, 1, 1.0 / 30), 0};
+  const BodyPose rest{Clip::AtRest(model.skeleton, 1, 1.0 / 30), 0, {}};
   std::string error;
   const auto space = body::ScapeShapeSpace::Make(model, *solver, rest.pose(), &error);
   if (!space) {

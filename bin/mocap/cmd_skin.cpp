@@ -170,7 +170,7 @@ void ModelToLocal(const Skeleton& s, const std::vector<Mat4>& model, int64_t fra
     skin::PolarDecompose(local.topLeftCorner<3, 3>(), r, st);
     const size_t i = clip.index(frame, j);
     clip.rotations[i] = Quat(r).normalized();
-    clip.translations[i] = local.topRightCorner<3, 1>();
+    clip.translation_key(frame, j) = local.topRightCorner<3, 1>();
   }
 }
 

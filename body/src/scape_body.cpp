@@ -49,10 +49,12 @@ std::vector<double> FoldEdgeMaps(const ScapeModel& model, std::span<const double
 
 }  // namespace
 
-ScapePose ScapePose::FromClip(const Clip& clip, int64_t frame) {
+ScapePose ScapePose::FromClip(const Clip& clip, int64_t frame, std::vector<Vec3>& translations) {
   const size_t first = clip.index(frame, 0);
   const auto joints = static_cast<size_t>(clip.joint_count);
-  return {std::span(clip.rotations).subspan(first, joints), std::span(clip.translations).subspan(first, joints)};
+  translations.resize(joints);
+  clip.TranslationsAt(frame, translations);
+  return {std::span(clip.rotations).subspan(first, joints), translations};
 }
 
 std::optional<ScapeBody> ScapeBody::Bind(const ScapeModel& model, const ScapeSolver& solver,
@@ -200,7 +202,8 @@ bool EvaluateScape(const ScapeModel& model, const ScapeSolver& solver, const Cli
   if (!body) return false;
   positions.resize(3 * body->vertex_count());
   ScapeSolver::Scratch scratch;
-  return body->Evaluate(ScapePose::FromClip(clip, frame), positions, scratch);
+  std::vector<Vec3> translations;
+  return body->Evaluate(ScapePose::FromClip(clip, frame, translations), positions, scratch);
 }
 
 }  // namespace mocap::body

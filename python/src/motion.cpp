@@ -415,7 +415,8 @@ void SetRotations(const MotionHandle& h, const py::handle& value) {
 void SetTranslations(const MotionHandle& h, const py::handle& value) {
   Clip& c = h->motion.clip;
   const auto a = DoubleArray(value, {c.frame_count, c.joint_count, 3}, "local_translations", "(F, J, 3)");
-  if (a.size() > 0) std::memcpy(static_cast<void*>(c.translations.data()), a.data(), static_cast<size_t>(a.size()) * sizeof(double));
+  c.TrackAllTranslations();
+  if (a.size() > 0) std::memcpy(static_cast<void*>(c.translation_keys.data()), a.data(), static_cast<size_t>(a.size()) * sizeof(double));
   std::fill(c.translation_animated.begin(), c.translation_animated.end(), uint8_t{1});
 }
 
@@ -424,7 +425,8 @@ void SetRootTranslations(const MotionHandle& h, const py::handle& value) {
   if (c.joint_count == 0) throw py::value_error("root_translations: the skeleton has no joint");
   const auto a = DoubleArray(value, {c.frame_count, 3}, "root_translations", "(F, 3)");
   auto v = a.unchecked<2>();
-  for (int64_t f = 0; f < c.frame_count; ++f) c.translations[c.index(f, 0)] = Vec3(v(f, 0), v(f, 1), v(f, 2));
+  c.TrackAllTranslations();
+  for (int64_t f = 0; f < c.frame_count; ++f) c.translation_key(f, 0) = Vec3(v(f, 0), v(f, 1), v(f, 2));
   c.translation_animated[0] = 1;
 }
 
@@ -554,16 +556,20 @@ shapes are fixed; assigning an array of another shape raises ValueError.
       .def_property("local_translations",
           [](const MotionHandle& h) {
             Clip& c = h->motion.clip;
-            return View(reinterpret_cast<double*>(c.translations.data()), {c.frame_count, c.joint_count, 3},
+            c.TrackAllTranslations();  // a reader keeps tracks for the animated joints only
+            return View(reinterpret_cast<double*>(c.translation_keys.data()), {c.frame_count, c.joint_count, 3},
                         {static_cast<py::ssize_t>(c.joint_count) * 24, 24, 8}, Owner(h));
           },
           &SetTranslations, "Local translation of every joint and frame (F x J x 3 float64): a writable view. "
-                            "Assigning it marks every joint's translation as animated.")
+                            "A file's motion keeps a track only for the joints it translates; reading this stores "
+                            "one for every joint (the others at their offsets). Assigning it marks every joint's "
+                            "translation as animated.")
       .def_property("root_translations",
           [](const MotionHandle& h) {
             Clip& c = h->motion.clip;
             if (c.joint_count == 0) return py::array(py::array_t<double>(std::vector<py::ssize_t>{0, 3}));
-            return View(reinterpret_cast<double*>(c.translations.data()), {c.frame_count, 3},
+            c.TrackAllTranslations();
+            return View(reinterpret_cast<double*>(c.translation_keys.data()), {c.frame_count, 3},
                         {static_cast<py::ssize_t>(c.joint_count) * 24, 8}, Owner(h));
           },
           &SetRootTranslations, "Translation of joint 0 (the root) at every frame (F x 3 float64): a writable view "

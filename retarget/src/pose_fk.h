@@ -35,7 +35,7 @@ inline void ComputeWorldPose(const Skeleton& skeleton, const Clip* clip, int64_t
     if (clip && frame >= 0) {
       const size_t i = clip->index(frame, j);
       r = clip->rotations[i];
-      t = clip->translations[i];
+      t = clip->translation(frame, j);
       s = clip->has_scales() ? UniformScale(clip->scales[i]) : UniformScale(skeleton.rest_local[k].scale);
     } else {
       r = skeleton.rest_local[k].rotation;

@@ -400,7 +400,7 @@ void Retargeter::RetargetFrames(const Clip& clip, double k, Clip& out, ClipFeet&
           feet.root_parent_scale[static_cast<size_t>(f)] = pt.scale[q];
         }
       }
-      out.translations[i] = tr;
+      out.translation_key(f, j) = tr;
       const double sc = internal::UniformScale(rest.scale);
       if (p < 0) {
         pt.rotation[t] = w;
@@ -429,7 +429,7 @@ void Retargeter::KeepGround(double k, Clip& out, ClipFeet& feet, RetargetResult&
   res.ground_offset = k * feet.min_s - feet.min_t;
   const Vec3 up_offset(0, res.ground_offset, 0);
   for (int64_t f = 0; f < out.frame_count; ++f) {
-    out.translations[out.index(f, target_root_)] +=
+    out.translation_key(f, target_root_) +=
         feet.root_parent_inv[static_cast<size_t>(f)] * up_offset / feet.root_parent_scale[static_cast<size_t>(f)];
   }
   for (ClipFeet::Leg& leg : feet.legs) {

@@ -177,13 +177,14 @@ CoordinateChange ChangeCoordinates(Skeleton& s, std::span<Clip> clips, const Coo
     for (size_t i = 0; i < c.rotations.size(); ++i) {
       Transform t;
       t.rotation = c.rotations[i];
-      t.translation = c.translations[i];
       if (c.has_scales()) t.scale = c.scales[i];
       t = change.Apply(t);
       c.rotations[i] = t.rotation;
-      c.translations[i] = t.translation;
       if (c.has_scales()) c.scales[i] = t.scale;
     }
+    // A translation changes on its own (Apply's Point), whether keyed or static.
+    for (Vec3& t : c.translation_keys) t = change.Point(t);
+    for (Vec3& t : c.static_translations) t = change.Point(t);
   }
   s.coords = to;
   return change;

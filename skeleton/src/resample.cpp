@@ -43,7 +43,7 @@ SourcePosition Locate(const Clip& clip, double t_s) {
 void SetKey(Clip& clip, int64_t k, int32_t j, const Transform& key) {
   const size_t o = clip.index(k, j);
   clip.rotations[o] = key.rotation;
-  clip.translations[o] = key.translation;
+  if (clip.has_translation_track(j)) clip.translation_key(k, j) = key.translation;  // else static
   if (clip.has_scales()) clip.scales[o] = key.scale;
 }
 
@@ -64,16 +64,18 @@ Quat SquadControl(const Quat& prev, const Quat& cur, const Quat& next) {
   return cur * QuatExp(-0.25 * l);
 }
 
-Vec3 InterpVec(const std::vector<Vec3>& v, const Clip& clip, int32_t j, const SourcePosition& p, TranslationInterp mode) {
-  const Vec3& a = v[clip.index(p.frame, j)];
+// `at(f)`: the track's value at frame f.
+template <typename At>
+Vec3 InterpVec(const At& at, const Clip& clip, const SourcePosition& p, TranslationInterp mode) {
+  const Vec3 a = at(p.frame);
   if (p.fraction == 0) return a;
-  const Vec3& b = v[clip.index(p.frame + 1, j)];
+  const Vec3 b = at(p.frame + 1);
   switch (mode) {
     case TranslationInterp::kNearest: return p.fraction <= 0.5 ? a : b;
     case TranslationInterp::kLinear: return Lerp(a, b, p.fraction);
     case TranslationInterp::kCubic: {
-      const Vec3& p0 = v[clip.index(std::max<int64_t>(p.frame - 1, 0), j)];
-      const Vec3& p3 = v[clip.index(std::min<int64_t>(p.frame + 2, clip.frame_count - 1), j)];
+      const Vec3 p0 = at(std::max<int64_t>(p.frame - 1, 0));
+      const Vec3 p3 = at(std::min<int64_t>(p.frame + 2, clip.frame_count - 1));
       // One-sided tangents at the ends: mirror the missing neighbour.
       const Vec3 q0 = p.frame == 0 ? Vec3(2 * a - b) : p0;
       const Vec3 q3 = p.frame + 2 >= clip.frame_count ? Vec3(2 * b - a) : p3;
@@ -81,6 +83,27 @@ Vec3 InterpVec(const std::vector<Vec3>& v, const Clip& clip, int32_t j, const So
     }
   }
   return a;
+}
+
+Vec3 InterpTranslation(const Clip& clip, int32_t j, const SourcePosition& p, TranslationInterp mode) {
+  if (!clip.has_translation_track(j)) return clip.static_translations[static_cast<size_t>(j)];
+  return InterpVec([&](int64_t f) -> const Vec3& { return clip.translation_keys[clip.translation_index(f, clip.translation_track[static_cast<size_t>(j)])]; },
+                   clip, p, mode);
+}
+
+Vec3 InterpScale(const Clip& clip, int32_t j, const SourcePosition& p, TranslationInterp mode) {
+  return InterpVec([&](int64_t f) -> const Vec3& { return clip.scales[clip.index(f, j)]; }, clip, p, mode);
+}
+
+// `to` gets the translation tracks (and static translations) `from` has, sized for its frames.
+void SizeLike(const Clip& from, Clip& to) {
+  const size_t n = static_cast<size_t>(to.frame_count) * static_cast<size_t>(from.joint_count);
+  to.rotations.resize(n);
+  to.translation_track = from.translation_track;
+  to.translation_track_count = from.translation_track_count;
+  to.static_translations = from.static_translations;
+  to.translation_keys.resize(static_cast<size_t>(to.frame_count) * static_cast<size_t>(from.translation_track_count));
+  if (from.has_scales()) to.scales.resize(n);
 }
 
 Quat InterpRot(const Clip& clip, int32_t j, const SourcePosition& p, RotationInterp mode) {
@@ -146,7 +169,7 @@ void Filtered(const Clip& clip, int32_t j, const Kernel& k, Quat& rot, Vec3& tra
     const double w = k.weights[n];
     const size_t idx = clip.index(k.lo + static_cast<int64_t>(n), j);
     log_sum += w * QuatLog(SameHemisphere(ref_inv * clip.rotations[idx], QuatIdentity()));
-    t_sum += w * clip.translations[idx];
+    t_sum += w * clip.translation(k.lo + static_cast<int64_t>(n), j);
     if (scale) s_sum += w * clip.scales[idx];
   }
   rot = (ref * QuatExp(log_sum)).normalized();
@@ -166,10 +189,7 @@ std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, 
   coarse.start_time_s = clip.start_time_s;
   coarse.rate = rate;
   coarse.frame_time_s = static_cast<double>(rate.den) / static_cast<double>(rate.num);
-  const size_t n = static_cast<size_t>(frames) * static_cast<size_t>(clip.joint_count);
-  coarse.rotations.resize(n);
-  coarse.translations.resize(n);
-  if (clip.has_scales()) coarse.scales.resize(n);
+  SizeLike(clip, coarse);
   for (int64_t k = 0; k < frames; ++k) {
     int64_t src = 0;
     if (!CoincidentKey(clip, rate, k, src)) return flags;  // not an integer decimation
@@ -203,10 +223,11 @@ std::vector<uint8_t> BandLimitedJoints(const Clip& clip, const FrameRate& rate, 
         if (!ok[static_cast<size_t>(j)]) continue;
         const size_t i = clip.index(f, j);
         const Quat rot = InterpRot(coarse, j, p, variant.rotation);
-        const Vec3 trans = InterpVec(coarse.translations, coarse, j, p, variant.translation);
-        const double scale = 1.0 + clip.translations[i].norm();
-        bool same = RotationAngle(rot, clip.rotations[i]) <= 1e-9 && (trans - clip.translations[i]).norm() <= 1e-9 * scale;
-        if (same && clip.has_scales()) same = (InterpVec(coarse.scales, coarse, j, p, variant.translation) - clip.scales[i]).norm() <= 1e-9;
+        const Vec3 trans = InterpTranslation(coarse, j, p, variant.translation);
+        const Vec3 source = clip.translation(f, j);
+        const double scale = 1.0 + source.norm();
+        bool same = RotationAngle(rot, clip.rotations[i]) <= 1e-9 && (trans - source).norm() <= 1e-9 * scale;
+        if (same && clip.has_scales()) same = (InterpScale(coarse, j, p, variant.translation) - clip.scales[i]).norm() <= 1e-9;
         if (!same) {
           ok[static_cast<size_t>(j)] = 0;
           --remaining;
@@ -251,8 +272,8 @@ void SampleLocalPose(const Clip& clip, double t_s, const ResampleOptions& option
   for (int32_t j = 0; j < clip.joint_count; ++j) {
     Transform& t = out[static_cast<size_t>(j)];
     t.rotation = InterpRot(clip, j, p, options.rotation);
-    t.translation = InterpVec(clip.translations, clip, j, p, options.translation);
-    t.scale = clip.has_scales() ? InterpVec(clip.scales, clip, j, p, options.translation) : Vec3::Ones();
+    t.translation = InterpTranslation(clip, j, p, options.translation);
+    t.scale = clip.has_scales() ? InterpScale(clip, j, p, options.translation) : Vec3::Ones();
   }
 }
 
@@ -274,8 +295,8 @@ int64_t ResampledFrameCount(const Clip& clip, const FrameRate& rate) {
 void KeepRestTranslations(const Clip& clip, Clip& out) {
   if (clip.translation_animated.size() != static_cast<size_t>(clip.joint_count) || clip.frame_count <= 0) return;
   for (int32_t j = 0; j < clip.joint_count; ++j) {
-    if (clip.translation_animated[static_cast<size_t>(j)]) continue;
-    for (int64_t k = 0; k < out.frame_count; ++k) out.translations[out.index(k, j)] = clip.translations[clip.index(0, j)];
+    if (clip.translation_animated[static_cast<size_t>(j)] || !clip.has_translation_track(j)) continue;
+    for (int64_t k = 0; k < out.frame_count; ++k) out.translation_key(k, j) = clip.translation(0, j);
   }
 }
 
@@ -291,10 +312,7 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
   out.translation_animated = clip.translation_animated;
   const int64_t frames = ResampledFrameCount(clip, rate);
   out.frame_count = frames;
-  const size_t n = static_cast<size_t>(frames) * static_cast<size_t>(clip.joint_count);
-  out.rotations.resize(n);
-  out.translations.resize(n);
-  if (clip.has_scales()) out.scales.resize(n);
+  SizeLike(clip, out);
   const double ratio = clip.frame_time_s > 0 ? out.frame_time_s / clip.frame_time_s : 1.0;  // source frames per target frame
   const bool filter = options.filter && ratio > 1.0 + 1e-12 && clip.frame_count > 2;
   const double sigma = 0.4 * ratio;
@@ -314,7 +332,9 @@ Clip ResampleClip(const Clip& clip, const FrameRate& rate, const ResampleOptions
           continue;
         }
         const size_t o = out.index(k, j);
-        Filtered(clip, j, kernel, out.rotations[o], out.translations[o], clip.has_scales() ? &out.scales[o] : nullptr);
+        Vec3 translation;
+        Filtered(clip, j, kernel, out.rotations[o], translation, clip.has_scales() ? &out.scales[o] : nullptr);
+        if (out.has_translation_track(j)) out.translation_key(k, j) = translation;
       }
       continue;
     }

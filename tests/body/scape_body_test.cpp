@@ -225,7 +225,7 @@ TEST(ScapeBody, ClipFramesCarryTheRootTranslation) {
   const ScapeModel m = MakeLimbModel();
   const ScapeSolver solver = *ScapeSolver::Factor(m);
   Clip clip = Clip::AtRest(m.skeleton, 2, 1.0 / 30);
-  clip.translations[clip.index(1, 0)] += Vec3(0, 0, 2);
+  clip.translation_key(1, 0) += Vec3(0, 0, 2);
   clip.translation_animated[0] = 1;
   std::vector<double> y;
   std::string error;

@@ -72,8 +72,10 @@ TEST(RetargetCli, OutUnitsConvertTheWrittenMotion) {
   ASSERT_EQ(a.frame_count, b.frame_count);
   ASSERT_EQ(a.rotations.size(), b.rotations.size());
   double worst_length = 0, worst_angle = 0;
-  for (size_t i = 0; i < a.translations.size(); ++i) {
-    worst_length = std::max(worst_length, (0.1 * a.translations[i] - b.translations[i]).norm());
+  for (size_t i = 0; i < a.rotations.size(); ++i) {
+    const int64_t f = static_cast<int64_t>(i) / a.joint_count;
+    const int32_t j = static_cast<int32_t>(static_cast<int64_t>(i) % a.joint_count);
+    worst_length = std::max(worst_length, (0.1 * a.translation(f, j) - b.translation(f, j)).norm());
     worst_angle = std::max(worst_angle, a.rotations[i].angularDistance(b.rotations[i]));
   }
   EXPECT_LT(worst_length, 1e-9);

@@ -31,7 +31,7 @@ inline void ExpectFirstFrameLoadMatches(const ParseResult<formats::LoadedMotion>
   EXPECT_EQ(b.Validate(first.value->motion.skeleton), "");
   for (int32_t j = 0; j < b.joint_count && b.frame_count > 0; ++j) {
     EXPECT_EQ(b.rotations[b.index(0, j)].coeffs(), a.rotations[a.index(0, j)].coeffs()) << j;
-    EXPECT_EQ(b.translations[b.index(0, j)], a.translations[a.index(0, j)]) << j;
+    EXPECT_EQ(b.translation(0, j), a.translation(0, j)) << j;
   }
 }
 

@@ -44,7 +44,7 @@ Rig MakeRig() {
   rig.clip.name = "move";
   rig.clip.translation_animated[0] = 1;
   for (int64_t f = 0; f < 10; ++f) {
-    rig.clip.translations[rig.clip.index(f, 0)] = Vec3(0.5 * f, 90, 0);
+    rig.clip.translation_key(f, 0) = Vec3(0.5 * f, 90, 0);
     rig.clip.rotations[rig.clip.index(f, 1)] = Quat(Eigen::AngleAxisd(0.1 * f, Vec3(0, 1, 0.2).normalized()));
     rig.clip.rotations[rig.clip.index(f, 2)] = Quat(Eigen::AngleAxisd(0.4 + 0.05 * f, Vec3::UnitX()));
   }

@@ -90,7 +90,7 @@ Rig MakeRig() {
     clip.translation_animated[0] = 1;
     clip.scales.assign(clip.rotations.size(), Vec3::Ones());
     for (int64_t f = 0; f < clip.frame_count; ++f) {
-      clip.translations[clip.index(f, 0)] = Vec3(0.01 * f, 1.0, 0);
+      clip.translation_key(f, 0) = Vec3(0.01 * f, 1.0, 0);
       // Rotations flip sign every frame: the writer must keep one hemisphere.
       const Quat q = Quat(Eigen::AngleAxisd(0.2 * f * (c + 1), Vec3(0.3, 1, 0.1).normalized()));
       clip.rotations[clip.index(f, 1)] = (f % 2) ? Quat(-q.coeffs()) : q;
@@ -287,7 +287,7 @@ TEST(GltfWriter, LongTracksAreWrittenWholeAcrossWindows) {
   Clip clip = Clip::AtRest(skeleton, frames, 1.0 / 1000);
   clip.translation_animated[0] = 1;
   for (int64_t f = 0; f < frames; ++f) {
-    clip.translations[clip.index(f, 0)] = Vec3(1e-4 * static_cast<double>(f), std::sin(1e-3 * f), -0.5);
+    clip.translation_key(f, 0) = Vec3(1e-4 * static_cast<double>(f), std::sin(1e-3 * f), -0.5);
     const Quat q(Eigen::AngleAxisd(2e-4 * static_cast<double>(f), Vec3(0.3, 1, 0.1).normalized()));
     clip.rotations[clip.index(f, 1)] = (f % 3 == 1) ? Quat(-q.coeffs()) : q;  // flipped now and then
     clip.rotations[clip.index(f, 0)] = Quat(Eigen::AngleAxisd(0.5, Vec3::UnitY()));
@@ -304,7 +304,7 @@ TEST(GltfWriter, LongTracksAreWrittenWholeAcrossWindows) {
     if (track.path == GltfPath::kTranslation) {
       ASSERT_EQ(track.node, 0);
       for (int64_t f = 0; f < frames; ++f) {
-        const Vec3& t = clip.translations[clip.index(f, 0)];
+        const Vec3& t = clip.translation(f, 0);
         for (int k = 0; k < 3; ++k) ASSERT_EQ(track.values[static_cast<size_t>(f * 3 + k)], static_cast<double>(static_cast<float>(t[k]))) << f;
       }
       ++checked;

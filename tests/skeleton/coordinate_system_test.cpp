@@ -43,7 +43,7 @@ Motion TestMotion() {
   m.clip = Clip::AtRest(m.skeleton, 3, 1.0 / 30);
   m.clip.scales.assign(m.clip.rotations.size(), Vec3(1.0, 2.0, 0.5));
   for (int64_t f = 0; f < 3; ++f) {
-    m.clip.translations[m.clip.index(f, 0)] = Vec3(0.5 * f, 1.0, -2.0 * f);
+    m.clip.translation_key(f, 0) = Vec3(0.5 * f, 1.0, -2.0 * f);
     m.clip.rotations[m.clip.index(f, 1)] = QuatFromEuler(Vec3(0.3 * f, -0.2, 0.7), EulerOrder::kYZX);
   }
   return m;
@@ -117,7 +117,9 @@ TEST(CoordinateSystem, ChangeCoordinatesMapsEveryWorldTransform) {
     ChangeCoordinates(m, before.skeleton.coords);
     for (size_t i = 0; i < m.clip.rotations.size(); ++i) {
       EXPECT_TRUE(m.clip.rotations[i].coeffs().isApprox(before.clip.rotations[i].coeffs(), 1e-15));
-      EXPECT_TRUE(m.clip.translations[i].isApprox(before.clip.translations[i], 1e-14));
+      const int64_t f = static_cast<int64_t>(i) / m.clip.joint_count;
+      const int32_t j = static_cast<int32_t>(static_cast<int64_t>(i) % m.clip.joint_count);
+      EXPECT_TRUE(m.clip.translation(f, j).isApprox(before.clip.translation(f, j), 1e-14));
       EXPECT_EQ(m.clip.scales[i], before.clip.scales[i]);
     }
   }
@@ -129,7 +131,8 @@ TEST(CoordinateSystem, UnknownUnitIsNotScaled) {
   const CoordinateChange change = ChangeCoordinates(m, CoordinateSystem::Gltf());
   EXPECT_EQ(change.scale, 1.0);
   EXPECT_TRUE(change.is_identity());
-  EXPECT_EQ(m.clip.translations, before.clip.translations);
+  EXPECT_EQ(m.clip.translation_keys, before.clip.translation_keys);
+  EXPECT_EQ(m.clip.static_translations, before.clip.static_translations);
   EXPECT_EQ(m.skeleton.coords.meters_per_unit, 1.0);  // the values are taken as metres
 }
 

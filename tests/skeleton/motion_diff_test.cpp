@@ -74,7 +74,8 @@ Motion Float32Copy(const Motion& a) {
     q = QuatFromXYZW(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()),
                      static_cast<float>(q.w()));
   }
-  for (Vec3& t : b.clip.translations) t = t.cast<float>().cast<double>();
+  for (Vec3& t : b.clip.translation_keys) t = t.cast<float>().cast<double>();
+  for (Vec3& t : b.clip.static_translations) t = t.cast<float>().cast<double>();
   return b;
 }
 

@@ -33,7 +33,7 @@ Clip SmoothClip(const Skeleton& s, const FrameRate& rate, int64_t frames, uint64
       clip.rotations[clip.index(f, j)] =
           QuatFromEuler(Vec3(std::sin(fa * t + j), 0.7 * std::cos(fb * t), 2.0 * std::sin(fc * t + 0.3 * j)), EulerOrder::kZXY);
     }
-    clip.translations[clip.index(f, 0)] = Vec3(t, std::sin(t), 0.5 * t * t);
+    clip.translation_key(f, 0) = Vec3(t, std::sin(t), 0.5 * t * t);
   }
   clip.translation_animated[0] = 1;
   clip.MakeHemisphereContinuous();
@@ -50,9 +50,11 @@ TEST(ResampleClip, UpThenDownReproducesCoincidentKeysExactly) {
     EXPECT_EQ(c120.frame_count, 241);
     const Clip back = ResampleClip(c120, FrameRate::Rational(30, 1), {.rotation = interp, .filter = false});
     ASSERT_EQ(back.frame_count, c30.frame_count);
-    for (size_t i = 0; i < back.rotations.size(); ++i) {
-      EXPECT_EQ(back.rotations[i].coeffs(), c30.rotations[i].coeffs());
-      EXPECT_EQ(back.translations[i], c30.translations[i]);
+    for (int64_t f = 0; f < back.frame_count; ++f) {
+      for (int32_t j = 0; j < back.joint_count; ++j) {
+        EXPECT_EQ(back.rotations[back.index(f, j)].coeffs(), c30.rotations[c30.index(f, j)].coeffs());
+        EXPECT_EQ(back.translation(f, j), c30.translation(f, j));
+      }
     }
   }
 }
@@ -70,8 +72,8 @@ TEST(ResampleClip, UpsampledKeysAreExactAndBetweenKeysInterpolate) {
   EXPECT_NEAR(RotationAngle(a, m), RotationAngle(m, b), 1e-12);
   EXPECT_NEAR(RotationAngle(a, m) * 2, RotationAngle(a, b), 1e-12);
   // Linear translation midpoint.
-  EXPECT_TRUE(c60.translations[c60.index(9, 0)].isApprox(
-      0.5 * (c30.translations[c30.index(4, 0)] + c30.translations[c30.index(5, 0)]), 1e-14));
+  EXPECT_TRUE(c60.translation(9, 0).isApprox(
+      0.5 * (c30.translation(4, 0) + c30.translation(5, 0)), 1e-14));
 }
 
 TEST(ResampleClip, NtscRateStaysRational) {

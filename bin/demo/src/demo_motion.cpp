@@ -143,7 +143,7 @@ std::optional<Motion> GenerateDemoWalk(const DemoWalkOptions& options, Diagnosti
     const double s = std::sin(phase);
     auto rot = [&](int32_t j) -> Quat& { return clip.rotations[clip.index(f, j)]; };
 
-    clip.translations[clip.index(f, kHips)] =
+    clip.translation_key(f, kHips) =
         Vec3(2.5 * s, kHipHeightCm + 1.5 * std::cos(2.0 * phase), kSpeedCmPerS * t);
     rot(kHips) = Rot(2.0 + 1.0 * std::cos(2.0 * phase), 6.0 * s, 3.0 * s, EulerOrder::kZXY);
     rot(kSpine) = Rot(2.0, -4.0 * s, -1.0 * s, EulerOrder::kYXZ);

@@ -143,22 +143,24 @@ ValueLayout LocateValues(const AsfDocument& asf, const AmcDocument& amc) {
 }
 
 // Joints with translation dofs, and the children of bones with an 'l' (length) dof.
-void MarkAnimatedTranslations(const AsfDocument& asf, const std::vector<int32_t>& joint_of_bone, Clip& clip) {
+std::vector<uint8_t> AnimatedTranslations(const AsfDocument& asf, const std::vector<int32_t>& joint_of_bone, int32_t joint_count) {
   const size_t nb = asf.bones.size();
+  std::vector<uint8_t> animated(static_cast<size_t>(joint_count), 0);
   for (AsfDof d : asf.root.order) {
-    if (IsTranslationDof(d)) clip.translation_animated[0] = 1;
+    if (IsTranslationDof(d)) animated[0] = 1;
   }
   for (size_t b = 0; b < nb; ++b) {
     const int32_t j = joint_of_bone[b];
     for (AsfDof d : asf.bones[b].dofs) {
-      if (IsTranslationDof(d)) clip.translation_animated[static_cast<size_t>(j)] = 1;
+      if (IsTranslationDof(d)) animated[static_cast<size_t>(j)] = 1;
       if (d == AsfDof::kL) {
         for (size_t k = 0; k < nb; ++k) {
-          if (asf.bones[k].parent == static_cast<int32_t>(b)) clip.translation_animated[static_cast<size_t>(joint_of_bone[k])] = 1;
+          if (asf.bones[k].parent == static_cast<int32_t>(b)) animated[static_cast<size_t>(joint_of_bone[k])] = 1;
         }
       }
     }
   }
+  return animated;
 }
 
 // The root's key of one AMC row.
@@ -179,17 +181,18 @@ void RootKey(const AsfDocument& asf, const double* row, int64_t root_first, doub
 }
 
 // Frames [first, last) of FillFrames, every key written once: the joints are the root and one per
-// bone (BuildSkeleton), each given its rotation; a joint whose translation is not animated gets
-// its rest offset.
+// bone (BuildSkeleton), each given its rotation; a joint whose translation is not animated has no
+// track (its rest offset is the clip's static translation; the root's is the ASF's position, as
+// RootKey gives without translation dofs).
 void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
-                    const ValueLayout& layout, const Quat& root_c, size_t nb, const Skeleton& skel, int64_t first,
-                    int64_t last, Clip& clip) {
+                    const ValueLayout& layout, const Quat& root_c, size_t nb, int64_t first, int64_t last,
+                    Clip& clip) {
   std::vector<double> extra_length(nb, 0.0);
   for (int64_t f = first; f < last; ++f) {
     const double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
     Transform root;
     RootKey(asf, row, layout.root_first, amc_k, root_c, root);
-    clip.translations[clip.index(f, 0)] = root.translation;
+    if (clip.has_translation_track(0)) clip.translation_key(f, 0) = root.translation;
     clip.rotations[clip.index(f, 0)] = root.rotation;
     for (int32_t bi : asf.canonical_order) {
       const size_t b = static_cast<size_t>(bi);
@@ -212,17 +215,14 @@ void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k
         }
       }
       clip.rotations[clip.index(f, j)] = (bones.c[b] * m * bones.cinv[b]).normalized();
-      if (!clip.translation_animated[static_cast<size_t>(j)]) {
-        clip.translations[clip.index(f, j)] = skel.rest_local[static_cast<size_t>(j)].translation;
-        continue;
-      }
+      if (!clip.translation_animated[static_cast<size_t>(j)]) continue;
       Vec3 base = Vec3::Zero();
       if (bone.parent >= 0) {
         const size_t p = static_cast<size_t>(bone.parent);
         base = ToVec(asf.bones[p].direction) * (asf.bones[p].length + extra_length[p]);
       }
       if (has_t) base += bones.c[b] * t;
-      clip.translations[clip.index(f, j)] = base;
+      clip.translation_key(f, j) = base;
     }
   }
 }
@@ -233,12 +233,12 @@ void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k
 // Consuming (`release`), each range's rows are given back once converted (ReleasePages keeps a
 // page shared with a neighbouring range).
 void FillFrames(const AsfDocument& asf, const AmcDocument& amc, double amc_k, const BoneFrames& bones,
-                const ValueLayout& layout, const Skeleton& skel, bool release, Clip& clip) {
+                const ValueLayout& layout, bool release, Clip& clip) {
   const size_t nb = asf.bones.size();
   const Quat root_c = QuatFromEuler(ToVec(asf.root.orientation) * AngleFactor(asf.units.angle_unit()), asf.root.axis).normalized();
   constexpr size_t kFramesPerRange = 512;
   skin::ParallelRanges(static_cast<size_t>(clip.frame_count), 0, kFramesPerRange, [&](size_t first, size_t last) {
-    FillFrameRange(asf, amc, amc_k, bones, layout, root_c, nb, skel, static_cast<int64_t>(first), static_cast<int64_t>(last), clip);
+    FillFrameRange(asf, amc, amc_k, bones, layout, root_c, nb, static_cast<int64_t>(first), static_cast<int64_t>(last), clip);
     if (release) ReleasePages(amc.values.data() + first * amc.values_per_frame, (last - first) * amc.values_per_frame * sizeof(double));
   });
 }
@@ -297,11 +297,13 @@ ParseResult<Motion> Canonical(const AsfDocument& asf, const AmcDocument* amc, co
   // With a motion, FillFrames writes every key, range by range as the values are given back: the
   // tracks are sized here, not written at rest first (a second pass over 105 MB of a 51 MB AMC's
   // clip, all of it in memory beside all of the values).
-  Clip clip = amc ? Clip::Sized(skel, frames, rate.frame_time_s()) : Clip::AtRest(skel, frames, rate.frame_time_s());
+  // Translation tracks only for the joints whose translation is animated.
+  const std::vector<uint8_t> animated = AnimatedTranslations(asf, bones.joint_of_bone, skel.joint_count());
+  Clip clip = amc ? Clip::Sized(skel, frames, rate.frame_time_s(), animated) : Clip::AtRest(skel, frames, rate.frame_time_s());
+  if (!amc) clip.translation_animated = animated;
   clip.rate = rate;
   clip.frame_time_s = rate.frame_time_s();
-  MarkAnimatedTranslations(asf, bones.joint_of_bone, clip);
-  if (amc) FillFrames(asf, *amc, amc_k, bones, layout, skel, consume, clip);
+  if (amc) FillFrames(asf, *amc, amc_k, bones, layout, consume, clip);
   const std::string skel_error = skel.Validate();
   const std::string clip_error = skel_error.empty() ? clip.Validate(skel) : std::string();
   if (!skel_error.empty() || !clip_error.empty()) {

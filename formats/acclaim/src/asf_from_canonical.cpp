@@ -243,7 +243,7 @@ AsfAmcDocuments FromLayout(const Motion& motion, const AsfDocument& layout, cons
     double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
     const Mat3 root_m = root_c.transpose() * clip.rotations[clip.index(f, 0)].toRotationMatrix() * root_c;
     loss.max_residual[0] = std::max(loss.max_residual[0], Decompose(root_m, root_axes, near_previous, root_angles));
-    const Vec3 root_t = clip.translations[clip.index(f, 0)];
+    const Vec3 root_t = clip.translation(f, 0);
     for (size_t k = 0; k < asf.root.order.size(); ++k) {
       const AsfDof d = asf.root.order[k];
       row[k] = IsTranslationDof(d) ? Written(root_t[DofAxis(d)]) : WrittenAngle(root_angles[DofAxis(d)], unit);
@@ -257,7 +257,7 @@ AsfAmcDocuments FromLayout(const Motion& motion, const AsfDocument& layout, cons
         const Vec3 d = ToVec(bone.direction);
         const double dd = d.squaredNorm();
         if (dd > 0) {
-          const Vec3 ct = clip.translations[clip.index(f, bones.joint_of_bone[static_cast<size_t>(bones.length_child[b])])];
+          const Vec3 ct = clip.translation(f, bones.joint_of_bone[static_cast<size_t>(bones.length_child[b])]);
           extra_length[b] = ct.dot(d) / dd - bone.length;
         }
       }
@@ -270,7 +270,7 @@ AsfAmcDocuments FromLayout(const Motion& motion, const AsfDocument& layout, cons
         const AsfBone& pb = asf.bones[static_cast<size_t>(bone.parent)];
         base = ToVec(pb.direction) * (pb.length + extra_length[static_cast<size_t>(bone.parent)]);
       }
-      const Vec3 t = bones.cinv[b] * (clip.translations[clip.index(f, j)] - base);
+      const Vec3 t = bones.cinv[b] * (clip.translation(f, j) - base);
       double* v = row + first_value[b];
       for (size_t k = 0; k < bone.dofs.size(); ++k) {
         const AsfDof d = bone.dofs[k];
@@ -326,10 +326,10 @@ JointActivity AnalyzeJoints(const Skeleton& skel, const Clip& clip) {
   out.offset.resize(static_cast<size_t>(nj));
   for (int32_t j = 0; j < nj; ++j) {
     const size_t js = static_cast<size_t>(j);
-    out.offset[js] = frames > 0 ? clip.translations[clip.index(0, j)] : skel.rest_local[js].translation;
+    out.offset[js] = frames > 0 ? clip.translation(0, j) : skel.rest_local[js].translation;
     for (int64_t f = 0; f < frames; ++f) {
       if (clip.rotations[clip.index(f, j)].vec().norm() > 1e-15) out.rotates[js] = 1;
-      if ((clip.translations[clip.index(f, j)] - out.offset[js]).norm() > 1e-12 * (1.0 + out.offset[js].norm())) out.moves[js] = 1;
+      if ((clip.translation(f, j) - out.offset[js]).norm() > 1e-12 * (1.0 + out.offset[js].norm())) out.moves[js] = 1;
     }
     if (frames == 0 && !skel.rest_local[js].rotation.vec().isZero()) out.rotates[js] = 1;
   }
@@ -518,7 +518,7 @@ void WriteGenericFrames(const Motion& motion, const AsfDocument& asf, const Gene
   const std::vector<int64_t> first_value = TrackStarts(asf, amc);
   for (int64_t f = 0; f < clip.frame_count; ++f) {
     double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
-    const Vec3 t0 = clip.translations[clip.index(f, 0)];
+    const Vec3 t0 = clip.translation(f, 0);
     loss.max_residual[0] = std::max(
         loss.max_residual[0], Decompose(clip.rotations[clip.index(f, 0)].toRotationMatrix(), bones.root_axes, f > 0, root_angles));
     for (size_t k = 0; k < asf.root.order.size(); ++k) {
@@ -532,7 +532,7 @@ void WriteGenericFrames(const Motion& motion, const AsfDocument& asf, const Gene
       Vec3& a = angles[static_cast<size_t>(ci)];
       const double residual = Decompose(clip.rotations[clip.index(f, ch.joint)].toRotationMatrix(), ch.axes, f > 0, a);
       loss.max_residual[static_cast<size_t>(ch.joint)] = std::max(loss.max_residual[static_cast<size_t>(ch.joint)], residual);
-      const Vec3 t = clip.translations[clip.index(f, ch.joint)] - ch.base;
+      const Vec3 t = clip.translation(f, ch.joint) - ch.base;
       double* v = row + first_value[b];
       const AsfBone& bone = asf.bones[b];
       for (size_t k = 0; k < bone.dofs.size(); ++k) {

@@ -334,7 +334,7 @@ void SampleChannel(const aiNodeAnim& ch, int32_t j, const Transform& rest, const
     const double ticks = std::min(grid.start_s + static_cast<double>(f) * grid.frame_time_s, duration_s) * tps;
     const double snap = grid.snap_s * tps;
     const size_t i = clip.index(f, j);
-    clip.translations[i] = SampleKeys(ch.mPositionKeys, ch.mNumPositionKeys, ticks, rest.translation, lerp3, snap);
+    clip.translation_key(f, j) = SampleKeys(ch.mPositionKeys, ch.mNumPositionKeys, ticks, rest.translation, lerp3, snap);
     clip.rotations[i] = SampleKeys(ch.mRotationKeys, ch.mNumRotationKeys, ticks, rest.rotation, slerp, snap);
     if (clip.has_scales()) {
       clip.scales[i] = SampleKeys(ch.mScalingKeys, ch.mNumScalingKeys, ticks, rest.scale, lerp3, snap);

@@ -204,7 +204,7 @@ std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& pl
   return channels;
 }
 
-// Motion rows [first, last) as unit rotations (composed in listed order) and translations, per
+// Motion rows [first, last) as unit rotations (composed in listed order) and translation keys, per
 // the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous). The
 // sines and cosines of the rows' half angles come first, for all of them at once (vectorized:
 // skin::SinCos, its value for an angle the same wherever the angle is in the batch), and the
@@ -213,8 +213,8 @@ std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& pl
 // `channels` lists a row's rotation channels in the order they are composed (PlannedRotationChannels);
 // `scratch` holds the angles, their sines and cosines and the squared norms (reused by the
 // caller across calls).
-void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skeleton& skeleton,
-                 const std::vector<ChannelPlan>& plans, std::span<const uint32_t> channels, std::vector<double>& scratch,
+void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const std::vector<ChannelPlan>& plans,
+                 std::span<const uint32_t> channels, std::vector<double>& scratch,
                  Clip& clip) {
   const size_t joint_count = doc.joints.size();
   const size_t per_frame = channels.size();
@@ -250,9 +250,7 @@ void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const Skel
         for (int a = 0; a < 3; ++a) {
           if (plan.position_index[a] >= 0) t[a] = row[plan.position_index[a]];
         }
-        clip.translations[out] = t;
-      } else {
-        clip.translations[out] = skeleton.rest_local[j].translation;
+        clip.translation_key(f, static_cast<int32_t>(j)) = t;
       }
     }
   }
@@ -364,20 +362,11 @@ static_assert(kFramesPerRange % kFramesPerReport == 0 && kFramesPerReport < 256)
 void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
               int threads, bool release_rows, Clip& clip) {
   const size_t joint_count = doc.joints.size();
-  clip.joint_count = static_cast<int32_t>(joint_count);
-  clip.frame_count = frame_count;
-  clip.frame_time_s = doc.frame_time_s;
+  // Translation tracks for the joints with position channels only; the others keep their offset.
+  std::vector<uint8_t> animated(joint_count, 0);
+  for (size_t j = 0; j < joint_count; ++j) animated[j] = plans[j].has_position ? 1 : 0;
+  clip = Clip::Sized(skeleton, frame_count, doc.frame_time_s, animated);
   clip.rate = DetectFrameRate(doc.frame_time_s, doc.frame_time_text);
-  const size_t n = static_cast<size_t>(frame_count) * joint_count;
-  // Written once, whole: huge pages spare a page fault per 4 KiB (see huge_pages.h).
-  clip.rotations.reserve(n);
-  AdviseHugePages(clip.rotations.data(), n * sizeof(Quat));
-  clip.rotations.resize(n);
-  clip.translations.reserve(n);
-  AdviseHugePages(clip.translations.data(), n * sizeof(Vec3));
-  clip.translations.resize(n);
-  clip.translation_animated.assign(joint_count, 0);
-  for (size_t j = 0; j < joint_count; ++j) clip.translation_animated[j] = plans[j].has_position ? 1 : 0;
 
   // Progress is reported by the calling thread (a stage belongs to it), of the frames done by all.
   ProgressStage progress("converting", frame_count);
@@ -397,7 +386,7 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
     for (size_t k = begin; k < end; ++k) {
       const size_t b = k * kFramesPerReport;
       const size_t e = std::min(static_cast<size_t>(frame_count), b + kFramesPerReport);
-      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), skeleton, plans, channels, scratch, clip);
+      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), plans, channels, scratch, clip);
       LocalHemisphere(static_cast<int64_t>(b), static_cast<int64_t>(e), clip, breaks.data() + k * joint_count);
       if (release) release->Converted(b * row_bytes, e * row_bytes);
       // The caller's bar moves in steps of a batch.
@@ -487,7 +476,7 @@ JointValues SolveChannels(const Clip& clip, int32_t j, const std::vector<BvhChan
     }
     const Quat reconstructed(MatrixFromEuler(written_rad, decomposition));
     out.rotation_error_rad = std::max(out.rotation_error_rad, RotationAngle(reconstructed, clip.rotations[clip.index(f, j)]));
-    const Vec3& t = clip.translations[clip.index(f, j)];
+    const Vec3 t = clip.translation(f, j);
     Vec3 written_t = has_pos ? Vec3::Zero() : offset;
     for (int a = 0; a < 3; ++a) {
       if (has_pos_axis[a]) written_t[a] = t[a];

@@ -237,7 +237,7 @@ bool SceneBuilder::AddClip(const Clip& clip, size_t c) {
     for (Vec3& v : values) v = Degrees(v);
     AddCurveNode("R", values, times, joint_models_[ju], "Lcl Rotation", layer);
     if (clip.translation_animated[ju]) {
-      for (size_t f = 0; f < frames; ++f) values[f] = clip.translations[clip.index(static_cast<int64_t>(f), j)];
+      for (size_t f = 0; f < frames; ++f) values[f] = clip.translation(static_cast<int64_t>(f), j);
       AddCurveNode("T", values, times, joint_models_[ju], "Lcl Translation", layer);
     }
     if (ScaleAnimated(clip, j, skeleton_.rest_local[ju].scale)) {

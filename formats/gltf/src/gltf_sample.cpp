@@ -424,7 +424,7 @@ std::optional<Clip> SampleClip(const GltfAsset& asset, int32_t a, const GltfCano
       const Transform& x = trs[static_cast<size_t>(model.node_of_joint[static_cast<size_t>(j)])].trs;
       const size_t i = clip.index(f, j);
       clip.rotations[i] = x.rotation;
-      clip.translations[i] = x.translation;
+      clip.translation_key(f, j) = x.translation;
       if (has_scale) clip.scales[i] = x.scale;
     }
   }

@@ -349,9 +349,9 @@ struct DocumentBuilder : DocumentParts {
     }
     if (rotated) add_channel(j, "rotation", b.AddDeferredFloats(frames, 4, "VEC4", RotationTrack{&clip, j}));
     if (clip.translation_animated[static_cast<size_t>(j)]) {
-      add_channel(j, "translation", b.AddDeferredFloats(frames, 3, "VEC3", Vec3Track{&clip, &clip.translations, j}));
+      add_channel(j, "translation", b.AddDeferredFloats(frames, 3, "VEC3", Vec3Track::Translations(clip, j)));
     }
-    if (scaled) add_channel(j, "scale", b.AddDeferredFloats(frames, 3, "VEC3", Vec3Track{&clip, &clip.scales, j}));
+    if (scaled) add_channel(j, "scale", b.AddDeferredFloats(frames, 3, "VEC3", Vec3Track::Scales(clip, j)));
   }
 
   // Joint j's rotations as float32 (x, y, z, w), normalized, each in the hemisphere of the one
@@ -384,13 +384,18 @@ struct DocumentBuilder : DocumentParts {
 
   // Joint j's values of a Vec3 track (translations, scales) as float32.
   struct Vec3Track {
-    const Clip* clip;
-    const std::vector<Vec3>* track;
-    int32_t j;
+    const Vec3* frame_0;  // the track's key at frame 0
+    size_t stride;        // keys from one frame to the next
+
+    static Vec3Track Translations(const Clip& clip, int32_t j) {  // j has a track
+      return {clip.translation_keys.data() + clip.translation_track[static_cast<size_t>(j)],
+              static_cast<size_t>(clip.translation_track_count)};
+    }
+    static Vec3Track Scales(const Clip& clip, int32_t j) { return {clip.scales.data() + j, static_cast<size_t>(clip.joint_count)}; }
 
     void operator()(size_t first, std::span<float> out) const {
       for (size_t i = 0; i < out.size(); i += 3) {
-        const Vec3& v = (*track)[clip->index(static_cast<int64_t>((first + i) / 3), j)];
+        const Vec3& v = frame_0[(first + i) / 3 * stride];
         for (int k = 0; k < 3; ++k) out[i + static_cast<size_t>(k)] = static_cast<float>(v[k]);
       }
     }

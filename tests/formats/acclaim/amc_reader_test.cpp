@@ -506,7 +506,7 @@ TEST(AsfCanonical, FirstFrameConversionOfRotationsOnlyIsOneRow) {
   EXPECT_EQ(b.rotations.size(), 3u);
   for (int32_t j = 0; j < 3; ++j) {
     EXPECT_EQ(b.rotations[b.index(0, j)].coeffs(), a.rotations[a.index(0, j)].coeffs()) << j;
-    EXPECT_EQ(b.translations[b.index(0, j)], a.translations[a.index(0, j)]) << j;
+    EXPECT_EQ(b.translation(0, j), a.translation(0, j)) << j;
   }
 }
 
@@ -604,13 +604,14 @@ TEST(AsfCanonical, EveryFrameOfALongMotionIsItsOwnKeys) {
     ASSERT_EQ(single.clip.frame_count, 1);
     for (int32_t j = 0; j < m.clip.joint_count; ++j) {
       EXPECT_EQ(m.clip.rotations[m.clip.index(f, j)].coeffs(), single.clip.rotations[single.clip.index(0, j)].coeffs()) << j;
-      EXPECT_EQ(m.clip.translations[m.clip.index(f, j)], single.clip.translations[single.clip.index(0, j)]) << j;
+      EXPECT_EQ(m.clip.translation(f, j), single.clip.translation(0, j)) << j;
     }
   }
   const int32_t b = 2;  // root, a, b
+  EXPECT_EQ(m.clip.translation_track, (std::vector<int32_t>{0, -1, -1}));  // the root's alone is animated
   for (int64_t f = 0; f < m.clip.frame_count; ++f) {
     ASSERT_EQ(m.clip.rotations[m.clip.index(f, b)].coeffs(), m.skeleton.rest_local[b].rotation.coeffs()) << f;
-    ASSERT_EQ(m.clip.translations[m.clip.index(f, b)], m.skeleton.rest_local[b].translation) << f;
+    ASSERT_EQ(m.clip.translation(f, b), m.skeleton.rest_local[b].translation) << f;
   }
 }
 
@@ -634,7 +635,9 @@ TEST(AsfCanonical, ConsumingTheValuesGivesTheSameClip) {
   ASSERT_EQ(a.rotations.size(), b.rotations.size());
   ASSERT_EQ(a.frame_count, 2751);
   EXPECT_EQ(std::memcmp(a.rotations.data(), b.rotations.data(), a.rotations.size() * sizeof(Quat)), 0);
-  EXPECT_EQ(std::memcmp(a.translations.data(), b.translations.data(), a.translations.size() * sizeof(Vec3)), 0);
+  ASSERT_EQ(a.translation_track, b.translation_track);
+  ASSERT_EQ(a.translation_keys.size(), b.translation_keys.size());
+  EXPECT_EQ(std::memcmp(a.translation_keys.data(), b.translation_keys.data(), a.translation_keys.size() * sizeof(Vec3)), 0);
   EXPECT_EQ(a.translation_animated, b.translation_animated);
 }
 

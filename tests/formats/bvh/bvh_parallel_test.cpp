@@ -236,7 +236,9 @@ TEST(BvhParallel, ExtremeRotationWarningsAndTheClipDoNotDependOnThreads) {
     const Clip& b = many.value->clip;
     ASSERT_EQ(a.rotations.size(), b.rotations.size());
     EXPECT_EQ(std::memcmp(a.rotations.data(), b.rotations.data(), a.rotations.size() * sizeof(Quat)), 0) << threads;
-    EXPECT_EQ(std::memcmp(a.translations.data(), b.translations.data(), a.translations.size() * sizeof(Vec3)), 0) << threads;
+    ASSERT_EQ(a.translation_track, b.translation_track);
+    ASSERT_EQ(a.translation_keys.size(), b.translation_keys.size());
+    EXPECT_EQ(std::memcmp(a.translation_keys.data(), b.translation_keys.data(), a.translation_keys.size() * sizeof(Vec3)), 0) << threads;
   }
 }
 

@@ -227,7 +227,7 @@ TEST(BvhReader, UnknownAndDuplicateChannels) {
   const auto m = ToCanonical(*positions.value);
   ASSERT_TRUE(m.ok());
   EXPECT_TRUE(test::QuatNear(m.value->clip.rotations[1], QuatIdentity(), 0));
-  EXPECT_EQ(m.value->clip.translations[1], Vec3(6, 7, 8));
+  EXPECT_EQ(m.value->clip.translation(0, 1), Vec3(6, 7, 8));
 }
 
 // 4.1 #11
@@ -629,8 +629,10 @@ TEST(BvhCanonical, PositionChannelsReplaceOffsetAndComposeInListedOrder) {
   ASSERT_TRUE(m.ok());
   const Clip& clip = m.value->clip;
   EXPECT_EQ(clip.translation_animated, (std::vector<uint8_t>{1, 0}));
-  EXPECT_EQ(clip.translations[clip.index(1, 0)], Vec3(1, 2, 3));  // replaces OFFSET 0 0 0
-  EXPECT_EQ(clip.translations[clip.index(1, 1)], Vec3(0, 5, 0));
+  EXPECT_EQ(clip.translation_track, (std::vector<int32_t>{0, -1}));  // the offset is no track
+  EXPECT_EQ(clip.translation_keys.size(), static_cast<size_t>(clip.frame_count));
+  EXPECT_EQ(clip.translation(1, 0), Vec3(1, 2, 3));  // replaces OFFSET 0 0 0
+  EXPECT_EQ(clip.translation(1, 1), Vec3(0, 5, 0));
   const Mat3 expected = AxisRotation(2, 7 * kDegToRad) * AxisRotation(0, 8 * kDegToRad) * AxisRotation(1, 9 * kDegToRad);
   EXPECT_TRUE(test::QuatNear(clip.rotations[clip.index(1, 1)], Quat(expected), 1e-15));
   EXPECT_EQ(m.value->skeleton.end_sites.size(), 1u);
@@ -673,10 +675,11 @@ TEST(BvhCanonical, ThreadsGiveTheSameClip) {
     ASSERT_TRUE(many.ok());
     const Clip& clip = many.value->clip;
     ASSERT_EQ(clip.rotations.size(), reference.rotations.size());
-    ASSERT_EQ(clip.translations.size(), reference.translations.size());
+    ASSERT_EQ(clip.translation_keys.size(), reference.translation_keys.size());
     EXPECT_EQ(std::memcmp(clip.rotations.data(), reference.rotations.data(), clip.rotations.size() * sizeof(Quat)), 0)
         << threads << " threads";
-    EXPECT_EQ(std::memcmp(clip.translations.data(), reference.translations.data(), clip.translations.size() * sizeof(Vec3)), 0)
+    ASSERT_EQ(clip.translation_track, reference.translation_track);
+    EXPECT_EQ(std::memcmp(clip.translation_keys.data(), reference.translation_keys.data(), clip.translation_keys.size() * sizeof(Vec3)), 0)
         << threads << " threads";
   }
   int negative_w = 0;
@@ -767,8 +770,10 @@ TEST(BvhCanonical, ConsumingTheRowsGivesTheSameClip) {
   ASSERT_EQ(b.frame_count, kFrames);
   ASSERT_EQ(b.rotations.size(), a.rotations.size());
   EXPECT_EQ(std::memcmp(b.rotations.data(), a.rotations.data(), a.rotations.size() * sizeof(Quat)), 0);
-  EXPECT_EQ(std::memcmp(b.translations.data(), a.translations.data(), a.translations.size() * sizeof(Vec3)), 0);
-  EXPECT_EQ(b.translations[b.index(kFrames - 1, 0)], Vec3(kFrames - 1, 0, -(kFrames - 1)));
+  ASSERT_EQ(b.translation_track, a.translation_track);
+  ASSERT_EQ(b.translation_keys.size(), a.translation_keys.size());
+  EXPECT_EQ(std::memcmp(b.translation_keys.data(), a.translation_keys.data(), a.translation_keys.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(b.translation(kFrames - 1, 0), Vec3(kFrames - 1, 0, -(kFrames - 1)));
   EXPECT_TRUE(consumed.motion.empty());
   EXPECT_EQ(consumed.frame_count, kFrames);
   EXPECT_EQ(consumed.joints.size(), 2u);

@@ -96,7 +96,7 @@ TEST(AssimpFbxHostile, HundredThousandFrameClip) {
   clip.translation_animated[0] = 1;
   for (int64_t f = 0; f < kFrames; ++f) {
     const double t = static_cast<double>(f) / 120;
-    clip.translations[clip.index(f, 0)] = Vec3(100 * std::sin(0.01 * t), 90, 0.5 * t);
+    clip.translation_key(f, 0) = Vec3(100 * std::sin(0.01 * t), 90, 0.5 * t);
     for (int32_t j = 0; j < 3; ++j) {
       clip.rotations[clip.index(f, j)] =
           Quat(Eigen::AngleAxisd(std::sin(t + j) * 1.5, Vec3(1, 0.2 * j, 0.1).normalized()));

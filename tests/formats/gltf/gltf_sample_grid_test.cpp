@@ -60,7 +60,7 @@ GltfCanonical CanonicalOfKeys(int keys, const std::function<double(int)>& time) 
 // Every frame is key k exactly (x == k), not an interpolation next to it.
 void ExpectEveryKeyReproduced(const Clip& clip, int keys) {
   ASSERT_EQ(clip.frame_count, keys);
-  for (int k = 0; k < keys; ++k) ASSERT_EQ(clip.translations[clip.index(k, 0)].x(), static_cast<double>(k)) << "frame " << k;
+  for (int k = 0; k < keys; ++k) ASSERT_EQ(clip.translation(k, 0).x(), static_cast<double>(k)) << "frame " << k;
 }
 
 TEST(GltfSampleGrid, BvhFrameTimeOf0_0083333IsItsOwnGrid) {

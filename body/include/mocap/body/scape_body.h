@@ -33,8 +33,9 @@ struct ScapePose {
   std::span<const Quat> local_rotations;     // joint_count, parent_from_joint rotations (unit)
   std::span<const Vec3> local_translations;  // joint_count, or empty: the skeleton's rest translations
 
-  // Frame `frame` of `clip` (which must lie in it): its rotations and translations.
-  static ScapePose FromClip(const Clip& clip, int64_t frame);
+  // Frame `frame` of `clip` (which must lie in it): its rotations, and its translations gathered
+  // into `translations` (which the pose refers to).
+  static ScapePose FromClip(const Clip& clip, int64_t frame, std::vector<Vec3>& translations);
 };
 
 class ScapeBody {
