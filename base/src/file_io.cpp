@@ -4,13 +4,20 @@
 #include "mocap/base/atomic_output.h"
 #include "mocap/base/huge_pages.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <new>
+#include <utility>
+#include <vector>
 
+#include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace mocap {
 
@@ -73,6 +80,85 @@ FileBuffer AllocateFileBuffer(size_t size) {
 }  // namespace
 
 void FileBuffer::Unmap::operator()(char* p) const { ::munmap(p, length); }
+
+struct FileBuffer::Source {
+  int fd = -1;
+  std::mutex mutex;
+  std::vector<std::pair<size_t, size_t>> released;  // [begin, end) ranges of whole pages
+};
+
+void FileBuffer::SourceDeleter::operator()(Source* source) const {
+  ::close(source->fd);
+  delete source;
+}
+
+namespace {
+
+// Reads [offset, offset + length) of `fd` into `out`; false on a read error or an early end.
+bool ReadAt(int fd, char* out, size_t length, size_t offset) {
+  while (length > 0) {
+    const ssize_t n = ::pread(fd, out, length, static_cast<off_t>(offset));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    out += n;
+    length -= static_cast<size_t>(n);
+    offset += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+void FileBuffer::Release(size_t offset, size_t length) const {
+  if (!source || offset >= size) return;
+  static const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+  const size_t begin = (offset + page - 1) / page * page;
+  const size_t end = std::min(offset + length, size) / page * page;  // never the NUL's page
+  if (begin >= end) return;
+  const std::lock_guard<std::mutex> lock(source->mutex);
+  ReleasePages(bytes.get() + begin, end - begin);
+  source->released.emplace_back(begin, end);
+}
+
+bool FileBuffer::Restore(size_t offset, size_t length) const {
+  if (!source) return true;
+  const std::lock_guard<std::mutex> lock(source->mutex);
+  std::vector<std::pair<size_t, size_t>>& released = source->released;
+  bool ok = true;
+  for (size_t i = 0; i < released.size();) {
+    const auto [begin, end] = released[i];
+    if (end <= offset || begin >= offset + length) {
+      ++i;
+      continue;
+    }
+    ok = ReadAt(source->fd, bytes.get() + begin, end - begin, begin) && ok;
+    released[i] = released.back();
+    released.pop_back();
+  }
+  return ok;
+}
+
+std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    std::unique_ptr<FileBuffer::Source, FileBuffer::SourceDeleter> source(new FileBuffer::Source);
+    source->fd = fd;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) >= kReleasableFileBytes &&
+        static_cast<uint64_t>(st.st_size) <= max_bytes) {
+      const auto size = static_cast<size_t>(st.st_size);
+      FileBuffer out = AllocateFileBuffer(size);
+      char probe = 0;
+      // Whole, and nothing after it (a file that grows while read is read as ReadFileBuffer does).
+      if (ReadAt(fd, out.bytes.get(), size, 0) && ::pread(fd, &probe, 1, static_cast<off_t>(size)) == 0) {
+        out.size = size;  // the mapping's zero pages hold the NUL
+        out.source = std::move(source);
+        return out;
+      }
+    }
+  }
+  return ReadFileBuffer(path, max_bytes, diagnostics);
+}
 
 std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {
   std::error_code ec;

@@ -2,6 +2,7 @@
 // SHA-256 (FIPS 180-4) for provenance hashes of inputs: the rounds in portable code, or on x86
 // with the SHA extensions (sha256rnds2, sha256msg1/2) where the CPU has them. The portable rounds
 // hash about 230 MB/s on the 2-core VM; a 56 MB BVH spent a quarter of `convert` hashing.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -111,42 +112,67 @@ bool CpuHasShaExtensions() {
 }
 #endif
 
-using BlocksFunction = void (*)(std::array<uint32_t, 8>&, const unsigned char*, size_t);
+Sha256::Blocks FastestBlocks() {
+#ifdef MOCAP_SHA256_X86
+  static const bool extensions = CpuHasShaExtensions();
+  if (extensions) return ShaExtensionBlocks;
+#endif
+  return PortableBlocks;
+}
 
-std::string Sha256HexWith(std::string_view bytes, BlocksFunction blocks) {
-  std::array<uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                               0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+}  // namespace
+
+Sha256::Sha256() : Sha256(FastestBlocks()) {}
+
+Sha256::Sha256(Blocks blocks)
+    : blocks_(blocks), state_{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19} {}
+
+void Sha256::Update(std::string_view bytes) {
   const auto* p = reinterpret_cast<const unsigned char*>(bytes.data());
-  const size_t n = bytes.size();
+  size_t n = bytes.size();
+  length_ += n;
+  if (pending_size_ > 0) {
+    const size_t take = std::min(n, pending_.size() - pending_size_);
+    std::memcpy(pending_.data() + pending_size_, p, take);
+    pending_size_ += take;
+    p += take;
+    n -= take;
+    if (pending_size_ < pending_.size()) return;
+    blocks_(state_, pending_.data(), 1);
+    pending_size_ = 0;
+  }
   const size_t whole = n / 64;
-  blocks(h, p, whole);
-  const size_t i = whole * 64;
+  blocks_(state_, p, whole);
+  pending_size_ = n - whole * 64;
+  std::memcpy(pending_.data(), p + whole * 64, pending_size_);
+}
+
+std::string Sha256::FinishHex() {
   unsigned char tail[128] = {};
-  const size_t rest = n - i;
-  std::memcpy(tail, p + i, rest);
-  tail[rest] = 0x80;
-  const size_t tail_len = rest + 9 <= 64 ? 64 : 128;
-  const uint64_t bits = static_cast<uint64_t>(n) * 8;
+  std::memcpy(tail, pending_.data(), pending_size_);
+  tail[pending_size_] = 0x80;
+  const size_t tail_len = pending_size_ + 9 <= 64 ? 64 : 128;
+  const uint64_t bits = length_ * 8;
   for (int b = 0; b < 8; ++b) tail[tail_len - 1 - static_cast<size_t>(b)] = static_cast<unsigned char>(bits >> (8 * b));
-  blocks(h, tail, tail_len / 64);
+  blocks_(state_, tail, tail_len / 64);
   static const char* kHex = "0123456789abcdef";
   std::string out;
-  for (uint32_t word : h) {
+  for (uint32_t word : state_) {
     for (int b = 28; b >= 0; b -= 4) out.push_back(kHex[(word >> b) & 0xf]);
   }
   return out;
 }
 
-}  // namespace
-
 std::string Sha256Hex(std::string_view bytes) {
-#ifdef MOCAP_SHA256_X86
-  static const bool extensions = CpuHasShaExtensions();
-  if (extensions) return Sha256HexWith(bytes, ShaExtensionBlocks);
-#endif
-  return Sha256HexWith(bytes, PortableBlocks);
+  Sha256 hash;
+  hash.Update(bytes);
+  return hash.FinishHex();
 }
 
-std::string Sha256HexPortable(std::string_view bytes) { return Sha256HexWith(bytes, PortableBlocks); }
+std::string Sha256HexPortable(std::string_view bytes) {
+  Sha256 hash(PortableBlocks);
+  hash.Update(bytes);
+  return hash.FinishHex();
+}
 
 }  // namespace mocap

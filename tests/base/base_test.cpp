@@ -116,5 +116,65 @@ TEST(FileIo, FileBufferMatchesReadFileBytes) {
   std::filesystem::remove_all(dir);
 }
 
+// A releasable buffer gives pages back and reads them in again from its file; a small file, or
+// none, is read as ReadFileBuffer reads it, not releasable.
+TEST(FileIo, ReleasedBytesAreRestoredFromTheFile) {
+  const std::filesystem::path dir = test::TempDir("base_file_release");
+  const std::string path = (dir / "big.bin").string(), small = (dir / "small.bin").string();
+  std::string content(static_cast<size_t>(kReleasableFileBytes) + 12345, '\0');
+  for (size_t i = 0; i < content.size(); ++i) content[i] = static_cast<char>('a' + (i * 7919) % 26);
+  Diagnostics d;
+  ASSERT_TRUE(WriteFileBytes(path, content, d));
+  ASSERT_TRUE(WriteFileBytes(small, content.substr(0, 5000), d));
+  const auto buffer = ReadReleasableFileBuffer(path, uint64_t{1} << 30, d);
+  ASSERT_TRUE(buffer && buffer->source);
+  EXPECT_EQ(buffer->view(), content);
+  EXPECT_EQ(buffer->bytes.get()[buffer->size], '\0');
+  // Whole pages inside the range only: the bytes around them are kept.
+  buffer->Release(1000, size_t{3} << 20);
+  buffer->Release(size_t{8} << 20, size_t{5} << 20);
+  buffer->Release(content.size() - 100, 1000);  // within the last page: nothing
+  EXPECT_EQ(buffer->view().substr(0, 4096), content.substr(0, 4096));
+  EXPECT_EQ(buffer->view()[8192], '\0');  // given back: zeros until restored
+  EXPECT_EQ(buffer->view().substr(content.size() - 100), content.substr(content.size() - 100));
+  EXPECT_TRUE(buffer->Restore(0, 4096));  // nothing given back there
+  EXPECT_EQ(buffer->view()[8192], '\0');
+  EXPECT_TRUE(buffer->Restore(9 << 20, 1));  // the whole second range comes back
+  EXPECT_EQ(buffer->view().substr(size_t{8} << 20, size_t{5} << 20), content.substr(size_t{8} << 20, size_t{5} << 20));
+  EXPECT_TRUE(buffer->Restore(0, content.size()));
+  EXPECT_EQ(buffer->view(), content);
+  // A file cut short meanwhile cannot give the bytes back.
+  buffer->Release(size_t{10} << 20, size_t{4} << 20);
+  std::filesystem::resize_file(path, size_t{11} << 20);
+  EXPECT_FALSE(buffer->Restore(0, content.size()));
+  const auto plain = ReadReleasableFileBuffer(small, uint64_t{1} << 30, d);
+  ASSERT_TRUE(plain);
+  EXPECT_FALSE(plain->source);
+  EXPECT_EQ(plain->view(), content.substr(0, 5000));
+  plain->Release(0, 5000);  // not releasable: nothing
+  EXPECT_EQ(plain->view(), content.substr(0, 5000));
+  EXPECT_TRUE(plain->Restore(0, 5000));
+  EXPECT_FALSE(d.HasErrors());
+  Diagnostics missing;
+  EXPECT_FALSE(ReadReleasableFileBuffer((dir / "none").string(), 100, missing));
+  EXPECT_TRUE(missing.HasErrors());
+  std::filesystem::remove_all(dir);
+}
+
+// The hash of bytes given in pieces of any size is the one of the whole.
+TEST(Sha256, PiecesHashAsTheWhole) {
+  std::string bytes(300000, '\0');
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 131) % 256);
+  const std::string whole = Sha256Hex(bytes);
+  for (size_t piece : {size_t{1}, size_t{7}, size_t{63}, size_t{64}, size_t{65}, size_t{4096}, size_t{100000}}) {
+    Sha256 hash;
+    for (size_t first = 0; first < bytes.size(); first += piece) hash.Update(std::string_view(bytes).substr(first, piece));
+    EXPECT_EQ(hash.FinishHex(), whole) << piece;
+  }
+  Sha256 empty;
+  empty.Update("");
+  EXPECT_EQ(empty.FinishHex(), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+}
+
 }  // namespace
 }  // namespace mocap

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 // BVH file entry points behind LoadMotion / SaveMotion, and the value-exact BVH -> BVH conversion.
+#include <algorithm>
 #include <charconv>
+#include <mutex>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "bvh_internal.h"
 #include "mocap/base/sha256.h"
@@ -10,20 +14,76 @@
 namespace mocap::formats {
 namespace {
 
+// Gives back (FileBuffer::Release) the text the parse has read once the hash has read it too.
+class ReleaseBehind {
+ public:
+  ReleaseBehind(const FileBuffer& bytes, size_t hashed) : bytes_(bytes), hashed_(hashed) {}
+  // The parse is through with [begin, end).
+  void Read(size_t begin, size_t end) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (end <= hashed_) {
+      bytes_.Release(begin, end - begin);
+    } else {
+      waiting_.emplace_back(begin, end);
+    }
+  }
+  // The hash is through with the bytes before `end`.
+  void Hashed(size_t end) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    hashed_ = end;
+    for (size_t i = 0; i < waiting_.size();) {
+      if (waiting_[i].second <= hashed_) {
+        bytes_.Release(waiting_[i].first, waiting_[i].second - waiting_[i].first);
+        waiting_[i] = waiting_.back();
+        waiting_.pop_back();
+      } else {
+        ++i;
+      }
+    }
+  }
+
+ private:
+  const FileBuffer& bytes_;
+  std::mutex mutex_;
+  size_t hashed_;
+  std::vector<std::pair<size_t, size_t>> waiting_;
+};
+
 // Reads and parses a .bvh file under the options' byte limit and strictness; with
 // options.hash_source and `sha256`, also the SHA-256 of the bytes read.
 ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOptions& options,
                                          std::string* sha256 = nullptr) {
   ParseResult<BvhDocument> result;
-  const std::optional<FileBuffer> bytes = ReadFileBuffer(path, options.limits.max_bytes, result.diagnostics);
+  // Where every row is kept, a large file's text is given back as the parse reads it: the text and
+  // the rows are then not both in memory (53 and 54 MiB for a 56 MB file).
+  const bool releasable = options.clip_frames == ClipFrames::kAll;
+  const std::optional<FileBuffer> bytes = releasable ? ReadReleasableFileBuffer(path, options.limits.max_bytes, result.diagnostics)
+                                                     : ReadFileBuffer(path, options.limits.max_bytes, result.diagnostics);
   if (!bytes) return result;
-  // The hash reads the bytes on another thread while they are parsed (both only read them).
+  // The hash reads the bytes on another thread while they are parsed (both only read them): text
+  // the parse is through with is given back once the hash is past it too.
+  const bool hash = sha256 && options.hash_source;
+  ReleaseBehind release(*bytes, hash ? 0 : bytes->size);
   std::jthread hashing;
-  if (sha256 && options.hash_source) hashing = std::jthread([&] { *sha256 = Sha256Hex(bytes->view()); });
+  if (hash) {
+    hashing = std::jthread([&] {
+      Sha256 hasher;
+      constexpr size_t kWindow = size_t{4} << 20;
+      for (size_t first = 0; first < bytes->size; first += kWindow) {
+        hasher.Update(bytes->view().substr(first, kWindow));
+        release.Hashed(std::min(bytes->size, first + kWindow));
+      }
+      *sha256 = hasher.FinishHex();
+    });
+  }
   BvhParseOptions parse_options;
   parse_options.strict = options.strict;
   parse_options.limits = options.limits;
   parse_options.rows = options.clip_frames;
+  if (bytes->source) {
+    parse_options.text_read = [&](size_t begin, size_t end) { release.Read(begin, end); };
+    parse_options.text_needed = [&](size_t begin, size_t end) { return bytes->Restore(begin, end - begin); };
+  }
   ParseResult<BvhDocument> parsed = ParseBvh(bytes->view(), path, parse_options);
   if (hashing.joinable()) hashing.join();
   result.diagnostics.Append(parsed.diagnostics);

@@ -85,11 +85,54 @@ bool IsValidUtf8(std::string_view s) {
   return true;
 }
 
+// The text behind a reader told to options.text_read (BvhParseOptions) a window at a time.
+class TextTrail {
+ public:
+  TextTrail(const std::function<void(size_t, size_t)>& told, size_t begin) : told_(told), begin_(begin) {}
+  // The text before `offset` is read.
+  void Advance(size_t offset) {
+    if (told_ && offset >= begin_ + kWindow) {
+      told_(begin_, offset);
+      begin_ = offset;
+    }
+  }
+
+ private:
+  static constexpr size_t kWindow = size_t{4} << 20;
+  const std::function<void(size_t, size_t)>& told_;
+  size_t begin_;
+};
+
+// Backs a row buffer's reserved memory a window ahead of its end as rows are appended: one call
+// per window instead of a page fault per 4 KiB page, and not all at once, so that the rows grow
+// as the text behind the parse is given back (TextTrail) rather than beside all of it.
+class RowBacking {
+ public:
+  void Ahead(std::vector<double>& v) {
+    if (v.data() != data_) {  // a new buffer: backed as far as it is written
+      data_ = v.data();
+      backed_ = v.size();
+    }
+    if (v.size() + kWindow / 2 < backed_) return;
+    const size_t to = std::min(v.capacity(), backed_ + kWindow);
+    if (to > backed_) PopulateForWriting(data_ + backed_, (to - backed_) * sizeof(double));
+    backed_ = std::max(backed_, to);
+  }
+
+ private:
+  static constexpr size_t kWindow = (size_t{4} << 20) / sizeof(double);
+  double* data_ = nullptr;
+  size_t backed_ = 0;
+};
+
 // Maps byte offsets to 1-based line:column. Forward queries continue from the last one, so a
 // sequence of increasing offsets costs one pass over the text in total.
+// Text given back (BvhParseOptions::text_read) is asked for first (text_needed); where it cannot
+// be had, the location is the byte offset alone.
 class LineLocator {
  public:
-  LineLocator(std::string_view text, std::string_view file) : text_(text), file_(file) {}
+  LineLocator(std::string_view text, std::string_view file, const std::function<bool(size_t, size_t)>& needed)
+      : text_(text), file_(file), needed_(needed) {}
 
   SourceLocation At(size_t offset) {
     offset = std::min(offset, text_.size());
@@ -98,6 +141,7 @@ class LineLocator {
       line_ = 1;
       line_start_ = 0;
     }
+    if (needed_ && !needed_(cached_offset_, offset + 1)) return SourceLocation::Byte(file_, offset);
     for (size_t i = cached_offset_; i < offset; ++i) {
       const char c = text_[i];
       if (c == '\n' || (c == '\r' && (i + 1 >= text_.size() || text_[i + 1] != '\n'))) {
@@ -115,6 +159,7 @@ class LineLocator {
  private:
   std::string_view text_;
   std::string_view file_;
+  const std::function<bool(size_t, size_t)>& needed_;
   size_t cached_offset_ = 0;
   uint32_t line_ = 1;
   size_t line_start_ = 0;
@@ -222,7 +267,7 @@ constexpr size_t kParallelRowBytes = size_t{256} << 10;
 class Parser {
  public:
   Parser(std::string_view text, std::string_view file, const BvhParseOptions& options, Diagnostics& diagnostics)
-      : text_(text), file_(file), options_(options), diag_(diagnostics), locator_(text, file) {}
+      : text_(text), file_(file), options_(options), diag_(diagnostics), locator_(text, file, options_.text_needed) {}
 
   std::optional<BvhDocument> Run();
 
@@ -923,15 +968,24 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   const char* const rows_begin = p;
   const int threads = skin::ResolveThreadCount(options_.threads);
   const bool parallel = threads > 1 && static_cast<size_t>(end - p) >= kParallelRowBytes && plausible_rows(p) <= max_rows;
-  // At most 4x the remaining bytes (8 per value, 2 bytes of text at least): backed in one call;
-  // in parallel, the first share's part alone (ReadRowsInParallel backs the rest as it fills it).
-  if (!parallel) PopulateForWriting(motion.data(), motion.capacity() * sizeof(double));
+  // At most 4x the remaining bytes (8 per value, 2 bytes of text at least): backed as it fills
+  // (RowBacking), here and in ReadRowsInParallel.
   if (parallel) {
     p = ReadRowsInParallel(p, threads, first_only, rows, progress);
     capacity_rows = std::max(capacity_rows, rows);  // grown past it: the next row checks the limit
+    // A share stopped early: the rows from there on, which the later shares read and gave back,
+    // are read again.
+    if (p < end && options_.text_needed && !options_.text_needed(static_cast<size_t>(p - base), text_.size())) {
+      Error(DiagCode::kIo, static_cast<size_t>(p - base), "the file changed while it was read");
+      return false;
+    }
   }
+  TextTrail trail(options_.text_read, static_cast<size_t>(p - base));
+  RowBacking backing;
   for (;;) {
     progress.Update(p - rows_begin);
+    trail.Advance(static_cast<size_t>(p - base));
+    if (!first_only) backing.Ahead(motion);
     while (p < end && IsSpace(*p)) ++p;
     if (p >= end) break;
     if ((*p == 'H' || *p == 'h') && end - p >= 9 && EqualsNoCase(std::string_view(p, 9), "hierarchy")) {
@@ -1017,20 +1071,16 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
   std::vector<Share> parts(shares);
   // Each share's own buffers, made by the thread that fills them (off the other threads' way).
   auto prepare = [&](size_t i) {
-    // The share's part of the reserved rows, with some slack.
+    // The first share's rows go into the reserved rows; the others' into buffers of their part
+    // of it, with some slack (grown if need be). Backed as they fill (RowBacking).
     const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
     if (first_only) {
       parts[i].huge_frame.assign(cc, -1);
       parts[i].huge_value.assign(cc, 0.0);
-    } else if (i == 0) {
-      const size_t values = std::min(doc_.motion.capacity(), static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())));
-      PopulateForWriting(doc_.motion.data(), values * sizeof(double));
-    } else {
-      // Its own buffer, sized so (it grows if need be).
+    } else if (i > 0) {
       std::vector<double>& values = parts[i].values;
       values.reserve(static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())) + 16 * cc);
       AdviseHugePages(values.data(), values.capacity() * sizeof(double));
-      PopulateForWriting(values.data(), values.capacity() * sizeof(double));
     }
   };
   // Plain threads, the caller reading the first share: the thread pool's first start (TBB's, in
@@ -1046,9 +1096,16 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
         if (first_only) internal::NoteHugeValues(row, static_cast<int64_t>(part.rows), part.huge_frame, part.huge_value);
         ++part.rows;
       };
+      TextTrail trail(options_.text_read, static_cast<size_t>(starts[i] - text_.data()));
+      size_t at = static_cast<size_t>(starts[i] - text_.data());
+      RowBacking backing;
+      if (!first_only) backing.Ahead(out);
       auto on_read = [&](size_t bytes) {
         const size_t now = done.fetch_add(bytes) + bytes;
         if (i == 0) progress.Update(static_cast<int64_t>(now));  // a stage belongs to its thread
+        at += bytes;
+        trail.Advance(at);
+        if (!first_only) backing.Ahead(out);
       };
       part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
     } catch (...) {  // out of memory in a worker: rethrown on the caller, as on one thread

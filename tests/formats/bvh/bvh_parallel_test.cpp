@@ -4,6 +4,7 @@
 // a row can go wrong wherever it falls (each thread's share, the cut between them, the end).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -197,6 +198,63 @@ TEST(BvhParallel, LargeSharesAreMovedWindowByWindow) {
         << declared;
     EXPECT_EQ(two.diagnostics.FormatAll(), one.diagnostics.FormatAll());
   }
+}
+
+// Text the parse is through with is told to text_read (a caller gives its memory back, and it
+// reads as garbage here), and asked for again with text_needed before it is read again: for the
+// rows after a bad one (which the later share had read) and for a late diagnostic's line. The
+// document and the diagnostics are those of an unhooked parse; a file that cannot give the text
+// back is an I/O error.
+TEST(BvhParallel, TextGivenBackIsAskedForBeforeItIsReadAgain) {
+  constexpr int kMany = 160000;  // 11.5 MB: several 4 MiB windows per share
+  const std::string clean = Lines(0, kMany);
+  const struct {
+    const char* what;
+    std::string text;
+  } cases[] = {
+      {"clean", Document(clean)},
+      {"fewer rows than declared", Document(clean, kMany + 5)},
+      {"bad row late in the first share", Document(Lines(0, kMany / 2 - 10) + "1 2 x\n" + Lines(kMany / 2 - 9, kMany))},
+      {"bad row at the end", Document(Lines(0, kMany - 3) + "1 2 3 4 5 6 7 8 9 10\n" + Lines(kMany - 2, kMany))},
+      {"leading plus late in the first share", Document(Lines(0, kMany / 2 - 10) + "+1 2 3 4 5 6 7 8 9\n" + Lines(kMany / 2 - 9, kMany), kMany + 1)},
+  };
+  for (const auto& c : cases) {
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE(std::string(c.what) + ", " + std::to_string(threads) + " threads");
+      const auto plain = ParseWith(c.text, threads);
+      std::string text = c.text;
+      size_t told = 0;
+      BvhParseOptions options;
+      options.threads = threads;
+      options.text_read = [&](size_t begin, size_t end) {
+        ASSERT_LE(end, text.size());
+        std::memset(text.data() + begin, '#', end - begin);
+        told += end - begin;
+      };
+      options.text_needed = [&](size_t begin, size_t end) {
+        end = std::min(end, text.size());
+        if (begin < end) std::memcpy(text.data() + begin, c.text.data() + begin, end - begin);
+        return true;
+      };
+      const auto hooked = ParseBvh(text, "t.bvh", options);
+      EXPECT_GT(told, size_t{4} << 20);
+      EXPECT_EQ(hooked.diagnostics.FormatAll(), plain.diagnostics.FormatAll());
+      ASSERT_EQ(hooked.ok(), plain.ok());
+      if (plain.ok()) {
+        ASSERT_EQ(hooked.value->motion.size(), plain.value->motion.size());
+        EXPECT_EQ(std::memcmp(hooked.value->motion.data(), plain.value->motion.data(), plain.value->motion.size() * sizeof(double)), 0);
+      }
+    }
+  }
+  // The rows after a bad one cannot be had again: an I/O error where they start.
+  std::string text = cases[2].text;
+  BvhParseOptions options;
+  options.threads = 2;
+  options.text_read = [&](size_t begin, size_t end) { std::memset(text.data() + begin, '#', end - begin); };
+  options.text_needed = [](size_t, size_t) { return false; };
+  const auto lost = ParseBvh(text, "t.bvh", options);
+  EXPECT_FALSE(lost.ok());
+  EXPECT_NE(lost.diagnostics.FormatAll().find("the file changed while it was read"), std::string::npos) << lost.diagnostics.FormatAll();
 }
 
 // The canonical conversion scans every row for extreme rotations in ranges on its workers: the

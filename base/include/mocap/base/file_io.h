@@ -22,9 +22,22 @@ struct FileBuffer {
     size_t length;  // of the mapping
     void operator()(char* p) const;
   };
+  struct Source;  // a releasable buffer's file and the parts given back
+  struct SourceDeleter {
+    void operator()(Source* source) const;
+  };
   std::unique_ptr<char, Unmap> bytes;
   size_t size = 0;
+  std::unique_ptr<Source, SourceDeleter> source;  // set by ReadReleasableFileBuffer
   std::string_view view() const { return {bytes.get(), size}; }
+
+  // For a releasable buffer (else nothing): gives back the memory of the whole pages inside
+  // [offset, offset + length), whose bytes read as zeros until restored. Safe on several threads.
+  void Release(size_t offset, size_t length) const;
+  // Reads back from the file whatever of [offset, offset + length) was given back. False when the
+  // file no longer gives those bytes (it was cut short, or a read failed); true for a buffer that
+  // is not releasable.
+  bool Restore(size_t offset, size_t length) const;
 };
 // ReadFileBytes into a FileBuffer, read straight into place (no zero-fill pass, no copy through
 // a second buffer as a std::string needs) and in huge pages where the kernel gives them: a page
@@ -33,6 +46,13 @@ struct FileBuffer {
 // non-empty file within the limit (a pipe, an error, a file that changes while read) goes
 // through ReadFileBytes, with its diagnostics.
 std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
+// ReadFileBuffer that keeps the file open, for a reader that goes through the bytes in order and
+// gives each part back once read (FileBuffer::Release), restoring a part in the rare case that
+// it reads it again (Restore): the bytes and what is parsed from them are then not both in
+// memory whole. Regular files of at least kReleasableFileBytes; anything else as ReadFileBuffer
+// (not releasable).
+inline constexpr uint64_t kReleasableFileBytes = uint64_t{16} << 20;
+std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
 
 // Writes `bytes` to `path` as one output of the current OutputTransaction (atomic_output.h), or
 // atomically on its own when none is current; a kIo diagnostic on failure.

@@ -79,6 +79,13 @@ struct BvhParseOptions {
   // The motion rows of a file past 256 KiB are read on this many workers (0: every core), each
   // a share of the lines; the document (values, diagnostics, locations) does not depend on it.
   int threads = 0;
+  // Told of the text read so far (text_read(begin, end): byte offsets, windows of a few MiB, in
+  // order within each reader of the text), for a caller that gives that memory back
+  // (FileBuffer::Release). Before the parser reads told text again (a diagnostic's line, the
+  // rows after a bad one), it asks for it with text_needed(begin, end) (FileBuffer::Restore),
+  // and reports an I/O error where that returns false.
+  std::function<void(size_t begin, size_t end)> text_read;
+  std::function<bool(size_t begin, size_t end)> text_needed;
 };
 
 // Parses BVH text. Lenient by default: recoverable problems are warnings with locations.
