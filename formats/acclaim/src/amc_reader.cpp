@@ -147,13 +147,16 @@ AmcDocument AmcParser::Run() {
   SetUpTracks();
   std::string_view line;
   ProgressStage progress("reading", static_cast<int64_t>(text_size_));
+  TextTrail trail(options_.text_read, 0);  // the lines before the current one are done with
   for (;;) {
     if (in_frames_ && FastBoneLine()) {
       progress.Update(static_cast<int64_t>(lines_.line_offset()));
+      trail.Advance(lines_.line_offset());
       continue;
     }
     if (!lines_.Next(line)) break;
     progress.Update(static_cast<int64_t>(lines_.line_offset()));
+    trail.Advance(lines_.line_offset());
     if (in_frames_ && PlainFrameLabel(line)) {
       if (!FrameLabel(line, 1)) break;
       continue;

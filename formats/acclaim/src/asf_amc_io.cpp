@@ -132,8 +132,12 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   po.strict = options.strict;
   po.limits = options.limits;
   // Read into place (huge pages, no copy) and given back once parsed: the canonical clip is
-  // built from the document alone.
-  std::optional<FileBuffer> text = ReadFileBuffer(path, options.limits.max_bytes, diag);
+  // built from the document alone. An AMC whose every frame is kept gives its text back as it
+  // is parsed: the text and the values are then not both in memory whole (48 and 30 MiB for a
+  // 51 MB file).
+  std::optional<FileBuffer> text = is_amc && options.clip_frames == ClipFrames::kAll
+                                       ? ReadReleasableFileBuffer(path, options.limits.max_bytes, diag)
+                                       : ReadFileBuffer(path, options.limits.max_bytes, diag);
   if (!text) return result;
   std::string sha256 = options.hash_source ? Sha256Hex(text->view()) : std::string();
 
@@ -155,6 +159,7 @@ ParseResult<LoadedMotion> LoadAsfAmcFile(const std::string& path, const LoadOpti
   std::optional<AmcDocument> amc;
   if (is_amc) {
     po.frames = options.clip_frames;
+    po.text_read = [&](size_t begin, size_t end) { text->Release(begin, end - begin); };
     auto parsed = ParseAmc(text->view(), path, *asf.value, po);
     diag.Append(parsed.diagnostics);
     if (!parsed.ok()) return result;

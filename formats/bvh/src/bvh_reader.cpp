@@ -17,6 +17,7 @@
 #include <unordered_map>
 
 #include "bvh_internal.h"
+#include "mocap/base/file_io.h"  // TextTrail
 #include "mocap/base/huge_pages.h"
 #include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
@@ -84,24 +85,6 @@ bool IsValidUtf8(std::string_view s) {
   }
   return true;
 }
-
-// The text behind a reader told to options.text_read (BvhParseOptions) a window at a time.
-class TextTrail {
- public:
-  TextTrail(const std::function<void(size_t, size_t)>& told, size_t begin) : told_(told), begin_(begin) {}
-  // The text before `offset` is read.
-  void Advance(size_t offset) {
-    if (told_ && offset >= begin_ + kWindow) {
-      told_(begin_, offset);
-      begin_ = offset;
-    }
-  }
-
- private:
-  static constexpr size_t kWindow = size_t{4} << 20;
-  const std::function<void(size_t, size_t)>& told_;
-  size_t begin_;
-};
 
 // Backs a row buffer's reserved memory a window ahead of its end as rows are appended: one call
 // per window instead of a page fault per 4 KiB page, and not all at once, so that the rows grow

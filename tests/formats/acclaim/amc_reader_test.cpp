@@ -643,3 +643,42 @@ TEST(AsfCanonical, ConsumingTheValuesGivesTheSameClip) {
 
 }  // namespace
 }  // namespace mocap::formats
+
+namespace mocap::formats {
+namespace {
+
+// ParseAmc tells the text it is through with (AsfAmcParseOptions::text_read) and never reads it
+// again: with that text overwritten as it is told, the document and the diagnostics (a late
+// error's line included) are those of a parse without the hook.
+TEST(AmcReader, TextToldAsReadIsNotReadAgain) {
+  std::string clean = ":FULLY-SPECIFIED\n:DEGREES\n";
+  constexpr int kFrames = 120000;  // about 6 MB: more than one 4 MiB window
+  for (int f = 1; f <= kFrames; ++f) {
+    clean += std::to_string(f) + "\nroot " + std::to_string(0.01 * f) + " 1 2 " + std::to_string(f % 90) + " 0 3.5\na " +
+             std::to_string(f % 77) + " " + std::to_string(0.25 * (f % 13)) + "\n";
+  }
+  const std::string late_error = clean + std::to_string(kFrames + 1) + "\nroot 1 2 3 4 5 6\na 1 x\n";
+  for (const std::string* text : {static_cast<const std::string*>(&clean), static_cast<const std::string*>(&late_error)}) {
+    const auto plain = Amc(*text);
+    std::string scratch = *text;
+    size_t told = 0, told_end = 0;
+    AsfAmcParseOptions options;
+    options.text_read = [&](size_t begin, size_t end) {
+      EXPECT_EQ(begin, told_end);  // in order, without gaps
+      std::memset(scratch.data() + begin, '#', end - begin);
+      told += end - begin;
+      told_end = end;
+    };
+    const auto hooked = Amc(scratch, options);
+    EXPECT_GT(told, size_t{4} << 20);
+    EXPECT_EQ(hooked.diagnostics.FormatAll(), plain.diagnostics.FormatAll());
+    ASSERT_EQ(hooked.ok(), plain.ok());
+    if (!plain.ok()) continue;
+    EXPECT_EQ(hooked.value->values, plain.value->values);
+    EXPECT_EQ(hooked.value->frame_labels, plain.value->frame_labels);
+  }
+  EXPECT_FALSE(Amc(late_error).ok());
+}
+
+}  // namespace
+}  // namespace mocap::formats

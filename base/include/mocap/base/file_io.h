@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +54,25 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
 // (not releasable).
 inline constexpr uint64_t kReleasableFileBytes = uint64_t{16} << 20;
 std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
+
+// The text behind a reader, told to `told(begin, end)` a window (4 MiB or more) at a time, for a
+// parser whose caller gives that memory back (FileBuffer::Release); `told` may be empty.
+class TextTrail {
+ public:
+  TextTrail(const std::function<void(size_t, size_t)>& told, size_t begin) : told_(told), begin_(begin) {}
+  // The text before `offset` is read.
+  void Advance(size_t offset) {
+    if (told_ && offset >= begin_ + kWindow) {
+      told_(begin_, offset);
+      begin_ = offset;
+    }
+  }
+
+ private:
+  static constexpr size_t kWindow = size_t{4} << 20;
+  const std::function<void(size_t, size_t)>& told_;
+  size_t begin_;
+};
 
 // Writes `bytes` to `path` as one output of the current OutputTransaction (atomic_output.h), or
 // atomically on its own when none is current; a kIo diagnostic on failure.

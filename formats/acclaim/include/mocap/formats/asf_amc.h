@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -124,6 +125,10 @@ struct AsfAmcParseOptions {
   // skeleton with bone translations ('t' or 'l' dofs) every frame is stored all the same: one
   // of them may overflow in the canonical clip alone (see ToCanonical), which must then see it.
   ClipFrames frames = ClipFrames::kAll;
+  // ParseAmc: told of the text it is through with (text_read(begin, end): byte offsets, windows
+  // of a few MiB, in order), which it never reads again, for a caller that gives that memory
+  // back (FileBuffer::Release).
+  std::function<void(size_t begin, size_t end)> text_read;
 };
 
 // Parses an ASF. Policies: a bone missing from :hierarchy is attached to the root (ASF209
