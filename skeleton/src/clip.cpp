@@ -109,16 +109,16 @@ std::string Clip::Validate(const Skeleton& skeleton) const {
   if (!scales.empty() && scales.size() != n) return "clip scale track has the wrong size";
   if (translation_animated.size() != joints) return "clip translation flags have the wrong size";
   if (translation_track.size() != joints || static_translations.size() != joints) return "clip translation tracks have the wrong size";
+  if (translation_track_count < 0 || static_cast<size_t>(translation_track_count) > joints ||
+      translation_keys.size() != static_cast<size_t>(frame_count) * static_cast<size_t>(translation_track_count)) {
+    return "clip track sizes are inconsistent";
+  }
   std::vector<uint8_t> column_used(joints, 0);
   for (size_t j = 0; j < joints; ++j) {
     const int32_t c = translation_track[j];
     if (c >= translation_track_count || (c >= 0 && column_used[static_cast<size_t>(c)]++)) return "clip translation tracks are inconsistent";
     if (c < 0 && translation_animated[j]) return "clip has an animated translation without a track";
     if (!static_translations[j].allFinite()) return "clip has non-finite values";
-  }
-  if (translation_track_count < 0 || static_cast<size_t>(translation_track_count) > joints ||
-      translation_keys.size() != static_cast<size_t>(frame_count) * static_cast<size_t>(translation_track_count)) {
-    return "clip track sizes are inconsistent";
   }
   if (frame_count > 0 && !(frame_time_s > 0.0 && std::isfinite(frame_time_s))) return "clip frame time is not positive";
   for (size_t i = 0; i < n; ++i) {

@@ -99,6 +99,11 @@ TEST(Clip, ValidateCatchesInconsistentTracks) {
   Clip shared_column = clip;
   shared_column.translation_track[1] = shared_column.translation_track[0];
   EXPECT_NE(shared_column.Validate(s), "");
+  Clip past_the_joints = clip;  // a column past every joint: refused before it is looked up
+  past_the_joints.translation_track_count = 9;
+  past_the_joints.translation_track[1] = 8;
+  past_the_joints.translation_keys.resize(3 * 9);
+  EXPECT_NE(past_the_joints.Validate(s), "");
   Clip short_keys = clip;
   short_keys.translation_keys.pop_back();
   EXPECT_NE(short_keys.Validate(s), "");

@@ -14,7 +14,8 @@
 namespace mocap::formats {
 namespace {
 
-// Gives back (FileBuffer::Release) the text the parse has read once the hash has read it too.
+// Gives back (FileBuffer::Release) the text the parse has read once the hash has read it too;
+// text the parse asks for again (Needed) is restored, and no longer waits to be given back.
 class ReleaseBehind {
  public:
   ReleaseBehind(const FileBuffer& bytes, size_t hashed) : bytes_(bytes), hashed_(hashed) {}
@@ -26,6 +27,20 @@ class ReleaseBehind {
     } else {
       waiting_.emplace_back(begin, end);
     }
+  }
+  // The parse reads [begin, end) again (BvhParseOptions::text_needed): what waits for the hash
+  // there stays, and what was given back is read from the file.
+  bool Needed(size_t begin, size_t end) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (size_t i = 0; i < waiting_.size();) {
+      if (waiting_[i].first < end && waiting_[i].second > begin) {
+        waiting_[i] = waiting_.back();
+        waiting_.pop_back();
+      } else {
+        ++i;
+      }
+    }
+    return bytes_.Restore(begin, end - begin);
   }
   // The hash is through with the bytes before `end`.
   void Hashed(size_t end) {
@@ -82,7 +97,7 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   parse_options.rows = options.clip_frames;
   if (bytes->source) {
     parse_options.text_read = [&](size_t begin, size_t end) { release.Read(begin, end); };
-    parse_options.text_needed = [&](size_t begin, size_t end) { return bytes->Restore(begin, end - begin); };
+    parse_options.text_needed = [&](size_t begin, size_t end) { return release.Needed(begin, end); };
   }
   ParseResult<BvhDocument> parsed = ParseBvh(bytes->view(), path, parse_options);
   if (hashing.joinable()) hashing.join();

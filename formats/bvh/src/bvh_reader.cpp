@@ -1056,11 +1056,11 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
   auto prepare = [&](size_t i) {
     // The first share's rows go into the reserved rows; the others' into buffers of their part
     // of it, with some slack (grown if need be). Backed as they fill (RowBacking).
-    const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
     if (first_only) {
       parts[i].huge_frame.assign(cc, -1);
       parts[i].huge_value.assign(cc, 0.0);
     } else if (i > 0) {
+      const double share = static_cast<double>(starts[i + 1] - starts[i]) / static_cast<double>(end - p);
       std::vector<double>& values = parts[i].values;
       values.reserve(static_cast<size_t>(share * 1.05 * static_cast<double>(doc_.motion.capacity())) + 16 * cc);
       AdviseHugePages(values.data(), values.capacity() * sizeof(double));
