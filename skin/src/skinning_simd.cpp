@@ -9,8 +9,8 @@
 //    and then the blocks themselves across groups of four vertices: 12 column vectors;
 //  - DQS loads each influence's dual quaternion (real | dual, 8 floats; AVX-512 joins two
 //    vertices' in one vector), transposes four vertices at a time within blocks, signs each
-//    against the vertex's pivot and blends; a chunk of 64 vertices is blended (into SoA
-//    buffers) before it is transformed.
+//    against the vertex's pivot and blends; a chunk of 64 vertices is blended (each step's
+//    vectors stored whole) before it is transformed (real and dual split by block shuffles).
 // The arithmetic after that is the scalar kernels' formulas, one vector per component (DQS
 // folds the normalization into one 2 / |q|^2 scale).
 #include "skinning_simd.h"
@@ -345,31 +345,45 @@ HWY_INLINE void GroupWeights(const float* jw, V* out) {
   }
 }
 
-// The blended, not yet normalized dual quaternions of a chunk of vertices, SoA.
+// The blended, not yet normalized dual quaternions of a chunk of vertices, one array per
+// component (x, y, z, w), each step's vector stored whole: per kDqStep vertices, 2 kDqStep
+// floats in the blend's block order (real | dual of each group of four; SSE4: the real vector,
+// then the dual). The transform splits them into real and dual with two block shuffles per
+// pair of vectors; extracting and storing each 4-float block here cost a shuffle and a store
+// per block.
 constexpr size_t kChunk = 64;
 struct BlendedChunk {
-  HWY_ALIGN float real[4][kChunk];  // x, y, z, w
-  HWY_ALIGN float dual[4][kChunk];
+  HWY_ALIGN float part[4][2 * kChunk];
 };
 
 // Stores one component of the blend of vertices u .. u + kDqStep - 1 (vector k = b[k]).
-HWY_INLINE void StoreBlended(const V* b, float* real, float* dual, size_t u) {
+HWY_INLINE void StoreBlended(const V* b, float* part, size_t u) {
+  const D d;
+  for (size_t k = 0; k < kDqVectors; ++k) hn::Store(b[k], d, part + 2 * u + k * kLanes);
+}
+
+// The real and dual parts of one component of vertices o .. o + kLanes - 1 (lane l = vertex
+// o + l), from the vectors StoreBlended wrote.
+HWY_INLINE void LoadBlended(const float* part, size_t o, V& real, V& dual) {
+  const D d;
+  const V a = hn::Load(d, part + 2 * o), b = hn::Load(d, part + 2 * o + kLanes);
   if constexpr (kBlocks == 4) {
-    const hn::Half<D> d8;
-    const hn::Half<hn::Half<D>> d4;
-    const auto lo = hn::LowerHalf(d8, b[0]), hi = hn::UpperHalf(d8, b[0]);
-    hn::Store(hn::LowerHalf(d4, lo), d4, real + u);
-    hn::Store(hn::UpperHalf(d4, lo), d4, dual + u);
-    hn::Store(hn::LowerHalf(d4, hi), d4, real + u + 4);
-    hn::Store(hn::UpperHalf(d4, hi), d4, dual + u + 4);
+    // a = [real g0 | dual g0 | real g1 | dual g1], b the same for groups 2 and 3.
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+    real = V{_mm512_shuffle_f32x4(a.raw, b.raw, 0x88)};  // blocks a0 a2 b0 b2
+    dual = V{_mm512_shuffle_f32x4(a.raw, b.raw, 0xDD)};  // blocks a1 a3 b1 b3
+#else
+    const V lo = hn::ConcatLowerLower(d, b, a), hi = hn::ConcatUpperUpper(d, b, a);  // a0 a1 b0 b1, a2 a3 b2 b3
+    real = hn::OddEvenBlocks(hn::SwapAdjacentBlocks(hi), lo);
+    dual = hn::OddEvenBlocks(hi, hn::SwapAdjacentBlocks(lo));
+#endif
   } else if constexpr (kBlocks == 2) {
-    const hn::Half<D> d4;
-    hn::Store(hn::LowerHalf(d4, b[0]), d4, real + u);
-    hn::Store(hn::UpperHalf(d4, b[0]), d4, dual + u);
+    // a = [real g0 | dual g0], b = [real g1 | dual g1].
+    real = hn::ConcatLowerLower(d, b, a);
+    dual = hn::ConcatUpperUpper(d, b, a);
   } else {
-    const D d;
-    hn::Store(b[0], d, real + u);
-    hn::Store(b[1], d, dual + u);
+    real = a;
+    dual = b;
   }
 }
 
@@ -421,7 +435,7 @@ HWY_INLINE void BlendGroup(const float* dqs, const uint16_t* j, const float* w, 
     comp[2][k] = b[k].z;
     comp[3][k] = b[k].w;
   }
-  for (size_t c = 0; c < 4; ++c) StoreBlended(comp[c], out.real[c], out.dual[c], u);
+  for (size_t c = 0; c < 4; ++c) StoreBlended(comp[c], out.part[c], u);
 }
 
 struct Quat {
@@ -440,10 +454,11 @@ HWY_INLINE V3 RotationTerm(const Quat& b, const V3& v) {
 HWY_INLINE void DqsTransform(const DualQuatSkinningJob& job, const Streams& s, const BlendedChunk& b, size_t o,
                              size_t v, RedoVertexFn redo) {
   const D d;
-  const Quat q{{hn::Load(d, b.real[0] + o), hn::Load(d, b.real[1] + o), hn::Load(d, b.real[2] + o)},
-               hn::Load(d, b.real[3] + o)};
-  const Quat e{{hn::Load(d, b.dual[0] + o), hn::Load(d, b.dual[1] + o), hn::Load(d, b.dual[2] + o)},
-               hn::Load(d, b.dual[3] + o)};
+  Quat q, e;
+  LoadBlended(b.part[0], o, q.v.x, e.v.x);
+  LoadBlended(b.part[1], o, q.v.y, e.v.y);
+  LoadBlended(b.part[2], o, q.v.z, e.v.z);
+  LoadBlended(b.part[3], o, q.w, e.w);
   // Normalizing the blend by 1 / |real| makes the rotation and the translation quadratic in
   // it, so one scale 2 / |real|^2 at the end replaces the normalization (as in the scalar
   // kernel: v' = v + 2 q x (q x v + w v) + 2 (w_q e - w_e q + q x e) for the unit blend).
