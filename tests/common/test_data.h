@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <system_error>
@@ -54,11 +55,39 @@ inline std::vector<std::filesystem::path> FilesWithExtension(const std::filesyst
   return out;
 }
 
-// A fresh temporary directory for one test.
+// The folders TempDir made in this test program, removed when the program exits if every test
+// in it passed (ctest runs each test in its own process); a failed run keeps them to look at.
+class TempDirRegistry {
+ public:
+  static TempDirRegistry& Get() {
+    static TempDirRegistry registry;
+    return registry;
+  }
+  void Add(const std::filesystem::path& dir) {
+    if (std::find(dirs_.begin(), dirs_.end(), dir) == dirs_.end()) dirs_.push_back(dir);
+  }
+  ~TempDirRegistry() {
+    // GoogleTest never deletes its UnitTest instance, so it can be asked after main returns.
+    const ::testing::UnitTest* unit = ::testing::UnitTest::GetInstance();
+    if (unit->Failed()) {
+      for (const auto& dir : dirs_) std::fprintf(stderr, "kept for the failed test: %s\n", dir.string().c_str());
+      return;
+    }
+    std::error_code ec;
+    for (const auto& dir : dirs_) std::filesystem::remove_all(dir, ec);
+  }
+
+ private:
+  TempDirRegistry() = default;
+  std::vector<std::filesystem::path> dirs_;
+};
+
+// A fresh temporary directory for one test, removed at exit (see TempDirRegistry).
 inline std::filesystem::path TempDir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("mocap_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  TempDirRegistry::Get().Add(dir);
   return dir;
 }
 
