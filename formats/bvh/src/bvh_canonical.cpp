@@ -28,17 +28,6 @@ namespace {
 using internal::NoteHugeValues;
 using internal::WithFile;
 
-// q * (rotation about `axis` by the angle whose half has sine s and cosine c), with the zero
-// terms of the Hamilton product dropped.
-void MultiplyByAxisRotation(double q[4], int axis, double s, double c) {
-  const double x = q[0], y = q[1], z = q[2], w = q[3];
-  switch (axis) {
-    case 0: q[0] = c * x + s * w; q[1] = c * y + s * z; q[2] = c * z - s * y; q[3] = c * w - s * x; break;
-    case 1: q[0] = c * x - s * z; q[1] = c * y + s * w; q[2] = c * z + s * x; q[3] = c * w - s * y; break;
-    default: q[0] = c * x + s * y; q[1] = c * y - s * x; q[2] = c * z + s * w; q[3] = c * w - s * z; break;
-  }
-}
-
 std::string Shortest(double v) { return ShortestText(v); }
 
 // Listed channel order for a rotation applied in `order` (kXYZ = Rz*Ry*Rx -> Z Y X).
@@ -204,15 +193,45 @@ std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& pl
   return channels;
 }
 
+// q = q * (rotation about `axis` by the angle whose half has sine s[f] and cosine c[f]), with
+// the zero terms of the Hamilton product dropped, for the `frames` rotations q = (x[f], y[f],
+// z[f], w[f]) held as structure of arrays, so that the frames loop vectorizes.
+void MultiplyByAxisRotations(size_t frames, int axis, const double* __restrict s, const double* __restrict c,
+                             double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict w) {
+  switch (axis) {
+    case 0:
+      for (size_t f = 0; f < frames; ++f) {
+        const double qx = x[f], qy = y[f], qz = z[f], qw = w[f];
+        x[f] = c[f] * qx + s[f] * qw; y[f] = c[f] * qy + s[f] * qz; z[f] = c[f] * qz - s[f] * qy; w[f] = c[f] * qw - s[f] * qx;
+      }
+      break;
+    case 1:
+      for (size_t f = 0; f < frames; ++f) {
+        const double qx = x[f], qy = y[f], qz = z[f], qw = w[f];
+        x[f] = c[f] * qx - s[f] * qz; y[f] = c[f] * qy + s[f] * qw; z[f] = c[f] * qz + s[f] * qx; w[f] = c[f] * qw - s[f] * qy;
+      }
+      break;
+    default:
+      for (size_t f = 0; f < frames; ++f) {
+        const double qx = x[f], qy = y[f], qz = z[f], qw = w[f];
+        x[f] = c[f] * qx + s[f] * qy; y[f] = c[f] * qy - s[f] * qx; z[f] = c[f] * qz + s[f] * qw; w[f] = c[f] * qw - s[f] * qz;
+      }
+      break;
+  }
+}
+
 // Motion rows [first, last) as unit rotations (composed in listed order) and translation keys, per
 // the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous). The
 // sines and cosines of the rows' half angles come first, for all of them at once (vectorized:
-// skin::SinCos, its value for an angle the same wherever the angle is in the batch), and the
-// rotations' norms are inverted together after them (skin::InverseSqrt: a square root and a
-// division per rotation in turn were a third of the conversion's time).
+// skin::SinCos, its value for an angle the same wherever the angle is in the batch), then each
+// joint's rotations are composed for all the frames at once (channel-major arrays, frames
+// inner: the loops vectorize and take no branch per channel), and the rotations' norms are
+// inverted together (skin::InverseSqrt: a square root and a division per rotation in turn were
+// a third of the conversion's time). Each rotation's arithmetic is the same operations in the same
+// order as composing one rotation at a time, so the values are those bit for bit.
 // `channels` lists a row's rotation channels in the order they are composed (PlannedRotationChannels);
-// `scratch` holds the angles, their sines and cosines and the squared norms (reused by the
-// caller across calls).
+// `scratch` holds the angles, their sines and cosines, the rotations and their squared norms
+// (reused by the caller across calls).
 void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const std::vector<ChannelPlan>& plans,
                  std::span<const uint32_t> channels, std::vector<double>& scratch,
                  Clip& clip) {
@@ -221,43 +240,59 @@ void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const std:
   const size_t frames = static_cast<size_t>(last - first);
   const size_t n = per_frame * frames;
   const size_t quats = joint_count * frames;
-  if (scratch.size() < 3 * n + quats) scratch.resize(3 * n + quats);
-  double* const half = scratch.data();
+  if (scratch.size() < 3 * n + 5 * quats) scratch.resize(3 * n + 5 * quats);
+  double* const half = scratch.data();  // channel i of frame f at i * frames + f
   double* const sines = half + n;
   double* const cosines = sines + n;
-  double* const norms = cosines + n;  // squared, then inverted
-  for (size_t f = 0; f < frames; ++f) {
-    const double* const row = doc.motion.data() + (static_cast<size_t>(first) + f) * doc.channel_count;
-    double* const out = half + f * per_frame;
-    for (size_t i = 0; i < per_frame; ++i) out[i] = 0.5 * (row[channels[i]] * kDegToRad);
+  double* const qx = cosines + n;  // joint j of frame f at j * frames + f
+  double* const qy = qx + quats;
+  double* const qz = qy + quats;
+  double* const qw = qz + quats;
+  double* const norms = qw + quats;  // squared, then inverted
+  const double* const rows = doc.motion.data() + static_cast<size_t>(first) * doc.channel_count;
+  for (size_t i = 0; i < per_frame; ++i) {
+    const double* value = rows + channels[i];
+    double* const out = half + i * frames;
+    for (size_t f = 0; f < frames; ++f, value += doc.channel_count) out[f] = 0.5 * (*value * kDegToRad);
   }
   skin::SinCos(std::span<const double>(half, n), sines, cosines);
-  size_t k = 0, m = 0;
-  for (int64_t f = first; f < last; ++f) {
-    const double* row = doc.motion.data() + static_cast<size_t>(f) * doc.channel_count;
-    for (size_t j = 0; j < joint_count; ++j, ++m) {
-      const ChannelPlan& plan = plans[j];
-      const size_t out = clip.index(f, static_cast<int32_t>(j));
-      double q[4] = {0.0, 0.0, 0.0, 1.0};
-      for (const auto& rotation : plan.rotations) {
-        MultiplyByAxisRotation(q, rotation.first, sines[k], cosines[k]);
-        ++k;
-      }
-      norms[m] = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-      clip.rotations[out] = QuatFromXYZW(q[0], q[1], q[2], q[3]);  // normalized below
-      if (plan.has_position) {
-        Vec3 t = Vec3::Zero();
-        for (int a = 0; a < 3; ++a) {
-          if (plan.position_index[a] >= 0) t[a] = row[plan.position_index[a]];
-        }
-        clip.translation_key(f, static_cast<int32_t>(j)) = t;
-      }
+  size_t k = 0;
+  for (size_t j = 0; j < joint_count; ++j) {
+    const size_t o = j * frames;
+    std::fill_n(qx + o, frames, 0.0);
+    std::fill_n(qy + o, frames, 0.0);
+    std::fill_n(qz + o, frames, 0.0);
+    std::fill_n(qw + o, frames, 1.0);
+    for (const auto& rotation : plans[j].rotations) {
+      MultiplyByAxisRotations(frames, rotation.first, sines + k * frames, cosines + k * frames, qx + o, qy + o, qz + o,
+                              qw + o);
+      ++k;
+    }
+    for (size_t f = 0; f < frames; ++f) {
+      norms[o + f] = qx[o + f] * qx[o + f] + qy[o + f] * qy[o + f] + qz[o + f] * qz[o + f] + qw[o + f] * qw[o + f];
     }
   }
   // One division per rotation: four were a quarter of the conversion's time (within an ulp of them).
   skin::InverseSqrt(std::span<const double>(norms, quats), norms);
-  Quat* const rotations = clip.rotations.data() + clip.index(first, 0);
-  for (size_t i = 0; i < quats; ++i) rotations[i].coeffs() *= norms[i];
+  for (size_t f = 0; f < frames; ++f) {
+    const int64_t frame = first + static_cast<int64_t>(f);
+    Quat* const out = clip.rotations.data() + clip.index(frame, 0);
+    for (size_t j = 0; j < joint_count; ++j) {
+      const size_t i = j * frames + f;
+      const double inv = norms[i];
+      out[j] = QuatFromXYZW(qx[i] * inv, qy[i] * inv, qz[i] * inv, qw[i] * inv);
+    }
+    const double* const row = rows + f * doc.channel_count;
+    for (size_t j = 0; j < joint_count; ++j) {
+      const ChannelPlan& plan = plans[j];
+      if (!plan.has_position) continue;
+      Vec3 t = Vec3::Zero();
+      for (int a = 0; a < 3; ++a) {
+        if (plan.position_index[a] >= 0) t[a] = row[plan.position_index[a]];
+      }
+      clip.translation_key(frame, static_cast<int32_t>(j)) = t;
+    }
+  }
 }
 
 // Clip::MakeHemisphereContinuous in two passes, so that the frames' pass runs on every core and
