@@ -27,6 +27,7 @@
 #include "cli_common.h"
 #include "mocap/base/file_io.h"
 #include "mocap/base/sha256.h"
+#include "mocap/skin/parallel_ranges.h"
 
 namespace mocap::cli {
 namespace {
@@ -264,7 +265,7 @@ int RunBatch(const std::vector<BatchTask>& tasks, const BatchOptions& options) {
   ::sigaction(SIGINT, &stop, &old_int);
   ::sigaction(SIGTERM, &stop, &old_term);
 
-  const int jobs = options.jobs > 0 ? options.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int jobs = options.jobs > 0 ? options.jobs : skin::ResolveThreadCount(0);
   int worst = kExitOk;
   size_t next = 0, ran = 0, failed = 0, skipped = 0;
   std::map<pid_t, Running> running;

@@ -7,6 +7,10 @@
 #include <thread>
 #include <vector>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 #ifdef MOCAP_HAVE_TBB
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -31,11 +35,22 @@ inline tbb::task_arena& ArenaFor(int threads) {
 }
 #endif
 
-inline int ResolveThreads(int requested) {
-  if (requested > 0) return requested;
+// The cores this process may run on: its CPU affinity where the system tells it (taskset, a
+// container's cpuset), else the hardware's count; at least 1. Asked each time: the mask can
+// change while the process runs.
+inline int UsableCores() {
+#if defined(__linux__)
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0) {  // fails past 1024 CPUs: the count below
+    if (const int n = CPU_COUNT(&set); n > 0) return n;
+  }
+#endif
   const unsigned hw = std::thread::hardware_concurrency();
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
+
+inline int ResolveThreads(int requested) { return requested > 0 ? requested : UsableCores(); }
 
 // Calls f(begin, end) over disjoint ranges covering [0, n).
 template <class F>
@@ -47,7 +62,14 @@ void ParallelRanges(size_t n, int requested_threads, size_t grain, const F& f) {
     return;
   }
 #ifdef MOCAP_HAVE_TBB
-  ArenaFor(threads).execute([&] {
+  // No more arena slots than cores to run them: TBB warns on stderr when asked for workers it
+  // may not have (under taskset -c 0, say), and the ranges' results do not depend on the count.
+  const int slots = std::min(threads, UsableCores());
+  if (slots <= 1) {
+    f(size_t{0}, n);
+    return;
+  }
+  ArenaFor(slots).execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
                       [&](const tbb::blocked_range<size_t>& r) { f(r.begin(), r.end()); });
   });

@@ -8,7 +8,8 @@
 
 namespace mocap::skin {
 
-// The thread count a request means: `requested` when > 0, else the hardware's (at least 1).
+// The thread count a request means: `requested` when > 0, else the cores this process may run
+// on (its CPU affinity, as taskset or a container's cpuset sets it; at least 1).
 int ResolveThreadCount(int requested);
 
 // Calls f(begin, end) over disjoint ranges covering [0, n) on up to `threads` workers (0 = every
