@@ -949,11 +949,14 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   const uint64_t max_rows = std::min<uint64_t>(options_.limits.max_frames, options_.limits.max_values / cc);
   ProgressStage progress("reading", end - p);
   const char* const rows_begin = p;
-  const int threads = skin::ResolveThreadCount(options_.threads);
-  const bool parallel = threads > 1 && static_cast<size_t>(end - p) >= kParallelRowBytes && plausible_rows(p) <= max_rows;
+  // The clean rows first (ReadCleanRows, on one thread too: 9% faster than ReadRow's loop
+  // below for CMU 01_01), on every worker for a large file; this loop reads from the first row
+  // that is not clean, with its messages. Not where the limits could be passed.
+  const int threads = static_cast<size_t>(end - p) >= kParallelRowBytes ? skin::ResolveThreadCount(options_.threads) : 1;
+  const bool clean_first = plausible_rows(p) <= max_rows;
   // At most 4x the remaining bytes (8 per value, 2 bytes of text at least): backed as it fills
   // (RowBacking), here and in ReadRowsInParallel.
-  if (parallel) {
+  if (clean_first) {
     p = ReadRowsInParallel(p, threads, first_only, rows, progress);
     capacity_rows = std::max(capacity_rows, rows);  // grown past it: the next row checks the limit
     // A share stopped early: the rows from there on, which the later shares read and gave back,
