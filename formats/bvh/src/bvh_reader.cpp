@@ -196,14 +196,21 @@ Keyword Classify(std::string_view t) {
   }
 }
 
-// One motion value that draws no diagnostic (the plain-decimal path, then fast_float; finite,
-// followed by whitespace or the end), else null: the first step of Parser::ReadValue, and all
-// the parallel shares read.
-const char* ReadCleanValue(const char* p, const char* end, double& out) {
-  if (const char* q = ParsePlainDecimal(p, end, out); q && (q == end || IsSpace(*q))) return q;
+// ReadCleanValue's general part (fast_float), out of line.
+[[gnu::noinline]] const char* ReadCleanValueGeneral(const char* p, const char* end, double& out) {
   const auto result = fast_float::from_chars(p, end, out);
   if (result.ec != std::errc() || (result.ptr < end && !IsSpace(*result.ptr)) || !std::isfinite(out)) return nullptr;
   return result.ptr;
+}
+
+// One motion value that draws no diagnostic (the plain-decimal path, then fast_float; finite,
+// followed by whitespace or the end), else null: the first step of Parser::ReadValue, and what
+// ReadCleanRows reads. The plain path is inlined into the row loops and the general one kept
+// out of line: as one function called per value, CMU 01_01's rows took 1.60 ms on one thread
+// (1.42 now).
+[[gnu::always_inline]] inline const char* ReadCleanValue(const char* p, const char* end, double& out) {
+  if (const char* q = ParsePlainDecimal(p, end, out); q && (q == end || IsSpace(*q))) return q;
+  return ReadCleanValueGeneral(p, end, out);
 }
 
 // The motion rows starting in [p, chunk_end) as ParseRows reads them when they draw no
@@ -1007,11 +1014,16 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   return true;
 }
 
-// Appends `from` to `to` and empties it. Within `to`'s capacity, window by window: each window of
-// `to` backed at once, each of `from` given back once copied, so that the two never hold the
-// moved values twice (the second share's rows of a 56 MB BVH: 27 MiB).
+// Appends `from` to `to` and empties it. Where `from` holds kReleaseMovedBytes or more and fits
+// `to`'s capacity, window by window: each window of `to` backed at once, each of `from` given
+// back once copied, so that the two never hold the moved values twice (the second share's rows
+// of a 56 MB BVH: 27 MiB). Smaller buffers are copied whole and freed as they are: giving their
+// pages back cost more than the copy, in system calls and, for the next parse in the same
+// process, in faulting them in again (CMU 01_01 on two threads, parsed again and again: 2.9 ms
+// a parse with the release, 0.9 without).
+constexpr size_t kReleaseMovedBytes = size_t{8} << 20;
 void AppendReleasing(std::vector<double>& to, std::vector<double>& from) {
-  if (to.capacity() - to.size() >= from.size()) {
+  if (from.size() * sizeof(double) >= kReleaseMovedBytes && to.capacity() - to.size() >= from.size()) {
     constexpr size_t kWindow = (size_t{4} << 20) / sizeof(double);
     for (size_t first = 0; first < from.size(); first += kWindow) {
       const size_t n = std::min(kWindow, from.size() - first);
