@@ -52,24 +52,20 @@ inline int UsableCores() {
 
 inline int ResolveThreads(int requested) { return requested > 0 ? requested : UsableCores(); }
 
-// Calls f(begin, end) over disjoint ranges covering [0, n).
+// Calls f(begin, end) over disjoint ranges covering [0, n), on no more workers than the cores
+// the process may run on: TBB warns on stderr when asked for workers it may not have (under
+// taskset -c 0, say), and the ranges' results do not depend on the count.
 template <class F>
 void ParallelRanges(size_t n, int requested_threads, size_t grain, const F& f) {
-  const int threads = ResolveThreads(requested_threads);
+  const int cores = UsableCores();
+  const int threads = std::min(requested_threads > 0 ? requested_threads : cores, cores);
   grain = std::max<size_t>(grain, 1);
   if (threads <= 1 || n <= grain) {
     f(size_t{0}, n);
     return;
   }
 #ifdef MOCAP_HAVE_TBB
-  // No more arena slots than cores to run them: TBB warns on stderr when asked for workers it
-  // may not have (under taskset -c 0, say), and the ranges' results do not depend on the count.
-  const int slots = std::min(threads, UsableCores());
-  if (slots <= 1) {
-    f(size_t{0}, n);
-    return;
-  }
-  ArenaFor(slots).execute([&] {
+  ArenaFor(threads).execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
                       [&](const tbb::blocked_range<size_t>& r) { f(r.begin(), r.end()); });
   });

@@ -958,7 +958,8 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
   const char* const rows_begin = p;
   // The clean rows first (ReadCleanRows, on one thread too: 9% faster than ReadRow's loop
   // below for CMU 01_01), on every worker for a large file; this loop reads from the first row
-  // that is not clean, with its messages. Not where the limits could be passed.
+  // that is not clean, with its messages. Only where the remaining bytes cannot hold more rows
+  // than the limits allow: otherwise this loop reads every row and reports the limit.
   const int threads = static_cast<size_t>(end - p) >= kParallelRowBytes ? skin::ResolveThreadCount(options_.threads) : 1;
   const bool clean_first = plausible_rows(p) <= max_rows;
   // At most 4x the remaining bytes (8 per value, 2 bytes of text at least): backed as it fills

@@ -13,7 +13,7 @@ namespace mocap::skin {
 int ResolveThreadCount(int requested);
 
 // Calls f(begin, end) over disjoint ranges covering [0, n) on up to `threads` workers (0 = every
-// core), splitting no range of `grain` items or fewer; on the calling thread alone for one worker
+// core; never more than the cores ResolveThreadCount(0) counts), splitting no range of `grain` items or fewer; on the calling thread alone for one worker
 // or n <= grain. Returns when every range is done; f must be safe to call concurrently.
 void ParallelRanges(size_t n, int threads, size_t grain, const std::function<void(size_t, size_t)>& f);
 
