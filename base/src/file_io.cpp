@@ -68,8 +68,20 @@ namespace {
 // std::bad_alloc as `new` does.
 FileBuffer AllocateFileBuffer(size_t size) {
   const size_t length = size + 1;
-  void* p = ::mmap(nullptr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (p == MAP_FAILED) throw std::bad_alloc();
+  // From a 2 MiB boundary, so that the buffer's huge pages are its own 2 MiB parts (TextTrail
+  // gives back whole ones): mapped 2 MiB longer and the ends cut off.
+  constexpr size_t kHugePage = size_t{2} << 20;
+  static const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+  const size_t mapped = (length + page - 1) / page * page;
+  const size_t reach = mapped >= kHugePage ? mapped + kHugePage : mapped;
+  char* const start = static_cast<char*>(::mmap(nullptr, reach, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0));
+  if (start == MAP_FAILED) throw std::bad_alloc();
+  char* p = start;
+  if (reach > mapped) {
+    p = reinterpret_cast<char*>((reinterpret_cast<uintptr_t>(start) + kHugePage - 1) & ~uintptr_t{kHugePage - 1});
+    if (p > start) ::munmap(start, static_cast<size_t>(p - start));
+    if (start + reach > p + mapped) ::munmap(p + mapped, static_cast<size_t>(start + reach - (p + mapped)));
+  }
   AdviseHugePages(p, length);
   PopulateForWriting(p, length);
   FileBuffer out;
@@ -83,6 +95,7 @@ void FileBuffer::Unmap::operator()(char* p) const { ::munmap(p, length); }
 
 struct FileBuffer::Source {
   int fd = -1;
+  struct stat read_as {};  // when it was read: a later read of a part must find it unchanged
   std::mutex mutex;
   std::vector<std::pair<size_t, size_t>> released;  // [begin, end) ranges of whole pages
 };
@@ -120,6 +133,46 @@ void FileBuffer::Release(size_t offset, size_t length) const {
   source->released.emplace_back(begin, end);
 }
 
+namespace {
+
+// The file behind `source` is as it was read: its size and modification time.
+bool Unchanged(const FileBuffer::Source& source) {
+  struct stat now {};
+  return ::fstat(source.fd, &now) == 0 && now.st_size == source.read_as.st_size &&
+         now.st_mtim.tv_sec == source.read_as.st_mtim.tv_sec && now.st_mtim.tv_nsec == source.read_as.st_mtim.tv_nsec;
+}
+
+}  // namespace
+
+bool FileBuffer::CopyOut(size_t offset, size_t length, char* out) const {
+  if (offset > size || length > size - offset) return false;
+  if (!source) {
+    std::memcpy(out, bytes.get() + offset, length);
+    return true;
+  }
+  // Under the lock, so that no part is given back while it is copied. The parts given back are
+  // read from the file, never from the buffer: reading them there would bring their pages back.
+  const std::lock_guard<std::mutex> lock(source->mutex);
+  std::vector<std::pair<size_t, size_t>> released;
+  for (const auto& [begin, end] : source->released) {
+    const size_t from = std::max(begin, offset), to = std::min(end, offset + length);
+    if (from < to) released.emplace_back(from, to);
+  }
+  std::sort(released.begin(), released.end());
+  bool ok = true;
+  size_t at = offset;
+  for (const auto& [from, to] : released) {
+    if (from > at) std::memcpy(out + (at - offset), bytes.get() + at, from - at);
+    if (to > at) {
+      const size_t start = std::max(from, at);
+      ok = ok && ReadAt(source->fd, out + (start - offset), to - start, start);
+      at = to;
+    }
+  }
+  if (offset + length > at) std::memcpy(out + (at - offset), bytes.get() + at, offset + length - at);
+  return ok && (released.empty() || Unchanged(*source));
+}
+
 bool FileBuffer::Restore(size_t offset, size_t length) const {
   if (!source) return true;
   const std::lock_guard<std::mutex> lock(source->mutex);
@@ -152,6 +205,7 @@ std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint
       // Whole, and nothing after it (a file that grows while read is read as ReadFileBuffer does).
       if (ReadAt(fd, out.bytes.get(), size, 0) && ::pread(fd, &probe, 1, static_cast<off_t>(size)) == 0) {
         out.size = size;  // the mapping's zero pages hold the NUL
+        source->read_as = st;
         out.source = std::move(source);
         return out;
       }

@@ -3,8 +3,15 @@
 // whole-file reads and writes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "mocap/base/diagnostics.h"
 #include "mocap/base/file_io.h"
@@ -121,7 +128,8 @@ TEST(FileIo, FileBufferMatchesReadFileBytes) {
 TEST(FileIo, ReleasedBytesAreRestoredFromTheFile) {
   const std::filesystem::path dir = test::TempDir("base_file_release");
   const std::string path = (dir / "big.bin").string(), small = (dir / "small.bin").string();
-  std::string content(static_cast<size_t>(kReleasableFileBytes) + 12345, '\0');
+  // 16 MiB at least: the ranges below reach past 14 MiB.
+  std::string content(static_cast<size_t>(std::max<uint64_t>(kReleasableFileBytes, uint64_t{16} << 20)) + 12345, '\0');
   for (size_t i = 0; i < content.size(); ++i) content[i] = static_cast<char>('a' + (i * 7919) % 26);
   Diagnostics d;
   ASSERT_TRUE(WriteFileBytes(path, content, d));
@@ -159,6 +167,82 @@ TEST(FileIo, ReleasedBytesAreRestoredFromTheFile) {
   EXPECT_FALSE(ReadReleasableFileBuffer((dir / "none").string(), 100, missing));
   EXPECT_TRUE(missing.HasErrors());
   std::filesystem::remove_all(dir);
+}
+
+// CopyOut gives the bytes of any range, those given back read from the file without bringing
+// their pages back, and refuses once the file has changed where it must be read; the buffer of
+// a file of 2 MiB or more starts on a 2 MiB boundary (its huge pages are its own).
+TEST(FileIo, CopyOutReadsGivenBackBytesFromTheFile) {
+  const std::filesystem::path dir = test::TempDir("base_file_copy_out");
+  const std::string path = (dir / "big.bin").string();
+  std::string content(static_cast<size_t>(kReleasableFileBytes) + 54321, '\0');
+  for (size_t i = 0; i < content.size(); ++i) content[i] = static_cast<char>('a' + (i * 7919) % 26);
+  Diagnostics d;
+  ASSERT_TRUE(WriteFileBytes(path, content, d));
+  const auto buffer = ReadReleasableFileBuffer(path, uint64_t{1} << 30, d);
+  ASSERT_TRUE(buffer && buffer->source);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(buffer->bytes.get()) % (uintptr_t{2} << 20), 0u);
+  buffer->Release(5000, size_t{1} << 20);
+  buffer->Release(size_t{3} << 20, size_t{2} << 20);
+  std::string out(content.size(), '\0');
+  for (const auto& [offset, length] : std::vector<std::pair<size_t, size_t>>{
+           {0, content.size()}, {0, 4096}, {4096, 8192}, {(size_t{1} << 20) - 3, 10000}, {(size_t{3} << 20) + 1, 77}, {content.size() - 1, 1}, {7, 0}}) {
+    std::fill(out.begin(), out.end(), '\0');
+    ASSERT_TRUE(buffer->CopyOut(offset, length, out.data())) << offset << "+" << length;
+    EXPECT_EQ(out.substr(0, length), content.substr(offset, length)) << offset << "+" << length;
+  }
+  EXPECT_EQ(buffer->view()[8192], '\0');              // still given back: not restored
+  EXPECT_EQ(buffer->view()[(size_t{3} << 20) + 5], '\0');
+  EXPECT_FALSE(buffer->CopyOut(content.size() - 10, 11, out.data()));  // past the end
+  // The file rewritten (same size, another time): the bytes in memory still copy; those that
+  // would come from the file do not.
+  std::string changed = content;
+  changed[8192] = '#';
+  const auto written = std::filesystem::last_write_time(path);
+  {
+    std::FILE* f = std::fopen(path.c_str(), "r+b");
+    ASSERT_NE(f, nullptr);
+    std::fseek(f, 8192, SEEK_SET);
+    std::fputc('#', f);
+    std::fclose(f);
+  }
+  // Its time set apart from the one it was read at: file times are coarse, and a write within
+  // the same tick would keep it.
+  std::filesystem::last_write_time(path, written - std::chrono::hours(1));
+  EXPECT_TRUE(buffer->CopyOut(0, 4096, out.data()));
+  EXPECT_EQ(out.substr(0, 4096), content.substr(0, 4096));
+  EXPECT_FALSE(buffer->CopyOut(0, 10000, out.data()));
+  // Not releasable: a copy of the bytes.
+  const auto plain = ReadFileBuffer(path, uint64_t{1} << 30, d);
+  ASSERT_TRUE(plain && !plain->source);
+  ASSERT_TRUE(plain->CopyOut(8000, 400, out.data()));
+  EXPECT_EQ(out.substr(0, 400), changed.substr(8000, 400));
+  EXPECT_FALSE(d.HasErrors());
+  std::filesystem::remove_all(dir);
+}
+
+// TextTrail tells the text read up to each 2 MiB boundary of the offsets (whole huge pages after
+// the first part), once, in order, and the rest when the reader finishes.
+TEST(FileIo, TextTrailTellsUpToEachHugePageBoundary) {
+  constexpr size_t kMiB = size_t{1} << 20;
+  std::vector<std::pair<size_t, size_t>> told;
+  const std::function<void(size_t, size_t)> tell = [&](size_t b, size_t e) { told.emplace_back(b, e); };
+  TextTrail trail(tell, 12345);
+  for (size_t offset = 12345; offset < 9 * kMiB + 777; offset += 100000) trail.Advance(offset);
+  trail.Advance(9 * kMiB + 777);
+  ASSERT_EQ(told.size(), 4u);
+  EXPECT_EQ(told[0], std::make_pair(size_t{12345}, 2 * kMiB));
+  for (size_t i = 1; i < told.size(); ++i) EXPECT_EQ(told[i], std::make_pair(2 * i * kMiB, 2 * (i + 1) * kMiB));
+  trail.Finish(9 * kMiB + 777);
+  ASSERT_EQ(told.size(), 5u);
+  EXPECT_EQ(told[4], std::make_pair(8 * kMiB, 9 * kMiB + 777));
+  trail.Finish(9 * kMiB + 777);  // nothing more
+  trail.Advance(9 * kMiB + 777);
+  EXPECT_EQ(told.size(), 5u);
+  const std::function<void(size_t, size_t)> none;
+  TextTrail quiet(none, 0);  // no one to tell: nothing happens
+  quiet.Advance(5 * kMiB);
+  quiet.Finish(6 * kMiB);
 }
 
 // The hash of bytes given in pieces of any size is the one of the whole.

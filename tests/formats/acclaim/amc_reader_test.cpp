@@ -652,7 +652,7 @@ namespace {
 // error's line included) are those of a parse without the hook.
 TEST(AmcReader, TextToldAsReadIsNotReadAgain) {
   std::string clean = ":FULLY-SPECIFIED\n:DEGREES\n";
-  constexpr int kFrames = 120000;  // about 6 MB: more than one 4 MiB window
+  constexpr int kFrames = 120000;  // about 6 MB: two 2 MiB parts told, and more
   for (int f = 1; f <= kFrames; ++f) {
     clean += std::to_string(f) + "\nroot " + std::to_string(0.01 * f) + " 1 2 " + std::to_string(f % 90) + " 0 3.5\na " +
              std::to_string(f % 77) + " " + std::to_string(0.25 * (f % 13)) + "\n";
@@ -670,7 +670,7 @@ TEST(AmcReader, TextToldAsReadIsNotReadAgain) {
       told_end = end;
     };
     const auto hooked = Amc(scratch, options);
-    EXPECT_GT(told, size_t{4} << 20);
+    EXPECT_GE(told, size_t{4} << 20);  // up to the last 2 MiB boundary passed (TextTrail)
     EXPECT_EQ(hooked.diagnostics.FormatAll(), plain.diagnostics.FormatAll());
     ASSERT_EQ(hooked.ok(), plain.ok());
     if (!plain.ok()) continue;
