@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // BVH file entry points behind LoadMotion / SaveMotion, and the value-exact BVH -> BVH conversion.
 #include <algorithm>
+#include <atomic>
 #include <charconv>
-#include <mutex>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -13,56 +13,6 @@
 
 namespace mocap::formats {
 namespace {
-
-// Gives back (FileBuffer::Release) the text the parse has read once the hash has read it too;
-// text the parse asks for again (Needed) is restored, and no longer waits to be given back.
-class ReleaseBehind {
- public:
-  ReleaseBehind(const FileBuffer& bytes, size_t hashed) : bytes_(bytes), hashed_(hashed) {}
-  // The parse is through with [begin, end).
-  void Read(size_t begin, size_t end) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    if (end <= hashed_) {
-      bytes_.Release(begin, end - begin);
-    } else {
-      waiting_.emplace_back(begin, end);
-    }
-  }
-  // The parse reads [begin, end) again (BvhParseOptions::text_needed): what waits for the hash
-  // there stays, and what was given back is read from the file.
-  bool Needed(size_t begin, size_t end) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    for (size_t i = 0; i < waiting_.size();) {
-      if (waiting_[i].first < end && waiting_[i].second > begin) {
-        waiting_[i] = waiting_.back();
-        waiting_.pop_back();
-      } else {
-        ++i;
-      }
-    }
-    return bytes_.Restore(begin, end - begin);
-  }
-  // The hash is through with the bytes before `end`.
-  void Hashed(size_t end) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    hashed_ = end;
-    for (size_t i = 0; i < waiting_.size();) {
-      if (waiting_[i].second <= hashed_) {
-        bytes_.Release(waiting_[i].first, waiting_[i].second - waiting_[i].first);
-        waiting_[i] = waiting_.back();
-        waiting_.pop_back();
-      } else {
-        ++i;
-      }
-    }
-  }
-
- private:
-  const FileBuffer& bytes_;
-  std::mutex mutex_;
-  size_t hashed_;
-  std::vector<std::pair<size_t, size_t>> waiting_;
-};
 
 // Reads and parses a .bvh file under the options' byte limit and strictness; with
 // options.hash_source and `sha256`, also the SHA-256 of the bytes read.
@@ -75,18 +25,25 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   const std::optional<FileBuffer> bytes = releasable ? ReadReleasableFileBuffer(path, options.limits.max_bytes, result.diagnostics)
                                                      : ReadFileBuffer(path, options.limits.max_bytes, result.diagnostics);
   if (!bytes) return result;
-  // The hash reads the bytes on another thread while they are parsed (both only read them): text
-  // the parse is through with is given back once the hash is past it too.
+  // The hash reads the bytes on another thread while they are parsed, a window at a time copied
+  // out of the buffer (FileBuffer::CopyOut), or from the file where the parse gave them back
+  // first: the parse gives back its text at once, not after the hash (which, on a busy machine,
+  // had not started before the parse was done, and every byte was held to the end).
   const bool hash = sha256 && options.hash_source;
-  ReleaseBehind release(*bytes, hash ? 0 : bytes->size);
+  std::atomic<bool> hash_failed{false};
   std::jthread hashing;
   if (hash) {
     hashing = std::jthread([&] {
       Sha256 hasher;
-      constexpr size_t kWindow = size_t{4} << 20;
+      constexpr size_t kWindow = size_t{1} << 20;
+      std::vector<char> window(std::min(kWindow, bytes->size));
       for (size_t first = 0; first < bytes->size; first += kWindow) {
-        hasher.Update(bytes->view().substr(first, kWindow));
-        release.Hashed(std::min(bytes->size, first + kWindow));
+        const size_t n = std::min(kWindow, bytes->size - first);
+        if (!bytes->CopyOut(first, n, window.data())) {
+          hash_failed = true;
+          return;
+        }
+        hasher.Update(std::string_view(window.data(), n));
       }
       *sha256 = hasher.FinishHex();
     });
@@ -96,12 +53,16 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   parse_options.limits = options.limits;
   parse_options.rows = options.clip_frames;
   if (bytes->source) {
-    parse_options.text_read = [&](size_t begin, size_t end) { release.Read(begin, end); };
-    parse_options.text_needed = [&](size_t begin, size_t end) { return release.Needed(begin, end); };
+    parse_options.text_read = [&](size_t begin, size_t end) { bytes->Release(begin, end - begin); };
+    parse_options.text_needed = [&](size_t begin, size_t end) { return bytes->Restore(begin, end - begin); };
   }
   ParseResult<BvhDocument> parsed = ParseBvh(bytes->view(), path, parse_options);
   if (hashing.joinable()) hashing.join();
   result.diagnostics.Append(parsed.diagnostics);
+  if (hash_failed) {
+    result.diagnostics.Error(DiagCode::kIo, SourceLocation::File(path), "the file changed while it was read");
+    return result;
+  }
   result.value = std::move(parsed.value);
   return result;
 }

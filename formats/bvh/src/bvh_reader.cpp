@@ -88,7 +88,8 @@ bool IsValidUtf8(std::string_view s) {
 
 // Backs a row buffer's reserved memory a window ahead of its end as rows are appended: one call
 // per window instead of a page fault per 4 KiB page, and not all at once, so that the rows grow
-// as the text behind the parse is given back (TextTrail) rather than beside all of it.
+// as the text behind the parse is given back (TextTrail) rather than beside all of it. A window
+// of 2 MiB (a huge page): 4 MiB ones kept 3 MiB a share backed and unused, on average.
 class RowBacking {
  public:
   void Ahead(std::vector<double>& v) {
@@ -103,7 +104,7 @@ class RowBacking {
   }
 
  private:
-  static constexpr size_t kWindow = (size_t{4} << 20) / sizeof(double);
+  static constexpr size_t kWindow = (size_t{2} << 20) / sizeof(double);
   double* data_ = nullptr;
   size_t backed_ = 0;
 };
@@ -1107,6 +1108,10 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
         if (!first_only) backing.Ahead(out);
       };
       part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
+      // The share's last part of a window too, or every share would hold up to a window of text
+      // to the end of the parse. Not past the next share's start, where a share that ends on
+      // blank lines stops reading.
+      trail.Finish(static_cast<size_t>(std::min(part.stop, starts[i + 1]) - text_.data()));
     } catch (...) {  // out of memory in a worker: rethrown on the caller, as on one thread
       part.failure = std::current_exception();
     }

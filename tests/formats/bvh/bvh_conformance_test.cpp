@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "first_frame_load.h"
+#include "mocap/base/file_io.h"
+#include "mocap/base/sha256.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/local_to_model_job.h"
 #include "test_data.h"
@@ -340,6 +342,45 @@ TEST(BvhIo, FirstFrameLoadMatchesTheWholeLoad) {
     if (!whole.ok() || !first.ok()) continue;
     EXPECT_EQ(first.value->motion.clip.frame_count, std::min<int64_t>(whole.value->motion.clip.frame_count, 1));
   }
+}
+
+// A file large enough to be given back as it is parsed (kReleasableFileBytes and more), read on
+// every core: its hash is the SHA-256 of its bytes though the parse gives the text back before
+// the hash has read it (the hash reads those parts from the file), and the motion is the one
+// parsed from the bytes in memory.
+TEST(BvhIo, HashOfAFileGivenBackAsItIsParsed) {
+  const fs::path dir = test::TempDir("bvh_io_release_hash");
+  std::string text =
+      "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "\tJOINT Chest\n\t{\n\t\tOFFSET 0 5 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 3 0\n\t\t}\n\t}\n}\nMOTION\n";
+  std::string rows;
+  uint32_t state = 12345;
+  int frames = 0;
+  while (rows.size() < static_cast<size_t>(kReleasableFileBytes) + (size_t{3} << 20)) {
+    for (int k = 0; k < 9; ++k) {
+      state = state * 1664525u + 1013904223u;
+      rows += std::to_string(static_cast<int>(state >> 12) % 36000 / 100.0 - 180.0).substr(0, 8);
+      rows += k < 8 ? ' ' : '\n';
+    }
+    ++frames;
+  }
+  text += "Frames: " + std::to_string(frames) + "\nFrame Time: 0.0083333\n" + rows;
+  const fs::path path = dir / "large.bvh";
+  Diagnostics written;
+  ASSERT_TRUE(WriteFileBytes(path.string(), text, written)) << written.FormatAll();
+  LoadOptions load;
+  load.hash_source = true;
+  const ParseResult<LoadedMotion> loaded = LoadBvhFile(path.string(), load);
+  ASSERT_TRUE(loaded.ok()) << loaded.diagnostics.FormatAll();
+  EXPECT_EQ(loaded.value->source.sha256, Sha256Hex(text));
+  const ParseResult<BvhDocument> in_memory = ParseBvh(text, "large.bvh", BvhParseOptions{});
+  ASSERT_TRUE(in_memory.ok());
+  ParseResult<Motion> expected = ToCanonical(*in_memory.value, "large.bvh");
+  ASSERT_TRUE(expected.ok());
+  EXPECT_EQ(loaded.value->motion.clip.frame_count, frames);
+  EXPECT_EQ(MaxFkDifference(loaded.value->motion, *expected.value), 0.0);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -56,8 +56,9 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
 // gives each part back once read (FileBuffer::Release), restoring a part in the rare case that
 // it reads it again (Restore): the bytes and what is parsed from them are then not both in
 // memory whole. Regular files of at least kReleasableFileBytes; anything else as ReadFileBuffer
-// (not releasable).
-inline constexpr uint64_t kReleasableFileBytes = uint64_t{16} << 20;
+// (not releasable). 4 MiB: from about 10 MB, a BVH's text beside its rows (as many bytes again,
+// or more) is more than the memory bound of `convert` allows (1.5x the input and 16 MiB).
+inline constexpr uint64_t kReleasableFileBytes = uint64_t{4} << 20;
 std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
 
 // The text behind a reader, told to `told(begin, end)` for a parser whose caller gives that
