@@ -135,11 +135,15 @@ void FileBuffer::Release(size_t offset, size_t length) const {
 
 namespace {
 
-// The file behind `source` is as it was read: its size and modification time.
+// The file behind `source` is as it was read: the same file (device and inode), size,
+// modification time and status-change time (which no one can set back).
 bool Unchanged(const FileBuffer::Source& source) {
   struct stat now {};
-  return ::fstat(source.fd, &now) == 0 && now.st_size == source.read_as.st_size &&
-         now.st_mtim.tv_sec == source.read_as.st_mtim.tv_sec && now.st_mtim.tv_nsec == source.read_as.st_mtim.tv_nsec;
+  const struct stat& then = source.read_as;
+  return ::fstat(source.fd, &now) == 0 && now.st_dev == then.st_dev && now.st_ino == then.st_ino &&
+         now.st_size == then.st_size && now.st_mtim.tv_sec == then.st_mtim.tv_sec &&
+         now.st_mtim.tv_nsec == then.st_mtim.tv_nsec && now.st_ctim.tv_sec == then.st_ctim.tv_sec &&
+         now.st_ctim.tv_nsec == then.st_ctim.tv_nsec;
 }
 
 }  // namespace
@@ -150,26 +154,31 @@ bool FileBuffer::CopyOut(size_t offset, size_t length, char* out) const {
     std::memcpy(out, bytes.get() + offset, length);
     return true;
   }
-  // Under the lock, so that no part is given back while it is copied. The parts given back are
-  // read from the file, never from the buffer: reading them there would bring their pages back.
-  const std::lock_guard<std::mutex> lock(source->mutex);
+  // The bytes in memory are copied under the lock, so that none is given back meanwhile; the
+  // parts given back are read from the file after it (never from the buffer: that would bring
+  // their pages back), without holding up the parse's next Release.
   std::vector<std::pair<size_t, size_t>> released;
-  for (const auto& [begin, end] : source->released) {
-    const size_t from = std::max(begin, offset), to = std::min(end, offset + length);
-    if (from < to) released.emplace_back(from, to);
+  {
+    const std::lock_guard<std::mutex> lock(source->mutex);
+    for (const auto& [begin, end] : source->released) {
+      const size_t from = std::max(begin, offset), to = std::min(end, offset + length);
+      if (from < to) released.emplace_back(from, to);
+    }
+    std::sort(released.begin(), released.end());
+    size_t at = offset;
+    for (const auto& [from, to] : released) {
+      if (from > at) std::memcpy(out + (at - offset), bytes.get() + at, from - at);
+      at = std::max(at, to);
+    }
+    if (offset + length > at) std::memcpy(out + (at - offset), bytes.get() + at, offset + length - at);
   }
-  std::sort(released.begin(), released.end());
   bool ok = true;
   size_t at = offset;
   for (const auto& [from, to] : released) {
-    if (from > at) std::memcpy(out + (at - offset), bytes.get() + at, from - at);
-    if (to > at) {
-      const size_t start = std::max(from, at);
-      ok = ok && ReadAt(source->fd, out + (start - offset), to - start, start);
-      at = to;
-    }
+    const size_t start = std::max(from, at);
+    if (to > start) ok = ok && ReadAt(source->fd, out + (start - offset), to - start, start);
+    at = std::max(at, to);
   }
-  if (offset + length > at) std::memcpy(out + (at - offset), bytes.get() + at, offset + length - at);
   return ok && (released.empty() || Unchanged(*source));
 }
 
@@ -177,7 +186,7 @@ bool FileBuffer::Restore(size_t offset, size_t length) const {
   if (!source) return true;
   const std::lock_guard<std::mutex> lock(source->mutex);
   std::vector<std::pair<size_t, size_t>>& released = source->released;
-  bool ok = true;
+  bool ok = true, read = false;
   for (size_t i = 0; i < released.size();) {
     const auto [begin, end] = released[i];
     if (end <= offset || begin >= offset + length) {
@@ -187,8 +196,9 @@ bool FileBuffer::Restore(size_t offset, size_t length) const {
     ok = ReadAt(source->fd, bytes.get() + begin, end - begin, begin) && ok;
     released[i] = released.back();
     released.pop_back();
+    read = true;
   }
-  return ok;
+  return ok && (!read || Unchanged(*source));
 }
 
 std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {

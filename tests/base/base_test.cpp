@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include <unistd.h>
+
 #include "mocap/base/diagnostics.h"
 #include "mocap/base/file_io.h"
 #include "mocap/base/sha256.h"
@@ -175,27 +177,48 @@ TEST(FileIo, ReleasedBytesAreRestoredFromTheFile) {
 TEST(FileIo, CopyOutReadsGivenBackBytesFromTheFile) {
   const std::filesystem::path dir = test::TempDir("base_file_copy_out");
   const std::string path = (dir / "big.bin").string();
-  std::string content(static_cast<size_t>(kReleasableFileBytes) + 54321, '\0');
+  // 8 MiB at least: the ranges below reach past 6 MiB.
+  std::string content(static_cast<size_t>(std::max<uint64_t>(kReleasableFileBytes, uint64_t{8} << 20)) + 54321, '\0');
   for (size_t i = 0; i < content.size(); ++i) content[i] = static_cast<char>('a' + (i * 7919) % 26);
   Diagnostics d;
   ASSERT_TRUE(WriteFileBytes(path, content, d));
   const auto buffer = ReadReleasableFileBuffer(path, uint64_t{1} << 30, d);
   ASSERT_TRUE(buffer && buffer->source);
   EXPECT_EQ(reinterpret_cast<uintptr_t>(buffer->bytes.get()) % (uintptr_t{2} << 20), 0u);
+  const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
   buffer->Release(5000, size_t{1} << 20);
   buffer->Release(size_t{3} << 20, size_t{2} << 20);
+  buffer->Release(size_t{4} << 20, size_t{2} << 20);  // overlapping the one before
+  buffer->Release(size_t{3} << 20, size_t{2} << 20);  // and the same again
   std::string out(content.size(), '\0');
-  for (const auto& [offset, length] : std::vector<std::pair<size_t, size_t>>{
-           {0, content.size()}, {0, 4096}, {4096, 8192}, {(size_t{1} << 20) - 3, 10000}, {(size_t{3} << 20) + 1, 77}, {content.size() - 1, 1}, {7, 0}}) {
+  const auto copies_match = [&](size_t offset, size_t length) {
     std::fill(out.begin(), out.end(), '\0');
     ASSERT_TRUE(buffer->CopyOut(offset, length, out.data())) << offset << "+" << length;
     EXPECT_EQ(out.substr(0, length), content.substr(offset, length)) << offset << "+" << length;
+  };
+  for (const auto& [offset, length] : std::vector<std::pair<size_t, size_t>>{{0, content.size()},
+                                                                             {0, page},
+                                                                             {page, 2 * page},
+                                                                             {(size_t{1} << 20) - 3, 10000},
+                                                                             {(size_t{3} << 20) + 1, 77},
+                                                                             {(size_t{5} << 20) - 9, 20},
+                                                                             {content.size() - 1, 1},
+                                                                             {7, 0}}) {
+    copies_match(offset, length);
   }
-  EXPECT_EQ(buffer->view()[8192], '\0');              // still given back: not restored
+  EXPECT_EQ(buffer->view()[2 * page], '\0');  // still given back: not restored
   EXPECT_EQ(buffer->view()[(size_t{3} << 20) + 5], '\0');
+  // Restored in part, then given back again, then all of it: still the file's bytes throughout.
+  EXPECT_TRUE(buffer->Restore(size_t{3} << 20, 1));
+  buffer->Release(size_t{3} << 20, size_t{1} << 20);
+  copies_match(0, content.size());
+  buffer->Release(page, content.size() - page);  // all but the first page
+  copies_match(0, content.size());
+  EXPECT_EQ(Sha256Hex(std::string_view(out.data(), content.size())), Sha256Hex(content));
+  EXPECT_EQ(buffer->view()[page], '\0');
   EXPECT_FALSE(buffer->CopyOut(content.size() - 10, 11, out.data()));  // past the end
-  // The file rewritten (same size, another time): the bytes in memory still copy; those that
-  // would come from the file do not.
+  // The file rewritten (same size, another time): the bytes in memory (the first page) still
+  // copy; those that would come from the file do not.
   std::string changed = content;
   changed[8192] = '#';
   const auto written = std::filesystem::last_write_time(path);
@@ -209,14 +232,16 @@ TEST(FileIo, CopyOutReadsGivenBackBytesFromTheFile) {
   // Its time set apart from the one it was read at: file times are coarse, and a write within
   // the same tick would keep it.
   std::filesystem::last_write_time(path, written - std::chrono::hours(1));
-  EXPECT_TRUE(buffer->CopyOut(0, 4096, out.data()));
-  EXPECT_EQ(out.substr(0, 4096), content.substr(0, 4096));
-  EXPECT_FALSE(buffer->CopyOut(0, 10000, out.data()));
+  EXPECT_TRUE(buffer->CopyOut(0, page, out.data()));
+  EXPECT_EQ(out.substr(0, page), content.substr(0, page));
+  EXPECT_FALSE(buffer->CopyOut(0, 4 * page, out.data()));
+  EXPECT_FALSE(buffer->Restore(0, 4 * page));  // nor is it read back into the buffer
   // Not releasable: a copy of the bytes.
   const auto plain = ReadFileBuffer(path, uint64_t{1} << 30, d);
   ASSERT_TRUE(plain && !plain->source);
   ASSERT_TRUE(plain->CopyOut(8000, 400, out.data()));
   EXPECT_EQ(out.substr(0, 400), changed.substr(8000, 400));
+  EXPECT_EQ(out[8192 - 8000], '#');
   EXPECT_FALSE(d.HasErrors());
   std::filesystem::remove_all(dir);
 }
@@ -239,6 +264,15 @@ TEST(FileIo, TextTrailTellsUpToEachHugePageBoundary) {
   trail.Finish(9 * kMiB + 777);  // nothing more
   trail.Advance(9 * kMiB + 777);
   EXPECT_EQ(told.size(), 5u);
+  // On a boundary exactly, and past several at once: one part, up to the last boundary passed.
+  told.clear();
+  TextTrail jumps(tell, 0);
+  jumps.Advance(2 * kMiB);
+  jumps.Advance(2 * kMiB);
+  jumps.Advance(9 * kMiB);
+  ASSERT_EQ(told.size(), 2u);
+  EXPECT_EQ(told[0], std::make_pair(size_t{0}, 2 * kMiB));
+  EXPECT_EQ(told[1], std::make_pair(2 * kMiB, 8 * kMiB));
   const std::function<void(size_t, size_t)> none;
   TextTrail quiet(none, 0);  // no one to tell: nothing happens
   quiet.Advance(5 * kMiB);

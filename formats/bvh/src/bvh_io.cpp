@@ -33,12 +33,13 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   std::atomic<bool> hash_failed{false};
   std::jthread hashing;
   if (hash) {
-    hashing = std::jthread([&] {
+    constexpr size_t kWindow = size_t{1} << 20;
+    std::vector<char> window(std::min(kWindow, bytes->size));  // here: out of memory throws on this thread
+    hashing = std::jthread([&, window = std::move(window)](std::stop_token stop) mutable {
       Sha256 hasher;
-      constexpr size_t kWindow = size_t{1} << 20;
-      std::vector<char> window(std::min(kWindow, bytes->size));
       for (size_t first = 0; first < bytes->size; first += kWindow) {
         const size_t n = std::min(kWindow, bytes->size - first);
+        if (stop.stop_requested()) return;  // the parse failed: no hash is wanted
         if (!bytes->CopyOut(first, n, window.data())) {
           hash_failed = true;
           return;
@@ -57,10 +58,14 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
     parse_options.text_needed = [&](size_t begin, size_t end) { return bytes->Restore(begin, end - begin); };
   }
   ParseResult<BvhDocument> parsed = ParseBvh(bytes->view(), path, parse_options);
-  if (hashing.joinable()) hashing.join();
+  if (hashing.joinable()) {
+    if (!parsed.ok()) hashing.request_stop();
+    hashing.join();
+  }
   result.diagnostics.Append(parsed.diagnostics);
-  if (hash_failed) {
-    result.diagnostics.Error(DiagCode::kIo, SourceLocation::File(path), "the file changed while it was read");
+  if (hash_failed && parsed.ok()) {
+    result.diagnostics.Error(DiagCode::kIo, SourceLocation::File(path),
+                             "the file could not be read again for its hash, or changed while it was read");
     return result;
   }
   result.value = std::move(parsed.value);

@@ -1098,20 +1098,22 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
       };
       TextTrail trail(options_.text_read, static_cast<size_t>(starts[i] - text_.data()));
       size_t at = static_cast<size_t>(starts[i] - text_.data());
+      // Nothing is told past the next share's start: a share that ends on blank lines reads on
+      // into the next one's, which may not have read them yet.
+      const size_t share_end = static_cast<size_t>(starts[i + 1] - text_.data());
       RowBacking backing;
       if (!first_only) backing.Ahead(out);
       auto on_read = [&](size_t bytes) {
         const size_t now = done.fetch_add(bytes) + bytes;
         if (i == 0) progress.Update(static_cast<int64_t>(now));  // a stage belongs to its thread
         at += bytes;
-        trail.Advance(at);
+        trail.Advance(std::min(at, share_end));
         if (!first_only) backing.Ahead(out);
       };
       part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
       // The share's last part of a window too, or every share would hold up to a window of text
-      // to the end of the parse. Not past the next share's start, where a share that ends on
-      // blank lines stops reading.
-      trail.Finish(static_cast<size_t>(std::min(part.stop, starts[i + 1]) - text_.data()));
+      // to the end of the parse.
+      trail.Finish(std::min(static_cast<size_t>(part.stop - text_.data()), share_end));
     } catch (...) {  // out of memory in a worker: rethrown on the caller, as on one thread
       part.failure = std::current_exception();
     }

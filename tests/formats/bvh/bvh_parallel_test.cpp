@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -217,27 +218,38 @@ TEST(BvhParallel, TextGivenBackIsAskedForBeforeItIsReadAgain) {
       {"bad row late in the first share", Document(Lines(0, kMany / 2 - 10) + "1 2 x\n" + Lines(kMany / 2 - 9, kMany))},
       {"bad row at the end", Document(Lines(0, kMany - 3) + "1 2 3 4 5 6 7 8 9 10\n" + Lines(kMany - 2, kMany))},
       {"leading plus late in the first share", Document(Lines(0, kMany / 2 - 10) + "+1 2 3 4 5 6 7 8 9\n" + Lines(kMany / 2 - 9, kMany), kMany + 1)},
+      // 3 MiB of blank lines around the cut: the first share reads through them to its end, the
+      // second starts inside them; neither tells text the other may still read.
+      {"blank lines across the cut", Document(Lines(0, kMany / 2) + std::string(size_t{3} << 20, '\n') + Lines(kMany / 2, kMany))},
   };
   for (const auto& c : cases) {
     for (int threads : {1, 2}) {
       SCOPED_TRACE(std::string(c.what) + ", " + std::to_string(threads) + " threads");
       const auto plain = ParseWith(c.text, threads);
       std::string text = c.text;
-      size_t told = 0;
+      size_t told = 0, restored = 0;
+      std::vector<char> given_back(text.size(), 0);
+      std::mutex mutex;  // the hooks are called from every share's thread
       BvhParseOptions options;
       options.threads = threads;
       options.text_read = [&](size_t begin, size_t end) {
+        const std::lock_guard<std::mutex> lock(mutex);
         ASSERT_LE(end, text.size());
         std::memset(text.data() + begin, '#', end - begin);
+        std::fill(given_back.begin() + static_cast<ptrdiff_t>(begin), given_back.begin() + static_cast<ptrdiff_t>(end), 1);
         told += end - begin;
       };
       options.text_needed = [&](size_t begin, size_t end) {
+        const std::lock_guard<std::mutex> lock(mutex);
         end = std::min(end, text.size());
+        for (size_t i = begin; i < end; ++i) restored += given_back[i] != 0 ? 1 : 0;
         if (begin < end) std::memcpy(text.data() + begin, c.text.data() + begin, end - begin);
         return true;
       };
       const auto hooked = ParseBvh(text, "t.bvh", options);
       EXPECT_GT(told, size_t{4} << 20);
+      // A clean file's text is never asked for again once told.
+      if (hooked.diagnostics.empty()) EXPECT_EQ(restored, 0u);
       EXPECT_EQ(hooked.diagnostics.FormatAll(), plain.diagnostics.FormatAll());
       ASSERT_EQ(hooked.ok(), plain.ok());
       if (plain.ok()) {
