@@ -14,6 +14,10 @@
 namespace mocap::formats {
 namespace {
 
+// The hash's window (at namespace scope: a local constant would be captured by reference by the
+// hash thread, and go out of scope before it).
+constexpr size_t kHashWindow = size_t{1} << 20;
+
 // Reads and parses a .bvh file under the options' byte limit and strictness; with
 // options.hash_source and `sha256`, also the SHA-256 of the bytes read.
 ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOptions& options,
@@ -33,12 +37,11 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   std::atomic<bool> hash_failed{false};
   std::jthread hashing;
   if (hash) {
-    constexpr size_t kWindow = size_t{1} << 20;
-    std::vector<char> window(std::min(kWindow, bytes->size));  // here: out of memory throws on this thread
+    std::vector<char> window(std::min(kHashWindow, bytes->size));  // here: out of memory throws on this thread
     hashing = std::jthread([&, window = std::move(window)](std::stop_token stop) mutable {
       Sha256 hasher;
-      for (size_t first = 0; first < bytes->size; first += kWindow) {
-        const size_t n = std::min(kWindow, bytes->size - first);
+      for (size_t first = 0; first < bytes->size; first += kHashWindow) {
+        const size_t n = std::min(kHashWindow, bytes->size - first);
         if (stop.stop_requested()) return;  // the parse failed: no hash is wanted
         if (!bytes->CopyOut(first, n, window.data())) {
           hash_failed = true;
