@@ -70,7 +70,7 @@ FileBuffer AllocateFileBuffer(size_t size) {
   const size_t length = size + 1;
   // From a 2 MiB boundary, so that the buffer's huge pages are its own 2 MiB parts (TextTrail
   // gives back whole ones): mapped 2 MiB longer and the ends cut off.
-  constexpr size_t kHugePage = size_t{2} << 20;
+  constexpr size_t kHugePage = kHugePageBytes;
   static const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
   const size_t mapped = (length + page - 1) / page * page;
   const size_t reach = mapped >= kHugePage ? mapped + kHugePage : mapped;
@@ -164,21 +164,26 @@ bool FileBuffer::CopyOut(size_t offset, size_t length, char* out) const {
       const size_t from = std::max(begin, offset), to = std::min(end, offset + length);
       if (from < to) released.emplace_back(from, to);
     }
+    // Sorted and merged (releases may overlap or repeat): disjoint, in order.
     std::sort(released.begin(), released.end());
+    size_t merged = 0;
+    for (const auto& range : released) {
+      if (merged > 0 && range.first <= released[merged - 1].second) {
+        released[merged - 1].second = std::max(released[merged - 1].second, range.second);
+      } else {
+        released[merged++] = range;
+      }
+    }
+    released.resize(merged);
     size_t at = offset;
     for (const auto& [from, to] : released) {
-      if (from > at) std::memcpy(out + (at - offset), bytes.get() + at, from - at);
-      at = std::max(at, to);
+      std::memcpy(out + (at - offset), bytes.get() + at, from - at);
+      at = to;
     }
-    if (offset + length > at) std::memcpy(out + (at - offset), bytes.get() + at, offset + length - at);
+    std::memcpy(out + (at - offset), bytes.get() + at, offset + length - at);
   }
   bool ok = true;
-  size_t at = offset;
-  for (const auto& [from, to] : released) {
-    const size_t start = std::max(from, at);
-    if (to > start) ok = ok && ReadAt(source->fd, out + (start - offset), to - start, start);
-    at = std::max(at, to);
-  }
+  for (const auto& [from, to] : released) ok = ok && ReadAt(source->fd, out + (from - offset), to - from, from);
   return ok && (released.empty() || Unchanged(*source));
 }
 

@@ -367,7 +367,7 @@ class RowRelease {
   }
 
  private:
-  static constexpr uintptr_t kWindow = uintptr_t{2} << 20;
+  static constexpr uintptr_t kWindow = kHugePageBytes;
   // Bytes of [b, e) in window w.
   size_t Overlap(size_t w, uintptr_t b, uintptr_t e) const {
     const uintptr_t from = std::max(b, (first_window_ + w) * kWindow);

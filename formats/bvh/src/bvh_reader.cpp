@@ -104,7 +104,7 @@ class RowBacking {
   }
 
  private:
-  static constexpr size_t kWindow = (size_t{2} << 20) / sizeof(double);
+  static constexpr size_t kWindow = kHugePageBytes / sizeof(double);
   double* data_ = nullptr;
   size_t backed_ = 0;
 };

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "mocap/base/diagnostics.h"
+#include "mocap/base/huge_pages.h"
 
 namespace mocap {
 
@@ -36,13 +37,13 @@ struct FileBuffer {
   // [offset, offset + length), whose bytes read as zeros until restored. Safe on several threads.
   void Release(size_t offset, size_t length) const;
   // Reads back from the file whatever of [offset, offset + length) was given back. False when the
-  // file no longer gives those bytes (it was cut short, or a read failed); true for a buffer that
-  // is not releasable.
+  // file no longer gives those bytes (it was cut short, a read failed, or it changed since it was
+  // read, as CopyOut tells); true for a buffer that is not releasable.
   bool Restore(size_t offset, size_t length) const;
   // Copies [offset, offset + length) (within the size) to `out`: the bytes in memory, or from the
   // file where they were given back, so that a second reader (a hash) needs no part of the buffer
   // kept for it. False when the file no longer gives those bytes or has changed since it was
-  // read (its size or modification time).
+  // read (another file there, or its size, modification or status-change time), as for Restore.
   bool CopyOut(size_t offset, size_t length, char* out) const;
 };
 // ReadFileBytes into a FileBuffer, read straight into place (no zero-fill pass, no copy through
@@ -88,7 +89,7 @@ class TextTrail {
   }
 
  private:
-  static constexpr size_t kHugePage = size_t{2} << 20;
+  static constexpr size_t kHugePage = kHugePageBytes;
   const std::function<void(size_t, size_t)>& told_;
   size_t begin_;
 };

@@ -6,6 +6,9 @@
 
 namespace mocap {
 
+// The size of a huge page (x86-64's 2 MiB), which the hints below work in.
+inline constexpr size_t kHugePageBytes = size_t{2} << 20;
+
 // Asks the kernel to back the whole 2 MiB pages inside [data, data + bytes) with huge pages
 // (madvise MADV_HUGEPAGE on Linux; a hint: nothing changes where transparent huge pages are
 // off, or for a range without a whole huge page). Touching fresh memory costs a page fault per
