@@ -670,7 +670,10 @@ TEST(AmcReader, TextToldAsReadIsNotReadAgain) {
       told_end = end;
     };
     const auto hooked = Amc(scratch, options);
-    EXPECT_GE(told, size_t{4} << 20);  // up to the last 2 MiB boundary passed (TextTrail)
+    // Up to the last 2 MiB boundary passed (TextTrail): the last lines start between 4 and 6 MiB.
+    ASSERT_GT(text->size(), size_t{4} << 20);
+    ASSERT_LT(text->size(), size_t{6} << 20);
+    EXPECT_EQ(told, size_t{4} << 20);
     EXPECT_EQ(hooked.diagnostics.FormatAll(), plain.diagnostics.FormatAll());
     ASSERT_EQ(hooked.ok(), plain.ok());
     if (!plain.ok()) continue;
