@@ -16,6 +16,7 @@
 #include "mocap/base/huge_pages.h"
 #include "mocap/base/number_text.h"
 #include "mocap/base/progress.h"
+#include "mocap/base/vector_clones.h"
 #include "bvh_internal.h"
 #include "mocap/formats/bvh.h"
 #include "mocap/skeleton/transform.h"
@@ -114,6 +115,18 @@ bool BuildSkeleton(const BvhDocument& doc, std::string_view file_name, Skeleton&
 // Per channel, the first frame of the rows whose value's magnitude exceeds kBvhHugeValue (-1:
 // none) and that value, as ParseBvh notes them for a document of the first row alone. The rows
 // are scanned on `threads` workers in ranges; per channel the earliest range's find is kept.
+// The first row in [begin, end) of `rows` (cc values each) with a value whose magnitude exceeds
+// kBvhHugeValue, else `end`: one vectorizable test per row (rows with huge values are rare).
+MOCAP_VECTOR_CLONES size_t FirstHugeRow(const double* rows, size_t cc, size_t begin, size_t end) {
+  for (size_t f = begin; f < end; ++f) {
+    const double* const row = rows + f * cc;
+    bool any = false;
+    for (size_t k = 0; k < cc; ++k) any |= std::abs(row[k]) > kBvhHugeValue;
+    if (any) return f;
+  }
+  return end;
+}
+
 void NoteHugeRows(const BvhDocument& doc, int threads, std::vector<int64_t>& noted_frame, std::vector<double>& noted_value) {
   const size_t cc = doc.channel_count;
   noted_frame.assign(cc, -1);
@@ -122,11 +135,11 @@ void NoteHugeRows(const BvhDocument& doc, int threads, std::vector<int64_t>& not
   skin::ParallelRanges(static_cast<size_t>(doc.frame_count), threads, 512, [&](size_t begin, size_t end) {
     std::vector<int64_t> frame(cc, -1);
     std::vector<double> value(cc, 0.0);
-    for (size_t f = begin; f < end; ++f) {
-      const std::span<const double> row = std::span<const double>(doc.motion).subspan(f * cc, cc);
-      bool any = false;  // one vectorizable test per row first: rows with huge values are rare
-      for (double v : row) any |= std::abs(v) > kBvhHugeValue;
-      if (any) NoteHugeValues(row, static_cast<int64_t>(f), frame, value);
+    for (size_t f = begin; f < end;) {
+      f = FirstHugeRow(doc.motion.data(), cc, f, end);
+      if (f == end) break;
+      NoteHugeValues(std::span<const double>(doc.motion).subspan(f * cc, cc), static_cast<int64_t>(f), frame, value);
+      ++f;
     }
     const std::lock_guard<std::mutex> lock(merge);
     for (size_t k = 0; k < cc; ++k) {
@@ -196,7 +209,7 @@ std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& pl
 // q = q * (rotation about `axis` by the angle whose half has sine s[f] and cosine c[f]), with
 // the zero terms of the Hamilton product dropped, for the `frames` rotations q = (x[f], y[f],
 // z[f], w[f]) held as structure of arrays, so that the frames loop vectorizes.
-void MultiplyByAxisRotations(size_t frames, int axis, const double* __restrict s, const double* __restrict c,
+[[gnu::always_inline]] inline void MultiplyByAxisRotations(size_t frames, int axis, const double* __restrict s, const double* __restrict c,
                              double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict w) {
   switch (axis) {
     case 0:
@@ -232,7 +245,7 @@ void MultiplyByAxisRotations(size_t frames, int axis, const double* __restrict s
 // `channels` lists a row's rotation channels in the order they are composed (PlannedRotationChannels);
 // `scratch` holds the angles, their sines and cosines, the rotations and their squared norms
 // (reused by the caller across calls).
-void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const std::vector<ChannelPlan>& plans,
+MOCAP_VECTOR_CLONES void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const std::vector<ChannelPlan>& plans,
                  std::span<const uint32_t> channels, std::vector<double>& scratch,
                  Clip& clip) {
   const size_t joint_count = doc.joints.size();
