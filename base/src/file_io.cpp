@@ -2,6 +2,7 @@
 #include "mocap/base/file_io.h"
 
 #include "mocap/base/atomic_output.h"
+#include "mocap/base/cores.h"
 #include "mocap/base/huge_pages.h"
 
 #include <algorithm>
@@ -11,6 +12,8 @@
 #include <filesystem>
 #include <mutex>
 #include <new>
+#include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -64,8 +67,8 @@ std::optional<std::string> ReadFileBytes(const std::string& path, uint64_t max_b
 
 namespace {
 
-// `size` + 1 bytes of anonymous memory, in huge pages where the kernel gives them; throws
-// std::bad_alloc as `new` does.
+// `size` + 1 bytes of anonymous memory, in huge pages where the kernel gives them, not yet backed
+// (the reader backs each part as it reads it: ReadWhole); throws std::bad_alloc as `new` does.
 FileBuffer AllocateFileBuffer(size_t size) {
   const size_t length = size + 1;
   // From a 2 MiB boundary, so that the buffer's huge pages are its own 2 MiB parts (TextTrail
@@ -83,7 +86,6 @@ FileBuffer AllocateFileBuffer(size_t size) {
     if (start + reach > p + mapped) ::munmap(p + mapped, static_cast<size_t>(start + reach - (p + mapped)));
   }
   AdviseHugePages(p, length);
-  PopulateForWriting(p, length);
   FileBuffer out;
   out.bytes = std::unique_ptr<char, FileBuffer::Unmap>(static_cast<char*>(p), FileBuffer::Unmap{length});
   return out;
@@ -118,6 +120,45 @@ bool ReadAt(int fd, char* out, size_t length, size_t offset) {
     offset += static_cast<size_t>(n);
   }
   return true;
+}
+
+// Files from this size are read in parts on several threads (ReadWhole).
+constexpr size_t kPartedReadBytes = size_t{8} << 20;
+
+// Reads the `size` bytes of `fd` from its start into the fresh FileBuffer memory `out`; false
+// on a read error or an early end. Each part is backed (PopulateForWriting) and read by its
+// own thread, on as many cores as the process may use, in parts of whole huge pages of at least
+// 4 MiB: backing fresh memory is the kernel zeroing it and, in a VM, often the host handing
+// the pages back, which runs no faster than one core's share when done on one (a 56 MB file's
+// pages took 2.6 ms just after another process freed them, 60-90 ms once the host had them
+// back, 45 ms on two threads; the copy of the bytes, 13 ms, halves too). Threads that cannot
+// be started leave their part to the caller.
+bool ReadWhole(int fd, char* out, size_t size) {
+  const size_t parts = std::min<size_t>(size >= kPartedReadBytes ? size / (kPartedReadBytes / 2) : 1,
+                                        static_cast<size_t>(UsableCores()));
+  if (parts <= 1) {
+    PopulateForWriting(out, size);
+    return ReadAt(fd, out, size, 0);
+  }
+  const size_t per = ((size + parts - 1) / parts + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
+  auto read_part = [fd, out, size, per](size_t k) {
+    const size_t begin = std::min(size, k * per), end = std::min(size, begin + per);
+    PopulateForWriting(out + begin, end - begin);
+    return ReadAt(fd, out + begin, end - begin, begin);
+  };
+  std::vector<std::thread> threads;
+  std::vector<char> ok(parts, 0);
+  size_t started = 1;
+  try {
+    threads.reserve(parts - 1);
+    for (; started < parts; ++started) threads.emplace_back([&ok, &read_part, started] { ok[started] = read_part(started); });
+  } catch (const std::system_error&) {  // no more threads: the rest on this one
+  }
+  bool all = read_part(0);
+  for (size_t k = started; k < parts; ++k) all = read_part(k) && all;
+  for (std::thread& t : threads) t.join();
+  for (size_t k = 1; k < started; ++k) all = all && ok[k] != 0;
+  return all;
 }
 
 }  // namespace
@@ -218,7 +259,7 @@ std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint
       FileBuffer out = AllocateFileBuffer(size);
       char probe = 0;
       // Whole, and nothing after it (a file that grows while read is read as ReadFileBuffer does).
-      if (ReadAt(fd, out.bytes.get(), size, 0) && ::pread(fd, &probe, 1, static_cast<off_t>(size)) == 0) {
+      if (ReadWhole(fd, out.bytes.get(), size) && ::pread(fd, &probe, 1, static_cast<off_t>(size)) == 0) {
         out.size = size;  // the mapping's zero pages hold the NUL
         source->read_as = st;
         out.source = std::move(source);
@@ -234,13 +275,16 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
   const bool regular = std::filesystem::is_regular_file(path, ec);
   const uint64_t size = regular ? std::filesystem::file_size(path, ec) : 0;
   if (regular && !ec && size > 0 && size <= max_bytes) {
-    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
       FileBuffer out = AllocateFileBuffer(static_cast<size_t>(size));
-      const size_t n = std::fread(out.bytes.get(), 1, static_cast<size_t>(size), f);
-      const bool complete = n == size && std::fgetc(f) == EOF && !std::ferror(f);
-      std::fclose(f);
+      char probe = 0;
+      // Whole, and nothing after it (a file that grows while read is read as ReadFileBytes does).
+      const bool complete = ReadWhole(fd, out.bytes.get(), static_cast<size_t>(size)) &&
+                            ::pread(fd, &probe, 1, static_cast<off_t>(size)) == 0;
+      ::close(fd);
       if (complete) {
-        out.size = n;  // the mapping's zero pages hold the NUL
+        out.size = static_cast<size_t>(size);  // the mapping's zero pages hold the NUL
         return out;
       }
     }
@@ -248,6 +292,7 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
   std::optional<std::string> bytes = ReadFileBytes(path, max_bytes, diagnostics);
   if (!bytes) return std::nullopt;
   FileBuffer out = AllocateFileBuffer(bytes->size());
+  PopulateForWriting(out.bytes.get(), bytes->size());
   std::memcpy(out.bytes.get(), bytes->data(), bytes->size());
   out.size = bytes->size();
   return out;

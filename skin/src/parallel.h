@@ -7,9 +7,7 @@
 #include <thread>
 #include <vector>
 
-#if defined(__linux__)
-#include <sched.h>
-#endif
+#include "mocap/base/cores.h"
 
 #ifdef MOCAP_HAVE_TBB
 #include <tbb/blocked_range.h>
@@ -35,20 +33,7 @@ inline tbb::task_arena& ArenaFor(int threads) {
 }
 #endif
 
-// The cores this process may run on: its CPU affinity where the system tells it (taskset, a
-// container's cpuset), else the hardware's count; at least 1. Asked each time: the mask can
-// change while the process runs.
-inline int UsableCores() {
-#if defined(__linux__)
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (::sched_getaffinity(0, sizeof set, &set) == 0) {  // fails past 1024 CPUs: the count below
-    if (const int n = CPU_COUNT(&set); n > 0) return n;
-  }
-#endif
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : static_cast<int>(hw);
-}
+using mocap::UsableCores;
 
 inline int ResolveThreads(int requested) { return requested > 0 ? requested : UsableCores(); }
 

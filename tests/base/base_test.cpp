@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include <sched.h>
 #include <unistd.h>
 
 #include "mocap/base/diagnostics.h"
@@ -122,6 +123,51 @@ TEST(FileIo, FileBufferMatchesReadFileBytes) {
   const auto device = ReadFileBuffer("/dev/null", 100, from_device);  // not a regular file
   ASSERT_TRUE(device);
   EXPECT_EQ(device->size, 0u);
+  std::filesystem::remove_all(dir);
+}
+
+// Files from 8 MiB are read in parts on several threads: every size around the part boundaries
+// (whole huge pages, a byte either side), on every core and on one (the affinity), reads the
+// file's bytes exactly, the NUL after them, releasable or not.
+TEST(FileIo, LargeFilesReadInPartsGiveTheFileExactly) {
+  const std::filesystem::path dir = test::TempDir("base_parted_read");
+  const std::string path = (dir / "large.bin").string();
+  constexpr size_t kMiB = size_t{1} << 20;
+  std::string content(17 * kMiB + 3, '\0');
+  uint64_t state = 88172645463325252u;
+  for (char& c : content) {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    c = static_cast<char>(state >> 56);
+  }
+  cpu_set_t saved;
+  ASSERT_EQ(sched_getaffinity(0, sizeof saved, &saved), 0);
+  for (const bool one_core : {false, true}) {
+    if (one_core) {
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      for (int c = 0; c < CPU_SETSIZE; ++c) {
+        if (CPU_ISSET(c, &saved)) {
+          CPU_SET(c, &one);
+          break;
+        }
+      }
+      ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
+    }
+    for (const size_t size : {8 * kMiB - 1, 8 * kMiB, 8 * kMiB + 1, 12 * kMiB + 5, 16 * kMiB, 17 * kMiB + 3}) {
+      const std::string_view bytes(content.data(), size);
+      Diagnostics d;
+      ASSERT_TRUE(WriteFileBytes(path, bytes, d));
+      const auto plain = ReadFileBuffer(path, uint64_t{1} << 30, d);
+      const auto releasable = ReadReleasableFileBuffer(path, uint64_t{1} << 30, d);
+      ASSERT_TRUE(plain && releasable) << d.FormatAll();
+      EXPECT_TRUE(plain->view() == bytes) << size << (one_core ? " on one core" : "");
+      EXPECT_TRUE(releasable->view() == bytes) << size << (one_core ? " on one core" : "");
+      EXPECT_EQ(plain->bytes.get()[size], '\0') << size;
+      EXPECT_EQ(releasable->bytes.get()[size], '\0') << size;
+      EXPECT_TRUE(releasable->source != nullptr) << size;
+    }
+  }
+  ASSERT_EQ(sched_setaffinity(0, sizeof saved, &saved), 0);
   std::filesystem::remove_all(dir);
 }
 
