@@ -115,6 +115,23 @@ bool BuildSkeleton(const BvhDocument& doc, std::string_view file_name, Skeleton&
 // Per channel, the first frame of the rows whose value's magnitude exceeds kBvhHugeValue (-1:
 // none) and that value, as ParseBvh notes them for a document of the first row alone. The rows
 // are scanned on `threads` workers in ranges; per channel the earliest range's find is kept.
+// Per channel, the first frame of the rows whose value's magnitude exceeds kBvhHugeValue (-1:
+// none) and that value, as ParseBvh notes them for a document of the first row alone.
+struct HugeNotes {
+  std::vector<int64_t> frame;
+  std::vector<double> value;
+  explicit HugeNotes(size_t channels) : frame(channels, -1), value(channels, 0.0) {}
+  // Keeps, per channel, the earlier of this note and `other`'s.
+  void Merge(const HugeNotes& other) {
+    for (size_t k = 0; k < frame.size(); ++k) {
+      if (other.frame[k] >= 0 && (frame[k] < 0 || other.frame[k] < frame[k])) {
+        frame[k] = other.frame[k];
+        value[k] = other.value[k];
+      }
+    }
+  }
+};
+
 // The first row in [begin, end) of `rows` (cc values each) with a value whose magnitude exceeds
 // kBvhHugeValue, else `end`: one vectorizable test per row (rows with huge values are rare).
 MOCAP_VECTOR_CLONES size_t FirstHugeRow(const double* rows, size_t cc, size_t begin, size_t end) {
@@ -127,41 +144,36 @@ MOCAP_VECTOR_CLONES size_t FirstHugeRow(const double* rows, size_t cc, size_t be
   return end;
 }
 
-void NoteHugeRows(const BvhDocument& doc, int threads, std::vector<int64_t>& noted_frame, std::vector<double>& noted_value) {
+// HugeNotes of every row, scanned on `threads` workers in ranges (for the frames not converted:
+// the conversion notes those it converts).
+HugeNotes NoteHugeRows(const BvhDocument& doc, int threads) {
   const size_t cc = doc.channel_count;
-  noted_frame.assign(cc, -1);
-  noted_value.assign(cc, 0.0);
+  HugeNotes noted(cc);
   std::mutex merge;
   skin::ParallelRanges(static_cast<size_t>(doc.frame_count), threads, 512, [&](size_t begin, size_t end) {
-    std::vector<int64_t> frame(cc, -1);
-    std::vector<double> value(cc, 0.0);
+    HugeNotes local(cc);
     for (size_t f = begin; f < end;) {
       f = FirstHugeRow(doc.motion.data(), cc, f, end);
       if (f == end) break;
-      NoteHugeValues(std::span<const double>(doc.motion).subspan(f * cc, cc), static_cast<int64_t>(f), frame, value);
+      internal::NoteHugeValues(std::span<const double>(doc.motion).subspan(f * cc, cc), static_cast<int64_t>(f), local.frame,
+                               local.value);
       ++f;
     }
     const std::lock_guard<std::mutex> lock(merge);
-    for (size_t k = 0; k < cc; ++k) {
-      if (frame[k] >= 0 && (noted_frame[k] < 0 || frame[k] < noted_frame[k])) {
-        noted_frame[k] = frame[k];
-        noted_value[k] = value[k];
-      }
-    }
+    noted.Merge(local);
   });
+  return noted;
 }
 
 // Warns once per joint, at its first frame with one, of a rotation beyond 1e6 degrees, where
-// sin/cos of the angle lose all precision. Every frame is scanned, converted or not: from what
-// the parser noted of the rows for a document of the first row alone, else from the rows. The
-// warnings come in frame order, joint order within a frame.
+// sin/cos of the angle lose all precision. Every frame is scanned, converted or not: `noted`
+// holds what the parser noted of the rows for a document of the first row alone, else what the
+// conversion or NoteHugeRows noted of them. The warnings come in frame order, joint order within
+// a frame.
 void ReportExtremeRotations(const BvhDocument& doc, std::string_view file_name, const std::vector<ChannelPlan>& plans,
-                            int threads, Diagnostics& diag) {
-  std::vector<int64_t> noted_frame;
-  std::vector<double> noted_value;
-  if (!doc.first_row_only) NoteHugeRows(doc, threads, noted_frame, noted_value);
-  const std::vector<int64_t>& first_frame = doc.first_row_only ? doc.first_huge_frame : noted_frame;
-  const std::vector<double>& first_value = doc.first_row_only ? doc.first_huge_value : noted_value;
+                            const HugeNotes& noted, Diagnostics& diag) {
+  const std::vector<int64_t>& first_frame = noted.frame;
+  const std::vector<double>& first_value = noted.value;
   // Per joint, the earliest of its rotation channels' (the first listed on a tie).
   struct Found {
     int64_t frame = -1;
@@ -244,13 +256,19 @@ std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& pl
 // order as composing one rotation at a time, so the values are those bit for bit.
 // `channels` lists a row's rotation channels in the order they are composed (PlannedRotationChannels);
 // `scratch` holds the angles, their sines and cosines, the rotations and their squared norms
-// (reused by the caller across calls).
-MOCAP_VECTOR_CLONES void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const std::vector<ChannelPlan>& plans,
-                 std::span<const uint32_t> channels, std::vector<double>& scratch,
-                 Clip& clip) {
+// (reused by the caller across calls). A row with a rotation value beyond kBvhHugeValue is
+// noted in `noted` (NoteHugeValues, all its channels), found by a test in the gather itself.
+// The frames of one ConvertRows call but the last (FillClip's batches), compiled as a constant.
+constexpr size_t kConvertFrames = 16;
+
+// kFrames: the frame count known when compiled (the loops then have no remainder), or 0.
+template <size_t kFrames>
+[[gnu::always_inline]] inline void ConvertRowsOf(const BvhDocument& doc, int64_t first, int64_t last,
+                                                 const std::vector<ChannelPlan>& plans, std::span<const uint32_t> channels,
+                                                 std::vector<double>& scratch, HugeNotes& noted, Clip& clip) {
   const size_t joint_count = doc.joints.size();
   const size_t per_frame = channels.size();
-  const size_t frames = static_cast<size_t>(last - first);
+  const size_t frames = kFrames != 0 ? kFrames : static_cast<size_t>(last - first);
   const size_t n = per_frame * frames;
   const size_t quats = joint_count * frames;
   if (scratch.size() < 3 * n + 5 * quats) scratch.resize(3 * n + 5 * quats);
@@ -263,10 +281,20 @@ MOCAP_VECTOR_CLONES void ConvertRows(const BvhDocument& doc, int64_t first, int6
   double* const qw = qz + quats;
   double* const norms = qw + quats;  // squared, then inverted
   const double* const rows = doc.motion.data() + static_cast<size_t>(first) * doc.channel_count;
+  bool huge = false;
   for (size_t i = 0; i < per_frame; ++i) {
     const double* value = rows + channels[i];
     double* const out = half + i * frames;
-    for (size_t f = 0; f < frames; ++f, value += doc.channel_count) out[f] = 0.5 * (*value * kDegToRad);
+    for (size_t f = 0; f < frames; ++f, value += doc.channel_count) {
+      huge |= std::abs(*value) > kBvhHugeValue;
+      out[f] = 0.5 * (*value * kDegToRad);
+    }
+  }
+  if (huge) {  // rare: the rows' huge values noted, frame by frame
+    for (size_t f = 0; f < frames; ++f) {
+      internal::NoteHugeValues(std::span<const double>(rows + f * doc.channel_count, doc.channel_count),
+                               first + static_cast<int64_t>(f), noted.frame, noted.value);
+    }
   }
   skin::SinCos(std::span<const double>(half, n), sines, cosines);
   size_t k = 0;
@@ -305,6 +333,16 @@ MOCAP_VECTOR_CLONES void ConvertRows(const BvhDocument& doc, int64_t first, int6
       }
       clip.translation_key(frame, static_cast<int32_t>(j)) = t;
     }
+  }
+}
+
+MOCAP_VECTOR_CLONES void ConvertRows(const BvhDocument& doc, int64_t first, int64_t last, const std::vector<ChannelPlan>& plans,
+                                     std::span<const uint32_t> channels, std::vector<double>& scratch, HugeNotes& noted,
+                                     Clip& clip) {
+  if (last - first == static_cast<int64_t>(kConvertFrames)) {
+    ConvertRowsOf<kConvertFrames>(doc, first, last, plans, channels, scratch, noted, clip);
+  } else {
+    ConvertRowsOf<0>(doc, first, last, plans, channels, scratch, noted, clip);
   }
 }
 
@@ -398,7 +436,7 @@ class RowRelease {
 // A range is converted in batches of kFramesPerReport frames (kFramesPerRange is a multiple of
 // it; a batch is at most 255 frames, for the hemisphere's break offsets).
 constexpr size_t kFramesPerRange = 64;
-constexpr size_t kFramesPerReport = 16;
+constexpr size_t kFramesPerReport = kConvertFrames;
 static_assert(kFramesPerRange % kFramesPerReport == 0 && kFramesPerReport < 256);
 
 // The first `frame_count` motion rows as rotations and translations, on `threads` workers (0:
@@ -406,9 +444,10 @@ static_assert(kFramesPerRange % kFramesPerReport == 0 && kFramesPerReport < 256)
 // hemisphere continuity, which chains the frames, is made per batch on the workers and joined
 // after (LocalHemisphere, JoinHemispheres), the same as one pass. With `release_rows` the
 // rows' memory goes back to the kernel as they are converted (RowRelease): the rows and the clip
-// are not both resident whole.
+// are not both resident whole. `noted` gets the huge values of the rotation channels of the rows
+// converted (ConvertRows).
 void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
-              int threads, bool release_rows, Clip& clip) {
+              int threads, bool release_rows, Clip& clip, HugeNotes& noted) {
   const size_t joint_count = doc.joints.size();
   // Translation tracks for the joints with position channels only; the others keep their offset.
   std::vector<uint8_t> animated(joint_count, 0);
@@ -429,18 +468,22 @@ void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skele
   // offset of its first hemisphere break (LocalHemisphere).
   const size_t batch_count = (static_cast<size_t>(frame_count) + kFramesPerReport - 1) / kFramesPerReport;
   std::vector<uint8_t> breaks(batch_count * joint_count);
+  std::mutex merge;  // of the ranges' huge-value notes
   skin::ParallelRanges(batch_count, threads, kFramesPerRange / kFramesPerReport, [&](size_t begin, size_t end) {
     std::vector<double> scratch;
+    HugeNotes local(doc.channel_count);
     for (size_t k = begin; k < end; ++k) {
       const size_t b = k * kFramesPerReport;
       const size_t e = std::min(static_cast<size_t>(frame_count), b + kFramesPerReport);
-      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), plans, channels, scratch, clip);
+      ConvertRows(doc, static_cast<int64_t>(b), static_cast<int64_t>(e), plans, channels, scratch, local, clip);
       LocalHemisphere(static_cast<int64_t>(b), static_cast<int64_t>(e), clip, breaks.data() + k * joint_count);
       if (release) release->Converted(b * row_bytes, e * row_bytes);
       // The caller's bar moves in steps of a batch.
       const int64_t now = done.fetch_add(static_cast<int64_t>(e - b)) + static_cast<int64_t>(e - b);
       if (std::this_thread::get_id() == caller) progress.Update(now);
     }
+    const std::lock_guard<std::mutex> lock(merge);
+    noted.Merge(local);
   });
   JoinHemispheres(kFramesPerReport, breaks, clip);
 }
@@ -611,8 +654,20 @@ ParseResult<Motion> Canonical(const BvhDocument& doc, std::string_view file_name
     diag.Error(DiagCode::kBvhDuplicateName, file_only, "invalid skeleton: " + problem);
     return result;
   }
-  ReportExtremeRotations(doc, file_name, plans, threads, diag);
-  FillClip(doc, FramesToConvert(doc, frames), motion.skeleton, plans, threads, release_rows, motion.clip);
+  // The rows' huge values: noted by the parser for a document of the first row alone; by the
+  // conversion where it converts every row (the rows are then read once); else by a scan of
+  // every row, before the conversion gives any back. The warnings come last either way.
+  const int64_t converted = FramesToConvert(doc, frames);
+  HugeNotes noted(doc.channel_count), converting(doc.channel_count);
+  if (doc.first_row_only) {
+    noted.frame = doc.first_huge_frame;
+    noted.value = doc.first_huge_value;
+  } else if (converted < doc.frame_count) {
+    noted = NoteHugeRows(doc, threads);
+  }
+  FillClip(doc, converted, motion.skeleton, plans, threads, release_rows, motion.clip, converting);
+  if (!doc.first_row_only && converted == doc.frame_count) noted = std::move(converting);
+  ReportExtremeRotations(doc, file_name, plans, noted, diag);
   result.value = std::move(motion);
   return result;
 }

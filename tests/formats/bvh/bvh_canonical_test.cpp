@@ -144,5 +144,60 @@ TEST(BvhCanonical, EverySharedFileIsTheOneComposedAloneBitForBit) {
   }
 }
 
+// The warnings of rotations beyond 1e6 degrees are the same however the frames are converted
+// (noted in the conversion itself when every frame is converted, by a scan otherwise, by the
+// parser for a document of the first row alone): one per joint, at its earliest such frame,
+// in frame order; none for a huge translation. Huge values sit in every range and batch
+// position, at the ends, and in several channels of one joint.
+TEST(BvhCanonical, ExtremeRotationWarningsDoNotDependOnHowFramesAreConverted) {
+  std::string text =
+      "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "JOINT A\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "JOINT B\n{\nOFFSET 0 1 0\nCHANNELS 3 Xrotation Yrotation Zrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n}\n}\n";
+  constexpr int kFrames = 3001;
+  text += "MOTION\nFrames: " + std::to_string(kFrames) + "\nFrame Time: 0.01\n";
+  // (frame, channel, value): channel 0 is a translation; joint A's channels are 6-8, B's 9-11.
+  struct Huge {
+    int frame, channel;
+    const char* value;
+  };
+  const std::vector<Huge> huge = {{5, 0, "5e9"},      {2999, 4, "-3e7"},  {3000, 3, "1000000.5"}, {64, 7, "2e6"},
+                                  {63, 8, "-2e6"},    {1500, 9, "4e8"},   {1500, 11, "5e8"},      {17, 10, "1e6"},
+                                  {2000, 10, "-7e6"}, {127, 9, "1e300"}};
+  for (int f = 0; f < kFrames; ++f) {
+    for (int c = 0; c < 12; ++c) {
+      std::string v = std::to_string((f * 7 + c * 13) % 360 - 180);
+      for (const Huge& h : huge) {
+        if (h.frame == f && h.channel == c) v = h.value;
+      }
+      text += v + (c == 11 ? "\n" : " ");
+    }
+  }
+  // Expected: Hips (channels 3-5) at 2999, A (6-8) at 63, B (9-11) at 127; frame order.
+  BvhParseOptions whole_rows, first_row;
+  first_row.rows = ClipFrames::kFirst;
+  const ParseResult<BvhDocument> doc = ParseBvh(text, "huge.bvh", whole_rows);
+  const ParseResult<BvhDocument> first_doc = ParseBvh(text, "huge.bvh", first_row);
+  ASSERT_TRUE(doc.ok() && first_doc.ok()) << doc.diagnostics.FormatAll();
+  std::vector<std::string> reports;
+  for (int threads : {1, 2, 3}) {
+    reports.push_back(ToCanonical(*doc.value, "huge.bvh", ClipFrames::kAll, threads).diagnostics.FormatAll());
+    reports.push_back(ToCanonical(*doc.value, "huge.bvh", ClipFrames::kFirst, threads).diagnostics.FormatAll());
+    reports.push_back(ToCanonical(*first_doc.value, "huge.bvh", ClipFrames::kFirst, threads).diagnostics.FormatAll());
+    BvhDocument consumed = *doc.value;
+    reports.push_back(ToCanonical(std::move(consumed), "huge.bvh", ClipFrames::kAll, threads).diagnostics.FormatAll());
+  }
+  const std::string& expected = reports[0];
+  const size_t a = expected.find("joint 'A' frame 63: rotation of -2e+06");
+  const size_t b = expected.find("joint 'B' frame 127: rotation of 1e+300");
+  const size_t hips = expected.find("joint 'Hips' frame 2999: rotation of -3e+07");
+  EXPECT_TRUE(a != std::string::npos && b != std::string::npos && hips != std::string::npos) << expected;
+  EXPECT_TRUE(a < b && b < hips) << expected;
+  size_t warnings = 0;
+  for (size_t at = expected.find("beyond 1e6"); at != std::string::npos; at = expected.find("beyond 1e6", at + 1)) ++warnings;
+  EXPECT_EQ(warnings, 3u) << expected;
+  for (size_t i = 1; i < reports.size(); ++i) EXPECT_EQ(reports[i], expected) << "variant " << i;
+}
+
 }  // namespace
 }  // namespace mocap::formats
