@@ -123,12 +123,12 @@ bool ReadAt(int fd, char* out, size_t length, size_t offset) {
 }
 
 // Files from this size are read in parts on several threads (ReadWhole).
-constexpr size_t kPartedReadBytes = size_t{8} << 20;
+constexpr size_t kPartedReadBytes = size_t{4} << 20;
 
 // Reads the `size` bytes of `fd` from its start into the fresh FileBuffer memory `out`; false
 // on a read error or an early end. Each part is backed (PopulateForWriting) and read by its
 // own thread, on as many cores as the process may use, in parts of whole huge pages of at least
-// 4 MiB: backing fresh memory is the kernel zeroing it and, in a VM, often the host handing
+// 2 MiB: backing fresh memory is the kernel zeroing it and, in a VM, often the host handing
 // the pages back, which runs no faster than one core's share when done on one (a 56 MB file's
 // pages took 2.6 ms just after another process freed them, 60-90 ms once the host had them
 // back, 45 ms on two threads; the copy of the bytes, 13 ms, halves too). Threads that cannot

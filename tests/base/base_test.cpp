@@ -126,7 +126,7 @@ TEST(FileIo, FileBufferMatchesReadFileBytes) {
   std::filesystem::remove_all(dir);
 }
 
-// Files from 8 MiB are read in parts on several threads: every size around the part boundaries
+// Files from 4 MiB are read in parts on several threads: every size around the part boundaries
 // (whole huge pages, a byte either side), on every core and on one (the affinity), reads the
 // file's bytes exactly, the NUL after them, releasable or not.
 TEST(FileIo, LargeFilesReadInPartsGiveTheFileExactly) {
@@ -153,7 +153,7 @@ TEST(FileIo, LargeFilesReadInPartsGiveTheFileExactly) {
       }
       ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
     }
-    for (const size_t size : {8 * kMiB - 1, 8 * kMiB, 8 * kMiB + 1, 12 * kMiB + 5, 16 * kMiB, 17 * kMiB + 3}) {
+    for (const size_t size : {4 * kMiB - 1, 4 * kMiB, 4 * kMiB + 1, 6 * kMiB + 7, 8 * kMiB + 1, 12 * kMiB + 5, 16 * kMiB, 17 * kMiB + 3}) {
       const std::string_view bytes(content.data(), size);
       Diagnostics d;
       ASSERT_TRUE(WriteFileBytes(path, bytes, d));
@@ -164,7 +164,7 @@ TEST(FileIo, LargeFilesReadInPartsGiveTheFileExactly) {
       EXPECT_TRUE(releasable->view() == bytes) << size << (one_core ? " on one core" : "");
       EXPECT_EQ(plain->bytes.get()[size], '\0') << size;
       EXPECT_EQ(releasable->bytes.get()[size], '\0') << size;
-      EXPECT_TRUE(releasable->source != nullptr) << size;
+      EXPECT_EQ(releasable->source != nullptr, size >= kReleasableFileBytes) << size;
     }
   }
   ASSERT_EQ(sched_setaffinity(0, sizeof saved, &saved), 0);

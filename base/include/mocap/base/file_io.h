@@ -49,7 +49,7 @@ struct FileBuffer {
 // ReadFileBytes into a FileBuffer, read straight into place (no zero-fill pass, no copy through
 // a second buffer as a std::string needs) and in huge pages where the kernel gives them: a page
 // fault per 4 KiB page costs more than the read (reading and scanning a 56 MB BVH once took
-// 130-190 ms in 4 KiB pages, 20 ms in huge pages, on a 2-core VM). From 8 MiB, in parts of
+// 130-190 ms in 4 KiB pages, 20 ms in huge pages, on a 2-core VM). From 4 MiB, in parts of
 // whole huge pages on as many threads as the process has cores, each backing and reading its
 // own: the kernel's zeroing of fresh pages (in a VM, often the host handing them back) and the
 // copy run on every core instead of one. Anything but a regular,
