@@ -3,6 +3,7 @@
 // (see asf_amc.h for the formulas).
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "mocap/base/huge_pages.h"
 #include "mocap/formats/asf_amc.h"
 #include "mocap/skin/parallel_ranges.h"
+#include "mocap/skin/vector_math.h"
 
 namespace mocap::formats {
 
@@ -22,12 +24,6 @@ bool internal::HasBoneTranslation(const AsfDocument& asf) {
 namespace {
 
 double AngleFactor(AngleUnit unit) { return unit == AngleUnit::kDegrees ? kDegToRad : 1.0; }
-
-Quat AxisQuat(int axis, double angle_rad) {
-  Vec3 v = Vec3::Zero();
-  v[axis] = std::sin(0.5 * angle_rad);
-  return QuatFromXYZW(v.x(), v.y(), v.z(), std::cos(0.5 * angle_rad));
-}
 
 Vec3 ToVec(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
 
@@ -163,9 +159,61 @@ std::vector<uint8_t> AnimatedTranslations(const AsfDocument& asf, const std::vec
   return animated;
 }
 
-// The root's key of one AMC row.
-void RootKey(const AsfDocument& asf, const double* row, int64_t root_first, double amc_k, const Quat& root_c,
-             Transform& key) {
+// The sines and cosines of the half angles of a batch of AMC rows' rotation dofs, in the order
+// FillFrameRange composes them (the root's, then each bone's in canonical order, as listed),
+// row after row: computed for the whole batch at once (skin::SinCos, vectorized; within 3 ulp
+// of std::sin/std::cos, and the same for an angle wherever it is in the batch, so the frames do
+// not depend on the split). The half angle is 0.5 * (v * amc_k) for a value v (amc_k: radians per
+// unit of the ASF's angles).
+class HalfAngles {
+ public:
+  HalfAngles(const AsfDocument& asf, const AmcDocument& amc, const ValueLayout& layout, double amc_k) : amc_k_(amc_k) {
+    if (layout.root_first >= 0) {
+      for (size_t k = 0; k < asf.root.order.size(); ++k) {
+        if (IsRotationDof(asf.root.order[k])) columns_.push_back(static_cast<size_t>(layout.root_first) + k);
+      }
+    }
+    for (int32_t bi : asf.canonical_order) {
+      const size_t b = static_cast<size_t>(bi);
+      if (layout.first_value[b] < 0) continue;
+      const AsfBone& bone = asf.bones[b];
+      for (size_t k = 0; k < bone.dofs.size(); ++k) {
+        if (IsRotationDof(bone.dofs[k])) columns_.push_back(static_cast<size_t>(layout.first_value[b]) + k);
+      }
+    }
+    stride_ = amc.values_per_frame;
+  }
+  // Rows [first, last) of `values`.
+  void Compute(const double* values, int64_t first, int64_t last) {
+    const size_t n = static_cast<size_t>(last - first) * columns_.size();
+    half_.resize(n);
+    sin_.resize(n);
+    cos_.resize(n);
+    size_t i = 0;
+    for (int64_t f = first; f < last; ++f) {
+      const double* row = values + static_cast<size_t>(f) * stride_;
+      for (size_t c : columns_) half_[i++] = 0.5 * (row[c] * amc_k_);
+    }
+    skin::SinCos(std::span<const double>(half_.data(), n), sin_.data(), cos_.data());
+  }
+  // The rotation about `axis` by the i-th rotation dof of the batch: (sin, 0, 0; cos) and so on.
+  Quat Rotation(size_t i, int axis) const {
+    Vec3 v = Vec3::Zero();
+    v[axis] = sin_[i];
+    return QuatFromXYZW(v.x(), v.y(), v.z(), cos_[i]);
+  }
+  size_t per_row() const { return columns_.size(); }
+
+ private:
+  double amc_k_;
+  size_t stride_ = 0;
+  std::vector<size_t> columns_;
+  std::vector<double> half_, sin_, cos_;
+};
+
+// The root's key of one AMC row; its rotation dofs' half angles from `angles`, from `next` on.
+void RootKey(const AsfDocument& asf, const double* row, int64_t root_first, const HalfAngles& angles, size_t& next,
+             const Quat& root_c, Transform& key) {
   Vec3 t = ToVec(asf.root.position);
   Quat m = QuatIdentity();
   if (root_first >= 0) {
@@ -173,7 +221,7 @@ void RootKey(const AsfDocument& asf, const double* row, int64_t root_first, doub
       const double v = row[static_cast<size_t>(root_first) + k];
       const AsfDof d = asf.root.order[k];
       if (IsTranslationDof(d)) t[DofAxis(d)] = v;
-      if (IsRotationDof(d)) m = AxisQuat(DofAxis(d), v * amc_k) * m;
+      if (IsRotationDof(d)) m = angles.Rotation(next++, DofAxis(d)) * m;
     }
   }
   key.translation = t;
@@ -188,10 +236,17 @@ void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k
                     const ValueLayout& layout, const Quat& root_c, size_t nb, int64_t first, int64_t last,
                     Clip& clip) {
   std::vector<double> extra_length(nb, 0.0);
+  HalfAngles angles(asf, amc, layout, amc_k);
+  constexpr int64_t kBatch = 32;  // frames whose sines and cosines are computed at once
+  size_t next = 0;
   for (int64_t f = first; f < last; ++f) {
+    if ((f - first) % kBatch == 0) {
+      angles.Compute(amc.values.data(), f, std::min(last, f + kBatch));
+      next = 0;
+    }
     const double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
     Transform root;
-    RootKey(asf, row, layout.root_first, amc_k, root_c, root);
+    RootKey(asf, row, layout.root_first, angles, next, root_c, root);
     if (clip.has_translation_track(0)) clip.translation_key(f, 0) = root.translation;
     clip.rotations[clip.index(f, 0)] = root.rotation;
     for (int32_t bi : asf.canonical_order) {
@@ -206,7 +261,7 @@ void FillFrameRange(const AsfDocument& asf, const AmcDocument& amc, double amc_k
         for (size_t k = 0; k < bone.dofs.size(); ++k) {
           const double v = row[static_cast<size_t>(layout.first_value[b]) + k];
           const AsfDof d = bone.dofs[k];
-          if (IsRotationDof(d)) m = AxisQuat(DofAxis(d), v * amc_k) * m;
+          if (IsRotationDof(d)) m = angles.Rotation(next++, DofAxis(d)) * m;
           if (IsTranslationDof(d)) {
             t[DofAxis(d)] = v;
             has_t = true;
