@@ -102,7 +102,7 @@ if wanted info-large-amc || wanted validate-large-amc || wanted convert-large-am
   [ -f "$large_amc" ] || /usr/bin/python3 bench/make_large_amc.py "$large_amc" 23 "$amc" > /dev/null
 fi
 
-echo "$(nproc) cores, $runs runs each, medians; $("$mocap" --version 2>/dev/null | head -n 1); $(assimp version 2>/dev/null | grep -m 1 -i version || echo assimp)"
+echo "$(nproc) cores, $runs runs each (the scale rows at least 15), medians; $("$mocap" --version 2>/dev/null | head -n 1); $(assimp version 2>/dev/null | grep -m 1 -i version || echo assimp)"
 echo
 echo "| row | task | mocap | peer | peer / mocap |"
 echo "| --- | --- | --- | --- | --- |"
@@ -137,6 +137,10 @@ scale_row() {
   local name="$1" task="$2" what="$3"
   wanted "$name" || return 0
   local sizes=(4 16 64) cells=() mbs=() secs=() copies file s kib
+  # At least 15 runs (median_run reads this `runs`): a slope is the difference of two medians a
+  # few ms apart, and with 5 runs one slow run in three (the VM's fresh memory) moved the ratio
+  # from 1.04 to 2.8.
+  local runs=$((runs > 15 ? runs : 15))
   for copies in "${sizes[@]}"; do
     file="$work/scale_$copies.bvh"
     [ -f "$file" ] || /usr/bin/python3 bench/make_large_bvh.py "$file" "$copies" "$bvh" > /dev/null
