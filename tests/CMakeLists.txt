@@ -41,6 +41,10 @@ mocap_add_module_tests(skin skin mocap::skin)
 mocap_add_module_tests(retarget retarget mocap::retarget mocap::formats mocap::makehuman)
 mocap_add_module_tests(body body mocap::body mocap::makehuman mocap::mesh mocap_dep_zlib)  # zlib: PNGs built by hand
 mocap_add_module_tests(bvh formats/bvh mocap::bvh)
+# Its reference composition must round as the library's does (built with -ffp-contract=off):
+# fused multiply-adds (-march=native, aarch64) would make the bit-for-bit test fail on a right library.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/formats/bvh/bvh_canonical_test.cpp
+                            TARGET_DIRECTORY mocap_bvh_tests PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 mocap_add_module_tests(acclaim formats/acclaim mocap::acclaim)
 mocap_add_module_tests(gltf formats/gltf mocap::gltf)
 mocap_add_module_tests(mesh formats/mesh mocap::mesh)

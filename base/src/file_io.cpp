@@ -122,37 +122,49 @@ bool ReadAt(int fd, char* out, size_t length, size_t offset) {
   return true;
 }
 
-// Files from this size are read in parts on several threads (ReadWhole).
+// Files from this size are read in parts on several threads (ReadWhole), on at most this many.
 constexpr size_t kPartedReadBytes = size_t{4} << 20;
+constexpr size_t kMaxReadParts = 8;
+
+// pread of one byte at `offset`: 0 at the end of the file (EINTR retried).
+ssize_t ProbeAt(int fd, size_t offset) {
+  char probe = 0;
+  ssize_t n;
+  do {
+    n = ::pread(fd, &probe, 1, static_cast<off_t>(offset));
+  } while (n < 0 && errno == EINTR);
+  return n;
+}
 
 // Reads the `size` bytes of `fd` from its start into the fresh FileBuffer memory `out`; false
 // on a read error or an early end. Each part is backed (PopulateForWriting) and read by its
-// own thread, on as many cores as the process may use, in parts of whole huge pages of at least
-// 2 MiB: backing fresh memory is the kernel zeroing it and, in a VM, often the host handing
+// own thread, on as many cores as the process may use (at most kMaxReadParts, and no more than
+// the file's huge pages): the file's 2 MiB pages shared out evenly, whole, the last part ending
+// with the file. Backing fresh memory is the kernel zeroing it and, in a VM, often the host handing
 // the pages back, which runs no faster than one core's share when done on one (a 56 MB file's
 // pages took 2.6 ms just after another process freed them, 60-90 ms once the host had them
 // back, 45 ms on two threads; the copy of the bytes, 13 ms, halves too). Threads that cannot
 // be started leave their part to the caller.
 bool ReadWhole(int fd, char* out, size_t size) {
-  const size_t parts = std::min<size_t>(size >= kPartedReadBytes ? size / (kPartedReadBytes / 2) : 1,
-                                        static_cast<size_t>(UsableCores()));
+  const size_t pages = (size + kHugePageBytes - 1) / kHugePageBytes;
+  const size_t parts = size >= kPartedReadBytes ? std::min({pages, kMaxReadParts, static_cast<size_t>(UsableCores())}) : 1;
   if (parts <= 1) {
     PopulateForWriting(out, size);
     return ReadAt(fd, out, size, 0);
   }
-  const size_t per = ((size + parts - 1) / parts + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
-  auto read_part = [fd, out, size, per](size_t k) {
-    const size_t begin = std::min(size, k * per), end = std::min(size, begin + per);
+  auto read_part = [fd, out, size, pages, parts](size_t k) {
+    const size_t begin = std::min(size, pages * k / parts * kHugePageBytes);
+    const size_t end = std::min(size, pages * (k + 1) / parts * kHugePageBytes);
     PopulateForWriting(out + begin, end - begin);
     return ReadAt(fd, out + begin, end - begin, begin);
   };
-  std::vector<std::thread> threads;
   std::vector<char> ok(parts, 0);
+  std::vector<std::thread> threads;
   size_t started = 1;
   try {
     threads.reserve(parts - 1);
     for (; started < parts; ++started) threads.emplace_back([&ok, &read_part, started] { ok[started] = read_part(started); });
-  } catch (const std::system_error&) {  // no more threads: the rest on this one
+  } catch (...) {  // no more threads (or no memory for one): the rest on this one, the started joined below
   }
   bool all = read_part(0);
   for (size_t k = started; k < parts; ++k) all = read_part(k) && all;
@@ -257,9 +269,8 @@ std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint
         static_cast<uint64_t>(st.st_size) <= max_bytes) {
       const auto size = static_cast<size_t>(st.st_size);
       FileBuffer out = AllocateFileBuffer(size);
-      char probe = 0;
       // Whole, and nothing after it (a file that grows while read is read as ReadFileBuffer does).
-      if (ReadWhole(fd, out.bytes.get(), size) && ::pread(fd, &probe, 1, static_cast<off_t>(size)) == 0) {
+      if (ReadWhole(fd, out.bytes.get(), size) && ProbeAt(fd, size) == 0) {
         out.size = size;  // the mapping's zero pages hold the NUL
         source->read_as = st;
         out.source = std::move(source);
@@ -277,12 +288,13 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
   if (regular && !ec && size > 0 && size <= max_bytes) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd >= 0) {
+      struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+      } closer{fd};  // closed when out of memory too
       FileBuffer out = AllocateFileBuffer(static_cast<size_t>(size));
-      char probe = 0;
       // Whole, and nothing after it (a file that grows while read is read as ReadFileBytes does).
-      const bool complete = ReadWhole(fd, out.bytes.get(), static_cast<size_t>(size)) &&
-                            ::pread(fd, &probe, 1, static_cast<off_t>(size)) == 0;
-      ::close(fd);
+      const bool complete = ReadWhole(fd, out.bytes.get(), static_cast<size_t>(size)) && ProbeAt(fd, static_cast<size_t>(size)) == 0;
       if (complete) {
         out.size = static_cast<size_t>(size);  // the mapping's zero pages hold the NUL
         return out;

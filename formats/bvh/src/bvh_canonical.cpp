@@ -113,9 +113,6 @@ bool BuildSkeleton(const BvhDocument& doc, std::string_view file_name, Skeleton&
 }
 
 // Per channel, the first frame of the rows whose value's magnitude exceeds kBvhHugeValue (-1:
-// none) and that value, as ParseBvh notes them for a document of the first row alone. The rows
-// are scanned on `threads` workers in ranges; per channel the earliest range's find is kept.
-// Per channel, the first frame of the rows whose value's magnitude exceeds kBvhHugeValue (-1:
 // none) and that value, as ParseBvh notes them for a document of the first row alone.
 struct HugeNotes {
   std::vector<int64_t> frame;
@@ -144,8 +141,9 @@ MOCAP_VECTOR_CLONES size_t FirstHugeRow(const double* rows, size_t cc, size_t be
   return end;
 }
 
-// HugeNotes of every row, scanned on `threads` workers in ranges (for the frames not converted:
-// the conversion notes those it converts).
+// HugeNotes of every row, scanned on `threads` workers in ranges, per channel the earliest
+// range's find kept (for a document not converted whole: the conversion notes the rows it
+// converts itself).
 HugeNotes NoteHugeRows(const BvhDocument& doc, int threads) {
   const size_t cc = doc.channel_count;
   HugeNotes noted(cc);

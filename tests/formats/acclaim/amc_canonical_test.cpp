@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mocap/formats/asf_amc.h"
@@ -56,16 +57,18 @@ double WorstRotation(const AsfDocument& asf, const AmcDocument& amc, const std::
   double worst = 0;
   for (int64_t f = 0; f < clip.frame_count; ++f) {
     const double* row = amc.values.data() + static_cast<size_t>(f) * amc.values_per_frame;
+    // A track that is missing or of another value count leaves its joint unrotated (M = 1).
+    Quat root_m = QuatIdentity();
     if (const auto t = amc.FindTrack("root"); t && amc.tracks[*t].value_count == asf.root.order.size()) {
-      const Quat m = DofRotation(asf.root.order, row + amc.tracks[*t].first_value, amc_k);
-      worst = std::max(worst, Difference((root_c * m * root_c.conjugate()).normalized(), clip.rotations[clip.index(f, 0)]));
+      root_m = DofRotation(asf.root.order, row + amc.tracks[*t].first_value, amc_k);
     }
+    worst = std::max(worst, Difference((root_c * root_m * root_c.conjugate()).normalized(), clip.rotations[clip.index(f, 0)]));
     for (size_t j = 0; j < asf.canonical_order.size(); ++j) {
       const AsfBone& bone = asf.bones[static_cast<size_t>(asf.canonical_order[j])];
       const auto t = amc.FindTrack(bone.name);
-      if (!t || amc.tracks[*t].value_count != bone.dofs.size()) continue;
       const Quat c = QuatFromEuler(Vec3(bone.axis[0], bone.axis[1], bone.axis[2]) * asf_k, bone.axis_order).normalized();
-      const Quat m = DofRotation(bone.dofs, row + amc.tracks[*t].first_value, amc_k);
+      const bool tracked = t && amc.tracks[*t].value_count == bone.dofs.size();
+      const Quat m = tracked ? DofRotation(bone.dofs, row + amc.tracks[*t].first_value, amc_k) : QuatIdentity();
       const Quat expected = (c * m * c.conjugate()).normalized();
       worst = std::max(worst, Difference(expected, clip.rotations[clip.index(f, static_cast<int32_t>(j + 1))]));
     }
@@ -110,6 +113,30 @@ TEST(AmcCanonical, EveryRotationIsTheOneComposedDofByDofWithinAFewUlp) {
   const double worst = WorstRotation(*asf.value, *amc.value, "t.amc");
   std::printf("generated: worst component difference %.3g\n", worst);
   EXPECT_LE(worst, kUlps);
+  // Documents built in code whose tracks the conversion skips (a bone's missing, another's of the
+  // wrong value count, the root's missing): the half angles of the others still line up.
+  auto without = [&](const char* name, bool drop) {
+    AmcDocument d = *amc.value;
+    const auto t = d.FindTrack(name);
+    EXPECT_TRUE(t.has_value()) << name;
+    if (!t) return d;
+    if (drop) {
+      d.tracks.erase(d.tracks.begin() + *t);
+    } else {
+      d.tracks[*t].value_count -= 1;
+    }
+    return d;
+  };
+  for (const auto& [name, drop] : std::vector<std::pair<const char*, bool>>{{"b", true}, {"a", false}, {"root", true}, {"d", false}}) {
+    const AmcDocument skipped = without(name, drop);
+    const double w = WorstRotation(*asf.value, skipped, std::string("t.amc without ") + name);
+    EXPECT_LE(w, kUlps) << name << (drop ? " missing" : " of the wrong value count");
+  }
+  {
+    AmcDocument none = without("root", true);
+    for (const char* name : {"a", "b", "c", "d"}) none.tracks.erase(none.tracks.begin() + *none.FindTrack(name));
+    EXPECT_LE(WorstRotation(*asf.value, none, "t.amc without tracks"), kUlps);
+  }
 }
 
 TEST(AmcCanonical, EverySharedMotionIsTheOneComposedDofByDofWithinAFewUlp) {

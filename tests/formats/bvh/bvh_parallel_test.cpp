@@ -249,7 +249,9 @@ TEST(BvhParallel, TextGivenBackIsAskedForBeforeItIsReadAgain) {
       const auto hooked = ParseBvh(text, "t.bvh", options);
       EXPECT_GT(told, size_t{4} << 20);
       // A clean file's text is never asked for again once told.
-      if (hooked.diagnostics.empty()) EXPECT_EQ(restored, 0u);
+      if (hooked.diagnostics.empty()) {
+        EXPECT_EQ(restored, 0u);
+      }
       EXPECT_EQ(hooked.diagnostics.FormatAll(), plain.diagnostics.FormatAll());
       ASSERT_EQ(hooked.ok(), plain.ok());
       if (plain.ok()) {
@@ -269,8 +271,8 @@ TEST(BvhParallel, TextGivenBackIsAskedForBeforeItIsReadAgain) {
   EXPECT_NE(lost.diagnostics.FormatAll().find("the file changed while it was read"), std::string::npos) << lost.diagnostics.FormatAll();
 }
 
-// The canonical conversion scans every row for extreme rotations in ranges on its workers: the
-// warnings (first frame per joint, in frame order) and the clip are those of one thread.
+// The canonical conversion notes extreme rotations as its workers convert their ranges of rows:
+// the warnings (first frame per joint, in frame order) and the clip are those of one thread.
 TEST(BvhParallel, ExtremeRotationWarningsAndTheClipDoNotDependOnThreads) {
   std::string rows = Lines(0, kRows);
   auto put = [&](int row, const std::string& text) {
