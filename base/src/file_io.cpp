@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <mutex>
 #include <new>
-#include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -137,7 +136,7 @@ ssize_t ProbeAt(int fd, size_t offset) {
 }
 
 // Reads the `size` bytes of `fd` from its start into the fresh FileBuffer memory `out`; false
-// on a read error or an early end. Each part is backed (PopulateForWriting) and read by its
+// on a read error, an early end, or bytes after them (a file that grows while read). Each part is backed (PopulateForWriting) and read by its
 // own thread, on as many cores as the process may use (at most kMaxReadParts, and no more than
 // the file's huge pages): the file's 2 MiB pages shared out evenly, whole, the last part ending
 // with the file. Backing fresh memory is the kernel zeroing it and, in a VM, often the host handing
@@ -150,7 +149,7 @@ bool ReadWhole(int fd, char* out, size_t size) {
   const size_t parts = size >= kPartedReadBytes ? std::min({pages, kMaxReadParts, static_cast<size_t>(UsableCores())}) : 1;
   if (parts <= 1) {
     PopulateForWriting(out, size);
-    return ReadAt(fd, out, size, 0);
+    return ReadAt(fd, out, size, 0) && ProbeAt(fd, size) == 0;
   }
   auto read_part = [fd, out, size, pages, parts](size_t k) {
     const size_t begin = std::min(size, pages * k / parts * kHugePageBytes);
@@ -170,7 +169,7 @@ bool ReadWhole(int fd, char* out, size_t size) {
   for (size_t k = started; k < parts; ++k) all = read_part(k) && all;
   for (std::thread& t : threads) t.join();
   for (size_t k = 1; k < started; ++k) all = all && ok[k] != 0;
-  return all;
+  return all && ProbeAt(fd, size) == 0;
 }
 
 }  // namespace
@@ -269,8 +268,8 @@ std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint
         static_cast<uint64_t>(st.st_size) <= max_bytes) {
       const auto size = static_cast<size_t>(st.st_size);
       FileBuffer out = AllocateFileBuffer(size);
-      // Whole, and nothing after it (a file that grows while read is read as ReadFileBuffer does).
-      if (ReadWhole(fd, out.bytes.get(), size) && ProbeAt(fd, size) == 0) {
+      // A file that grows while read is read as ReadFileBuffer does.
+      if (ReadWhole(fd, out.bytes.get(), size)) {
         out.size = size;  // the mapping's zero pages hold the NUL
         source->read_as = st;
         out.source = std::move(source);
@@ -293,9 +292,8 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
         ~Closer() { ::close(fd); }
       } closer{fd};  // closed when out of memory too
       FileBuffer out = AllocateFileBuffer(static_cast<size_t>(size));
-      // Whole, and nothing after it (a file that grows while read is read as ReadFileBytes does).
-      const bool complete = ReadWhole(fd, out.bytes.get(), static_cast<size_t>(size)) && ProbeAt(fd, static_cast<size_t>(size)) == 0;
-      if (complete) {
+      // A file that grows while read is read as ReadFileBytes does.
+      if (ReadWhole(fd, out.bytes.get(), static_cast<size_t>(size))) {
         out.size = static_cast<size_t>(size);  // the mapping's zero pages hold the NUL
         return out;
       }

@@ -202,7 +202,6 @@ class HalfAngles {
     v[axis] = sin_[i];
     return QuatFromXYZW(v.x(), v.y(), v.z(), cos_[i]);
   }
-  size_t per_row() const { return columns_.size(); }
 
  private:
   double amc_k_;

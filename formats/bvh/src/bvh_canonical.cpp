@@ -219,8 +219,9 @@ std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& pl
 // q = q * (rotation about `axis` by the angle whose half has sine s[f] and cosine c[f]), with
 // the zero terms of the Hamilton product dropped, for the `frames` rotations q = (x[f], y[f],
 // z[f], w[f]) held as structure of arrays, so that the frames loop vectorizes.
-[[gnu::always_inline]] inline void MultiplyByAxisRotations(size_t frames, int axis, const double* __restrict s, const double* __restrict c,
-                             double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict w) {
+[[gnu::always_inline]] inline void MultiplyByAxisRotations(size_t frames, int axis, const double* __restrict s,
+                                                           const double* __restrict c, double* __restrict x,
+                                                           double* __restrict y, double* __restrict z, double* __restrict w) {
   switch (axis) {
     case 0:
       for (size_t f = 0; f < frames; ++f) {
@@ -243,6 +244,9 @@ std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& pl
   }
 }
 
+// The frames of one ConvertRows call but the last (FillClip's batches), compiled as a constant.
+constexpr size_t kConvertFrames = 16;
+
 // Motion rows [first, last) as unit rotations (composed in listed order) and translation keys, per
 // the plans; the hemisphere is left as each rotation comes out (MakeHemisphereContinuous). The
 // sines and cosines of the rows' half angles come first, for all of them at once (vectorized:
@@ -256,10 +260,8 @@ std::vector<uint32_t> PlannedRotationChannels(const std::vector<ChannelPlan>& pl
 // `scratch` holds the angles, their sines and cosines, the rotations and their squared norms
 // (reused by the caller across calls). A row with a rotation value beyond kBvhHugeValue is
 // noted in `noted` (NoteHugeValues, all its channels), found by a test in the gather itself.
-// The frames of one ConvertRows call but the last (FillClip's batches), compiled as a constant.
-constexpr size_t kConvertFrames = 16;
-
-// kFrames: the frame count known when compiled (the loops then have no remainder), or 0.
+// ConvertRowsOf<kFrames>: kFrames is the frame count known when compiled (the loops then have no
+// remainder), or 0; ConvertRows takes the one for its batch.
 template <size_t kFrames>
 [[gnu::always_inline]] inline void ConvertRowsOf(const BvhDocument& doc, int64_t first, int64_t last,
                                                  const std::vector<ChannelPlan>& plans, std::span<const uint32_t> channels,
@@ -442,8 +444,8 @@ static_assert(kFramesPerRange % kFramesPerReport == 0 && kFramesPerReport < 256)
 // hemisphere continuity, which chains the frames, is made per batch on the workers and joined
 // after (LocalHemisphere, JoinHemispheres), the same as one pass. With `release_rows` the
 // rows' memory goes back to the kernel as they are converted (RowRelease): the rows and the clip
-// are not both resident whole. `noted` gets the huge values of the rotation channels of the rows
-// converted (ConvertRows).
+// are not both resident whole. The huge values of the rotation channels of the rows converted
+// (ConvertRows) are merged into `noted`, the earlier kept per channel.
 void FillClip(const BvhDocument& doc, int64_t frame_count, const Skeleton& skeleton, const std::vector<ChannelPlan>& plans,
               int threads, bool release_rows, Clip& clip, HugeNotes& noted) {
   const size_t joint_count = doc.joints.size();
@@ -652,19 +654,20 @@ ParseResult<Motion> Canonical(const BvhDocument& doc, std::string_view file_name
     diag.Error(DiagCode::kBvhDuplicateName, file_only, "invalid skeleton: " + problem);
     return result;
   }
-  // The rows' huge values: noted by the parser for a document of the first row alone; by the
-  // conversion where it converts every row (the rows are then read once); else by a scan of
-  // every row, before the conversion gives any back. The warnings come last either way.
+  // The rows' huge values: noted by the parser for a document of the first row alone, or by a
+  // scan of every row (before the conversion gives any back) for one not converted whole; the
+  // conversion merges in its own notes of the rows it converts, the earlier kept per channel
+  // (where the others noted every row, they hold those already), so that a document converted
+  // whole has its rows read once. The warnings come last either way.
   const int64_t converted = FramesToConvert(doc, frames);
-  HugeNotes noted(doc.channel_count), converting(doc.channel_count);
+  HugeNotes noted(doc.channel_count);
   if (doc.first_row_only) {
     noted.frame = doc.first_huge_frame;
     noted.value = doc.first_huge_value;
   } else if (converted < doc.frame_count) {
     noted = NoteHugeRows(doc, threads);
   }
-  FillClip(doc, converted, motion.skeleton, plans, threads, release_rows, motion.clip, converting);
-  if (!doc.first_row_only && converted == doc.frame_count) noted = std::move(converting);
+  FillClip(doc, converted, motion.skeleton, plans, threads, release_rows, motion.clip, noted);
   ReportExtremeRotations(doc, file_name, plans, noted, diag);
   result.value = std::move(motion);
   return result;

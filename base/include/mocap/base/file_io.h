@@ -51,9 +51,9 @@ struct FileBuffer {
 // fault per 4 KiB page costs more than the read (reading and scanning a 56 MB BVH once took
 // 130-190 ms in 4 KiB pages, 20 ms in huge pages, on a 2-core VM). From 4 MiB, in parts of
 // whole huge pages (the file's pages shared out evenly) on as many threads as the process has
-// cores (at most 8, and no more than the pages), each backing and reading its own: the kernel's zeroing of fresh pages (in a VM, often the host handing them back) and the
-// copy run on every core instead of one. Anything but a regular,
-// non-empty file within the limit (a pipe, an error, a file that changes while read) goes
+// cores (at most 8, and no more than the pages), each backing and reading its own: the kernel's
+// zeroing of fresh pages (in a VM, often the host handing them back) and the copy run on every
+// core instead of one. Anything but a regular, non-empty file within the limit (a pipe, an error, a file that changes while read) goes
 // through ReadFileBytes, with its diagnostics.
 std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
 // ReadFileBuffer that keeps the file open, for a reader that goes through the bytes in order and
