@@ -121,6 +121,26 @@ bool ReadAt(int fd, char* out, size_t length, size_t offset) {
   return true;
 }
 
+// ReadAt in pieces of kScannedPieceBytes, each scanned for a NUL byte just after it is read,
+// while it is in the core's cache: `first_nul` becomes the file offset of the first one, and
+// is left alone when there is none.
+constexpr size_t kScannedPieceBytes = size_t{256} << 10;
+bool ReadAtScanning(int fd, char* out, size_t length, size_t offset, size_t& first_nul) {
+  bool found = false;
+  for (size_t done = 0; done < length;) {
+    const size_t n = std::min(kScannedPieceBytes, length - done);
+    if (!ReadAt(fd, out + done, n, offset + done)) return false;
+    if (!found) {
+      if (const void* nul = std::memchr(out + done, 0, n)) {
+        first_nul = offset + done + static_cast<size_t>(static_cast<const char*>(nul) - (out + done));
+        found = true;
+      }
+    }
+    done += n;
+  }
+  return true;
+}
+
 // Files from this size are read in parts on several threads (ReadWhole), on at most this many.
 constexpr size_t kPartedReadBytes = size_t{4} << 20;
 constexpr size_t kMaxReadParts = 8;
@@ -143,19 +163,22 @@ ssize_t ProbeAt(int fd, size_t offset) {
 // the pages back, which runs no faster than one core's share when done on one (a 56 MB file's
 // pages took 2.6 ms just after another process freed them, 60-90 ms once the host had them
 // back, 45 ms on two threads; the copy of the bytes, 13 ms, halves too). Threads that cannot
-// be started leave their part to the caller.
-bool ReadWhole(int fd, char* out, size_t size) {
+// be started leave their part to the caller. `first_nul`: as FileBuffer::first_nul, each part
+// scanned as it is read (ReadAtScanning).
+bool ReadWhole(int fd, char* out, size_t size, size_t& first_nul) {
+  first_nul = size;
   const size_t pages = (size + kHugePageBytes - 1) / kHugePageBytes;
   const size_t parts = size >= kPartedReadBytes ? std::min({pages, kMaxReadParts, static_cast<size_t>(UsableCores())}) : 1;
   if (parts <= 1) {
     PopulateForWriting(out, size);
-    return ReadAt(fd, out, size, 0) && ProbeAt(fd, size) == 0;
+    return ReadAtScanning(fd, out, size, 0, first_nul) && ProbeAt(fd, size) == 0;
   }
-  auto read_part = [fd, out, size, pages, parts](size_t k) {
+  std::vector<size_t> nul(parts, size);  // each part's first NUL
+  auto read_part = [fd, out, size, pages, parts, &nul](size_t k) {
     const size_t begin = std::min(size, pages * k / parts * kHugePageBytes);
     const size_t end = std::min(size, pages * (k + 1) / parts * kHugePageBytes);
     PopulateForWriting(out + begin, end - begin);
-    return ReadAt(fd, out + begin, end - begin, begin);
+    return ReadAtScanning(fd, out + begin, end - begin, begin, nul[k]);
   };
   std::vector<char> ok(parts, 0);
   std::vector<std::thread> threads;
@@ -169,6 +192,7 @@ bool ReadWhole(int fd, char* out, size_t size) {
   for (size_t k = started; k < parts; ++k) all = read_part(k) && all;
   for (std::thread& t : threads) t.join();
   for (size_t k = 1; k < started; ++k) all = all && ok[k] != 0;
+  first_nul = *std::min_element(nul.begin(), nul.end());
   return all && ProbeAt(fd, size) == 0;
 }
 
@@ -269,7 +293,7 @@ std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint
       const auto size = static_cast<size_t>(st.st_size);
       FileBuffer out = AllocateFileBuffer(size);
       // A file that grows while read is read as ReadFileBuffer does.
-      if (ReadWhole(fd, out.bytes.get(), size)) {
+      if (ReadWhole(fd, out.bytes.get(), size, out.first_nul)) {
         out.size = size;  // the mapping's zero pages hold the NUL
         source->read_as = st;
         out.source = std::move(source);
@@ -293,7 +317,7 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
       } closer{fd};  // closed when out of memory too
       FileBuffer out = AllocateFileBuffer(static_cast<size_t>(size));
       // A file that grows while read is read as ReadFileBytes does.
-      if (ReadWhole(fd, out.bytes.get(), static_cast<size_t>(size))) {
+      if (ReadWhole(fd, out.bytes.get(), static_cast<size_t>(size), out.first_nul)) {
         out.size = static_cast<size_t>(size);  // the mapping's zero pages hold the NUL
         return out;
       }
@@ -305,6 +329,8 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
   PopulateForWriting(out.bytes.get(), bytes->size());
   std::memcpy(out.bytes.get(), bytes->data(), bytes->size());
   out.size = bytes->size();
+  const void* nul = std::memchr(out.bytes.get(), 0, out.size);
+  out.first_nul = nul ? static_cast<size_t>(static_cast<const char*>(nul) - out.bytes.get()) : out.size;
   return out;
 }
 

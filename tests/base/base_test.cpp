@@ -171,6 +171,43 @@ TEST(FileIo, LargeFilesReadInPartsGiveTheFileExactly) {
   std::filesystem::remove_all(dir);
 }
 
+// FileBuffer::first_nul is the first NUL byte's offset (the size when there is none), found as
+// the bytes are read: NULs at the start, the end, the edges of the scanned pieces and of the
+// parts read on other threads, and two in different parts (the earlier one counts).
+TEST(FileIo, TheFirstNulIsFoundAsTheBytesAreRead) {
+  const std::filesystem::path dir = test::TempDir("base_first_nul");
+  const std::string path = (dir / "nul.bin").string();
+  constexpr size_t kMiB = size_t{1} << 20;
+  constexpr size_t kKiB256 = size_t{256} << 10;  // a scanned piece
+  std::string content(9 * kMiB + 5, 'x');
+  uint64_t state = 88172645463325252u;
+  for (char& c : content) {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    c = static_cast<char>((state >> 56) | 1);  // never 0
+  }
+  for (const size_t size : {size_t{1}, size_t{1000}, kKiB256 + 1, 4 * kMiB - 1, 4 * kMiB + 1, 9 * kMiB + 5}) {
+    std::vector<std::vector<size_t>> placements = {{}, {0}, {size - 1}, {size / 2}};
+    for (const size_t edge : {kKiB256 - 1, kKiB256, 2 * kMiB - 1, 2 * kMiB, 4 * kMiB - 1, 4 * kMiB, 6 * kMiB}) {
+      if (edge < size) placements.push_back({edge});
+    }
+    if (size > 6 * kMiB) placements.push_back({6 * kMiB + 3, kMiB + 7});  // the later part's first
+    for (const auto& nuls : placements) {
+      std::string bytes = content.substr(0, size);
+      for (const size_t at : nuls) bytes[at] = '\0';
+      const size_t expected = std::min(bytes.find('\0'), size);
+      Diagnostics d;
+      ASSERT_TRUE(WriteFileBytes(path, bytes, d));
+      const auto plain = ReadFileBuffer(path, uint64_t{1} << 30, d);
+      const auto releasable = ReadReleasableFileBuffer(path, uint64_t{1} << 30, d);
+      ASSERT_TRUE(plain && releasable) << d.FormatAll();
+      ASSERT_TRUE(plain->view() == bytes);
+      EXPECT_EQ(plain->first_nul, expected) << size;
+      EXPECT_EQ(releasable->first_nul, expected) << size;
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
 // A releasable buffer gives pages back and reads them in again from its file; a small file, or
 // none, is read as ReadFileBuffer reads it, not releasable.
 TEST(FileIo, ReleasedBytesAreRestoredFromTheFile) {

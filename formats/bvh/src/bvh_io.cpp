@@ -56,6 +56,7 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   parse_options.strict = options.strict;
   parse_options.limits = options.limits;
   parse_options.rows = options.clip_frames;
+  parse_options.text_first_nul = bytes->first_nul;
   if (bytes->source) {
     parse_options.text_read = [&](size_t begin, size_t end) { bytes->Release(begin, end - begin); };
     parse_options.text_needed = [&](size_t begin, size_t end) { return bytes->Restore(begin, end - begin); };

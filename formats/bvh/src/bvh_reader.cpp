@@ -370,9 +370,14 @@ bool Parser::CheckEncoding() {
     Warning(DiagCode::kBvhBadEncoding, n, "NUL padding at the end of the file ignored");
     text_ = text_.substr(0, n);
   }
-  if (const void* nul = std::memchr(text_.data(), 0, text_.size())) {
-    Error(DiagCode::kBvhBadEncoding, static_cast<size_t>(static_cast<const char*>(nul) - text_.data()),
-          "NUL byte in text; the file is binary or UTF-16");
+  // The first NUL of the text without its end's padding: the caller's, when it found it as it
+  // read the bytes (a scan of a 33 MB text from memory is 4 ms on one core), else found here.
+  const void* found = options_.text_first_nul ? nullptr : std::memchr(text_.data(), 0, text_.size());
+  const size_t nul = options_.text_first_nul ? *options_.text_first_nul
+                     : found                 ? static_cast<size_t>(static_cast<const char*>(found) - text_.data())
+                                             : text_.size();
+  if (nul < text_.size()) {
+    Error(DiagCode::kBvhBadEncoding, nul, "NUL byte in text; the file is binary or UTF-16");
     return false;
   }
   if (text_.size() >= 3 && text_.substr(0, 3) == "\xEF\xBB\xBF") {

@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <mutex>
 #include <string>
 #include <vector>
 
+#include "mocap/base/file_io.h"
 #include "mocap/formats/bvh.h"
 #include "test_data.h"
 
@@ -160,6 +162,47 @@ TEST(BvhParallel, EveryRowProblemIsReportedAsOnOneThread) {
       }
     }
   }
+}
+
+// A file's reader passes the NUL its read found (BvhParseOptions::text_first_nul): the parse
+// must say what it says when it scans the text itself, for NULs in the header, in each part of
+// a file read on several threads, in the end's padding alone, and in both.
+TEST(BvhParallel, NulBytesFoundByTheFileReadAreReportedAsByTheParser) {
+  const std::filesystem::path dir = test::TempDir("bvh_first_nul");
+  const std::string path = (dir / "nul.bvh").string();
+  const std::string clean = Document(Lines(0, 80000), 80000);  // past 4 MiB: read in parts
+  ASSERT_GT(clean.size(), size_t{4} << 20);
+  const size_t header = clean.find("Chest");
+  const size_t late = clean.size() - 1000;  // in the last part
+  struct Case {
+    const char* what;
+    std::vector<size_t> nuls;
+    size_t padding;
+  };
+  const Case cases[] = {{"none", {}, 0},          {"in the header", {header}, 0},       {"in the first part", {clean.size() / 4}, 0},
+                        {"in the last part", {late}, 0}, {"padding only", {}, 100},        {"padding and a late one", {late}, 5000},
+                        {"two", {late, clean.size() / 3}, 0}};
+  for (const Case& c : cases) {
+    std::string text = clean;
+    for (const size_t at : c.nuls) text[at] = '\0';
+    text += std::string(c.padding, '\0');
+    Diagnostics d;
+    ASSERT_TRUE(WriteFileBytes(path, text, d));
+    const auto bytes = ReadFileBuffer(path, uint64_t{1} << 30, d);
+    ASSERT_TRUE(bytes) << d.FormatAll();
+    for (const ClipFrames rows : {ClipFrames::kAll, ClipFrames::kFirst}) {
+      BvhParseOptions scanning;
+      scanning.rows = rows;
+      BvhParseOptions told = scanning;
+      told.text_first_nul = bytes->first_nul;
+      const auto by_parser = ParseBvh(bytes->view(), path, scanning);
+      const auto by_read = ParseBvh(bytes->view(), path, told);
+      EXPECT_EQ(by_read.ok(), by_parser.ok()) << c.what;
+      EXPECT_EQ(by_read.diagnostics.FormatAll(), by_parser.diagnostics.FormatAll()) << c.what;
+      EXPECT_EQ(by_parser.ok(), c.nuls.empty()) << c.what << ": " << by_parser.diagnostics.FormatAll();
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(BvhParallel, TheLastRowCutShortAndTheFrameCount) {

@@ -31,6 +31,10 @@ struct FileBuffer {
   std::unique_ptr<char, Unmap> bytes;
   size_t size = 0;
   std::unique_ptr<Source, SourceDeleter> source;  // set by ReadReleasableFileBuffer
+  // The offset of the first NUL byte among the `size` bytes, `size` when there is none: found
+  // as the bytes are read, each piece scanned while it is still in the core's cache (a text
+  // parser that rejects NUL bytes need not scan the whole text again, on one core, from memory).
+  size_t first_nul = 0;
   std::string_view view() const { return {bytes.get(), size}; }
 
   // For a releasable buffer (else nothing): gives back the memory of the whole pages inside

@@ -86,6 +86,9 @@ struct BvhParseOptions {
   // and reports an I/O error where that returns false.
   std::function<void(size_t begin, size_t end)> text_read;
   std::function<bool(size_t begin, size_t end)> text_needed;
+  // Where the caller knows it (FileBuffer::first_nul): the offset of the text's first NUL byte,
+  // the text's size when it has none. The parser then does not scan the text for one.
+  std::optional<size_t> text_first_nul;
 };
 
 // Parses BVH text. Lenient by default: recoverable problems are warnings with locations.
