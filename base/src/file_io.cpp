@@ -264,20 +264,27 @@ bool FileBuffer::CopyOut(size_t offset, size_t length, char* out) const {
 }
 
 bool FileBuffer::Restore(size_t offset, size_t length) const {
-  if (!source) return true;
+  if (!source || offset >= size) return true;
+  const size_t last = std::min(size, offset + std::min(length, size - offset));
   const std::lock_guard<std::mutex> lock(source->mutex);
   std::vector<std::pair<size_t, size_t>>& released = source->released;
   bool ok = true, read = false;
+  // Only the asked part of each range is read; what lies outside it stays given back (a lazy
+  // buffer's one range of unread bytes is read in part by part).
   for (size_t i = 0; i < released.size();) {
     const auto [begin, end] = released[i];
-    if (end <= offset || begin >= offset + length) {
+    if (end <= offset || begin >= last) {
       ++i;
       continue;
     }
-    ok = ReadAt(source->fd, bytes.get() + begin, end - begin, begin) && ok;
+    const size_t from = std::max(begin, offset), to = std::min(end, last);
+    ok = ReadAt(source->fd, bytes.get() + from, to - from, from) && ok;
+    read = true;
     released[i] = released.back();
     released.pop_back();
-    read = true;
+    // What lies outside the asked part stays (passed over when the loop reaches it).
+    if (begin < from) released.emplace_back(begin, from);
+    if (to < end) released.emplace_back(to, end);
   }
   return ok && (!read || Unchanged(*source));
 }
@@ -295,7 +302,36 @@ std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint
       // A file that grows while read is read as ReadFileBuffer does.
       if (ReadWhole(fd, out.bytes.get(), size, out.first_nul)) {
         out.size = size;  // the mapping's zero pages hold the NUL
+        out.loaded = size;
         source->read_as = st;
+        out.source = std::move(source);
+        return out;
+      }
+    }
+  }
+  return ReadFileBuffer(path, max_bytes, diagnostics);
+}
+
+std::optional<FileBuffer> ReadLazyFileBuffer(const std::string& path, uint64_t max_bytes, size_t head, Diagnostics& diagnostics) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    std::unique_ptr<FileBuffer::Source, FileBuffer::SourceDeleter> source(new FileBuffer::Source);
+    source->fd = fd;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) >= kReleasableFileBytes &&
+        static_cast<uint64_t>(st.st_size) <= max_bytes) {
+      const auto size = static_cast<size_t>(st.st_size);
+      FileBuffer out = AllocateFileBuffer(size);
+      const size_t loaded = std::min(size, head);
+      // The head read and scanned as ReadWhole reads a part; a file found shorter than its size is
+      // read as ReadFileBuffer does. One that changes later fails a Restore (Unchanged).
+      size_t first_nul = size;
+      if (ReadAtScanning(fd, out.bytes.get(), loaded, 0, first_nul) && (loaded < size || ProbeAt(fd, size) == 0)) {
+        out.size = size;  // the mapping's zero pages hold the NUL
+        out.loaded = loaded;
+        out.first_nul = first_nul;
+        source->read_as = st;
+        if (loaded < size) source->released.emplace_back(loaded, size);
         out.source = std::move(source);
         return out;
       }
@@ -319,6 +355,7 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
       // A file that grows while read is read as ReadFileBytes does.
       if (ReadWhole(fd, out.bytes.get(), static_cast<size_t>(size), out.first_nul)) {
         out.size = static_cast<size_t>(size);  // the mapping's zero pages hold the NUL
+        out.loaded = out.size;
         return out;
       }
     }
@@ -329,6 +366,7 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
   PopulateForWriting(out.bytes.get(), bytes->size());
   std::memcpy(out.bytes.get(), bytes->data(), bytes->size());
   out.size = bytes->size();
+  out.loaded = out.size;
   const void* nul = std::memchr(out.bytes.get(), 0, out.size);
   out.first_nul = nul ? static_cast<size_t>(static_cast<const char*>(nul) - out.bytes.get()) : out.size;
   return out;

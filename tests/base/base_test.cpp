@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -232,7 +234,11 @@ TEST(FileIo, ReleasedBytesAreRestoredFromTheFile) {
   EXPECT_EQ(buffer->view().substr(content.size() - 100), content.substr(content.size() - 100));
   EXPECT_TRUE(buffer->Restore(0, 4096));  // nothing given back there
   EXPECT_EQ(buffer->view()[8192], '\0');
-  EXPECT_TRUE(buffer->Restore(9 << 20, 1));  // the whole second range comes back
+  EXPECT_TRUE(buffer->Restore(9 << 20, 1));  // only the part asked for comes back
+  EXPECT_EQ(buffer->view()[9 << 20], content[9 << 20]);
+  EXPECT_EQ(buffer->view()[(9 << 20) - 1], '\0');
+  EXPECT_EQ(buffer->view()[(9 << 20) + 1], '\0');
+  EXPECT_TRUE(buffer->Restore(size_t{8} << 20, size_t{5} << 20));  // the rest of the range, on both sides
   EXPECT_EQ(buffer->view().substr(size_t{8} << 20, size_t{5} << 20), content.substr(size_t{8} << 20, size_t{5} << 20));
   EXPECT_TRUE(buffer->Restore(0, content.size()));
   EXPECT_EQ(buffer->view(), content);
@@ -251,6 +257,71 @@ TEST(FileIo, ReleasedBytesAreRestoredFromTheFile) {
   Diagnostics missing;
   EXPECT_FALSE(ReadReleasableFileBuffer((dir / "none").string(), 100, missing));
   EXPECT_TRUE(missing.HasErrors());
+  std::filesystem::remove_all(dir);
+}
+
+// A lazy buffer reads its head at once and the rest as it is asked for (Restore), on several
+// threads at once, a part at a time; CopyOut reads what is not in memory from the file; a file
+// changed since cannot give its bytes; a small file is read whole, not releasable.
+TEST(FileIo, LazyBuffersReadEachPartWhenAskedFor) {
+  const std::filesystem::path dir = test::TempDir("base_lazy_read");
+  const std::string path = (dir / "big.bin").string(), small = (dir / "small.bin").string();
+  std::string content(size_t{13} << 20 | 777, '\0');
+  for (size_t i = 0; i < content.size(); ++i) content[i] = static_cast<char>('a' + (i * 7919) % 26);
+  Diagnostics d;
+  ASSERT_TRUE(WriteFileBytes(path, content, d));
+  ASSERT_TRUE(WriteFileBytes(small, content.substr(0, 5000), d));
+  constexpr size_t kHead = size_t{2} << 20;
+  {
+    const auto buffer = ReadLazyFileBuffer(path, uint64_t{1} << 30, kHead, d);
+    ASSERT_TRUE(buffer && buffer->source);
+    EXPECT_EQ(buffer->size, content.size());
+    EXPECT_EQ(buffer->loaded, kHead);
+    EXPECT_EQ(buffer->first_nul, content.size());
+    EXPECT_EQ(buffer->view().substr(0, kHead), content.substr(0, kHead));
+    EXPECT_EQ(buffer->view()[kHead], '\0');  // not read yet
+    EXPECT_EQ(buffer->view()[content.size() - 1], '\0');
+    std::string copy(content.size() - kHead, '\0');  // from the file, the buffer left as it is
+    EXPECT_TRUE(buffer->CopyOut(kHead, copy.size(), copy.data()));
+    EXPECT_EQ(copy, content.substr(kHead));
+    EXPECT_EQ(buffer->view()[kHead], '\0');
+    // Two threads asking for interleaved parts of 300 001 bytes, the end's last.
+    std::vector<std::thread> threads;
+    std::atomic<bool> ok{true};
+    for (size_t t = 0; t < 2; ++t) {
+      threads.emplace_back([&, t] {
+        for (size_t at = kHead + t * 300001; at < content.size(); at += 2 * 300001) {
+          if (!buffer->Restore(at, 300001)) ok = false;
+        }
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    EXPECT_TRUE(ok);
+    EXPECT_EQ(buffer->view(), content);
+    EXPECT_EQ(buffer->bytes.get()[buffer->size], '\0');
+  }
+  {
+    const auto buffer = ReadLazyFileBuffer(path, uint64_t{1} << 30, kHead, d);
+    ASSERT_TRUE(buffer && buffer->source);
+    EXPECT_TRUE(buffer->Restore(size_t{5} << 20, 10));
+    EXPECT_EQ(buffer->view().substr(size_t{5} << 20, 10), content.substr(size_t{5} << 20, 10));
+    std::filesystem::resize_file(path, size_t{11} << 20);  // cut short: the rest cannot be had
+    EXPECT_FALSE(buffer->Restore(size_t{6} << 20, 10));
+    ASSERT_TRUE(WriteFileBytes(path, content, d));  // another file there now
+    EXPECT_FALSE(buffer->Restore(size_t{7} << 20, 10));
+  }
+  {
+    const auto whole = ReadLazyFileBuffer(path, uint64_t{1} << 30, content.size() + 1, d);  // a head past the end
+    ASSERT_TRUE(whole);
+    EXPECT_EQ(whole->loaded, content.size());
+    EXPECT_EQ(whole->view(), content);
+    const auto plain = ReadLazyFileBuffer(small, uint64_t{1} << 30, 100, d);
+    ASSERT_TRUE(plain);
+    EXPECT_FALSE(plain->source);
+    EXPECT_EQ(plain->loaded, size_t{5000});
+    EXPECT_EQ(plain->view(), content.substr(0, 5000));
+  }
+  EXPECT_FALSE(d.HasErrors()) << d.FormatAll();
   std::filesystem::remove_all(dir);
 }
 

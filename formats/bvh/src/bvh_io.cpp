@@ -17,17 +17,19 @@ namespace {
 // The hash's window (at namespace scope: a local constant would be captured by reference by the
 // hash thread, and go out of scope before it).
 constexpr size_t kHashWindow = size_t{1} << 20;
+// What of a large file is read at once, for its header (one huge page: CMU's are 10 KB or so).
+constexpr size_t kLazyHeadBytes = size_t{2} << 20;
 
 // Reads and parses a .bvh file under the options' byte limit and strictness; with
 // options.hash_source and `sha256`, also the SHA-256 of the bytes read.
 ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOptions& options,
                                          std::string* sha256 = nullptr) {
   ParseResult<BvhDocument> result;
-  // Where every row is kept, a large file's text is given back as the parse reads it: the text and
-  // the rows are then not both in memory (53 and 54 MiB for a 56 MB file).
-  const bool releasable = options.clip_frames == ClipFrames::kAll;
-  const std::optional<FileBuffer> bytes = releasable ? ReadReleasableFileBuffer(path, options.limits.max_bytes, result.diagnostics)
-                                                     : ReadFileBuffer(path, options.limits.max_bytes, result.diagnostics);
+  // A large file is read in as the parse reads it, a window at a time into the memory the window
+  // before was given back from (ReadLazyFileBuffer, BvhParseOptions::text_loaded_end): not all
+  // into fresh memory first, and the text and the rows are not both in memory (53 and 54 MiB for
+  // a 56 MB file).
+  const std::optional<FileBuffer> bytes = ReadLazyFileBuffer(path, options.limits.max_bytes, kLazyHeadBytes, result.diagnostics);
   if (!bytes) return result;
   // The hash reads the bytes on another thread while they are parsed, a window at a time copied
   // out of the buffer (FileBuffer::CopyOut), or from the file where the parse gave them back
@@ -56,7 +58,8 @@ ParseResult<BvhDocument> ReadBvhDocument(const std::string& path, const LoadOpti
   parse_options.strict = options.strict;
   parse_options.limits = options.limits;
   parse_options.rows = options.clip_frames;
-  parse_options.text_first_nul = bytes->first_nul;
+  if (bytes->loaded == bytes->size) parse_options.text_first_nul = bytes->first_nul;
+  parse_options.text_loaded_end = bytes->loaded;
   if (bytes->source) {
     parse_options.text_read = [&](size_t begin, size_t end) { bytes->Release(begin, end - begin); };
     parse_options.text_needed = [&](size_t begin, size_t end) { return bytes->Restore(begin, end - begin); };

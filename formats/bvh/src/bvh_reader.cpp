@@ -254,13 +254,24 @@ const char* ReadCleanRows(const char* p, const char* chunk_end, const char* end,
 
 // Below this many bytes of rows a file is read on one thread (a worker costs more to start).
 constexpr size_t kParallelRowBytes = size_t{256} << 10;
+// A lazy parse reads each worker's rows in windows of this many bytes: within a core's L2.
+constexpr size_t kLazyWindowBytes = size_t{1} << 20;
 
 class Parser {
  public:
   Parser(std::string_view text, std::string_view file, const BvhParseOptions& options, Diagnostics& diagnostics)
-      : text_(text), file_(file), options_(options), diag_(diagnostics), locator_(text, file, options_.text_needed) {}
+      : text_(text),
+        file_(file),
+        options_(options),
+        diag_(diagnostics),
+        locator_(text, file, options_.text_needed),
+        lazy_(options.text_loaded_end < text.size() && options.text_needed),
+        head_(lazy_ ? options.text_loaded_end : text.size()) {}
 
   std::optional<BvhDocument> Run();
+  // A lazy parse (BvhParseOptions::text_loaded_end) that could not go on as a parse of the whole
+  // text would: its result is not the document's.
+  bool incomplete() const { return incomplete_; }
 
  private:
   struct Token {
@@ -333,6 +344,12 @@ class Parser {
   bool ParseFrameTime();
   bool ParseNoChannelMotion(const Token& frames_token, uint64_t declared, const char* p);
   bool ParseRows(const Token& frames_token, uint64_t declared, const char* p);
+  // A lazy parse: reads in [begin, end) (text_needed) and looks for NUL bytes in it, which only a
+  // parse of the whole text reports as it must; false (incomplete) for either. True otherwise.
+  bool Need(size_t begin, size_t end);
+  // The start of the line after the first line break at or after `from`, else the end; null for
+  // an incomplete lazy parse.
+  const char* LineAfter(const char* from);
   const char* ReadRowsInParallel(const char* p, int threads, bool first_only, uint64_t& rows, ProgressStage& progress);
   // How reading one motion row ended: complete, the last row cut short (dropped), or an error.
   enum class RowEnd { kComplete, kDropped, kFailed };
@@ -351,7 +368,35 @@ class Parser {
   uint32_t reports_ = 0;
   BvhDocument doc_;
   std::unordered_map<std::string, int32_t> names_;
+  const bool lazy_;
+  const size_t head_;           // the text in memory from the start: all of it unless lazy
+  size_t high_water_ = 0;       // the header's tokens were read from the text before this
+  std::atomic<bool> incomplete_{false};
 };
+
+bool Parser::Need(size_t begin, size_t end) {
+  if (!lazy_) return true;
+  end = std::min(end, text_.size());
+  if (begin >= end || incomplete_) return !incomplete_;
+  if (!options_.text_needed(begin, end) || std::memchr(text_.data() + begin, 0, end - begin)) incomplete_ = true;
+  return !incomplete_;
+}
+
+const char* Parser::LineAfter(const char* from) {
+  const char* const end = text_.data() + text_.size();
+  if (!lazy_) {
+    const void* newline = std::memchr(from, '\n', static_cast<size_t>(end - from));
+    return newline ? static_cast<const char*>(newline) + 1 : end;
+  }
+  // Read in a span at a time, each twice the one before.
+  for (size_t span = size_t{64} << 10, at = 0;; span *= 2) {
+    const size_t to = std::min(static_cast<size_t>(end - from), at + span);
+    if (!Need(static_cast<size_t>(from + at - text_.data()), static_cast<size_t>(from + to - text_.data()))) return nullptr;
+    if (const void* newline = std::memchr(from + at, '\n', to - at)) return static_cast<const char*>(newline) + 1;
+    if (from + to == end) return end;
+    at = to;
+  }
+}
 
 bool Parser::CheckEncoding() {
   if (text_.size() > options_.limits.max_bytes) {
@@ -364,16 +409,36 @@ bool Parser::CheckEncoding() {
     Error(DiagCode::kBvhBadEncoding, 0, "UTF-16 text is not supported; convert the file to UTF-8 or ASCII");
     return false;
   }
+  // A lazy parse reads in the end first (its NUL padding is looked for from there): padding that
+  // reaches back past it is left to a parse of the whole text.
+  constexpr size_t kTailBytes = size_t{64} << 10;
+  const size_t tail = lazy_ ? std::max(head_, text_.size() - std::min(text_.size(), kTailBytes)) : text_.size();
+  if (lazy_ && !options_.text_needed(tail, text_.size())) {
+    incomplete_ = true;
+    return false;
+  }
   size_t n = text_.size();
   while (n > 0 && text_[n - 1] == '\0') --n;
+  if (lazy_ && n <= tail && tail > head_) {
+    incomplete_ = true;
+    return false;
+  }
   if (n < text_.size()) {
     Warning(DiagCode::kBvhBadEncoding, n, "NUL padding at the end of the file ignored");
     text_ = text_.substr(0, n);
   }
   // The first NUL of the text without its end's padding: the caller's, when it found it as it
   // read the bytes (a scan of a 33 MB text from memory is 4 ms on one core), else found here.
-  const void* found = options_.text_first_nul ? nullptr : std::memchr(text_.data(), 0, text_.size());
-  const size_t nul = options_.text_first_nul ? *options_.text_first_nul
+  // A lazy parse looks in the head and the end here, and in the rest as it reads it in (Need).
+  if (lazy_) {
+    if (std::memchr(text_.data(), 0, std::min(head_, n)) || (tail < n && std::memchr(text_.data() + tail, 0, n - tail))) {
+      incomplete_ = true;
+      return false;
+    }
+  }
+  const void* found = lazy_ || options_.text_first_nul ? nullptr : std::memchr(text_.data(), 0, text_.size());
+  const size_t nul = lazy_                    ? text_.size()
+                     : options_.text_first_nul ? *options_.text_first_nul
                      : found                 ? static_cast<size_t>(static_cast<const char*>(found) - text_.data())
                                              : text_.size();
   if (nul < text_.size()) {
@@ -411,6 +476,7 @@ Parser::Token Parser::Next() {
   if (pos_ >= n) {
     t.eof = true;
     t.end = pos_;
+    high_water_ = std::max(high_water_, pos_ + 1);
     return t;
   }
   if (text_[pos_] == '{' || text_[pos_] == '}') {
@@ -420,6 +486,7 @@ Parser::Token Parser::Next() {
   }
   t.end = pos_;
   t.text = text_.substr(t.begin, t.end - t.begin);
+  high_water_ = std::max(high_water_, pos_ + 1);
   if (t.text.size() > options_.limits.max_token_bytes) {
     Error(DiagCode::kLimitExceeded, t.begin,
           "token of " + std::to_string(t.text.size()) + " bytes exceeds the limit of " +
@@ -850,8 +917,16 @@ bool Parser::ParseMotion() {
   uint64_t declared = 0;
   if (!ParseFrameCount(frames_token, declared)) return false;
   if (!ParseFrameTime()) return false;
+  // A lazy parse's header must lie in the text read in at once (the tokens read up to pos_).
+  if (lazy_ && std::max(high_water_, pos_ + 1) > head_) {
+    incomplete_ = true;
+    return false;
+  }
   const char* const p = text_.data() + pos_;
-  if (doc_.channel_count == 0) return ParseNoChannelMotion(frames_token, declared, p);
+  if (doc_.channel_count == 0) {
+    if (!Need(pos_, text_.size())) return false;
+    return ParseNoChannelMotion(frames_token, declared, p);
+  }
   return ParseRows(frames_token, declared, p);
 }
 
@@ -975,11 +1050,13 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
     capacity_rows = std::max(capacity_rows, rows);  // grown past it: the next row checks the limit
     // A share stopped early: the rows from there on, which the later shares read and gave back,
     // are read again.
-    if (p < end && options_.text_needed && !options_.text_needed(static_cast<size_t>(p - base), text_.size())) {
+    if (!lazy_ && p < end && options_.text_needed && !options_.text_needed(static_cast<size_t>(p - base), text_.size())) {
       Error(DiagCode::kIo, static_cast<size_t>(p - base), "the file changed while it was read");
       return false;
     }
   }
+  // A lazy parse reads in the rest for the loop below (rare: a row with a message, or limits).
+  if (!Need(static_cast<size_t>(p - base), text_.size())) return false;
   TextTrail trail(options_.text_read, static_cast<size_t>(p - base));
   RowBacking backing;
   for (;;) {
@@ -1062,8 +1139,8 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
   starts[0] = p;
   for (size_t i = 1; i < shares; ++i) {
     const char* cut = std::max(starts[i - 1], p + static_cast<ptrdiff_t>(static_cast<size_t>(end - p) / shares * i));
-    const void* newline = std::memchr(cut, '\n', static_cast<size_t>(end - cut));
-    starts[i] = newline ? static_cast<const char*>(newline) + 1 : end;
+    starts[i] = LineAfter(cut);
+    if (!starts[i]) return p;  // an incomplete lazy parse
   }
   struct Share {
     std::vector<double> values;
@@ -1115,7 +1192,32 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
         trail.Advance(std::min(at, share_end));
         if (!first_only) backing.Ahead(out);
       };
-      part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
+      if (!lazy_) {
+        part.stop = ReadCleanRows(starts[i], starts[i + 1], end, cc, on_row, on_read);
+      } else {
+        // A window at a time, each read in (Need) and cut after its last line break, so that each
+        // row read lies in it; a line longer than a window, in a larger one.
+        const char* q = starts[i];
+        const char* const last = starts[i + 1];
+        size_t span = kLazyWindowBytes;
+        while (q < last) {
+          const char* const to = static_cast<size_t>(last - q) > span ? q + span : last;
+          if (!Need(static_cast<size_t>(q - text_.data()), static_cast<size_t>(to - text_.data()))) break;
+          const char* cut = to;
+          if (to < last) {
+            while (cut > q && !IsNewline(cut[-1])) --cut;
+            if (cut == q) {
+              span *= 2;
+              continue;
+            }
+          }
+          const char* const r = ReadCleanRows(q, cut, to, cc, on_row, on_read);
+          q = r;
+          if (r < cut) break;  // a row for the serial loop
+          span = kLazyWindowBytes;
+        }
+        part.stop = q;
+      }
       // The share's last part of a window too, or every share would hold up to a window of text
       // to the end of the parse.
       trail.Finish(std::min(static_cast<size_t>(part.stop - text_.data()), share_end));
@@ -1278,7 +1380,24 @@ std::optional<BvhChannel> BvhChannelFromName(std::string_view name) {
 
 ParseResult<BvhDocument> ParseBvh(std::string_view text, std::string_view file_name, const BvhParseOptions& options) {
   ParseResult<BvhDocument> result;
-  Parser parser(text, file_name, options, result.diagnostics);
+  if (options.text_loaded_end < text.size() && options.text_needed) {
+    Parser lazy(text, file_name, options, result.diagnostics);
+    std::optional<BvhDocument> doc = lazy.Run();
+    if (doc && !lazy.incomplete() && !result.diagnostics.HasErrors()) {
+      if (options.strict) result.diagnostics.PromoteWarnings();
+      if (!result.diagnostics.HasErrors()) result.value = std::move(doc);
+      return result;
+    }
+    // Parsed again, all of the text in memory, for the document and messages of the whole text.
+    result = ParseResult<BvhDocument>();
+    if (!options.text_needed(0, text.size())) {
+      result.diagnostics.Error(DiagCode::kIo, SourceLocation::File(file_name), "the file changed while it was read");
+      return result;
+    }
+  }
+  BvhParseOptions whole = options;
+  whole.text_loaded_end = SIZE_MAX;
+  Parser parser(text, file_name, whole, result.diagnostics);
   std::optional<BvhDocument> doc = parser.Run();
   if (options.strict) result.diagnostics.PromoteWarnings();
   if (doc && !result.diagnostics.HasErrors()) result.value = std::move(doc);

@@ -34,15 +34,20 @@ struct FileBuffer {
   // The offset of the first NUL byte among the `size` bytes, `size` when there is none: found
   // as the bytes are read, each piece scanned while it is still in the core's cache (a text
   // parser that rejects NUL bytes need not scan the whole text again, on one core, from memory).
+  // Of the bytes read in at once (`loaded`) only.
   size_t first_nul = 0;
+  // The bytes before this offset were read in at once: all of them (the size) but for a buffer
+  // of ReadLazyFileBuffer, whose later bytes are read in by Restore.
+  size_t loaded = 0;
   std::string_view view() const { return {bytes.get(), size}; }
 
   // For a releasable buffer (else nothing): gives back the memory of the whole pages inside
   // [offset, offset + length), whose bytes read as zeros until restored. Safe on several threads.
   void Release(size_t offset, size_t length) const;
-  // Reads back from the file whatever of [offset, offset + length) was given back. False when the
-  // file no longer gives those bytes (it was cut short, a read failed, or it changed since it was
-  // read, as CopyOut tells); true for a buffer that is not releasable.
+  // Reads back from the file whatever of [offset, offset + length) was given back (or, in a lazy
+  // buffer, not yet read). False when the file no longer gives those bytes (it was cut short, a
+  // read failed, or it changed since it was read, as CopyOut tells); true for a buffer that is
+  // not releasable. Safe on several threads.
   bool Restore(size_t offset, size_t length) const;
   // Copies [offset, offset + length) (within the size) to `out`: the bytes in memory, or from the
   // file where they were given back, so that a second reader (a hash) needs no part of the buffer
@@ -68,6 +73,15 @@ std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_b
 // or more) is more than the memory bound of `convert` allows (1.5x the input and 16 MiB).
 inline constexpr uint64_t kReleasableFileBytes = uint64_t{4} << 20;
 std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics);
+// ReadReleasableFileBuffer that reads only the first `head` bytes (FileBuffer::loaded): the rest
+// is as if given back from the start, read in by Restore as the reader asks for each part, for a
+// reader that asks before it reads (BvhParseOptions::text_loaded_end). Each part is then read
+// into memory just given back by the part before, still in the cache and backed, instead of all
+// of a large file into fresh memory first (132 MB into fresh pages took 200-250 ms on this
+// project's 2-core VM, and 22-27 ms a 2 MiB window at a time, each given back once read).
+// first_nul is that of the head alone. Regular files of at least kReleasableFileBytes; anything
+// else as ReadFileBuffer (all loaded, not releasable).
+std::optional<FileBuffer> ReadLazyFileBuffer(const std::string& path, uint64_t max_bytes, size_t head, Diagnostics& diagnostics);
 
 // The text behind a reader, told to `told(begin, end)` for a parser whose caller gives that
 // memory back (FileBuffer::Release); `told` may be empty. Told up to each 2 MiB boundary of the

@@ -89,6 +89,13 @@ struct BvhParseOptions {
   // Where the caller knows it (FileBuffer::first_nul): the offset of the text's first NUL byte,
   // the text's size when it has none. The parser then does not scan the text for one.
   std::optional<size_t> text_first_nul;
+  // The text before this offset is in memory and the rest not yet (a FileBuffer of
+  // ReadLazyFileBuffer: FileBuffer::loaded). The parser then asks for each part with text_needed
+  // before it reads it, the motion rows a window at a time on each worker, and tells each window
+  // read (text_read). Where a parse so cannot go on as a parse of the whole text would (a header
+  // reaching past this offset, NUL bytes, any error), it asks for all of the text and parses it
+  // again from the start: the document and diagnostics never depend on it. Needs text_needed.
+  size_t text_loaded_end = SIZE_MAX;
 };
 
 // Parses BVH text. Lenient by default: recoverable problems are warnings with locations.
