@@ -263,6 +263,10 @@ bool FileBuffer::CopyOut(size_t offset, size_t length, char* out) const {
   return ok && (released.empty() || Unchanged(*source));
 }
 
+namespace {
+constexpr size_t kRestorePieceBytes = size_t{128} << 10;
+}  // namespace
+
 bool FileBuffer::Restore(size_t offset, size_t length) const {
   if (!source || offset >= size) return true;
   const size_t last = std::min(size, offset + std::min(length, size - offset));
@@ -278,7 +282,12 @@ bool FileBuffer::Restore(size_t offset, size_t length) const {
       continue;
     }
     const size_t from = std::max(begin, offset), to = std::min(end, last);
-    ok = ReadAt(source->fd, bytes.get() + from, to - from, from) && ok;
+    // Backed first (a page fault per 4 KiB page inside the read cost more than the read: 6.6
+    // against 4.0 ms for 8 MB), then read in pieces that the copy leaves in the cache (3.3 ms).
+    PopulateForWriting(bytes.get() + from, to - from);
+    for (size_t at = from; at < to && ok; at += kRestorePieceBytes) {
+      ok = ReadAt(source->fd, bytes.get() + at, std::min(kRestorePieceBytes, to - at), at);
+    }
     read = true;
     released[i] = released.back();
     released.pop_back();
@@ -326,6 +335,7 @@ std::optional<FileBuffer> ReadLazyFileBuffer(const std::string& path, uint64_t m
       // The head read and scanned as ReadWhole reads a part; a file found shorter than its size is
       // read as ReadFileBuffer does. One that changes later fails a Restore (Unchanged).
       size_t first_nul = size;
+      PopulateForWriting(out.bytes.get(), loaded);
       if (ReadAtScanning(fd, out.bytes.get(), loaded, 0, first_nul) && (loaded < size || ProbeAt(fd, size) == 0)) {
         out.size = size;  // the mapping's zero pages hold the NUL
         out.loaded = loaded;

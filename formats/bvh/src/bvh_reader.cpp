@@ -344,9 +344,11 @@ class Parser {
   bool ParseFrameTime();
   bool ParseNoChannelMotion(const Token& frames_token, uint64_t declared, const char* p);
   bool ParseRows(const Token& frames_token, uint64_t declared, const char* p);
-  // A lazy parse: reads in [begin, end) (text_needed) and looks for NUL bytes in it, which only a
-  // parse of the whole text reports as it must; false (incomplete) for either. True otherwise.
-  bool Need(size_t begin, size_t end);
+  // A lazy parse: reads in [begin, end) (text_needed) and, with `scan`, looks for NUL bytes in it,
+  // which only a parse of the whole text reports as it must; false (incomplete) for either. True
+  // otherwise. The rows' windows are not scanned: the clean row reader stops at any NUL byte, and
+  // the serial loop that reads on from there reads in the rest of the text, scanned.
+  bool Need(size_t begin, size_t end, bool scan);
   // The start of the line after the first line break at or after `from`, else the end; null for
   // an incomplete lazy parse.
   const char* LineAfter(const char* from);
@@ -374,11 +376,11 @@ class Parser {
   std::atomic<bool> incomplete_{false};
 };
 
-bool Parser::Need(size_t begin, size_t end) {
+bool Parser::Need(size_t begin, size_t end, bool scan) {
   if (!lazy_) return true;
   end = std::min(end, text_.size());
   if (begin >= end || incomplete_) return !incomplete_;
-  if (!options_.text_needed(begin, end) || std::memchr(text_.data() + begin, 0, end - begin)) incomplete_ = true;
+  if (!options_.text_needed(begin, end) || (scan && std::memchr(text_.data() + begin, 0, end - begin))) incomplete_ = true;
   return !incomplete_;
 }
 
@@ -391,7 +393,7 @@ const char* Parser::LineAfter(const char* from) {
   // Read in a span at a time, each twice the one before.
   for (size_t span = size_t{64} << 10, at = 0;; span *= 2) {
     const size_t to = std::min(static_cast<size_t>(end - from), at + span);
-    if (!Need(static_cast<size_t>(from + at - text_.data()), static_cast<size_t>(from + to - text_.data()))) return nullptr;
+    if (!Need(static_cast<size_t>(from + at - text_.data()), static_cast<size_t>(from + to - text_.data()), false)) return nullptr;
     if (const void* newline = std::memchr(from + at, '\n', to - at)) return static_cast<const char*>(newline) + 1;
     if (from + to == end) return end;
     at = to;
@@ -924,7 +926,7 @@ bool Parser::ParseMotion() {
   }
   const char* const p = text_.data() + pos_;
   if (doc_.channel_count == 0) {
-    if (!Need(pos_, text_.size())) return false;
+    if (!Need(pos_, text_.size(), true)) return false;
     return ParseNoChannelMotion(frames_token, declared, p);
   }
   return ParseRows(frames_token, declared, p);
@@ -1056,7 +1058,7 @@ bool Parser::ParseRows(const Token& frames_token, uint64_t declared, const char*
     }
   }
   // A lazy parse reads in the rest for the loop below (rare: a row with a message, or limits).
-  if (!Need(static_cast<size_t>(p - base), text_.size())) return false;
+  if (!Need(static_cast<size_t>(p - base), text_.size(), true)) return false;
   TextTrail trail(options_.text_read, static_cast<size_t>(p - base));
   RowBacking backing;
   for (;;) {
@@ -1202,7 +1204,7 @@ const char* Parser::ReadRowsInParallel(const char* p, int threads, bool first_on
         size_t span = kLazyWindowBytes;
         while (q < last) {
           const char* const to = static_cast<size_t>(last - q) > span ? q + span : last;
-          if (!Need(static_cast<size_t>(q - text_.data()), static_cast<size_t>(to - text_.data()))) break;
+          if (!Need(static_cast<size_t>(q - text_.data()), static_cast<size_t>(to - text_.data()), false)) break;
           const char* cut = to;
           if (to < last) {
             while (cut > q && !IsNewline(cut[-1])) --cut;
