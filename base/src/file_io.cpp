@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -98,7 +99,11 @@ struct FileBuffer::Source {
   int fd = -1;
   struct stat read_as {};  // when it was read: a later read of a part must find it unchanged
   std::mutex mutex;
-  std::vector<std::pair<size_t, size_t>> released;  // [begin, end) ranges of whole pages
+  // [begin, end) ranges not in memory: given back (whole pages), or not yet read (a lazy buffer).
+  std::vector<std::pair<size_t, size_t>> released;
+  // Ranges being read in by a Restore, outside the lock: not in memory yet either.
+  std::vector<std::pair<size_t, size_t>> reading;
+  std::condition_variable read;  // a Restore's reads are done
 };
 
 void FileBuffer::SourceDeleter::operator()(Source* source) const {
@@ -236,9 +241,11 @@ bool FileBuffer::CopyOut(size_t offset, size_t length, char* out) const {
   std::vector<std::pair<size_t, size_t>> released;
   {
     const std::lock_guard<std::mutex> lock(source->mutex);
-    for (const auto& [begin, end] : source->released) {
-      const size_t from = std::max(begin, offset), to = std::min(end, offset + length);
-      if (from < to) released.emplace_back(from, to);
+    for (const auto* ranges : {&source->released, &source->reading}) {
+      for (const auto& [begin, end] : *ranges) {
+        const size_t from = std::max(begin, offset), to = std::min(end, offset + length);
+        if (from < to) released.emplace_back(from, to);
+      }
     }
     // Sorted and merged (releases may overlap or repeat): disjoint, in order.
     std::sort(released.begin(), released.end());
@@ -270,32 +277,50 @@ constexpr size_t kRestorePieceBytes = size_t{128} << 10;
 bool FileBuffer::Restore(size_t offset, size_t length) const {
   if (!source || offset >= size) return true;
   const size_t last = std::min(size, offset + std::min(length, size - offset));
-  const std::lock_guard<std::mutex> lock(source->mutex);
-  std::vector<std::pair<size_t, size_t>>& released = source->released;
-  bool ok = true, read = false;
-  // Only the asked part of each range is read; what lies outside it stays given back (a lazy
-  // buffer's one range of unread bytes is read in part by part).
-  for (size_t i = 0; i < released.size();) {
-    const auto [begin, end] = released[i];
-    if (end <= offset || begin >= last) {
-      ++i;
-      continue;
+  auto overlaps = [&](const std::pair<size_t, size_t>& range) { return range.first < last && range.second > offset; };
+  // The asked part of each range not in memory is claimed under the lock, and read outside it, so
+  // that two workers read their windows at once (one backing fresh pages held the other up).
+  std::vector<std::pair<size_t, size_t>> mine;
+  {
+    std::unique_lock<std::mutex> lock(source->mutex);
+    // Bytes that another Restore is reading are not there yet: waited for.
+    source->read.wait(lock, [&] { return std::none_of(source->reading.begin(), source->reading.end(), overlaps); });
+    std::vector<std::pair<size_t, size_t>>& released = source->released;
+    for (size_t i = 0; i < released.size();) {
+      const auto [begin, end] = released[i];
+      if (!overlaps(released[i])) {
+        ++i;
+        continue;
+      }
+      const size_t from = std::max(begin, offset), to = std::min(end, last);
+      mine.emplace_back(from, to);
+      released[i] = released.back();
+      released.pop_back();
+      // What lies outside the asked part stays (passed over when the loop reaches it).
+      if (begin < from) released.emplace_back(begin, from);
+      if (to < end) released.emplace_back(to, end);
     }
-    const size_t from = std::max(begin, offset), to = std::min(end, last);
+    source->reading.insert(source->reading.end(), mine.begin(), mine.end());
+  }
+  if (mine.empty()) return true;
+  bool ok = true;
+  for (const auto& [from, to] : mine) {
     // Backed first (a page fault per 4 KiB page inside the read cost more than the read: 6.6
     // against 4.0 ms for 8 MB), then read in pieces that the copy leaves in the cache (3.3 ms).
     PopulateForWriting(bytes.get() + from, to - from);
     for (size_t at = from; at < to && ok; at += kRestorePieceBytes) {
       ok = ReadAt(source->fd, bytes.get() + at, std::min(kRestorePieceBytes, to - at), at);
     }
-    read = true;
-    released[i] = released.back();
-    released.pop_back();
-    // What lies outside the asked part stays (passed over when the loop reaches it).
-    if (begin < from) released.emplace_back(begin, from);
-    if (to < end) released.emplace_back(to, end);
   }
-  return ok && (!read || Unchanged(*source));
+  {
+    const std::lock_guard<std::mutex> lock(source->mutex);
+    std::vector<std::pair<size_t, size_t>>& reading = source->reading;
+    for (const auto& range : mine) reading.erase(std::find(reading.begin(), reading.end(), range));
+    // Parts that could not be read are still not in memory: asked for again, they fail again.
+    if (!ok) source->released.insert(source->released.end(), mine.begin(), mine.end());
+  }
+  source->read.notify_all();
+  return ok && Unchanged(*source);
 }
 
 std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {

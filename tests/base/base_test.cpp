@@ -301,6 +301,30 @@ TEST(FileIo, LazyBuffersReadEachPartWhenAskedFor) {
     EXPECT_EQ(buffer->bytes.get()[buffer->size], '\0');
   }
   {
+    // Overlapping asks on four threads, and a copy out (a hash) while parts arrive: each waits
+    // for bytes another is reading, none copies bytes not there yet.
+    const auto buffer = ReadLazyFileBuffer(path, uint64_t{1} << 30, kHead, d);
+    ASSERT_TRUE(buffer && buffer->source);
+    std::vector<std::thread> threads;
+    std::atomic<bool> ok{true};
+    for (size_t t = 0; t < 4; ++t) {
+      threads.emplace_back([&, t] {
+        for (size_t at = kHead + t * 4099; at < content.size(); at += 700001) {
+          if (!buffer->Restore(at, 1400001)) ok = false;
+        }
+      });
+    }
+    std::string copy(content.size(), '\0');
+    threads.emplace_back([&] {
+      if (!buffer->CopyOut(0, content.size(), copy.data())) ok = false;
+    });
+    for (std::thread& t : threads) t.join();
+    EXPECT_TRUE(ok);
+    EXPECT_TRUE(copy == content);
+    EXPECT_TRUE(buffer->Restore(0, content.size()));
+    EXPECT_TRUE(buffer->view() == content);
+  }
+  {
     const auto buffer = ReadLazyFileBuffer(path, uint64_t{1} << 30, kHead, d);
     ASSERT_TRUE(buffer && buffer->source);
     EXPECT_TRUE(buffer->Restore(size_t{5} << 20, 10));
