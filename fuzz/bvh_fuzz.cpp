@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: MIT
 // BVH: parse, convert to the canonical model, and write back (every accepted input must
-// survive the whole path without a crash, a leak or undefined behaviour).
+// survive the whole path without a crash, a leak or undefined behaviour). Each input is also
+// parsed lazily (BvhParseOptions::text_loaded_end, its head a size taken from the input), the
+// rest copied in as asked for and zeroed once told read: the result must be the whole text's.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <string>
 #include <string_view>
 
 #include "fuzz_limits.h"
@@ -15,6 +20,26 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   BvhParseOptions options;
   options.limits = mocap::fuzz::FuzzLimits();
   auto doc = ParseBvh(text, "fuzz.bvh", options);
+  {
+    std::string memory(size, '\0');
+    const size_t head = size == 0 ? 0 : (size_t{data[0]} * 131 + size_t{data[size - 1]}) % size;
+    if (head > 0) std::memcpy(memory.data(), data, head);
+    BvhParseOptions lazy = options;
+    lazy.text_loaded_end = head;
+    lazy.text_needed = [&](size_t begin, size_t end) {
+      end = std::min(end, size);
+      if (begin < end) std::memcpy(memory.data() + begin, data + begin, end - begin);
+      return true;
+    };
+    lazy.text_read = [&](size_t begin, size_t end) { std::memset(memory.data() + begin, 0, std::min(end, size) - begin); };
+    const auto again = ParseBvh(memory, "fuzz.bvh", lazy);
+    if (again.ok() != doc.ok() || again.diagnostics.FormatAll() != doc.diagnostics.FormatAll()) __builtin_trap();
+    if (doc.ok() && (again.value->motion.size() != doc.value->motion.size() ||
+                     std::memcmp(again.value->motion.data(), doc.value->motion.data(), doc.value->motion.size() * sizeof(double)) != 0 ||
+                     WriteBvh(*again.value) != WriteBvh(*doc.value))) {
+      __builtin_trap();
+    }
+  }
   if (!doc.ok()) return 0;
   auto motion = ToCanonical(*doc.value, "fuzz.bvh");
   if (!motion.ok()) return 0;
