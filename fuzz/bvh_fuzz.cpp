@@ -2,7 +2,8 @@
 // BVH: parse, convert to the canonical model, and write back (every accepted input must
 // survive the whole path without a crash, a leak or undefined behaviour). Each input is also
 // parsed lazily (BvhParseOptions::text_loaded_end, its head a size taken from the input), the
-// rest copied in as asked for and zeroed once told read: the result must be the whole text's.
+// rest copied in as asked for and filler again once told read (text that reads as rows, so that
+// a read not asked for shows): the result must be the whole text's.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -21,7 +22,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   options.limits = mocap::fuzz::FuzzLimits();
   auto doc = ParseBvh(text, "fuzz.bvh", options);
   {
+    auto fill = [](char* out, size_t offset, size_t length) {
+      for (size_t i = 0; i < length; ++i) out[i] = "7 \n"[(offset + i) % 3];
+    };
     std::string memory(size, '\0');
+    fill(memory.data(), 0, size);
     const size_t head = size == 0 ? 0 : (size_t{data[0]} * 131 + size_t{data[size - 1]}) % size;
     if (head > 0) std::memcpy(memory.data(), data, head);
     BvhParseOptions lazy = options;
@@ -31,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (begin < end) std::memcpy(memory.data() + begin, data + begin, end - begin);
       return true;
     };
-    lazy.text_read = [&](size_t begin, size_t end) { std::memset(memory.data() + begin, 0, std::min(end, size) - begin); };
+    lazy.text_read = [&](size_t begin, size_t end) { fill(memory.data() + begin, begin, std::min(end, size) - begin); };
     const auto again = ParseBvh(memory, "fuzz.bvh", lazy);
     if (again.ok() != doc.ok() || again.diagnostics.FormatAll() != doc.diagnostics.FormatAll()) __builtin_trap();
     if (doc.ok() && (again.value->motion.size() != doc.value->motion.size() ||

@@ -104,6 +104,9 @@ struct FileBuffer::Source {
   // Ranges being read in by a Restore, outside the lock: not in memory yet either.
   std::vector<std::pair<size_t, size_t>> reading;
   std::condition_variable read;  // a Restore's reads are done
+  // A read failed or found the file changed: every later Restore and CopyOut fails too, so that
+  // no reader goes on with bytes of two versions of the file.
+  bool failed = false;
 };
 
 void FileBuffer::SourceDeleter::operator()(Source* source) const {
@@ -241,6 +244,7 @@ bool FileBuffer::CopyOut(size_t offset, size_t length, char* out) const {
   std::vector<std::pair<size_t, size_t>> released;
   {
     const std::lock_guard<std::mutex> lock(source->mutex);
+    if (source->failed) return false;
     for (const auto* ranges : {&source->released, &source->reading}) {
       for (const auto& [begin, end] : *ranges) {
         const size_t from = std::max(begin, offset), to = std::min(end, offset + length);
@@ -285,7 +289,15 @@ bool FileBuffer::Restore(size_t offset, size_t length) const {
     std::unique_lock<std::mutex> lock(source->mutex);
     // Bytes that another Restore is reading are not there yet: waited for.
     source->read.wait(lock, [&] { return std::none_of(source->reading.begin(), source->reading.end(), overlaps); });
+    if (source->failed) return false;
     std::vector<std::pair<size_t, size_t>>& released = source->released;
+    // Room first: out of memory below would leave a part neither in memory nor listed.
+    size_t asked = 0;
+    for (const auto& range : released) asked += overlaps(range) ? 1 : 0;
+    if (asked == 0) return true;
+    released.reserve(released.size() + 2 * asked);
+    mine.reserve(asked);
+    source->reading.reserve(source->reading.size() + asked);
     for (size_t i = 0; i < released.size();) {
       const auto [begin, end] = released[i];
       if (!overlaps(released[i])) {
@@ -302,7 +314,12 @@ bool FileBuffer::Restore(size_t offset, size_t length) const {
     }
     source->reading.insert(source->reading.end(), mine.begin(), mine.end());
   }
-  if (mine.empty()) return true;
+  // Whatever happens below, the parts stop being read and the waiting are woken.
+  struct Done {
+    FileBuffer::Source* source;
+    ~Done() { source->read.notify_all(); }
+  };
+  const Done done{source.get()};
   bool ok = true;
   for (const auto& [from, to] : mine) {
     // Backed first (a page fault per 4 KiB page inside the read cost more than the read: 6.6
@@ -312,15 +329,12 @@ bool FileBuffer::Restore(size_t offset, size_t length) const {
       ok = ReadAt(source->fd, bytes.get() + at, std::min(kRestorePieceBytes, to - at), at);
     }
   }
-  {
-    const std::lock_guard<std::mutex> lock(source->mutex);
-    std::vector<std::pair<size_t, size_t>>& reading = source->reading;
-    for (const auto& range : mine) reading.erase(std::find(reading.begin(), reading.end(), range));
-    // Parts that could not be read are still not in memory: asked for again, they fail again.
-    if (!ok) source->released.insert(source->released.end(), mine.begin(), mine.end());
-  }
-  source->read.notify_all();
-  return ok && Unchanged(*source);
+  ok = ok && Unchanged(*source);
+  const std::lock_guard<std::mutex> lock(source->mutex);  // released before `done` wakes the waiting
+  std::vector<std::pair<size_t, size_t>>& reading = source->reading;
+  for (const auto& range : mine) reading.erase(std::find(reading.begin(), reading.end(), range));
+  if (!ok) source->failed = true;
+  return ok;
 }
 
 std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {

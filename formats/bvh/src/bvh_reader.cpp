@@ -390,11 +390,14 @@ const char* Parser::LineAfter(const char* from) {
     const void* newline = std::memchr(from, '\n', static_cast<size_t>(end - from));
     return newline ? static_cast<const char*>(newline) + 1 : end;
   }
-  // Read in a span at a time, each twice the one before.
+  // Read in a span at a time, each twice the one before; a CR ends a line too, so that a file of
+  // CR line ends is not read in whole here (its shares start after either).
   for (size_t span = size_t{64} << 10, at = 0;; span *= 2) {
     const size_t to = std::min(static_cast<size_t>(end - from), at + span);
     if (!Need(static_cast<size_t>(from + at - text_.data()), static_cast<size_t>(from + to - text_.data()), false)) return nullptr;
-    if (const void* newline = std::memchr(from + at, '\n', to - at)) return static_cast<const char*>(newline) + 1;
+    const char* const lf = static_cast<const char*>(std::memchr(from + at, '\n', to - at));
+    const char* const cr = static_cast<const char*>(std::memchr(from + at, '\r', static_cast<size_t>((lf ? lf : from + to) - (from + at))));
+    if (cr || lf) return (cr ? cr : lf) + 1;
     if (from + to == end) return end;
     at = to;
   }
@@ -405,6 +408,10 @@ bool Parser::CheckEncoding() {
     Error(DiagCode::kLimitExceeded, 0,
           "input is " + std::to_string(text_.size()) + " bytes, over the limit of " +
               std::to_string(options_.limits.max_bytes));
+    return false;
+  }
+  if (lazy_ && head_ < 3) {  // the checks below read the first bytes
+    incomplete_ = true;
     return false;
   }
   if (text_.size() >= 2 && ((text_[0] == '\xFF' && text_[1] == '\xFE') || (text_[0] == '\xFE' && text_[1] == '\xFF'))) {
@@ -419,8 +426,10 @@ bool Parser::CheckEncoding() {
     incomplete_ = true;
     return false;
   }
+  // Lazily, not past what is read in: the end read first, or the head where the two meet.
+  const size_t floor = lazy_ && tail > head_ ? tail : 0;
   size_t n = text_.size();
-  while (n > 0 && text_[n - 1] == '\0') --n;
+  while (n > floor && text_[n - 1] == '\0') --n;
   if (lazy_ && n <= tail && tail > head_) {
     incomplete_ = true;
     return false;
@@ -1382,13 +1391,16 @@ std::optional<BvhChannel> BvhChannelFromName(std::string_view name) {
 
 ParseResult<BvhDocument> ParseBvh(std::string_view text, std::string_view file_name, const BvhParseOptions& options) {
   ParseResult<BvhDocument> result;
-  if (options.text_loaded_end < text.size() && options.text_needed) {
-    Parser lazy(text, file_name, options, result.diagnostics);
-    std::optional<BvhDocument> doc = lazy.Run();
-    if (doc && !lazy.incomplete() && !result.diagnostics.HasErrors()) {
-      if (options.strict) result.diagnostics.PromoteWarnings();
-      if (!result.diagnostics.HasErrors()) result.value = std::move(doc);
-      return result;
+  const bool lazy = options.text_loaded_end < text.size() && options.text_needed;
+  if (lazy) {
+    {  // the attempt's rows are gone before all of the text is read in below
+      Parser attempt(text, file_name, options, result.diagnostics);
+      std::optional<BvhDocument> doc = attempt.Run();
+      if (doc && !attempt.incomplete() && !result.diagnostics.HasErrors()) {
+        if (options.strict) result.diagnostics.PromoteWarnings();
+        if (!result.diagnostics.HasErrors()) result.value = std::move(doc);
+        return result;
+      }
     }
     // Parsed again, all of the text in memory, for the document and messages of the whole text.
     result = ParseResult<BvhDocument>();
@@ -1399,6 +1411,7 @@ ParseResult<BvhDocument> ParseBvh(std::string_view text, std::string_view file_n
   }
   BvhParseOptions whole = options;
   whole.text_loaded_end = SIZE_MAX;
+  if (lazy) whole.text_first_nul.reset();  // a lazy buffer's covers its head alone
   Parser parser(text, file_name, whole, result.diagnostics);
   std::optional<BvhDocument> doc = parser.Run();
   if (options.strict) result.diagnostics.PromoteWarnings();

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // A large file's text is read in as the parse asks for it (BvhParseOptions::text_loaded_end, a
 // FileBuffer of ReadLazyFileBuffer). Here the text is given to the parser as such a buffer would
-// give it, but stricter: only its head at first, each part copied in when asked for and zeroed
-// again, to the byte, once told read. The document and every diagnostic must be those of the
+// give it, but stricter: only its head at first, each part copied in when asked for and made
+// filler again, to the byte, once told read. The filler reads as clean rows of one value (a file
+// gives zeros, which the clean row reader never takes), so that a read of text not asked for
+// changes the document instead of only costing time. The document and every diagnostic must be those of the
 // whole text in memory, for clean files, every shared file, each way a row can go wrong at the
 // edges of the windows and shares, NUL bytes, headers longer than the head, lines longer than a
 // window, and a file that changes while it is read.
@@ -69,11 +71,18 @@ struct Lazily {
   int threads = 2;
   ClipFrames rows = ClipFrames::kAll;
   int fail_after = -1;  // the text_needed call from which the "file" gives no more bytes
+  bool fail_once = false;  // ... only that call fails, the later ones read
 };
+
+void Fill(char* out, size_t offset, size_t length) {
+  static constexpr char kFiller[] = "7 \n";
+  for (size_t i = 0; i < length; ++i) out[i] = kFiller[(offset + i) % 3];
+}
 
 // `text` as a lazy buffer gives it (see the file comment); also counts the bytes asked for.
 ParseResult<BvhDocument> ParseLazily(const std::string& text, const Lazily& how, size_t* asked = nullptr) {
   std::string memory(text.size(), '\0');
+  Fill(memory.data(), 0, memory.size());
   const size_t head = std::min(how.head, text.size());
   std::memcpy(memory.data(), text.data(), head);
   std::mutex mutex;
@@ -85,7 +94,8 @@ ParseResult<BvhDocument> ParseLazily(const std::string& text, const Lazily& how,
   options.text_loaded_end = head;
   options.text_needed = [&](size_t begin, size_t end) {
     const std::lock_guard<std::mutex> lock(mutex);
-    if (how.fail_after >= 0 && calls++ >= how.fail_after) return false;
+    const int call = calls++;
+    if (how.fail_after >= 0 && (how.fail_once ? call == how.fail_after : call >= how.fail_after)) return false;
     end = std::min(end, text.size());
     if (begin < end) {
       std::memcpy(memory.data() + begin, text.data() + begin, end - begin);
@@ -95,7 +105,7 @@ ParseResult<BvhDocument> ParseLazily(const std::string& text, const Lazily& how,
   };
   options.text_read = [&](size_t begin, size_t end) {
     const std::lock_guard<std::mutex> lock(mutex);
-    std::memset(memory.data() + begin, 0, std::min(end, text.size()) - begin);
+    Fill(memory.data() + begin, begin, std::min(end, text.size()) - begin);
   };
   ParseResult<BvhDocument> result = ParseBvh(memory, "t.bvh", options);
   if (asked) *asked = total;
@@ -165,6 +175,15 @@ TEST(BvhLazy, CleanRowsAndLineEndings) {
   const auto clean = ParseLazily(Document(rows), {});
   ASSERT_TRUE(clean.ok()) << clean.diagnostics.FormatAll();
   EXPECT_EQ(clean.value->frame_count, kRows);
+  // None of these is parsed again whole: each byte asked for once, but for the end (read first)
+  // and the spans where shares are cut.
+  for (const std::string& text : {Document(rows), Document(rows, "\r\n"), Document(rows, "\r"), blank}) {
+    for (const ClipFrames frames : {ClipFrames::kAll, ClipFrames::kFirst}) {
+      size_t asked = 0;
+      ASSERT_TRUE(ParseLazily(text, {4096, 2, frames}, &asked).ok());
+      EXPECT_LE(asked, text.size() + (size_t{256} << 10)) << text.substr(text.size() - 8) << (frames == ClipFrames::kFirst);
+    }
+  }
 }
 
 // Each way a row can go wrong, at the edges of the 1 MiB windows (from each share's start) and
@@ -270,6 +289,9 @@ TEST(BvhLazy, ATextThatCannotBeReadInIsAnError) {
       EXPECT_FALSE(r.ok()) << fail_after;
       EXPECT_TRUE(r.diagnostics.HasErrors()) << fail_after;
       EXPECT_NE(r.diagnostics.FormatAll().find("changed while it was read"), std::string::npos) << r.diagnostics.FormatAll();
+      // A read that fails once (the attempt stops there) and then succeeds: the parse again of
+      // all of the text gives the whole text's document.
+      ExpectSameAsWhole(text, {4096, 2, frames, fail_after, true}, "failed once at call " + std::to_string(fail_after));
     }
   }
 }

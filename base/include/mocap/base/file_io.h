@@ -47,7 +47,8 @@ struct FileBuffer {
   // Reads back from the file whatever of [offset, offset + length) was given back (or, in a lazy
   // buffer, not yet read). False when the file no longer gives those bytes (it was cut short, a
   // read failed, or it changed since it was read, as CopyOut tells); true for a buffer that is
-  // not releasable. Safe on several threads.
+  // not releasable. Once a read has failed or found the file changed, every later Restore and
+  // CopyOut is false. Safe on several threads.
   bool Restore(size_t offset, size_t length) const;
   // Copies [offset, offset + length) (within the size) to `out`: the bytes in memory, or from the
   // file where they were given back, so that a second reader (a hash) needs no part of the buffer
