@@ -40,7 +40,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const auto again = ParseBvh(memory, "fuzz.bvh", lazy);
     if (again.ok() != doc.ok() || again.diagnostics.FormatAll() != doc.diagnostics.FormatAll()) __builtin_trap();
     if (doc.ok() && (again.value->motion.size() != doc.value->motion.size() ||
-                     std::memcmp(again.value->motion.data(), doc.value->motion.data(), doc.value->motion.size() * sizeof(double)) != 0 ||
+                     (!doc.value->motion.empty() &&
+                      std::memcmp(again.value->motion.data(), doc.value->motion.data(), doc.value->motion.size() * sizeof(double)) != 0) ||
                      WriteBvh(*again.value) != WriteBvh(*doc.value))) {
       __builtin_trap();
     }

@@ -133,7 +133,7 @@ void ExpectSameAsWhole(const std::string& text, const Lazily& how, const std::st
   EXPECT_EQ(WriteBvh(a), WriteBvh(b)) << label;
   EXPECT_EQ(a.frame_count, b.frame_count) << label;
   ASSERT_EQ(a.motion.size(), b.motion.size()) << label;
-  EXPECT_EQ(std::memcmp(a.motion.data(), b.motion.data(), a.motion.size() * sizeof(double)), 0) << label;
+  if (!a.motion.empty()) EXPECT_EQ(std::memcmp(a.motion.data(), b.motion.data(), a.motion.size() * sizeof(double)), 0) << label;
   EXPECT_EQ(a.first_huge_frame, b.first_huge_frame) << label;
   EXPECT_EQ(a.first_huge_value, b.first_huge_value) << label;
 }
