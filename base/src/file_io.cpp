@@ -337,56 +337,58 @@ bool FileBuffer::Restore(size_t offset, size_t length) const {
   return ok;
 }
 
-std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {
+namespace {
+
+// A releasable buffer of `path` when it is a regular file of at least kReleasableFileBytes within
+// the limit, its bytes read in by read(fd, out, source, size) (false for a file that does not
+// give them as its size says); otherwise nothing, for the caller to read as ReadFileBuffer does.
+template <class Read>
+std::optional<FileBuffer> OpenReleasable(const std::string& path, uint64_t max_bytes, Read&& read) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd >= 0) {
-    std::unique_ptr<FileBuffer::Source, FileBuffer::SourceDeleter> source(new FileBuffer::Source);
-    source->fd = fd;
-    struct stat st {};
-    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) >= kReleasableFileBytes &&
-        static_cast<uint64_t>(st.st_size) <= max_bytes) {
-      const auto size = static_cast<size_t>(st.st_size);
-      FileBuffer out = AllocateFileBuffer(size);
-      // A file that grows while read is read as ReadFileBuffer does.
-      if (ReadWhole(fd, out.bytes.get(), size, out.first_nul)) {
-        out.size = size;  // the mapping's zero pages hold the NUL
-        out.loaded = size;
-        source->read_as = st;
-        out.source = std::move(source);
-        return out;
-      }
-    }
+  if (fd < 0) return std::nullopt;
+  std::unique_ptr<FileBuffer::Source, FileBuffer::SourceDeleter> source(new FileBuffer::Source);
+  source->fd = fd;
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || static_cast<uint64_t>(st.st_size) < kReleasableFileBytes ||
+      static_cast<uint64_t>(st.st_size) > max_bytes) {
+    return std::nullopt;
   }
-  return ReadFileBuffer(path, max_bytes, diagnostics);
+  const auto size = static_cast<size_t>(st.st_size);
+  FileBuffer out = AllocateFileBuffer(size);
+  if (!read(fd, out, *source, size)) return std::nullopt;
+  out.size = size;  // the mapping's zero pages hold the NUL
+  source->read_as = st;
+  out.source = std::move(source);
+  return out;
+}
+
+}  // namespace
+
+std::optional<FileBuffer> ReadReleasableFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {
+  // A file that grows while read is read as ReadFileBuffer does.
+  std::optional<FileBuffer> out = OpenReleasable(path, max_bytes, [](int fd, FileBuffer& buffer, FileBuffer::Source&, size_t size) {
+    buffer.loaded = size;
+    return ReadWhole(fd, buffer.bytes.get(), size, buffer.first_nul);
+  });
+  return out ? std::move(out) : ReadFileBuffer(path, max_bytes, diagnostics);
 }
 
 std::optional<FileBuffer> ReadLazyFileBuffer(const std::string& path, uint64_t max_bytes, size_t head, Diagnostics& diagnostics) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd >= 0) {
-    std::unique_ptr<FileBuffer::Source, FileBuffer::SourceDeleter> source(new FileBuffer::Source);
-    source->fd = fd;
-    struct stat st {};
-    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) >= kReleasableFileBytes &&
-        static_cast<uint64_t>(st.st_size) <= max_bytes) {
-      const auto size = static_cast<size_t>(st.st_size);
-      FileBuffer out = AllocateFileBuffer(size);
-      const size_t loaded = std::min(size, head);
-      // The head read and scanned as ReadWhole reads a part; a file found shorter than its size is
-      // read as ReadFileBuffer does. One that changes later fails a Restore (Unchanged).
-      size_t first_nul = size;
-      PopulateForWriting(out.bytes.get(), loaded);
-      if (ReadAtScanning(fd, out.bytes.get(), loaded, 0, first_nul) && (loaded < size || ProbeAt(fd, size) == 0)) {
-        out.size = size;  // the mapping's zero pages hold the NUL
-        out.loaded = loaded;
-        out.first_nul = first_nul;
-        source->read_as = st;
-        if (loaded < size) source->released.emplace_back(loaded, size);
-        out.source = std::move(source);
-        return out;
-      }
-    }
-  }
-  return ReadFileBuffer(path, max_bytes, diagnostics);
+  // The head read and scanned as ReadWhole reads a part; a file found shorter than its size is
+  // read as ReadFileBuffer does. One that changes later fails a Restore (Unchanged).
+  std::optional<FileBuffer> out =
+      OpenReleasable(path, max_bytes, [head](int fd, FileBuffer& buffer, FileBuffer::Source& source, size_t size) {
+        const size_t loaded = std::min(size, head);
+        PopulateForWriting(buffer.bytes.get(), loaded);
+        buffer.first_nul = size;
+        if (!ReadAtScanning(fd, buffer.bytes.get(), loaded, 0, buffer.first_nul) || (loaded == size && ProbeAt(fd, size) != 0)) {
+          return false;
+        }
+        buffer.loaded = loaded;
+        if (loaded < size) source.released.emplace_back(loaded, size);
+        return true;
+      });
+  return out ? std::move(out) : ReadFileBuffer(path, max_bytes, diagnostics);
 }
 
 std::optional<FileBuffer> ReadFileBuffer(const std::string& path, uint64_t max_bytes, Diagnostics& diagnostics) {
